@@ -1,0 +1,15 @@
+# HERB: two Barrett WAMs hanging from a frame 1.05 m above the base footprint (DESIGN.md section 6).
+name: herb
+urdf: herb.urdf
+sphere_models:
+  - {file: wam_spheres.yaml, prefix: right_}
+  - {file: wam_spheres.yaml, prefix: left_}
+groups:
+  right_arm:
+    joints: [right_j1, right_j2, right_j3, right_j4, right_j5, right_j6, right_j7]
+    tool_frame: right_tool
+    home: [3.68, -1.90, 0.0, 2.20, 0.0, 0.0, 0.0]
+  left_arm:
+    joints: [left_j1, left_j2, left_j3, left_j4, left_j5, left_j6, left_j7]
+    tool_frame: left_tool
+    home: [2.60, -1.90, 0.0, 2.20, 0.0, 0.0, 0.0]

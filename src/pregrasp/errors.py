@@ -1,0 +1,23 @@
+"""Errors for bad input: one message naming the file, the field, what is wrong and what is right."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+class PregraspInputError(ValueError):
+    """A malformed file or an impossible request.
+
+    The message always reads ``<file>: <field>: <what is wrong>; expected <what would be right>``
+    so that the CLI can print it alone (exit code 2) without a traceback.
+    """
+
+    def __init__(self, source: str | Path | None, field: str, problem: str, expected: str = ""):
+        self.source = str(source) if source is not None else "<input>"
+        self.field = field
+        self.problem = problem
+        self.expected = expected
+        msg = f"{self.source}: {field}: {problem}"
+        if expected:
+            msg += f"; expected {expected}"
+        super().__init__(msg)

@@ -1,0 +1,149 @@
+"""Kinematics kernels over batches of configurations (numba, ``cache=True``).
+
+All kernels take plain arrays so that they can be called from any chain description; the
+:class:`~pregrasp.robot.model.ArmChain` wrappers below give them names and shapes.
+
+Shapes: N configurations, D group joints, F frames (links) of the chain, S spheres.
+Frames are stored in topological order, so a parent always precedes its children.
+Joint types: 0 fixed (or frozen), 1 revolute, 2 prismatic.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def fk_kernel(q, T_base, parent, origin, joint, axis, jtype, out):
+    """World poses of every frame: out[n, f] = T_world_f, shape (N, F, 4, 4)."""
+    N = q.shape[0]
+    F = parent.shape[0]
+    for n in range(N):
+        for f in range(F):
+            p = parent[f]
+            P = T_base if p < 0 else out[n, p]
+            O = origin[f]
+            M = out[n, f]
+            for i in range(3):
+                a0 = P[i, 0]
+                a1 = P[i, 1]
+                a2 = P[i, 2]
+                for j in range(3):
+                    M[i, j] = a0 * O[0, j] + a1 * O[1, j] + a2 * O[2, j]
+                M[i, 3] = a0 * O[0, 3] + a1 * O[1, 3] + a2 * O[2, 3] + P[i, 3]
+            M[3, 0] = 0.0
+            M[3, 1] = 0.0
+            M[3, 2] = 0.0
+            M[3, 3] = 1.0
+            t = jtype[f]
+            if t == 1:
+                th = q[n, joint[f]]
+                c = np.cos(th)
+                s = np.sin(th)
+                ux = axis[f, 0]
+                uy = axis[f, 1]
+                uz = axis[f, 2]
+                C = 1.0 - c
+                r00 = c + ux * ux * C
+                r01 = ux * uy * C - uz * s
+                r02 = ux * uz * C + uy * s
+                r10 = uy * ux * C + uz * s
+                r11 = c + uy * uy * C
+                r12 = uy * uz * C - ux * s
+                r20 = uz * ux * C - uy * s
+                r21 = uz * uy * C + ux * s
+                r22 = c + uz * uz * C
+                for i in range(3):
+                    m0 = M[i, 0]
+                    m1 = M[i, 1]
+                    m2 = M[i, 2]
+                    M[i, 0] = m0 * r00 + m1 * r10 + m2 * r20
+                    M[i, 1] = m0 * r01 + m1 * r11 + m2 * r21
+                    M[i, 2] = m0 * r02 + m1 * r12 + m2 * r22
+            elif t == 2:
+                d = q[n, joint[f]]
+                for i in range(3):
+                    M[i, 3] += d * (M[i, 0] * axis[f, 0] + M[i, 1] * axis[f, 1] + M[i, 2] * axis[f, 2])
+
+
+@njit(cache=True)
+def _joint_axes(frames, n, joint_frame, joint_axis, z, p):
+    """World axis z[d] and origin p[d] of every group joint d at configuration n."""
+    D = joint_frame.shape[0]
+    for d in range(D):
+        T = frames[n, joint_frame[d]]
+        for i in range(3):
+            z[d, i] = T[i, 0] * joint_axis[d, 0] + T[i, 1] * joint_axis[d, 1] + T[i, 2] * joint_axis[d, 2]
+            p[d, i] = T[i, 3]
+
+
+@njit(cache=True)
+def spheres_kernel(frames, sphere_frame, sphere_local, moved_by, joint_frame, joint_axis,
+                   joint_type, centers, jac):
+    """Sphere centres (N, S, 3) and their positional Jacobians (N, S, 3, D), world frame."""
+    N = frames.shape[0]
+    S = sphere_frame.shape[0]
+    D = joint_frame.shape[0]
+    z = np.empty((D, 3))
+    p = np.empty((D, 3))
+    for n in range(N):
+        _joint_axes(frames, n, joint_frame, joint_axis, z, p)
+        for s in range(S):
+            T = frames[n, sphere_frame[s]]
+            lx = sphere_local[s, 0]
+            ly = sphere_local[s, 1]
+            lz = sphere_local[s, 2]
+            cx = T[0, 0] * lx + T[0, 1] * ly + T[0, 2] * lz + T[0, 3]
+            cy = T[1, 0] * lx + T[1, 1] * ly + T[1, 2] * lz + T[1, 3]
+            cz = T[2, 0] * lx + T[2, 1] * ly + T[2, 2] * lz + T[2, 3]
+            centers[n, s, 0] = cx
+            centers[n, s, 1] = cy
+            centers[n, s, 2] = cz
+            for d in range(D):
+                if not moved_by[s, d]:
+                    jac[n, s, 0, d] = 0.0
+                    jac[n, s, 1, d] = 0.0
+                    jac[n, s, 2, d] = 0.0
+                elif joint_type[d] == 1:
+                    rx = cx - p[d, 0]
+                    ry = cy - p[d, 1]
+                    rz = cz - p[d, 2]
+                    jac[n, s, 0, d] = z[d, 1] * rz - z[d, 2] * ry
+                    jac[n, s, 1, d] = z[d, 2] * rx - z[d, 0] * rz
+                    jac[n, s, 2, d] = z[d, 0] * ry - z[d, 1] * rx
+                else:
+                    jac[n, s, 0, d] = z[d, 0]
+                    jac[n, s, 1, d] = z[d, 1]
+                    jac[n, s, 2, d] = z[d, 2]
+
+
+@njit(cache=True)
+def frame_jacobian_kernel(frames, frame, moved_by_frame, joint_frame, joint_axis, joint_type, out):
+    """Geometric Jacobian (N, 6, D) of one frame's origin: rows (v; omega), world-aligned."""
+    N = frames.shape[0]
+    D = joint_frame.shape[0]
+    z = np.empty((D, 3))
+    p = np.empty((D, 3))
+    for n in range(N):
+        _joint_axes(frames, n, joint_frame, joint_axis, z, p)
+        T = frames[n, frame]
+        for d in range(D):
+            for i in range(6):
+                out[n, i, d] = 0.0
+            if not moved_by_frame[d]:
+                continue
+            if joint_type[d] == 1:
+                rx = T[0, 3] - p[d, 0]
+                ry = T[1, 3] - p[d, 1]
+                rz = T[2, 3] - p[d, 2]
+                out[n, 0, d] = z[d, 1] * rz - z[d, 2] * ry
+                out[n, 1, d] = z[d, 2] * rx - z[d, 0] * rz
+                out[n, 2, d] = z[d, 0] * ry - z[d, 1] * rx
+                out[n, 3, d] = z[d, 0]
+                out[n, 4, d] = z[d, 1]
+                out[n, 5, d] = z[d, 2]
+            else:
+                out[n, 0, d] = z[d, 0]
+                out[n, 1, d] = z[d, 1]
+                out[n, 2, d] = z[d, 2]

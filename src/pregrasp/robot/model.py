@@ -1,0 +1,454 @@
+"""Robot models: a URDF (parsed by yourdfpy) plus a YAML file of groups, homes and spheres.
+
+``RobotModel`` is built once and never changes (Pinocchio's model/data split): per-query work
+happens in the :class:`ArmChain` functions, which only read the model's arrays.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import PregraspInputError
+from ..io import Node, load_yaml
+from . import kinematics as K
+
+JOINT_TYPES = {"fixed": 0, "revolute": 1, "continuous": 1, "prismatic": 2}
+
+
+def robots_dir() -> Path:
+    return Path(str(resources.files("pregrasp") / "data" / "robots"))
+
+
+def shipped_robots() -> list[str]:
+    return sorted(p.stem for p in robots_dir().glob("*.yaml") if (robots_dir() / f"{p.stem}.urdf").exists())
+
+
+@dataclass(frozen=True)
+class Joint:
+    name: str
+    type: str
+    parent: str
+    child: str
+    origin: np.ndarray  # T_parent_child at q = 0, (4, 4)
+    axis: np.ndarray  # unit axis in the child frame, (3,)
+    lower: float
+    upper: float
+    velocity: float
+    effort: float
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """A collision primitive of a link: kind 'box' (dims = full size), 'cylinder' (radius,
+    length, along z) or 'sphere' (radius,), placed at T_link_geom."""
+
+    link: str
+    kind: str
+    dims: tuple
+    T_link_geom: np.ndarray
+
+
+@dataclass(frozen=True)
+class Sphere:
+    name: str
+    link: str
+    center: np.ndarray  # in the link frame, metres
+    radius: float
+
+
+@dataclass(frozen=True)
+class GroupSpec:
+    name: str
+    joints: tuple[str, ...]
+    tool_frame: str
+    home: np.ndarray
+
+
+@dataclass(frozen=True)
+class RobotModel:
+    """A whole robot: its joint tree, collision geometry, spheres and named arm groups."""
+
+    name: str
+    urdf_path: Path
+    root: str
+    links: tuple[str, ...]
+    joints: dict[str, Joint]  # by name
+    parent_joint: dict[str, str]  # link -> name of the joint whose child it is
+    geometry: tuple[Geometry, ...]
+    spheres: tuple[Sphere, ...]
+    groups: dict[str, GroupSpec]
+    self_collision_exclude: frozenset
+    _chains: dict = field(default_factory=dict, compare=False, repr=False)
+
+    @property
+    def movable_joints(self) -> list[str]:
+        return [j.name for j in self.joints.values() if j.type != "fixed"]
+
+    def home_positions(self) -> dict[str, float]:
+        """Joint name -> home value (groups' homes; 0 for joints in no group)."""
+        q = {n: 0.0 for n in self.movable_joints}
+        for g in self.groups.values():
+            q.update(zip(g.joints, g.home, strict=True))
+        return q
+
+    def chain(self, group: str) -> ArmChain:
+        """The kinematic chain of one arm group (built once, then cached)."""
+        if group not in self.groups:
+            raise PregraspInputError(
+                self.name, "arm", f"unknown arm group {group!r}", "one of " + ", ".join(self.groups)
+            )
+        if group not in self._chains:
+            self._chains[group] = _build_chain(self, self.groups[group])
+        return self._chains[group]
+
+
+@dataclass(frozen=True)
+class ArmChain:
+    """Arrays describing one arm group's chain, for the kernels of :mod:`kinematics`.
+
+    Frames are the links whose pose depends on the group's joints plus their ancestors up to the
+    robot root, in topological order. Movable joints outside the group are frozen at home.
+    ``T_world_root`` places the robot in the world (identity until :meth:`placed` is called).
+    """
+
+    robot: str
+    group: str
+    joint_names: tuple[str, ...]
+    frame_names: tuple[str, ...]
+    frame_parent: np.ndarray  # (F,) int64, -1 for the root
+    frame_origin: np.ndarray  # (F, 4, 4)
+    frame_joint: np.ndarray  # (F,) int64, group joint index or -1
+    frame_axis: np.ndarray  # (F, 3)
+    frame_type: np.ndarray  # (F,) int64
+    joint_frame: np.ndarray  # (D,) frame index of each joint's child link
+    joint_axis: np.ndarray  # (D, 3)
+    joint_type: np.ndarray  # (D,)
+    frame_moved_by: np.ndarray  # (F, D) bool: joint d moves frame f
+    sphere_names: tuple[str, ...]
+    sphere_links: tuple[str, ...]
+    sphere_frame: np.ndarray  # (S,) int64
+    sphere_local: np.ndarray  # (S, 3)
+    sphere_radius: np.ndarray  # (S,)
+    sphere_moved_by: np.ndarray  # (S, D) bool
+    self_pairs: np.ndarray  # (P, 2) sphere index pairs checked for self-collision
+    tool_frame: int
+    lower: np.ndarray
+    upper: np.ndarray
+    velocity: np.ndarray
+    effort: np.ndarray
+    home: np.ndarray
+    T_world_root: np.ndarray = field(default_factory=lambda: np.eye(4))
+
+    @property
+    def dof(self) -> int:
+        return len(self.joint_names)
+
+    def frame_index(self, name: str) -> int:
+        try:
+            return self.frame_names.index(name)
+        except ValueError:
+            raise PregraspInputError(
+                self.robot, "frame", f"{name!r} is not a link of group {self.group!r}",
+                "one of " + ", ".join(self.frame_names),
+            ) from None
+
+    def placed(self, T_world_root: np.ndarray) -> ArmChain:
+        """The same chain with the robot's root placed at T_world_root."""
+        return dataclasses.replace(self, T_world_root=np.ascontiguousarray(T_world_root, float))
+
+    # -- kinematics ---------------------------------------------------------------------------
+    def _q(self, q) -> np.ndarray:
+        q = np.ascontiguousarray(q, dtype=np.float64)
+        return q[None] if q.ndim == 1 else q
+
+    def link_poses(self, q) -> np.ndarray:
+        """World poses of every chain frame, (N, F, 4, 4) for q of shape (N, D)."""
+        q = self._q(q)
+        out = np.empty((q.shape[0], len(self.frame_names), 4, 4))
+        K.fk_kernel(q, self.T_world_root, self.frame_parent, self.frame_origin, self.frame_joint,
+                    self.frame_axis, self.frame_type, out)
+        return out
+
+    def tool_pose(self, q) -> np.ndarray:
+        """T_world_tool, (N, 4, 4)."""
+        return self.link_poses(q)[:, self.tool_frame]
+
+    def spheres(self, q, frames: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Sphere centres (N, S, 3) and positional Jacobians (N, S, 3, D), world frame."""
+        q = self._q(q)
+        if frames is None:
+            frames = self.link_poses(q)
+        N, S, D = q.shape[0], len(self.sphere_names), self.dof
+        centers = np.empty((N, S, 3))
+        jac = np.empty((N, S, 3, D))
+        K.spheres_kernel(frames, self.sphere_frame, self.sphere_local, self.sphere_moved_by,
+                         self.joint_frame, self.joint_axis, self.joint_type, centers, jac)
+        return centers, jac
+
+    def frame_jacobian(self, q, frame: int | None = None, frames: np.ndarray | None = None) -> np.ndarray:
+        """Geometric Jacobian (N, 6, D) of a frame's origin, rows (v; omega) in world axes."""
+        q = self._q(q)
+        f = self.tool_frame if frame is None else frame
+        if frames is None:
+            frames = self.link_poses(q)
+        out = np.empty((q.shape[0], 6, self.dof))
+        K.frame_jacobian_kernel(frames, f, np.ascontiguousarray(self.frame_moved_by[f]),
+                                self.joint_frame, self.joint_axis, self.joint_type, out)
+        return out
+
+    def tool_jacobian(self, q) -> np.ndarray:
+        """The tool frame's 6 x D geometric Jacobian, (N, 6, D)."""
+        return self.frame_jacobian(q)
+
+    def within_limits(self, q, tol: float = 1e-9) -> np.ndarray:
+        q = self._q(q)
+        return np.all((q >= self.lower - tol) & (q <= self.upper + tol), axis=-1)
+
+
+# --------------------------------------------------------------------------------------------
+# Loading
+
+
+def load_robot(name_or_path: str | Path) -> RobotModel:
+    """Load a shipped robot by name (``wam7``, ``herb``, ``arms``), a robot YAML file, or any
+    serial-chain URDF by path (then every movable joint forms one group ``arm`` whose tool frame
+    is the last link, with no spheres)."""
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml") and p.exists():
+        return _load_robot_yaml(p)
+    if p.suffix == ".urdf":
+        if not p.exists():
+            raise PregraspInputError(p, "<file>", "does not exist", "a path to a URDF file")
+        return _load_plain_urdf(p)
+    shipped = robots_dir() / f"{name_or_path}.yaml"
+    if shipped.exists():
+        return _load_robot_yaml(shipped)
+    raise PregraspInputError(
+        name_or_path, "robot", f"unknown robot {str(name_or_path)!r}",
+        "one of " + ", ".join(shipped_robots()) + ", or a path to a .urdf or robot .yaml file",
+    )
+
+
+def _parse_urdf(path: Path):
+    import yourdfpy
+
+    try:
+        urdf = yourdfpy.URDF.load(
+            str(path), build_scene_graph=False, build_collision_scene_graph=False,
+            load_meshes=False, load_collision_meshes=False,
+        )
+    except Exception as e:  # yourdfpy raises lxml / value errors of many kinds
+        raise PregraspInputError(path, "<file>", f"is not a readable URDF ({type(e).__name__}: {e})",
+                                 "a well-formed URDF robot description") from None
+    robot = urdf.robot
+    if not robot.links:
+        raise PregraspInputError(path, "robot", "has no links", "a URDF with at least one link")
+    joints: dict[str, Joint] = {}
+    for j in robot.joints:
+        if j.type not in JOINT_TYPES:
+            raise PregraspInputError(path, f"joint {j.name}.type", f"is {j.type!r}",
+                                     "fixed, revolute, continuous or prismatic")
+        origin = np.eye(4) if j.origin is None else np.asarray(j.origin, float)
+        axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, float)
+        if j.type != "fixed" and np.linalg.norm(axis) < 1e-12:
+            raise PregraspInputError(path, f"joint {j.name}.axis", "is zero", "a non-zero axis")
+        axis = axis / max(np.linalg.norm(axis), 1e-12)
+        lim = j.limit
+        if j.type == "continuous" or lim is None or lim.lower is None or lim.upper is None:
+            lo, hi = (-np.pi, np.pi) if j.type != "prismatic" else (-1.0, 1.0)
+        else:
+            lo, hi = float(lim.lower), float(lim.upper)
+        vel = float(lim.velocity) if lim is not None and lim.velocity else 1.0
+        eff = float(lim.effort) if lim is not None and lim.effort else np.inf
+        joints[j.name] = Joint(j.name, j.type, j.parent, j.child, origin, axis, lo, hi, vel, eff)
+    children = {j.child for j in joints.values()}
+    roots = [lk.name for lk in robot.links if lk.name not in children]
+    if len(roots) != 1:
+        raise PregraspInputError(path, "robot", f"has {len(roots)} root links {roots}",
+                                 "a single tree with exactly one root link")
+    geometry = []
+    for lk in robot.links:
+        for c in lk.collisions:
+            g = c.geometry
+            T = np.eye(4) if c.origin is None else np.asarray(c.origin, float)
+            if g.box is not None:
+                geometry.append(Geometry(lk.name, "box", tuple(map(float, g.box.size)), T))
+            elif g.cylinder is not None:
+                geometry.append(Geometry(lk.name, "cylinder", (float(g.cylinder.radius), float(g.cylinder.length)), T))
+            elif g.sphere is not None:
+                geometry.append(Geometry(lk.name, "sphere", (float(g.sphere.radius),), T))
+    parent_joint = {j.child: j.name for j in joints.values()}
+    return robot.name, roots[0], tuple(lk.name for lk in robot.links), joints, parent_joint, tuple(geometry)
+
+
+def _load_plain_urdf(path: Path) -> RobotModel:
+    name, root, links, joints, parent_joint, geometry = _parse_urdf(path)
+    movable = [j for j in joints.values() if j.type != "fixed"]
+    if not movable:
+        raise PregraspInputError(path, "robot", "has no movable joint", "a serial chain with joints")
+    # A serial chain: each movable joint is the ancestor of the next; the tool is the deepest link.
+    depth = {root: 0}
+    order = _topological_links(root, joints)
+    for lk in order[1:]:
+        depth[lk] = depth[joints[parent_joint[lk]].parent] + 1
+    tool = max(order, key=lambda lk: depth[lk])
+    home = np.clip(np.zeros(len(movable)), [j.lower for j in movable], [j.upper for j in movable])
+    group = GroupSpec("arm", tuple(j.name for j in movable), tool, home)
+    return RobotModel(name, path, root, links, joints, parent_joint, geometry, (), {"arm": group}, frozenset())
+
+
+def _topological_links(root: str, joints: dict[str, Joint]) -> list[str]:
+    kids: dict[str, list[str]] = {}
+    for j in joints.values():
+        kids.setdefault(j.parent, []).append(j.child)
+    order, stack = [], [root]
+    while stack:
+        lk = stack.pop(0)
+        order.append(lk)
+        stack.extend(kids.get(lk, []))
+    return order
+
+
+def _load_robot_yaml(path: Path) -> RobotModel:
+    doc = load_yaml(path)
+    doc.unknown_keys({"name", "urdf", "sphere_models", "groups", "self_collision_exclude"})
+    urdf_path = (path.parent / doc.string("urdf")).resolve()
+    if not urdf_path.exists():
+        raise doc.error("urdf", f"names {urdf_path}, which does not exist", "a URDF path relative to the robot file")
+    name, root, links, joints, parent_joint, geometry = _parse_urdf(urdf_path)
+    link_set = set(links)
+    spheres: list[Sphere] = []
+    exclude: set[frozenset] = set()
+    for sm in doc.nodes("sphere_models", []):
+        prefix = sm.string("prefix", "")
+        sfile = path.parent / sm.string("file")
+        sdoc = load_yaml(sfile)
+        for s in sdoc.nodes("spheres"):
+            link = prefix + s.string("link")
+            if link not in link_set:
+                raise s.error("link", f"{link!r} is not a link of {urdf_path.name}", "a link name of the URDF")
+            spheres.append(Sphere(prefix + s.string("name", s.string("link")), link,
+                                  np.array(s.vector("center", 3)), s.number("radius", positive=True)))
+        exclude |= _pairs(sdoc, "self_collision_exclude", prefix, link_set, urdf_path)
+    exclude |= _pairs(doc, "self_collision_exclude", "", link_set, urdf_path)
+    groups = {}
+    for gname, g in doc.mapping("groups").data.items():
+        gn = doc.mapping("groups").mapping(gname)
+        jn = gn.raw("joints")
+        if not isinstance(jn, list) or not jn:
+            raise gn.error("joints", f"is {jn!r}", "a non-empty list of joint names")
+        for j in jn:
+            if j not in joints or joints[j].type == "fixed":
+                raise gn.error("joints", f"{j!r} is not a movable joint of {urdf_path.name}", "movable joint names")
+        tool = gn.string("tool_frame")
+        if tool not in link_set:
+            raise gn.error("tool_frame", f"{tool!r} is not a link of {urdf_path.name}", "a link name")
+        home = np.array(gn.vector("home", len(jn)))
+        for i, j in enumerate(jn):
+            if not joints[j].lower - 1e-9 <= home[i] <= joints[j].upper + 1e-9:
+                raise gn.error(f"home[{i}]", f"is {home[i]:g}, outside {j}'s limits "
+                               f"[{joints[j].lower:g}, {joints[j].upper:g}]", "a value within the joint limits")
+        groups[gname] = GroupSpec(gname, tuple(jn), tool, home)
+    return RobotModel(doc.string("name", name), urdf_path, root, links, joints, parent_joint, geometry,
+                      tuple(spheres), groups, frozenset(exclude))
+
+
+def _pairs(doc: Node, key: str, prefix: str, links: set, urdf: Path) -> set[frozenset]:
+    out = set()
+    for i, pair in enumerate(doc.raw(key, [])):
+        if not (isinstance(pair, list) and len(pair) == 2):
+            raise doc.error(f"{key}[{i}]", f"is {pair!r}", "a pair [link_a, link_b]")
+        a, b = prefix + pair[0], prefix + pair[1]
+        for lk in (a, b):
+            if lk not in links:
+                raise doc.error(f"{key}[{i}]", f"{lk!r} is not a link of {urdf.name}", "link names")
+        out.add(frozenset((a, b)))
+    return out
+
+
+def _build_chain(model: RobotModel, g: GroupSpec) -> ArmChain:
+    joints = model.joints
+    order = _topological_links(model.root, joints)
+    home = model.home_positions()
+    # Links moved by the group: descendants of any group joint's child.
+    moved: set[str] = set()
+    for lk in order:
+        if lk == model.root:
+            continue
+        j = joints[model.parent_joint[lk]]
+        if j.name in g.joints or j.parent in moved:
+            moved.add(lk)
+    needed = set(moved)
+    for lk in list(moved):  # ancestors up to the root
+        while lk != model.root:
+            lk = joints[model.parent_joint[lk]].parent
+            needed.add(lk)
+    frames = [lk for lk in order if lk in needed]
+    index = {lk: i for i, lk in enumerate(frames)}
+    F, D = len(frames), len(g.joints)
+    parent = np.full(F, -1, np.int64)
+    origin = np.tile(np.eye(4), (F, 1, 1))
+    fjoint = np.full(F, -1, np.int64)
+    faxis = np.zeros((F, 3))
+    ftype = np.zeros(F, np.int64)
+    jframe = np.zeros(D, np.int64)
+    for f, lk in enumerate(frames):
+        if lk == model.root:
+            continue
+        j = joints[model.parent_joint[lk]]
+        parent[f] = index[j.parent]
+        origin[f] = j.origin
+        faxis[f] = j.axis
+        if j.name in g.joints:
+            d = g.joints.index(j.name)
+            fjoint[f], ftype[f], jframe[d] = d, JOINT_TYPES[j.type], f
+        elif j.type != "fixed":  # frozen at home: fold its motion into the origin
+            origin[f] = origin[f] @ _joint_motion(j, home[j.name])
+    moved_by = np.zeros((F, D), bool)
+    for f in range(F):
+        a = f
+        while a >= 0:
+            if fjoint[a] >= 0:
+                moved_by[f, fjoint[a]] = True
+            a = parent[a]
+    sph = [s for s in model.spheres if s.link in index]
+    sframe = np.array([index[s.link] for s in sph], np.int64)
+    pairs = [
+        (a, b)
+        for a in range(len(sph))
+        for b in range(a + 1, len(sph))
+        if sph[a].link != sph[b].link
+        and frozenset((sph[a].link, sph[b].link)) not in model.self_collision_exclude
+        and (moved_by[sframe[a]] != moved_by[sframe[b]]).any()  # relative motion is possible
+    ]
+    jl = [joints[n] for n in g.joints]
+    return ArmChain(
+        robot=model.name, group=g.name, joint_names=g.joints, frame_names=tuple(frames),
+        frame_parent=parent, frame_origin=origin, frame_joint=fjoint, frame_axis=faxis,
+        frame_type=ftype, joint_frame=jframe, joint_axis=np.ascontiguousarray(faxis[jframe]),
+        joint_type=np.ascontiguousarray(ftype[jframe]), frame_moved_by=moved_by,
+        sphere_names=tuple(s.name for s in sph), sphere_links=tuple(s.link for s in sph),
+        sphere_frame=sframe, sphere_local=np.array([s.center for s in sph]).reshape(-1, 3),
+        sphere_radius=np.array([s.radius for s in sph]), sphere_moved_by=moved_by[sframe],
+        self_pairs=np.array(pairs, np.int64).reshape(-1, 2), tool_frame=index[g.tool_frame],
+        lower=np.array([j.lower for j in jl]), upper=np.array([j.upper for j in jl]),
+        velocity=np.array([j.velocity for j in jl]), effort=np.array([j.effort for j in jl]),
+        home=g.home.copy(),
+    )
+
+
+def _joint_motion(j: Joint, value: float) -> np.ndarray:
+    T = np.eye(4)
+    if JOINT_TYPES[j.type] == 1:
+        u = j.axis
+        c, s = np.cos(value), np.sin(value)
+        ux = np.array([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
+        T[:3, :3] = c * np.eye(3) + s * ux + (1 - c) * np.outer(u, u)
+    elif JOINT_TYPES[j.type] == 2:
+        T[:3, 3] = j.axis * value
+    return T

@@ -1,0 +1,321 @@
+"""Scenes: YAML files describing the table, obstacles, bookshelf, object, robot and task.
+
+The schema is documented in ``docs/scenes.md``; every field error names the file and field.
+
+Frames: ``world`` (z up); the table frame ``T_world_table`` sits at the centre of the table top
+(z = 0 on the surface); obstacles are given in the table frame unless ``frame: world``; the
+bookshelf's boxes and slot in the shelf frame; object parts in the object frame, whose origin is
+the centre of the object's footprint on its support surface (so an object resting on the table
+has table-frame pose (x, y, 0) with yaw theta, and the start constraint (14) is h = 0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import PregraspInputError
+from ..geometry import make_transform, planar_to_transform
+from ..io import Node, load_yaml
+from ..robot.model import ArmChain, RobotModel, load_robot
+from .collision import Box, CollisionWorld, Cylinder
+
+STABILITY_MARGIN = 0.02  # m: the centre of mass must lie this far inside the table top
+
+
+def scenes_dir() -> Path:
+    return Path(str(resources.files("pregrasp") / "data" / "scenes"))
+
+
+def shipped_scenes() -> list[Path]:
+    return sorted(scenes_dir().glob("*.yaml"))
+
+
+@dataclass(frozen=True)
+class Table:
+    T_world_table: np.ndarray  # frame at the centre of the top surface
+    size: np.ndarray  # (lx, ly) of the top, m
+    thickness: float
+
+    @property
+    def height(self) -> float:
+        return float(self.T_world_table[2, 3])
+
+    def box(self) -> Box:
+        T = self.T_world_table @ make_transform((0, 0, -self.thickness / 2))
+        return Box("table", T, np.array([self.size[0], self.size[1], self.thickness]))
+
+    def contains_xy(self, xy: np.ndarray, margin: float = 0.0) -> np.ndarray:
+        """Whether table-frame points (..., 2) lie on the top, at least ``margin`` inside."""
+        xy = np.asarray(xy)
+        return np.all(np.abs(xy) <= self.size / 2 - margin, axis=-1)
+
+
+@dataclass(frozen=True)
+class Part:
+    """One rigid piece of the object, in the object frame."""
+
+    name: str
+    kind: str  # "box" | "cylinder"
+    T_object_part: np.ndarray
+    dims: tuple  # box: (lx, ly, lz); cylinder: (radius, length)
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    kind: str  # "book" | "drill"
+    parts: tuple[Part, ...]
+    mass: float  # kg
+    com: np.ndarray  # centre of mass in the object frame, m
+    mu_table: float
+    mu_finger: float
+    start: np.ndarray  # (x, y, theta) in the table frame
+    T_tool_object: np.ndarray  # grasp transform T_g of (13)
+    footprint: np.ndarray  # (lx, ly) of the support rectangle, centred at the object origin
+
+    def shapes(self, T_world_object: np.ndarray, prefix: str = "object") -> list:
+        out = []
+        for p in self.parts:
+            T = T_world_object @ p.T_object_part
+            name = f"{prefix}.{p.name}"
+            out.append(Box(name, T, np.array(p.dims)) if p.kind == "box" else Cylinder(name, T, *p.dims))
+        return out
+
+    def sample_points(self, T_world_object: np.ndarray, spacing: float = 0.01, shrink: float = 0.002) -> np.ndarray:
+        """Points filling the object (a grid in each part, pulled ``shrink`` inside), world frame."""
+        pts = []
+        for p in self.parts:
+            if p.kind == "box":
+                h = np.array(p.dims) / 2 - shrink
+            else:
+                r, L = p.dims
+                h = np.array([r - shrink, r - shrink, L / 2 - shrink])
+            axes = [np.linspace(-h[a], h[a], max(2, int(np.ceil(2 * h[a] / spacing)) + 1)) for a in range(3)]
+            g = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+            if p.kind == "cylinder":
+                g = g[np.hypot(g[:, 0], g[:, 1]) <= h[0]]
+            pts.append(g @ p.T_object_part[:3, :3].T + p.T_object_part[:3, 3])
+        P = np.concatenate(pts)
+        return P @ T_world_object[:3, :3].T + T_world_object[:3, 3]
+
+
+@dataclass(frozen=True)
+class Shelf:
+    T_world_shelf: np.ndarray
+    boxes: tuple[Box, ...]  # world frame
+    T_world_slot: np.ndarray  # goal pose of the object in the slot
+    slot_size: np.ndarray
+
+
+@dataclass(frozen=True)
+class Goal:
+    kind: str  # "shelf_slot" | "pose"
+    T_world_object: np.ndarray
+
+
+@dataclass(frozen=True)
+class Scene:
+    name: str
+    source: Path
+    description: str
+    robot: RobotModel
+    T_world_robot: np.ndarray
+    arm: str
+    start_q: np.ndarray
+    table: Table
+    obstacles: tuple[Box, ...]
+    shelf: Shelf | None
+    obj: ObjectSpec
+    goal: Goal
+    _cache: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def chain(self) -> ArmChain:
+        """The planning arm, placed at the robot's base pose."""
+        if "chain" not in self._cache:
+            self._cache["chain"] = self.robot.chain(self.arm).placed(self.T_world_robot)
+        return self._cache["chain"]
+
+    def static_boxes(self) -> list[Box]:
+        boxes = [self.table.box(), *self.obstacles]
+        if self.shelf is not None:
+            boxes += list(self.shelf.boxes)
+        return boxes
+
+    def collision_world(self, resolution: float = 0.01) -> CollisionWorld:
+        """The static world (table, obstacles, shelf): exact boxes, cached per resolution."""
+        key = ("world", resolution)
+        if key not in self._cache:
+            self._cache[key] = CollisionWorld(self.static_boxes(), resolution=resolution)
+        return self._cache[key]
+
+    def T_world_object(self, planar) -> np.ndarray:
+        """World pose of the object resting on the table at table-frame (x, y, theta)."""
+        return self.table.T_world_table @ planar_to_transform(*planar)
+
+    @property
+    def T_world_object_start(self) -> np.ndarray:
+        return self.T_world_object(self.obj.start)
+
+
+# ----------------------------------------------------------------------------------------------
+# Loading
+
+
+def resolve_scene_path(name_or_path: str | Path) -> Path:
+    p = Path(name_or_path)
+    if p.suffix in (".yaml", ".yml"):
+        if not p.exists():
+            raise PregraspInputError(p, "<file>", "does not exist", "a path to a scene YAML file")
+        return p
+    shipped = scenes_dir() / f"{name_or_path}.yaml"
+    if shipped.exists():
+        return shipped
+    names = ", ".join(s.stem for s in shipped_scenes())
+    raise PregraspInputError(name_or_path, "scene", f"no shipped scene is called {str(name_or_path)!r}",
+                             f"one of {names}, or a path to a .yaml file")
+
+
+def load_scene(name_or_path: str | Path) -> Scene:
+    """Load and validate a scene by shipped name (``book_01``) or by path."""
+    path = resolve_scene_path(name_or_path)
+    doc = load_yaml(path)
+    doc.unknown_keys({"name", "description", "robot", "table", "obstacles", "bookshelf", "object", "task"})
+
+    rn = doc.mapping("robot")
+    rn.unknown_keys({"name", "base", "arm", "start"})
+    rname = rn.string("name")
+    rpath = Path(rname)
+    if rpath.suffix in (".yaml", ".yml", ".urdf") and not rpath.is_absolute():
+        rname = str(path.parent / rpath)
+    try:
+        robot = load_robot(rname)
+    except PregraspInputError as e:
+        if e.field == "robot":
+            raise rn.error("name", e.problem, e.expected) from None
+        raise PregraspInputError(path, f"robot.name -> {e.source}: {e.field}", e.problem, e.expected) from None
+    T_world_robot = _pose(rn, "base", optional=True)
+    arm = rn.string("arm", next(iter(robot.groups)))
+    if arm not in robot.groups:
+        raise rn.error("arm", f"{arm!r} is not an arm group of {robot.name}", "one of " + ", ".join(robot.groups))
+    chain = robot.chain(arm)
+    start = rn.raw("start", "home")
+    if start == "home":
+        start_q = chain.home.copy()
+    else:
+        start_q = np.array(rn.vector("start", chain.dof))
+        bad = np.flatnonzero((start_q < chain.lower - 1e-9) | (start_q > chain.upper + 1e-9))
+        if len(bad):
+            i = int(bad[0])
+            raise rn.error(f"start[{i}]", f"is {start_q[i]:g}, outside {chain.joint_names[i]}'s limits",
+                           f"a value in [{chain.lower[i]:g}, {chain.upper[i]:g}]")
+
+    tn = doc.mapping("table")
+    tn.unknown_keys({"center", "yaw", "size", "height", "thickness"})
+    cx, cy = tn.vector("center", 2)
+    height = tn.number("height", positive=True)
+    T_world_table = make_transform((cx, cy, height), (0, 0, tn.number("yaw", 0.0)))
+    table = Table(T_world_table, np.array(tn.vector("size", 2, positive=True)),
+                  tn.number("thickness", 0.04, positive=True))
+
+    obstacles = tuple(_box(o, f"obstacle {i}", T_world_table, allow_frame=True)
+                      for i, o in enumerate(doc.nodes("obstacles", [])))
+
+    shelf = None
+    if doc.has("bookshelf"):
+        sn = doc.mapping("bookshelf")
+        sn.unknown_keys({"pose", "boxes", "slot"})
+        T_ws = _pose(sn, "pose")
+        boxes = tuple(_box(b, f"shelf {i}", T_ws) for i, b in enumerate(sn.nodes("boxes")))
+        slot = sn.mapping("slot")
+        slot.unknown_keys({"pose", "size"})
+        shelf = Shelf(T_ws, boxes, T_ws @ _pose(slot, "pose"), np.array(slot.vector("size", 3, positive=True)))
+
+    obj = _object(doc.mapping("object"))
+    goal = _goal(doc.mapping("task"), shelf)
+    scene = Scene(doc.string("name", path.stem), path, doc.string("description", ""), robot,
+                  T_world_robot, arm, start_q, table, obstacles, shelf, obj, goal)
+    _validate_object(scene, doc)
+    return scene
+
+
+def _pose(node: Node, key: str, optional: bool = False) -> np.ndarray:
+    if optional and not node.has(key):
+        return np.eye(4)
+    p = node.mapping(key)
+    p.unknown_keys({"xyz", "rpy"})
+    return make_transform(p.vector("xyz", 3, [0.0, 0.0, 0.0]), p.vector("rpy", 3, [0.0, 0.0, 0.0]))
+
+
+def _box(node: Node, default_name: str, T_world_frame: np.ndarray, allow_frame: bool = False) -> Box:
+    node.unknown_keys({"name", "size", "pose", "frame"} if allow_frame else {"name", "size", "pose"})
+    T = T_world_frame
+    if allow_frame and node.string("frame", "table", choices=("table", "world")) == "world":
+        T = np.eye(4)
+    return Box(node.string("name", default_name), T @ _pose(node, "pose"), np.array(node.vector("size", 3, positive=True)))
+
+
+def _object(on: Node) -> ObjectSpec:
+    on.unknown_keys({"type", "size", "parts", "mass", "com", "mu_table", "mu_finger", "start", "grasp", "footprint"})
+    kind = on.string("type", choices=("book", "drill"))
+    if kind == "book":
+        size = on.vector("size", 3, positive=True)
+        parts = (Part("book", "box", make_transform((0, 0, size[2] / 2)), tuple(size)),)
+        com = np.array([0.0, 0.0, size[2] / 2])
+        footprint = np.array(size[:2])
+    else:
+        parts = []
+        for i, pn in enumerate(on.nodes("parts")):
+            pn.unknown_keys({"name", "type", "size", "radius", "length", "pose"})
+            pk = pn.string("type", choices=("box", "cylinder"))
+            dims = tuple(pn.vector("size", 3, positive=True)) if pk == "box" else (
+                pn.number("radius", positive=True), pn.number("length", positive=True))
+            parts.append(Part(pn.string("name", f"part{i}"), pk, _pose(pn, "pose"), dims))
+        parts = tuple(parts)
+        com = np.array(on.vector("com", 3))
+        footprint = np.array(on.vector("footprint", 2, positive=True))
+    start = np.array(on.vector("start", 3))
+    return ObjectSpec(kind, parts, on.number("mass", positive=True), com, on.number("mu_table", positive=True),
+                      on.number("mu_finger", positive=True), start, _pose(on, "grasp"), footprint)
+
+
+def _goal(tn: Node, shelf: Shelf | None) -> Goal:
+    tn.unknown_keys({"goal", "pose"})
+    kind = tn.string("goal", choices=("shelf_slot", "pose"))
+    if kind == "shelf_slot":
+        if shelf is None:
+            raise tn.error("goal", "is 'shelf_slot' but the scene has no bookshelf", "a bookshelf section, or goal: pose")
+        return Goal(kind, shelf.T_world_slot)
+    return Goal(kind, _pose(tn, "pose"))
+
+
+def _validate_object(scene: Scene, doc: Node) -> None:
+    on = doc.mapping("object")
+    x, y, th = scene.obj.start
+    c, s = np.cos(th), np.sin(th)
+    com_xy = np.array([x, y]) + np.array([[c, -s], [s, c]]) @ scene.obj.com[:2]
+    if not scene.table.contains_xy(com_xy, STABILITY_MARGIN):
+        raise on.error("start", f"puts the object's centre of mass at table ({com_xy[0]:.3f}, {com_xy[1]:.3f}) m, "
+                       f"off the {scene.table.size[0]:g} x {scene.table.size[1]:g} m table top",
+                       f"a pose with the centre of mass at least {STABILITY_MARGIN} m inside the top")
+    others = [*scene.obstacles] + (list(scene.shelf.boxes) if scene.shelf else [])
+    if others:
+        pts = scene.obj.sample_points(scene.T_world_object_start)
+        world = CollisionWorld(others)
+        d, _ = world.distance(pts)
+        if d.min() < 0:
+            hit = int(np.argmin(d))
+            name = _deepest_box(others, pts[hit])
+            raise on.error("start", f"puts the object inside {name} (penetration {-d.min() * 100:.1f} cm)",
+                           "a start pose clear of every obstacle")
+
+
+def _deepest_box(boxes: list[Box], p: np.ndarray) -> str:
+    best, name = np.inf, boxes[0].name
+    for b in boxes:
+        d, _ = CollisionWorld([b]).distance(p[None])
+        if d[0] < best:
+            best, name = d[0], b.name
+    return name

@@ -1,0 +1,1 @@
+"""Figures (matplotlib, Agg backend): scene top views, cost fields, plans."""

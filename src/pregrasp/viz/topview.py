@@ -1,0 +1,86 @@
+"""Top views of scenes: table, obstacles, shelf, object and robot base, in world x-y."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.patches import Circle, Polygon  # noqa: E402
+
+from ..scene.collision import Box, Cylinder  # noqa: E402
+from ..scene.scene import Scene  # noqa: E402
+
+
+def box_outline(T: np.ndarray, size) -> np.ndarray:
+    """World x-y corners (4, 2) of a box's footprint (its top-view projection for upright boxes)."""
+    hx, hy = size[0] / 2, size[1] / 2
+    local = np.array([[-hx, -hy, 0], [hx, -hy, 0], [hx, hy, 0], [-hx, hy, 0]])
+    return (local @ T[:3, :3].T + T[:3, 3])[:, :2]
+
+
+def _shape_outline(s) -> np.ndarray:
+    if isinstance(s, Box):
+        # project all 8 corners and take the hull-ordered rectangle of the top view
+        h = s.size / 2
+        c = np.array([[x, y, z] for x in (-h[0], h[0]) for y in (-h[1], h[1]) for z in (-h[2], h[2])])
+        pts = (c @ s.T_world_box[:3, :3].T + s.T_world_box[:3, 3])[:, :2]
+    else:
+        t = np.linspace(0, 2 * np.pi, 24)
+        ring = np.stack([s.radius * np.cos(t), s.radius * np.sin(t), np.zeros_like(t)], 1)
+        pts = np.concatenate([ring + [0, 0, z] for z in (-s.length / 2, s.length / 2)])
+        pts = (pts @ s.T_world_cyl[:3, :3].T + s.T_world_cyl[:3, 3])[:, :2]
+    return _hull(pts)
+
+
+def _hull(p: np.ndarray) -> np.ndarray:
+    from scipy.spatial import ConvexHull
+
+    return p[ConvexHull(p).vertices]
+
+
+def draw_scene(ax, scene: Scene, object_pose=None, show_start: bool = True) -> None:
+    """Draw a scene's top view on ``ax`` (world metres)."""
+    tb = scene.table.box()
+    ax.add_patch(Polygon(box_outline(tb.T_world_box, tb.size), closed=True, fc="#e8dcc4", ec="#8a7550", lw=1.5, zorder=1))
+    for o in scene.obstacles:
+        ax.add_patch(Polygon(_shape_outline(o), closed=True, fc="#5b7fbf", ec="#2d4d8a", alpha=0.9, zorder=3))
+    if scene.shelf is not None:
+        for b in scene.shelf.boxes:
+            ax.add_patch(Polygon(_shape_outline(b), closed=True, fc="#b08a5a", ec="#6b5030", alpha=0.5, zorder=2))
+        slot = scene.shelf.T_world_slot
+        ax.plot(*slot[:2, 3], marker="*", ms=12, color="#d62728", zorder=6, label="goal slot")
+    if show_start:
+        for s in scene.obj.shapes(scene.T_world_object_start):
+            ax.add_patch(Polygon(_shape_outline(s), closed=True, fc="#3fae49", ec="#1f6b27", alpha=0.9, zorder=4))
+    if object_pose is not None:
+        for s in scene.obj.shapes(scene.T_world_object(object_pose)):
+            ax.add_patch(Polygon(_shape_outline(s), closed=True, fc="none", ec="#1f6b27", ls="--", lw=1.5, zorder=5))
+    base = scene.T_world_robot[:3, 3]
+    ax.add_patch(Circle(base[:2], 0.2, fc="#cccccc", ec="#555555", zorder=2))
+    yaw = np.arctan2(scene.T_world_robot[1, 0], scene.T_world_robot[0, 0])
+    ax.arrow(base[0], base[1], 0.15 * np.cos(yaw), 0.15 * np.sin(yaw), width=0.01, color="#555555", zorder=3)
+    chain = scene.chain()
+    sh = chain.link_poses(scene.start_q)[0, :, :3, 3]
+    ax.plot(sh[:, 0], sh[:, 1], "-o", color="#444444", ms=2, lw=1, zorder=6, label=f"{chain.group} at start")
+    ax.set_aspect("equal")
+    ax.set_xlabel("world x (m)")
+    ax.set_ylabel("world y (m)")
+
+
+def scene_figure(scene: Scene, path: str | Path) -> Path:
+    fig, ax = plt.subplots(figsize=(6, 6))
+    draw_scene(ax, scene)
+    ax.autoscale_view()
+    ax.set_title(f"{scene.name}: {scene.description}", fontsize=8, wrap=True)
+    ax.legend(loc="upper left", fontsize=7)
+    ax.relim()
+    ax.autoscale()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return path
