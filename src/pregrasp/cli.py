@@ -19,7 +19,9 @@ def _cmd_scenes_list(args) -> int:
 
     for p in shipped_scenes():
         s = load_scene(p)
-        print(f"{s.name}\t{s.obj.kind}\t{s.robot.name}/{s.arm}\t{len(s.obstacles)} obstacles\t{s.description}")
+        print(
+            f"{s.name}\t{s.obj.kind}\t{s.robot.name}/{s.arm}\t{len(s.obstacles)} obstacles\t{s.description}"
+        )
     return 0
 
 
@@ -29,12 +31,18 @@ def _cmd_scenes_show(args) -> int:
     s = load_scene(args.scene)
     t = Table(title=f"scene {s.name}  ({s.source})", show_header=False)
     t.add_row("description", s.description)
-    t.add_row("robot", f"{s.robot.name}, arm {s.arm}, {s.chain().dof} joints, {len(s.chain().sphere_names)} spheres")
+    t.add_row(
+        "robot",
+        f"{s.robot.name}, arm {s.arm}, {s.chain().dof} joints, {len(s.chain().sphere_names)} spheres",
+    )
     t.add_row("table", f"{s.table.size[0]:g} x {s.table.size[1]:g} m top at z = {s.table.height:g} m")
     t.add_row("obstacles", ", ".join(o.name for o in s.obstacles) or "none")
     t.add_row("bookshelf", "yes" if s.shelf is not None else "no")
     x, y, th = s.obj.start
-    t.add_row("object", f"{s.obj.kind}, {s.obj.mass:g} kg, start (x, y, theta) = ({x:g} m, {y:g} m, {th:g} rad)")
+    t.add_row(
+        "object",
+        f"{s.obj.kind}, {s.obj.mass:g} kg, start (x, y, theta) = ({x:g} m, {y:g} m, {th:g} rad)",
+    )
     t.add_row("goal", s.goal.kind)
     console.print(t)
     console.print("[green]valid[/green]")
@@ -58,10 +66,14 @@ def _cmd_demo(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="pregrasp", description="Pregrasp manipulation as trajectory optimization.")
+    p = argparse.ArgumentParser(
+        prog="pregrasp", description="Pregrasp manipulation as trajectory optimization."
+    )
     sub = p.add_subparsers(dest="command", required=True)
 
-    sc = sub.add_parser("scenes", help="list or inspect scenes").add_subparsers(dest="scenes_cmd", required=True)
+    sc = sub.add_parser("scenes", help="list or inspect scenes").add_subparsers(
+        dest="scenes_cmd", required=True
+    )
     sc.add_parser("list", help="one shipped scene a line, name first").set_defaults(func=_cmd_scenes_list)
     show = sc.add_parser("show", help="validate a scene and draw its top view")
     show.add_argument("scene", help="a shipped scene's name or a path to a scene YAML file")

@@ -24,7 +24,9 @@ def load_yaml(path: str | Path) -> Node:
     try:
         text = path.read_text()
     except OSError as e:
-        raise PregraspInputError(path, "<file>", f"cannot be read ({e.strerror})", "a readable YAML file") from None
+        raise PregraspInputError(
+            path, "<file>", f"cannot be read ({e.strerror})", "a readable YAML file"
+        ) from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as e:
@@ -91,8 +93,9 @@ class Node:
         v = self.raw(key, default)
         return _check_number(self, key, v, positive, nonnegative)
 
-    def vector(self, key: str, n: int | None, default: Any = _MISSING, positive=False,
-               nonnegative=False) -> list[float]:
+    def vector(
+        self, key: str, n: int | None, default: Any = _MISSING, positive=False, nonnegative=False
+    ) -> list[float]:
         v = self.raw(key, default)
         what = f"a list of {n} numbers" if n else "a list of numbers"
         if not isinstance(v, list | tuple) or (n is not None and len(v) != n):

@@ -79,8 +79,9 @@ def _joint_axes(frames, n, joint_frame, joint_axis, z, p):
 
 
 @njit(cache=True)
-def spheres_kernel(frames, sphere_frame, sphere_local, moved_by, joint_frame, joint_axis,
-                   joint_type, centers, jac):
+def spheres_kernel(
+    frames, sphere_frame, sphere_local, moved_by, joint_frame, joint_axis, joint_type, centers, jac
+):
     """Sphere centres (N, S, 3) and their positional Jacobians (N, S, 3, D), world frame."""
     N = frames.shape[0]
     S = sphere_frame.shape[0]

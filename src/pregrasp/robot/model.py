@@ -153,7 +153,9 @@ class ArmChain:
             return self.frame_names.index(name)
         except ValueError:
             raise PregraspInputError(
-                self.robot, "frame", f"{name!r} is not a link of group {self.group!r}",
+                self.robot,
+                "frame",
+                f"{name!r} is not a link of group {self.group!r}",
                 "one of " + ", ".join(self.frame_names),
             ) from None
 
@@ -170,8 +172,16 @@ class ArmChain:
         """World poses of every chain frame, (N, F, 4, 4) for q of shape (N, D)."""
         q = self._q(q)
         out = np.empty((q.shape[0], len(self.frame_names), 4, 4))
-        K.fk_kernel(q, self.T_world_root, self.frame_parent, self.frame_origin, self.frame_joint,
-                    self.frame_axis, self.frame_type, out)
+        K.fk_kernel(
+            q,
+            self.T_world_root,
+            self.frame_parent,
+            self.frame_origin,
+            self.frame_joint,
+            self.frame_axis,
+            self.frame_type,
+            out,
+        )
         return out
 
     def tool_pose(self, q) -> np.ndarray:
@@ -186,8 +196,17 @@ class ArmChain:
         N, S, D = q.shape[0], len(self.sphere_names), self.dof
         centers = np.empty((N, S, 3))
         jac = np.empty((N, S, 3, D))
-        K.spheres_kernel(frames, self.sphere_frame, self.sphere_local, self.sphere_moved_by,
-                         self.joint_frame, self.joint_axis, self.joint_type, centers, jac)
+        K.spheres_kernel(
+            frames,
+            self.sphere_frame,
+            self.sphere_local,
+            self.sphere_moved_by,
+            self.joint_frame,
+            self.joint_axis,
+            self.joint_type,
+            centers,
+            jac,
+        )
         return centers, jac
 
     def frame_jacobian(self, q, frame: int | None = None, frames: np.ndarray | None = None) -> np.ndarray:
@@ -197,8 +216,15 @@ class ArmChain:
         if frames is None:
             frames = self.link_poses(q)
         out = np.empty((q.shape[0], 6, self.dof))
-        K.frame_jacobian_kernel(frames, f, np.ascontiguousarray(self.frame_moved_by[f]),
-                                self.joint_frame, self.joint_axis, self.joint_type, out)
+        K.frame_jacobian_kernel(
+            frames,
+            f,
+            np.ascontiguousarray(self.frame_moved_by[f]),
+            self.joint_frame,
+            self.joint_axis,
+            self.joint_type,
+            out,
+        )
         return out
 
     def tool_jacobian(self, q) -> np.ndarray:
@@ -229,30 +255,50 @@ def load_robot(name_or_path: str | Path) -> RobotModel:
     if shipped.exists():
         return _load_robot_yaml(shipped)
     raise PregraspInputError(
-        name_or_path, "robot", f"unknown robot {str(name_or_path)!r}",
+        name_or_path,
+        "robot",
+        f"unknown robot {str(name_or_path)!r}",
         "one of " + ", ".join(shipped_robots()) + ", or a path to a .urdf or robot .yaml file",
     )
 
 
 def _parse_urdf(path: Path):
     import yourdfpy
+    from lxml import etree
 
+    try:  # yourdfpy silently recovers from broken XML: insist on well-formed input first
+        etree.parse(str(path), etree.XMLParser(recover=False))
+    except (OSError, etree.XMLSyntaxError) as e:
+        raise PregraspInputError(
+            path, "<file>", f"is not a readable URDF ({e})", "a well-formed URDF robot description"
+        ) from None
     try:
         urdf = yourdfpy.URDF.load(
-            str(path), build_scene_graph=False, build_collision_scene_graph=False,
-            load_meshes=False, load_collision_meshes=False,
+            str(path),
+            build_scene_graph=False,
+            build_collision_scene_graph=False,
+            load_meshes=False,
+            load_collision_meshes=False,
         )
     except Exception as e:  # yourdfpy raises lxml / value errors of many kinds
-        raise PregraspInputError(path, "<file>", f"is not a readable URDF ({type(e).__name__}: {e})",
-                                 "a well-formed URDF robot description") from None
+        raise PregraspInputError(
+            path,
+            "<file>",
+            f"is not a readable URDF ({type(e).__name__}: {e})",
+            "a well-formed URDF robot description",
+        ) from None
     robot = urdf.robot
     if not robot.links:
         raise PregraspInputError(path, "robot", "has no links", "a URDF with at least one link")
     joints: dict[str, Joint] = {}
     for j in robot.joints:
         if j.type not in JOINT_TYPES:
-            raise PregraspInputError(path, f"joint {j.name}.type", f"is {j.type!r}",
-                                     "fixed, revolute, continuous or prismatic")
+            raise PregraspInputError(
+                path,
+                f"joint {j.name}.type",
+                f"is {j.type!r}",
+                "fixed, revolute, continuous or prismatic",
+            )
         origin = np.eye(4) if j.origin is None else np.asarray(j.origin, float)
         axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, float)
         if j.type != "fixed" and np.linalg.norm(axis) < 1e-12:
@@ -269,8 +315,12 @@ def _parse_urdf(path: Path):
     children = {j.child for j in joints.values()}
     roots = [lk.name for lk in robot.links if lk.name not in children]
     if len(roots) != 1:
-        raise PregraspInputError(path, "robot", f"has {len(roots)} root links {roots}",
-                                 "a single tree with exactly one root link")
+        raise PregraspInputError(
+            path,
+            "robot",
+            f"has {len(roots)} root links {roots}",
+            "a single tree with exactly one root link",
+        )
     geometry = []
     for lk in robot.links:
         for c in lk.collisions:
@@ -279,11 +329,20 @@ def _parse_urdf(path: Path):
             if g.box is not None:
                 geometry.append(Geometry(lk.name, "box", tuple(map(float, g.box.size)), T))
             elif g.cylinder is not None:
-                geometry.append(Geometry(lk.name, "cylinder", (float(g.cylinder.radius), float(g.cylinder.length)), T))
+                geometry.append(
+                    Geometry(lk.name, "cylinder", (float(g.cylinder.radius), float(g.cylinder.length)), T)
+                )
             elif g.sphere is not None:
                 geometry.append(Geometry(lk.name, "sphere", (float(g.sphere.radius),), T))
     parent_joint = {j.child: j.name for j in joints.values()}
-    return robot.name, roots[0], tuple(lk.name for lk in robot.links), joints, parent_joint, tuple(geometry)
+    return (
+        robot.name,
+        roots[0],
+        tuple(lk.name for lk in robot.links),
+        joints,
+        parent_joint,
+        tuple(geometry),
+    )
 
 
 def _load_plain_urdf(path: Path) -> RobotModel:
@@ -299,7 +358,9 @@ def _load_plain_urdf(path: Path) -> RobotModel:
     tool = max(order, key=lambda lk: depth[lk])
     home = np.clip(np.zeros(len(movable)), [j.lower for j in movable], [j.upper for j in movable])
     group = GroupSpec("arm", tuple(j.name for j in movable), tool, home)
-    return RobotModel(name, path, root, links, joints, parent_joint, geometry, (), {"arm": group}, frozenset())
+    return RobotModel(
+        name, path, root, links, joints, parent_joint, geometry, (), {"arm": group}, frozenset()
+    )
 
 
 def _topological_links(root: str, joints: dict[str, Joint]) -> list[str]:
@@ -319,7 +380,11 @@ def _load_robot_yaml(path: Path) -> RobotModel:
     doc.unknown_keys({"name", "urdf", "sphere_models", "groups", "self_collision_exclude"})
     urdf_path = (path.parent / doc.string("urdf")).resolve()
     if not urdf_path.exists():
-        raise doc.error("urdf", f"names {urdf_path}, which does not exist", "a URDF path relative to the robot file")
+        raise doc.error(
+            "urdf",
+            f"names {urdf_path}, which does not exist",
+            "a URDF path relative to the robot file",
+        )
     name, root, links, joints, parent_joint, geometry = _parse_urdf(urdf_path)
     link_set = set(links)
     spheres: list[Sphere] = []
@@ -331,31 +396,57 @@ def _load_robot_yaml(path: Path) -> RobotModel:
         for s in sdoc.nodes("spheres"):
             link = prefix + s.string("link")
             if link not in link_set:
-                raise s.error("link", f"{link!r} is not a link of {urdf_path.name}", "a link name of the URDF")
-            spheres.append(Sphere(prefix + s.string("name", s.string("link")), link,
-                                  np.array(s.vector("center", 3)), s.number("radius", positive=True)))
+                raise s.error(
+                    "link", f"{link!r} is not a link of {urdf_path.name}", "a link name of the URDF"
+                )
+            spheres.append(
+                Sphere(
+                    prefix + s.string("name", s.string("link")),
+                    link,
+                    np.array(s.vector("center", 3)),
+                    s.number("radius", positive=True),
+                )
+            )
         exclude |= _pairs(sdoc, "self_collision_exclude", prefix, link_set, urdf_path)
     exclude |= _pairs(doc, "self_collision_exclude", "", link_set, urdf_path)
     groups = {}
-    for gname, g in doc.mapping("groups").data.items():
-        gn = doc.mapping("groups").mapping(gname)
+    gnodes = doc.mapping("groups")
+    for gname in gnodes.data:
+        gn = gnodes.mapping(gname)
         jn = gn.raw("joints")
         if not isinstance(jn, list) or not jn:
             raise gn.error("joints", f"is {jn!r}", "a non-empty list of joint names")
         for j in jn:
             if j not in joints or joints[j].type == "fixed":
-                raise gn.error("joints", f"{j!r} is not a movable joint of {urdf_path.name}", "movable joint names")
+                raise gn.error(
+                    "joints",
+                    f"{j!r} is not a movable joint of {urdf_path.name}",
+                    "movable joint names",
+                )
         tool = gn.string("tool_frame")
         if tool not in link_set:
             raise gn.error("tool_frame", f"{tool!r} is not a link of {urdf_path.name}", "a link name")
         home = np.array(gn.vector("home", len(jn)))
         for i, j in enumerate(jn):
             if not joints[j].lower - 1e-9 <= home[i] <= joints[j].upper + 1e-9:
-                raise gn.error(f"home[{i}]", f"is {home[i]:g}, outside {j}'s limits "
-                               f"[{joints[j].lower:g}, {joints[j].upper:g}]", "a value within the joint limits")
+                raise gn.error(
+                    f"home[{i}]",
+                    f"is {home[i]:g}, outside {j}'s limits [{joints[j].lower:g}, {joints[j].upper:g}]",
+                    "a value within the joint limits",
+                )
         groups[gname] = GroupSpec(gname, tuple(jn), tool, home)
-    return RobotModel(doc.string("name", name), urdf_path, root, links, joints, parent_joint, geometry,
-                      tuple(spheres), groups, frozenset(exclude))
+    return RobotModel(
+        doc.string("name", name),
+        urdf_path,
+        root,
+        links,
+        joints,
+        parent_joint,
+        geometry,
+        tuple(spheres),
+        groups,
+        frozenset(exclude),
+    )
 
 
 def _pairs(doc: Node, key: str, prefix: str, links: set, urdf: Path) -> set[frozenset]:
@@ -428,16 +519,31 @@ def _build_chain(model: RobotModel, g: GroupSpec) -> ArmChain:
     ]
     jl = [joints[n] for n in g.joints]
     return ArmChain(
-        robot=model.name, group=g.name, joint_names=g.joints, frame_names=tuple(frames),
-        frame_parent=parent, frame_origin=origin, frame_joint=fjoint, frame_axis=faxis,
-        frame_type=ftype, joint_frame=jframe, joint_axis=np.ascontiguousarray(faxis[jframe]),
-        joint_type=np.ascontiguousarray(ftype[jframe]), frame_moved_by=moved_by,
-        sphere_names=tuple(s.name for s in sph), sphere_links=tuple(s.link for s in sph),
-        sphere_frame=sframe, sphere_local=np.array([s.center for s in sph]).reshape(-1, 3),
-        sphere_radius=np.array([s.radius for s in sph]), sphere_moved_by=moved_by[sframe],
-        self_pairs=np.array(pairs, np.int64).reshape(-1, 2), tool_frame=index[g.tool_frame],
-        lower=np.array([j.lower for j in jl]), upper=np.array([j.upper for j in jl]),
-        velocity=np.array([j.velocity for j in jl]), effort=np.array([j.effort for j in jl]),
+        robot=model.name,
+        group=g.name,
+        joint_names=g.joints,
+        frame_names=tuple(frames),
+        frame_parent=parent,
+        frame_origin=origin,
+        frame_joint=fjoint,
+        frame_axis=faxis,
+        frame_type=ftype,
+        joint_frame=jframe,
+        joint_axis=np.ascontiguousarray(faxis[jframe]),
+        joint_type=np.ascontiguousarray(ftype[jframe]),
+        frame_moved_by=moved_by,
+        sphere_names=tuple(s.name for s in sph),
+        sphere_links=tuple(s.link for s in sph),
+        sphere_frame=sframe,
+        sphere_local=np.array([s.center for s in sph]).reshape(-1, 3),
+        sphere_radius=np.array([s.radius for s in sph]),
+        sphere_moved_by=moved_by[sframe],
+        self_pairs=np.array(pairs, np.int64).reshape(-1, 2),
+        tool_frame=index[g.tool_frame],
+        lower=np.array([j.lower for j in jl]),
+        upper=np.array([j.upper for j in jl]),
+        velocity=np.array([j.velocity for j in jl]),
+        effort=np.array([j.effort for j in jl]),
         home=g.home.copy(),
     )
 

@@ -3,4 +3,13 @@
 from .collision import Box, CollisionWorld, Cylinder, VoxelField, self_distances
 from .scene import Scene, load_scene, shipped_scenes
 
-__all__ = ["Box", "CollisionWorld", "Cylinder", "Scene", "VoxelField", "load_scene", "self_distances", "shipped_scenes"]
+__all__ = [
+    "Box",
+    "CollisionWorld",
+    "Cylinder",
+    "Scene",
+    "VoxelField",
+    "load_scene",
+    "self_distances",
+    "shipped_scenes",
+]

@@ -17,74 +17,93 @@ from scipy import ndimage
 BIG = 1e3  # distance reported when the world is empty
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _box_eval(R, t, h, b, px, py, pz, out):
+    """Exact signed distance of one point to box b; out = (d, gx, gy, gz) in world axes."""
+    dx = px - t[b, 0]
+    dy = py - t[b, 1]
+    dz = pz - t[b, 2]
+    lx = R[b, 0, 0] * dx + R[b, 1, 0] * dy + R[b, 2, 0] * dz
+    ly = R[b, 0, 1] * dx + R[b, 1, 1] * dy + R[b, 2, 1] * dz
+    lz = R[b, 0, 2] * dx + R[b, 1, 2] * dy + R[b, 2, 2] * dz
+    sx = 1.0 if lx >= 0.0 else -1.0
+    sy = 1.0 if ly >= 0.0 else -1.0
+    sz = 1.0 if lz >= 0.0 else -1.0
+    qx = abs(lx) - h[b, 0]
+    qy = abs(ly) - h[b, 1]
+    qz = abs(lz) - h[b, 2]
+    ox = qx if qx > 0.0 else 0.0
+    oy = qy if qy > 0.0 else 0.0
+    oz = qz if qz > 0.0 else 0.0
+    o2 = ox * ox + oy * oy + oz * oz
+    if o2 > 0.0:  # outside: distance to the nearest surface point
+        d = np.sqrt(o2)
+        inv = 1.0 / d
+        glx = sx * ox * inv
+        gly = sy * oy * inv
+        glz = sz * oz * inv
+    elif qx >= qy and qx >= qz:  # inside: distance to the nearest face (negative)
+        d = qx
+        glx, gly, glz = sx, 0.0, 0.0
+    elif qy >= qz:
+        d = qy
+        glx, gly, glz = 0.0, sy, 0.0
+    else:
+        d = qz
+        glx, gly, glz = 0.0, 0.0, sz
+    out[0] = d
+    out[1] = R[b, 0, 0] * glx + R[b, 0, 1] * gly + R[b, 0, 2] * glz
+    out[2] = R[b, 1, 0] * glx + R[b, 1, 1] * gly + R[b, 1, 2] * glz
+    out[3] = R[b, 2, 0] * glx + R[b, 2, 1] * gly + R[b, 2, 2] * glz
+
+
+@njit(cache=True, fastmath=True)
 def box_sdf_kernel(points, R, t, h, d_out, g_out):
     """Signed distance (P,) and world gradient (P, 3) of points (P, 3) to the union of B boxes.
 
     Box b: centre t[b], axes R[b] (columns), half extents h[b]. Exact inside and outside.
+    Two passes: a branch-free, box-major pass (which the compiler vectorizes) finds each point's
+    nearest box; the gradient is then evaluated for that box only.
     """
     P = points.shape[0]
     B = R.shape[0]
+    xs = np.ascontiguousarray(points[:, 0])
+    ys = np.ascontiguousarray(points[:, 1])
+    zs = np.ascontiguousarray(points[:, 2])
+    arg = np.zeros(P, np.int64)
     for i in range(P):
-        px = points[i, 0]
-        py = points[i, 1]
-        pz = points[i, 2]
-        best = BIG
-        gx = 0.0
-        gy = 0.0
-        gz = 1.0
-        for b in range(B):
-            dx = px - t[b, 0]
-            dy = py - t[b, 1]
-            dz = pz - t[b, 2]
-            # local coordinates: R^T (p - t)
-            lx = R[b, 0, 0] * dx + R[b, 1, 0] * dy + R[b, 2, 0] * dz
-            ly = R[b, 0, 1] * dx + R[b, 1, 1] * dy + R[b, 2, 1] * dz
-            lz = R[b, 0, 2] * dx + R[b, 1, 2] * dy + R[b, 2, 2] * dz
-            sx = 1.0 if lx >= 0.0 else -1.0
-            sy = 1.0 if ly >= 0.0 else -1.0
-            sz = 1.0 if lz >= 0.0 else -1.0
-            qx = abs(lx) - h[b, 0]
-            qy = abs(ly) - h[b, 1]
-            qz = abs(lz) - h[b, 2]
-            ox = qx if qx > 0.0 else 0.0
-            oy = qy if qy > 0.0 else 0.0
-            oz = qz if qz > 0.0 else 0.0
-            o2 = ox * ox + oy * oy + oz * oz
-            if o2 > 0.0:
-                # Outside: a lower bound |o| >= max(q) lets us skip far boxes cheaply.
-                m = qx if qx > qy else qy
-                m = m if m > qz else qz
-                if m >= best:
-                    continue
-                d = np.sqrt(o2)
-                if d >= best:
-                    continue
-                inv = 1.0 / d
-                glx = sx * ox * inv
-                gly = sy * oy * inv
-                glz = sz * oz * inv
-            else:
-                # Inside: distance to the nearest face (negative).
-                if qx >= qy and qx >= qz:
-                    d = qx
-                    glx, gly, glz = sx, 0.0, 0.0
-                elif qy >= qz:
-                    d = qy
-                    glx, gly, glz = 0.0, sy, 0.0
-                else:
-                    d = qz
-                    glx, gly, glz = 0.0, 0.0, sz
-                if d >= best:
-                    continue
-            best = d
-            gx = R[b, 0, 0] * glx + R[b, 0, 1] * gly + R[b, 0, 2] * glz
-            gy = R[b, 1, 0] * glx + R[b, 1, 1] * gly + R[b, 1, 2] * glz
-            gz = R[b, 2, 0] * glx + R[b, 2, 1] * gly + R[b, 2, 2] * glz
-        d_out[i] = best
-        g_out[i, 0] = gx
-        g_out[i, 1] = gy
-        g_out[i, 2] = gz
+        d_out[i] = BIG
+    for b in range(B):
+        r00, r01, r02 = R[b, 0, 0], R[b, 0, 1], R[b, 0, 2]
+        r10, r11, r12 = R[b, 1, 0], R[b, 1, 1], R[b, 1, 2]
+        r20, r21, r22 = R[b, 2, 0], R[b, 2, 1], R[b, 2, 2]
+        tx, ty, tz = t[b, 0], t[b, 1], t[b, 2]
+        hx, hy, hz = h[b, 0], h[b, 1], h[b, 2]
+        for i in range(P):
+            dx = xs[i] - tx
+            dy = ys[i] - ty
+            dz = zs[i] - tz
+            qx = abs(r00 * dx + r10 * dy + r20 * dz) - hx
+            qy = abs(r01 * dx + r11 * dy + r21 * dz) - hy
+            qz = abs(r02 * dx + r12 * dy + r22 * dz) - hz
+            ox = max(qx, 0.0)
+            oy = max(qy, 0.0)
+            oz = max(qz, 0.0)
+            d = np.sqrt(ox * ox + oy * oy + oz * oz) + min(max(qx, max(qy, qz)), 0.0)
+            if d < d_out[i]:
+                d_out[i] = d
+                arg[i] = b
+    res = np.empty(4)
+    for i in range(P):
+        if B == 0:
+            g_out[i, 0] = 0.0
+            g_out[i, 1] = 0.0
+            g_out[i, 2] = 1.0
+            continue
+        _box_eval(R, t, h, arg[i], xs[i], ys[i], zs[i], res)
+        g_out[i, 0] = res[1]
+        g_out[i, 1] = res[2]
+        g_out[i, 2] = res[3]
 
 
 @njit(cache=True)
@@ -137,18 +156,19 @@ def trilinear_kernel(points, origin, res, grid, d_out, g_out):
         c1 = c01 * (1 - fy) + c11 * fy
         v = c0 * (1 - fz) + c1 * fz
         dvx = ((c100 - c000) * (1 - fy) + (c110 - c010) * fy) * (1 - fz) + (
-            (c101 - c001) * (1 - fy) + (c111 - c011) * fy) * fz
+            (c101 - c001) * (1 - fy) + (c111 - c011) * fy
+        ) * fz
         dvy = (c10 - c00) * (1 - fz) + (c11 - c01) * fz
         dvz = c1 - c0
         gx = dvx / res if ex == 0.0 else 0.0
         gy = dvy / res if ey == 0.0 else 0.0
         gz = dvz / res if ez == 0.0 else 0.0
         if extra2 > 0.0:
-            e = np.sqrt(extra2)
-            v += e
-            gx += ex / e
-            gy += ey / e
-            gz += ez / e
+            out_d = np.sqrt(extra2)
+            v += out_d
+            gx += ex / out_d
+            gy += ey / out_d
+            gz += ez / out_d
         d_out[i] = v
         g_out[i, 0] = gx
         g_out[i, 1] = gy

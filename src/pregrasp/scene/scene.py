@@ -84,7 +84,9 @@ class ObjectSpec:
             out.append(Box(name, T, np.array(p.dims)) if p.kind == "box" else Cylinder(name, T, *p.dims))
         return out
 
-    def sample_points(self, T_world_object: np.ndarray, spacing: float = 0.01, shrink: float = 0.002) -> np.ndarray:
+    def sample_points(
+        self, T_world_object: np.ndarray, spacing: float = 0.01, shrink: float = 0.002
+    ) -> np.ndarray:
         """Points filling the object (a grid in each part, pulled ``shrink`` inside), world frame."""
         pts = []
         for p in self.parts:
@@ -174,8 +176,12 @@ def resolve_scene_path(name_or_path: str | Path) -> Path:
     if shipped.exists():
         return shipped
     names = ", ".join(s.stem for s in shipped_scenes())
-    raise PregraspInputError(name_or_path, "scene", f"no shipped scene is called {str(name_or_path)!r}",
-                             f"one of {names}, or a path to a .yaml file")
+    raise PregraspInputError(
+        name_or_path,
+        "scene",
+        f"no shipped scene is called {str(name_or_path)!r}",
+        f"one of {names}, or a path to a .yaml file",
+    )
 
 
 def load_scene(name_or_path: str | Path) -> Scene:
@@ -193,13 +199,19 @@ def load_scene(name_or_path: str | Path) -> Scene:
     try:
         robot = load_robot(rname)
     except PregraspInputError as e:
-        if e.field == "robot":
+        if e.source == rname and e.field == "robot":  # no such robot
             raise rn.error("name", e.problem, e.expected) from None
-        raise PregraspInputError(path, f"robot.name -> {e.source}: {e.field}", e.problem, e.expected) from None
+        raise PregraspInputError(
+            path, f"robot.name -> {e.source}: {e.field}", e.problem, e.expected
+        ) from None
     T_world_robot = _pose(rn, "base", optional=True)
     arm = rn.string("arm", next(iter(robot.groups)))
     if arm not in robot.groups:
-        raise rn.error("arm", f"{arm!r} is not an arm group of {robot.name}", "one of " + ", ".join(robot.groups))
+        raise rn.error(
+            "arm",
+            f"{arm!r} is not an arm group of {robot.name}",
+            "one of " + ", ".join(robot.groups),
+        )
     chain = robot.chain(arm)
     start = rn.raw("start", "home")
     if start == "home":
@@ -209,19 +221,27 @@ def load_scene(name_or_path: str | Path) -> Scene:
         bad = np.flatnonzero((start_q < chain.lower - 1e-9) | (start_q > chain.upper + 1e-9))
         if len(bad):
             i = int(bad[0])
-            raise rn.error(f"start[{i}]", f"is {start_q[i]:g}, outside {chain.joint_names[i]}'s limits",
-                           f"a value in [{chain.lower[i]:g}, {chain.upper[i]:g}]")
+            raise rn.error(
+                f"start[{i}]",
+                f"is {start_q[i]:g}, outside {chain.joint_names[i]}'s limits",
+                f"a value in [{chain.lower[i]:g}, {chain.upper[i]:g}]",
+            )
 
     tn = doc.mapping("table")
     tn.unknown_keys({"center", "yaw", "size", "height", "thickness"})
     cx, cy = tn.vector("center", 2)
     height = tn.number("height", positive=True)
     T_world_table = make_transform((cx, cy, height), (0, 0, tn.number("yaw", 0.0)))
-    table = Table(T_world_table, np.array(tn.vector("size", 2, positive=True)),
-                  tn.number("thickness", 0.04, positive=True))
+    table = Table(
+        T_world_table,
+        np.array(tn.vector("size", 2, positive=True)),
+        tn.number("thickness", 0.04, positive=True),
+    )
 
-    obstacles = tuple(_box(o, f"obstacle {i}", T_world_table, allow_frame=True)
-                      for i, o in enumerate(doc.nodes("obstacles", [])))
+    obstacles = tuple(
+        _box(o, f"obstacle {i}", T_world_table, allow_frame=True)
+        for i, o in enumerate(doc.nodes("obstacles", []))
+    )
 
     shelf = None
     if doc.has("bookshelf"):
@@ -231,12 +251,26 @@ def load_scene(name_or_path: str | Path) -> Scene:
         boxes = tuple(_box(b, f"shelf {i}", T_ws) for i, b in enumerate(sn.nodes("boxes")))
         slot = sn.mapping("slot")
         slot.unknown_keys({"pose", "size"})
-        shelf = Shelf(T_ws, boxes, T_ws @ _pose(slot, "pose"), np.array(slot.vector("size", 3, positive=True)))
+        shelf = Shelf(
+            T_ws, boxes, T_ws @ _pose(slot, "pose"), np.array(slot.vector("size", 3, positive=True))
+        )
 
     obj = _object(doc.mapping("object"))
     goal = _goal(doc.mapping("task"), shelf)
-    scene = Scene(doc.string("name", path.stem), path, doc.string("description", ""), robot,
-                  T_world_robot, arm, start_q, table, obstacles, shelf, obj, goal)
+    scene = Scene(
+        doc.string("name", path.stem),
+        path,
+        doc.string("description", ""),
+        robot,
+        T_world_robot,
+        arm,
+        start_q,
+        table,
+        obstacles,
+        shelf,
+        obj,
+        goal,
+    )
     _validate_object(scene, doc)
     return scene
 
@@ -254,11 +288,28 @@ def _box(node: Node, default_name: str, T_world_frame: np.ndarray, allow_frame: 
     T = T_world_frame
     if allow_frame and node.string("frame", "table", choices=("table", "world")) == "world":
         T = np.eye(4)
-    return Box(node.string("name", default_name), T @ _pose(node, "pose"), np.array(node.vector("size", 3, positive=True)))
+    return Box(
+        node.string("name", default_name),
+        T @ _pose(node, "pose"),
+        np.array(node.vector("size", 3, positive=True)),
+    )
 
 
 def _object(on: Node) -> ObjectSpec:
-    on.unknown_keys({"type", "size", "parts", "mass", "com", "mu_table", "mu_finger", "start", "grasp", "footprint"})
+    on.unknown_keys(
+        {
+            "type",
+            "size",
+            "parts",
+            "mass",
+            "com",
+            "mu_table",
+            "mu_finger",
+            "start",
+            "grasp",
+            "footprint",
+        }
+    )
     kind = on.string("type", choices=("book", "drill"))
     if kind == "book":
         size = on.vector("size", 3, positive=True)
@@ -270,15 +321,27 @@ def _object(on: Node) -> ObjectSpec:
         for i, pn in enumerate(on.nodes("parts")):
             pn.unknown_keys({"name", "type", "size", "radius", "length", "pose"})
             pk = pn.string("type", choices=("box", "cylinder"))
-            dims = tuple(pn.vector("size", 3, positive=True)) if pk == "box" else (
-                pn.number("radius", positive=True), pn.number("length", positive=True))
+            dims = (
+                tuple(pn.vector("size", 3, positive=True))
+                if pk == "box"
+                else (pn.number("radius", positive=True), pn.number("length", positive=True))
+            )
             parts.append(Part(pn.string("name", f"part{i}"), pk, _pose(pn, "pose"), dims))
         parts = tuple(parts)
         com = np.array(on.vector("com", 3))
         footprint = np.array(on.vector("footprint", 2, positive=True))
     start = np.array(on.vector("start", 3))
-    return ObjectSpec(kind, parts, on.number("mass", positive=True), com, on.number("mu_table", positive=True),
-                      on.number("mu_finger", positive=True), start, _pose(on, "grasp"), footprint)
+    return ObjectSpec(
+        kind,
+        parts,
+        on.number("mass", positive=True),
+        com,
+        on.number("mu_table", positive=True),
+        on.number("mu_finger", positive=True),
+        start,
+        _pose(on, "grasp"),
+        footprint,
+    )
 
 
 def _goal(tn: Node, shelf: Shelf | None) -> Goal:
@@ -286,7 +349,11 @@ def _goal(tn: Node, shelf: Shelf | None) -> Goal:
     kind = tn.string("goal", choices=("shelf_slot", "pose"))
     if kind == "shelf_slot":
         if shelf is None:
-            raise tn.error("goal", "is 'shelf_slot' but the scene has no bookshelf", "a bookshelf section, or goal: pose")
+            raise tn.error(
+                "goal",
+                "is 'shelf_slot' but the scene has no bookshelf",
+                "a bookshelf section, or goal: pose",
+            )
         return Goal(kind, shelf.T_world_slot)
     return Goal(kind, _pose(tn, "pose"))
 
@@ -297,9 +364,12 @@ def _validate_object(scene: Scene, doc: Node) -> None:
     c, s = np.cos(th), np.sin(th)
     com_xy = np.array([x, y]) + np.array([[c, -s], [s, c]]) @ scene.obj.com[:2]
     if not scene.table.contains_xy(com_xy, STABILITY_MARGIN):
-        raise on.error("start", f"puts the object's centre of mass at table ({com_xy[0]:.3f}, {com_xy[1]:.3f}) m, "
-                       f"off the {scene.table.size[0]:g} x {scene.table.size[1]:g} m table top",
-                       f"a pose with the centre of mass at least {STABILITY_MARGIN} m inside the top")
+        raise on.error(
+            "start",
+            f"puts the object's centre of mass at table ({com_xy[0]:.3f}, {com_xy[1]:.3f}) m, "
+            f"off the {scene.table.size[0]:g} x {scene.table.size[1]:g} m table top",
+            f"a pose with the centre of mass at least {STABILITY_MARGIN} m inside the top",
+        )
     others = [*scene.obstacles] + (list(scene.shelf.boxes) if scene.shelf else [])
     if others:
         pts = scene.obj.sample_points(scene.T_world_object_start)
@@ -308,8 +378,11 @@ def _validate_object(scene: Scene, doc: Node) -> None:
         if d.min() < 0:
             hit = int(np.argmin(d))
             name = _deepest_box(others, pts[hit])
-            raise on.error("start", f"puts the object inside {name} (penetration {-d.min() * 100:.1f} cm)",
-                           "a start pose clear of every obstacle")
+            raise on.error(
+                "start",
+                f"puts the object inside {name} (penetration {-d.min() * 100:.1f} cm)",
+                "a start pose clear of every obstacle",
+            )
 
 
 def _deepest_box(boxes: list[Box], p: np.ndarray) -> str:

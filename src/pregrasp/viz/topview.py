@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 
-from ..scene.collision import Box, Cylinder  # noqa: E402
+from ..scene.collision import Box  # noqa: E402
 from ..scene.scene import Scene  # noqa: E402
 
 
@@ -45,27 +45,67 @@ def _hull(p: np.ndarray) -> np.ndarray:
 def draw_scene(ax, scene: Scene, object_pose=None, show_start: bool = True) -> None:
     """Draw a scene's top view on ``ax`` (world metres)."""
     tb = scene.table.box()
-    ax.add_patch(Polygon(box_outline(tb.T_world_box, tb.size), closed=True, fc="#e8dcc4", ec="#8a7550", lw=1.5, zorder=1))
+    ax.add_patch(
+        Polygon(
+            box_outline(tb.T_world_box, tb.size),
+            closed=True,
+            fc="#e8dcc4",
+            ec="#8a7550",
+            lw=1.5,
+            zorder=1,
+        )
+    )
     for o in scene.obstacles:
         ax.add_patch(Polygon(_shape_outline(o), closed=True, fc="#5b7fbf", ec="#2d4d8a", alpha=0.9, zorder=3))
     if scene.shelf is not None:
         for b in scene.shelf.boxes:
-            ax.add_patch(Polygon(_shape_outline(b), closed=True, fc="#b08a5a", ec="#6b5030", alpha=0.5, zorder=2))
+            ax.add_patch(
+                Polygon(_shape_outline(b), closed=True, fc="#b08a5a", ec="#6b5030", alpha=0.5, zorder=2)
+            )
         slot = scene.shelf.T_world_slot
         ax.plot(*slot[:2, 3], marker="*", ms=12, color="#d62728", zorder=6, label="goal slot")
     if show_start:
         for s in scene.obj.shapes(scene.T_world_object_start):
-            ax.add_patch(Polygon(_shape_outline(s), closed=True, fc="#3fae49", ec="#1f6b27", alpha=0.9, zorder=4))
+            ax.add_patch(
+                Polygon(_shape_outline(s), closed=True, fc="#3fae49", ec="#1f6b27", alpha=0.9, zorder=4)
+            )
     if object_pose is not None:
         for s in scene.obj.shapes(scene.T_world_object(object_pose)):
-            ax.add_patch(Polygon(_shape_outline(s), closed=True, fc="none", ec="#1f6b27", ls="--", lw=1.5, zorder=5))
+            ax.add_patch(
+                Polygon(
+                    _shape_outline(s),
+                    closed=True,
+                    fc="none",
+                    ec="#1f6b27",
+                    ls="--",
+                    lw=1.5,
+                    zorder=5,
+                )
+            )
     base = scene.T_world_robot[:3, 3]
     ax.add_patch(Circle(base[:2], 0.2, fc="#cccccc", ec="#555555", zorder=2))
     yaw = np.arctan2(scene.T_world_robot[1, 0], scene.T_world_robot[0, 0])
-    ax.arrow(base[0], base[1], 0.15 * np.cos(yaw), 0.15 * np.sin(yaw), width=0.01, color="#555555", zorder=3)
+    ax.arrow(
+        base[0],
+        base[1],
+        0.15 * np.cos(yaw),
+        0.15 * np.sin(yaw),
+        width=0.01,
+        color="#555555",
+        zorder=3,
+    )
     chain = scene.chain()
     sh = chain.link_poses(scene.start_q)[0, :, :3, 3]
-    ax.plot(sh[:, 0], sh[:, 1], "-o", color="#444444", ms=2, lw=1, zorder=6, label=f"{chain.group} at start")
+    ax.plot(
+        sh[:, 0],
+        sh[:, 1],
+        "-o",
+        color="#444444",
+        ms=2,
+        lw=1,
+        zorder=6,
+        label=f"{chain.group} at start",
+    )
     ax.set_aspect("equal")
     ax.set_xlabel("world x (m)")
     ax.set_ylabel("world y (m)")

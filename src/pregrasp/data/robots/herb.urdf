@@ -20,43 +20,43 @@
     <visual><origin xyz="0.16 0.14 0.11" rpy="0 0 0"/><geometry><box size="0.26 0.26 0.22"/></geometry></visual>
     <collision><origin xyz="0.16 0.14 0.11" rpy="0 0 0"/><geometry><box size="0.26 0.26 0.22"/></geometry></collision>
   </link>
-  <joint name="right_j1" type="revolute"><parent link="right_wam_base"/><child link="right_wam1"/><origin xyz="0.22 0.14 0.346" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="0.5416" upper="5.7416" velocity="0.75" effort="60"/></joint>
+  <joint name="right_j1" type="revolute"><parent link="right_wam_base"/><child link="right_wam1"/><origin xyz="0.22 0.14 0.346" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="0.5416" upper="5.7416" velocity="0.75" effort="62.6"/></joint>
   <link name="right_wam1">
     <inertial><origin xyz="0 0 0"/><mass value="8.39"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.1" length="0.3"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.1" length="0.3"/></geometry></collision>
   </link>
-  <joint name="right_j2" type="revolute"><parent link="right_wam1"/><child link="right_wam2"/><origin xyz="0 0 0" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" velocity="0.75" effort="60"/></joint>
+  <joint name="right_j2" type="revolute"><parent link="right_wam1"/><child link="right_wam2"/><origin xyz="0 0 0" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" velocity="0.75" effort="42.1"/></joint>
   <link name="right_wam2">
     <inertial><origin xyz="0 0 0"/><mass value="4.85"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.11"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.11"/></geometry></collision>
   </link>
-  <joint name="right_j3" type="revolute"><parent link="right_wam2"/><child link="right_wam3"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2.8" upper="2.8" velocity="2" effort="45"/></joint>
+  <joint name="right_j3" type="revolute"><parent link="right_wam2"/><child link="right_wam3"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2.8" upper="2.8" velocity="2" effort="42.1"/></joint>
   <link name="right_wam3">
     <inertial><origin xyz="0 0 0"/><mass value="1.73"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0.3" rpy="0 0 0"/><geometry><cylinder radius="0.055" length="0.48"/></geometry></visual>
     <collision><origin xyz="0 0 0.3" rpy="0 0 0"/><geometry><cylinder radius="0.055" length="0.48"/></geometry></collision>
   </link>
-  <joint name="right_j4" type="revolute"><parent link="right_wam3"/><child link="right_wam4"/><origin xyz="0.045 0 0.55" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-0.9" upper="3.1" velocity="2" effort="30"/></joint>
+  <joint name="right_j4" type="revolute"><parent link="right_wam3"/><child link="right_wam4"/><origin xyz="0.045 0 0.55" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-0.9" upper="3.1" velocity="2" effort="26.8"/></joint>
   <link name="right_wam4">
     <inertial><origin xyz="0 0 0"/><mass value="2.4"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.065"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.065"/></geometry></collision>
   </link>
-  <joint name="right_j5" type="revolute"><parent link="right_wam4"/><child link="right_wam5"/><origin xyz="-0.045 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-4.76" upper="1.24" velocity="2.5" effort="10"/></joint>
+  <joint name="right_j5" type="revolute"><parent link="right_wam4"/><child link="right_wam5"/><origin xyz="-0.045 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-4.76" upper="1.24" velocity="2.5" effort="3.45"/></joint>
   <link name="right_wam5">
     <inertial><origin xyz="0 0 0"/><mass value="0.12"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0.14" rpy="0 0 0"/><geometry><cylinder radius="0.048" length="0.26"/></geometry></visual>
     <collision><origin xyz="0 0 0.14" rpy="0 0 0"/><geometry><cylinder radius="0.048" length="0.26"/></geometry></collision>
   </link>
-  <joint name="right_j6" type="revolute"><parent link="right_wam5"/><child link="right_wam6"/><origin xyz="0 0 0.3" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-1.6" upper="1.6" velocity="2.5" effort="10"/></joint>
+  <joint name="right_j6" type="revolute"><parent link="right_wam5"/><child link="right_wam6"/><origin xyz="0 0 0.3" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-1.6" upper="1.6" velocity="2.5" effort="3.45"/></joint>
   <link name="right_wam6">
     <inertial><origin xyz="0 0 0"/><mass value="0.42"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></collision>
   </link>
-  <joint name="right_j7" type="revolute"><parent link="right_wam6"/><child link="right_wam7"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="2.5" effort="2.5"/></joint>
+  <joint name="right_j7" type="revolute"><parent link="right_wam6"/><child link="right_wam7"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="2.5" effort="1.36"/></joint>
   <link name="right_wam7">
     <inertial><origin xyz="0 0 0"/><mass value="0.07"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0.03" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.06"/></geometry></visual>
@@ -112,43 +112,43 @@
     <visual><origin xyz="0.16 0.14 0.11" rpy="0 0 0"/><geometry><box size="0.26 0.26 0.22"/></geometry></visual>
     <collision><origin xyz="0.16 0.14 0.11" rpy="0 0 0"/><geometry><box size="0.26 0.26 0.22"/></geometry></collision>
   </link>
-  <joint name="left_j1" type="revolute"><parent link="left_wam_base"/><child link="left_wam1"/><origin xyz="0.22 0.14 0.346" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="0.5416" upper="5.7416" velocity="0.75" effort="60"/></joint>
+  <joint name="left_j1" type="revolute"><parent link="left_wam_base"/><child link="left_wam1"/><origin xyz="0.22 0.14 0.346" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="0.5416" upper="5.7416" velocity="0.75" effort="62.6"/></joint>
   <link name="left_wam1">
     <inertial><origin xyz="0 0 0"/><mass value="8.39"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.1" length="0.3"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.1" length="0.3"/></geometry></collision>
   </link>
-  <joint name="left_j2" type="revolute"><parent link="left_wam1"/><child link="left_wam2"/><origin xyz="0 0 0" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" velocity="0.75" effort="60"/></joint>
+  <joint name="left_j2" type="revolute"><parent link="left_wam1"/><child link="left_wam2"/><origin xyz="0 0 0" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" velocity="0.75" effort="42.1"/></joint>
   <link name="left_wam2">
     <inertial><origin xyz="0 0 0"/><mass value="4.85"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.11"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.11"/></geometry></collision>
   </link>
-  <joint name="left_j3" type="revolute"><parent link="left_wam2"/><child link="left_wam3"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2.8" upper="2.8" velocity="2" effort="45"/></joint>
+  <joint name="left_j3" type="revolute"><parent link="left_wam2"/><child link="left_wam3"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2.8" upper="2.8" velocity="2" effort="42.1"/></joint>
   <link name="left_wam3">
     <inertial><origin xyz="0 0 0"/><mass value="1.73"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0.3" rpy="0 0 0"/><geometry><cylinder radius="0.055" length="0.48"/></geometry></visual>
     <collision><origin xyz="0 0 0.3" rpy="0 0 0"/><geometry><cylinder radius="0.055" length="0.48"/></geometry></collision>
   </link>
-  <joint name="left_j4" type="revolute"><parent link="left_wam3"/><child link="left_wam4"/><origin xyz="0.045 0 0.55" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-0.9" upper="3.1" velocity="2" effort="30"/></joint>
+  <joint name="left_j4" type="revolute"><parent link="left_wam3"/><child link="left_wam4"/><origin xyz="0.045 0 0.55" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-0.9" upper="3.1" velocity="2" effort="26.8"/></joint>
   <link name="left_wam4">
     <inertial><origin xyz="0 0 0"/><mass value="2.4"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.065"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.065"/></geometry></collision>
   </link>
-  <joint name="left_j5" type="revolute"><parent link="left_wam4"/><child link="left_wam5"/><origin xyz="-0.045 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-4.76" upper="1.24" velocity="2.5" effort="10"/></joint>
+  <joint name="left_j5" type="revolute"><parent link="left_wam4"/><child link="left_wam5"/><origin xyz="-0.045 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-4.76" upper="1.24" velocity="2.5" effort="3.45"/></joint>
   <link name="left_wam5">
     <inertial><origin xyz="0 0 0"/><mass value="0.12"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0.14" rpy="0 0 0"/><geometry><cylinder radius="0.048" length="0.26"/></geometry></visual>
     <collision><origin xyz="0 0 0.14" rpy="0 0 0"/><geometry><cylinder radius="0.048" length="0.26"/></geometry></collision>
   </link>
-  <joint name="left_j6" type="revolute"><parent link="left_wam5"/><child link="left_wam6"/><origin xyz="0 0 0.3" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-1.6" upper="1.6" velocity="2.5" effort="10"/></joint>
+  <joint name="left_j6" type="revolute"><parent link="left_wam5"/><child link="left_wam6"/><origin xyz="0 0 0.3" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-1.6" upper="1.6" velocity="2.5" effort="3.45"/></joint>
   <link name="left_wam6">
     <inertial><origin xyz="0 0 0"/><mass value="0.42"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></collision>
   </link>
-  <joint name="left_j7" type="revolute"><parent link="left_wam6"/><child link="left_wam7"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="2.5" effort="2.5"/></joint>
+  <joint name="left_j7" type="revolute"><parent link="left_wam6"/><child link="left_wam7"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="2.5" effort="1.36"/></joint>
   <link name="left_wam7">
     <inertial><origin xyz="0 0 0"/><mass value="0.07"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0.03" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.06"/></geometry></visual>

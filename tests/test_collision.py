@@ -1,0 +1,125 @@
+"""Distance queries: exact boxes, the voxel field, and sphere / self-collision clearances."""
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from pregrasp.geometry import make_transform
+from pregrasp.scene.collision import Box, CollisionWorld, Cylinder, VoxelField, self_distances
+
+
+def _random_boxes(rng, n):
+    return [
+        Box(
+            f"b{i}",
+            make_transform(rng.uniform(-0.5, 0.5, 3), rng.uniform(-np.pi, np.pi, 3)),
+            rng.uniform(0.05, 0.4, 3),
+        )
+        for i in range(n)
+    ]
+
+
+def _brute_distance(box: Box, p):
+    """Oracle: unsigned distance to the box surface by dense sampling of its six faces; the sign
+    from whether the point is inside in the box frame."""
+    h = box.size / 2
+    u = np.linspace(-1, 1, 81)
+    a, b = np.meshgrid(u, u, indexing="ij")
+    faces = []
+    for ax in range(3):
+        o = [i for i in range(3) if i != ax]
+        for s in (-1, 1):
+            f = np.zeros((a.size, 3))
+            f[:, ax] = s * h[ax]
+            f[:, o[0]] = a.ravel() * h[o[0]]
+            f[:, o[1]] = b.ravel() * h[o[1]]
+            faces.append(f)
+    F = np.concatenate(faces) @ box.T_world_box[:3, :3].T + box.T_world_box[:3, 3]
+    d = np.linalg.norm(F - p, axis=1).min()
+    loc = (p - box.T_world_box[:3, 3]) @ box.T_world_box[:3, :3]
+    return -d if np.all(np.abs(loc) < h) else d
+
+
+def test_box_distance_matches_dense_surface_sampling(rng):
+    boxes = _random_boxes(rng, 4)
+    world = CollisionWorld(boxes)
+    pts = rng.uniform(-0.8, 0.8, (60, 3))
+    d, _ = world.distance(pts)
+    ref = np.array([min(_brute_distance(b, p) for b in boxes) for p in pts])
+    # the sampled surface is 1/40 of a side apart: the oracle overestimates by < 0.4 cm
+    np.testing.assert_allclose(d, ref, atol=6e-3)
+    assert np.all(np.abs(d) <= np.abs(ref) + 1e-9)  # sampling can only overestimate |d|
+
+
+def test_box_gradient_matches_finite_differences(rng):
+    world = CollisionWorld(_random_boxes(rng, 10))
+    pts = rng.uniform(-0.8, 0.8, (300, 3))
+    d, g = world.distance(pts)
+    h = 1e-6
+    fd = np.stack(
+        [(world.distance(pts + h * e)[0] - world.distance(pts - h * e)[0]) / (2 * h) for e in np.eye(3)],
+        1,
+    )
+    ok = np.abs(fd - g).max(axis=1) < 1e-5
+    # only points on a medial surface (equidistant to two faces or boxes) may disagree
+    assert ok.mean() > 0.97
+    np.testing.assert_allclose(np.linalg.norm(g, axis=1), 1.0, atol=1e-9)
+
+
+def test_voxel_field_agrees_with_exact_box_to_a_voxel(rng):
+    box = _random_boxes(rng, 1)[0]
+
+    class Shape:
+        def signed_distance(self, p):
+            return CollisionWorld([box]).distance(p)[0]
+
+        def bounds(self):
+            return box.T_world_box[:3, 3] - 0.4, box.T_world_box[:3, 3] + 0.4
+
+    res = 0.01
+    vf = VoxelField.from_primitives([Shape()], resolution=res, padding=0.2)
+    pts = box.T_world_box[:3, 3] + rng.uniform(-0.45, 0.45, (500, 3))
+    dv, _ = vf.query(pts)
+    de, _ = CollisionWorld([box]).distance(pts)
+    assert np.abs(dv - de).max() < 1.5 * res
+
+
+def test_voxel_gradient_is_the_interpolants_derivative(rng):
+    cyl = Cylinder("c", make_transform((0.1, -0.2, 0.3), (0.4, 0.2, 0.0)), 0.05, 0.3)
+    vf = VoxelField.from_primitives([cyl], resolution=0.01)
+    pts = cyl.T_world_cyl[:3, 3] + rng.uniform(-0.25, 0.25, (200, 3))
+    _, g = vf.query(pts)
+    h = 1e-7
+    fd = np.stack([(vf.query(pts + h * e)[0] - vf.query(pts - h * e)[0]) / (2 * h) for e in np.eye(3)], 1)
+    ok = np.abs(fd - g).max(axis=1) < 1e-4
+    assert ok.mean() > 0.95  # cell faces, where the interpolant has a kink, may disagree
+
+
+def test_world_mixes_exact_boxes_and_voxels():
+    box = Box("b", make_transform((1.0, 0, 0)), np.array([0.2, 0.2, 0.2]))
+    cyl = Cylinder("c", make_transform((-1.0, 0, 0)), 0.1, 0.2)
+    world = CollisionWorld([box], [cyl], resolution=0.01)
+    d, _ = world.distance(np.array([[0.8, 0, 0], [-0.8, 0, 0], [0.0, 0, 0]]))
+    np.testing.assert_allclose(d[:2], [0.1, 0.1], atol=0.011)
+    assert abs(d[2] - 0.9) < 0.011
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.lists(st.floats(-1, 1), min_size=6, max_size=6), st.floats(0.01, 0.2), st.floats(0.01, 0.2))
+def test_self_distance_is_gap_between_spheres(xyz, ra, rb):
+    c = np.array(xyz, float).reshape(1, 2, 3)
+    d, u = self_distances(c, np.array([ra, rb]), np.array([[0, 1]]))
+    gap = np.linalg.norm(c[0, 0] - c[0, 1]) - ra - rb
+    assert abs(d[0, 0] - gap) < 1e-12
+    if np.linalg.norm(c[0, 0] - c[0, 1]) > 1e-9:
+        assert abs(np.linalg.norm(u[0, 0]) - 1) < 1e-9
+
+
+def test_sphere_distances_subtract_radii(rng):
+    world = CollisionWorld(_random_boxes(rng, 3))
+    centers = rng.uniform(-1, 1, (4, 5, 3))
+    radii = rng.uniform(0.01, 0.1, 5)
+    d, g = world.sphere_distances(centers, radii)
+    dp, gp = world.distance(centers.reshape(-1, 3))
+    np.testing.assert_allclose(d, dp.reshape(4, 5) - radii)
+    assert g.shape == (4, 5, 3)

@@ -1,0 +1,120 @@
+"""Kinematics kernels against pinocchio (an independent URDF parser and FK) and finite differences."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pregrasp import load_robot
+from pregrasp.geometry import make_transform
+
+CASES = [("wam7", "right_arm"), ("herb", "right_arm"), ("herb", "left_arm"), ("arms", "right_arm")]
+
+
+def _pin_q(model, robot, chain, q):
+    """Full pinocchio configuration: the group's joints from q, every other joint at home."""
+    home = robot.home_positions()
+    qf = pin.neutral(model)
+    for jname, v in home.items():
+        qf[model.joints[model.getJointId(jname)].idx_q] = v
+    for jname, v in zip(chain.joint_names, q, strict=True):
+        qf[model.joints[model.getJointId(jname)].idx_q] = v
+    return qf
+
+
+@pytest.mark.parametrize("robot_name,group", CASES)
+def test_link_and_tool_poses_match_pinocchio(robot_name, group, rng):
+    robot = load_robot(robot_name)
+    chain = robot.chain(group)
+    model = pin.buildModelFromUrdf(str(robot.urdf_path))
+    data = model.createData()
+    qs = rng.uniform(chain.lower, chain.upper, size=(120, chain.dof))
+    ours = chain.link_poses(qs)
+    worst = 0.0
+    for n, q in enumerate(qs):
+        pin.framesForwardKinematics(model, data, _pin_q(model, robot, chain, q))
+        for f, name in enumerate(chain.frame_names):
+            ref = data.oMf[model.getFrameId(name, pin.FrameType.BODY)].homogeneous
+            worst = max(worst, np.abs(ours[n, f] - ref).max())
+    assert worst < 1e-9
+
+
+@pytest.mark.parametrize("robot_name,group", CASES)
+def test_tool_jacobian_matches_pinocchio(robot_name, group, rng):
+    robot = load_robot(robot_name)
+    chain = robot.chain(group)
+    model = pin.buildModelFromUrdf(str(robot.urdf_path))
+    data = model.createData()
+    qs = rng.uniform(chain.lower, chain.upper, size=(100, chain.dof))
+    J = chain.tool_jacobian(qs)
+    cols = [model.joints[model.getJointId(j)].idx_v for j in chain.joint_names]
+    fid = model.getFrameId(robot.groups[group].tool_frame, pin.FrameType.BODY)
+    for n, q in enumerate(qs):
+        qf = _pin_q(model, robot, chain, q)
+        Jp = pin.computeFrameJacobian(model, data, qf, fid, pin.LOCAL_WORLD_ALIGNED)[:, cols]
+        np.testing.assert_allclose(J[n], Jp, atol=1e-9)
+
+
+def test_base_placement_composes_with_world(rng):
+    chain = load_robot("herb").chain("right_arm")
+    T = make_transform((0.3, -0.2, 0.1), (0.1, -0.2, 0.7))
+    q = rng.uniform(chain.lower, chain.upper, size=(5, chain.dof))
+    np.testing.assert_allclose(chain.placed(T).link_poses(q), T @ chain.link_poses(q), atol=1e-12)
+
+
+@pytest.mark.parametrize("robot_name,group", CASES[:2])
+def test_sphere_jacobians_match_finite_differences(robot_name, group, rng):
+    chain = load_robot(robot_name).chain(group).placed(make_transform((0.1, 0.2, 0.3), (0, 0, 0.5)))
+    qs = rng.uniform(chain.lower, chain.upper, size=(10, chain.dof))
+    c, J = chain.spheres(qs)
+    assert c.shape == (10, len(chain.sphere_names), 3)
+    assert J.shape == (10, len(chain.sphere_names), 3, chain.dof)
+    h = 1e-6
+    for d in range(chain.dof):
+        dq = np.zeros(chain.dof)
+        dq[d] = h
+        cp, _ = chain.spheres(qs + dq)
+        cm, _ = chain.spheres(qs - dq)
+        np.testing.assert_allclose(J[..., d], (cp - cm) / (2 * h), atol=1e-8)
+
+
+def test_tool_jacobian_matches_finite_differences(rng):
+    chain = load_robot("herb").chain("right_arm")
+    q = rng.uniform(chain.lower, chain.upper, size=chain.dof)
+    J = chain.tool_jacobian(q)[0]
+    h = 1e-6
+    T0 = chain.tool_pose(q)[0]
+    for d in range(chain.dof):
+        dq = np.zeros(chain.dof)
+        dq[d] = h
+        Tp, Tm = chain.tool_pose(q + dq)[0], chain.tool_pose(q - dq)[0]
+        np.testing.assert_allclose(J[:3, d], (Tp[:3, 3] - Tm[:3, 3]) / (2 * h), atol=1e-8)
+        dR = (Tp[:3, :3] - Tm[:3, :3]) / (2 * h) @ T0[:3, :3].T  # = [omega]x
+        omega = np.array([dR[2, 1], dR[0, 2], dR[1, 0]])
+        np.testing.assert_allclose(J[3:, d], omega, atol=1e-7)
+
+
+def test_spheres_only_move_with_their_ancestors():
+    chain = load_robot("herb").chain("right_arm")
+    i = chain.sphere_names.index("right_shoulder")
+    assert not chain.sphere_moved_by[i].any()  # on the WAM base: fixed
+    j = chain.sphere_names.index("right_hand")
+    assert chain.sphere_moved_by[j].all()
+
+
+def test_home_is_free_of_self_collision():
+    from pregrasp.scene.collision import self_distances
+
+    for name in ("wam7", "herb", "arms"):
+        robot = load_robot(name)
+        for g in robot.groups:
+            chain = robot.chain(g)
+            c, _ = chain.spheres(chain.home)
+            d, _ = self_distances(c, chain.sphere_radius, chain.self_pairs)
+            assert d.min() > 0, (name, g)
+
+
+def test_plain_urdf_loads_as_serial_chain(tmp_path):
+    robot = load_robot(load_robot("wam7").urdf_path)
+    chain = robot.chain("arm")
+    assert chain.dof == 7
+    assert chain.frame_names[chain.tool_frame] in ("tool", "f1_dist", "f2_dist", "f3_dist")
