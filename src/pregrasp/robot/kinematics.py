@@ -148,3 +148,65 @@ def frame_jacobian_kernel(frames, frame, moved_by_frame, joint_frame, joint_axis
                 out[n, 0, d] = z[d, 0]
                 out[n, 1, d] = z[d, 1]
                 out[n, 2, d] = z[d, 2]
+
+
+@njit(cache=True)
+def attached_frame_kernel(
+    frames, tool, moved_by_tool, joint_frame, joint_axis, joint_type, T_tool_body, T_ref_world, T_out, J_out
+):
+    """Pose of a body rigidly attached to frame ``tool`` (one configuration's frames (F, 4, 4)),
+    in a reference frame: T_out = T_ref_world T_world_tool T_tool_body, and the geometric
+    Jacobian (6, D) of the body origin, rows (v; omega) in reference axes."""
+    D = joint_frame.shape[0]
+    Tt = frames[tool]
+    for i in range(3):
+        for j in range(4):
+            s = 0.0
+            for k in range(4):
+                s += Tt[i, k] * T_tool_body[k, j]
+            T_out[i, j] = s  # T_world_body, rows 0..2
+    px = T_out[0, 3]
+    py = T_out[1, 3]
+    pz = T_out[2, 3]
+    Rr = T_ref_world
+    for d in range(D):
+        vx = 0.0
+        vy = 0.0
+        vz = 0.0
+        wx = 0.0
+        wy = 0.0
+        wz = 0.0
+        if moved_by_tool[d]:
+            Tj = frames[joint_frame[d]]
+            zx = Tj[0, 0] * joint_axis[d, 0] + Tj[0, 1] * joint_axis[d, 1] + Tj[0, 2] * joint_axis[d, 2]
+            zy = Tj[1, 0] * joint_axis[d, 0] + Tj[1, 1] * joint_axis[d, 1] + Tj[1, 2] * joint_axis[d, 2]
+            zz = Tj[2, 0] * joint_axis[d, 0] + Tj[2, 1] * joint_axis[d, 1] + Tj[2, 2] * joint_axis[d, 2]
+            if joint_type[d] == 1:
+                rx = px - Tj[0, 3]
+                ry = py - Tj[1, 3]
+                rz = pz - Tj[2, 3]
+                vx = zy * rz - zz * ry
+                vy = zz * rx - zx * rz
+                vz = zx * ry - zy * rx
+                wx = zx
+                wy = zy
+                wz = zz
+            else:
+                vx = zx
+                vy = zy
+                vz = zz
+        for i in range(3):
+            J_out[i, d] = Rr[i, 0] * vx + Rr[i, 1] * vy + Rr[i, 2] * vz
+            J_out[3 + i, d] = Rr[i, 0] * wx + Rr[i, 1] * wy + Rr[i, 2] * wz
+    # T_out = T_ref_world @ T_world_body
+    W = T_out.copy()
+    for i in range(3):
+        for j in range(4):
+            s = Rr[i, 0] * W[0, j] + Rr[i, 1] * W[1, j] + Rr[i, 2] * W[2, j]
+            if j == 3:
+                s += Rr[i, 3]
+            T_out[i, j] = s
+    T_out[3, 0] = 0.0
+    T_out[3, 1] = 0.0
+    T_out[3, 2] = 0.0
+    T_out[3, 3] = 1.0

@@ -159,6 +159,43 @@ class ArmChain:
                 "one of " + ", ".join(self.frame_names),
             ) from None
 
+    def with_attached_spheres(
+        self,
+        frame: int,
+        centers: np.ndarray,
+        radii: np.ndarray,
+        names: list[str],
+        exclude_links: tuple[str, ...] = (),
+    ) -> ArmChain:
+        """The chain with extra spheres rigidly attached to ``frame`` (centres in that frame),
+        e.g. a held object. They are checked for self-collision against every chain sphere
+        except those on ``exclude_links`` (the hand holding it)."""
+        centers = np.asarray(centers, float).reshape(-1, 3)
+        radii = np.asarray(radii, float).reshape(-1)
+        link = self.frame_names[frame]
+        S0 = len(self.sphere_names)
+        new = [
+            (a, S0 + k)
+            for k in range(len(radii))
+            for a in range(S0)
+            if self.sphere_links[a] not in exclude_links
+            and (self.sphere_moved_by[a] != self.frame_moved_by[frame]).any()
+        ]
+        return dataclasses.replace(
+            self,
+            sphere_names=self.sphere_names + tuple(names),
+            sphere_links=self.sphere_links + (link,) * len(radii),
+            sphere_frame=np.concatenate([self.sphere_frame, np.full(len(radii), frame, np.int64)]),
+            sphere_local=np.ascontiguousarray(np.concatenate([self.sphere_local, centers])),
+            sphere_radius=np.concatenate([self.sphere_radius, radii]),
+            sphere_moved_by=np.ascontiguousarray(
+                np.concatenate(
+                    [self.sphere_moved_by, np.repeat(self.frame_moved_by[frame][None], len(radii), 0)]
+                )
+            ),
+            self_pairs=np.concatenate([self.self_pairs, np.array(new, np.int64).reshape(-1, 2)]),
+        )
+
     def placed(self, T_world_root: np.ndarray) -> ArmChain:
         """The same chain with the robot's root placed at T_world_root."""
         return dataclasses.replace(self, T_world_root=np.ascontiguousarray(T_world_root, float))

@@ -1,0 +1,412 @@
+"""CHOMP with trajectory-wide constraints and start costs (paper Sec. IV).
+
+One iteration, with g the gradient of U = f_prior + w_obs f_obs + w_self f_self + w_R u_R* over
+the free waypoints (the start cost's gradient lands on the start waypoint):
+
+    xi <- xi - (1/lambda) A^-1 g                                                   (7), (11a)
+              + (1/lambda) A^-1 C^T (C A^-1 C^T)^-1 C A^-1 g                          (11b)
+              -            A^-1 C^T (C A^-1 C^T)^-1 b                                 (11c)
+
+C stacks the constraints' Jacobians at their waypoints; because each touches one waypoint k,
+A^-1 C^T = (A^-1 e_k) (x) C_k^T and C A^-1 C^T has blocks (A^-1)_kl C_k C_l^T: a tiny dense
+matrix (3 x 3 for the start constraint), built from precomputed columns of A^-1.
+
+The metric. CHOMP's step (6) minimizes a linearization of U regularized by (lambda/2)||.||_A^2.
+When the start cost supplies a (Gauss-Newton) Hessian H_0 at the start waypoint we regularize with
+M = lambda A + E_0 H_0 E_0^T instead: a Newton step on the start cost, CHOMP's step elsewhere.
+Without it a stiff start cost (a large weight alpha) makes the start waypoint oscillate. M^-1 is a
+rank-D update of A^-1 (Woodbury) that only needs a = A^-1 e_0:
+
+    M^-1 g = (u - a (x) P H_0 u_0) / lambda,  u = A^-1 g,  P = (lambda I + a_0 H_0)^-1
+    M^-1 E_0 X = a (x) P X
+
+so (11b)-(11c) keep their form with A^-1 replaced by M^-1 (for constraints at the start
+waypoint; constraints elsewhere use A alone). With H_0 = 0 this is exactly (11a)-(11c).
+
+Joint limits: after each step the trajectory is projected back into the limits in the A metric
+(the smallest smooth correction that puts every violating waypoint on its bound, found by an
+active set per joint; the original planner shifted along single columns of A^-1 instead).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from ..robot.model import ArmChain
+from ..scene.collision import CollisionWorld
+from .constraints import WaypointState
+from .costs import obstacle_cost, self_collision_cost
+from .prior import SmoothnessPrior
+
+STATUSES = ("converged", "iteration_limit", "time_limit", "invalid_input", "diverged")
+
+
+@dataclass(frozen=True)
+class ChompOptions:
+    """Controls of the optimizer. Units: metres, radians; trajectory time runs over [0, 1]."""
+
+    iterations: int = 100  # maximum number of iterations
+    min_iterations: int = 10
+    tolerance: float = 1e-4  # converged when U fell by less than this fraction over `window` its
+    window: int = 5
+    time_budget: float | None = None  # seconds; None: no limit
+    lam: float = 20.0  # lambda of (6)-(7): larger is a smaller, more conservative step
+    obstacle_weight: float = 10.0
+    obstacle_eps: float = 0.12  # m, obstacle margin of (9)
+    self_weight: float = 10.0
+    self_eps: float = 0.03  # m, self-collision margin
+    start_cost_weight: float = 1.0
+    velocity_weight: float = 1.0
+    acceleration_weight: float = 0.0
+    s0: float = 0.02  # m per unit time: speed floor of the obstacle cost's velocity weighting
+    liftoff_fraction: float = 0.1  # held-object spheres ramp from 0 to full weight over this part
+    max_step: float = 0.15  # rad: largest change of any joint at any waypoint in one iteration
+    constraint_tolerance: float = 1e-6  # |h| (m, rad) required at the end
+    # Newton-correct constrained waypoints after every update (about one FK per iteration), so that
+    # every iterate lies on the constraint set; off, they drift by the linearization error of a
+    # step (mm) and (11c) pulls them back next iteration. The final result is always re-projected.
+    reproject: bool = False
+    reproject_tolerance: float = 1e-6  # |h| below which that correction is skipped
+    callback: Callable | None = field(default=None, compare=False)
+
+
+@dataclass
+class TransportProblem:
+    """What CHOMP optimizes: an arm trajectory to a fixed goal, start fixed or free.
+
+    ``chain`` includes any held-object spheres (``held`` lists their indices); ``constraints``
+    act at waypoints (free start: typically the table-plane constraint at waypoint 0);
+    ``start_cost`` is an optional cost on the start configuration.
+    """
+
+    chain: ArmChain
+    world: CollisionWorld
+    goal_q: np.ndarray
+    start_free: bool = False
+    constraints: list = field(default_factory=list)
+    start_cost: object | None = None
+    held: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+
+
+@dataclass
+class ChompResult:
+    status: str
+    reason: str
+    xi: np.ndarray  # (N, D)
+    costs: dict  # final per-term breakdown (weighted terms, and the constraint violation)
+    log: list  # one dict per iteration
+    iterations: int
+    elapsed: float  # s
+
+    @property
+    def success(self) -> bool:
+        return self.status in ("converged", "iteration_limit", "time_limit")
+
+    @property
+    def times(self) -> np.ndarray:
+        return np.linspace(0.0, 1.0, len(self.xi))
+
+
+class Chomp:
+    """The optimizer for one problem and trajectory length (A is factored once)."""
+
+    def __init__(
+        self, problem: TransportProblem, n_waypoints: int = 101, options: ChompOptions | None = None
+    ):
+        self.problem = problem
+        self.options = options or ChompOptions()
+        o = self.options
+        self.N = n_waypoints
+        self.prior = SmoothnessPrior.build(
+            n_waypoints, problem.start_free, o.velocity_weight, o.acceleration_weight
+        )
+        self.dt = 1.0 / (n_waypoints - 1)
+        chain = problem.chain
+        # per-waypoint sphere weights: held-object spheres are off at the grasp and ramp up, so
+        # that their contact with the support surface at lift-off is not penalized.
+        self.sphere_weight = np.ones((n_waypoints, len(chain.sphere_names)))
+        if len(problem.held):
+            k = max(1, int(round(o.liftoff_fraction * (n_waypoints - 1))))
+            ramp = np.clip(np.arange(n_waypoints) / k, 0.0, 1.0)
+            self.sphere_weight[:, problem.held] = ramp[:, None]
+        self._identity = np.eye(problem.chain.dof)
+        # columns of A^-1 for the constrained waypoints
+        free = self.prior.free
+        self._pos = {int(w): int(np.searchsorted(free, w)) for w in free}
+        self._ainv_cols = {}
+        for c in problem.constraints:
+            if c.waypoint not in self._pos:
+                raise ValueError(f"constraint at waypoint {c.waypoint}, which is not free")
+            k = self._pos[c.waypoint]
+            if k not in self._ainv_cols:
+                e = np.zeros(len(free))
+                e[k] = 1.0
+                self._ainv_cols[k] = self.prior.solve(e)
+
+    # ------------------------------------------------------------------------------------------
+    def evaluate(self, xi: np.ndarray, need_gradient: bool = True):
+        """Per-term costs (weighted) and the total gradient over all waypoints, (N, D)."""
+        p, o = self.problem, self.options
+        chain = p.chain
+        frames = chain.link_poses(xi)
+        centers, jac = chain.spheres(xi, frames)
+        clearance, sgrad = p.world.sphere_distances(centers, chain.sphere_radius)
+        f_prior, g = self.prior.value_and_gradient(xi)
+        f_obs, g_obs = obstacle_cost(centers, jac, clearance, sgrad, self.sphere_weight, o.obstacle_eps, o.s0)
+        f_self, g_self = self_collision_cost(centers, jac, chain.sphere_radius, chain.self_pairs, o.self_eps)
+        G = g + o.obstacle_weight * g_obs + o.self_weight * g_self
+        costs = {
+            "smoothness": f_prior,
+            "obstacle": o.obstacle_weight * f_obs,
+            "self_collision": o.self_weight * f_self,
+            "start_cost": 0.0,
+        }
+        states = {}
+
+        def state(w):
+            if w not in states:
+                states[w] = WaypointState(chain, xi[w], frames[w])
+            return states[w]
+
+        H0 = None
+        if p.start_cost is not None:
+            v, gs, hs0 = p.start_cost.value_and_gradient(state(0))
+            costs["start_cost"] = o.start_cost_weight * v
+            G[0] += o.start_cost_weight * gs
+            if hs0 is not None and self.prior.start_free:
+                w, V = np.linalg.eigh(0.5 * (hs0 + hs0.T))  # keep the metric positive
+                H0 = o.start_cost_weight * (V * np.maximum(w, 0.0)) @ V.T
+        hs, Cs = [], []
+        for c in p.constraints:
+            h, C = c.evaluate(state(c.waypoint))
+            hs.append(h)
+            Cs.append(C)
+        costs["total"] = (
+            costs["smoothness"] + costs["obstacle"] + costs["self_collision"] + costs["start_cost"]
+        )
+        costs["constraint_violation"] = float(max((np.abs(h).max() for h in hs), default=0.0))
+        costs["min_clearance"] = float(clearance.min())
+        return costs, G, hs, Cs, H0
+
+    def _constraint_terms(self, Cs):
+        """Blocks of A^-1 C^T (per constraint: (n,) column and C_k) and C A^-1 C^T."""
+        cons = self.problem.constraints
+        ks = [self._pos[c.waypoint] for c in cons]
+        m = sum(C.shape[0] for C in Cs)
+        S = np.empty((m, m))
+        r = 0
+        for j, Cj in enumerate(Cs):
+            c0 = 0
+            for l, Cl in enumerate(Cs):
+                S[r : r + Cj.shape[0], c0 : c0 + Cl.shape[0]] = self._ainv_cols[ks[l]][ks[j]] * (Cj @ Cl.T)
+                c0 += Cl.shape[0]
+            r += Cj.shape[0]
+        return ks, S
+
+    def _step(self, G_free: np.ndarray, hs, Cs, H0) -> tuple[np.ndarray, np.ndarray]:
+        """The update of (11a)-(11c) in the metric M (see the module docstring), as the projected
+        step ((11a) + (11b)) and the offset correction ((11c)), both (n, D)."""
+        lam = self.options.lam
+        u = self.prior.solve(G_free)
+        D = u.shape[1]
+        wps = {c.waypoint for c in self.problem.constraints}
+        if len(wps) > 1 or (H0 is not None and wps - {0}):
+            proj, offs = self._apply_constraints_general(u, hs, Cs)  # metric A only
+            return -proj / lam, -offs
+        a0 = self.prior.a_first
+        if H0 is not None:
+            P = np.linalg.inv(lam * np.eye(D) + a0[0] * H0)
+            w = P @ (H0 @ u[0])
+        else:
+            P, w = np.eye(D) / lam, np.zeros(D)
+        if wps:
+            k = self._pos[next(iter(wps))]
+            col, C, h = self._ainv_cols[k], np.vstack(Cs), np.concatenate(hs)
+        else:
+            k, col, C, h = 0, a0, np.zeros((0, D)), np.zeros(0)
+        step, offset = np.empty_like(u), np.empty_like(u)
+        metric_step_kernel(u, a0, col, k, C, h, P, w, lam, step, offset)
+        return step, offset
+
+    def _apply_constraints_general(self, step, hs, Cs):
+        """(11b) and (11c) for constraints at several waypoints: the projected step and the
+        offset correction, both (n, D)."""
+        ks, S = self._constraint_terms(Cs)
+        Cstep = np.concatenate([C @ step[k] for C, k in zip(Cs, ks, strict=True)])
+        b = np.concatenate(hs)
+        y1 = np.linalg.solve(S, Cstep)
+        y2 = np.linalg.solve(S, b)
+        proj = np.zeros_like(step)
+        offs = np.zeros_like(step)
+        r = 0
+        for C, k in zip(Cs, ks, strict=True):
+            m = C.shape[0]
+            col = self._ainv_cols[k]
+            proj += np.outer(col, C.T @ y1[r : r + m])
+            offs += np.outer(col, C.T @ y2[r : r + m])
+            r += m
+        return step - proj, offs
+
+    def _project_limits(self, xf: np.ndarray) -> np.ndarray:
+        """Smallest A-metric correction putting every free waypoint within the joint limits."""
+        lo, hi = self.problem.chain.lower, self.problem.chain.upper
+        bad = (xf < lo) | (xf > hi)
+        if not bad.any():
+            return xf
+        out = xf.copy()
+        n = xf.shape[0]
+        for d in np.flatnonzero(bad.any(axis=0)):
+            x0 = xf[:, d]
+            active = np.zeros(n, bool)
+            x = x0
+            for _ in range(20):
+                viol = (x < lo[d] - 1e-12) | (x > hi[d] + 1e-12)
+                if not (viol & ~active).any():
+                    break
+                active |= viol
+                V = np.flatnonzero(active)
+                E = np.zeros((n, len(V)))
+                E[V, np.arange(len(V))] = 1.0
+                AinvE = self.prior.solve(E)  # (n, |V|)
+                target = np.clip(x0[V], lo[d], hi[d])
+                mu = np.linalg.solve(AinvE[V], target - x0[V])
+                x = x0 + AinvE @ mu
+            out[:, d] = np.clip(x, lo[d], hi[d])
+        return out
+
+    # ------------------------------------------------------------------------------------------
+    def optimize(self, xi0: np.ndarray) -> ChompResult:
+        """Run CHOMP from the initial trajectory xi0 (N, D); its last row is the goal."""
+        t0 = time.perf_counter()
+        o, p = self.options, self.problem
+        xi = np.array(xi0, float)
+        if xi.shape != (self.N, p.chain.dof) or not np.all(np.isfinite(xi)):
+            return ChompResult(
+                "invalid_input",
+                f"initial trajectory must be a finite ({self.N}, {p.chain.dof}) array",
+                xi,
+                {},
+                [],
+                0,
+                0.0,
+            )
+        xi[-1] = p.goal_q
+        free = self.prior.free
+        xi[free] = self._project_limits(xi[free])
+        log = []
+        status, reason = "iteration_limit", f"reached {o.iterations} iterations"
+        for it in range(o.iterations):
+            costs, G, hs, Cs, H0 = self.evaluate(xi)
+            if not np.isfinite(costs["total"]) or not np.all(np.isfinite(G)):
+                status, reason = "diverged", f"non-finite cost or gradient at iteration {it}"
+                break
+            step, offset = self._step(G[free], hs, Cs, H0)
+            big = np.abs(step).max()
+            if big > o.max_step:  # trust region on the step; the constraint correction is kept whole
+                step *= o.max_step / big
+            xi[free] = self._project_limits(xi[free] + step + offset)
+            if p.constraints and o.reproject:
+                xi = self._reproject(xi, o.reproject_tolerance, 1)
+            entry = {"iteration": it, "time": time.perf_counter() - t0, "step": float(big), **costs}
+            log.append(entry)
+            if o.callback is not None:
+                o.callback(entry, xi)
+            if it + 1 >= max(o.min_iterations, o.window + 1):
+                past = log[-1 - o.window]["total"]
+                if (
+                    past - costs["total"] <= o.tolerance * max(abs(past), 1e-9)
+                    and costs["constraint_violation"] < 1e-3
+                ):
+                    status, reason = (
+                        "converged",
+                        f"cost changed by < {o.tolerance:g} over {o.window} iterations",
+                    )
+                    break
+            if o.time_budget is not None and time.perf_counter() - t0 > o.time_budget:
+                status, reason = "time_limit", f"time budget {o.time_budget:g} s used"
+                break
+        if status != "diverged" and p.constraints:
+            xi = self._reproject(xi, 0.1 * o.constraint_tolerance, 30)
+        costs = self.evaluate(xi)[0]
+        if p.constraints and costs["constraint_violation"] > o.constraint_tolerance and status != "diverged":
+            status = "diverged"
+            reason = f"constraint violation {costs['constraint_violation']:.2e} after the final projection"
+        return ChompResult(status, reason, xi, costs, log, len(log), time.perf_counter() - t0)
+
+    def _reproject(self, xi: np.ndarray, tolerance: float, newton_steps: int) -> np.ndarray:
+        """Newton steps of (11c) alone, in the metric A, until every |h| < tolerance (joint limits
+        kept): after each update, so the constrained waypoints stay on their constraint sets
+        rather than drifting by the step's linearization error, and once more at the end."""
+        p = self.problem
+        free = self.prior.free
+        wps = sorted({c.waypoint for c in p.constraints})
+        D = p.chain.dof
+        for _ in range(newton_steps):
+            states = {w: WaypointState(p.chain, xi[w], p.chain.link_poses(xi[w])[0]) for w in wps}
+            hs, Cs = zip(*(c.evaluate(states[c.waypoint]) for c in p.constraints), strict=True)
+            if max(np.abs(h).max() for h in hs) < tolerance:
+                break
+            if len(wps) == 1:
+                k = self._pos[wps[0]]
+                step, offset = np.empty((len(free), D)), np.empty((len(free), D))
+                z = np.zeros((len(free), D))
+                metric_step_kernel(
+                    z,
+                    self.prior.a_first,
+                    self._ainv_cols[k],
+                    k,
+                    np.vstack(Cs),
+                    np.concatenate(hs),
+                    self._identity,
+                    np.zeros(D),
+                    1.0,
+                    step,
+                    offset,
+                )
+            else:
+                _, offset = self._apply_constraints_general(np.zeros((len(free), D)), list(hs), list(Cs))
+                offset = -offset
+            xi[free] = self._project_limits(xi[free] + offset)
+        return xi
+
+
+@njit(cache=True)
+def metric_step_kernel(u, a0, col, k, C, h, P, w, lam, step, offset):
+    """step = -M^-1 g + M^-1 C^T (C M^-1 C^T)^-1 C M^-1 g   ((11a) + (11b))
+    offset = -M^-1 C^T (C M^-1 C^T)^-1 h                      ((11c))
+    for constraints at free waypoint k (C (m, D), h (m,)), with M^-1 g = (u - a0 (x) w) / lam and
+    M^-1 E_k X = col (x) P X. Exactly (11a)-(11c) when P = I / lam and w = 0."""
+    n, D = u.shape
+    m = C.shape[0]
+    for j in range(n):
+        for d in range(D):
+            step[j, d] = -(u[j, d] - a0[j] * w[d]) / lam
+            offset[j, d] = 0.0
+    if m == 0:
+        return
+    PC = P @ C.T  # (D, m)
+    S = col[k] * (C @ PC)
+    rhs = np.empty((m, 2))
+    for i in range(m):
+        s = 0.0
+        for d in range(D):
+            s -= C[i, d] * step[k, d]  # C (M^-1 g)_k
+        rhs[i, 0] = s
+        rhs[i, 1] = h[i]
+    v = PC @ np.linalg.solve(S, rhs)  # (D, 2)
+    for j in range(n):
+        a = col[j]
+        for d in range(D):
+            step[j, d] += a * v[d, 0]
+            offset[j, d] = -a * v[d, 1]
+
+
+def straight_line(q_start: np.ndarray, q_goal: np.ndarray, n_waypoints: int = 101) -> np.ndarray:
+    """A straight line in joint space, (N, D): the usual CHOMP seed."""
+    s = np.linspace(0.0, 1.0, n_waypoints)[:, None]
+    return (1 - s) * np.asarray(q_start, float) + s * np.asarray(q_goal, float)

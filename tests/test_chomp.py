@@ -1,0 +1,301 @@
+"""CHOMP: gradients against finite differences, constraints, start costs, walls, joint limits."""
+
+import numpy as np
+import pytest
+
+from pregrasp.chomp import (
+    Chomp,
+    ChompOptions,
+    JointStartCost,
+    PlanarFieldStartCost,
+    TablePlaneConstraint,
+    TransportProblem,
+    straight_line,
+)
+from pregrasp.chomp.constraints import WaypointState
+from pregrasp.chomp.costs import obstacle_cost, self_collision_cost
+from pregrasp.chomp.prior import SmoothnessPrior
+from pregrasp.geometry import inverse, make_transform
+from pregrasp.robot.ik import solve_ik
+from pregrasp.scene import load_scene
+from pregrasp.scene.collision import Box, CollisionWorld
+
+
+@pytest.fixture(scope="module")
+def book():
+    s = load_scene("book_03")
+    c = s.chain()
+    Tg = s.obj.T_tool_object
+    goal = solve_ik(c, s.goal.T_world_object @ inverse(Tg), rng=0).q
+    start = solve_ik(c, s.T_world_object((-0.1, -0.415, 0.0)) @ inverse(Tg), rng=0).q
+    return s, c, Tg, start, goal
+
+
+def fd_gradient(f, x, h=1e-6):
+    g = np.zeros_like(x)
+    for idx in np.ndindex(x.shape):
+        e = np.zeros_like(x)
+        e[idx] = h
+        g[idx] = (f(x + e) - f(x - e)) / (2 * h)
+    return g
+
+
+# -- prior ----------------------------------------------------------------------------------------
+@pytest.mark.parametrize("start_free", [False, True])
+@pytest.mark.parametrize("acc", [0.0, 0.5])
+def test_banded_solve_equals_dense_solve(start_free, acc, rng):
+    pr = SmoothnessPrior.build(31, start_free, 1.0, acc)
+    A = pr.M[np.ix_(pr.free, pr.free)]
+    g = rng.normal(size=(len(pr.free), 7))
+    np.testing.assert_allclose(pr.solve(g), np.linalg.solve(A, g), rtol=1e-9, atol=1e-12)
+    assert np.all(np.linalg.eigvalsh(A) > 0)
+
+
+def test_prior_gradient_matches_finite_differences(rng):
+    pr = SmoothnessPrior.build(21, True, 1.0, 0.3)
+    xi = rng.normal(size=(21, 3))
+    _, g = pr.value_and_gradient(xi)
+    np.testing.assert_allclose(
+        g, fd_gradient(lambda x: pr.value_and_gradient(x)[0], xi), rtol=1e-6, atol=1e-6
+    )
+
+
+def test_prior_of_straight_line_is_half_squared_displacement():
+    pr = SmoothnessPrior.build(101, False)
+    xi = straight_line(np.zeros(7), np.ones(7))
+    assert abs(pr.value_and_gradient(xi)[0] - 0.5 * 7) < 1e-9  # closed form: 1/2 |dq|^2
+
+
+# -- obstacle and self-collision costs -----------------------------------------------------------
+def _sphere_terms(c, world, xi):
+    fr = c.link_poses(xi)
+    cen, J = c.spheres(xi, fr)
+    cl, g = world.sphere_distances(cen, c.sphere_radius)
+    return cen, J, cl, g
+
+
+def _obstacle_setup(book, N):
+    s, c, Tg, start, goal = book
+    world = s.collision_world()
+    mid = 0.5 * (start + goal) + np.array([0.3, 0.2, -0.2, 0.1, 0.2, -0.1, 0.1])
+    t = np.linspace(0, 1, N)[:, None]
+    xi = (1 - t) ** 2 * start + 2 * t * (1 - t) * mid + t**2 * goal  # a smooth curve
+    return c, world, xi
+
+
+def _fd_obstacle_error(book, N, eps=0.2):
+    c, world, xi = _obstacle_setup(book, N)
+    W = np.ones((N, len(c.sphere_names)))
+
+    def f(x):
+        return obstacle_cost(*_sphere_terms(c, world, x), W, eps)[0]
+
+    _, g = obstacle_cost(*_sphere_terms(c, world, xi), W, eps)
+    inner = slice(N // 4, 3 * N // 4)
+    fd = np.zeros_like(xi[inner])
+    for i, wp in enumerate(range(N)[inner]):
+        for d in range(7):
+            e = np.zeros_like(xi)
+            e[wp, d] = 1e-6
+            fd[i, d] = (f(xi + e) - f(xi - e)) / 2e-6
+    return np.linalg.norm(g[inner] - fd) / np.linalg.norm(fd)
+
+
+def test_obstacle_functional_gradient_matches_finite_differences(book):
+    # The functional gradient (8) is the Euler-Lagrange derivative: it matches the discrete sum's
+    # finite differences up to a discretization error that shrinks as waypoints are added.
+    e51 = _fd_obstacle_error(book, 51)
+    e201 = _fd_obstacle_error(book, 201)
+    assert e201 < 0.1
+    assert e201 < e51
+
+
+def test_obstacle_cost_is_zero_beyond_margin_and_grows_inside(book):
+    c, world, xi = _obstacle_setup(book, 21)
+    cen, J, cl, g = _sphere_terms(c, world, xi)
+    W = np.ones_like(cl)
+    v_far, grad_far = obstacle_cost(cen, J, cl + 10.0, g, W, 0.1)
+    assert v_far == 0.0 and not grad_far.any()
+    v1, _ = obstacle_cost(cen, J, cl - 0.05, g, W, 0.1)
+    v2, _ = obstacle_cost(cen, J, cl - 0.10, g, W, 0.1)
+    assert 0 < v1 < v2
+
+
+def test_self_collision_gradient_matches_finite_differences(book, rng):
+    s, c, *_ = book
+    xi = rng.uniform(c.lower, c.upper, size=(6, 7))
+    eps = 0.5  # large margin: many active pairs
+
+    def f(x):
+        cen, J = c.spheres(x)
+        return self_collision_cost(cen, J, c.sphere_radius, c.self_pairs, eps)[0]
+
+    cen, J = c.spheres(xi)
+    _, g = self_collision_cost(cen, J, c.sphere_radius, c.self_pairs, eps)
+    np.testing.assert_allclose(g, fd_gradient(f, xi), atol=1e-6)
+
+
+# -- constraint and start costs ------------------------------------------------------------------
+def test_table_constraint_jacobian_matches_finite_differences(book, rng):
+    s, c, Tg, start, goal = book
+    con = TablePlaneConstraint(s.table.T_world_table, Tg)
+    for q in [start, rng.uniform(c.lower, c.upper)]:
+        h, C = con.evaluate(WaypointState(c, q, c.link_poses(q)[0]))
+        Cfd = np.stack(
+            [
+                fd_gradient(lambda x, i=i: con.evaluate(WaypointState(c, x, c.link_poses(x)[0]))[0][i], q)
+                for i in range(3)
+            ]
+        )
+        np.testing.assert_allclose(C, Cfd, atol=1e-6)
+    h0, _ = con.evaluate(WaypointState(c, start, c.link_poses(start)[0]))
+    assert np.abs(h0).max() < 1e-4  # the IK start grasps a book lying on the table
+
+
+def _bowl(target, k):
+    def field(x, y, th):
+        d = np.array([x, y]) - target
+        return k * d @ d, np.array([2 * k * d[0], 2 * k * d[1], 0.0]), np.diag([2 * k, 2 * k, 0.0])
+
+    return field
+
+
+def test_planar_start_cost_gradient_matches_finite_differences(book, rng):
+    s, c, Tg, *_ = book
+
+    def field(x, y, th):  # smooth, depends on all three
+        v = np.sin(3 * x) * np.cos(2 * y) + 0.3 * np.sin(th)
+        return v, np.array(
+            [3 * np.cos(3 * x) * np.cos(2 * y), -2 * np.sin(3 * x) * np.sin(2 * y), 0.3 * np.cos(th)]
+        )
+
+    sc = PlanarFieldStartCost(field, s.table.T_world_table, Tg)
+    q = rng.uniform(c.lower, c.upper)
+    _, g, hess = sc.value_and_gradient(WaypointState(c, q, c.link_poses(q)[0]))
+    assert hess is None
+    fd = fd_gradient(lambda x: sc.value_and_gradient(WaypointState(c, x, c.link_poses(x)[0]))[0], q)
+    np.testing.assert_allclose(g, fd, atol=1e-6)
+
+
+def test_constraint_holds_after_convergence(book):
+    s, c, Tg, start, goal = book
+    con = TablePlaneConstraint(s.table.T_world_table, Tg)
+    sc = PlanarFieldStartCost(_bowl(np.array([0.0, -0.3]), 10.0), s.table.T_world_table, Tg)
+    r = Chomp(TransportProblem(c, s.collision_world(), goal, True, [con], sc)).optimize(
+        straight_line(start, goal)
+    )
+    assert r.success, r.reason
+    h, _ = con.evaluate(WaypointState(c, r.xi[0], c.link_poses(r.xi[0])[0]))
+    assert np.abs(h).max() <= 1e-6
+    assert np.allclose(r.xi[-1], goal)
+
+
+def test_free_start_without_start_cost_stays_on_the_constraint(book):
+    s, c, Tg, start, goal = book
+    con = TablePlaneConstraint(s.table.T_world_table, Tg)
+    seen = []
+
+    def record(entry, xi):
+        seen.append(np.abs(con.evaluate(WaypointState(c, xi[0], c.link_poses(xi[0])[0]))[0]).max())
+
+    opts = ChompOptions(iterations=60, callback=record, reproject=True)
+    r = Chomp(TransportProblem(c, s.collision_world(), goal, True, [con]), options=opts).optimize(
+        straight_line(start, goal)
+    )
+    assert r.success
+    moved = np.linalg.norm(r.xi[0] - start)
+    assert moved > 1e-3  # the start did move ...
+    assert max(seen) < 1e-4  # ... but only along the constraint set
+    assert r.costs["constraint_violation"] <= 1e-6
+
+
+def test_start_converges_to_bowl_minimum_without_obstacles(book):
+    s, c, Tg, start, goal = book
+    target = np.array([0.05, -0.25])
+    sc = PlanarFieldStartCost(_bowl(target, 1000.0), s.table.T_world_table, Tg)
+    con = TablePlaneConstraint(s.table.T_world_table, Tg)
+    prob = TransportProblem(c, CollisionWorld([]), goal, True, [con], sc)
+    r = Chomp(prob, options=ChompOptions(iterations=300)).optimize(straight_line(start, goal))
+    assert r.success
+    xy = sc.planar_pose(c, r.xi[0])[:2]
+    assert np.linalg.norm(xy - target) < 1e-3
+
+
+def test_joint_start_cost_pulls_the_start(book):
+    s, c, Tg, start, goal = book
+    q_star = start + 0.1
+
+    def fn(q):
+        d = q - q_star
+        return 50 * d @ d, 100 * d, 100 * np.eye(7)
+
+    prob = TransportProblem(c, CollisionWorld([]), goal, True, [], JointStartCost(fn))
+    r = Chomp(prob, options=ChompOptions(iterations=200)).optimize(straight_line(start, goal))
+    assert np.linalg.norm(r.xi[0] - q_star) < np.linalg.norm(start - q_star)
+
+
+# -- obstacles and limits ------------------------------------------------------------------------
+def test_wall_between_start_and_goal_is_avoided():
+    from pregrasp import load_robot
+
+    c = load_robot("wam7").chain("right_arm")
+    q0 = np.array([-1.2, 0.6, 0.0, 1.2, 0.0, 0.4, 0.0])
+    q1 = np.array([1.2, 0.6, 0.0, 1.2, 0.0, 0.4, 0.0])
+    p0, p1 = c.tool_pose(q0)[0][:3, 3], c.tool_pose(q1)[0][:3, 3]
+    mid = 0.5 * (p0 + p1)
+    wall = Box("wall", make_transform((mid[0] + 0.05, mid[1], mid[2] - 0.1)), np.array([0.3, 0.04, 0.5]))
+    world = CollisionWorld([wall])
+    xi0 = straight_line(q0, q1)
+    cen, _ = c.spheres(xi0)
+    assert world.sphere_distances(cen, c.sphere_radius)[0].min() < 0  # the seed goes through it
+    prob = TransportProblem(c, world, q1)
+    prob.goal_q = q1
+    xi0[0] = q0
+    opts = ChompOptions(iterations=300, obstacle_weight=50.0, obstacle_eps=0.1)
+    r = Chomp(prob, options=opts).optimize(xi0)
+    cen, _ = c.spheres(r.xi)
+    assert world.sphere_distances(cen, c.sphere_radius)[0].min() > 0
+
+
+def test_joint_limits_are_never_exceeded(book):
+    s, c, Tg, start, goal = book
+    q_star = c.upper + 0.5  # a start cost whose minimum lies beyond the upper limits
+
+    def fn(q):
+        d = q - q_star
+        return 10 * d @ d, 20 * d
+
+    seen = []
+    opts = ChompOptions(iterations=80, callback=lambda e, xi: seen.append(c.within_limits(xi).all()))
+    r = Chomp(
+        TransportProblem(c, CollisionWorld([]), goal, True, [], JointStartCost(fn)), options=opts
+    ).optimize(straight_line(start, goal))
+    assert all(seen)
+    assert c.within_limits(r.xi).all()
+    assert (np.abs(r.xi[0] - c.upper) < 1e-6).any()  # it did push against them
+
+
+def test_result_reports_breakdown_and_log(book):
+    s, c, Tg, start, goal = book
+    r = Chomp(TransportProblem(c, s.collision_world(), goal), options=ChompOptions(iterations=15)).optimize(
+        straight_line(start, goal)
+    )
+    for key in ("smoothness", "obstacle", "self_collision", "start_cost", "constraint_violation", "total"):
+        assert key in r.costs
+    assert len(r.log) == r.iterations and r.log[0]["iteration"] == 0
+    assert r.status in ("converged", "iteration_limit")
+
+
+def test_bad_initial_trajectory_is_an_answer_not_an_exception(book):
+    s, c, Tg, start, goal = book
+    r = Chomp(TransportProblem(c, s.collision_world(), goal)).optimize(np.full((101, 7), np.nan))
+    assert r.status == "invalid_input" and not r.success
+
+
+def test_time_budget_stops_early(book):
+    s, c, Tg, start, goal = book
+    opts = ChompOptions(iterations=100000, tolerance=0.0, time_budget=0.05)
+    r = Chomp(TransportProblem(c, s.collision_world(), goal), options=opts).optimize(
+        straight_line(start, goal)
+    )
+    assert r.status == "time_limit" and r.elapsed < 1.0
