@@ -53,6 +53,36 @@ def _cmd_scenes_show(args) -> int:
     return 0
 
 
+def _cmd_push(args) -> int:
+    import numpy as np
+
+    from .push.planner import PushPlanner
+    from .scene.scene import load_scene
+    from .viz.push import push_figure
+
+    s = load_scene(args.scene)
+    planner = PushPlanner(s, arm_aware=not args.no_arm)
+    target = np.array(args.to, float)
+    r = planner.plan(target, chain=s.chain() if args.follow else None, q_seed=s.start_q)
+    if r.success:
+        p = r.path
+        print(
+            f"push path: {p.cost:.3f} m, {len(p.poses)} poses, {len(p.switches)} side switches, "
+            f"sides used {sorted(set(p.sides.tolist()))}"
+        )
+        if r.arm is not None:
+            print(
+                f"arm follows it: {len(r.arm.q)} configurations, "
+                f"{len(r.arm.replacements)} hand re-placements, "
+                f"{r.replans} re-plans"
+            )
+    else:
+        print(f"push planning failed: {r.status}: {r.reason}")
+    if args.figure and r.field is not None:
+        print(f"figure: {push_figure(s, r.field, r.path, args.figure, target=target)}")
+    return 0 if r.success else 1
+
+
 def _cmd_demo(args) -> int:
     from .scene.scene import load_scene
     from .viz.topview import scene_figure
@@ -79,6 +109,23 @@ def build_parser() -> argparse.ArgumentParser:
     show.add_argument("scene", help="a shipped scene's name or a path to a scene YAML file")
     show.add_argument("--figure", help="write the top view to this PNG file")
     show.set_defaults(func=_cmd_scenes_show)
+
+    push = sub.add_parser("push", help="plan a push from the object's start to a table pose")
+    push.add_argument("scene", help="a shipped scene's name or a path to a scene YAML file")
+    push.add_argument(
+        "--to",
+        nargs=3,
+        type=float,
+        required=True,
+        metavar=("X", "Y", "THETA"),
+        help="target pose in the table frame (m, m, rad)",
+    )
+    push.add_argument("--figure", help="draw the cost field and the path to this PNG file")
+    push.add_argument("--follow", action="store_true", help="also solve the pushing arm's trajectory")
+    push.add_argument(
+        "--no-arm", action="store_true", help="ignore the arm's reach when building the lattice"
+    )
+    push.set_defaults(func=_cmd_push)
 
     demo = sub.add_parser("demo", help="run the main job on the default scene")
     demo.add_argument("--scene", default="book_01")

@@ -54,6 +54,7 @@ def solve_ik(
     damping: float = 0.05,
     rng: np.random.Generator | int | None = 0,
     accept=None,
+    candidates: int = 1,
 ) -> IKResult:
     """Find q with FK(q) (the tool frame, or ``frame``, times ``T_frame_point``) = T_world_target.
 
@@ -61,6 +62,8 @@ def solve_ik(
     uniformly random configurations within limits (``rng`` makes them reproducible). Each
     iteration is a damped least-squares step ``dq = J^T (J J^T + damping^2 I)^-1 e``, clipped to
     the joint limits. ``accept(q) -> bool`` may reject converged solutions (e.g. in collision).
+    With ``candidates > 1`` up to that many solutions are collected and the one farthest from the
+    joint limits (smallest margin over range, maximized) is returned.
     """
     if not np.all(np.isfinite(T_world_target)):
         return IKResult("invalid_target", np.full(chain.dof, np.nan), np.inf, np.inf, 0, 0)
@@ -71,6 +74,7 @@ def solve_ik(
     lo, hi = chain.lower, chain.upper
     best = (np.inf, None, 0.0, 0.0)
     total = 0
+    found = []
     for attempt in range(restarts + 1):
         if attempt == 0:
             q = np.clip(chain.home if seed_q is None else np.asarray(seed_q, float), lo, hi)
@@ -101,6 +105,11 @@ def solve_ik(
                 dq *= 0.5 / step
             q = np.clip(q + dq, lo, hi)
         if pe < pos_tol and re < rot_tol and (accept is None or accept(q)):
-            return IKResult("success", q, pe, re, total, attempt)
+            found.append((float(np.min(np.minimum(q - lo, hi - q) / (hi - lo))), q, pe, re, attempt))
+            if len(found) >= candidates:
+                break
+    if found:
+        _, q, pe, re, attempt = max(found, key=lambda f: f[0])
+        return IKResult("success", q, pe, re, total, attempt)
     _, qb, pe, re = best
     return IKResult("not_converged", qb, pe, re, total, restarts)

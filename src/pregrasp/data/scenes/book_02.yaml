@@ -1,19 +1,19 @@
-# No obstacles; the book lies rotated near the far-left corner.
+# No obstacles; the book lies rotated toward the far-left corner.
 name: book_02
-description: "No obstacles; the book lies rotated near the far-left corner."
+description: "No obstacles; the book lies rotated toward the far-left corner."
 robot:
   name: herb
   base: {xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}
   arm: right_arm
   start: home
 table:
-  center: [0.90, 0.10]       # world x, y of the top's centre, m
+  center: [0.85, -0.05]      # world x, y of the top's centre, m
   yaw: 0.0
-  size: [0.70, 0.90]         # along table x, y, m
+  size: [0.60, 0.70]         # along table x, y, m
   height: 0.74               # world z of the top surface, m
   thickness: 0.04
 bookshelf:
-  pose: {xyz: [1.15, -0.65, 0.0], rpy: [0.0, 0.0, -1.5707963267948966]}   # opening faces the robot (-x)
+  pose: {xyz: [1.10, -0.72, 0.0], rpy: [0.0, 0.0, -1.5707963267948966]}   # opening faces the robot (-x)
   boxes:                     # shelf frame: x along the row, y into the shelf, z up
     - {name: shelf_side_a, size: [0.02, 0.30, 1.30], pose: {xyz: [-0.26, 0.0, 0.65]}}
     - {name: shelf_side_b, size: [0.02, 0.30, 1.30], pose: {xyz: [0.26, 0.0, 0.65]}}
@@ -33,7 +33,7 @@ object:
   mass: 0.8                  # kg
   mu_table: 0.35             # book-table friction coefficient
   mu_finger: 0.6             # finger-book friction coefficient
-  start: [0.15, 0.28, 0.9]     # table-frame x, y (m), theta (rad)
+  start: [0.10, 0.14, 0.9]             # table-frame x, y (m), theta (rad)
   grasp:                     # T_tool_object: the spine between the finger pads, 2 cm deep
     xyz: [0.0, -0.015, 0.085]
     rpy: [1.5707963267948966, 0.0, 3.141592653589793]

@@ -1,19 +1,19 @@
-# Book inside a U of boxes open to the far side: push out of it, switch side, go around.
+# Two boxes guard the right edge; the way through is a diagonal gap between them.
 name: book_06
-description: "Book inside a U of boxes open to the far side: push out of it, switch side, go around."
+description: "Two boxes guard the right edge; the way through is a diagonal gap between them."
 robot:
   name: herb
   base: {xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}
   arm: right_arm
   start: home
 table:
-  center: [0.90, 0.10]       # world x, y of the top's centre, m
+  center: [0.85, -0.05]      # world x, y of the top's centre, m
   yaw: 0.0
-  size: [0.70, 0.90]         # along table x, y, m
+  size: [0.60, 0.70]         # along table x, y, m
   height: 0.74               # world z of the top surface, m
   thickness: 0.04
 bookshelf:
-  pose: {xyz: [1.15, -0.65, 0.0], rpy: [0.0, 0.0, -1.5707963267948966]}   # opening faces the robot (-x)
+  pose: {xyz: [1.10, -0.72, 0.0], rpy: [0.0, 0.0, -1.5707963267948966]}   # opening faces the robot (-x)
   boxes:                     # shelf frame: x along the row, y into the shelf, z up
     - {name: shelf_side_a, size: [0.02, 0.30, 1.30], pose: {xyz: [-0.26, 0.0, 0.65]}}
     - {name: shelf_side_b, size: [0.02, 0.30, 1.30], pose: {xyz: [0.26, 0.0, 0.65]}}
@@ -27,16 +27,15 @@ bookshelf:
     pose: {xyz: [0.015, -0.035, 1.10], rpy: [0.0, -1.5707963267948966, 0.0]}
     size: [0.10, 0.30, 0.38]
 obstacles:                   # boxes on the table, poses in the table frame (z = 0 is the top)
-  - {name: u_near, size: [0.06, 0.36, 0.15], pose: {xyz: [-0.22, 0.05, 0.075], rpy: [0.0, 0.0, 0.0]}}
-  - {name: u_right, size: [0.4, 0.06, 0.15], pose: {xyz: [-0.05, -0.16, 0.075], rpy: [0.0, 0.0, 0.0]}}
-  - {name: u_left, size: [0.4, 0.06, 0.15], pose: {xyz: [-0.05, 0.26, 0.075], rpy: [0.0, 0.0, 0.0]}}
+  - {name: box_a, size: [0.12, 0.05, 0.15], pose: {xyz: [-0.16, -0.13, 0.075], rpy: [0.0, 0.0, 0.0]}}
+  - {name: box_b, size: [0.05, 0.16, 0.15], pose: {xyz: [0.19, -0.05, 0.075], rpy: [0.0, 0.0, 0.0]}}
 object:
   type: book
   size: [0.28, 0.21, 0.03]   # length (x), width (y), thickness (z), m; spine along x at y = -0.105
   mass: 0.8                  # kg
   mu_table: 0.35             # book-table friction coefficient
   mu_finger: 0.6             # finger-book friction coefficient
-  start: [-0.05, 0.05, 0.0]     # table-frame x, y (m), theta (rad)
+  start: [0.0, 0.15, 0.0]             # table-frame x, y (m), theta (rad)
   grasp:                     # T_tool_object: the spine between the finger pads, 2 cm deep
     xyz: [0.0, -0.015, 0.085]
     rpy: [1.5707963267948966, 0.0, 3.141592653589793]

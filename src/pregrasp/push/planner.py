@@ -1,0 +1,219 @@
+"""Push planning for a scene: the cost field from the object's start, paths to any pose, and the
+arm that follows them (with the paper's loop: an IK failure removes the offending lattice edge and
+the search runs again). Failures are answers: every call returns a status and a reason."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..robot.ik import solve_ik
+from ..robot.model import ArmChain
+from ..scene.scene import Scene
+from .field import CostField, PushPath
+from .lattice import PushLattice, PushOptions, build_lattice
+
+PUSH_STATUSES = (
+    "success",
+    "start_in_collision",
+    "enclosed",
+    "target_off_table",
+    "target_unreachable",
+    "arm_follow_failed",
+)
+
+
+@dataclass
+class ArmFollow:
+    """The pushing arm along a path: one configuration per path pose, or the failing segment."""
+
+    status: str  # "success" | "ik_failed" | "joint_jump"
+    q: np.ndarray | None  # (M, D)
+    replacements: tuple[int, ...] = ()  # poses where the hand leaves and is placed anew
+    failed_pose: int = -1
+    failed_edge: int = -1
+    reason: str = ""
+
+
+@dataclass
+class PushResult:
+    status: str
+    reason: str
+    path: PushPath | None = None
+    arm: ArmFollow | None = None
+    field: CostField | None = None
+    replans: int = 0
+
+    @property
+    def success(self) -> bool:
+        return self.status == "success"
+
+
+def follow_path(
+    chain: ArmChain,
+    path: PushPath,
+    lattice: PushLattice,
+    scene: Scene,
+    q_seed: np.ndarray | None = None,
+    max_joint_step: float = 0.25,
+    rng: int = 0,
+) -> ArmFollow:
+    """IK for the pushing hand at every path pose, each seeded with the previous solution; while
+    pushing, consecutive configurations may differ by at most ``max_joint_step`` rad in any joint.
+    Where the pushed side switches, the hand leaves the object and is placed anew (a transfer
+    motion, free in the paper's model): IK restarts there and no step bound applies. Where tracking
+    stalls at a joint limit mid-push, the hand is likewise re-placed on the same face (the object
+    does not move meanwhile); these poses are listed in ``replacements``."""
+    qs = []
+    q = q_seed
+    switch = set(path.switches.tolist())
+    replaced = []
+    for i, T in enumerate(path.hand_poses):
+        first = i == 0 or i in switch
+        if first:  # a fresh hand placement: take the solution farthest from the joint limits
+            r = solve_ik(chain, T, seed_q=q, restarts=30, rng=rng, max_iters=100, candidates=6)
+        else:
+            r = solve_ik(chain, T, seed_q=q, restarts=0, rng=rng, max_iters=60)
+        if not r.success and not first:  # the seed got stuck (a joint limit): search wider
+            r = solve_ik(chain, T, seed_q=q, restarts=30, rng=rng + i, max_iters=100)
+        seg = int(path.segment[i])
+        edge = int(path.edges[max(seg, 0)]) if len(path.edges) else -1
+        if not r.success:
+            return ArmFollow(
+                "ik_failed",
+                None,
+                tuple(replaced),
+                i,
+                edge,
+                f"no IK solution for the hand at path pose {i} "
+                f"(segment {max(seg, 0)}, residual {r.position_error * 100:.1f} cm)",
+            )
+        if not first and np.abs(r.q - q).max() > max_joint_step:
+            r = _track_between(chain, lattice, scene, path, i, q, max_joint_step, rng) or r
+        if not first and (not r.success or np.abs(r.q - q).max() > max_joint_step):
+            fresh = solve_ik(chain, T, seed_q=q, restarts=30, rng=rng + i, max_iters=100, candidates=6)
+            if fresh.success:
+                r = fresh
+                replaced.append(i)
+                first = True
+        if not first and np.abs(r.q - q).max() > max_joint_step:
+            return ArmFollow(
+                "joint_jump",
+                None,
+                tuple(replaced),
+                i,
+                edge,
+                f"joint jump {np.abs(r.q - q).max():.2f} rad > "
+                f"{max_joint_step} rad at path pose {i} (segment {max(seg, 0)})",
+            )
+        q = r.q
+        qs.append(q)
+    return ArmFollow("success", np.array(qs), tuple(replaced))
+
+
+def _track_between(chain, lattice, scene, path, i, q_prev, max_joint_step, rng, levels: int = 4):
+    """Track the hand through finer steps between path poses i-1 and i (object poses interpolated);
+    the IK result at pose i if every sub-step stays within the bound, else None."""
+    from .field import hand_poses
+
+    n = 2**levels
+    a, b = path.poses[i - 1], path.poses[i]
+    q = q_prev
+    r = None
+    for t in np.linspace(0, 1, n + 1)[1:]:
+        T = hand_poses(lattice, (1 - t) * a + t * b, np.array([path.sides[i]]), scene)[0]
+        r = solve_ik(chain, T, seed_q=q, restarts=0, rng=rng, max_iters=60)
+        if not r.success or np.abs(r.q - q).max() > max_joint_step:
+            return None
+        q = r.q
+    return r
+
+
+class PushPlanner:
+    """The push planner of one scene. The lattice depends only on the scene and is built once."""
+
+    def __init__(
+        self,
+        scene: Scene,
+        options: PushOptions | None = None,
+        lattice: PushLattice | None = None,
+        arm_aware: bool = True,
+    ):
+        self.scene = scene
+        self.options = options or PushOptions()
+        chain = scene.chain() if arm_aware else None
+        self.lattice = lattice if lattice is not None else build_lattice(scene, self.options, chain)
+        self._fields: dict = {}
+
+    def cost_field(self, start=None) -> tuple[CostField | None, str, str]:
+        """u_R* from ``start`` (default: the scene's object start), with a status and reason."""
+        start = self.scene.obj.start if start is None else np.asarray(start, float)
+        L = self.lattice
+        n0, on_grid = L.nearest_node(start)
+        ix, iy, k = L.node_coords(n0)
+        if not on_grid or not L.free_object[k, ix, iy]:
+            return (
+                None,
+                "start_in_collision",
+                (
+                    f"the start pose {np.round(start, 3).tolist()} is not a free lattice pose (object "
+                    f"against an obstacle or off the table, within the lattice's "
+                    f"{L.options.resolution * 100:g} cm margin)"
+                ),
+            )
+        key = (n0, len(L.removed))
+        if key not in self._fields:
+            self._fields[key] = CostField.from_start(L, n0)
+        f = self._fields[key]
+        if not f.reachable_any:
+            return f, "enclosed", "no push primitive leaves the start pose: the object is enclosed"
+        return f, "success", ""
+
+    def plan(self, target, chain: ArmChain | None = None, q_seed=None, max_replans: int = 20) -> PushResult:
+        """A push path from the object's start to ``target`` (table frame), and, given a chain, the
+        arm trajectory that follows it (edges the arm cannot follow are removed, then re-planned)."""
+        target = np.asarray(target, float)
+        if not np.all(np.isfinite(target)) or target.shape != (3,):
+            return PushResult("target_unreachable", f"target {target.tolist()} is not a finite (x, y, theta)")
+        if not self.scene.table.contains_xy(target[:2]):
+            return PushResult(
+                "target_off_table",
+                f"target ({target[0]:.3f}, {target[1]:.3f}) m lies off the "
+                f"{self.scene.table.size[0]:g} x {self.scene.table.size[1]:g} m table top",
+            )
+        replans = 0
+        while True:
+            field, status, reason = self.cost_field()
+            if status != "success":
+                return PushResult(status, reason, field=field, replans=replans)
+            path = field.path_to(target, self.scene)
+            if path is None:
+                return PushResult(
+                    "target_unreachable",
+                    f"no push path reaches {np.round(target, 3).tolist()} (unreachable lattice pose)",
+                    field=field,
+                    replans=replans,
+                )
+            if chain is None:
+                return PushResult("success", "", path, None, field, replans)
+            arm = follow_path(chain, path, self.lattice, self.scene, q_seed)
+            if arm.status == "success":
+                return PushResult("success", "", path, arm, field, replans)
+            if replans >= max_replans or arm.failed_edge < 0:
+                return PushResult(
+                    "arm_follow_failed",
+                    f"{arm.reason}; gave up after {replans} re-plans",
+                    path,
+                    arm,
+                    field,
+                    replans,
+                )
+            # the paper's loop: drop the edge the arm could not follow -- and every other edge that
+            # needs the same hand placement, so one re-plan does not rediscover the same failure
+            fp = arm.failed_pose
+            bad = np.union1d(
+                self.lattice.edges_through(path.poses[fp], int(path.sides[fp])), [arm.failed_edge]
+            )
+            self.lattice = self.lattice.without_edges(bad)
+            replans += 1

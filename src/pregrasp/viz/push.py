@@ -1,0 +1,70 @@
+"""The push cost field and push paths, drawn over the scene's top view (the paper's Fig. 5)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..push.field import CostField, PushPath  # noqa: E402
+from .topview import draw_scene  # noqa: E402
+
+SIDE_COLORS = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd"]
+SIDE_NAMES = ["side 0 (push +x)", "side 1 (push +y)", "side 2 (push -x)", "side 3 (push -y)"]
+
+
+def draw_cost_field(ax, scene, field: CostField):
+    """Heat map of min over theta of u_R*(x, y, theta) (reachable poses only), world axes."""
+    L = field.lattice
+    res = L.options.resolution
+    U = np.min(field.dist, axis=2)
+    U = np.ma.masked_invalid(np.where(np.isfinite(U), U, np.nan))
+    x = L.x0 + np.arange(L.nx + 1) * res - res / 2
+    y = L.y0 + np.arange(L.ny + 1) * res - res / 2
+    X, Y = np.meshgrid(x, y, indexing="ij")
+    T = scene.table.T_world_table
+    WX = T[0, 0] * X + T[0, 1] * Y + T[0, 3]
+    WY = T[1, 0] * X + T[1, 1] * Y + T[1, 3]
+    return ax.pcolormesh(WX, WY, U, cmap="viridis", shading="flat", zorder=2, alpha=0.85)
+
+
+def draw_push_path(ax, scene, path: PushPath):
+    T = scene.table.T_world_table
+    P = path.poses[:, :2] @ T[:2, :2].T + T[:2, 3]
+    for s in range(4):
+        m = path.sides == s
+        if m.any():
+            ax.plot(P[m, 0], P[m, 1], ".", color=SIDE_COLORS[s], ms=4, zorder=7, label=SIDE_NAMES[s])
+    ax.plot(P[:, 0], P[:, 1], "-", color="white", lw=0.8, zorder=6)
+    if len(path.switches):
+        ax.plot(P[path.switches, 0], P[path.switches, 1], "kx", ms=7, zorder=8, label="side switch")
+    hp = path.hand_poses[:, :2, 3]
+    ax.plot(hp[::4, 0], hp[::4, 1], "+", color="#444444", ms=4, zorder=7, label="hand contact")
+
+
+def push_figure(
+    scene, field: CostField, path: PushPath | None, out: str | Path, target=None, title=None
+) -> Path:
+    fig, ax = plt.subplots(figsize=(7, 6.5))
+    draw_scene(ax, scene)
+    mesh = draw_cost_field(ax, scene, field)
+    fig.colorbar(mesh, ax=ax, shrink=0.7, label="u_R* = min over heading of push distance (m)")
+    if path is not None:
+        draw_push_path(ax, scene, path)
+        draw_scene_goal = scene.T_world_object(path.poses[-1])
+        ax.plot(*draw_scene_goal[:2, 3], "o", mfc="none", mec="k", ms=10, zorder=9, label="target")
+    elif target is not None:
+        tw = scene.T_world_object(target)
+        ax.plot(*tw[:2, 3], "o", mfc="none", mec="r", ms=10, zorder=9, label="target (unreachable)")
+    ax.autoscale()
+    ax.legend(loc="upper left", fontsize=6)
+    ax.set_title(title or f"{scene.name}: push cost field and path", fontsize=9)
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return out

@@ -1,0 +1,284 @@
+"""Push planner: mechanics closed forms, primitives inside motion cones, lattice, field, paths."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from pregrasp.push.field import CostField
+from pregrasp.push.lattice import PushOptions, build_lattice, build_primitives, se2_exp, se2_log
+from pregrasp.push.mechanics import (
+    PushModel,
+    c_numeric,
+    c_rectangle,
+    dubins_curvature_range,
+    face_contacts,
+    forward_curvature_bound,
+    motion_cone,
+    wrench_cone,
+)
+from pregrasp.push.planner import PushPlanner
+from pregrasp.scene import load_scene
+from pregrasp.scene.collision import CollisionWorld
+
+
+# -- mechanics --------------------------------------------------------------------------------
+def test_c_closed_forms():
+    assert abs(c_rectangle(1.0, 1.0) - 0.3826) < 1e-4  # a square of side s: c = 0.3826 s
+    assert abs(c_rectangle(0.28, 0.21) - 0.0943) < 1e-4  # the book
+
+
+@pytest.mark.parametrize("a,b", [(0.28, 0.21), (0.5, 0.1), (0.2, 0.2)])
+def test_numeric_c_matches_rectangle_closed_form(a, b):
+    c = c_numeric(lambda x, y: np.ones_like(x, bool), (-a / 2, a / 2, -b / 2, b / 2), n=600)
+    assert abs(c - c_rectangle(a, b)) < 1e-4
+
+
+def test_numeric_c_of_a_disk_is_two_thirds_radius():
+    R = 0.1
+    c = c_numeric(lambda x, y: x**2 + y**2 <= R**2, (-R, R, -R, R), n=800)
+    assert abs(c - 2 * R / 3) < 5e-4
+
+
+@given(st.floats(0.05, 0.5), st.floats(0.05, 0.5), st.floats(0.1, 1.5), st.floats(0.005, 0.2))
+@settings(max_examples=60, deadline=None)
+def test_two_contacts_give_r_min_c2_over_h(a, b, mu, h):
+    fp = np.array([a, b])
+    c = c_rectangle(a, b)
+    for side in range(4):
+        half_face = 0.5 * (b if side % 2 == 0 else a)
+        hh = min(h, half_face)
+        cone = motion_cone(wrench_cone(face_contacts(fp, side, h), mu), c)
+        kmin, kmax = dubins_curvature_range(cone, side)
+        assert abs(kmax - hh / c**2) < 1e-9 * max(1, hh / c**2)
+        assert abs(kmin + hh / c**2) < 1e-9 * max(1, hh / c**2)
+
+
+@given(st.floats(0.05, 0.5), st.floats(0.05, 0.5), st.floats(0.05, 1.5))
+@settings(max_examples=40, deadline=None)
+def test_single_contact_matches_zhou_mason(a, b, mu):
+    fp = np.array([a, b])
+    c = c_rectangle(a, b)
+    cone = motion_cone(wrench_cone(face_contacts(fp, 0, 0.0), mu), c)
+    r = a / 2  # contact on the line through the centroid, at the face
+    assert abs(1.0 / forward_curvature_bound(cone, 0) - c**2 / (r * mu)) < 1e-9
+
+
+@given(
+    st.floats(0.08, 0.45),
+    st.floats(0.08, 0.45),
+    st.floats(0.2, 1.2),
+    st.floats(0.01, 0.06),
+    st.sampled_from([8, 16]),
+)
+@settings(max_examples=25, deadline=None)
+def test_every_primitive_twist_lies_in_its_side_motion_cone(a, b, mu, h, K):
+    model = PushModel.for_rectangle([a, b], mu, h)
+    prims = build_primitives(model, PushOptions(headings=K))
+    assert prims, "no primitive survived"
+    for p in prims:
+        assert model.twist_feasible(p.side, p.twist, tol=1e-7)
+        if p.dk:  # arcs respect the side's minimum turning radius (for the forward motion)
+            d = [np.array([1, 0]), np.array([0, 1]), np.array([-1, 0]), np.array([0, -1])][p.side]
+            assert abs(p.twist[2]) / (p.twist[:2] @ d) <= 1 / model.r_min[p.side] + 1e-9
+
+
+def test_se2_log_inverts_exp(rng):
+    for _ in range(20):
+        tw = rng.normal(size=3)
+        end = se2_exp(tw, [1.0])[0]
+        np.testing.assert_allclose(se2_log(*end), tw, atol=1e-9)
+
+
+# -- lattice, field, paths ------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def book01():
+    s = load_scene("book_01")
+    return s, PushPlanner(s)
+
+
+@pytest.fixture(scope="module")
+def book03():
+    s = load_scene("book_03")
+    return s, PushPlanner(s)
+
+
+def test_edges_keep_the_object_clear_and_stable(book03):
+    s, P = book03
+    L = P.lattice
+    world = CollisionWorld(list(s.obstacles) + list(s.shelf.boxes))
+    rng = np.random.default_rng(0)
+    for e in rng.choice(len(L.edge_u), 40, replace=False):
+        pr = L.primitives[L.edge_prim[e]]
+        start = L.node_pose(L.edge_u[e])
+        local = se2_exp(pr.twist, np.linspace(0, 1, 6))
+        c, sn = np.cos(start[2]), np.sin(start[2])
+        for lx, ly, lth in local:
+            pose = (start[0] + c * lx - sn * ly, start[1] + sn * lx + c * ly, start[2] + lth)
+            pts = s.obj.sample_points(s.T_world_object(pose), spacing=0.02)
+            assert world.distance(pts)[0].min() > -0.012  # within the lattice's 1 cm rasterization
+            assert s.table.contains_xy(np.array(pose[:2]), 0.02 - 0.011)
+
+
+def test_field_is_zero_at_start_and_its_gradient_is_the_interpolants(book01):
+    s, P = book01
+    f, status, _ = P.cost_field()
+    assert status == "success"
+    start = P.lattice.node_pose(f.start_node)
+    assert f(*start)[0] == pytest.approx(0.0, abs=1e-12)
+    rng = np.random.default_rng(1)
+    for _ in range(30):
+        p = np.array([rng.uniform(-0.25, 0.25), rng.uniform(-0.3, 0.3), rng.uniform(0, 2 * np.pi)])
+        _, g = f(*p)
+        h = 1e-6
+        fd = [(f(*(p + h * e))[0] - f(*(p - h * e))[0]) / (2 * h) for e in np.eye(3)]
+        np.testing.assert_allclose(g, fd, rtol=1e-4, atol=1e-4)
+    # periodic in theta
+    assert f(0.01, 0.02, 0.3)[0] == pytest.approx(f(0.01, 0.02, 0.3 + 2 * np.pi)[0])
+
+
+def test_extension_is_finite_and_leads_back(book03):
+    s, P = book03
+    f, _, _ = P.cost_field()
+    unreachable = np.argwhere(~np.isfinite(f.dist))
+    assert len(unreachable)
+    assert np.all(np.isfinite(f.grid))
+    L = P.lattice
+    ix, iy, k = unreachable[len(unreachable) // 2]
+    p = L.node_pose(L.node(ix, iy, k)) + np.array([0.001, 0.001, 0.01])
+    v0, g = f(*p)
+    v1, _ = f(*(p - 0.003 * g / np.linalg.norm(g)))
+    assert v1 < v0  # descending the extension's gradient moves toward reachable poses
+    # off the grid, the field keeps growing
+    assert f(0.0, -0.6, 0.0)[0] > f(0.0, -0.34, 0.0)[0]
+
+
+def test_numerical_gradient_agrees_with_analytic_on_smooth_parts(book01):
+    s, P = book01
+    f, _, _ = P.cost_field()
+    p = np.array([0.05, -0.1, 0.2])
+    np.testing.assert_allclose(f.numerical_gradient(*p), f(*p)[1], atol=0.6)  # a cell's variation
+
+
+def test_path_reaches_target_and_costs_the_field_value(book01):
+    s, P = book01
+    f, _, _ = P.cost_field()
+    target = (-0.05, -0.315, 0.0)
+    path = f.path_to(target, s)
+    n, _ = P.lattice.nearest_node(target)
+    assert path.cost == pytest.approx(f.value_at_node(n))
+    np.testing.assert_allclose(path.poses[-1][:2], P.lattice.node_pose(n)[:2], atol=1e-9)
+    np.testing.assert_allclose(path.poses[0], P.lattice.node_pose(f.start_node), atol=1e-9)
+    steps = np.linalg.norm(np.diff(path.poses[:, :2], axis=0), axis=1)
+    assert steps.max() < 0.02  # densely sampled
+    assert set(np.unique(path.sides)) <= {0, 1, 2, 3}
+    assert all(path.sides[i] != path.sides[i - 1] for i in path.switches)
+    # the hand's tool point stands hand_standoff outside the pushed face
+    o = P.lattice.options
+    for i in range(0, len(path.poses), 7):
+        T_obj = s.T_world_object(path.poses[i])
+        tool_in_obj = np.linalg.inv(T_obj) @ path.hand_poses[i][:, 3]
+        sd = path.sides[i]
+        axis, sign = (0, -1) if sd == 0 else (1, -1) if sd == 1 else (0, 1) if sd == 2 else (1, 1)
+        depth = 0.5 * s.obj.footprint[axis]
+        assert sign * tool_in_obj[axis] == pytest.approx(depth + o.hand_standoff, abs=1e-9)
+
+
+def test_path_extraction_is_fast_enough_to_call_often(book01):
+    import time
+
+    s, P = book01
+    f, _, _ = P.cost_field()
+    f.path_to((-0.05, -0.315, 0.0), s)
+    t = time.perf_counter()
+    f.path_to((-0.05, -0.315, 0.0), s)
+    assert time.perf_counter() - t < 1.0  # generous: the benchmark measures the real figure
+
+
+def test_arm_follows_a_reachable_push(book01):
+    s, P = book01
+    r = PushPlanner(s, lattice=P.lattice).plan((-0.05, -0.315, 0.0), chain=s.chain(), q_seed=s.start_q)
+    assert r.success, r.reason
+    q = r.arm.q
+    assert q.shape == (len(r.path.poses), 7)
+    assert s.chain().within_limits(q).all()
+    jumps = np.abs(np.diff(q, axis=0)).max(axis=1)
+    free = set(r.path.switches.tolist()) | set(r.arm.replacements)
+    assert all(j <= 0.25 + 1e-9 for i, j in enumerate(jumps, start=1) if i not in free)
+    # the hand poses are reached
+    T = s.chain().tool_pose(q)
+    assert np.abs(T[:, :3, 3] - r.path.hand_poses[:, :3, 3]).max() < 1e-3
+
+
+# -- failures are answers --------------------------------------------------------------------
+def test_target_off_table(book01):
+    s, P = book01
+    r = P.plan((0.0, 0.9, 0.0))
+    assert r.status == "target_off_table" and "off" in r.reason
+
+
+def test_unreachable_target(book03):
+    s, P = book03
+    f, _, _ = P.cost_field()
+    L = P.lattice
+    idx = np.argwhere(~np.isfinite(f.dist) & L.free_object.transpose(1, 2, 0))
+    ix, iy, k = idx[0]
+    r = P.plan(L.node_pose(L.node(ix, iy, k)))
+    assert r.status == "target_unreachable"
+
+
+def test_start_in_collision(tmp_path):
+    import yaml
+
+    from pregrasp.scene.scene import scenes_dir
+
+    doc = yaml.safe_load((scenes_dir() / "book_03.yaml").read_text())
+    doc["object"]["start"] = [0.1, 0.0295, 0.0]  # touching box_a: the nearest lattice pose overlaps it
+    p = tmp_path / "s.yaml"
+    p.write_text(yaml.safe_dump(doc))
+    s = load_scene(p)
+    r = PushPlanner(s, arm_aware=False).plan((0.0, 0.0, 0.0))
+    assert r.status == "start_in_collision"
+
+
+def test_enclosed_object(tmp_path):
+    import yaml
+
+    from pregrasp.scene.scene import scenes_dir
+
+    doc = yaml.safe_load((scenes_dir() / "book_01.yaml").read_text())
+    x, y = doc["object"]["start"][:2]
+    walls = [
+        ((x - 0.17, y), (0.03, 0.3)),
+        ((x + 0.17, y), (0.03, 0.3)),
+        ((x, y - 0.13), (0.4, 0.03)),
+        ((x, y + 0.13), (0.4, 0.03)),
+    ]
+    doc["obstacles"] = [
+        {"name": f"w{i}", "size": [sx, sy, 0.1], "pose": {"xyz": [cx, cy, 0.05]}}
+        for i, ((cx, cy), (sx, sy)) in enumerate(walls)
+    ]
+    p = tmp_path / "s.yaml"
+    p.write_text(yaml.safe_dump(doc))
+    r = PushPlanner(load_scene(p), arm_aware=False).plan((0.0, -0.3, 0.0))
+    assert r.status == "enclosed"
+
+
+def test_every_shipped_book_scene_gets_a_field():
+    from pregrasp.scene.scene import shipped_scenes
+
+    for p in shipped_scenes():
+        s = load_scene(p)
+        if s.obj.kind != "book":
+            continue
+        f, status, reason = PushPlanner(s).cost_field()
+        assert status == "success", (s.name, reason)
+        assert isinstance(f, CostField)
+
+
+def test_lattice_options_validate():
+    with pytest.raises(ValueError):
+        PushOptions(headings=10)
+    s = load_scene("book_01")
+    L = build_lattice(s, PushOptions(headings=8))
+    assert L.K == 8 and len(L.edge_u) > 0
