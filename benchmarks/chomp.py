@@ -35,7 +35,7 @@ def main() -> None:
     chain, world = scene.chain(), scene.collision_world()
     Tg = scene.obj.T_tool_object
     goal = solve_ik(chain, scene.goal.T_world_object @ inverse(Tg), rng=0).q
-    start = solve_ik(chain, scene.T_world_object((-0.1, -0.415, 0.0)) @ inverse(Tg), rng=0).q
+    start = solve_ik(chain, scene.T_world_object((-0.1, -0.315, 0.0)) @ inverse(Tg), rng=0).q
     xi0 = straight_line(start, goal)
 
     def bowl(x, y, th):  # a smooth planar start cost standing in for the push cost field

@@ -27,7 +27,7 @@ def book():
     c = s.chain()
     Tg = s.obj.T_tool_object
     goal = solve_ik(c, s.goal.T_world_object @ inverse(Tg), rng=0).q
-    start = solve_ik(c, s.T_world_object((-0.1, -0.415, 0.0)) @ inverse(Tg), rng=0).q
+    start = solve_ik(c, s.T_world_object((-0.1, -0.315, 0.0)) @ inverse(Tg), rng=0).q
     return s, c, Tg, start, goal
 
 
@@ -294,7 +294,7 @@ def test_bad_initial_trajectory_is_an_answer_not_an_exception(book):
 
 def test_time_budget_stops_early(book):
     s, c, Tg, start, goal = book
-    opts = ChompOptions(iterations=100000, tolerance=0.0, time_budget=0.05)
+    opts = ChompOptions(iterations=100000, min_iterations=100000, tolerance=0.0, time_budget=0.05)
     r = Chomp(TransportProblem(c, s.collision_world(), goal), options=opts).optimize(
         straight_line(start, goal)
     )
