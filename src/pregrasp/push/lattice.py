@@ -134,7 +134,13 @@ def build_primitives(model: PushModel, opts: PushOptions) -> list[Primitive]:
                         )
                         cell = np.round(w / res).astype(int)
                         tw = _body_twist(cell * res, th0, turn * dth)
-                        if model.twist_feasible(side, tw):
+                        fwd = tw[:2] @ SIDE_DIRECTIONS[side]
+                        # inside the motion cone, and (after snapping) no tighter than R_min
+                        if (
+                            model.twist_feasible(side, tw)
+                            and fwd > 0
+                            and abs(tw[2]) * model.r_min[side] <= fwd
+                        ):
                             cands.append((kind, cell, turn))
                             break
                         R *= 1.15
