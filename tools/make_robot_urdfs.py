@@ -172,7 +172,7 @@ def main() -> None:
     # herb: base footprint; the arm frame is 1.05 m above it, yawed -pi/2; two WAMs hang from it.
     body = '  <link name="base_footprint"/>\n'
     body += _fixed("frame_joint", "base_footprint", "herb_frame", (0, 0, 1.05), (0, 0, -PI / 2))
-    body += _link("herb_frame", [_geom("box", (0.5, 0.25, 0.3), (-0.15, 0.2, 0.05))], 20.0)
+    body += _link("herb_frame", [_geom("box", (0.5, 0.25, 0.3), (-0.15, -0.15, 0.05))], 20.0)
     body += _fixed("base_joint", "base_footprint", "herb_base")
     body += _link("herb_base", [_geom("box", (0.6, 0.6, 0.35), (-0.1, 0.15, 0.175))], 60.0)
     mount_rpy = (0, -PI / 2, -PI / 2)
@@ -185,7 +185,7 @@ def main() -> None:
     # torso column and no mobile base. See data/robots/README.md.
     body = '  <link name="torso_base"/>\n'
     body += _fixed("torso_joint", "torso_base", "torso", (0, 0, 1.15), (0, 0, -PI / 2))
-    body += _link("torso", [_geom("box", (0.5, 0.25, 0.4), (-0.15, 0.2, 0.0))], 30.0)
+    body += _link("torso", [_geom("box", (0.5, 0.25, 0.4), (-0.15, -0.15, 0.0))], 30.0)
     body += _fixed("column_joint", "torso_base", "column")
     body += _link("column", [_geom("box", (0.3, 0.3, 0.75), (-0.15, 0.0, 0.375))], 40.0)
     body += wam("right_", "torso", (0.050805, 0.005376, -0.357421), mount_rpy, herb_j1)

@@ -46,7 +46,7 @@ def obstacle_kernel(centers, jac, clearance, sdf_grad, weight, eps, s0, dt, grad
     """Velocity-weighted obstacle cost (9) and its functional gradient, added into grad_out (N, D).
 
     centers (N, S, 3), jac (N, S, 3, D), clearance (N, S) = sdf - r, sdf_grad (N, S, 3),
-    weight (N, S) per-waypoint sphere weights. Returns the cost value.
+    weight (N, S) per-waypoint sphere weights, eps (S,) per-sphere margins. Returns the cost.
     """
     N, S, _ = centers.shape
     D = jac.shape[3]
@@ -60,7 +60,7 @@ def obstacle_kernel(centers, jac, clearance, sdf_grad, weight, eps, s0, dt, grad
             wu = weight[i, u]
             if wu == 0.0:
                 continue
-            c, dc = _hinge(clearance[i, u], eps)
+            c, dc = _hinge(clearance[i, u], eps[u])
             if c == 0.0:
                 continue
             vx = (centers[ib, u, 0] - centers[ia, u, 0]) / span
@@ -125,10 +125,12 @@ def self_collision_kernel(centers, jac, radii, pairs, eps, dt, grad_out):
     return total
 
 
-def obstacle_cost(centers, jac, clearance, sdf_grad, weight, eps: float, s0: float = 0.02):
-    """Obstacle cost (9) and its functional gradient over all waypoints, (N, D)."""
-    N = centers.shape[0]
+def obstacle_cost(centers, jac, clearance, sdf_grad, weight, eps, s0: float = 0.02):
+    """Obstacle cost (9) and its functional gradient over all waypoints, (N, D). ``eps`` is one
+    margin for all spheres or an (S,) array of per-sphere margins."""
+    N, S = centers.shape[:2]
     g = np.zeros((N, jac.shape[3]))
+    eps = np.broadcast_to(np.asarray(eps, np.float64), (S,)).copy()
     v = obstacle_kernel(centers, jac, clearance, sdf_grad, weight, eps, s0, 1.0 / (N - 1), g)
     return v, g
 

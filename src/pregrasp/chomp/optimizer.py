@@ -79,7 +79,10 @@ class ChompOptions:
 class TransportProblem:
     """What CHOMP optimizes: an arm trajectory to a fixed goal, start fixed or free.
 
-    ``chain`` includes any held-object spheres (``held`` lists their indices); ``constraints``
+    ``chain`` includes any held-object spheres (``held`` lists their indices: they ramp in over the
+    lift-off, because the object rests on its support at the grasp); ``grasp_spheres`` (the
+    fingers) work close to the support and use the smaller margin ``grasp_eps``;
+    ``constraints``
     act at waypoints (free start: typically the table-plane constraint at waypoint 0);
     ``start_cost`` is an optional cost on the start configuration.
     """
@@ -91,6 +94,8 @@ class TransportProblem:
     constraints: list = field(default_factory=list)
     start_cost: object | None = None
     held: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    grasp_spheres: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    grasp_eps: float = 0.02  # m: the obstacle margin of the grasp spheres (they work close to the support)
 
 
 @dataclass
@@ -130,10 +135,13 @@ class Chomp:
         # per-waypoint sphere weights: held-object spheres are off at the grasp and ramp up, so
         # that their contact with the support surface at lift-off is not penalized.
         self.sphere_weight = np.ones((n_waypoints, len(chain.sphere_names)))
-        if len(problem.held):
+        ramped = np.asarray(problem.held, np.int64)
+        self.sphere_eps = np.full(len(chain.sphere_names), o.obstacle_eps)
+        self.sphere_eps[np.asarray(problem.grasp_spheres, np.int64)] = problem.grasp_eps
+        if len(ramped):
             k = max(1, int(round(o.liftoff_fraction * (n_waypoints - 1))))
             ramp = np.clip(np.arange(n_waypoints) / k, 0.0, 1.0)
-            self.sphere_weight[:, problem.held] = ramp[:, None]
+            self.sphere_weight[:, ramped] = ramp[:, None]
         self._identity = np.eye(problem.chain.dof)
         # columns of A^-1 for the constrained waypoints
         free = self.prior.free
@@ -157,7 +165,9 @@ class Chomp:
         centers, jac = chain.spheres(xi, frames)
         clearance, sgrad = p.world.sphere_distances(centers, chain.sphere_radius)
         f_prior, g = self.prior.value_and_gradient(xi)
-        f_obs, g_obs = obstacle_cost(centers, jac, clearance, sgrad, self.sphere_weight, o.obstacle_eps, o.s0)
+        f_obs, g_obs = obstacle_cost(
+            centers, jac, clearance, sgrad, self.sphere_weight, self.sphere_eps, o.s0
+        )
         f_self, g_self = self_collision_cost(centers, jac, chain.sphere_radius, chain.self_pairs, o.self_eps)
         G = g + o.obstacle_weight * g_obs + o.self_weight * g_self
         costs = {
@@ -190,7 +200,8 @@ class Chomp:
             costs["smoothness"] + costs["obstacle"] + costs["self_collision"] + costs["start_cost"]
         )
         costs["constraint_violation"] = float(max((np.abs(h).max() for h in hs), default=0.0))
-        costs["min_clearance"] = float(clearance.min())
+        active = self.sphere_weight > 0.5
+        costs["min_clearance"] = float(clearance[active].min()) if active.any() else float("inf")
         return costs, G, hs, Cs, H0
 
     def _constraint_terms(self, Cs):
@@ -321,6 +332,7 @@ class Chomp:
                 if (
                     past - costs["total"] <= o.tolerance * max(abs(past), 1e-9)
                     and costs["constraint_violation"] < 1e-3
+                    and costs["min_clearance"] >= 0.0  # never "converged" while in collision
                 ):
                     status, reason = (
                         "converged",

@@ -7,8 +7,10 @@ numerical-difference gradient is available as :meth:`CostField.numerical_gradien
 
 Unreachable poses (u_R* = inf) get a finite extension so that an optimizer always has a gradient
 leading back: u_ext(p) = u_R*(n(p)) + kappa * dist(p, n(p)), where n(p) is the nearest reachable
-lattice pose in the metric sqrt(dx^2 + dy^2 + (rho dtheta)^2), rho = 0.1 m/rad, and kappa = 2 (cost
-units per metre: twice the push cost's own rate). Points off the grid continue the same growth.
+lattice pose in the metric sqrt(dx^2 + dy^2 + (rho dtheta)^2), rho = 0.1 m/rad, and kappa = 50
+(cost units per metre: fifty times the push cost's own rate, so an optimizer is held firmly inside
+the reachable set, against the obstacle terms that favour grasps far over the table's edge).
+Points off the grid continue the same growth.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from scipy.sparse import csgraph
 
 from .lattice import PushLattice, se2_exp
 
-EXTENSION_SLOPE = 2.0  # kappa
+EXTENSION_SLOPE = 50.0  # kappa
 THETA_SCALE = 0.1  # rho, m per rad
 
 

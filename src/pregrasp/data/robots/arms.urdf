@@ -5,8 +5,8 @@
   <joint name="torso_joint" type="fixed"><parent link="torso_base"/><child link="torso"/><origin xyz="0 0 1.15" rpy="0 0 -1.57079633"/></joint>
   <link name="torso">
     <inertial><origin xyz="0 0 0"/><mass value="30"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
-    <visual><origin xyz="-0.15 0.2 0" rpy="0 0 0"/><geometry><box size="0.5 0.25 0.4"/></geometry></visual>
-    <collision><origin xyz="-0.15 0.2 0" rpy="0 0 0"/><geometry><box size="0.5 0.25 0.4"/></geometry></collision>
+    <visual><origin xyz="-0.15 -0.15 0" rpy="0 0 0"/><geometry><box size="0.5 0.25 0.4"/></geometry></visual>
+    <collision><origin xyz="-0.15 -0.15 0" rpy="0 0 0"/><geometry><box size="0.5 0.25 0.4"/></geometry></collision>
   </link>
   <joint name="column_joint" type="fixed"><parent link="torso_base"/><child link="column"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>
   <link name="column">

@@ -4,6 +4,7 @@ urdf: arms.urdf
 sphere_models:
   - {file: wam_spheres.yaml, prefix: right_}
   - {file: wam_spheres.yaml, prefix: left_}
+  - {file: arms_body_spheres.yaml, prefix: ""}
 groups:
   right_arm:
     joints: [right_j1, right_j2, right_j3, right_j4, right_j5, right_j6, right_j7]
@@ -13,3 +14,13 @@ groups:
     joints: [left_j1, left_j2, left_j3, left_j4, left_j5, left_j6, left_j7]
     tool_frame: left_tool
     home: [2.60, -1.90, 0.0, 2.20, 0.0, 0.0, 0.0]
+
+# The torso's box is a stand-in for geometry we do not have: it is not checked against the
+# shoulder links it surrounds (the real mount keeps them apart).
+self_collision_exclude:
+  - [torso, right_wam_base]
+  - [torso, right_wam1]
+  - [torso, right_wam2]
+  - [torso, left_wam_base]
+  - [torso, left_wam1]
+  - [torso, left_wam2]

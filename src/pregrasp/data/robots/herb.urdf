@@ -5,8 +5,8 @@
   <joint name="frame_joint" type="fixed"><parent link="base_footprint"/><child link="herb_frame"/><origin xyz="0 0 1.05" rpy="0 0 -1.57079633"/></joint>
   <link name="herb_frame">
     <inertial><origin xyz="0 0 0"/><mass value="20"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
-    <visual><origin xyz="-0.15 0.2 0.05" rpy="0 0 0"/><geometry><box size="0.5 0.25 0.3"/></geometry></visual>
-    <collision><origin xyz="-0.15 0.2 0.05" rpy="0 0 0"/><geometry><box size="0.5 0.25 0.3"/></geometry></collision>
+    <visual><origin xyz="-0.15 -0.15 0.05" rpy="0 0 0"/><geometry><box size="0.5 0.25 0.3"/></geometry></visual>
+    <collision><origin xyz="-0.15 -0.15 0.05" rpy="0 0 0"/><geometry><box size="0.5 0.25 0.3"/></geometry></collision>
   </link>
   <joint name="base_joint" type="fixed"><parent link="base_footprint"/><child link="herb_base"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>
   <link name="herb_base">

@@ -1,0 +1,293 @@
+"""The book-to-shelf benchmark (paper Sec. VI-A): H1 and H2, faithfully to the protocol.
+
+H1 protocol: per scene, 14 seeds; seed k's trajectory is the straight line in joint space from
+the k-th start sampled uniformly on the constraint surface to the common goal (126 cases x 3
+algorithms). Equal time: per case, every algorithm first runs once; the slowest single run sets
+the budget; every algorithm then gets random restarts (new sampled starts; for Pre-Grasp, other
+grasp configurations) until its own time reaches that budget; its best verified plan counts.
+Measures: success rate; total cost (transport + alpha * reconfiguration) on cases where both
+compared algorithms succeed; single-run time; paired t-tests.
+
+H2: per scene, the case seeded at the optimal reconfiguration pose; total cost of each algorithm
+for alpha on a log grid; Start-Set is the reconfiguration-informed variant (seeded there too);
+"best of Pre-Grasp and Start-Set" is reported with the time both cost together.
+
+Results: one JSON line per finished case (appended and flushed: an interrupted run resumes where
+it stopped), then ``report.md`` and figures.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..planners.book import ALGORITHMS, PlanResult, book_task, plan
+from ..scene.scene import load_scene, shipped_scenes
+
+N_SEEDS = 14
+ALPHAS = tuple(float(a) for a in np.logspace(-1, 1.5, 8))  # 0.1 ... 31.6
+
+
+def book_scenes() -> list[str]:
+    return [p.stem for p in shipped_scenes() if load_scene(p).obj.kind == "book"]
+
+
+def _summary(r: PlanResult) -> dict:
+    return {
+        "success": r.success,
+        "stage": r.stage,
+        "reason": r.reason,
+        "total": r.costs.get("total"),
+        "transport": r.costs.get("transport"),
+        "reconfiguration_m": r.costs.get("reconfiguration_m"),
+        "object_pose": None if r.object_pose is None else [float(v) for v in r.object_pose],
+        "time_s": sum(r.timings.get(k, 0.0) for k in ("seed_s", "optimize_s", "validate_s")),
+        "arm_follow_s": r.timings.get("arm_follow_s", 0.0),
+    }
+
+
+def _finite(x) -> float:
+    return float(x) if x is not None and np.isfinite(x) else np.inf
+
+
+def run_case(scene: str, seed: int, alpha: float = 1.0, restart_budget: bool = True) -> dict:
+    """One H1 case: every algorithm once, then equal-time restarts; the best verified plan each."""
+    out = {"kind": "h1", "scene": scene, "seed": seed, "alpha": alpha, "algorithms": {}}
+    first = {}
+    for alg in ALGORITHMS:
+        first[alg] = plan(scene, alg, alpha, seed=seed, follow_arm=False)
+    single = {a: _summary(r)["time_s"] for a, r in first.items()}
+    budget = max(single.values())
+    for alg in ALGORITHMS:
+        runs = [first[alg]]
+        used = single[alg]
+        k = 0
+        while restart_budget and used < budget and k < 20:
+            k += 1
+            r = plan(scene, alg, alpha, seed=1000 + 37 * seed + k, follow_arm=False)
+            used += _summary(r)["time_s"]
+            runs.append(r)
+        ok = [r for r in runs if r.success]
+        best = min(ok, key=lambda r: r.costs["total"]) if ok else runs[0]
+        final = best
+        if best.success:  # the arm must follow the push path to the best plan's o_tau
+            task = book_task(scene)
+            final = _verify_arm(task, best, alpha)
+        s = _summary(final)
+        s.update(single_run_s=single[alg], equal_time_s=used, runs=len(runs))
+        out["algorithms"][alg] = s
+    out["budget_s"] = budget
+    return out
+
+
+def _verify_arm(task, r: PlanResult, alpha: float) -> PlanResult:
+    from ..planners.book import finish
+
+    class _R:  # the ChompResult fields finish() reads
+        pass
+
+    cr = _R()
+    cr.xi = r.transport
+    cr.costs = {
+        "smoothness": r.costs["smoothness"],
+        "obstacle": r.costs["obstacle"],
+        "self_collision": r.costs["self_collision"],
+        "constraint_violation": r.costs["constraint_violation"],
+    }
+    return finish(task, r, cr, alpha, True, time.perf_counter())
+
+
+def run_alpha_case(scene: str, alpha: float) -> dict:
+    """One H2 case: the three algorithms seeded at the optimal reconfiguration pose, at one alpha."""
+    out = {"kind": "h2", "scene": scene, "alpha": alpha, "algorithms": {}}
+    for alg in ALGORITHMS:
+        r = plan(scene, alg, alpha, seed=0, start="optimum", follow_arm=False)
+        out["algorithms"][alg] = _summary(r)
+    return out
+
+
+# ------------------------------------------------------------------------------------------------
+def _read_done(path: Path) -> list[dict]:
+    rows = []
+    if path.exists():
+        for line in path.read_text().splitlines():
+            try:
+                rows.append(json.loads(line))
+            except json.JSONDecodeError:
+                continue  # a line cut by an interruption: that case runs again
+    return rows
+
+
+def _append(path: Path, row: dict) -> None:
+    with open(path, "a") as f:
+        f.write(json.dumps(row) + "\n")
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def _job(args):
+    kind, scene, x = args
+    if kind == "h1":
+        return run_case(scene, int(x))
+    return run_alpha_case(scene, float(x))
+
+
+def run_benchmark(
+    out: str | Path,
+    jobs: int = 2,
+    resume: bool = False,
+    scenes=None,
+    seeds: int = N_SEEDS,
+    alphas=ALPHAS,
+    progress: bool = True,
+) -> dict:
+    """Run (or resume) the whole benchmark into ``out``; returns the aggregated statistics."""
+    from rich.progress import Progress
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    results = out / "results.jsonl"
+    if not resume and results.exists():
+        results.unlink()
+    done = _read_done(results)
+    have = {(r["kind"], r["scene"], r.get("seed", r.get("alpha"))) for r in done}
+    scenes = scenes or book_scenes()
+    todo = [("h1", s, k) for s in scenes for k in range(seeds) if ("h1", s, k) not in have]
+    todo += [("h2", s, a) for s in scenes for a in alphas if ("h2", s, a) not in have]
+    t0 = time.perf_counter()
+    if todo:
+        with Progress(disable=not progress) as bar:
+            task = bar.add_task("book benchmark", total=len(todo))
+            if jobs > 1:
+                import multiprocessing as mp
+
+                with mp.get_context("fork").Pool(jobs) as pool:
+                    for row in pool.imap_unordered(_job, todo):
+                        _append(results, row)
+                        done.append(row)
+                        bar.advance(task)
+            else:
+                for job in todo:
+                    row = _job(job)
+                    _append(results, row)
+                    done.append(row)
+                    bar.advance(task)
+    stats = aggregate(done)
+    stats["wall_s"] = time.perf_counter() - t0
+    from .report import write_report
+
+    write_report(out, done, stats)
+    return stats
+
+
+def aggregate(rows: list[dict]) -> dict:
+    """Success rates, paired costs and times with t-tests, and the H1 / H2 verdicts."""
+    from scipy import stats as st
+
+    h1 = [r for r in rows if r["kind"] == "h1"]
+    out = {"cases": len(h1), "success": {}, "single_run_s": {}, "pairs": {}}
+    for a in ALGORITHMS:
+        ok = [r["algorithms"][a]["success"] for r in h1]
+        out["success"][a] = float(np.mean(ok)) if ok else float("nan")
+        out["single_run_s"][a] = (
+            float(np.median([r["algorithms"][a]["single_run_s"] for r in h1])) if h1 else np.nan
+        )
+    for other in ("pregrasp", "startset"):
+        both = [
+            r
+            for r in h1
+            if r["algorithms"]["reconfiguration"]["success"] and r["algorithms"][other]["success"]
+        ]
+        c_r = np.array([_finite(r["algorithms"]["reconfiguration"]["total"]) for r in both])
+        c_o = np.array([_finite(r["algorithms"][other]["total"]) for r in both])
+        t_r = np.array([r["algorithms"]["reconfiguration"]["single_run_s"] for r in h1])
+        t_o = np.array([r["algorithms"][other]["single_run_s"] for r in h1])
+        pair = {"n_both": len(both)}
+        if len(both) >= 2:
+            t = st.ttest_rel(c_r, c_o)
+            pair.update(
+                cost_reconfiguration=float(c_r.mean()),
+                cost_other=float(c_o.mean()),
+                cost_t=float(t.statistic),
+                cost_dof=len(both) - 1,
+                cost_p=float(t.pvalue),
+            )
+        if len(h1) >= 2:
+            t = st.ttest_rel(t_r, t_o)
+            pair.update(
+                time_reconfiguration=float(t_r.mean()),
+                time_other=float(t_o.mean()),
+                time_t=float(t.statistic),
+                time_dof=len(h1) - 1,
+                time_p=float(t.pvalue),
+            )
+        out["pairs"][other] = pair
+    s = out["success"]
+    higher = all(s["reconfiguration"] > s[o] for o in ("pregrasp", "startset"))
+    lower = all(
+        out["pairs"][o].get("cost_p", 1.0) < 0.05
+        and out["pairs"][o]["cost_reconfiguration"] < out["pairs"][o]["cost_other"]
+        for o in ("pregrasp", "startset")
+    )
+    out["h1_verdict"] = (
+        "supported"
+        if higher and lower
+        else "partly supported (higher success, cost difference not significant or not lower)"
+        if higher
+        else "not supported"
+    )
+    # H2
+    h2 = [r for r in rows if r["kind"] == "h2"]
+    curve = {}
+    for r in h2:
+        a = r["alpha"]
+        c = curve.setdefault(
+            a,
+            {
+                "reconfiguration": [],
+                "pregrasp": [],
+                "startset": [],
+                "best_other": [],
+                "best_other_time": [],
+                "reconfiguration_time": [],
+            },
+        )
+        al = r["algorithms"]
+        tot = {k: (_finite(al[k]["total"]) if al[k]["success"] else np.inf) for k in ALGORITHMS}
+        for k in ALGORITHMS:
+            c[k].append(tot[k])
+        c["best_other"].append(min(tot["pregrasp"], tot["startset"]))
+        c["best_other_time"].append(al["pregrasp"]["time_s"] + al["startset"]["time_s"])
+        c["reconfiguration_time"].append(al["reconfiguration"]["time_s"])
+    h2s = {}
+    wins = []
+    for a in sorted(curve):
+        c = curve[a]
+        rec, best = np.array(c["reconfiguration"]), np.array(c["best_other"])
+        fin = np.isfinite(rec) & np.isfinite(best)
+        h2s[a] = {
+            "reconfiguration_success": float(np.isfinite(rec).mean()),
+            "best_other_success": float(np.isfinite(best).mean()),
+            "reconfiguration_cost": float(rec[fin].mean()) if fin.any() else None,
+            "best_other_cost": float(best[fin].mean()) if fin.any() else None,
+            "pregrasp_cost": _mean_finite(c["pregrasp"]),
+            "startset_cost": _mean_finite(c["startset"]),
+            "reconfiguration_time_s": float(np.mean(c["reconfiguration_time"])),
+            "best_other_time_s": float(np.mean(c["best_other_time"])),
+        }
+        if fin.any():
+            wins.append(float(np.mean(rec[fin] <= best[fin] + 1e-9)))
+    out["h2"] = h2s
+    out["h2_verdict"] = "no data" if not wins else "supported" if np.mean(wins) >= 0.5 else "not supported"
+    out["h2_reconfiguration_no_worse_fraction"] = float(np.mean(wins)) if wins else None
+    return out
+
+
+def _mean_finite(v):
+    v = np.array(v, float)
+    v = v[np.isfinite(v)]
+    return float(v.mean()) if len(v) else None
