@@ -83,15 +83,103 @@ def _cmd_push(args) -> int:
     return 0 if r.success else 1
 
 
-def _cmd_demo(args) -> int:
+def _cmd_plan(args) -> int:
+    from .planners import book_task, plan
+    from .planners.files import write_plan
     from .scene.scene import load_scene
+
+    s = load_scene(args.scene)
+    r = plan(s, algorithm=args.algorithm, alpha=args.alpha, seed=args.seed)
+    _print_plan(r)
+    for p in write_plan(r, args.out, robot=s.robot.name):
+        print(f"wrote {p}")
+    if args.figure:
+        from .viz.plan import plan_figure
+
+        print(f"figure: {plan_figure(book_task(s), r, args.figure)}")
+    return 0 if r.success else 1
+
+
+def _print_plan(r) -> None:
+    if r.success:
+        c = r.costs
+        print(
+            f"{r.algorithm}: success; total cost {c['total']:.3f} = transport {c['transport']:.3f} + "
+            f"alpha {r.alpha:g} x push {c['reconfiguration_m']:.3f} m; {r.iterations} CHOMP iterations"
+        )
+    else:
+        print(f"{r.algorithm}: failed at stage {r.stage}: {r.reason}")
+
+
+def _cmd_bench_book(args) -> int:
+    from .experiments.book_bench import run_benchmark
+
+    stats = run_benchmark(
+        args.out,
+        jobs=args.jobs,
+        resume=args.resume,
+        scenes=args.scenes.split(",") if args.scenes else None,
+        seeds=args.seeds,
+    )
+    t = Table(title="book benchmark (H1)")
+    t.add_column("algorithm")
+    t.add_column("success")
+    t.add_column("median single-run s")
+    for a, v in stats["success"].items():
+        t.add_row(a, f"{v:.1%}", f"{stats['single_run_s'][a]:.3f}")
+    console.print(t)
+    print(f"H1: {stats['h1_verdict']}; H2: {stats['h2_verdict']}")
+    print(f"report: {Path(args.out) / 'report.md'}")
+    return 0
+
+
+def _fmt(costs: dict, key: str) -> str:
+    v = costs.get(key)
+    return "-" if v is None or v != v else f"{v:.3f}"
+
+
+def _cmd_demo(args) -> int:
+    import time
+
+    from .planners import ALGORITHMS, book_task, plan
+    from .planners.files import write_plan
+    from .scene.scene import load_scene
+    from .viz.plan import plan_figure
     from .viz.topview import scene_figure
 
+    t0 = time.perf_counter()
     out = Path(args.out)
     s = load_scene(args.scene)
     console.print(f"[bold]pregrasp demo[/bold]: scene {s.name} ({s.description})")
-    path = scene_figure(s, out / f"{s.name}_scene.png")
-    print(f"figure: {path}")
+    print(f"figure: {scene_figure(s, out / f'{s.name}_scene.png')}")
+    task = book_task(s)
+    t = Table(title=f"{s.name}: the three planners, alpha = {args.alpha:g}")
+    for col in ("algorithm", "status", "total cost", "transport", "push (m)", "time (s)"):
+        t.add_column(col)
+    for alg in ALGORITHMS:
+        best = None
+        for seed in range(args.seeds):
+            r = plan(s, algorithm=alg, alpha=args.alpha, seed=seed)
+            if best is None or (r.success and (not best.success or r.costs["total"] < best.costs["total"])):
+                best = r
+            if alg == "pregrasp" or r.success:
+                break
+        r = best
+        write_plan(r, out / f"{s.name}_{alg}.json", robot=s.robot.name)
+        plan_figure(task, r, out / f"{s.name}_{alg}.png")
+        c = r.costs
+        t.add_row(
+            alg,
+            "success" if r.success else f"failed: {r.stage}",
+            _fmt(c, "total"),
+            _fmt(c, "transport"),
+            _fmt(c, "reconfiguration_m"),
+            f"{r.timings.get('total_s', sum(r.timings.values())):.2f}",
+        )
+        if not r.success:
+            print(f"  {alg}: {r.reason}")
+    console.print(t)
+    print(f"plans and figures in {out}/ ({time.perf_counter() - t0:.1f} s)")
     return 0
 
 
@@ -127,9 +215,31 @@ def build_parser() -> argparse.ArgumentParser:
     )
     push.set_defaults(func=_cmd_push)
 
+    pl = sub.add_parser("plan", help="plan a book task with one algorithm and write the plan")
+    pl.add_argument("scene")
+    pl.add_argument(
+        "--algorithm", default="reconfiguration", choices=("reconfiguration", "pregrasp", "startset")
+    )
+    pl.add_argument("--alpha", type=float, default=1.0, help="weight of the reconfiguration cost (per metre)")
+    pl.add_argument("--seed", type=int, default=0, help="which sampled start seeds the trajectory")
+    pl.add_argument("--out", required=True, help="plan JSON file (CSV trajectories are written next to it)")
+    pl.add_argument("--figure", help="draw the plan to this PNG file")
+    pl.set_defaults(func=_cmd_plan)
+
+    bench = sub.add_parser("bench", help="run a benchmark").add_subparsers(dest="bench_cmd", required=True)
+    bb = bench.add_parser("book", help="the book-to-shelf benchmark (H1 and H2)")
+    bb.add_argument("--out", required=True)
+    bb.add_argument("--jobs", type=int, default=2)
+    bb.add_argument("--resume", action="store_true", help="keep finished cases and run the rest")
+    bb.add_argument("--scenes", help="comma-separated subset of scenes (default: all book scenes)")
+    bb.add_argument("--seeds", type=int, default=14)
+    bb.set_defaults(func=_cmd_bench_book)
+
     demo = sub.add_parser("demo", help="run the main job on the default scene")
     demo.add_argument("--scene", default="book_01")
     demo.add_argument("--out", default="demo_out")
+    demo.add_argument("--alpha", type=float, default=1.0)
+    demo.add_argument("--seeds", type=int, default=4, help="sampled starts tried per algorithm")
     demo.set_defaults(func=_cmd_demo)
     return p
 

@@ -96,6 +96,7 @@ class TransportProblem:
     held: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     grasp_spheres: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     grasp_eps: float = 0.02  # m: the obstacle margin of the grasp spheres (they work close to the support)
+    grasp_weight: float = 100.0  # their weight multiplier over the lift-off: a grasp may not hide a finger
 
 
 @dataclass
@@ -138,10 +139,13 @@ class Chomp:
         ramped = np.asarray(problem.held, np.int64)
         self.sphere_eps = np.full(len(chain.sphere_names), o.obstacle_eps)
         self.sphere_eps[np.asarray(problem.grasp_spheres, np.int64)] = problem.grasp_eps
+        k = max(1, int(round(o.liftoff_fraction * (n_waypoints - 1))))
         if len(ramped):
-            k = max(1, int(round(o.liftoff_fraction * (n_waypoints - 1))))
             ramp = np.clip(np.arange(n_waypoints) / k, 0.0, 1.0)
             self.sphere_weight[:, ramped] = ramp[:, None]
+        grasp = np.asarray(problem.grasp_spheres, np.int64)
+        if len(grasp):
+            self.sphere_weight[: k + 1, grasp] = problem.grasp_weight
         self._identity = np.eye(problem.chain.dof)
         # columns of A^-1 for the constrained waypoints
         free = self.prior.free

@@ -132,6 +132,7 @@ class BookTask:
             placement_support=("shelf_board_mid",),
         )
         self._pregrasp = None
+        self._starts: dict = {}
 
     def _goal(self, seed: int) -> np.ndarray:
         T = self.scene.goal.T_world_object @ inverse(self.T_g)
@@ -170,25 +171,23 @@ class BookTask:
         )
 
     def start(self, seed: int) -> np.ndarray | None:
-        """The seed-th start configuration sampled uniformly on the constraint surface: object
-        poses uniform over the table top (x, y, theta), each reached by IK (poses without IK are
-        redrawn). The stream is fixed per scene, so seed k is the same start in every run."""
-        if not hasattr(self, "_starts"):
-            self._starts, self._rng = [], np.random.default_rng(zlib.crc32(self.scene.name.encode()))
+        """A start configuration sampled uniformly on the constraint surface: an object pose
+        uniform over the table top (x, y, theta), reached by IK (poses without IK are redrawn).
+        Seed k always gives the same start (its own random stream, per scene)."""
+        if seed in self._starts:
+            return self._starts[seed]
+        rng = np.random.default_rng([zlib.crc32(self.scene.name.encode()), seed])
         half = self.scene.table.size / 2
-        tries = 0
-        while len(self._starts) <= seed and tries < 500:
-            tries += 1
-            p = (
-                self._rng.uniform(-half[0], half[0]),
-                self._rng.uniform(-half[1], half[1]),
-                self._rng.uniform(-np.pi, np.pi),
-            )
+        q = None
+        for _ in range(200):
+            p = (rng.uniform(-half[0], half[0]), rng.uniform(-half[1], half[1]), rng.uniform(-np.pi, np.pi))
             T = self.scene.T_world_object(p) @ inverse(self.T_g)
-            r = solve_ik(self.chain, T, restarts=3, rng=int(self._rng.integers(1 << 31)), max_iters=80)
+            r = solve_ik(self.chain, T, restarts=3, rng=int(rng.integers(1 << 31)), max_iters=80)
             if r.success:
-                self._starts.append(r.q)
-        return self._starts[seed] if seed < len(self._starts) else None
+                q = r.q
+                break
+        self._starts[seed] = q
+        return q
 
     def pregrasp_pose(self):
         """argmin u_R* over graspable poses (S of (5)): lattice poses in increasing u_R* whose spine

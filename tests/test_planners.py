@@ -1,0 +1,190 @@
+"""Planners: one interface, verified success, failures as answers, validation, plan files, resume."""
+
+import json
+
+import numpy as np
+import pytest
+
+import pregrasp
+from pregrasp.planners import ALGORITHMS, book_task, plan
+from pregrasp.planners.book import STAGES, reconfiguration_cost
+from pregrasp.planners.files import write_plan
+
+
+@pytest.fixture(scope="module")
+def pregrasp_plan():
+    return plan("book_01", algorithm="pregrasp", alpha=1.0, seed=0)
+
+
+def test_pregrasp_chomp_succeeds_with_every_stage_verified(pregrasp_plan):
+    r = pregrasp_plan
+    assert r.success, r.reason
+    task = book_task("book_01")
+    # a push path reaches o_tau and the arm follows it
+    assert r.push_path is not None and r.push_arm is not None
+    assert len(r.push_arm) == len(r.push_path.poses)
+    np.testing.assert_allclose(
+        r.push_path.poses[0][:2], task.push.lattice.node_pose(task.field.start_node)[:2]
+    )
+    # the transport passed the exact checker and respects the limits
+    assert r.validation.ok and task.chain.within_limits(r.transport).all()
+    # costs add up: total = transport + alpha * u_R*
+    c = r.costs
+    assert c["total"] == pytest.approx(c["transport"] + r.alpha * c["reconfiguration_m"])
+    assert c["reconfiguration_m"] == pytest.approx(reconfiguration_cost(task, r.object_pose))
+    # the grasp holds the book flat on the table at the start, to IK precision: constraint (14)
+    from pregrasp.chomp.constraints import WaypointState
+
+    h, _ = task.constraint.evaluate(
+        WaypointState(task.chain, r.transport[0], task.chain.link_poses(r.transport[0])[0])
+    )
+    assert np.abs(h).max() < 2e-3
+    assert np.all(np.diff(r.transport_times) > 0)
+
+
+@pytest.mark.parametrize("algorithm", ["reconfiguration", "startset"])
+def test_every_planner_returns_an_answer(algorithm):
+    r = pregrasp.plan("book_01", algorithm=algorithm, alpha=1.0, seed=0)
+    assert r.algorithm == algorithm and r.stage in STAGES
+    if r.success:
+        assert r.validation.ok and r.push_arm is not None
+    else:
+        assert r.reason and r.status == "failed"
+        assert r.transport is None or r.transport.shape == (101, 7)
+
+
+def test_start_constraint_holds_for_free_start_planners():
+    task = book_task("book_01")
+    for alg in ("reconfiguration", "startset"):
+        r = plan("book_01", algorithm=alg, seed=1, follow_arm=False)
+        if r.transport is None:
+            continue
+        from pregrasp.chomp.constraints import WaypointState
+
+        h, _ = task.constraint.evaluate(
+            WaypointState(task.chain, r.transport[0], task.chain.link_poses(r.transport[0])[0])
+        )
+        assert np.abs(h).max() <= 1e-6
+
+
+def test_bad_requests_are_answers_not_exceptions():
+    r = plan("book_01", algorithm="teleport")
+    assert not r.success and r.stage == "input" and "teleport" in r.reason
+    r = plan("book_01", alpha=-1.0)
+    assert not r.success and r.stage == "input"
+
+
+def test_checker_rejects_a_trajectory_through_the_table_and_names_the_pair():
+    task = book_task("book_01")
+    chain = task.chain
+    q_top = task.goal_q
+    # a configuration with the hand well below the table top: IK for a tool pose inside the table
+    T = task.scene.T_world_object((0.0, 0.0, 0.0)) @ np.linalg.inv(task.T_g)
+    T[2, 3] -= 0.12
+    from pregrasp.robot.ik import solve_ik
+
+    q_in = solve_ik(chain, T, restarts=20, rng=0).q
+    xi = np.repeat(q_in[None], 11, axis=0)  # the hand held 12 cm inside the table throughout
+    rep = task.checker.check(xi)
+    assert not rep.ok
+    assert rep.worst.b == "table" and rep.worst.distance < -0.01 and not rep.worst.a.startswith("object")
+    assert "penetrates table" in rep.reason
+    # a trajectory from there to the shelf is rejected too, naming the deepest pair
+    rep = task.checker.check(np.linspace(q_in, q_top, 21))
+    assert not rep.ok and rep.worst.distance < -0.01
+
+
+def test_checker_accepts_the_verified_plan(pregrasp_plan):
+    rep = book_task("book_01").checker.check(pregrasp_plan.transport)
+    assert rep.ok and rep.min_distance > -1e-3
+
+
+def test_plan_file_follows_the_schema(tmp_path, pregrasp_plan):
+    paths = write_plan(pregrasp_plan, tmp_path / "plan.json", robot="herb")
+    doc = json.loads((tmp_path / "plan.json").read_text())
+    for key in (
+        "schema_version",
+        "scene",
+        "robot",
+        "algorithm",
+        "alpha",
+        "status",
+        "stage",
+        "reason",
+        "joint_names",
+        "push_path",
+        "push_arm_trajectory",
+        "grasp",
+        "transport",
+        "costs",
+        "validation",
+        "timings_s",
+    ):
+        assert key in doc
+    assert doc["robot"] == "herb" and len(doc["joint_names"]) == 7
+    t = np.array(doc["transport"]["times"])
+    assert np.all(np.diff(t) > 0) and np.array(doc["transport"]["q"]).shape == (len(t), 7)
+    assert set(doc["push_path"]["sides"]) <= {0, 1, 2, 3}
+    assert np.array(doc["push_path"]["hand_poses"]).shape[1:] == (4, 4)
+    csv_path = tmp_path / "plan_transport.csv"
+    assert csv_path in paths
+    header = csv_path.read_text().splitlines()[0].split(",")
+    assert header == ["time_s", *doc["joint_names"]]
+
+
+def test_cli_plan_writes_files_and_rejects_bad_algorithm(tmp_path, capsys):
+    from pregrasp.cli import main
+
+    out = tmp_path / "p.json"
+    code = main(
+        ["plan", "book_01", "--algorithm", "pregrasp", "--out", str(out), "--figure", str(tmp_path / "p.png")]
+    )
+    assert code == 0 and out.exists() and (tmp_path / "p.png").exists()
+    with pytest.raises(SystemExit) as e:
+        main(["plan", "book_01", "--algorithm", "nope", "--out", str(out)])
+    assert e.value.code == 2
+
+
+def test_benchmark_resumes_where_it_stopped(tmp_path, monkeypatch):
+    from pregrasp.experiments import book_bench
+
+    calls = []
+
+    def fake_job(args):
+        kind, scene, x = args
+        calls.append(args)
+        alg = {
+            "success": x != 1,
+            "stage": "done",
+            "reason": "",
+            "total": 1.0 + 0.1 * float(x),
+            "transport": 1.0,
+            "reconfiguration_m": 0.1,
+            "object_pose": [0.0, 0.0, 0.0],
+            "time_s": 0.1,
+            "arm_follow_s": 0.0,
+            "single_run_s": 0.1,
+            "equal_time_s": 0.1,
+            "runs": 1,
+        }
+        row = {"kind": kind, "scene": scene, "algorithms": {a: dict(alg) for a in ALGORITHMS}}
+        row["seed" if kind == "h1" else "alpha"] = x
+        if kind == "h1":
+            row["algorithms"]["reconfiguration"]["total"] = 0.5
+        return row
+
+    monkeypatch.setattr(book_bench, "_job", fake_job)
+    out = tmp_path / "b"
+    book_bench.run_benchmark(out, jobs=1, scenes=["book_01"], seeds=4, alphas=(0.1, 1.0), progress=False)
+    assert len(calls) == 6
+    lines = (out / "results.jsonl").read_text().splitlines()
+    # an interruption: the last case lost and a half-written line left behind
+    (out / "results.jsonl").write_text("\n".join(lines[:-1]) + "\n" + lines[-1][: len(lines[-1]) // 2])
+    calls.clear()
+    stats = book_bench.run_benchmark(
+        out, jobs=1, resume=True, scenes=["book_01"], seeds=4, alphas=(0.1, 1.0), progress=False
+    )
+    assert len(calls) == 1  # only the lost case ran again
+    assert stats["cases"] == 4
+    report = (out / "report.md").read_text()
+    assert "H1 verdict" in report and "H2 verdict" in report and "t |" in report
