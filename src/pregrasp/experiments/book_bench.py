@@ -282,7 +282,25 @@ def aggregate(rows: list[dict]) -> dict:
         if fin.any():
             wins.append(float(np.mean(rec[fin] <= best[fin] + 1e-9)))
     out["h2"] = h2s
-    out["h2_verdict"] = "no data" if not wins else "supported" if np.mean(wins) >= 0.5 else "not supported"
+    n_pairs = sum(
+        int(
+            np.sum(
+                np.isfinite(np.array(curve[a]["reconfiguration"]))
+                & np.isfinite(np.array(curve[a]["best_other"]))
+            )
+        )
+        for a in curve
+    )
+    rate = [h2s[a]["reconfiguration_success"] - h2s[a]["best_other_success"] for a in h2s]
+    if n_pairs < 5:
+        gap = f"{np.mean(rate):+.0%}" if rate else "n/a"
+        out["h2_verdict"] = (
+            f"inconclusive: only {n_pairs} (alpha, scene) pairs where both succeed; Reconfiguration "
+            f"CHOMP's success rate minus the best other's averages {gap} over alpha"
+        )
+    else:
+        out["h2_verdict"] = "supported" if np.mean(wins) >= 0.5 else "not supported"
+    out["h2_pairs"] = n_pairs
     out["h2_reconfiguration_no_worse_fraction"] = float(np.mean(wins)) if wins else None
     return out
 
