@@ -133,6 +133,23 @@ def _cmd_bench_book(args) -> int:
     return 0
 
 
+def _cmd_bench_drill(args) -> int:
+    from .drill.bench import run_drill_bench
+
+    stats = run_drill_bench(args.out, n_starts=args.starts, seed=args.seed)
+    c, t = stats["counts"], stats["timing"]
+    print(
+        f"{c['infeasible_without']} of {c['starts']} lifts exceed a torque limit without reconfiguration; "
+        f"{c['infeasible_without_feasible_with']} of them are feasible after it"
+    )
+    print(
+        f"CHOMP per iteration: {t['iter_ms_plain']:.3f} ms plain, {t['iter_ms_constrained']:.3f} ms with the "
+        f"constraint and start costs (x{t['ratio']:.2f}; the paper: 30 -> 38 ms, x1.27)"
+    )
+    print(f"report: {Path(args.out) / 'report.md'}")
+    return 0
+
+
 def _fmt(costs: dict, key: str) -> str:
     v = costs.get(key)
     return "-" if v is None or v != v else f"{v:.3f}"
@@ -234,6 +251,11 @@ def build_parser() -> argparse.ArgumentParser:
     bb.add_argument("--scenes", help="comma-separated subset of scenes (default: all book scenes)")
     bb.add_argument("--seeds", type=int, default=14)
     bb.set_defaults(func=_cmd_bench_book)
+    bd = bench.add_parser("drill", help="the drill lift with torque-aware reconfiguration")
+    bd.add_argument("--out", required=True)
+    bd.add_argument("--starts", type=int, default=20, help="random start poses")
+    bd.add_argument("--seed", type=int, default=0)
+    bd.set_defaults(func=_cmd_bench_drill)
 
     demo = sub.add_parser("demo", help="run the main job on the default scene")
     demo.add_argument("--scene", default="book_01")
