@@ -121,6 +121,10 @@ class BookTask:
         self.lattice_time = t1 - t0
         if status != "success":
             raise _StageError("push_lattice", reason)
+        self.graspable = self._graspable_mask()
+        # S of (5): the start cost counts only stable, reachable *and graspable* poses; elsewhere its
+        # extension pulls the start back toward them (the full field still gives the push paths)
+        self.start_field = self.field.restricted(self.graspable)
         self.goal_q = self._goal(goal_seed)
         self.checker = TransportChecker(
             scene.robot,
@@ -133,6 +137,25 @@ class BookTask:
         )
         self._pregrasp = None
         self._starts: dict = {}
+
+    def _graspable_mask(self) -> np.ndarray:
+        """Lattice poses whose spine overhangs a table edge by 6-10 cm (the fingers can close on
+        it) and whose grasp passes the wrist-reach test, (nx, ny, K)."""
+        from ..push.lattice import WristReach
+
+        L = self.push.lattice
+        n = np.arange(L.n_nodes)
+        poses = L.node_pose(n)
+        half_w = 0.5 * self.scene.obj.footprint[1]
+        normal = np.stack([np.sin(poses[:, 2]), -np.cos(poses[:, 2])], 1)
+        ok = self.scene.table.contains_xy(poses[:, :2] + (half_w - 0.10) * normal)
+        ok &= ~self.scene.table.contains_xy(poses[:, :2] + (half_w - 0.06) * normal)
+        reach = WristReach.of(self.chain)
+        if reach is not None and ok.any():
+            idx = np.flatnonzero(ok)
+            T = self.scene.T_world_object_batch(poses[idx]) @ inverse(self.T_g)
+            ok[idx] = reach.reachable(T)
+        return ok.reshape(L.nx, L.ny, L.K)
 
     def _goal(self, seed: int) -> np.ndarray:
         T = self.scene.goal.T_world_object @ inverse(self.T_g)
@@ -260,7 +283,7 @@ def optimize(task: BookTask, algorithm: str, alpha: float, xi0: np.ndarray, iter
     """One CHOMP run of an algorithm from a seed trajectory; returns the ChompResult."""
     opts = chomp_options(alpha, iterations)
     if algorithm == "reconfiguration":
-        sc = PlanarFieldStartCost(task.field, task.scene.table.T_world_table, task.T_g)
+        sc = PlanarFieldStartCost(task.start_field.with_curvature, task.scene.table.T_world_table, task.T_g)
         prob = TransportProblem(
             task.chain, task.world, task.goal_q, True, [task.constraint], sc, task.held, task.grasp_spheres
         )

@@ -150,6 +150,12 @@ class CostField:
         ii, jj, kk = idx[0][:, :, mid], idx[1][:, :, mid], idx[2][:, :, mid] % K
         return np.where(finite, D, D[ii, jj, kk] + EXTENSION_SLOPE * dd[:, :, mid])
 
+    def restricted(self, mask: np.ndarray) -> CostField:
+        """The same field with only the lattice poses in ``mask`` (nx, ny, K) counted as reachable:
+        elsewhere the finite extension takes over and leads back to the masked set."""
+        d = np.where(mask, self.dist, np.inf).reshape(-1)
+        return CostField(self.lattice, self.start_node, d, self.pred)
+
     # -- evaluation -----------------------------------------------------------------------------
     def __call__(self, x: float, y: float, theta: float) -> tuple[float, np.ndarray]:
         """u_R*(x, y, theta) (extended) and its gradient (d/dx, d/dy, d/dtheta), table frame."""
@@ -168,6 +174,18 @@ class CostField:
             g,
         )
         return v, g
+
+    def with_curvature(self, x: float, y: float, theta: float):
+        """(value, gradient, Hessian) where the Hessian is a trust-region curvature, |g| / one
+        cell per axis: a Newton step on it moves the pose about one lattice cell along the
+        gradient. The field is piecewise linear (no useful exact Hessian); this keeps an
+        optimizer's start step proportionate to the lattice, whatever the weight on it."""
+        v, g = self(x, y, theta)
+        L = self.lattice
+        step = np.array([L.options.resolution, L.options.resolution, 2 * np.pi / L.K])
+        gxy = np.hypot(g[0], g[1])
+        h = np.array([gxy / step[0], gxy / step[1], abs(g[2]) / step[2]]) + 1e-9
+        return v, g, np.diag(h)
 
     def numerical_gradient(self, x: float, y: float, theta: float) -> np.ndarray:
         """The paper's gradient: central differences of the interpolated field, one cell apart."""

@@ -157,6 +157,15 @@ class Scene:
         """World pose of the object resting on the table at table-frame (x, y, theta)."""
         return self.table.T_world_table @ planar_to_transform(*planar)
 
+    def T_world_object_batch(self, planar: np.ndarray) -> np.ndarray:
+        """World poses (M, 4, 4) of the object resting at table-frame poses (M, 3)."""
+        planar = np.atleast_2d(planar)
+        T = np.tile(np.eye(4), (len(planar), 1, 1))
+        c, s = np.cos(planar[:, 2]), np.sin(planar[:, 2])
+        T[:, 0, 0], T[:, 0, 1], T[:, 1, 0], T[:, 1, 1] = c, -s, s, c
+        T[:, 0, 3], T[:, 1, 3] = planar[:, 0], planar[:, 1]
+        return self.table.T_world_table @ T
+
     @property
     def T_world_object_start(self) -> np.ndarray:
         return self.T_world_object(self.obj.start)
