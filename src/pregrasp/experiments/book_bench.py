@@ -178,6 +178,7 @@ def run_benchmark(
                     bar.advance(task)
     stats = aggregate(done)
     stats["wall_s"] = time.perf_counter() - t0
+    stats["ran_now"] = len(todo)
     from .report import write_report
 
     write_report(out, done, stats)
@@ -299,7 +300,12 @@ def aggregate(rows: list[dict]) -> dict:
             f"CHOMP's success rate minus the best other's averages {gap} over alpha"
         )
     else:
-        out["h2_verdict"] = "supported" if np.mean(wins) >= 0.5 else "not supported"
+        gap = f"{np.mean(rate):+.0%}" if rate else "n/a"
+        on_cost = "supported on cost" if np.mean(wins) >= 0.5 else "not supported on cost"
+        out["h2_verdict"] = (
+            f"{on_cost} over the {n_pairs} (alpha, scene) pairs where both succeed; Reconfiguration "
+            f"CHOMP's success rate minus the best other's averages {gap} over alpha"
+        )
     out["h2_pairs"] = n_pairs
     out["h2_reconfiguration_no_worse_fraction"] = float(np.mean(wins)) if wins else None
     return out

@@ -126,7 +126,11 @@ def write_report(out: Path, rows: list[dict], stats: dict, figures: bool = True)
         "",
     ]
     if "wall_s" in stats:
-        lines += [f"Benchmark wall time: {stats['wall_s']:.0f} s.", ""]
+        lines += [
+            f"This invocation ran {stats.get('ran_now', '?')} jobs in {stats['wall_s']:.0f} s "
+            "(report and figures not included); a resumed run only counts the jobs it ran.",
+            "",
+        ]
     if figs:
         lines += ["## Figures", ""] + [f"![{p.stem}]({p.name})" for p in figs] + [""]
     path = out / "report.md"

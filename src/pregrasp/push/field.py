@@ -22,6 +22,7 @@ from numba import njit
 from scipy import ndimage
 from scipy.sparse import csgraph
 
+from ..interp import trilerp
 from .lattice import PushLattice, se2_exp
 
 EXTENSION_SLOPE = 50.0  # kappa
@@ -58,27 +59,10 @@ def field_kernel(x, y, th, x0, y0, res, dth, grid, slope, out_grad):
     fx = u - i0
     fy = v - j0
     fz = w - np.floor(w)
-    c000 = grid[i0, j0, k0]
-    c100 = grid[i0 + 1, j0, k0]
-    c010 = grid[i0, j0 + 1, k0]
-    c110 = grid[i0 + 1, j0 + 1, k0]
-    c001 = grid[i0, j0, k1]
-    c101 = grid[i0 + 1, j0, k1]
-    c011 = grid[i0, j0 + 1, k1]
-    c111 = grid[i0 + 1, j0 + 1, k1]
-    c00 = c000 * (1 - fx) + c100 * fx
-    c10 = c010 * (1 - fx) + c110 * fx
-    c01 = c001 * (1 - fx) + c101 * fx
-    c11 = c011 * (1 - fx) + c111 * fx
-    c0 = c00 * (1 - fy) + c10 * fy
-    c1 = c01 * (1 - fy) + c11 * fy
-    val = c0 * (1 - fz) + c1 * fz
-    gx = (
-        ((c100 - c000) * (1 - fy) + (c110 - c010) * fy) * (1 - fz)
-        + ((c101 - c001) * (1 - fy) + (c111 - c011) * fy) * fz
-    ) / res
-    gy = ((c10 - c00) * (1 - fz) + (c11 - c01) * fz) / res
-    gz = (c1 - c0) / dth
+    val, dvx, dvy, dvz = trilerp(grid, i0, i0 + 1, j0, j0 + 1, k0, k1, fx, fy, fz)
+    gx = dvx / res
+    gy = dvy / res
+    gz = dvz / dth
     if ex != 0.0:
         gx = 0.0
     if ey != 0.0:

@@ -14,6 +14,8 @@ import numpy as np
 from numba import njit
 from scipy import ndimage
 
+from ..interp import trilerp
+
 BIG = 1e3  # distance reported when the world is empty
 
 
@@ -140,26 +142,7 @@ def trilinear_kernel(points, origin, res, grid, d_out, g_out):
         fx = u[0] - i0
         fy = u[1] - j0
         fz = u[2] - k0
-        c000 = grid[i0, j0, k0]
-        c100 = grid[i0 + 1, j0, k0]
-        c010 = grid[i0, j0 + 1, k0]
-        c110 = grid[i0 + 1, j0 + 1, k0]
-        c001 = grid[i0, j0, k0 + 1]
-        c101 = grid[i0 + 1, j0, k0 + 1]
-        c011 = grid[i0, j0 + 1, k0 + 1]
-        c111 = grid[i0 + 1, j0 + 1, k0 + 1]
-        c00 = c000 * (1 - fx) + c100 * fx
-        c10 = c010 * (1 - fx) + c110 * fx
-        c01 = c001 * (1 - fx) + c101 * fx
-        c11 = c011 * (1 - fx) + c111 * fx
-        c0 = c00 * (1 - fy) + c10 * fy
-        c1 = c01 * (1 - fy) + c11 * fy
-        v = c0 * (1 - fz) + c1 * fz
-        dvx = ((c100 - c000) * (1 - fy) + (c110 - c010) * fy) * (1 - fz) + (
-            (c101 - c001) * (1 - fy) + (c111 - c011) * fy
-        ) * fz
-        dvy = (c10 - c00) * (1 - fz) + (c11 - c01) * fz
-        dvz = c1 - c0
+        v, dvx, dvy, dvz = trilerp(grid, i0, i0 + 1, j0, j0 + 1, k0, k0 + 1, fx, fy, fz)
         gx = dvx / res if ex == 0.0 else 0.0
         gy = dvy / res if ey == 0.0 else 0.0
         gz = dvz / res if ez == 0.0 else 0.0
