@@ -79,3 +79,28 @@ def test_torque_check_flags_an_outstretched_lift(drill):
     assert not ok and ratio > 1
     ok, ratio, _, _ = torque_check(c, c.home, 0.1, T, c.effort)
     assert ok
+
+
+def test_table_extent_cost_gradient_and_zero_inside(drill, rng):
+    from pregrasp.drill.torque import table_extent_cost
+    from pregrasp.geometry import inverse
+
+    s, c, T = drill
+    T_tw = inverse(s.table.T_world_table)
+    half = s.table.size / 2 - 0.05
+
+    def f(q):
+        return table_extent_cost(point_jacobian_hessian(c, q, T), T_tw, half)
+
+    for _ in range(5):
+        q = rng.uniform(c.lower, c.upper)
+        v, g, _ = f(q)
+        h = 1e-6
+        fd = [(f(q + h * e)[0] - f(q - h * e)[0]) / (2 * h) for e in np.eye(7)]
+        np.testing.assert_allclose(g, fd, rtol=1e-5, atol=1e-4)
+    # the drill's start grasp lies over the table: no penalty
+    q0 = c.home
+    from pregrasp.robot.ik import solve_ik
+
+    q0 = solve_ik(c, s.T_world_object_start @ inverse(s.obj.T_tool_object), rng=0).q
+    assert f(q0)[0] == 0.0

@@ -71,8 +71,21 @@ class DrillTask:
 
         return object_pose_of(self, q)
 
+    def start_cost(self, p_start, beta_f, beta_d):
+        T_tw = inverse(self.scene.table.T_world_table)
+        return drill_start_cost(
+            self.chain,
+            self.mass,
+            self.T_tool_com,
+            p_start,
+            beta_f,
+            beta_d,
+            T_tw,
+            self.scene.table.size / 2 - 0.05,
+        )
+
     def reconfigure(self, q0, beta_f, beta_d, p_start, iterations=100, record=None):
-        fn = drill_start_cost(self.chain, self.mass, self.T_tool_com, p_start, beta_f, beta_d)
+        fn = self.start_cost(p_start, beta_f, beta_d)
         opts = ChompOptions(iterations=iterations, callback=record)
         return Chomp(self.problem(True, JointStartCost(fn)), 101, opts).optimize(
             straight_line(q0, self.goal_q)
@@ -146,7 +159,7 @@ def run_drill_bench(out, n_starts: int = 20, seed: int = 0, progress: bool = Tru
 def _timing(task: DrillTask, q0) -> dict:
     """Per-iteration and 100-iteration times, plain single-goal CHOMP vs constraint + start cost."""
     p_start = (task.chain.tool_pose(q0)[0] @ task.T_tool_com)[:3, 3]
-    fn = drill_start_cost(task.chain, task.mass, task.T_tool_com, p_start, *WEIGHTINGS[1])
+    fn = task.start_cost(p_start, *WEIGHTINGS[1])
     opts = ChompOptions(iterations=100, min_iterations=100, tolerance=0.0)
     plain = Chomp(task.problem(False), 101, opts)
     cons = Chomp(task.problem(True, JointStartCost(fn)), 101, opts)

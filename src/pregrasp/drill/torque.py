@@ -111,16 +111,43 @@ def distance_cost(
     return n, g, np.outer(J.T @ u, J.T @ u) / max(n, 1e-3)
 
 
+def table_extent_cost(pjh, T_table_world: np.ndarray, half_extent: np.ndarray, weight: float = 1e4):
+    """A quadratic wall keeping the drill's centre of mass over the table top (it may only slide
+    on it): weight * sum(max(0, |x_i| - half_i)^2) in the table frame, with gradient and
+    Gauss-Newton Hessian."""
+    p, J, _ = pjh
+    loc = T_table_world[:3, :3] @ p + T_table_world[:3, 3]
+    Jl = T_table_world[:3, :3] @ J
+    over = np.maximum(np.abs(loc[:2]) - half_extent, 0.0) * np.sign(loc[:2])
+    v = weight * float(over @ over)
+    g = 2 * weight * Jl[:2].T @ over
+    active = (over != 0).astype(float)
+    h = 2 * weight * (Jl[:2].T * active) @ Jl[:2]
+    return v, g, h
+
+
 def drill_start_cost(
-    chain: ArmChain, mass: float, T_tool_com: np.ndarray, p_start: np.ndarray, beta_f: float, beta_d: float
+    chain: ArmChain,
+    mass: float,
+    T_tool_com: np.ndarray,
+    p_start: np.ndarray,
+    beta_f: float,
+    beta_d: float,
+    T_table_world=None,
+    half_extent=None,
 ):
-    """(16) as a joint-space start cost fn(q) -> (value, gradient, Gauss-Newton Hessian)."""
+    """(16) as a joint-space start cost fn(q) -> (value, gradient, Gauss-Newton Hessian); with the
+    table given, plus :func:`table_extent_cost` (the drill slides on the table, never off it)."""
 
     def fn(q):
         pjh = point_jacobian_hessian(chain, q, T_tool_com)
         vf, gf, hf = torque_cost(chain, q, mass, T_tool_com, pjh)
         vd, gd, hd = distance_cost(chain, q, p_start, T_tool_com, pjh=pjh)
-        return beta_f * vf + beta_d * vd, beta_f * gf + beta_d * gd, beta_f * hf + beta_d * hd
+        v, g, h = beta_f * vf + beta_d * vd, beta_f * gf + beta_d * gd, beta_f * hf + beta_d * hd
+        if T_table_world is not None:
+            vt, gt, ht = table_extent_cost(pjh, T_table_world, half_extent)
+            v, g, h = v + vt, g + gt, h + ht
+        return v, g, h
 
     return fn
 
