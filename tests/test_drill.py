@@ -104,3 +104,25 @@ def test_table_extent_cost_gradient_and_zero_inside(drill, rng):
 
     q0 = solve_ik(c, s.T_world_object_start @ inverse(s.obj.T_tool_object), rng=0).q
     assert f(q0)[0] == 0.0
+
+
+def test_arm_gravity_torques_match_pinocchio(drill, rng):
+    import pinocchio as pin
+
+    from pregrasp.drill.torque import gravity_torques
+
+    s, c, T = drill
+    robot = s.robot
+    model = pin.buildModelFromUrdf(str(robot.urdf_path))
+    data = model.createData()
+    cols = [model.joints[model.getJointId(j)].idx_v for j in c.joint_names]
+    home = robot.home_positions()
+    for _ in range(10):
+        q = rng.uniform(c.lower, c.upper)
+        qf = pin.neutral(model)
+        for jn, v in home.items():
+            qf[model.joints[model.getJointId(jn)].idx_q] = v
+        for jn, v in zip(c.joint_names, q, strict=True):
+            qf[model.joints[model.getJointId(jn)].idx_q] = v
+        ref = pin.computeGeneralizedGravity(model, data, qf)[cols]
+        np.testing.assert_allclose(gravity_torques(robot, c, q), ref, atol=1e-8)

@@ -57,6 +57,19 @@ WAM_MASS = {
 }
 
 
+# Centres of mass (link frames): the middle of each link's main geometry -- an approximation of
+# the manual's inertial table, good enough for the holding-torque check (stated in the README).
+WAM_COM = {
+    "wam1": (0, 0, 0),
+    "wam2": (0, 0, 0),
+    "wam3": (0, 0, 0.3),
+    "wam4": (0, 0, 0),
+    "wam5": (0, 0, 0.14),
+    "wam6": (0, 0, 0),
+    "wam7": (0, 0, 0.03),
+}
+
+
 def _f(x: float) -> str:
     return f"{x:.9g}"
 
@@ -80,9 +93,9 @@ def _geom(kind: str, dims, xyz=(0, 0, 0), rpy=(0, 0, 0)) -> str:
     return f"    <visual>{body}</visual>\n    <collision>{body}</collision>\n"
 
 
-def _link(name: str, geoms: list[str], mass: float = 0.1) -> str:
+def _link(name: str, geoms: list[str], mass: float = 0.1, com=(0, 0, 0)) -> str:
     inertial = (
-        f'    <inertial><origin xyz="0 0 0"/><mass value="{_f(mass)}"/>'
+        f'    <inertial><origin xyz="{_v(com)}"/><mass value="{_f(mass)}"/>'
         '<inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>\n'
     )
     return f'  <link name="{name}">\n{inertial}{"".join(geoms)}  </link>\n'
@@ -125,7 +138,7 @@ def wam(prefix: str, parent: str, xyz, rpy, j1_limits=(-2.6, 2.6)) -> str:
             f'<limit lower="{_f(lo)}" upper="{_f(hi)}" velocity="{_f(vel)}" effort="{_f(eff)}"/>'
             "</joint>\n"
         )
-        s += _link(child, link_geoms[f"wam{i + 1}"], WAM_MASS[f"wam{i + 1}"])
+        s += _link(child, link_geoms[f"wam{i + 1}"], WAM_MASS[f"wam{i + 1}"], WAM_COM[f"wam{i + 1}"])
         prev = child
     # Hand base: flange + F/T + adapter, yawed pi/2.
     s += _fixed(f"{p}hand_mount", prev, f"{p}hand", (0, 0, HAND_BASE_Z), (0, 0, PI / 2))
@@ -133,6 +146,7 @@ def wam(prefix: str, parent: str, xyz, rpy, j1_limits=(-2.6, 2.6)) -> str:
         f"{p}hand",
         [_geom("cylinder", (0.045, PALM_HEIGHT), (0, 0, PALM_HEIGHT / 2))],
         WAM_MASS["hand"],
+        (0, 0, PALM_HEIGHT / 2),
     )
     for f, (fx, fy) in FINGER_BASES.items():
         # Fingers tilt toward the palm axis: about +x for fingers at y > 0.

@@ -24,7 +24,7 @@ from .torque import drill_start_cost, torque_check, torque_cost
 
 WEIGHTINGS = ((1.0, 0.0), (1.0, 100.0), (1.0, 1000.0), (0.0, 1.0))
 # The check covers the shoulder and elbow (j1-j4). The wrist's continuous limits (3.45, 3.45, 1.36 N m)
-# cannot hold a 4 kg drill 20+ cm from the wrist centre in any pose we tried: we report that instead.
+# cannot hold a 5 kg drill 20+ cm from the wrist centre in any pose we tried: we report that instead.
 ARM_JOINTS = (0, 1, 2, 3)
 
 
@@ -53,9 +53,8 @@ class DrillTask:
         half = self.scene.table.size / 2 - 0.05
         out = []
         while len(out) < n:
-            p = np.array(
-                [rng.uniform(-half[0], half[0]), rng.uniform(-half[1], half[1]), rng.uniform(-0.6, 0.6)]
-            )
+            # the far part of the table (x > 0.1 m, table frame): the drill "must be pulled close"
+            p = np.array([rng.uniform(0.1, half[0]), rng.uniform(-half[1], half[1]), rng.uniform(-0.8, 0.8)])
             r = self.grasp(p, int(rng.integers(1 << 30)))
             if r.success:
                 out.append((p, r.q))
@@ -111,9 +110,13 @@ def run_drill_bench(out, n_starts: int = 20, seed: int = 0, progress: bool = Tru
         ok0, r0, _, j0 = torque_check(
             task.chain, plain.xi, task.mass, task.T_tool_com, task.limits, ARM_JOINTS
         )
-        _, w0, _, _ = torque_check(task.chain, plain.xi, task.mass, task.T_tool_com, task.limits, (4, 5, 6))
+        _, w0, _, _ = torque_check(
+            task.chain, plain.xi, task.mass, task.T_tool_com, task.limits, (4, 5, 6), robot=task.scene.robot
+        )
         rec = task.reconfigure(q0, bf, bd, p_start)
-        ok1, r1, _, j1 = torque_check(task.chain, rec.xi, task.mass, task.T_tool_com, task.limits, ARM_JOINTS)
+        ok1, r1, _, j1 = torque_check(
+            task.chain, rec.xi, task.mass, task.T_tool_com, task.limits, ARM_JOINTS, robot=task.scene.robot
+        )
         moved = float(np.linalg.norm((task.chain.tool_pose(rec.xi[0])[0] @ task.T_tool_com)[:3, 3] - p_start))
         rows.append(
             {
@@ -236,13 +239,15 @@ def _report(out: Path, stats: dict, fig: Path) -> None:
     lines = [
         "# Drill lift: torque-aware reconfiguration",
         "",
-        f"{c['starts']} random start poses of the drill (reachable: each has a grasp IK), weighting "
+        f"{c['starts']} random start poses of the drill on the far part of the table (x > 0.1 m, "
+        "table frame; each has a grasp IK), weighting "
         f"beta_f = {stats['weighting'][0]:g}, beta_d = {stats['weighting'][1]:g}. "
         "Torque limits: the URDF's effort "
         "values (continuous, derived from Barrett's motor specifications; data/robots/README.md). Torques "
-        "checked: the payload's holding torques J^T F along the whole lift, on the shoulder and elbow "
-        "(j1-j4); the arm's own weight is not modelled. The wrist joints are over their continuous limits "
-        f"in every lift (up to {c['max_wrist_ratio']:.1f} x): a 4 kg drill held 20+ cm from the wrist "
+        "checked: the payload's holding torques J^T F plus the arm's own weight (URDF inertials: the "
+        "manual's masses, centres of mass at the middle of each link) along the whole lift, on the "
+        "shoulder and elbow (j1-j4). The wrist joints are over their continuous limits "
+        f"in every lift (up to {c['max_wrist_ratio']:.1f} x): a 5 kg drill held 20+ cm from the wrist "
         "centre exceeds 3.45 N m whatever the start pose, so reconfiguration cannot help there.",
         "",
         "| | count |",

@@ -153,15 +153,45 @@ def drill_start_cost(
 
 
 def torque_check(
-    chain: ArmChain, xi: np.ndarray, mass: float, T_tool_com: np.ndarray, limits: np.ndarray, joints=None
+    chain: ArmChain,
+    xi: np.ndarray,
+    mass: float,
+    T_tool_com: np.ndarray,
+    limits: np.ndarray,
+    joints=None,
+    robot=None,
 ):
-    """Holding torques along a trajectory against the limits: (ok, worst ratio, waypoint, joint);
-    ``joints`` restricts the check to some joints (indices)."""
-    taus = np.array([holding_torques(chain, q, mass, T_tool_com) for q in np.atleast_2d(xi)])
-    ratio = np.abs(taus) / limits
+    """Joint torques along a trajectory against the limits: (ok, worst ratio, waypoint, joint).
+    Torques hold the payload and, given ``robot``, the arm's own links; ``joints`` restricts the
+    check to some joints (indices)."""
+    taus = []
+    for q in np.atleast_2d(xi):
+        t = holding_torques(chain, q, mass, T_tool_com)
+        if robot is not None:
+            t = t + gravity_torques(robot, chain, q)
+        taus.append(t)
+    ratio = np.abs(np.array(taus)) / limits
     if joints is not None:
         mask = np.zeros(ratio.shape[1], bool)
         mask[list(joints)] = True
         ratio = np.where(mask, ratio, 0.0)
     i, j = np.unravel_index(np.argmax(ratio), ratio.shape)
     return bool(ratio.max() <= 1.0), float(ratio.max()), int(i), int(j)
+
+
+def gravity_torques(robot, chain: ArmChain, q: np.ndarray) -> np.ndarray:
+    """Joint torques (D,) holding the arm's own links against gravity: sum over links of
+    m g dz_com/dq, from the URDF's inertials (masses and centres of mass)."""
+    frames = chain.link_poses(q)[0]
+    z = np.array([frames[f][:3, :3] @ chain.joint_axis[d] for d, f in enumerate(chain.joint_frame)])
+    o = np.array([frames[f][:3, 3] for f in chain.joint_frame])
+    tau = np.zeros(chain.dof)
+    for f, name in enumerate(chain.frame_names):
+        if name not in robot.inertials:
+            continue
+        m, com = robot.inertials[name]
+        c = frames[f][:3, :3] @ com + frames[f][:3, 3]
+        moved = chain.frame_moved_by[f]
+        Jz = np.cross(z, c - o)[:, 2] * moved  # d z_com / d q_i for revolute joints
+        tau += m * G * Jz
+    return tau

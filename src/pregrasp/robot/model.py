@@ -83,6 +83,7 @@ class RobotModel:
     spheres: tuple[Sphere, ...]
     groups: dict[str, GroupSpec]
     self_collision_exclude: frozenset
+    inertials: dict = field(default_factory=dict)  # link -> (mass kg, centre of mass in the link frame)
     _chains: dict = field(default_factory=dict, compare=False, repr=False)
 
     @property
@@ -372,6 +373,11 @@ def _parse_urdf(path: Path):
             elif g.sphere is not None:
                 geometry.append(Geometry(lk.name, "sphere", (float(g.sphere.radius),), T))
     parent_joint = {j.child: j.name for j in joints.values()}
+    inertials = {}
+    for lk in robot.links:
+        if lk.inertial is not None and lk.inertial.mass:
+            T = np.eye(4) if lk.inertial.origin is None else np.asarray(lk.inertial.origin, float)
+            inertials[lk.name] = (float(lk.inertial.mass), T[:3, 3].copy())
     return (
         robot.name,
         roots[0],
@@ -379,11 +385,12 @@ def _parse_urdf(path: Path):
         joints,
         parent_joint,
         tuple(geometry),
+        inertials,
     )
 
 
 def _load_plain_urdf(path: Path) -> RobotModel:
-    name, root, links, joints, parent_joint, geometry = _parse_urdf(path)
+    name, root, links, joints, parent_joint, geometry, inertials = _parse_urdf(path)
     movable = [j for j in joints.values() if j.type != "fixed"]
     if not movable:
         raise PregraspInputError(path, "robot", "has no movable joint", "a serial chain with joints")
@@ -396,7 +403,7 @@ def _load_plain_urdf(path: Path) -> RobotModel:
     home = np.clip(np.zeros(len(movable)), [j.lower for j in movable], [j.upper for j in movable])
     group = GroupSpec("arm", tuple(j.name for j in movable), tool, home)
     return RobotModel(
-        name, path, root, links, joints, parent_joint, geometry, (), {"arm": group}, frozenset()
+        name, path, root, links, joints, parent_joint, geometry, (), {"arm": group}, frozenset(), inertials
     )
 
 
@@ -422,7 +429,7 @@ def _load_robot_yaml(path: Path) -> RobotModel:
             f"names {urdf_path}, which does not exist",
             "a URDF path relative to the robot file",
         )
-    name, root, links, joints, parent_joint, geometry = _parse_urdf(urdf_path)
+    name, root, links, joints, parent_joint, geometry, inertials = _parse_urdf(urdf_path)
     link_set = set(links)
     spheres: list[Sphere] = []
     exclude: set[frozenset] = set()
@@ -483,6 +490,7 @@ def _load_robot_yaml(path: Path) -> RobotModel:
         tuple(spheres),
         groups,
         frozenset(exclude),
+        inertials,
     )
 
 

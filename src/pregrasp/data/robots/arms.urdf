@@ -34,7 +34,7 @@
   </link>
   <joint name="right_j3" type="revolute"><parent link="right_wam2"/><child link="right_wam3"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2.8" upper="2.8" velocity="2" effort="42.1"/></joint>
   <link name="right_wam3">
-    <inertial><origin xyz="0 0 0"/><mass value="1.73"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.3"/><mass value="1.73"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0.3" rpy="0 0 0"/><geometry><cylinder radius="0.055" length="0.48"/></geometry></visual>
     <collision><origin xyz="0 0 0.3" rpy="0 0 0"/><geometry><cylinder radius="0.055" length="0.48"/></geometry></collision>
   </link>
@@ -46,7 +46,7 @@
   </link>
   <joint name="right_j5" type="revolute"><parent link="right_wam4"/><child link="right_wam5"/><origin xyz="-0.045 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-4.76" upper="1.24" velocity="2.5" effort="3.45"/></joint>
   <link name="right_wam5">
-    <inertial><origin xyz="0 0 0"/><mass value="0.12"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.14"/><mass value="0.12"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0.14" rpy="0 0 0"/><geometry><cylinder radius="0.048" length="0.26"/></geometry></visual>
     <collision><origin xyz="0 0 0.14" rpy="0 0 0"/><geometry><cylinder radius="0.048" length="0.26"/></geometry></collision>
   </link>
@@ -58,13 +58,13 @@
   </link>
   <joint name="right_j7" type="revolute"><parent link="right_wam6"/><child link="right_wam7"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="2.5" effort="1.36"/></joint>
   <link name="right_wam7">
-    <inertial><origin xyz="0 0 0"/><mass value="0.07"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.03"/><mass value="0.07"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0.03" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.06"/></geometry></visual>
     <collision><origin xyz="0 0 0.03" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.06"/></geometry></collision>
   </link>
   <joint name="right_hand_mount" type="fixed"><parent link="right_wam7"/><child link="right_hand"/><origin xyz="0 0 0.072" rpy="0 0 1.57079633"/></joint>
   <link name="right_hand">
-    <inertial><origin xyz="0 0 0"/><mass value="1.2"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.04"/><mass value="1.2"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0.04" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.08"/></geometry></visual>
     <collision><origin xyz="0 0 0.04" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.08"/></geometry></collision>
   </link>
@@ -126,7 +126,7 @@
   </link>
   <joint name="left_j3" type="revolute"><parent link="left_wam2"/><child link="left_wam3"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2.8" upper="2.8" velocity="2" effort="42.1"/></joint>
   <link name="left_wam3">
-    <inertial><origin xyz="0 0 0"/><mass value="1.73"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.3"/><mass value="1.73"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0.3" rpy="0 0 0"/><geometry><cylinder radius="0.055" length="0.48"/></geometry></visual>
     <collision><origin xyz="0 0 0.3" rpy="0 0 0"/><geometry><cylinder radius="0.055" length="0.48"/></geometry></collision>
   </link>
@@ -138,7 +138,7 @@
   </link>
   <joint name="left_j5" type="revolute"><parent link="left_wam4"/><child link="left_wam5"/><origin xyz="-0.045 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-4.76" upper="1.24" velocity="2.5" effort="3.45"/></joint>
   <link name="left_wam5">
-    <inertial><origin xyz="0 0 0"/><mass value="0.12"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.14"/><mass value="0.12"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0.14" rpy="0 0 0"/><geometry><cylinder radius="0.048" length="0.26"/></geometry></visual>
     <collision><origin xyz="0 0 0.14" rpy="0 0 0"/><geometry><cylinder radius="0.048" length="0.26"/></geometry></collision>
   </link>
@@ -150,13 +150,13 @@
   </link>
   <joint name="left_j7" type="revolute"><parent link="left_wam6"/><child link="left_wam7"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="2.5" effort="1.36"/></joint>
   <link name="left_wam7">
-    <inertial><origin xyz="0 0 0"/><mass value="0.07"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.03"/><mass value="0.07"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0.03" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.06"/></geometry></visual>
     <collision><origin xyz="0 0 0.03" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.06"/></geometry></collision>
   </link>
   <joint name="left_hand_mount" type="fixed"><parent link="left_wam7"/><child link="left_hand"/><origin xyz="0 0 0.072" rpy="0 0 1.57079633"/></joint>
   <link name="left_hand">
-    <inertial><origin xyz="0 0 0"/><mass value="1.2"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.04"/><mass value="1.2"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
     <visual><origin xyz="0 0 0.04" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.08"/></geometry></visual>
     <collision><origin xyz="0 0 0.04" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.08"/></geometry></collision>
   </link>
