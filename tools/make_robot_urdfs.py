@@ -41,9 +41,9 @@ PROX_TILT, DIST_TILT = math.radians(10.0), math.radians(10.0)
 # Fingers 1 and 2 spread on one side of the palm, finger 3 (the thumb) opposite.
 FINGER_BASES = {"f1": (0.025, 0.05), "f2": (-0.025, 0.05), "f3": (0.0, -0.05)}
 
-# Masses (kg) and approximate centres of mass, per link, from the WAM manual's inertial table
-# (rounded). They are used by the drill task's torque model only through the held payload, but the
-# URDF carries them so that dynamics libraries load the file.
+# Link masses (kg): rounded values as we recall them from the WAM manual's inertial table, not
+# re-checked against it here. The drill task's torque check uses them (the arm's own weight), so
+# treat its absolute torques as approximate.
 WAM_MASS = {
     "wam_base": 9.97,
     "wam1": 8.39,

@@ -244,8 +244,8 @@ def _report(out: Path, stats: dict, fig: Path) -> None:
         f"beta_f = {stats['weighting'][0]:g}, beta_d = {stats['weighting'][1]:g}. "
         "Torque limits: the URDF's effort "
         "values (continuous, derived from Barrett's motor specifications; data/robots/README.md). Torques "
-        "checked: the payload's holding torques J^T F plus the arm's own weight (URDF inertials: the "
-        "manual's masses, centres of mass at the middle of each link) along the whole lift, on the "
+        "checked: the payload's holding torques J^T F plus the arm's own weight (URDF inertials: "
+        "approximate link masses, centres of mass at the middle of each link) along the whole lift, on the "
         "shoulder and elbow (j1-j4). The wrist joints are over their continuous limits "
         f"in every lift (up to {c['max_wrist_ratio']:.1f} x): a 5 kg drill held 20+ cm from the wrist "
         "centre exceeds 3.45 N m whatever the start pose, so reconfiguration cannot help there.",
