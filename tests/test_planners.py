@@ -188,3 +188,15 @@ def test_benchmark_resumes_where_it_stopped(tmp_path, monkeypatch):
     assert stats["cases"] == 4
     report = (out / "report.md").read_text()
     assert "H1 verdict" in report and "H2 verdict" in report and "t |" in report
+
+
+def test_one_real_benchmark_case_runs_all_three_with_equal_time():
+    from pregrasp.experiments.book_bench import run_case
+
+    row = run_case("book_01", 0)
+    assert set(row["algorithms"]) == set(ALGORITHMS)
+    for s in row["algorithms"].values():
+        assert s["equal_time_s"] >= min(s["single_run_s"], row["budget_s"]) - 1e-9
+        assert s["stage"] in STAGES and (s["success"] == (s["stage"] == "done"))
+    # Pre-Grasp CHOMP succeeds on the open table (see the benchmark report), with the arm verified
+    assert row["algorithms"]["pregrasp"]["success"]

@@ -85,20 +85,10 @@ def run_case(scene: str, seed: int, alpha: float = 1.0, restart_budget: bool = T
 
 
 def _verify_arm(task, r: PlanResult, alpha: float) -> PlanResult:
+    """The full verification (with the arm following the push path) of an already optimized plan."""
     from ..planners.book import finish
 
-    class _R:  # the ChompResult fields finish() reads
-        pass
-
-    cr = _R()
-    cr.xi = r.transport
-    cr.costs = {
-        "smoothness": r.costs["smoothness"],
-        "obstacle": r.costs["obstacle"],
-        "self_collision": r.costs["self_collision"],
-        "constraint_violation": r.costs["constraint_violation"],
-    }
-    return finish(task, r, cr, alpha, True, time.perf_counter())
+    return finish(task, r, r.transport, r.costs, alpha, True, time.perf_counter())
 
 
 def run_alpha_case(scene: str, alpha: float) -> dict:

@@ -404,25 +404,33 @@ def plan(
     if not r.success:
         res.stage, res.reason = "transport", f"CHOMP {r.status}: {r.reason}"
         return res
-    return finish(task, res, r, alpha, follow_arm, t0)
+    return finish(task, res, r.xi, r.costs, alpha, follow_arm, t0)
 
 
-def finish(task: BookTask, res: PlanResult, r, alpha: float, follow_arm: bool, t0: float) -> PlanResult:
-    """Costs and the verification stages for an optimized transport (shared by plan and bench)."""
-    xi = r.xi
+def finish(
+    task: BookTask,
+    res: PlanResult,
+    xi: np.ndarray,
+    chomp_costs: dict,
+    alpha: float,
+    follow_arm: bool,
+    t0: float,
+) -> PlanResult:
+    """Costs and the verification stages for an optimized transport ``xi`` whose CHOMP term
+    breakdown is ``chomp_costs`` (shared by plan and the benchmark's final check)."""
     pose = object_pose_of(task, xi[0])
     res.object_pose = pose
     res.T_world_tool_grasp = task.chain.tool_pose(xi[0])[0]
     u = reconfiguration_cost(task, pose)
-    transport_cost = r.costs["smoothness"] + r.costs["obstacle"] + r.costs["self_collision"]
+    transport_cost = chomp_costs["smoothness"] + chomp_costs["obstacle"] + chomp_costs["self_collision"]
     res.costs = {
         "transport": float(transport_cost),
-        "smoothness": float(r.costs["smoothness"]),
-        "obstacle": float(r.costs["obstacle"]),
-        "self_collision": float(r.costs["self_collision"]),
+        "smoothness": float(chomp_costs["smoothness"]),
+        "obstacle": float(chomp_costs["obstacle"]),
+        "self_collision": float(chomp_costs["self_collision"]),
         "reconfiguration_m": float(u),
         "total": float(transport_cost + alpha * u),
-        "constraint_violation": float(r.costs["constraint_violation"]),
+        "constraint_violation": float(chomp_costs["constraint_violation"]),
     }
     t3 = time.perf_counter()
     if not np.isfinite(u):
