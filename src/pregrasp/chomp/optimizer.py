@@ -161,7 +161,7 @@ class Chomp:
                 self._ainv_cols[k] = self.prior.solve(e)
 
     # ------------------------------------------------------------------------------------------
-    def evaluate(self, xi: np.ndarray, need_gradient: bool = True):
+    def evaluate(self, xi: np.ndarray):
         """Per-term costs (weighted) and the total gradient over all waypoints, (N, D)."""
         p, o = self.problem, self.options
         chain = p.chain

@@ -32,6 +32,14 @@ def project_to_table(T_table_object: np.ndarray) -> np.ndarray:
     )
 
 
+def planar_object_pose(
+    chain, q: np.ndarray, T_tool_object: np.ndarray, T_world_table: np.ndarray
+) -> np.ndarray:
+    """(x, y, theta) in the table frame of an object held with T_g = T_tool_object at q (12)."""
+    T, _ = held_object_pose_and_jacobian(chain, chain.link_poses(q)[0], T_tool_object, inverse(T_world_table))
+    return project_to_table(T)
+
+
 @njit(cache=True)
 def planar_jacobian_kernel(T, J, Jp):
     """Jacobian (3, D) of the projection (x, y, theta) of (12), from the object's pose T and
@@ -62,10 +70,7 @@ class PlanarFieldStartCost:
 
     def planar_pose(self, chain, q) -> np.ndarray:
         """(x, y, theta) of the held object's projection at configuration q."""
-        T, _ = held_object_pose_and_jacobian(
-            chain, chain.link_poses(q)[0], self.T_tool_object, self.T_table_world
-        )
-        return project_to_table(T)
+        return planar_object_pose(chain, q, self.T_tool_object, self.T_world_table)
 
     def value_and_gradient(self, state):
         T, J = state.held_object(self.T_tool_object, self.T_table_world)

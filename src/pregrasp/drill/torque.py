@@ -25,14 +25,20 @@ from ..robot.model import ArmChain
 G = 9.81
 
 
+def _joint_axes(chain: ArmChain, frames: np.ndarray):
+    """World axes z (D, 3) and origins o (D, 3) of the chain's joints at one configuration."""
+    z = np.array([frames[f][:3, :3] @ chain.joint_axis[d] for d, f in enumerate(chain.joint_frame)])
+    o = np.array([frames[f][:3, 3] for f in chain.joint_frame])
+    return z, o
+
+
 def point_jacobian_hessian(chain: ArmChain, q: np.ndarray, T_tool_point: np.ndarray):
     """Position p (3,), translational Jacobian J (3, D) and its derivative H (D, 3, D) with
     H[k] = dJ/dq_k, of a point rigidly attached to the tool frame (revolute joints)."""
     frames = chain.link_poses(q)[0]
     p = (frames[chain.tool_frame] @ T_tool_point)[:3, 3]
     D = chain.dof
-    z = np.array([frames[f][:3, :3] @ chain.joint_axis[d] for d, f in enumerate(chain.joint_frame)])
-    o = np.array([frames[f][:3, 3] for f in chain.joint_frame])
+    z, o = _joint_axes(chain, frames)
     z = z * chain.frame_moved_by[chain.tool_frame].astype(float)[:, None]  # joints not moving the tool: 0
     J = np.empty((3, D))
     H = np.empty((D, 3, D))
@@ -183,8 +189,7 @@ def gravity_torques(robot, chain: ArmChain, q: np.ndarray) -> np.ndarray:
     """Joint torques (D,) holding the arm's own links against gravity: sum over links of
     m g dz_com/dq, from the URDF's inertials (masses and centres of mass)."""
     frames = chain.link_poses(q)[0]
-    z = np.array([frames[f][:3, :3] @ chain.joint_axis[d] for d, f in enumerate(chain.joint_frame)])
-    o = np.array([frames[f][:3, 3] for f in chain.joint_frame])
+    z, o = _joint_axes(chain, frames)
     tau = np.zeros(chain.dof)
     for f, name in enumerate(chain.frame_names):
         if name not in robot.inertials:

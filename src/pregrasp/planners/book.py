@@ -32,8 +32,7 @@ from ..chomp import (
     TransportProblem,
     straight_line,
 )
-from ..chomp.constraints import held_object_pose_and_jacobian
-from ..chomp.start_costs import project_to_table
+from ..chomp.start_costs import planar_object_pose
 from ..errors import PregraspInputError
 from ..geometry import inverse
 from ..push.field import PushPath
@@ -213,32 +212,16 @@ class BookTask:
         return q
 
     def pregrasp_pose(self):
-        """argmin u_R* over graspable poses (S of (5)): lattice poses in increasing u_R* whose spine
-        overhangs a table edge by 6-10 cm, whose grasp passes the wrist-reach test, and which have a
-        collision-free grasp IK (the first such). Cached."""
+        """argmin u_R* over graspable poses (S of (5)): graspable lattice poses (see
+        :meth:`_graspable_mask`) in increasing u_R*, the first with a collision-free grasp IK. Cached."""
         if self._pregrasp is None:
-            from ..push.lattice import WristReach
-
             L = self.push.lattice
-            d = self.field.dist.reshape(-1)
+            d = np.where(self.graspable, self.field.dist, np.inf).reshape(-1)
             order = np.argsort(d)
             order = order[np.isfinite(d[order])]
-            poses = L.node_pose(order)
-            half_w = 0.5 * self.scene.obj.footprint[1]
-            normal = np.stack([np.sin(poses[:, 2]), -np.cos(poses[:, 2])], 1)  # spine side, table frame
-            spine_in = poses[:, :2] + (half_w - 0.10) * normal  # 10 cm in from the spine: on the table
-            spine_out = poses[:, :2] + (half_w - 0.06) * normal  # 6 cm in: off the table
-            keep = self.scene.table.contains_xy(spine_in) & ~self.scene.table.contains_xy(spine_out)
-            order, poses = order[keep], poses[keep]
-            T_grasp = np.array([self.scene.T_world_object(p) @ inverse(self.T_g) for p in poses]).reshape(
-                -1, 4, 4
-            )
-            reach = WristReach.of(self.chain)
-            if reach is not None and len(T_grasp):
-                ok = reach.reachable(T_grasp)
-                order, poses = order[ok], poses[ok]
             self._pregrasp = (None, None)
-            for n, pose in zip(order[:150], poses[:150], strict=False):
+            for n in order[:150]:
+                pose = L.node_pose(n)
                 r = self.grasp_ik(pose, seed=int(n) % 1000)
                 if r.success:
                     self._pregrasp = (pose, r.q)
@@ -300,12 +283,9 @@ def optimize(task: BookTask, algorithm: str, alpha: float, xi0: np.ndarray, iter
     return Chomp(prob, len(xi0), opts).optimize(xi0)
 
 
-def object_pose_of(task: BookTask, q: np.ndarray) -> np.ndarray:
-    frames = task.chain.link_poses(q)[0]
-    T, _ = held_object_pose_and_jacobian(
-        task.chain, frames, task.T_g, inverse(task.scene.table.T_world_table)
-    )
-    return project_to_table(T)
+def object_pose_of(task, q: np.ndarray) -> np.ndarray:
+    """o_tau = proj(FK(q) T_g): the held object's table-frame pose at configuration q."""
+    return planar_object_pose(task.chain, q, task.T_g, task.scene.table.T_world_table)
 
 
 def reachable_node(task: BookTask, pose) -> int | None:

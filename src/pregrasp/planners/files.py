@@ -21,16 +21,7 @@ def _arr(a):
 
 def plan_to_dict(r: PlanResult, robot: str = "") -> dict:
     """The plan as plain data (see docs/plan_schema.md)."""
-    push = None
-    if r.push_path is not None:
-        p = r.push_path
-        push = {
-            "poses": _arr(p.poses),
-            "sides": p.sides.tolist(),
-            "switches": p.switches.tolist(),
-            "hand_poses": _arr(p.hand_poses),
-            "length_m": float(p.cost),
-        }
+    push = None if r.push_path is None else r.push_path.to_dict()
     return {
         "schema_version": SCHEMA_VERSION,
         "scene": r.scene,

@@ -19,7 +19,7 @@ import coal
 import numpy as np
 
 from ..robot.model import ArmChain, RobotModel
-from ..scene.collision import Box, Cylinder
+from ..scene.collision import Box
 
 
 def _geometry(kind: str, dims) -> coal.CollisionGeometry:
@@ -168,8 +168,3 @@ def _adjacent(robot: RobotModel, a: str, b: str) -> bool:
     return (ja is not None and robot.joints[ja].parent == b) or (
         jb is not None and robot.joints[jb].parent == a
     )
-
-
-def boxes_of(shapes) -> list[Box]:
-    """Boxes among shapes (cylinders are not part of the book task's static scene)."""
-    return [s for s in shapes if isinstance(s, Box) and not isinstance(s, Cylinder)]

@@ -96,7 +96,7 @@ class PushPath:
             "sides": self.sides.tolist(),
             "switches": self.switches.tolist(),
             "hand_poses": self.hand_poses.tolist(),
-            "cost": self.cost,
+            "length_m": float(self.cost),
         }
 
 
@@ -248,14 +248,14 @@ class CostField:
         )
 
 
-def push_hand_frames(lattice: PushLattice, poses: np.ndarray, sides: np.ndarray, obj) -> np.ndarray:
-    """T_table_tool of the pushing hand for object poses (M, 3) and sides (M,): the tool point
+def push_hand_frames(o, poses: np.ndarray, sides: np.ndarray, obj) -> np.ndarray:
+    """T_table_tool of the pushing hand for object poses (M, 3) and sides (M,), given the
+    lattice's :class:`~pregrasp.push.lattice.PushOptions` ``o``: the tool point
     ``hand_standoff`` outside the centre of the pushed face, ``obj_height + 2 cm`` above the table,
     its z axis along the push direction pitched down by ``push_pitch`` (so the fingertips reach the
     face's top edge), its y axis along the face (the fingers' spread)."""
     from .mechanics import SIDE_DIRECTIONS
 
-    o = lattice.options
     poses = np.atleast_2d(poses)
     sides = np.asarray(sides).reshape(-1)
     heights = [
@@ -281,4 +281,4 @@ def push_hand_frames(lattice: PushLattice, poses: np.ndarray, sides: np.ndarray,
 
 def hand_poses(lattice: PushLattice, poses: np.ndarray, sides: np.ndarray, scene) -> np.ndarray:
     """T_world_tool of the pushing hand (see :func:`push_hand_frames`), (M, 4, 4)."""
-    return lattice.T_world_table @ push_hand_frames(lattice, poses, sides, scene.obj)
+    return lattice.T_world_table @ push_hand_frames(lattice.options, poses, sides, scene.obj)

@@ -421,9 +421,7 @@ def build_lattice(scene: Scene, options: PushOptions | None = None, chain=None) 
                 from .field import push_hand_frames
 
                 cells = np.stack([NX.ravel(), NY.ravel(), np.full(NX.size, th)], 1)
-                T = scene.table.T_world_table @ push_hand_frames(
-                    _Opts(opts), cells, np.full(NX.size, side), obj
-                )
+                T = scene.table.T_world_table @ push_hand_frames(opts, cells, np.full(NX.size, side), obj)
                 hand_free[k, side] &= reach.reachable(T).reshape(nx, ny)
 
     # edges: every primitive from every start cell at once
@@ -461,13 +459,6 @@ def build_lattice(scene: Scene, options: PushOptions | None = None, chain=None) 
         hand_free,
         scene.table.T_world_table,
     )
-
-
-@dataclass(frozen=True)
-class _Opts:
-    """Adapter giving :func:`push_hand_frames` the options before the lattice exists."""
-
-    options: PushOptions
 
 
 def _shifted(a: np.ndarray, dx: int, dy: int) -> np.ndarray:
