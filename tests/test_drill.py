@@ -1,19 +1,35 @@
-"""Drill torque costs (16)-(17): exact gradient (kinematic Hessian) against finite differences and
-physics (torques as the derivative of potential energy)."""
+"""Drill torque costs (16)-(17): exact gradients (kinematic Hessian) against finite differences and
+physics (torques as the derivative of potential energy), arm gravity against pinocchio and against
+libbarrett's own DH model, motor loads against the transmission's virtual-work relation, and the
+reconfiguration's effect checked by an independent torque and collision check."""
+
+import importlib.util
+import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
+from pregrasp import load_robot
 from pregrasp.drill.torque import (
+    GravityLoad,
     distance_cost,
+    drill_start_cost,
     holding_torques,
+    motor_weights,
     point_jacobian_hessian,
+    table_extent_cost,
     torque_check,
     torque_cost,
     torque_cost_fd,
 )
-from pregrasp.geometry import make_transform
+from pregrasp.errors import PregraspInputError
+from pregrasp.geometry import inverse, make_transform
+from pregrasp.robot.model import robots_dir
 from pregrasp.scene import load_scene
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
@@ -21,6 +37,13 @@ def drill():
     s = load_scene("drill_01")
     T_tool_com = s.obj.T_tool_object @ make_transform(s.obj.com)
     return s, s.chain(), T_tool_com
+
+
+@pytest.fixture(scope="module")
+def task():
+    from pregrasp.drill.bench import DrillTask
+
+    return DrillTask()
 
 
 def test_kinematic_hessian_matches_finite_differences_of_the_jacobian(drill, rng):
@@ -37,12 +60,35 @@ def test_kinematic_hessian_matches_finite_differences_of_the_jacobian(drill, rng
             np.testing.assert_allclose(H[k], (Jp - Jm) / (2 * h), atol=1e-7)
 
 
-def test_exact_and_finite_difference_torque_gradients_agree(drill, rng):
+@pytest.mark.parametrize("ours", [False, True], ids=["paper_17", "motor_loads_with_arm"])
+def test_exact_and_finite_difference_torque_gradients_agree(drill, rng, ours):
     s, c, T = drill
+    load = GravityLoad(c, s.obj.mass, T, s.robot if ours else None)
+    W = motor_weights(c) if ours else None
     for _ in range(10):
         q = rng.uniform(c.lower, c.upper)
-        _, g, _ = torque_cost(c, q, s.obj.mass, T)
-        np.testing.assert_allclose(g, torque_cost_fd(c, q, s.obj.mass, T), rtol=1e-6, atol=1e-5)
+        _, g, _ = torque_cost(load, q, W)
+        fd = torque_cost_fd(load, q, W)
+        np.testing.assert_allclose(g, fd, rtol=1e-6, atol=1e-6 * np.abs(fd).max())
+
+
+def test_gravity_load_jacobian_matches_finite_differences(drill, rng):
+    s, c, T = drill
+    load = GravityLoad(c, s.obj.mass, T, s.robot)
+    for _ in range(5):
+        q = rng.uniform(c.lower, c.upper)
+        _, dtau = load(q)
+        h = 1e-6
+        fd = np.array([(load(q + h * e)[0] - load(q - h * e)[0]) / (2 * h) for e in np.eye(c.dof)]).T
+        np.testing.assert_allclose(dtau, fd, atol=1e-6)
+
+
+def test_paper_cost_17_is_the_squared_norm_of_J_transpose_F(drill, rng):
+    s, c, T = drill
+    q = rng.uniform(c.lower, c.upper)
+    _, J, _ = point_jacobian_hessian(c, q, T)
+    F = np.array([0.0, 0.0, -s.obj.mass * 9.81])
+    assert torque_cost(GravityLoad(c, s.obj.mass, T), q)[0] == pytest.approx(F @ J @ J.T @ F, rel=1e-12)
 
 
 def test_holding_torques_are_the_gradient_of_potential_energy(drill, rng):
@@ -75,16 +121,127 @@ def test_torque_check_flags_an_outstretched_lift(drill):
     s, c, T = drill
     q_out = c.home.copy()
     q_out[1], q_out[3] = -1.2, 0.0  # the arm stretched out sideways
-    ok, ratio, _, j = torque_check(c, q_out, 20.0, T, c.effort)
-    assert not ok and ratio > 1
-    ok, ratio, _, _ = torque_check(c, c.home, 0.1, T, c.effort)
-    assert ok
+    ok, load, _, _ = torque_check(c, q_out, 20.0, T, s.robot)
+    assert not ok and load > 1
+    ok, load, _, _ = torque_check(c, c.home, 0.1, T, s.robot)
+    assert ok and load < 1
+
+
+def test_motor_loads_follow_the_transmission_by_virtual_work():
+    """tau_joint = joint_to_motor^T tau_motor (power balance), with the matrix read from the file."""
+    c = load_robot("arms").chain("right_arm")
+    doc = yaml.safe_load((robots_dir() / "wam_drives.yaml").read_text())
+    M, limit = np.array(doc["joint_to_motor"]), np.array(doc["motor_continuous_torque"])
+    tau = np.random.default_rng(1).normal(size=(20, 7)) * 5
+    tau_m = c.torque_load(tau) * limit * np.sign(tau @ c.motor_from_joint.T)
+    np.testing.assert_allclose(tau_m @ M, tau, atol=1e-12)
+    # j2 alone is shared by the differential's two motors: 28.25:1 each, so 2 x 28.25 x 1.49 N m
+    assert c.torque_load(np.array([0, 84.185, 0, 0, 0, 0, 0])).max() == pytest.approx(1.0, abs=1e-4)
+    assert c.effort[1] == pytest.approx(2 * 28.25 * 1.49, rel=1e-6)
+
+
+@pytest.mark.parametrize(
+    "rows, words",
+    [([[1.0] * 7] * 7, "singular"), ([[1.0] * 7] * 6, "square")],
+)
+def test_bad_drives_file_is_reported(tmp_path, rows, words):
+    d = tmp_path / "robots"
+    shutil.copytree(robots_dir(), d)
+    doc = yaml.safe_load((d / "wam_drives.yaml").read_text())
+    doc["joint_to_motor"] = rows
+    (d / "wam_drives.yaml").write_text(yaml.safe_dump(doc))
+    with pytest.raises(PregraspInputError) as ei:
+        load_robot(d / "wam7.yaml")
+    msg = str(ei.value)
+    assert "wam_drives.yaml" in msg and "joint_to_motor" in msg and words in msg
+
+
+def _dh(q, alpha_pi, a, d):
+    ct, st, ca, sa = np.cos(q), np.sin(q), np.cos(alpha_pi * np.pi), np.sin(alpha_pi * np.pi)
+    return np.array(
+        [[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0, sa, ca, d], [0, 0, 0, 1]]
+    )
+
+
+def test_urdf_inertials_reproduce_libbarretts_dh_model(rng):
+    """The arm's gravity torques from the URDF equal those of libbarrett's DH parameters and
+    inertials (the source table, in its own frames), as the derivative of potential energy."""
+    spec = importlib.util.spec_from_file_location("mk", ROOT / "tools" / "make_robot_urdfs.py")
+    mk = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mk)
+    robot = load_robot("wam7")
+    c = robot.chain("right_arm")
+    arm_only = type("R", (), {"inertials": {f"wam{i}": robot.inertials[f"wam{i}"] for i in range(1, 8)}})
+
+    def V(q):  # potential energy of libbarrett's links, DH frames (z up at the WAM base)
+        T, e = np.eye(4), 0.0
+        for i in range(7):
+            T = T @ _dh(q[i], *mk.WAM_DH[i])
+            m, com, _ = mk.WAM_INERTIALS_DH[i]
+            e += m * 9.81 * (T[:3, :3] @ np.array(com) + T[:3, 3])[2]
+        return e
+
+    for _ in range(10):
+        q = rng.uniform(c.lower, c.upper)
+        h = 1e-6
+        dV = np.array([(V(q + h * e) - V(q - h * e)) / (2 * h) for e in np.eye(7)])
+        np.testing.assert_allclose(GravityLoad(c, 0.0, np.eye(4), arm_only)(q)[0], dV, atol=1e-6)
+
+
+def test_fused_start_cost_equals_its_parts_and_finite_differences(drill, rng):
+    s, c, T = drill
+    load = GravityLoad(c, s.obj.mass, T, s.robot)
+    W = motor_weights(c)
+    T_tw = inverse(s.table.T_world_table)
+    half = s.table.size / 2 - 0.2  # small: some samples hit the walls
+    p0 = np.array([0.9, -0.1, 0.8])
+    fn = drill_start_cost(c, load, p0, 1.5, 2.0, T_tw, half, W)
+    fd_fn = drill_start_cost(c, load, p0, 1.5, 2.0, T_tw, half, W, gradient="fd")
+    walls = 0
+    for _ in range(20):
+        q = rng.uniform(c.lower, c.upper)
+        pjh = point_jacobian_hessian(c, q, T)
+        parts = [torque_cost(load, q, W), distance_cost(c, q, p0, T), table_extent_cost(pjh, T_tw, half)]
+        walls += parts[2][0] > 0
+        v, g, H = fn(q)
+        for i, k in enumerate((0, 1, 2)):
+            ref = 1.5 * parts[0][k] + 2.0 * parts[1][k] + parts[2][k]
+            np.testing.assert_allclose((v, g, H)[i], ref, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(fd_fn(q)[1], g, rtol=1e-5, atol=1e-5 * np.abs(g).max())
+        h = 1e-6
+        fdv = np.array([(fn(q + h * e)[0] - fn(q - h * e)[0]) / (2 * h) for e in np.eye(7)])
+        np.testing.assert_allclose(g, fdv, rtol=1e-5, atol=1e-5 * np.abs(g).max())
+        np.testing.assert_allclose(fn(q, c.link_poses(q))[0], v)  # the optimizer's frames give the same
+    assert walls > 0
+
+
+def test_reconfiguration_makes_an_overloaded_lift_feasible(task):
+    """A start whose lift overloads a wrist motor: after reconfiguration with our u_f the whole lift
+    is within every motor's limit, collision-free (coal), and the drill still lies on the table."""
+    p, q0 = task.start_poses(2, 0)[1]
+    plain = task.evaluate(task.lift(q0), q0)
+    assert not plain["feasible"] and plain["load"] > 1.1
+    r = task.reconfigure(q0, 1.0, 1.0)
+    after = task.evaluate(r, q0)
+    assert after["feasible"] and after["collision_free"], after
+    assert after["constraint_violation"] < 1e-6
+    T = task.chain.tool_pose(r.xi[0])[0] @ task.T_g  # the drill at the start of the lift
+    loc = inverse(task.scene.table.T_world_table) @ T
+    assert abs(loc[2, 3]) < 1e-4 and np.all(np.abs(loc[:2, 3]) <= task.scene.table.size / 2)
+
+
+def test_bench_drill_writes_its_report(tmp_path):
+    from pregrasp.drill.bench import run_drill_bench
+
+    stats = run_drill_bench(tmp_path, n_starts=2, progress=False, field=(3, 4, 2), timing_repeats=2)
+    report = (tmp_path / "report.md").read_text()
+    assert (tmp_path / "fig9_weightings.png").stat().st_size > 10_000
+    assert len((tmp_path / "results.jsonl").read_text().splitlines()) == 2
+    assert "the paper | 30 -> 38" in report and f"of {stats['counts']['starts']}" in report
+    assert stats["gradients"]["ours"]["max_rel_diff"] < 1e-5
 
 
 def test_table_extent_cost_gradient_and_zero_inside(drill, rng):
-    from pregrasp.drill.torque import table_extent_cost
-    from pregrasp.geometry import inverse
-
     s, c, T = drill
     T_tw = inverse(s.table.T_world_table)
     half = s.table.size / 2 - 0.05

@@ -15,20 +15,21 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
+
 OUT = Path(__file__).resolve().parents[1] / "src" / "pregrasp" / "data" / "robots"
 PI = math.pi
 
-# (name, xyz, rpy, lower, upper, velocity, effort) -- DESIGN.md section 6.
-# Effort (N m): the joint torque limits the drill task checks; their values and source are
-# documented in data/robots/README.md (kinematics does not use them).
+# (name, xyz, rpy, lower, upper, velocity) -- DESIGN.md section 6. The URDF's effort values come
+# from the drives (joint_effort_limits); kinematics does not use them.
 WAM_JOINTS = [
-    ("j1", (0.22, 0.14, 0.346), (0, 0, 0), -2.6, 2.6, 0.75, 62.6),
-    ("j2", (0, 0, 0), (-PI / 2, 0, 0), -2.0, 2.0, 0.75, 42.1),
-    ("j3", (0, 0, 0), (PI / 2, 0, 0), -2.8, 2.8, 2.0, 42.1),
-    ("j4", (0.045, 0, 0.55), (-PI / 2, 0, 0), -0.9, 3.1, 2.0, 26.8),
-    ("j5", (-0.045, 0, 0), (PI / 2, 0, 0), -4.76, 1.24, 2.5, 3.45),
-    ("j6", (0, 0, 0.3), (-PI / 2, 0, 0), -1.6, 1.6, 2.5, 3.45),
-    ("j7", (0, 0, 0), (PI / 2, 0, 0), -3.0, 3.0, 2.5, 1.36),
+    ("j1", (0.22, 0.14, 0.346), (0, 0, 0), -2.6, 2.6, 0.75),
+    ("j2", (0, 0, 0), (-PI / 2, 0, 0), -2.0, 2.0, 0.75),
+    ("j3", (0, 0, 0), (PI / 2, 0, 0), -2.8, 2.8, 2.0),
+    ("j4", (0.045, 0, 0.55), (-PI / 2, 0, 0), -0.9, 3.1, 2.0),
+    ("j5", (-0.045, 0, 0), (PI / 2, 0, 0), -4.76, 1.24, 2.5),
+    ("j6", (0, 0, 0.3), (-PI / 2, 0, 0), -1.6, 1.6, 2.5),
+    ("j7", (0, 0, 0), (PI / 2, 0, 0), -3.0, 3.0, 2.5),
 ]
 
 # Hand: flange -> F/T sensor 0.06 m -> hand base 0.012 m more, yawed pi/2 (DESIGN.md section 6).
@@ -41,33 +42,147 @@ PROX_TILT, DIST_TILT = math.radians(10.0), math.radians(10.0)
 # Fingers 1 and 2 spread on one side of the palm, finger 3 (the thumb) opposite.
 FINGER_BASES = {"f1": (0.025, 0.05), "f2": (-0.025, 0.05), "f3": (0.0, -0.05)}
 
-# Link masses (kg): rounded values as we recall them from the WAM manual's inertial table, not
-# re-checked against it here. The drill task's torque check uses them (the arm's own weight), so
-# treat its absolute torques as approximate.
-WAM_MASS = {
-    "wam_base": 9.97,
-    "wam1": 8.39,
-    "wam2": 4.85,
-    "wam3": 1.73,
-    "wam4": 2.40,
-    "wam5": 0.12,
-    "wam6": 0.42,
-    "wam7": 0.07,
-    "hand": 1.20,
-}
+# Link inertials of the 7-DOF WAM: libbarrett's config/wam7w.conf ("From inertial specifications
+# Sept 2008"), given there in the standard Denavit-Hartenberg frames of the same file. They are
+# moved into this file's link frames (the joint frames of herb_description) by the constant
+# transform between the two frame conventions, computed below and checked at random configurations.
+WAM_DH = [  # (alpha / pi, a, d) per joint, libbarrett config/wam7w.conf
+    (-0.5, 0.0, 0.0),
+    (0.5, 0.0, 0.0),
+    (-0.5, 0.045, 0.55),
+    (0.5, -0.045, 0.0),
+    (-0.5, 0.0, 0.3),
+    (0.5, 0.0, 0.0),
+    (-0.5, 0.0, 0.0609),
+]
+WAM_INERTIALS_DH = [  # (mass kg, centre of mass m, inertia about the COM kg m^2), DH frame i
+    (
+        10.7677,
+        (-4.43e-3, 121.89e-3, -0.66e-3),
+        (
+            (134880.33e-6, -2130.41e-6, -124.85e-6),
+            (-2130.41e-6, 113283.69e-6, 685.55e-6),
+            (-124.85e-6, 685.55e-6, 90463.30e-6),
+        ),
+    ),
+    (
+        3.8749,
+        (-2.37e-3, 31.06e-3, 15.42e-3),
+        (
+            (21409.58e-6, 271.72e-6, 24.61e-6),
+            (271.72e-6, 13778.75e-6, -1819.20e-6),
+            (24.61e-6, -1819.20e-6, 15589.06e-6),
+        ),
+    ),
+    (
+        1.8023,
+        (-38.26e-3, 207.51e-3, 0.03e-3),
+        (
+            (59110.77e-6, -2496.12e-6, 7.38e-6),
+            (-2496.12e-6, 3245.50e-6, -17.67e-6),
+            (7.38e-6, -17.67e-6, 59270.43e-6),
+        ),
+    ),
+    (
+        2.17266212,
+        (0.00553408, 0.00006822, 0.11927695),
+        (
+            (0.01067491, 0.00004503, -0.00135557),
+            (0.00004503, 0.01058659, -0.00011002),
+            (-0.00135557, -0.00011002, 0.00282036),
+        ),
+    ),
+    (
+        0.35655692,
+        (0.00005483, 0.02886286, 0.00148493),
+        (
+            (0.00037112, -0.00000008, -0.00000003),
+            (-0.00000008, 0.00019434, -0.00001613),
+            (-0.00000003, -0.00001613, 0.00038209),
+        ),
+    ),
+    (
+        0.40915886,
+        (-0.00005923, -0.01686123, 0.02419052),
+        (
+            (0.00054889, 0.00000019, -0.00000010),
+            (0.00000019, 0.00023846, -0.00004430),
+            (-0.00000010, -0.00004430, 0.00045133),
+        ),
+    ),
+    (
+        0.07548270,
+        (0.00014836, 0.00007252, -0.00335185),
+        ((0.00003911, 0.00000019, 0.0), (0.00000019, 0.00003877, 0.0), (0.0, 0.0, 0.00007614)),
+    ),
+]
+# Not in libbarrett's table (a fixed link, or not part of the arm): stated approximations.
+WAM_BASE_MASS = 9.97  # the base does not move: it enters no joint torque
+# A BarrettHand with its adapter, about 1.2 kg: 0.9 kg in the palm (centre of mass mid-palm) and
+# 0.05 kg in each of the six finger links.
+HAND_MASS = 0.9
+FINGER_LINK_MASS = 0.05
 
 
-# Centres of mass (link frames): the middle of each link's main geometry -- an approximation of
-# the manual's inertial table, good enough for the holding-torque check (stated in the README).
-WAM_COM = {
-    "wam1": (0, 0, 0),
-    "wam2": (0, 0, 0),
-    "wam3": (0, 0, 0.3),
-    "wam4": (0, 0, 0),
-    "wam5": (0, 0, 0.14),
-    "wam6": (0, 0, 0),
-    "wam7": (0, 0, 0.03),
-}
+def joint_effort_limits() -> list[float]:
+    """URDF ``effort`` per joint (N m): the most torque the joint can hold alone (the other joints
+    at zero torque) with every motor within its continuous torque, from data/robots/wam_drives.yaml.
+    The coupled joints (2-3, 5-6) get both motors of their differential; the drill task checks the
+    motors themselves, so the coupling is kept there."""
+    import yaml
+
+    doc = yaml.safe_load((OUT / "wam_drives.yaml").read_text())
+    limit = np.array(doc["motor_continuous_torque"], float)
+    A = np.linalg.inv(np.array(doc["joint_to_motor"], float).T)  # tau_m = A tau_j
+    return [float(min(limit[k] / abs(A[k, i]) for k in range(7) if abs(A[k, i]) > 1e-12)) for i in range(7)]
+
+
+def _rot(axis: int, a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    R = np.eye(4)
+    R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
+    return R
+
+
+def _urdf_joint(xyz, rpy, q: float) -> np.ndarray:
+    T = _rot(2, rpy[2]) @ _rot(1, rpy[1]) @ _rot(0, rpy[0])
+    T[:3, 3] = xyz
+    return T @ _rot(2, q)
+
+
+def _dh(q: float, alpha_pi: float, a: float, d: float) -> np.ndarray:
+    T = _rot(2, q)
+    T[:3, 3] = (0, 0, d)
+    X = _rot(0, alpha_pi * PI)
+    X[:3, 3] = (a, 0, 0)
+    return T @ X
+
+
+def wam_link_inertials() -> list[tuple[float, np.ndarray, np.ndarray]]:
+    """libbarrett's inertials (mass, com, inertia) expressed in this file's link frames wam1..wam7.
+
+    The DH base is this file's wam1 frame at q1 = 0; X_i = (DH frame i)^-1 (URDF frame i) must be
+    the same at every configuration (asserted at random ones) for the two descriptions to agree."""
+    rng = np.random.default_rng(0)
+    Xs = []
+    for q in [np.zeros(7)] + [rng.uniform(-1.5, 1.5, 7) for _ in range(5)]:
+        T_u, T_d, X = np.eye(4), None, []
+        for i, (_, xyz, rpy, *_) in enumerate(WAM_JOINTS):
+            T_u = T_u @ _urdf_joint(xyz, rpy, q[i])
+            if T_d is None:
+                T_d = T_u @ _rot(2, -q[0])
+            T_d = T_d @ _dh(q[i], *WAM_DH[i])
+            X.append(np.linalg.inv(T_d) @ T_u)
+        Xs.append(X)
+    for X in Xs[1:]:
+        assert all(np.abs(a - b).max() < 1e-6 for a, b in zip(X, Xs[0], strict=True)), "DH and URDF differ"
+    out = []
+    for X, (m, com, inertia) in zip(Xs[0], WAM_INERTIALS_DH, strict=True):
+        Xi = np.linalg.inv(X)
+        R = Xi[:3, :3]
+        out.append((m, R @ np.array(com) + Xi[:3, 3], R @ np.array(inertia) @ R.T))
+    return out
 
 
 def _f(x: float) -> str:
@@ -93,10 +208,12 @@ def _geom(kind: str, dims, xyz=(0, 0, 0), rpy=(0, 0, 0)) -> str:
     return f"    <visual>{body}</visual>\n    <collision>{body}</collision>\n"
 
 
-def _link(name: str, geoms: list[str], mass: float = 0.1, com=(0, 0, 0)) -> str:
+def _link(name: str, geoms: list[str], mass: float = 0.1, com=(0, 0, 0), inertia=None) -> str:
+    I = np.eye(3) * 1e-3 if inertia is None else inertia
     inertial = (
         f'    <inertial><origin xyz="{_v(com)}"/><mass value="{_f(mass)}"/>'
-        '<inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>\n'
+        f'<inertia ixx="{_f(I[0, 0])}" ixy="{_f(I[0, 1])}" ixz="{_f(I[0, 2])}" iyy="{_f(I[1, 1])}" '
+        f'iyz="{_f(I[1, 2])}" izz="{_f(I[2, 2])}"/></inertial>\n'
     )
     return f'  <link name="{name}">\n{inertial}{"".join(geoms)}  </link>\n'
 
@@ -115,7 +232,7 @@ def wam(prefix: str, parent: str, xyz, rpy, j1_limits=(-2.6, 2.6)) -> str:
     s += _link(
         f"{p}wam_base",
         [_geom("box", (0.26, 0.26, 0.22), (0.16, 0.14, 0.11))],
-        WAM_MASS["wam_base"],
+        WAM_BASE_MASS,
     )
     # Link geometry, in each link's own frame (the child frame of joint jN).
     link_geoms = {
@@ -128,7 +245,10 @@ def wam(prefix: str, parent: str, xyz, rpy, j1_limits=(-2.6, 2.6)) -> str:
         "wam7": [_geom("cylinder", (0.045, 0.06), (0, 0, 0.03))],
     }
     prev = f"{p}wam_base"
-    for i, (jn, jxyz, jrpy, lo, hi, vel, eff) in enumerate(WAM_JOINTS):
+    inertials = wam_link_inertials()
+    efforts = joint_effort_limits()
+    for i, (jn, jxyz, jrpy, lo, hi, vel) in enumerate(WAM_JOINTS):
+        eff = efforts[i]
         child = f"{p}wam{i + 1}"
         if jn == "j1":
             lo, hi = j1_limits
@@ -138,14 +258,14 @@ def wam(prefix: str, parent: str, xyz, rpy, j1_limits=(-2.6, 2.6)) -> str:
             f'<limit lower="{_f(lo)}" upper="{_f(hi)}" velocity="{_f(vel)}" effort="{_f(eff)}"/>'
             "</joint>\n"
         )
-        s += _link(child, link_geoms[f"wam{i + 1}"], WAM_MASS[f"wam{i + 1}"], WAM_COM[f"wam{i + 1}"])
+        s += _link(child, link_geoms[f"wam{i + 1}"], *inertials[i])
         prev = child
     # Hand base: flange + F/T + adapter, yawed pi/2.
     s += _fixed(f"{p}hand_mount", prev, f"{p}hand", (0, 0, HAND_BASE_Z), (0, 0, PI / 2))
     s += _link(
         f"{p}hand",
         [_geom("cylinder", (0.045, PALM_HEIGHT), (0, 0, PALM_HEIGHT / 2))],
-        WAM_MASS["hand"],
+        HAND_MASS,
         (0, 0, PALM_HEIGHT / 2),
     )
     for f, (fx, fy) in FINGER_BASES.items():
@@ -158,7 +278,12 @@ def wam(prefix: str, parent: str, xyz, rpy, j1_limits=(-2.6, 2.6)) -> str:
             (fx, fy, PALM_HEIGHT),
             (sign * -PROX_TILT, 0, 0),
         )
-        s += _link(f"{p}{f}_prox", [_geom("box", (0.025, 0.02, PROX_LEN), (0, 0, PROX_LEN / 2))])
+        s += _link(
+            f"{p}{f}_prox",
+            [_geom("box", (0.025, 0.02, PROX_LEN), (0, 0, PROX_LEN / 2))],
+            FINGER_LINK_MASS,
+            (0, 0, PROX_LEN / 2),
+        )
         s += _fixed(
             f"{p}{f}_joint",
             f"{p}{f}_prox",
@@ -166,7 +291,12 @@ def wam(prefix: str, parent: str, xyz, rpy, j1_limits=(-2.6, 2.6)) -> str:
             (0, 0, PROX_LEN),
             (sign * -DIST_TILT, 0, 0),
         )
-        s += _link(f"{p}{f}_dist", [_geom("box", (0.022, 0.018, DIST_LEN), (0, 0, DIST_LEN / 2))])
+        s += _link(
+            f"{p}{f}_dist",
+            [_geom("box", (0.022, 0.018, DIST_LEN), (0, 0, DIST_LEN / 2))],
+            FINGER_LINK_MASS,
+            (0, 0, DIST_LEN / 2),
+        )
     s += _fixed(f"{p}tool_joint", f"{p}hand", f"{p}tool", (0, 0, TOOL_Z))
     s += f'  <link name="{p}tool"/>\n'
     return s

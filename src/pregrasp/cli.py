@@ -139,8 +139,9 @@ def _cmd_bench_drill(args) -> int:
     stats = run_drill_bench(args.out, n_starts=args.starts, seed=args.seed)
     c, t = stats["counts"], stats["timing"]
     print(
-        f"{c['infeasible_without']} of {c['starts']} lifts exceed a torque limit without reconfiguration; "
-        f"{c['infeasible_without_feasible_with']} of them are feasible after it"
+        f"{c['infeasible_without']} of {c['starts']} lifts exceed a motor's continuous torque without "
+        f"reconfiguration; after it, {c['fixed_ours']} of them are feasible with our u_f, "
+        f"{c['fixed_paper']} with the paper's (17)"
     )
     print(
         f"CHOMP per iteration: {t['iter_ms_plain']:.3f} ms plain, {t['iter_ms_constrained']:.3f} ms with the "

@@ -1,6 +1,6 @@
 """CHOMP with trajectory-wide constraints, a free start on the table constraint, and start costs."""
 
-from .constraints import TablePlaneConstraint
+from .constraints import TablePlaneConstraint, TablePoseConstraint
 from .optimizer import Chomp, ChompOptions, ChompResult, TransportProblem, straight_line
 from .start_costs import JointStartCost, PlanarFieldStartCost
 
@@ -11,6 +11,7 @@ __all__ = [
     "JointStartCost",
     "PlanarFieldStartCost",
     "TablePlaneConstraint",
+    "TablePoseConstraint",
     "TransportProblem",
     "straight_line",
 ]

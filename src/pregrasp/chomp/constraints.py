@@ -78,6 +78,30 @@ def table_plane_kernel(T, J, height, h, C):
         C[2, d] = wy * nz - wz * ny
 
 
+def project_to_table(T_table_object: np.ndarray) -> np.ndarray:
+    """The workspace projection of (12): the object pose onto the table plane, (x, y, theta),
+    theta the yaw of the object's x axis projected onto the plane."""
+    return np.array(
+        [T_table_object[0, 3], T_table_object[1, 3], np.arctan2(T_table_object[1, 0], T_table_object[0, 0])]
+    )
+
+
+@njit(cache=True)
+def planar_jacobian_kernel(T, J, Jp):
+    """Jacobian (3, D) of the projection (x, y, theta) of (12), from the object's pose T and
+    Jacobian J (6, D) in the table frame: theta = atan2(r10, r00) and d(col0)/dq = omega x col0
+    (exact also off the table plane)."""
+    ax, ay, az = T[0, 0], T[1, 0], T[2, 0]
+    inv = 1.0 / max(ax * ax + ay * ay, 1e-12)
+    for d in range(J.shape[1]):
+        wx, wy, wz = J[3, d], J[4, d], J[5, d]
+        dax = wy * az - wz * ay
+        day = wz * ax - wx * az
+        Jp[0, d] = J[0, d]
+        Jp[1, d] = J[1, d]
+        Jp[2, d] = (ax * day - ay * dax) * inv
+
+
 @dataclass(frozen=True)
 class TablePlaneConstraint:
     """(13)-(15): the grasped object lies flat on the table at the grasp waypoint.
@@ -104,4 +128,24 @@ class TablePlaneConstraint:
         T, J = state.held_object(self.T_tool_object, self.T_table_world)
         h, C = np.empty(3), np.empty((3, J.shape[1]))
         table_plane_kernel(T, J, self.height, h, C)
+        return h, C
+
+
+@dataclass(frozen=True)
+class TablePoseConstraint(TablePlaneConstraint):
+    """The held object stays where it lies: flat on the table (as :class:`TablePlaneConstraint`)
+    and at the planar pose ``planar`` = (x, y, theta) of (12). With it the start waypoint can only
+    move in the arm's null space: the grasp posture is optimized, the object is not moved."""
+
+    planar: tuple = (0.0, 0.0, 0.0)
+    dim: int = 6
+
+    def evaluate(self, state: WaypointState):
+        T, J = state.held_object(self.T_tool_object, self.T_table_world)
+        D = J.shape[1]
+        h, C = np.empty(6), np.empty((6, D))
+        table_plane_kernel(T, J, self.height, h[:3], C[:3])
+        planar_jacobian_kernel(T, J, C[3:])
+        x, y, th = project_to_table(T)
+        h[3:] = x - self.planar[0], y - self.planar[1], (th - self.planar[2] + np.pi) % (2 * np.pi) - np.pi
         return h, C

@@ -193,8 +193,11 @@ class Chomp:
             costs["start_cost"] = o.start_cost_weight * v
             G[0] += o.start_cost_weight * gs
             if hs0 is not None and self.prior.start_free:
-                w, V = np.linalg.eigh(0.5 * (hs0 + hs0.T))  # keep the metric positive
-                H0 = o.start_cost_weight * (V * np.maximum(w, 0.0)) @ V.T
+                if getattr(p.start_cost, "psd", False):
+                    H0 = o.start_cost_weight * hs0
+                else:
+                    w, V = np.linalg.eigh(0.5 * (hs0 + hs0.T))  # keep the metric positive
+                    H0 = o.start_cost_weight * (V * np.maximum(w, 0.0)) @ V.T
         hs, Cs = [], []
         for c in p.constraints:
             h, C = c.evaluate(state(c.waypoint))

@@ -14,22 +14,13 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from numba import njit
 
 from ..geometry import inverse
-from .constraints import held_object_pose_and_jacobian
+from .constraints import held_object_pose_and_jacobian, planar_jacobian_kernel, project_to_table
 
 # field(x, y, theta) -> (value, (d/dx, d/dy, d/dtheta)) or (value, gradient, 3 x 3 Hessian),
 # all in the table frame
 PlanarField = Callable[[float, float, float], tuple[float, np.ndarray]]
-
-
-def project_to_table(T_table_object: np.ndarray) -> np.ndarray:
-    """The workspace projection of (12): the object pose onto the table plane, (x, y, theta),
-    theta the yaw of the object's x axis projected onto the plane."""
-    return np.array(
-        [T_table_object[0, 3], T_table_object[1, 3], np.arctan2(T_table_object[1, 0], T_table_object[0, 0])]
-    )
 
 
 def planar_object_pose(
@@ -38,22 +29,6 @@ def planar_object_pose(
     """(x, y, theta) in the table frame of an object held with T_g = T_tool_object at q (12)."""
     T, _ = held_object_pose_and_jacobian(chain, chain.link_poses(q)[0], T_tool_object, inverse(T_world_table))
     return project_to_table(T)
-
-
-@njit(cache=True)
-def planar_jacobian_kernel(T, J, Jp):
-    """Jacobian (3, D) of the projection (x, y, theta) of (12), from the object's pose T and
-    Jacobian J (6, D) in the table frame: theta = atan2(r10, r00) and d(col0)/dq = omega x col0
-    (exact also off the table plane)."""
-    ax, ay, az = T[0, 0], T[1, 0], T[2, 0]
-    inv = 1.0 / max(ax * ax + ay * ay, 1e-12)
-    for d in range(J.shape[1]):
-        wx, wy, wz = J[3, d], J[4, d], J[5, d]
-        dax = wy * az - wz * ay
-        day = wz * ax - wx * az
-        Jp[0, d] = J[0, d]
-        Jp[1, d] = J[1, d]
-        Jp[2, d] = (ax * day - ay * dax) * inv
 
 
 @dataclass(frozen=True)
@@ -86,10 +61,14 @@ class PlanarFieldStartCost:
 @dataclass(frozen=True)
 class JointStartCost:
     """A start cost given directly over joint space, fn(q) -> (value, grad (D,)[, hess (D, D)])
-    (the drill's torque and distance costs)."""
+    (the drill's torque and distance costs). With ``uses_frames``, fn(q, frames) also gets the
+    waypoint's chain frames (1, F, 4, 4), already computed by the optimizer; ``psd`` declares the
+    Hessian positive semi-definite (a Gauss-Newton one), so the optimizer need not clip it."""
 
     fn: Callable
+    uses_frames: bool = False
+    psd: bool = False
 
     def value_and_gradient(self, state):
-        out = self.fn(state.q)
+        out = self.fn(state.q, state.frames[None]) if self.uses_frames else self.fn(state.q)
         return float(out[0]), np.asarray(out[1], float), (out[2] if len(out) > 2 else None)

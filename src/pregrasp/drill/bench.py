@@ -2,9 +2,10 @@
 
 For random start poses of the drill (seeded, from the reachable set: poses with a grasp IK), the
 lift from the start pose is compared with the lift after reconfiguration, where CHOMP frees the
-start on the table plane with the start cost beta_f u_f + beta_d u_d (16). Every lift is checked
-against the joint torque limits (the URDF's effort values, data/robots/README.md). Torques are the
-payload's holding torques J^T F; the arm's own weight is not modelled (stated in the report).
+start on the table plane with the start cost beta_f u_f + beta_d u_d (16), with our u_f (motor
+loads, the arm's weight included), with beta_f = 0 (an ablation) and with the paper's (17). Every
+lift is checked at every waypoint against the motors' continuous torques through the WAM's
+transmissions (data/robots/wam_drives.yaml) and for collisions (coal).
 """
 
 from __future__ import annotations
@@ -15,21 +16,39 @@ from pathlib import Path
 
 import numpy as np
 
-from ..chomp import Chomp, ChompOptions, JointStartCost, TablePlaneConstraint, TransportProblem, straight_line
+from ..chomp import (
+    Chomp,
+    ChompOptions,
+    JointStartCost,
+    TablePlaneConstraint,
+    TablePoseConstraint,
+    TransportProblem,
+    straight_line,
+)
 from ..geometry import inverse, make_transform
 from ..io import write_text_atomic
+from ..planners.book import object_pose_of
+from ..planners.validate import TransportChecker
 from ..robot.ik import solve_ik
 from ..scene.scene import load_scene
-from .torque import drill_start_cost, torque_check, torque_cost
+from .torque import (
+    GravityLoad,
+    drill_start_cost,
+    motor_weights,
+    torque_check,
+    torque_cost,
+    torque_cost_fd,
+)
 
-WEIGHTINGS = ((1.0, 0.0), (1.0, 100.0), (1.0, 1000.0), (0.0, 1.0))
-# The check covers the shoulder and elbow (j1-j4). The wrist's continuous limits (3.45, 3.45, 1.36 N m)
-# cannot hold a 5 kg drill 20+ cm from the wrist centre in any pose we tried: we report that instead.
-ARM_JOINTS = (0, 1, 2, 3)
+# Fig. 9's sweep (our u_f), and the reconfigurations the benchmark compares: (beta_f, beta_d) of ours;
+# the same with beta_f = 0 (an ablation: the free start and u_d alone, no torque cost); the paper's
+# (17), whose u_f is in N^2 m^2 (order 10^3) rather than squared loads (order 1)
+WEIGHTINGS = ((1.0, 0.0), (1.0, 1.0), (1.0, 10.0), (1.0, 100.0))
+VARIANTS = {"ours": (1.0, 10.0), "distance_only": (0.0, 10.0), "paper": (1.0, 1000.0)}
 
 
 class DrillTask:
-    def __init__(self, scene="drill_01"):
+    def __init__(self, scene="drill_01", paper_cost: bool = False, rho: float = 0.0):
         self.scene = load_scene(scene)
         s = self.scene
         self.chain = s.chain()
@@ -37,16 +56,69 @@ class DrillTask:
         self.T_g = s.obj.T_tool_object
         self.T_tool_com = self.T_g @ make_transform(s.obj.com)
         self.mass = s.obj.mass
-        self.limits = self.chain.effort
+        # u_f's torques: the paper's (17) is the payload alone, unweighted; ours adds the arm's
+        # weight and weighs each motor by its continuous limit (torque.py)
+        self.paper_cost = paper_cost
+        self.rho = rho
+        self.load = GravityLoad(self.chain, self.mass, self.T_tool_com, None if paper_cost else s.robot)
+        self.W = None if paper_cost else motor_weights(self.chain)
         self.constraint = TablePlaneConstraint(s.table.T_world_table, self.T_g)
-        r = solve_ik(self.chain, s.goal.T_world_object @ inverse(self.T_g), restarts=30, rng=0, candidates=4)
-        if not r.success:
-            raise RuntimeError("no IK for the drill's lift goal")
-        self.goal_q = r.q
+        self.goal_q = self._goal()
+        self.checker = TransportChecker(
+            s.robot, self.chain, s.static_boxes(), s.obj.parts, self.T_g, support="table"
+        )
+
+    def _goal(self):
+        """The lift's goal configuration: the least-loaded IK solution for the goal pose."""
+        r = self.least_loaded_ik(self.scene.goal.T_world_object @ inverse(self.T_g), seed=0)
+        if r is None:
+            raise RuntimeError(f"{self.scene.name}: no IK solution for the drill's lift goal")
+        return r
+
+    def least_loaded_ik(self, T_world_tool, seed: int, tries: int = 8):
+        """Of ``tries`` IK solutions for a tool pose (the arm is redundant: the elbow and wrist can
+        take many postures for one grasp), the one whose motors are least loaded holding the drill;
+        None when IK fails every time."""
+        rng = np.random.default_rng(seed)
+        best = None
+        for _ in range(tries):
+            r = solve_ik(self.chain, T_world_tool, restarts=4, rng=int(rng.integers(1 << 30)))
+            if r.success:
+                load = self.worst_load(r.q)[1]
+                if best is None or load < best[0]:
+                    best = (load, r.q)
+        return None if best is None else best[1]
+
+    def com_position(self, q) -> np.ndarray:
+        return (self.chain.tool_pose(q)[0] @ self.T_tool_com)[:3, 3]
+
+    def evaluate(self, result, q0) -> dict:
+        """One lift: CHOMP's status, motor loads along it, collisions (coal) and the slide before it."""
+        ok, load, waypoint, motor = self.worst_load(result.xi)
+        report = self.checker.check(result.xi)
+        p0, p1 = self.planar_of(q0), self.planar_of(result.xi[0])
+        return {
+            "status": result.status,
+            "feasible": ok,
+            "load": load,
+            "waypoint": waypoint,
+            "motor": motor,
+            "collision_free": report.ok,
+            "collision": report.reason,
+            "end_pose": p1.tolist(),
+            "moved_m": float(np.linalg.norm(self.com_position(result.xi[0]) - self.com_position(q0))),
+            "turned_rad": float(abs((p1[2] - p0[2] + np.pi) % (2 * np.pi) - np.pi)),
+            "constraint_violation": result.costs.get("constraint_violation", 0.0),
+            "time_s": result.elapsed,
+        }
+
+    def worst_load(self, xi):
+        """torque_check with the full model (payload + arm weight, motor limits)."""
+        return torque_check(self.chain, xi, self.mass, self.T_tool_com, self.scene.robot)
 
     def grasp(self, planar, seed=0):
-        T = self.scene.T_world_object(planar) @ inverse(self.T_g)
-        return solve_ik(self.chain, T, restarts=10, rng=seed, candidates=2)
+        """The least-loaded grasp of the drill lying at ``planar`` (table frame), or None."""
+        return self.least_loaded_ik(self.scene.T_world_object(planar) @ inverse(self.T_g), seed)
 
     def start_poses(self, n: int, seed: int):
         rng = np.random.default_rng(seed)
@@ -55,40 +127,54 @@ class DrillTask:
         while len(out) < n:
             # the far part of the table (x > 0.1 m, table frame): the drill "must be pulled close"
             p = np.array([rng.uniform(0.1, half[0]), rng.uniform(-half[1], half[1]), rng.uniform(-0.8, 0.8)])
-            r = self.grasp(p, int(rng.integers(1 << 30)))
-            if r.success:
-                out.append((p, r.q))
+            q = self.grasp(p, int(rng.integers(1 << 30)))
+            if q is not None:
+                out.append((p, q))
         return out
 
-    def problem(self, free: bool, start_cost=None):
-        return TransportProblem(
-            self.chain, self.world, self.goal_q, free, [self.constraint] if free else [], start_cost
-        )
+    def problem(self, free: bool, start_cost=None, constraint=None):
+        """The lift as a CHOMP problem; with ``free`` the start moves under ``constraint`` (the
+        table plane unless given)."""
+        cons = [constraint or self.constraint] if free else []
+        return TransportProblem(self.chain, self.world, self.goal_q, free, cons, start_cost)
 
     def planar_of(self, q):
-        from ..planners.book import object_pose_of
-
         return object_pose_of(self, q)
 
-    def start_cost(self, p_start, beta_f, beta_d):
+    def start_cost(self, q0, beta_f, beta_d, rho: float | None = None) -> JointStartCost:
+        """(16) for the drill grasped at q0 where it lies, as CHOMP's start cost; u_d prices a turn
+        of the drill at ``rho`` m per rad (the task's default; 0 is the paper's u_d)."""
+        rho = self.rho if rho is None else rho
         T_tw = inverse(self.scene.table.T_world_table)
-        return drill_start_cost(
+        fn = drill_start_cost(
             self.chain,
-            self.mass,
-            self.T_tool_com,
-            p_start,
+            self.load,
+            self.com_position(q0),
             beta_f,
             beta_d,
             T_tw,
             self.scene.table.size / 2 - 0.05,
+            self.W,
+            turn=(rho, self.T_g, self.planar_of(q0)[2]) if rho else None,
         )
+        return JointStartCost(fn, uses_frames=True, psd=True)
 
-    def reconfigure(self, q0, beta_f, beta_d, p_start, iterations=100, record=None):
-        fn = self.start_cost(p_start, beta_f, beta_d)
-        opts = ChompOptions(iterations=iterations, callback=record)
-        return Chomp(self.problem(True, JointStartCost(fn)), 101, opts).optimize(
-            straight_line(q0, self.goal_q)
+    def reconfigure(self, q0, beta_f, beta_d, iterations=100, record=None, rho=None):
+        """Lift after reconfiguration: the start is free on the table plane under the start cost."""
+        fn = self.start_cost(q0, beta_f, beta_d, rho)
+        opts = ChompOptions(iterations=iterations, min_iterations=iterations, callback=record)
+        return Chomp(self.problem(True, fn), 101, opts).optimize(straight_line(q0, self.goal_q))
+
+    def posture(self, q0, iterations=100):
+        """Lift without reconfiguration, but from the best grasp posture: the start is free only in
+        the arm's null space (the drill stays where it lies, :class:`TablePoseConstraint`) and pays
+        u_f, so the elbow and wrist settle where the motors are least loaded."""
+        fixed = TablePoseConstraint(
+            self.scene.table.T_world_table, self.T_g, planar=tuple(self.planar_of(q0))
         )
+        opts = ChompOptions(iterations=iterations, min_iterations=iterations)
+        problem = self.problem(True, self.start_cost(q0, 1.0, 0.0), fixed)
+        return Chomp(problem, 101, opts).optimize(straight_line(q0, self.goal_q))
 
     def lift(self, q0, iterations=100):
         return Chomp(self.problem(False), 101, ChompOptions(iterations=iterations)).optimize(
@@ -96,95 +182,162 @@ class DrillTask:
         )
 
 
-def run_drill_bench(out, n_starts: int = 20, seed: int = 0, progress: bool = True) -> dict:
+def run_drill_bench(
+    out,
+    n_starts: int = 20,
+    seed: int = 0,
+    progress: bool = True,
+    field: tuple[int, int, int] = (12, 15, 8),
+    timing_repeats: int = 15,
+) -> dict:
+    """For each random start, two lifts without reconfiguration (from the least-loaded grasp IK,
+    and from the grasp posture optimized in the arm's null space: the baseline) and the lifts after
+    reconfiguration (VARIANTS); every lift checked for motor loads along its whole length and for
+    collisions (coal). Writes results.jsonl (a row
+    per start, as they finish), fig9_weightings.png, stats.json and report.md into ``out``. ``field``
+    is Fig. 9's torque-field grid (x cells, y cells, headings)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    task = DrillTask()
-    starts = task.start_poses(n_starts, seed)
+    ours, paper = DrillTask(), DrillTask(paper_cost=True)
+    tasks = {"ours": ours, "distance_only": ours, "paper": paper}
+    starts = ours.start_poses(n_starts, seed)
     rows = []
-    bf, bd = WEIGHTINGS[1]
-    for i, (p, q0) in enumerate(starts):
-        p_start = (task.chain.tool_pose(q0)[0] @ task.T_tool_com)[:3, 3]
-        plain = task.lift(q0)
-        ok0, r0, _, j0 = torque_check(
-            task.chain, plain.xi, task.mass, task.T_tool_com, task.limits, ARM_JOINTS
-        )
-        _, w0, _, _ = torque_check(
-            task.chain, plain.xi, task.mass, task.T_tool_com, task.limits, (4, 5, 6), robot=task.scene.robot
-        )
-        rec = task.reconfigure(q0, bf, bd, p_start)
-        ok1, r1, _, j1 = torque_check(
-            task.chain, rec.xi, task.mass, task.T_tool_com, task.limits, ARM_JOINTS, robot=task.scene.robot
-        )
-        moved = float(np.linalg.norm((task.chain.tool_pose(rec.xi[0])[0] @ task.T_tool_com)[:3, 3] - p_start))
-        rows.append(
-            {
-                "start": p.tolist(),
-                "plain_feasible": ok0,
-                "plain_ratio": r0,
-                "plain_joint": j0,
-                "reconf_feasible": ok1,
-                "reconf_ratio": r1,
-                "reconf_joint": j1,
-                "moved_m": moved,
-                "reconf_constraint": rec.costs["constraint_violation"],
-                "wrist_ratio": w0,
-            }
-        )
-        if progress:
-            print(
-                f"start {i}: without reconfiguration {'ok' if ok0 else 'over'} "
-                f"({r0:.2f} of limit, j{j0 + 1}); "
-                f"with {'ok' if ok1 else 'over'} ({r1:.2f}, j{j1 + 1}), slid {moved * 100:.1f} cm"
-            )
     with open(out / "results.jsonl", "w") as f:
-        for r in rows:
-            f.write(json.dumps(r) + "\n")
+        for i, (p, q0) in enumerate(starts):
+            row = {
+                "start": p.tolist(),
+                "as_grasped": ours.evaluate(ours.lift(q0), q0),
+                "plain": ours.evaluate(ours.posture(q0), q0),
+            }
+            for name, (bf, bd) in VARIANTS.items():
+                task = tasks[name]
+                row[name] = ours.evaluate(task.reconfigure(q0, bf, bd), q0)
+            rows.append(row)
+            f.write(json.dumps(row) + "\n")
+            f.flush()
+            if progress:
+                print(
+                    f"start {i}: "
+                    + "; ".join(
+                        f"{k} {'ok' if row[k]['feasible'] else 'over'} {row[k]['load']:.2f}"
+                        f" (motor {row[k]['motor'] + 1}), slid {row[k]['moved_m'] * 100:.0f} cm"
+                        for k in ("as_grasped", "plain", *VARIANTS)
+                    )
+                )
     counts = {
         "starts": len(rows),
-        "infeasible_without": sum(not r["plain_feasible"] for r in rows),
-        "infeasible_without_feasible_with": sum(
-            (not r["plain_feasible"]) and r["reconf_feasible"] for r in rows
-        ),
-        "feasible_without_infeasible_with": sum(
-            r["plain_feasible"] and not r["reconf_feasible"] for r in rows
-        ),
-        "max_wrist_ratio": max(r["wrist_ratio"] for r in rows),
+        "infeasible_as_grasped": sum(not r["as_grasped"]["feasible"] for r in rows),
+        "infeasible_without": sum(not r["plain"]["feasible"] for r in rows),
     }
-    timing = _timing(task, starts[0][1])
-    fig = _sweep_figure(task, starts[0], out / "fig9_weightings.png")
-    stats = {"counts": counts, "timing": timing, "weighting": [bf, bd], "wall_s": time.perf_counter() - t0}
+    for k in VARIANTS:
+        counts[f"fixed_{k}"] = sum((not r["plain"]["feasible"]) and r[k]["feasible"] for r in rows)
+        counts[f"broken_{k}"] = sum(r["plain"]["feasible"] and not r[k]["feasible"] for r in rows)
+        counts[f"collision_free_{k}"] = sum(r[k]["collision_free"] for r in rows)
+    for k in ("as_grasped", "plain"):
+        counts[f"collision_free_{k}"] = sum(r[k]["collision_free"] for r in rows)
+    timing = chomp_timing(ours, starts[0][1], timing_repeats)
+    grads = _gradient_check(ours, paper, starts)
+    fig = _sweep_figure(ours, starts[_figure_start(rows)], out / "fig9_weightings.png", field)
+    stats = {
+        "counts": counts,
+        "timing": timing,
+        "gradients": grads,
+        "weightings": {k: list(v) for k, v in VARIANTS.items()},
+        "goal_load": ours.worst_load(ours.goal_q)[1],
+        "median_moved_m": {k: float(np.median([r[k]["moved_m"] for r in rows])) for k in VARIANTS},
+        "median_turned_rad": {k: float(np.median([r[k]["turned_rad"] for r in rows])) for k in VARIANTS},
+        "median_load": {k: float(np.median([r[k]["load"] for r in rows])) for k in ("plain", *VARIANTS)},
+        "wall_s": time.perf_counter() - t0,
+    }
+    write_text_atomic(out / "stats.json", json.dumps(stats, indent=2) + "\n")
     _report(out, stats, fig)
     return stats
 
 
-def _timing(task: DrillTask, q0) -> dict:
-    """Per-iteration and 100-iteration times, plain single-goal CHOMP vs constraint + start cost."""
-    p_start = (task.chain.tool_pose(q0)[0] @ task.T_tool_com)[:3, 3]
-    fn = task.start_cost(p_start, *WEIGHTINGS[1])
+def _figure_start(rows) -> int:
+    """The start drawn in Fig. 9: the first one that needs reconfiguration (else the first)."""
+    return next((i for i, r in enumerate(rows) if not r["plain"]["feasible"]), 0)
+
+
+def _gradient_check(ours: DrillTask, paper: DrillTask, starts) -> dict:
+    """Exact (kinematic Hessian) against finite-difference gradients of u_f at the start grasps:
+    the largest relative difference, and the time of each (median over the starts)."""
+    out = {}
+    for name, task in (("ours", ours), ("paper", paper)):
+        err, t_exact, t_fd = [], [], []
+        for _, q in starts:
+            t = time.perf_counter()
+            g = torque_cost(task.load, q, task.W)[1]
+            t_exact.append(time.perf_counter() - t)
+            t = time.perf_counter()
+            g_fd = torque_cost_fd(task.load, q, task.W)
+            t_fd.append(time.perf_counter() - t)
+            err.append(float(np.abs(g - g_fd).max() / max(np.abs(g).max(), 1e-12)))
+        out[name] = {
+            "max_rel_diff": max(err),
+            "exact_us": 1e6 * float(np.median(t_exact)),
+            "fd_us": 1e6 * float(np.median(t_fd)),
+        }
+    return out
+
+
+def chomp_timing(task: DrillTask, q0, repeats: int = 15) -> dict:
+    """100 iterations of plain single-goal CHOMP against 100 with the table-plane constraint and
+    the start cost (16), run in interleaved pairs (this machine is shared and noisy): medians of
+    the times, and the median and quartiles of the per-pair ratio."""
     opts = ChompOptions(iterations=100, min_iterations=100, tolerance=0.0)
     plain = Chomp(task.problem(False), 101, opts)
-    cons = Chomp(task.problem(True, JointStartCost(fn)), 101, opts)
+    cons = Chomp(task.problem(True, task.start_cost(q0, *VARIANTS["ours"])), 101, opts)
     xi0 = straight_line(q0, task.goal_q)
-    plain.optimize(xi0), cons.optimize(xi0)
-    tp, tc, ip, ic = [], [], [], []
-    for _ in range(9):
-        for opt, tot, per in ((plain, tp, ip), (cons, tc, ic)):
+    plain.optimize(xi0), cons.optimize(xi0)  # compile and warm up
+    tp, tc = [], []
+    for _ in range(repeats):
+        for opt, acc in ((plain, tp), (cons, tc)):
             t = time.perf_counter()
-            r = opt.optimize(xi0)
-            tot.append(time.perf_counter() - t)
-            per.append(np.median(np.diff([0.0] + [e["time"] for e in r.log])))
+            opt.optimize(xi0)
+            acc.append(time.perf_counter() - t)
+    ratios = np.array(tc) / np.array(tp)
     return {
-        "iter_ms_plain": 1e3 * float(np.median(ip)),
-        "iter_ms_constrained": 1e3 * float(np.median(ic)),
-        "ratio": float(np.median(ic) / np.median(ip)),
+        "iter_ms_plain": 10 * float(np.median(tp)),
+        "iter_ms_constrained": 10 * float(np.median(tc)),
         "hundred_ms_plain": 1e3 * float(np.median(tp)),
         "hundred_ms_constrained": 1e3 * float(np.median(tc)),
+        "ratio": float(np.median(ratios)),
+        "ratio_quartiles": [float(x) for x in np.percentile(ratios, [25, 75])],
+        "repeats": repeats,
     }
 
 
-def _sweep_figure(task: DrillTask, start, path: Path) -> Path:
+def _torque_field(task: DrillTask, q0, half, nx: int = 12, ny: int = 15, headings: int = 8):
+    """u_f and the worst motor load of the grasp over the table, each the lowest over ``headings``
+    drill headings (the drill may turn as it slides): (U, L, xs, ys), NaN where no heading has a
+    grasp IK."""
+    xs = np.linspace(-half[0] + 0.05, half[0] - 0.05, nx)
+    ys = np.linspace(-half[1] + 0.05, half[1] - 0.05, ny)
+    U = np.full((nx, ny), np.inf)
+    L = np.full((nx, ny), np.inf)
+    seeds = [q0] * headings
+    for i, x in enumerate(xs):
+        for j, y in enumerate(ys if i % 2 == 0 else ys[::-1]):  # a snake: the neighbour seeds the IK
+            j = j if i % 2 == 0 else ny - 1 - j
+            for k, th in enumerate(np.linspace(-np.pi, np.pi, headings, endpoint=False)):
+                T = task.scene.T_world_object((x, y, th)) @ inverse(task.T_g)
+                r = solve_ik(
+                    task.chain, T, seed_q=seeds[k], restarts=2, rng=(i * ny + j) * headings + k, max_iters=60
+                )
+                if r.success:
+                    seeds[k] = r.q
+                    U[i, j] = min(U[i, j], torque_cost(task.load, r.q, task.W)[0])
+                    L[i, j] = min(L[i, j], task.worst_load(r.q)[1])
+    U[~np.isfinite(U)], L[~np.isfinite(L)] = np.nan, np.nan
+    return U, L, xs, ys
+
+
+def _sweep_figure(task: DrillTask, start, path: Path, field=(12, 15, 8)) -> Path:
+    """Fig. 9: the drill's start pose through the optimization (one panel per weighting) over the
+    torque-cost field u_f on the table (at each point the lowest over the drill's headings), with
+    the feasibility boundary (a heading whose grasp has worst motor load 1)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -193,81 +346,156 @@ def _sweep_figure(task: DrillTask, start, path: Path) -> Path:
     from ..viz.topview import draw_scene
 
     p0, q0 = start
-    # the torque-cost field over the table at the start heading: u_f at the grasp IK of each cell
     half = task.scene.table.size / 2
-    xs = np.linspace(-half[0] + 0.05, half[0] - 0.05, 12)
-    ys = np.linspace(-half[1] + 0.05, half[1] - 0.05, 14)
-    U = np.full((len(xs), len(ys)), np.nan)
-    seed_q = q0
-    for i, x in enumerate(xs):
-        for j, y in enumerate(ys):
-            T = task.scene.T_world_object((x, y, p0[2])) @ inverse(task.T_g)
-            r = solve_ik(task.chain, T, seed_q=seed_q, restarts=2, rng=i * 31 + j, max_iters=60)
-            if r.success:
-                U[i, j] = torque_cost(task.chain, r.q, task.mass, task.T_tool_com)[0]
+    U, L, xs, ys = _torque_field(task, q0, half, *field)
     T_wt = task.scene.table.T_world_table
     X, Y = np.meshgrid(xs, ys, indexing="ij")
     WX, WY = T_wt[0, 0] * X + T_wt[0, 1] * Y + T_wt[0, 3], T_wt[1, 0] * X + T_wt[1, 1] * Y + T_wt[1, 3]
-    p_start = (task.chain.tool_pose(q0)[0] @ task.T_tool_com)[:3, 3]
-    fig, axes = plt.subplots(1, len(WEIGHTINGS), figsize=(4.2 * len(WEIGHTINGS), 4.5))
+    fig, axes = plt.subplots(1, len(WEIGHTINGS), figsize=(4.4 * len(WEIGHTINGS), 5.4))
     for ax, (bf, bd) in zip(axes, WEIGHTINGS, strict=True):
-        draw_scene(ax, task.scene)
+        draw_scene(ax, task.scene, object_pose=p0, show_start=False)
         m = ax.pcolormesh(
             WX, WY, np.ma.masked_invalid(U), shading="nearest", cmap="magma", zorder=2, alpha=0.8
         )
+        if np.nanmax(L) > 1.0:  # hatched: no heading holds the drill within the motor limits
+            ax.contourf(
+                WX,
+                WY,
+                np.nan_to_num(L, nan=0.0),
+                levels=[1.0, np.inf],
+                colors="none",
+                hatches=["xx"],
+                zorder=3,
+            )
         poses: list = []
 
         def record(entry, xi, poses=poses):
             poses.append(task.planar_of(xi[0]))
 
-        task.reconfigure(q0, bf, bd, p_start, record=record)
-        P = np.array(poses)
+        r = task.reconfigure(q0, bf, bd, record=record)
+        P = np.array([p0] + poses)
         W = P[:, :2] @ T_wt[:2, :2].T + T_wt[:2, 3]
-        ax.plot(W[:, 0], W[:, 1], "-", color="cyan", lw=1.5, zorder=8)
-        ax.plot(W[0, 0], W[0, 1], "o", color="cyan", zorder=9)
-        ax.plot(W[-1, 0], W[-1, 1], "*", color="white", ms=12, zorder=9)
-        ax.set_title(f"beta_f = {bf:g}, beta_d = {bd:g}", fontsize=9)
-        ax.autoscale()
-    fig.colorbar(m, ax=axes, shrink=0.7, label="u_f = sum of squared holding torques (N^2 m^2)")
+        ax.plot(W[:, 0], W[:, 1], ".-", color="orange", lw=1.2, ms=3, zorder=8)
+        ax.plot(W[0, 0], W[0, 1], "o", color="limegreen", ms=8, zorder=9)
+        for k, pose in ((0, P[0]), (-1, P[-1])):  # the drill's heading at the start and the end
+            a = pose[2] + np.arctan2(T_wt[1, 0], T_wt[0, 0])
+            ax.arrow(
+                W[k, 0], W[k, 1], 0.06 * np.cos(a), 0.06 * np.sin(a), color="white", width=0.004, zorder=9
+            )
+        load = task.worst_load(r.xi)[1]
+        turned = np.degrees(abs((P[-1, 2] - P[0, 2] + np.pi) % (2 * np.pi) - np.pi))
+        ax.set_title(
+            f"beta_f = {bf:g}, beta_d = {bd:g}\nslid {100 * np.linalg.norm(W[-1] - W[0]):.0f} cm, "
+            f"turned {turned:.0f} deg\nworst motor load of the lift {load:.2f}",
+            fontsize=8,
+        )
+        corners = np.array([[sx * half[0], sy * half[1]] for sx in (-1, 1) for sy in (-1, 1)])
+        cw = corners @ T_wt[:2, :2].T + T_wt[:2, 3]
+        ax.set_xlim(cw[:, 0].min() - 0.08, cw[:, 0].max() + 0.08)
+        ax.set_ylim(cw[:, 1].min() - 0.08, cw[:, 1].max() + 0.08)
+        ax.set_aspect("equal")
+    fig.colorbar(m, ax=axes, shrink=0.7, label="u_f: sum of squared motor loads (best heading)")
+    fig.suptitle(
+        "The drill's start pose through the optimization (green: start, orange: iterations, arrows: "
+        "heading); hatched: no heading's grasp within the motor limits",
+        fontsize=10,
+    )
     fig.savefig(path, dpi=100, bbox_inches="tight")
     plt.close(fig)
     return path
 
 
 def _report(out: Path, stats: dict, fig: Path) -> None:
-    c, t = stats["counts"], stats["timing"]
+    c, t, g = stats["counts"], stats["timing"], stats["gradients"]
+    n = c["starts"]
+    w = stats["weightings"]
+    names = {
+        "ours": "ours",
+        "distance_only": "beta_f = 0 (u_d only)",
+        "paper": "the paper's (17)",
+    }
+    cols = list(VARIANTS)
     lines = [
-        "# Drill lift: torque-aware reconfiguration",
+        "# Drill lift: torque-aware reconfiguration (paper Sec. VI-B)",
         "",
-        f"{c['starts']} random start poses of the drill on the far part of the table (x > 0.1 m, "
-        "table frame; each has a grasp IK), weighting "
-        f"beta_f = {stats['weighting'][0]:g}, beta_d = {stats['weighting'][1]:g}. "
-        "Torque limits: the URDF's effort "
-        "values (continuous, derived from Barrett's motor specifications; data/robots/README.md). Torques "
-        "checked: the payload's holding torques J^T F plus the arm's own weight (URDF inertials: "
-        "approximate link masses, centres of mass at the middle of each link) along the whole lift, on the "
-        "shoulder and elbow (j1-j4). The wrist joints are over their continuous limits "
-        f"in every lift (up to {c['max_wrist_ratio']:.1f} x): a 5 kg drill held 20+ cm from the wrist "
-        "centre exceeds 3.45 N m whatever the start pose, so reconfiguration cannot help there.",
+        f"{n} random start poses of the 2 kg drill on the far part of the table (x > 0.1 m in the table "
+        "frame, heading within +-0.8 rad; each has a grasp IK), seeded. Every lift (101 waypoints, 100 "
+        "CHOMP iterations) is checked at every waypoint: the joint torques holding the drill and the "
+        "arm's own links (libbarrett's inertials) are mapped to motor torques through the WAM's cable "
+        "transmissions (shoulder and wrist differentials, libbarrett's j2mp) and compared with each "
+        "motor's continuous torque (Barrett's specification); a lift is feasible when every motor load "
+        f"is at most 1. Collisions are checked exactly (coal). The lift's goal holds the drill at load "
+        f"{stats['goal_load']:.2f}. Sources: data/robots/wam_drives.yaml and data/robots/README.md.",
         "",
-        "| | count |",
-        "|---|---|",
-        f"| lifts over a torque limit without reconfiguration | {c['infeasible_without']} |",
-        f"| ... of which feasible after reconfiguration | {c['infeasible_without_feasible_with']} |",
-        f"| feasible without, over a limit after reconfiguration | {c['feasible_without_infeasible_with']} |",
+        "Reconfiguration frees the start on the table plane with the start cost (16), "
+        "beta_f u_f + beta_d u_d: **ours**, u_f = the sum of squared motor loads with the arm's weight "
+        f"(beta_f = {w['ours'][0]:g}, beta_d = {w['ours'][1]:g}); the same with **beta_f = 0** (an "
+        "ablation: what the free start and the trajectory's smoothness do without any torque cost); "
+        "**the paper's** (17), u_f = ||J^T F||^2, the drill's weight alone in raw joint torques "
+        f"(beta_f = {w['paper'][0]:g}, beta_d = {w['paper'][1]:g}).",
         "",
-        "## CHOMP timing (measured in one run)",
+        "Without reconfiguration the drill stays where it lies and the lift starts from its grasp: "
+        "from the least-loaded of 8 IK solutions (**as grasped**), or, our baseline, from the grasp "
+        "posture CHOMP finds in the arm's null space with u_f as start cost and the drill's pose fixed "
+        f"(**posture**). As grasped, {c['infeasible_as_grasped']} of {n} lifts exceed a motor's "
+        f"continuous torque; with the posture optimized, **{c['infeasible_without']} of {n}** still do.",
+        "",
+        "| after reconfiguration | " + " | ".join(names[k] for k in cols) + " |",
+        "|---|" + "---|" * len(cols),
+        f"| feasible, of the {c['infeasible_without']} infeasible without | "
+        + " | ".join(str(c[f"fixed_{k}"]) for k in cols)
+        + " |",
+        f"| over a limit, of the {n - c['infeasible_without']} feasible without | "
+        + " | ".join(str(c[f"broken_{k}"]) for k in cols)
+        + " |",
+        f"| collision-free lifts, of {n} (posture: {c['collision_free_plain']}) | "
+        + " | ".join(str(c[f"collision_free_{k}"]) for k in cols)
+        + " |",
+        "| median slide before the lift (cm) | "
+        + " | ".join(f"{100 * stats['median_moved_m'][k]:.0f}" for k in cols)
+        + " |",
+        "| median turn (deg) | "
+        + " | ".join(f"{np.degrees(stats['median_turned_rad'][k]):.0f}" for k in cols)
+        + " |",
+        "| median worst motor load of the lift | "
+        + " | ".join(f"{stats['median_load'][k]:.2f}" for k in cols)
+        + f" (posture: {stats['median_load']['plain']:.2f}) |",
+        "",
+        "What this shows. Reconfiguration is what makes the overloaded lifts feasible, but on this "
+        "scene not because of the torque term: with beta_f = 0 the freed start fixes the same lifts, "
+        "because the trajectory's smoothness already turns the drill (u_d, as in the paper, prices "
+        "translation only) and moves the arm toward the lightly loaded goal posture. The torque term "
+        "changes where the drill goes (Fig. 9). The paper's u_f (17) makes lifts worse: it sees raw "
+        "joint torques, dominated by the shoulder, so it pulls the drill close and turns the wrist "
+        "under the load, and the wrist motors (0.356 N m through a 9.7:1 differential) saturate first. "
+        "Weighting each motor by its own limit fixes that. Per-start rows: results.jsonl.",
+        "",
+        "## Gradients of u_f: exact (kinematic Hessian) against finite differences",
+        "",
+        "| u_f | largest relative difference | exact (us) | finite differences (us) |",
+        "|---|---|---|---|",
+    ]
+    for k, label in (("ours", "ours"), ("paper", "the paper's (17)")):
+        lines.append(
+            f"| {label} | {g[k]['max_rel_diff']:.1e} | {g[k]['exact_us']:.0f} | {g[k]['fd_us']:.0f} |"
+        )
+    lines += [
+        "",
+        f"## CHOMP timing (one run: {t['repeats']} interleaved pairs of 100-iteration runs, medians)",
         "",
         "| | per iteration (ms) | 100 iterations (ms) |",
         "|---|---|---|",
         f"| plain single-goal CHOMP | {t['iter_ms_plain']:.3f} | {t['hundred_ms_plain']:.1f} |",
-        f"| with the start constraint and start costs | {t['iter_ms_constrained']:.3f} | "
+        f"| with the table-plane constraint and the start cost (16) | {t['iter_ms_constrained']:.3f} | "
         f"{t['hundred_ms_constrained']:.1f} |",
-        f"| ratio | {t['ratio']:.2f} | |",
-        "| the paper | 30 -> 38 (x1.27) | 3100 -> 3900 |",
+        "| ratio (median of the pairs; quartiles "
+        f"{t['ratio_quartiles'][0]:.2f}-{t['ratio_quartiles'][1]:.2f}) | {t['ratio']:.2f} | "
+        f"{t['ratio']:.2f} |",
+        "| the paper | 30 -> 38 (x1.27) | 3100 -> 3900 (x1.26) |",
         "",
         f"![weightings]({fig.name})",
         "",
+        "The robot is `arms`: two WAMs on a fixed torso, not a faithful ARM-S (data/robots/README.md). "
         f"Wall time {stats['wall_s']:.0f} s.",
     ]
     write_text_atomic(out / "report.md", "\n".join(lines) + "\n")

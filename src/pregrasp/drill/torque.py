@@ -13,6 +13,12 @@ through points p_i and the point p:
     dJ_i/dq_k = z_i x (z_k x (p - p_k))                               k >= i
 
 The paper differentiated u_f by finite differences; both are here and tested against each other.
+
+Beyond the paper, u_f can weigh the torques by what the drives can hold (:func:`motor_weights`:
+motor torques through the WAM's cable differentials, each over its continuous limit) and include
+the arm's own weight (:class:`GravityLoad` with the robot's inertials): a lift is feasible when
+every motor load is at most 1, and the paper's unweighted sum is blind to the wrist, whose limits
+are ten times smaller than the shoulder's.
 """
 
 from __future__ import annotations
@@ -20,30 +26,28 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..chomp.constraints import held_object_pose_and_jacobian, planar_jacobian_kernel, project_to_table
+from ..robot.kinematics import _joint_axes
 from ..robot.model import ArmChain
 
 G = 9.81
 
 
-def _joint_axes(chain: ArmChain, frames: np.ndarray):
-    """World axes z (D, 3) and origins o (D, 3) of the chain's joints at one configuration."""
-    z = np.array([frames[f][:3, :3] @ chain.joint_axis[d] for d, f in enumerate(chain.joint_frame)])
-    o = np.array([frames[f][:3, 3] for f in chain.joint_frame])
-    return z, o
-
-
-def point_jacobian_hessian(chain: ArmChain, q: np.ndarray, T_tool_point: np.ndarray):
+def point_jacobian_hessian(chain: ArmChain, q: np.ndarray, T_tool_point: np.ndarray, frames=None):
     """Position p (3,), translational Jacobian J (3, D) and its derivative H (D, 3, D) with
     H[k] = dJ/dq_k, of a point rigidly attached to the tool frame (revolute joints)."""
-    frames = chain.link_poses(q)[0]
-    p = (frames[chain.tool_frame] @ T_tool_point)[:3, 3]
-    D = chain.dof
-    z, o = _joint_axes(chain, frames)
-    z = z * chain.frame_moved_by[chain.tool_frame].astype(float)[:, None]  # joints not moving the tool: 0
-    J = np.empty((3, D))
-    H = np.empty((D, 3, D))
-    _jacobian_hessian_kernel(np.ascontiguousarray(z), np.ascontiguousarray(o), p, J, H)
-    return p, J, H
+    frames = chain.link_poses(q) if frames is None else frames
+    P, J, H = _points(chain, frames, np.array([chain.tool_frame]), np.asarray(T_tool_point)[None, :3, 3])
+    return P[0], J[0], H[0]
+
+
+def _points(chain: ArmChain, frames: np.ndarray, point_frame: np.ndarray, local: np.ndarray, moved=None):
+    """Positions (P, 3), Jacobians (P, 3, D) and Hessians (P, D, 3, D) of points fixed in frames."""
+    n, D = len(point_frame), chain.dof
+    moved = chain.frame_moved_by[point_frame] if moved is None else moved
+    P, J, H = np.empty((n, 3)), np.empty((n, 3, D)), np.empty((n, D, 3, D))
+    _points_kernel(frames, chain.joint_frame, chain.joint_axis, point_frame, local, moved, P, J, H)
+    return P, J, H
 
 
 @njit(cache=True)
@@ -52,50 +56,102 @@ def _cross(a0, a1, a2, b0, b1, b2):
 
 
 @njit(cache=True)
-def _jacobian_hessian_kernel(z, o, p, J, H):
-    """J[:, i] = z_i x (p - p_i) and H[k][:, i] = dJ_i/dq_k by the closed forms above."""
-    D = z.shape[0]
-    for i in range(D):
-        rx, ry, rz = p[0] - o[i, 0], p[1] - o[i, 1], p[2] - o[i, 2]
-        J[0, i], J[1, i], J[2, i] = _cross(z[i, 0], z[i, 1], z[i, 2], rx, ry, rz)
-        for k in range(D):
-            if k < i:
-                a = _cross(z[k, 0], z[k, 1], z[k, 2], z[i, 0], z[i, 1], z[i, 2])
-                t1 = _cross(a[0], a[1], a[2], rx, ry, rz)
-                b = _cross(z[k, 0], z[k, 1], z[k, 2], rx, ry, rz)
-                t2 = _cross(z[i, 0], z[i, 1], z[i, 2], b[0], b[1], b[2])
-                H[k, 0, i], H[k, 1, i], H[k, 2, i] = t1[0] + t2[0], t1[1] + t2[1], t1[2] + t2[2]
+def _points_kernel(frames, joint_frame, joint_axis, point_frame, local, moved, P, J, H):
+    """P[n] the world position of point n, J[n][:, i] = z_i x (p - p_i) and H[n, k][:, i] = dJ_i/dq_k
+    by the closed forms above; joints that do not move the point contribute zero columns."""
+    D = joint_frame.shape[0]
+    z = np.empty((D, 3))
+    o = np.empty((D, 3))
+    _joint_axes(frames, 0, joint_frame, joint_axis, z, o)
+    for n in range(point_frame.shape[0]):
+        T = frames[0, point_frame[n]]
+        for a in range(3):
+            P[n, a] = T[a, 0] * local[n, 0] + T[a, 1] * local[n, 1] + T[a, 2] * local[n, 2] + T[a, 3]
+        for i in range(D):
+            rx, ry, rz = P[n, 0] - o[i, 0], P[n, 1] - o[i, 1], P[n, 2] - o[i, 2]
+            if moved[n, i]:
+                J[n, 0, i], J[n, 1, i], J[n, 2, i] = _cross(z[i, 0], z[i, 1], z[i, 2], rx, ry, rz)
             else:
-                sx, sy, sz = p[0] - o[k, 0], p[1] - o[k, 1], p[2] - o[k, 2]
-                b = _cross(z[k, 0], z[k, 1], z[k, 2], sx, sy, sz)
-                t = _cross(z[i, 0], z[i, 1], z[i, 2], b[0], b[1], b[2])
-                H[k, 0, i], H[k, 1, i], H[k, 2, i] = t[0], t[1], t[2]
+                J[n, 0, i], J[n, 1, i], J[n, 2, i] = 0.0, 0.0, 0.0
+            for k in range(D):
+                if not (moved[n, i] and moved[n, k]):
+                    H[n, k, 0, i], H[n, k, 1, i], H[n, k, 2, i] = 0.0, 0.0, 0.0
+                elif k < i:
+                    a = _cross(z[k, 0], z[k, 1], z[k, 2], z[i, 0], z[i, 1], z[i, 2])
+                    t1 = _cross(a[0], a[1], a[2], rx, ry, rz)
+                    b = _cross(z[k, 0], z[k, 1], z[k, 2], rx, ry, rz)
+                    t2 = _cross(z[i, 0], z[i, 1], z[i, 2], b[0], b[1], b[2])
+                    H[n, k, 0, i], H[n, k, 1, i], H[n, k, 2, i] = t1[0] + t2[0], t1[1] + t2[1], t1[2] + t2[2]
+                else:
+                    sx, sy, sz = P[n, 0] - o[k, 0], P[n, 1] - o[k, 1], P[n, 2] - o[k, 2]
+                    b = _cross(z[k, 0], z[k, 1], z[k, 2], sx, sy, sz)
+                    H[n, k, 0, i], H[n, k, 1, i], H[n, k, 2, i] = _cross(
+                        z[i, 0], z[i, 1], z[i, 2], b[0], b[1], b[2]
+                    )
+
+
+class GravityLoad:
+    """Joint torques tau(q) (D,) that hold point masses against gravity, and dtau/dq (D, D) exact.
+
+    The points are the payload (``mass`` at ``T_tool_com``, rigid in the tool frame: the grasp
+    transmits its weight) and, given ``robot``, the centre of mass of every link the group moves
+    (the URDF's inertials). For a point p of mass m, tau_i = m g (z_i x (p - p_i))_z, i.e. -J^T F
+    with F = (0, 0, -m g); its derivative is the z row of the kinematic Hessian above. Point 0 is
+    the payload: :meth:`points` gives its position, Jacobian and Hessian too."""
+
+    def __init__(self, chain: ArmChain, mass: float, T_tool_com: np.ndarray, robot=None):
+        frames, local, masses = [chain.tool_frame], [np.asarray(T_tool_com)[:3, 3]], [mass]
+        if robot is not None:
+            for f, name in enumerate(chain.frame_names):
+                if name in robot.inertials and chain.frame_moved_by[f].any():
+                    m, com = robot.inertials[name]
+                    frames.append(f), local.append(com), masses.append(m)
+        self.chain = chain
+        self.frame = np.array(frames, np.int64)
+        self.local = np.array(local, float)
+        self.mg = np.array(masses, float) * G
+        self.moved = chain.frame_moved_by[self.frame]
+
+    def points(self, q: np.ndarray, frames: np.ndarray | None = None):
+        frames = self.chain.link_poses(q) if frames is None else frames
+        return _points(self.chain, frames, self.frame, self.local, self.moved)
+
+    def __call__(self, q: np.ndarray, frames: np.ndarray | None = None, pts=None):
+        _, J, H = self.points(q, frames) if pts is None else pts
+        return self.mg @ J[:, 2, :], np.einsum("n,nki->ik", self.mg, H[:, :, 2, :])
+
+
+def motor_weights(chain: ArmChain) -> np.ndarray:
+    """W with W tau = the motor loads |tau_motor| / limit (signed): (17) with W weights each motor
+    by its own limit instead of summing raw joint torques (see :func:`torque_cost`)."""
+    return chain.motor_from_joint / chain.motor_limit[:, None]
 
 
 def holding_torques(chain: ArmChain, q: np.ndarray, mass: float, T_tool_com: np.ndarray) -> np.ndarray:
     """Joint torques (D,) that hold a payload of ``mass`` at T_tool_com: tau = -J^T F, F = m g down."""
-    _, J, _ = point_jacobian_hessian(chain, q, T_tool_com)
-    return -J.T @ np.array([0.0, 0.0, -mass * G])
+    return GravityLoad(chain, mass, T_tool_com)(q)[0]
 
 
-def torque_cost(chain: ArmChain, q: np.ndarray, mass: float, T_tool_com: np.ndarray, pjh=None):
-    """u_f = ||J^T F||^2 (17), its exact gradient (kinematic Hessian) and a Gauss-Newton Hessian."""
-    F = np.array([0.0, 0.0, -mass * G])
-    _, J, H = pjh if pjh is not None else point_jacobian_hessian(chain, q, T_tool_com)
-    tau = J.T @ F
-    dtau = np.einsum("kai,a->ik", H, F)  # dtau_i / dq_k
+def torque_cost(load: GravityLoad, q: np.ndarray, W: np.ndarray | None = None, pts=None):
+    """u_f = ||W tau(q)||^2 (17), its exact gradient (kinematic Hessian) and a Gauss-Newton Hessian.
+
+    With W = I and the payload alone, this is the paper's (17): F^T J J^T F, the sum of squared
+    joint torques. ``W = motor_weights(chain)`` with the arm's weight included (``GravityLoad(...,
+    robot=...)``) is our default for the drill: the sum of squared motor loads, which sees the wrist
+    (3-7 N m limits) as well as the shoulder (50-84 N m) and the differentials' shared motors."""
+    tau, dtau = load(q, pts=pts)
+    if W is not None:
+        tau, dtau = W @ tau, W @ dtau
     return float(tau @ tau), 2.0 * dtau.T @ tau, 2.0 * dtau.T @ dtau
 
 
-def torque_cost_fd(chain: ArmChain, q: np.ndarray, mass: float, T_tool_com: np.ndarray, h: float = 1e-6):
+def torque_cost_fd(load: GravityLoad, q: np.ndarray, W: np.ndarray | None = None, h: float = 1e-6):
     """The paper's gradient of u_f: central finite differences."""
-    g = np.zeros(chain.dof)
-    for k in range(chain.dof):
-        e = np.zeros(chain.dof)
+    g = np.zeros(len(q))
+    for k in range(len(q)):
+        e = np.zeros(len(q))
         e[k] = h
-        g[k] = (
-            torque_cost(chain, q + e, mass, T_tool_com)[0] - torque_cost(chain, q - e, mass, T_tool_com)[0]
-        ) / (2 * h)
+        g[k] = (torque_cost(load, q + e, W)[0] - torque_cost(load, q - e, W)[0]) / (2 * h)
     return g
 
 
@@ -106,15 +162,33 @@ def distance_cost(
     T_tool_point: np.ndarray,
     direction: str = "gradient",
     pjh=None,
+    turn=None,
 ):
     """u_d = ||p(q) - p_s|| and its joint-space direction: the exact gradient J^T u, or (as the
-    paper) u through the pseudo-inverse of the translational Jacobian, J^+ u."""
+    paper) u through the pseudo-inverse of the translational Jacobian, J^+ u.
+
+    ``turn = (rho, dtheta, gtheta)`` also counts the drill's turn from its start heading:
+    u_d = sqrt(||p - p_s||^2 + rho^2 dtheta^2), with dtheta/dq = gtheta (see :func:`heading_error`);
+    rho (m per rad) prices a turn as a slide. The paper's u_d is rho = 0."""
     p, J, _ = pjh if pjh is not None else point_jacobian_hessian(chain, q, T_tool_point)
     d = p - p_start
-    n = float(np.linalg.norm(d))
-    u = d / max(n, 1e-12)
-    g = J.T @ u if direction == "gradient" else np.linalg.pinv(J) @ u
-    return n, g, np.outer(J.T @ u, J.T @ u) / max(n, 1e-3)
+    rho, dth, gth = (0.0, 0.0, np.zeros(chain.dof)) if turn is None else turn
+    n = float(np.sqrt(d @ d + (rho * dth) ** 2))
+    g = (J.T @ d + rho**2 * dth * gth) / max(n, 1e-12)
+    hess = np.outer(g, g) / max(n, 1e-3)
+    if direction != "gradient":  # the paper's direction: the translation through J^+
+        g = np.linalg.pinv(J) @ (d / max(n, 1e-12))
+    return n, g, hess
+
+
+def heading_error(chain: ArmChain, frames: np.ndarray, T_tool_object, T_table_world, theta_start: float):
+    """The drill's heading on the table minus its start heading, wrapped to (-pi, pi], and its
+    gradient (D,): theta = atan2 of the object's x axis in the table frame (12)."""
+    T, J = held_object_pose_and_jacobian(chain, frames[0], T_tool_object, T_table_world)
+    Jp = np.empty((3, chain.dof))
+    planar_jacobian_kernel(T, J, Jp)
+    dth = (project_to_table(T)[2] - theta_start + np.pi) % (2 * np.pi) - np.pi
+    return float(dth), Jp[2].copy()
 
 
 def table_extent_cost(pjh, T_table_world: np.ndarray, half_extent: np.ndarray, weight: float = 1e4):
@@ -134,69 +208,99 @@ def table_extent_cost(pjh, T_table_world: np.ndarray, half_extent: np.ndarray, w
 
 def drill_start_cost(
     chain: ArmChain,
-    mass: float,
-    T_tool_com: np.ndarray,
+    load: GravityLoad,
     p_start: np.ndarray,
     beta_f: float,
     beta_d: float,
     T_table_world=None,
     half_extent=None,
+    W: np.ndarray | None = None,
+    gradient: str = "exact",
+    wall_weight: float = 1e4,
+    turn=None,
 ):
-    """(16) as a joint-space start cost fn(q) -> (value, gradient, Gauss-Newton Hessian); with the
-    table given, plus :func:`table_extent_cost` (the drill slides on the table, never off it)."""
+    """(16) as a joint-space start cost fn(q, frames=None) -> (value, gradient, Gauss-Newton
+    Hessian): beta_f u_f (:func:`torque_cost` with ``W``) + beta_d u_d (:func:`distance_cost`);
+    with the table given, plus :func:`table_extent_cost` (the drill slides on the table, never off
+    it). The three are evaluated by one kernel (:func:`_start_cost_kernel`, tested against those
+    functions); ``gradient="fd"`` differentiates u_f numerically instead, as the paper did.
+    ``turn = (rho, T_tool_object, theta_start)`` makes u_d count the drill's turn as well (see
+    :func:`distance_cost`); it needs the table."""
+    D = chain.dof
+    Wm = np.eye(D) if W is None else np.ascontiguousarray(W, float)
+    walls = T_table_world is not None
+    R = np.ascontiguousarray(T_table_world[:3, :3]) if walls else np.eye(3)
+    t = np.ascontiguousarray(T_table_world[:3, 3]) if walls else np.zeros(3)
+    half = np.asarray(half_extent, float) if walls else np.zeros(2)
+    p_start = np.asarray(p_start, float)
+    rho = 0.0 if turn is None else float(turn[0])
 
-    def fn(q):
-        pjh = point_jacobian_hessian(chain, q, T_tool_com)
-        vf, gf, hf = torque_cost(chain, q, mass, T_tool_com, pjh)
-        vd, gd, hd = distance_cost(chain, q, p_start, T_tool_com, pjh=pjh)
-        v, g, h = beta_f * vf + beta_d * vd, beta_f * gf + beta_d * gd, beta_f * hf + beta_d * hd
-        if T_table_world is not None:
-            vt, gt, ht = table_extent_cost(pjh, T_table_world, half_extent)
-            v, g, h = v + vt, g + gt, h + ht
+    def fn(q, frames=None):
+        frames = chain.link_poses(q) if frames is None else frames
+        P, J, H = load.points(q, frames)
+        dth, gth = (
+            heading_error(chain, frames, turn[1], T_table_world, turn[2]) if rho else (0.0, np.zeros(D))
+        )
+        g, h = np.empty(D), np.empty((D, D))
+        v = _start_cost_kernel(
+            P, J, H, load.mg, Wm, p_start, rho, dth, gth, beta_f, beta_d, walls, R, t, half, wall_weight, g, h
+        )
+        if gradient == "fd":
+            g += beta_f * (torque_cost_fd(load, q, W) - torque_cost(load, q, W, pts=(P, J, H))[1])
         return v, g, h
 
     return fn
 
 
-def torque_check(
-    chain: ArmChain,
-    xi: np.ndarray,
-    mass: float,
-    T_tool_com: np.ndarray,
-    limits: np.ndarray,
-    joints=None,
-    robot=None,
+@njit(cache=True)
+def _start_cost_kernel(
+    P, J, H, mg, W, p_start, rho, dth, gth, beta_f, beta_d, walls, R, t, half, wall_weight, g, h
 ):
-    """Joint torques along a trajectory against the limits: (ok, worst ratio, waypoint, joint).
-    Torques hold the payload and, given ``robot``, the arm's own links; ``joints`` restricts the
-    check to some joints (indices)."""
-    taus = []
-    for q in np.atleast_2d(xi):
-        t = holding_torques(chain, q, mass, T_tool_com)
-        if robot is not None:
-            t = t + gravity_torques(robot, chain, q)
-        taus.append(t)
-    ratio = np.abs(np.array(taus)) / limits
-    if joints is not None:
-        mask = np.zeros(ratio.shape[1], bool)
-        mask[list(joints)] = True
-        ratio = np.where(mask, ratio, 0.0)
-    i, j = np.unravel_index(np.argmax(ratio), ratio.shape)
-    return bool(ratio.max() <= 1.0), float(ratio.max()), int(i), int(j)
+    """beta_f u_f + beta_d u_d (+ the table walls): value, and gradient g and Gauss-Newton Hessian h
+    filled in place. Point 0 of (P, J, H) is the payload; the torques sum over all points."""
+    D = J.shape[2]
+    tau = np.zeros(D)
+    dtau = np.zeros((D, D))
+    for n in range(P.shape[0]):
+        for i in range(D):
+            tau[i] += mg[n] * J[n, 2, i]
+            for k in range(D):
+                dtau[i, k] += mg[n] * H[n, k, 2, i]
+    wt = W @ tau
+    wd = W @ dtau
+    v = beta_f * (wt @ wt)
+    g[:] = 2.0 * beta_f * (wd.T @ wt)
+    h[:, :] = 2.0 * beta_f * (wd.T @ wd)
+    J0 = J[0]
+    d = P[0] - p_start
+    nd = np.sqrt(d @ d + (rho * dth) ** 2)
+    Ju = (J0.T @ d + rho * rho * dth * gth) / max(nd, 1e-12)
+    v += beta_d * nd
+    g += beta_d * Ju
+    h += beta_d * np.outer(Ju, Ju) / max(nd, 1e-3)
+    if walls:
+        loc = R @ P[0] + t
+        Jl = R @ J0
+        for a in range(2):
+            over = max(abs(loc[a]) - half[a], 0.0) * np.sign(loc[a])
+            if over != 0.0:
+                v += wall_weight * over * over
+                g += 2.0 * wall_weight * over * Jl[a]
+                h += 2.0 * wall_weight * np.outer(Jl[a], Jl[a])
+    return v
+
+
+def torque_check(chain: ArmChain, xi: np.ndarray, mass: float, T_tool_com: np.ndarray, robot=None):
+    """Motor loads along a trajectory: (ok, worst load, waypoint, motor). The load is
+    |tau_motor| / the motor's continuous torque (:meth:`ArmChain.torque_load`, so the shoulder and
+    wrist differentials are modelled); the joint torques hold the payload and, given ``robot``,
+    the arm's own links. ``ok`` when every load is at most 1 at every waypoint."""
+    g = GravityLoad(chain, mass, T_tool_com, robot)
+    load = chain.torque_load(np.array([g(q)[0] for q in np.atleast_2d(xi)]))
+    i, j = np.unravel_index(np.argmax(load), load.shape)
+    return bool(load.max() <= 1.0), float(load.max()), int(i), int(j)
 
 
 def gravity_torques(robot, chain: ArmChain, q: np.ndarray) -> np.ndarray:
-    """Joint torques (D,) holding the arm's own links against gravity: sum over links of
-    m g dz_com/dq, from the URDF's inertials (masses and centres of mass)."""
-    frames = chain.link_poses(q)[0]
-    z, o = _joint_axes(chain, frames)
-    tau = np.zeros(chain.dof)
-    for f, name in enumerate(chain.frame_names):
-        if name not in robot.inertials:
-            continue
-        m, com = robot.inertials[name]
-        c = frames[f][:3, :3] @ com + frames[f][:3, 3]
-        moved = chain.frame_moved_by[f]
-        Jz = np.cross(z, c - o)[:, 2] * moved  # d z_com / d q_i for revolute joints
-        tau += m * G * Jz
-    return tau
+    """Joint torques (D,) holding the arm's own links against gravity (the URDF's inertials)."""
+    return GravityLoad(chain, 0.0, np.eye(4), robot)(q)[0]

@@ -67,6 +67,9 @@ class GroupSpec:
     joints: tuple[str, ...]
     tool_frame: str
     home: np.ndarray
+    # the drives (see wam_drives.yaml): tau_motor = motor_from_joint @ tau_joint, |tau_motor| <= motor_limit
+    motor_from_joint: np.ndarray | None = None
+    motor_limit: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -143,6 +146,8 @@ class ArmChain:
     velocity: np.ndarray
     effort: np.ndarray
     home: np.ndarray
+    motor_from_joint: np.ndarray  # (D, D): tau_motor = motor_from_joint @ tau_joint (identity if no drives)
+    motor_limit: np.ndarray  # (D,) continuous motor torques (the joints' effort if no drives)
     T_world_root: np.ndarray = field(default_factory=lambda: np.eye(4))
 
     @property
@@ -268,6 +273,11 @@ class ArmChain:
     def tool_jacobian(self, q) -> np.ndarray:
         """The tool frame's 6 x D geometric Jacobian, (N, 6, D)."""
         return self.frame_jacobian(q)
+
+    def torque_load(self, tau: np.ndarray) -> np.ndarray:
+        """|tau_motor| / motor limit for joint torques ``tau`` (..., D): a lift holds when every
+        entry is at most 1. Coupled joints (cable differentials) share their motors' limits."""
+        return np.abs(np.asarray(tau) @ self.motor_from_joint.T) / self.motor_limit
 
     def within_limits(self, q, tol: float = 1e-9) -> np.ndarray:
         q = self._q(q)
@@ -478,7 +488,7 @@ def _load_robot_yaml(path: Path) -> RobotModel:
                     f"is {home[i]:g}, outside {j}'s limits [{joints[j].lower:g}, {joints[j].upper:g}]",
                     "a value within the joint limits",
                 )
-        groups[gname] = GroupSpec(gname, tuple(jn), tool, home)
+        groups[gname] = GroupSpec(gname, tuple(jn), tool, home, *_drives(gn, path, len(jn)))
     return RobotModel(
         doc.string("name", name),
         urdf_path,
@@ -492,6 +502,28 @@ def _load_robot_yaml(path: Path) -> RobotModel:
         frozenset(exclude),
         inertials,
     )
+
+
+def _drives(group: Node, path: Path, dof: int):
+    """A group's ``drives`` file (see wam_drives.yaml): (motor_from_joint, motor_limit), or Nones."""
+    if group.raw("drives", None) is None:
+        return None, None
+    ddoc = load_yaml(path.parent / group.string("drives"))
+    ddoc.unknown_keys({"motor_continuous_torque", "joint_to_motor"})
+    limit = np.array(ddoc.vector("motor_continuous_torque", dof))
+    if (limit <= 0).any():
+        raise ddoc.error("motor_continuous_torque", f"has {limit.min():g}", "positive torques (N m)")
+    rows = ddoc.raw("joint_to_motor")
+    if not (
+        isinstance(rows, list)
+        and len(rows) == dof
+        and all(isinstance(r, list) and len(r) == dof for r in rows)
+    ):
+        raise ddoc.error("joint_to_motor", "is not a square matrix", f"{dof} rows of {dof} numbers")
+    M = np.array(rows, float)
+    if abs(np.linalg.det(M)) < 1e-9:
+        raise ddoc.error("joint_to_motor", "is singular", "an invertible transmission matrix")
+    return np.linalg.inv(M.T), limit
 
 
 def _pairs(doc: Node, key: str, prefix: str, links: set, urdf: Path) -> set[frozenset]:
@@ -590,6 +622,8 @@ def _build_chain(model: RobotModel, g: GroupSpec) -> ArmChain:
         velocity=np.array([j.velocity for j in jl]),
         effort=np.array([j.effort for j in jl]),
         home=g.home.copy(),
+        motor_from_joint=np.eye(D) if g.motor_from_joint is None else g.motor_from_joint,
+        motor_limit=np.array([j.effort for j in jl]) if g.motor_limit is None else g.motor_limit,
     )
 
 

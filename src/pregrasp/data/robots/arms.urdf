@@ -4,103 +4,103 @@
   <link name="torso_base"/>
   <joint name="torso_joint" type="fixed"><parent link="torso_base"/><child link="torso"/><origin xyz="0 0 1.15" rpy="0 0 -1.57079633"/></joint>
   <link name="torso">
-    <inertial><origin xyz="0 0 0"/><mass value="30"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0"/><mass value="30"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="-0.15 -0.15 0" rpy="0 0 0"/><geometry><box size="0.5 0.25 0.4"/></geometry></visual>
     <collision><origin xyz="-0.15 -0.15 0" rpy="0 0 0"/><geometry><box size="0.5 0.25 0.4"/></geometry></collision>
   </link>
   <joint name="column_joint" type="fixed"><parent link="torso_base"/><child link="column"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>
   <link name="column">
-    <inertial><origin xyz="0 0 0"/><mass value="40"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0"/><mass value="40"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="-0.15 0 0.375" rpy="0 0 0"/><geometry><box size="0.3 0.3 0.75"/></geometry></visual>
     <collision><origin xyz="-0.15 0 0.375" rpy="0 0 0"/><geometry><box size="0.3 0.3 0.75"/></geometry></collision>
   </link>
   <joint name="right_wam_mount" type="fixed"><parent link="torso"/><child link="right_wam_base"/><origin xyz="0.050805 0.005376 -0.357421" rpy="0 -1.57079633 -1.57079633"/></joint>
   <link name="right_wam_base">
-    <inertial><origin xyz="0 0 0"/><mass value="9.97"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0"/><mass value="9.97"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0.16 0.14 0.11" rpy="0 0 0"/><geometry><box size="0.26 0.26 0.22"/></geometry></visual>
     <collision><origin xyz="0.16 0.14 0.11" rpy="0 0 0"/><geometry><box size="0.26 0.26 0.22"/></geometry></collision>
   </link>
-  <joint name="right_j1" type="revolute"><parent link="right_wam_base"/><child link="right_wam1"/><origin xyz="0.22 0.14 0.346" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="0.5416" upper="5.7416" velocity="0.75" effort="62.6"/></joint>
+  <joint name="right_j1" type="revolute"><parent link="right_wam_base"/><child link="right_wam1"/><origin xyz="0.22 0.14 0.346" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="0.5416" upper="5.7416" velocity="0.75" effort="62.58"/></joint>
   <link name="right_wam1">
-    <inertial><origin xyz="0 0 0"/><mass value="8.39"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="-0.00443 -0.00066 -0.12189"/><mass value="10.7677"/><inertia ixx="0.13488033" ixy="-0.00012485" ixz="0.00213041" iyy="0.0904633" iyz="-0.00068555" izz="0.11328369"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.1" length="0.3"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.1" length="0.3"/></geometry></collision>
   </link>
-  <joint name="right_j2" type="revolute"><parent link="right_wam1"/><child link="right_wam2"/><origin xyz="0 0 0" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" velocity="0.75" effort="42.1"/></joint>
+  <joint name="right_j2" type="revolute"><parent link="right_wam1"/><child link="right_wam2"/><origin xyz="0 0 0" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" velocity="0.75" effort="84.185"/></joint>
   <link name="right_wam2">
-    <inertial><origin xyz="0 0 0"/><mass value="4.85"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="-0.00237 -0.01542 0.03106"/><mass value="3.8749"/><inertia ixx="0.02140958" ixy="-2.461e-05" ixz="0.00027172" iyy="0.01558906" iyz="0.0018192" izz="0.01377875"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.11"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.11"/></geometry></collision>
   </link>
-  <joint name="right_j3" type="revolute"><parent link="right_wam2"/><child link="right_wam3"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2.8" upper="2.8" velocity="2" effort="42.1"/></joint>
+  <joint name="right_j3" type="revolute"><parent link="right_wam2"/><child link="right_wam3"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2.8" upper="2.8" velocity="2" effort="50.11019"/></joint>
   <link name="right_wam3">
-    <inertial><origin xyz="0 0 0.3"/><mass value="1.73"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0.00674 3e-05 0.34249"/><mass value="1.8023"/><inertia ixx="0.05911077" ixy="7.38e-06" ixz="0.00249612" iyy="0.05927043" iyz="1.767e-05" izz="0.0032455"/></inertial>
     <visual><origin xyz="0 0 0.3" rpy="0 0 0"/><geometry><cylinder radius="0.055" length="0.48"/></geometry></visual>
     <collision><origin xyz="0 0 0.3" rpy="0 0 0"/><geometry><cylinder radius="0.055" length="0.48"/></geometry></collision>
   </link>
-  <joint name="right_j4" type="revolute"><parent link="right_wam3"/><child link="right_wam4"/><origin xyz="0.045 0 0.55" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-0.9" upper="3.1" velocity="2" effort="26.8"/></joint>
+  <joint name="right_j4" type="revolute"><parent link="right_wam3"/><child link="right_wam4"/><origin xyz="0.045 0 0.55" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-0.9" upper="3.1" velocity="2" effort="26.82"/></joint>
   <link name="right_wam4">
-    <inertial><origin xyz="0 0 0"/><mass value="2.4"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="-0.03946592 -0.11927695 6.822e-05"/><mass value="2.17266212"/><inertia ixx="0.01067491" ixy="0.00135557" ixz="4.503e-05" iyy="0.00282036" iyz="0.00011002" izz="0.01058659"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.065"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.065"/></geometry></collision>
   </link>
-  <joint name="right_j5" type="revolute"><parent link="right_wam4"/><child link="right_wam5"/><origin xyz="-0.045 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-4.76" upper="1.24" velocity="2.5" effort="3.45"/></joint>
+  <joint name="right_j5" type="revolute"><parent link="right_wam4"/><child link="right_wam5"/><origin xyz="-0.045 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-4.76" upper="1.24" velocity="2.5" effort="6.9064"/></joint>
   <link name="right_wam5">
-    <inertial><origin xyz="0 0 0.14"/><mass value="0.12"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="5.483e-05 0.00148493 0.27113714"/><mass value="0.35655692"/><inertia ixx="0.00037112" ixy="-3e-08" ixz="8e-08" iyy="0.00038209" iyz="1.613e-05" izz="0.00019434"/></inertial>
     <visual><origin xyz="0 0 0.14" rpy="0 0 0"/><geometry><cylinder radius="0.048" length="0.26"/></geometry></visual>
     <collision><origin xyz="0 0 0.14" rpy="0 0 0"/><geometry><cylinder radius="0.048" length="0.26"/></geometry></collision>
   </link>
-  <joint name="right_j6" type="revolute"><parent link="right_wam5"/><child link="right_wam6"/><origin xyz="0 0 0.3" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-1.6" upper="1.6" velocity="2.5" effort="3.45"/></joint>
+  <joint name="right_j6" type="revolute"><parent link="right_wam5"/><child link="right_wam6"/><origin xyz="0 0 0.3" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-1.6" upper="1.6" velocity="2.5" effort="6.9064"/></joint>
   <link name="right_wam6">
-    <inertial><origin xyz="0 0 0"/><mass value="0.42"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="-5.923e-05 -0.02419052 -0.01686123"/><mass value="0.40915886"/><inertia ixx="0.00054889" ixy="1e-07" ixz="1.9e-07" iyy="0.00045133" iyz="4.43e-05" izz="0.00023846"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></collision>
   </link>
-  <joint name="right_j7" type="revolute"><parent link="right_wam6"/><child link="right_wam7"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="2.5" effort="1.36"/></joint>
+  <joint name="right_j7" type="revolute"><parent link="right_wam6"/><child link="right_wam7"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="2.5" effort="1.35863"/></joint>
   <link name="right_wam7">
-    <inertial><origin xyz="0 0 0.03"/><mass value="0.07"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0.00014836 -0.00335185 0.06082748"/><mass value="0.0754827"/><inertia ixx="3.911e-05" ixy="1.16341446e-23" ixz="-1.9e-07" iyy="7.614e-05" iyz="2.28825254e-21" izz="3.877e-05"/></inertial>
     <visual><origin xyz="0 0 0.03" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.06"/></geometry></visual>
     <collision><origin xyz="0 0 0.03" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.06"/></geometry></collision>
   </link>
   <joint name="right_hand_mount" type="fixed"><parent link="right_wam7"/><child link="right_hand"/><origin xyz="0 0 0.072" rpy="0 0 1.57079633"/></joint>
   <link name="right_hand">
-    <inertial><origin xyz="0 0 0.04"/><mass value="1.2"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.04"/><mass value="0.9"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.04" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.08"/></geometry></visual>
     <collision><origin xyz="0 0 0.04" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.08"/></geometry></collision>
   </link>
   <joint name="right_f1_knuckle" type="fixed"><parent link="right_hand"/><child link="right_f1_prox"/><origin xyz="0.025 0.05 0.08" rpy="-0.174532925 0 0"/></joint>
   <link name="right_f1_prox">
-    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.035"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></visual>
     <collision><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></collision>
   </link>
   <joint name="right_f1_joint" type="fixed"><parent link="right_f1_prox"/><child link="right_f1_dist"/><origin xyz="0 0 0.07" rpy="-0.174532925 0 0"/></joint>
   <link name="right_f1_dist">
-    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.028"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></visual>
     <collision><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></collision>
   </link>
   <joint name="right_f2_knuckle" type="fixed"><parent link="right_hand"/><child link="right_f2_prox"/><origin xyz="-0.025 0.05 0.08" rpy="-0.174532925 0 0"/></joint>
   <link name="right_f2_prox">
-    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.035"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></visual>
     <collision><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></collision>
   </link>
   <joint name="right_f2_joint" type="fixed"><parent link="right_f2_prox"/><child link="right_f2_dist"/><origin xyz="0 0 0.07" rpy="-0.174532925 0 0"/></joint>
   <link name="right_f2_dist">
-    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.028"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></visual>
     <collision><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></collision>
   </link>
   <joint name="right_f3_knuckle" type="fixed"><parent link="right_hand"/><child link="right_f3_prox"/><origin xyz="0 -0.05 0.08" rpy="0.174532925 0 0"/></joint>
   <link name="right_f3_prox">
-    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.035"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></visual>
     <collision><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></collision>
   </link>
   <joint name="right_f3_joint" type="fixed"><parent link="right_f3_prox"/><child link="right_f3_dist"/><origin xyz="0 0 0.07" rpy="0.174532925 0 0"/></joint>
   <link name="right_f3_dist">
-    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.028"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></visual>
     <collision><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></collision>
   </link>
@@ -108,91 +108,91 @@
   <link name="right_tool"/>
   <joint name="left_wam_mount" type="fixed"><parent link="torso"/><child link="left_wam_base"/><origin xyz="-0.355924 0.005376 -0.357421" rpy="0 -1.57079633 -1.57079633"/></joint>
   <link name="left_wam_base">
-    <inertial><origin xyz="0 0 0"/><mass value="9.97"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0"/><mass value="9.97"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0.16 0.14 0.11" rpy="0 0 0"/><geometry><box size="0.26 0.26 0.22"/></geometry></visual>
     <collision><origin xyz="0.16 0.14 0.11" rpy="0 0 0"/><geometry><box size="0.26 0.26 0.22"/></geometry></collision>
   </link>
-  <joint name="left_j1" type="revolute"><parent link="left_wam_base"/><child link="left_wam1"/><origin xyz="0.22 0.14 0.346" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="0.5416" upper="5.7416" velocity="0.75" effort="62.6"/></joint>
+  <joint name="left_j1" type="revolute"><parent link="left_wam_base"/><child link="left_wam1"/><origin xyz="0.22 0.14 0.346" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="0.5416" upper="5.7416" velocity="0.75" effort="62.58"/></joint>
   <link name="left_wam1">
-    <inertial><origin xyz="0 0 0"/><mass value="8.39"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="-0.00443 -0.00066 -0.12189"/><mass value="10.7677"/><inertia ixx="0.13488033" ixy="-0.00012485" ixz="0.00213041" iyy="0.0904633" iyz="-0.00068555" izz="0.11328369"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.1" length="0.3"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.1" length="0.3"/></geometry></collision>
   </link>
-  <joint name="left_j2" type="revolute"><parent link="left_wam1"/><child link="left_wam2"/><origin xyz="0 0 0" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" velocity="0.75" effort="42.1"/></joint>
+  <joint name="left_j2" type="revolute"><parent link="left_wam1"/><child link="left_wam2"/><origin xyz="0 0 0" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" velocity="0.75" effort="84.185"/></joint>
   <link name="left_wam2">
-    <inertial><origin xyz="0 0 0"/><mass value="4.85"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="-0.00237 -0.01542 0.03106"/><mass value="3.8749"/><inertia ixx="0.02140958" ixy="-2.461e-05" ixz="0.00027172" iyy="0.01558906" iyz="0.0018192" izz="0.01377875"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.11"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.11"/></geometry></collision>
   </link>
-  <joint name="left_j3" type="revolute"><parent link="left_wam2"/><child link="left_wam3"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2.8" upper="2.8" velocity="2" effort="42.1"/></joint>
+  <joint name="left_j3" type="revolute"><parent link="left_wam2"/><child link="left_wam3"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2.8" upper="2.8" velocity="2" effort="50.11019"/></joint>
   <link name="left_wam3">
-    <inertial><origin xyz="0 0 0.3"/><mass value="1.73"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0.00674 3e-05 0.34249"/><mass value="1.8023"/><inertia ixx="0.05911077" ixy="7.38e-06" ixz="0.00249612" iyy="0.05927043" iyz="1.767e-05" izz="0.0032455"/></inertial>
     <visual><origin xyz="0 0 0.3" rpy="0 0 0"/><geometry><cylinder radius="0.055" length="0.48"/></geometry></visual>
     <collision><origin xyz="0 0 0.3" rpy="0 0 0"/><geometry><cylinder radius="0.055" length="0.48"/></geometry></collision>
   </link>
-  <joint name="left_j4" type="revolute"><parent link="left_wam3"/><child link="left_wam4"/><origin xyz="0.045 0 0.55" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-0.9" upper="3.1" velocity="2" effort="26.8"/></joint>
+  <joint name="left_j4" type="revolute"><parent link="left_wam3"/><child link="left_wam4"/><origin xyz="0.045 0 0.55" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-0.9" upper="3.1" velocity="2" effort="26.82"/></joint>
   <link name="left_wam4">
-    <inertial><origin xyz="0 0 0"/><mass value="2.4"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="-0.03946592 -0.11927695 6.822e-05"/><mass value="2.17266212"/><inertia ixx="0.01067491" ixy="0.00135557" ixz="4.503e-05" iyy="0.00282036" iyz="0.00011002" izz="0.01058659"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.065"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.065"/></geometry></collision>
   </link>
-  <joint name="left_j5" type="revolute"><parent link="left_wam4"/><child link="left_wam5"/><origin xyz="-0.045 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-4.76" upper="1.24" velocity="2.5" effort="3.45"/></joint>
+  <joint name="left_j5" type="revolute"><parent link="left_wam4"/><child link="left_wam5"/><origin xyz="-0.045 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-4.76" upper="1.24" velocity="2.5" effort="6.9064"/></joint>
   <link name="left_wam5">
-    <inertial><origin xyz="0 0 0.14"/><mass value="0.12"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="5.483e-05 0.00148493 0.27113714"/><mass value="0.35655692"/><inertia ixx="0.00037112" ixy="-3e-08" ixz="8e-08" iyy="0.00038209" iyz="1.613e-05" izz="0.00019434"/></inertial>
     <visual><origin xyz="0 0 0.14" rpy="0 0 0"/><geometry><cylinder radius="0.048" length="0.26"/></geometry></visual>
     <collision><origin xyz="0 0 0.14" rpy="0 0 0"/><geometry><cylinder radius="0.048" length="0.26"/></geometry></collision>
   </link>
-  <joint name="left_j6" type="revolute"><parent link="left_wam5"/><child link="left_wam6"/><origin xyz="0 0 0.3" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-1.6" upper="1.6" velocity="2.5" effort="3.45"/></joint>
+  <joint name="left_j6" type="revolute"><parent link="left_wam5"/><child link="left_wam6"/><origin xyz="0 0 0.3" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-1.6" upper="1.6" velocity="2.5" effort="6.9064"/></joint>
   <link name="left_wam6">
-    <inertial><origin xyz="0 0 0"/><mass value="0.42"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="-5.923e-05 -0.02419052 -0.01686123"/><mass value="0.40915886"/><inertia ixx="0.00054889" ixy="1e-07" ixz="1.9e-07" iyy="0.00045133" iyz="4.43e-05" izz="0.00023846"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></collision>
   </link>
-  <joint name="left_j7" type="revolute"><parent link="left_wam6"/><child link="left_wam7"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="2.5" effort="1.36"/></joint>
+  <joint name="left_j7" type="revolute"><parent link="left_wam6"/><child link="left_wam7"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="2.5" effort="1.35863"/></joint>
   <link name="left_wam7">
-    <inertial><origin xyz="0 0 0.03"/><mass value="0.07"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0.00014836 -0.00335185 0.06082748"/><mass value="0.0754827"/><inertia ixx="3.911e-05" ixy="1.16341446e-23" ixz="-1.9e-07" iyy="7.614e-05" iyz="2.28825254e-21" izz="3.877e-05"/></inertial>
     <visual><origin xyz="0 0 0.03" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.06"/></geometry></visual>
     <collision><origin xyz="0 0 0.03" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.06"/></geometry></collision>
   </link>
   <joint name="left_hand_mount" type="fixed"><parent link="left_wam7"/><child link="left_hand"/><origin xyz="0 0 0.072" rpy="0 0 1.57079633"/></joint>
   <link name="left_hand">
-    <inertial><origin xyz="0 0 0.04"/><mass value="1.2"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.04"/><mass value="0.9"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.04" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.08"/></geometry></visual>
     <collision><origin xyz="0 0 0.04" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.08"/></geometry></collision>
   </link>
   <joint name="left_f1_knuckle" type="fixed"><parent link="left_hand"/><child link="left_f1_prox"/><origin xyz="0.025 0.05 0.08" rpy="-0.174532925 0 0"/></joint>
   <link name="left_f1_prox">
-    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.035"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></visual>
     <collision><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></collision>
   </link>
   <joint name="left_f1_joint" type="fixed"><parent link="left_f1_prox"/><child link="left_f1_dist"/><origin xyz="0 0 0.07" rpy="-0.174532925 0 0"/></joint>
   <link name="left_f1_dist">
-    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.028"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></visual>
     <collision><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></collision>
   </link>
   <joint name="left_f2_knuckle" type="fixed"><parent link="left_hand"/><child link="left_f2_prox"/><origin xyz="-0.025 0.05 0.08" rpy="-0.174532925 0 0"/></joint>
   <link name="left_f2_prox">
-    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.035"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></visual>
     <collision><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></collision>
   </link>
   <joint name="left_f2_joint" type="fixed"><parent link="left_f2_prox"/><child link="left_f2_dist"/><origin xyz="0 0 0.07" rpy="-0.174532925 0 0"/></joint>
   <link name="left_f2_dist">
-    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.028"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></visual>
     <collision><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></collision>
   </link>
   <joint name="left_f3_knuckle" type="fixed"><parent link="left_hand"/><child link="left_f3_prox"/><origin xyz="0 -0.05 0.08" rpy="0.174532925 0 0"/></joint>
   <link name="left_f3_prox">
-    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.035"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></visual>
     <collision><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></collision>
   </link>
   <joint name="left_f3_joint" type="fixed"><parent link="left_f3_prox"/><child link="left_f3_dist"/><origin xyz="0 0 0.07" rpy="0.174532925 0 0"/></joint>
   <link name="left_f3_dist">
-    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.028"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></visual>
     <collision><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></collision>
   </link>

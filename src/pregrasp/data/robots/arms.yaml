@@ -9,10 +9,12 @@ groups:
   right_arm:
     joints: [right_j1, right_j2, right_j3, right_j4, right_j5, right_j6, right_j7]
     tool_frame: right_tool
+    drives: wam_drives.yaml
     home: [3.68, -1.90, 0.0, 2.20, 0.0, 0.0, 0.0]
   left_arm:
     joints: [left_j1, left_j2, left_j3, left_j4, left_j5, left_j6, left_j7]
     tool_frame: left_tool
+    drives: wam_drives.yaml
     home: [2.60, -1.90, 0.0, 2.20, 0.0, 0.0, 0.0]
 
 # The torso's box is a stand-in for geometry we do not have: it is not checked against the

@@ -4,91 +4,91 @@
   <link name="world"/>
   <joint name="wam_mount" type="fixed"><parent link="world"/><child link="wam_base"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>
   <link name="wam_base">
-    <inertial><origin xyz="0 0 0"/><mass value="9.97"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0"/><mass value="9.97"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0.16 0.14 0.11" rpy="0 0 0"/><geometry><box size="0.26 0.26 0.22"/></geometry></visual>
     <collision><origin xyz="0.16 0.14 0.11" rpy="0 0 0"/><geometry><box size="0.26 0.26 0.22"/></geometry></collision>
   </link>
-  <joint name="j1" type="revolute"><parent link="wam_base"/><child link="wam1"/><origin xyz="0.22 0.14 0.346" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-2.6" upper="2.6" velocity="0.75" effort="62.6"/></joint>
+  <joint name="j1" type="revolute"><parent link="wam_base"/><child link="wam1"/><origin xyz="0.22 0.14 0.346" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-2.6" upper="2.6" velocity="0.75" effort="62.58"/></joint>
   <link name="wam1">
-    <inertial><origin xyz="0 0 0"/><mass value="8.39"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="-0.00443 -0.00066 -0.12189"/><mass value="10.7677"/><inertia ixx="0.13488033" ixy="-0.00012485" ixz="0.00213041" iyy="0.0904633" iyz="-0.00068555" izz="0.11328369"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.1" length="0.3"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.1" length="0.3"/></geometry></collision>
   </link>
-  <joint name="j2" type="revolute"><parent link="wam1"/><child link="wam2"/><origin xyz="0 0 0" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" velocity="0.75" effort="42.1"/></joint>
+  <joint name="j2" type="revolute"><parent link="wam1"/><child link="wam2"/><origin xyz="0 0 0" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" velocity="0.75" effort="84.185"/></joint>
   <link name="wam2">
-    <inertial><origin xyz="0 0 0"/><mass value="4.85"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="-0.00237 -0.01542 0.03106"/><mass value="3.8749"/><inertia ixx="0.02140958" ixy="-2.461e-05" ixz="0.00027172" iyy="0.01558906" iyz="0.0018192" izz="0.01377875"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.11"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.11"/></geometry></collision>
   </link>
-  <joint name="j3" type="revolute"><parent link="wam2"/><child link="wam3"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2.8" upper="2.8" velocity="2" effort="42.1"/></joint>
+  <joint name="j3" type="revolute"><parent link="wam2"/><child link="wam3"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-2.8" upper="2.8" velocity="2" effort="50.11019"/></joint>
   <link name="wam3">
-    <inertial><origin xyz="0 0 0.3"/><mass value="1.73"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0.00674 3e-05 0.34249"/><mass value="1.8023"/><inertia ixx="0.05911077" ixy="7.38e-06" ixz="0.00249612" iyy="0.05927043" iyz="1.767e-05" izz="0.0032455"/></inertial>
     <visual><origin xyz="0 0 0.3" rpy="0 0 0"/><geometry><cylinder radius="0.055" length="0.48"/></geometry></visual>
     <collision><origin xyz="0 0 0.3" rpy="0 0 0"/><geometry><cylinder radius="0.055" length="0.48"/></geometry></collision>
   </link>
-  <joint name="j4" type="revolute"><parent link="wam3"/><child link="wam4"/><origin xyz="0.045 0 0.55" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-0.9" upper="3.1" velocity="2" effort="26.8"/></joint>
+  <joint name="j4" type="revolute"><parent link="wam3"/><child link="wam4"/><origin xyz="0.045 0 0.55" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-0.9" upper="3.1" velocity="2" effort="26.82"/></joint>
   <link name="wam4">
-    <inertial><origin xyz="0 0 0"/><mass value="2.4"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="-0.03946592 -0.11927695 6.822e-05"/><mass value="2.17266212"/><inertia ixx="0.01067491" ixy="0.00135557" ixz="4.503e-05" iyy="0.00282036" iyz="0.00011002" izz="0.01058659"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.065"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.065"/></geometry></collision>
   </link>
-  <joint name="j5" type="revolute"><parent link="wam4"/><child link="wam5"/><origin xyz="-0.045 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-4.76" upper="1.24" velocity="2.5" effort="3.45"/></joint>
+  <joint name="j5" type="revolute"><parent link="wam4"/><child link="wam5"/><origin xyz="-0.045 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-4.76" upper="1.24" velocity="2.5" effort="6.9064"/></joint>
   <link name="wam5">
-    <inertial><origin xyz="0 0 0.14"/><mass value="0.12"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="5.483e-05 0.00148493 0.27113714"/><mass value="0.35655692"/><inertia ixx="0.00037112" ixy="-3e-08" ixz="8e-08" iyy="0.00038209" iyz="1.613e-05" izz="0.00019434"/></inertial>
     <visual><origin xyz="0 0 0.14" rpy="0 0 0"/><geometry><cylinder radius="0.048" length="0.26"/></geometry></visual>
     <collision><origin xyz="0 0 0.14" rpy="0 0 0"/><geometry><cylinder radius="0.048" length="0.26"/></geometry></collision>
   </link>
-  <joint name="j6" type="revolute"><parent link="wam5"/><child link="wam6"/><origin xyz="0 0 0.3" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-1.6" upper="1.6" velocity="2.5" effort="3.45"/></joint>
+  <joint name="j6" type="revolute"><parent link="wam5"/><child link="wam6"/><origin xyz="0 0 0.3" rpy="-1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-1.6" upper="1.6" velocity="2.5" effort="6.9064"/></joint>
   <link name="wam6">
-    <inertial><origin xyz="0 0 0"/><mass value="0.42"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="-5.923e-05 -0.02419052 -0.01686123"/><mass value="0.40915886"/><inertia ixx="0.00054889" ixy="1e-07" ixz="1.9e-07" iyy="0.00045133" iyz="4.43e-05" izz="0.00023846"/></inertial>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></visual>
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.05"/></geometry></collision>
   </link>
-  <joint name="j7" type="revolute"><parent link="wam6"/><child link="wam7"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="2.5" effort="1.36"/></joint>
+  <joint name="j7" type="revolute"><parent link="wam6"/><child link="wam7"/><origin xyz="0 0 0" rpy="1.57079633 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="2.5" effort="1.35863"/></joint>
   <link name="wam7">
-    <inertial><origin xyz="0 0 0.03"/><mass value="0.07"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0.00014836 -0.00335185 0.06082748"/><mass value="0.0754827"/><inertia ixx="3.911e-05" ixy="1.16341446e-23" ixz="-1.9e-07" iyy="7.614e-05" iyz="2.28825254e-21" izz="3.877e-05"/></inertial>
     <visual><origin xyz="0 0 0.03" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.06"/></geometry></visual>
     <collision><origin xyz="0 0 0.03" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.06"/></geometry></collision>
   </link>
   <joint name="hand_mount" type="fixed"><parent link="wam7"/><child link="hand"/><origin xyz="0 0 0.072" rpy="0 0 1.57079633"/></joint>
   <link name="hand">
-    <inertial><origin xyz="0 0 0.04"/><mass value="1.2"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.04"/><mass value="0.9"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.04" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.08"/></geometry></visual>
     <collision><origin xyz="0 0 0.04" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.08"/></geometry></collision>
   </link>
   <joint name="f1_knuckle" type="fixed"><parent link="hand"/><child link="f1_prox"/><origin xyz="0.025 0.05 0.08" rpy="-0.174532925 0 0"/></joint>
   <link name="f1_prox">
-    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.035"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></visual>
     <collision><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></collision>
   </link>
   <joint name="f1_joint" type="fixed"><parent link="f1_prox"/><child link="f1_dist"/><origin xyz="0 0 0.07" rpy="-0.174532925 0 0"/></joint>
   <link name="f1_dist">
-    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.028"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></visual>
     <collision><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></collision>
   </link>
   <joint name="f2_knuckle" type="fixed"><parent link="hand"/><child link="f2_prox"/><origin xyz="-0.025 0.05 0.08" rpy="-0.174532925 0 0"/></joint>
   <link name="f2_prox">
-    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.035"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></visual>
     <collision><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></collision>
   </link>
   <joint name="f2_joint" type="fixed"><parent link="f2_prox"/><child link="f2_dist"/><origin xyz="0 0 0.07" rpy="-0.174532925 0 0"/></joint>
   <link name="f2_dist">
-    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.028"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></visual>
     <collision><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></collision>
   </link>
   <joint name="f3_knuckle" type="fixed"><parent link="hand"/><child link="f3_prox"/><origin xyz="0 -0.05 0.08" rpy="0.174532925 0 0"/></joint>
   <link name="f3_prox">
-    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.035"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></visual>
     <collision><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></collision>
   </link>
   <joint name="f3_joint" type="fixed"><parent link="f3_prox"/><child link="f3_dist"/><origin xyz="0 0 0.07" rpy="0.174532925 0 0"/></joint>
   <link name="f3_dist">
-    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <inertial><origin xyz="0 0 0.028"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></visual>
     <collision><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></collision>
   </link>

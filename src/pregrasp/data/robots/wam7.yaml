@@ -7,4 +7,5 @@ groups:
   right_arm:
     joints: [j1, j2, j3, j4, j5, j6, j7]
     tool_frame: tool
+    drives: wam_drives.yaml
     home: [0.0, -1.90, 0.0, 2.20, 0.0, 0.0, 0.0]

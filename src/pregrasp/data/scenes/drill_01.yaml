@@ -20,7 +20,7 @@ object:
     - {name: handle, type: box, size: [0.045, 0.055, 0.13], pose: {xyz: [0.0, 0.0, 0.125]}}
     - {name: body, type: cylinder, radius: 0.035, length: 0.24,
        pose: {xyz: [0.04, 0.0, 0.225], rpy: [0.0, 1.5707963267948966, 0.0]}}
-  mass: 5.0                  # kg: a heavy hammer drill
+  mass: 2.0                  # kg: a small impact drill with its battery
   com: [0.02, 0.0, 0.12]     # object frame, m
   footprint: [0.11, 0.08]    # the battery's base: the support rectangle, m
   mu_table: 0.4
@@ -31,4 +31,4 @@ object:
     rpy: [1.5707963267948966, 0.0, 1.5707963267948966]
 task:
   goal: pose
-  pose: {xyz: [0.80, -0.50, 1.00], rpy: [0.0, 0.0, 0.0]}   # world pose of the object after the lift
+  pose: {xyz: [0.80, -0.50, 1.00], rpy: [0.0, 0.0, -0.7853981633974483]}   # after the lift: held out, body pointing forward-right
