@@ -238,8 +238,7 @@ class Chomp:
             return -proj / lam, -offs
         a0 = self.prior.a_first
         if H0 is not None:
-            P = np.linalg.inv(lam * np.eye(D) + a0[0] * H0)
-            w = P @ (H0 @ u[0])
+            P, w = start_metric_kernel(lam, a0[0], np.ascontiguousarray(H0), np.ascontiguousarray(u[0]))
         else:
             P, w = np.eye(D) / lam, np.zeros(D)
         if wps:
@@ -392,6 +391,14 @@ class Chomp:
                 offset = -offset
             xi[free] = self._project_limits(xi[free] + offset)
         return xi
+
+
+@njit(cache=True)
+def start_metric_kernel(lam, a00, H0, u0):
+    """P = (lam I + a00 H0)^-1 and w = P H0 u0: the start waypoint's block of the Woodbury update."""
+    D = H0.shape[0]
+    P = np.linalg.inv(lam * np.eye(D) + a00 * H0)
+    return P, P @ (H0 @ u0)
 
 
 @njit(cache=True)
