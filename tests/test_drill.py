@@ -283,3 +283,29 @@ def test_arm_gravity_torques_match_pinocchio(drill, rng):
             qf[model.joints[model.getJointId(jn)].idx_q] = v
         ref = pin.computeGeneralizedGravity(model, data, qf)[cols]
         np.testing.assert_allclose(gravity_torques(robot, c, q), ref, atol=1e-8)
+
+
+def test_paper_distance_direction_moves_the_drill_straight_away_from_its_start(drill, rng):
+    """J^+ u (the paper's u_d direction): a joint step along it moves the drill's centre of mass
+    along u, the unit vector from its start, to first order; it is also a descent direction."""
+    s, c, T = drill
+    load = GravityLoad(c, s.obj.mass, T)
+    p0 = np.array([0.9, -0.1, 0.8])
+    g_pinv = drill_start_cost(c, load, p0, 0.0, 1.0, distance_direction="pinv")
+    g_grad = drill_start_cost(c, load, p0, 0.0, 1.0)
+    for _ in range(5):
+        q = rng.uniform(c.lower, c.upper)
+        p, J, _ = point_jacobian_hessian(c, q, T)
+        u = (p - p0) / np.linalg.norm(p - p0)
+        step = g_pinv(q)[1]
+        np.testing.assert_allclose(J @ step, u, atol=1e-9)
+        assert step @ g_grad(q)[1] > 0
+
+
+def test_cli_rejects_a_nonpositive_start_count(capsys):
+    from pregrasp.cli import main
+
+    with pytest.raises(SystemExit) as ei:
+        main(["bench", "drill", "--out", "x", "--starts", "0"])
+    assert ei.value.code == 2
+    assert "--starts" in capsys.readouterr().err

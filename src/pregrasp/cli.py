@@ -201,6 +201,17 @@ def _cmd_demo(args) -> int:
     return 0
 
 
+def _count(text: str) -> int:
+    """argparse type: a whole number >= 1 (argparse reports anything else and exits 2)."""
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"is {text!r}; expected a whole number >= 1")
+    return n
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="pregrasp", description="Pregrasp manipulation as trajectory optimization."
@@ -247,14 +258,14 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="run a benchmark").add_subparsers(dest="bench_cmd", required=True)
     bb = bench.add_parser("book", help="the book-to-shelf benchmark (H1 and H2)")
     bb.add_argument("--out", required=True)
-    bb.add_argument("--jobs", type=int, default=2)
+    bb.add_argument("--jobs", type=_count, default=2)
     bb.add_argument("--resume", action="store_true", help="keep finished cases and run the rest")
     bb.add_argument("--scenes", help="comma-separated subset of scenes (default: all book scenes)")
     bb.add_argument("--seeds", type=int, default=14)
     bb.set_defaults(func=_cmd_bench_book)
     bd = bench.add_parser("drill", help="the drill lift with torque-aware reconfiguration")
     bd.add_argument("--out", required=True)
-    bd.add_argument("--starts", type=int, default=20, help="random start poses")
+    bd.add_argument("--starts", type=_count, default=20, help="random start poses")
     bd.add_argument("--seed", type=int, default=0)
     bd.set_defaults(func=_cmd_bench_drill)
 

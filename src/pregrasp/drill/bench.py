@@ -251,7 +251,7 @@ def run_drill_bench(
         "wall_s": time.perf_counter() - t0,
     }
     write_text_atomic(out / "stats.json", json.dumps(stats, indent=2) + "\n")
-    _report(out, stats, fig)
+    _report(out, stats, fig, rows)
     return stats
 
 
@@ -405,7 +405,7 @@ def _sweep_figure(task: DrillTask, start, path: Path, field=(12, 15, 8)) -> Path
     return path
 
 
-def _report(out: Path, stats: dict, fig: Path) -> None:
+def _report(out: Path, stats: dict, fig: Path, rows: list) -> None:
     c, t, g = stats["counts"], stats["timing"], stats["gradients"]
     n = c["starts"]
     w = stats["weightings"]
@@ -469,6 +469,31 @@ def _report(out: Path, stats: dict, fig: Path) -> None:
         "joint torques, dominated by the shoulder, so it pulls the drill close and turns the wrist "
         "under the load, and the wrist motors (0.356 N m through a 9.7:1 differential) saturate first. "
         "Weighting each motor by its own limit fixes that. Per-start rows: results.jsonl.",
+        "",
+        "The starts over a limit without reconfiguration (table frame; loads are the worst motor's "
+        "over the whole lift):",
+        "",
+        "| start (x m, y m, theta rad) | load, posture | load after (ours) | end pose | slid | turned |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        if r["plain"]["feasible"]:
+            continue
+        o = r["ours"]
+        lines.append(
+            "| ({:.2f}, {:.2f}, {:.2f}) | {:.2f} (motor {}) | {:.2f} (motor {}) | ({:.2f}, {:.2f}, {:.2f}) "
+            "| {:.0f} cm | {:.0f} deg |".format(
+                *r["start"],
+                r["plain"]["load"],
+                r["plain"]["motor"] + 1,
+                o["load"],
+                o["motor"] + 1,
+                *o["end_pose"],
+                100 * o["moved_m"],
+                np.degrees(o["turned_rad"]),
+            )
+        )
+    lines += [
         "",
         "## Gradients of u_f: exact (kinematic Hessian) against finite differences",
         "",

@@ -218,6 +218,7 @@ def drill_start_cost(
     gradient: str = "exact",
     wall_weight: float = 1e4,
     turn=None,
+    distance_direction: str = "gradient",
 ):
     """(16) as a joint-space start cost fn(q, frames=None) -> (value, gradient, Gauss-Newton
     Hessian): beta_f u_f (:func:`torque_cost` with ``W``) + beta_d u_d (:func:`distance_cost`);
@@ -225,7 +226,13 @@ def drill_start_cost(
     it). The three are evaluated by one kernel (:func:`_start_cost_kernel`, tested against those
     functions); ``gradient="fd"`` differentiates u_f numerically instead, as the paper did.
     ``turn = (rho, T_tool_object, theta_start)`` makes u_d count the drill's turn as well (see
-    :func:`distance_cost`); it needs the table."""
+    :func:`distance_cost`); it needs the table. ``distance_direction="pinv"`` replaces u_d's
+    gradient by the paper's direction, the start-to-now vector through the pseudo-inverse of the
+    translational Jacobian (translation only: not with ``turn``)."""
+    if distance_direction not in ("gradient", "pinv"):
+        raise ValueError(f"distance_direction is {distance_direction!r}; expected 'gradient' or 'pinv'")
+    if distance_direction == "pinv" and turn is not None:
+        raise ValueError("distance_direction='pinv' is the paper's translational u_d: pass turn=None")
     D = chain.dof
     Wm = np.eye(D) if W is None else np.ascontiguousarray(W, float)
     walls = T_table_world is not None
@@ -247,6 +254,10 @@ def drill_start_cost(
         )
         if gradient == "fd":
             g += beta_f * (torque_cost_fd(load, q, W) - torque_cost(load, q, W, pts=(P, J, H))[1])
+        if distance_direction == "pinv" and beta_d:
+            d = P[0] - p_start
+            u = d / max(float(np.linalg.norm(d)), 1e-12)
+            g += beta_d * (np.linalg.pinv(J[0]) @ u - J[0].T @ u)
         return v, g, h
 
     return fn
