@@ -152,6 +152,35 @@ def test_table_constraint_jacobian_matches_finite_differences(book, rng):
     assert np.abs(h0).max() < 1e-4  # the IK start grasps a book lying on the table
 
 
+def test_table_pose_constraint_pins_the_object_and_its_jacobian_is_exact(book, rng):
+    """h vanishes at the object's own pose (and not elsewhere); C matches finite differences; an
+    optimization under it moves only the arm's posture, never the book."""
+    from pregrasp.chomp import TablePoseConstraint
+    from pregrasp.chomp.start_costs import planar_object_pose
+
+    s, c, Tg, start, goal = book
+    here = tuple(planar_object_pose(c, start, Tg, s.table.T_world_table))
+    con = TablePoseConstraint(s.table.T_world_table, Tg, planar=here)
+
+    def h(x):
+        return con.evaluate(WaypointState(c, x, c.link_poses(x)[0]))
+
+    assert np.abs(h(start)[0]).max() < 1e-4
+    for q in [start, rng.uniform(c.lower, c.upper)]:
+        Cfd = np.stack([fd_gradient(lambda x, i=i: h(x)[0][i], q) for i in range(6)])
+        np.testing.assert_allclose(h(q)[1], Cfd, atol=1e-6)
+    moved = con.__class__(s.table.T_world_table, Tg, planar=(here[0] + 0.05, here[1], here[2]))
+    assert moved.evaluate(WaypointState(c, start, c.link_poses(start)[0]))[0][3] == pytest.approx(
+        -0.05, abs=1e-4
+    )
+    opts = ChompOptions(iterations=40)
+    r = Chomp(TransportProblem(c, s.collision_world(), goal, True, [con]), options=opts).optimize(
+        straight_line(start, goal)
+    )
+    assert np.abs(h(r.xi[0])[0]).max() < 1e-5
+    assert np.abs(r.xi[0] - start).max() > 1e-3  # the posture did change
+
+
 def _bowl(target, k):
     def field(x, y, th):
         d = np.array([x, y]) - target
