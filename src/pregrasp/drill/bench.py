@@ -1,11 +1,12 @@
 """The drill experiment (paper Sec. VI-B): torque-aware reconfiguration before a lift.
 
 For random start poses of the drill (seeded, from the reachable set: poses with a grasp IK), the
-lift from the start pose is compared with the lift after reconfiguration, where CHOMP frees the
-start on the table plane with the start cost beta_f u_f + beta_d u_d (16), with our u_f (motor
-loads, the arm's weight included), with beta_f = 0 (an ablation) and with the paper's (17). Every
-lift is checked at every waypoint against the motors' continuous torques through the WAM's
-transmissions (data/robots/wam_drives.yaml) and for collisions (coal).
+lift without reconfiguration (the drill stays where it lies; the grasp posture is optimized in the
+arm's null space) is compared with the lift after reconfiguration, where CHOMP frees the start on
+the table plane with the start cost beta_f u_f + beta_d u_d (16): with our u_f (motor loads, the
+arm's weight included), with beta_f = 0 (an ablation) and with the paper's (17). Every lift is
+checked at every waypoint against the motors' continuous torques through the WAM's transmissions
+(data/robots/wam_drives.yaml) and for collisions (coal).
 """
 
 from __future__ import annotations
@@ -48,6 +49,10 @@ VARIANTS = {"ours": (1.0, 10.0), "distance_only": (0.0, 10.0), "paper": (1.0, 10
 
 
 class DrillTask:
+    """The drill lift on one scene: the robot's chain, the lift's goal configuration, the torque
+    model of u_f (ours, or the paper's with ``paper_cost``), and the lifts the benchmark compares
+    (:meth:`lift`, :meth:`posture`, :meth:`reconfigure`), each checked by :meth:`evaluate`."""
+
     def __init__(self, scene="drill_01", paper_cost: bool = False, rho: float = 0.0):
         self.scene = load_scene(scene)
         s = self.scene
@@ -177,6 +182,7 @@ class DrillTask:
         return Chomp(problem, 101, opts).optimize(straight_line(q0, self.goal_q))
 
     def lift(self, q0, iterations=100):
+        """Lift from the grasp q0 as it is: plain single-goal CHOMP, the start fixed."""
         return Chomp(self.problem(False), 101, ChompOptions(iterations=iterations)).optimize(
             straight_line(q0, self.goal_q)
         )
@@ -193,9 +199,9 @@ def run_drill_bench(
     """For each random start, two lifts without reconfiguration (from the least-loaded grasp IK,
     and from the grasp posture optimized in the arm's null space: the baseline) and the lifts after
     reconfiguration (VARIANTS); every lift checked for motor loads along its whole length and for
-    collisions (coal). Writes results.jsonl (a row
-    per start, as they finish), fig9_weightings.png, stats.json and report.md into ``out``. ``field``
-    is Fig. 9's torque-field grid (x cells, y cells, headings)."""
+    collisions (coal). Writes results.jsonl (a row per start, as they finish), fig9_weightings.png,
+    stats.json and report.md into ``out``. ``field`` is Fig. 9's torque-field grid (x cells, y
+    cells, headings)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
@@ -208,7 +214,7 @@ def run_drill_bench(
             row = {
                 "start": p.tolist(),
                 "as_grasped": ours.evaluate(ours.lift(q0), q0),
-                "plain": ours.evaluate(ours.posture(q0), q0),
+                "posture": ours.evaluate(ours.posture(q0), q0),
             }
             for name, (bf, bd) in VARIANTS.items():
                 task = tasks[name]
@@ -222,19 +228,19 @@ def run_drill_bench(
                     + "; ".join(
                         f"{k} {'ok' if row[k]['feasible'] else 'over'} {row[k]['load']:.2f}"
                         f" (motor {row[k]['motor'] + 1}), slid {row[k]['moved_m'] * 100:.0f} cm"
-                        for k in ("as_grasped", "plain", *VARIANTS)
+                        for k in ("as_grasped", "posture", *VARIANTS)
                     )
                 )
     counts = {
         "starts": len(rows),
         "infeasible_as_grasped": sum(not r["as_grasped"]["feasible"] for r in rows),
-        "infeasible_without": sum(not r["plain"]["feasible"] for r in rows),
+        "infeasible_without": sum(not r["posture"]["feasible"] for r in rows),
     }
     for k in VARIANTS:
-        counts[f"fixed_{k}"] = sum((not r["plain"]["feasible"]) and r[k]["feasible"] for r in rows)
-        counts[f"broken_{k}"] = sum(r["plain"]["feasible"] and not r[k]["feasible"] for r in rows)
+        counts[f"fixed_{k}"] = sum((not r["posture"]["feasible"]) and r[k]["feasible"] for r in rows)
+        counts[f"broken_{k}"] = sum(r["posture"]["feasible"] and not r[k]["feasible"] for r in rows)
         counts[f"collision_free_{k}"] = sum(r[k]["collision_free"] for r in rows)
-    for k in ("as_grasped", "plain"):
+    for k in ("as_grasped", "posture"):
         counts[f"collision_free_{k}"] = sum(r[k]["collision_free"] for r in rows)
     timing = chomp_timing(ours, starts[0][1], timing_repeats)
     grads = _gradient_check(ours, paper, starts)
@@ -247,7 +253,7 @@ def run_drill_bench(
         "goal_load": ours.worst_load(ours.goal_q)[1],
         "median_moved_m": {k: float(np.median([r[k]["moved_m"] for r in rows])) for k in VARIANTS},
         "median_turned_rad": {k: float(np.median([r[k]["turned_rad"] for r in rows])) for k in VARIANTS},
-        "median_load": {k: float(np.median([r[k]["load"] for r in rows])) for k in ("plain", *VARIANTS)},
+        "median_load": {k: float(np.median([r[k]["load"] for r in rows])) for k in ("posture", *VARIANTS)},
         "wall_s": time.perf_counter() - t0,
     }
     write_text_atomic(out / "stats.json", json.dumps(stats, indent=2) + "\n")
@@ -257,7 +263,7 @@ def run_drill_bench(
 
 def _figure_start(rows) -> int:
     """The start drawn in Fig. 9: the first one that needs reconfiguration (else the first)."""
-    return next((i for i, r in enumerate(rows) if not r["plain"]["feasible"]), 0)
+    return next((i for i, r in enumerate(rows) if not r["posture"]["feasible"]), 0)
 
 
 def _gradient_check(ours: DrillTask, paper: DrillTask, starts) -> dict:
@@ -448,7 +454,7 @@ def _report(out: Path, stats: dict, fig: Path, rows: list) -> None:
         f"| over a limit, of the {n - c['infeasible_without']} feasible without | "
         + " | ".join(str(c[f"broken_{k}"]) for k in cols)
         + " |",
-        f"| collision-free lifts, of {n} (posture: {c['collision_free_plain']}) | "
+        f"| collision-free lifts, of {n} (posture: {c['collision_free_posture']}) | "
         + " | ".join(str(c[f"collision_free_{k}"]) for k in cols)
         + " |",
         "| median slide before the lift (cm) | "
@@ -459,7 +465,7 @@ def _report(out: Path, stats: dict, fig: Path, rows: list) -> None:
         + " |",
         "| median worst motor load of the lift | "
         + " | ".join(f"{stats['median_load'][k]:.2f}" for k in cols)
-        + f" (posture: {stats['median_load']['plain']:.2f}) |",
+        + f" (posture: {stats['median_load']['posture']:.2f}) |",
         "",
         "What this shows. Reconfiguration is what makes the overloaded lifts feasible, but on this "
         "scene not because of the torque term: with beta_f = 0 the freed start fixes the same lifts, "
@@ -477,15 +483,15 @@ def _report(out: Path, stats: dict, fig: Path, rows: list) -> None:
         "|---|---|---|---|---|---|",
     ]
     for r in rows:
-        if r["plain"]["feasible"]:
+        if r["posture"]["feasible"]:
             continue
         o = r["ours"]
         lines.append(
             "| ({:.2f}, {:.2f}, {:.2f}) | {:.2f} (motor {}) | {:.2f} (motor {}) | ({:.2f}, {:.2f}, {:.2f}) "
             "| {:.0f} cm | {:.0f} deg |".format(
                 *r["start"],
-                r["plain"]["load"],
-                r["plain"]["motor"] + 1,
+                r["posture"]["load"],
+                r["posture"]["motor"] + 1,
                 o["load"],
                 o["motor"] + 1,
                 *o["end_pose"],
