@@ -233,7 +233,9 @@ def test_reconfiguration_makes_an_overloaded_lift_feasible(task):
 def test_bench_drill_writes_its_report(tmp_path):
     from pregrasp.drill.bench import run_drill_bench
 
-    stats = run_drill_bench(tmp_path, n_starts=2, progress=False, field=(3, 4, 2), timing_repeats=2)
+    stats = run_drill_bench(
+        tmp_path, n_starts=2, progress=False, field=(3, 4, 2), timing_repeats=2, masses=(3.0,)
+    )
     report = (tmp_path / "report.md").read_text()
     assert (tmp_path / "fig9_weightings.png").stat().st_size > 10_000
     assert len((tmp_path / "results.jsonl").read_text().splitlines()) == 2

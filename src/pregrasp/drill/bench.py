@@ -53,14 +53,14 @@ class DrillTask:
     model of u_f (ours, or the paper's with ``paper_cost``), and the lifts the benchmark compares
     (:meth:`lift`, :meth:`posture`, :meth:`reconfigure`), each checked by :meth:`evaluate`."""
 
-    def __init__(self, scene="drill_01", paper_cost: bool = False, rho: float = 0.0):
+    def __init__(self, scene="drill_01", paper_cost: bool = False, rho: float = 0.0, mass=None):
         self.scene = load_scene(scene)
         s = self.scene
         self.chain = s.chain()
         self.world = s.collision_world()
         self.T_g = s.obj.T_tool_object
         self.T_tool_com = self.T_g @ make_transform(s.obj.com)
-        self.mass = s.obj.mass
+        self.mass = s.obj.mass if mass is None else float(mass)  # ``mass`` overrides the scene's
         # u_f's torques: the paper's (17) is the payload alone, unweighted; ours adds the arm's
         # weight and weighs each motor by its continuous limit (torque.py)
         self.paper_cost = paper_cost
@@ -195,13 +195,15 @@ def run_drill_bench(
     progress: bool = True,
     field: tuple[int, int, int] = (12, 15, 8),
     timing_repeats: int = 15,
+    masses: tuple[float, ...] = (2.5, 3.0),
 ) -> dict:
     """For each random start, two lifts without reconfiguration (from the least-loaded grasp IK,
     and from the grasp posture optimized in the arm's null space: the baseline) and the lifts after
     reconfiguration (VARIANTS); every lift checked for motor loads along its whole length and for
     collisions (coal). Writes results.jsonl (a row per start, as they finish), fig9_weightings.png,
     stats.json and report.md into ``out``. ``field`` is Fig. 9's torque-field grid (x cells, y
-    cells, headings)."""
+    cells, headings); ``masses``: heavier drills for which the feasibility counts are repeated
+    (ours against beta_f = 0)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
@@ -242,11 +244,13 @@ def run_drill_bench(
         counts[f"collision_free_{k}"] = sum(r[k]["collision_free"] for r in rows)
     for k in ("as_grasped", "posture"):
         counts[f"collision_free_{k}"] = sum(r[k]["collision_free"] for r in rows)
+    heavier = [_mass_counts(m, n_starts, seed, progress) for m in masses]
     timing = chomp_timing(ours, starts[0][1], timing_repeats)
     grads = _gradient_check(ours, paper, starts)
     fig = _sweep_figure(ours, starts[_figure_start(rows)], out / "fig9_weightings.png", field)
     stats = {
         "counts": counts,
+        "heavier": heavier,
         "timing": timing,
         "gradients": grads,
         "weightings": {k: list(v) for k, v in VARIANTS.items()},
@@ -259,6 +263,37 @@ def run_drill_bench(
     write_text_atomic(out / "stats.json", json.dumps(stats, indent=2) + "\n")
     _report(out, stats, fig, rows)
     return stats
+
+
+def _mass_counts(mass: float, n_starts: int, seed: int, progress: bool) -> dict:
+    """The feasibility counts for a heavier drill (same starts, ours and beta_f = 0)."""
+    task = DrillTask(mass=mass)
+    n = fixed_ours = fixed_d = broken_ours = broken_d = 0
+    for _, q0 in task.start_poses(n_starts, seed):
+        base = task.evaluate(task.posture(q0), q0)["feasible"]
+        ok = {
+            k: task.evaluate(task.reconfigure(q0, *VARIANTS[k]), q0)["feasible"]
+            for k in ("ours", "distance_only")
+        }
+        n += not base
+        fixed_ours += (not base) and ok["ours"]
+        fixed_d += (not base) and ok["distance_only"]
+        broken_ours += base and not ok["ours"]
+        broken_d += base and not ok["distance_only"]
+    if progress:
+        print(
+            f"{mass:g} kg: {n} over a limit without reconfiguration; "
+            f"fixed {fixed_ours} (ours), {fixed_d} (beta_f = 0)"
+        )
+    return {
+        "mass": mass,
+        "goal_load": task.worst_load(task.goal_q)[1],
+        "infeasible_without": n,
+        "fixed_ours": fixed_ours,
+        "fixed_distance_only": fixed_d,
+        "broken_ours": broken_ours,
+        "broken_distance_only": broken_d,
+    }
 
 
 def _figure_start(rows) -> int:
@@ -468,13 +503,26 @@ def _report(out: Path, stats: dict, fig: Path, rows: list) -> None:
         + f" (posture: {stats['median_load']['posture']:.2f}) |",
         "",
         "What this shows. Reconfiguration is what makes the overloaded lifts feasible, but on this "
-        "scene not because of the torque term: with beta_f = 0 the freed start fixes the same lifts, "
+        "scene not because of the torque term: with beta_f = 0 the freed start fixes the same lifts "
+        "(for the heavier drills below as well), "
         "because the trajectory's smoothness already turns the drill (u_d, as in the paper, prices "
         "translation only) and moves the arm toward the lightly loaded goal posture. The torque term "
         "changes where the drill goes (Fig. 9). The paper's u_f (17) makes lifts worse: it sees raw "
         "joint torques, dominated by the shoulder, so it pulls the drill close and turns the wrist "
         "under the load, and the wrist motors (0.356 N m through a 9.7:1 differential) saturate first. "
         "Weighting each motor by its own limit fixes that. Per-start rows: results.jsonl.",
+        "",
+        "The same counts for heavier drills (the same seeded start poses; the goal's load in brackets):",
+        "",
+        "| drill | over a limit without | feasible after: ours | beta_f = 0 "
+        "| made infeasible: ours | beta_f = 0 |",
+        "|---|---|---|---|---|---|",
+        *(
+            f"| {h['mass']:g} kg ({h['goal_load']:.2f}) | {h['infeasible_without']} of {n} "
+            f"| {h['fixed_ours']} | {h['fixed_distance_only']} | {h['broken_ours']} "
+            f"| {h['broken_distance_only']} |"
+            for h in stats["heavier"]
+        ),
         "",
         "The starts over a limit without reconfiguration (table frame; loads are the worst motor's "
         "over the whole lift):",
