@@ -311,3 +311,13 @@ def test_cli_rejects_a_nonpositive_start_count(capsys):
         main(["bench", "drill", "--out", "x", "--starts", "0"])
     assert ei.value.code == 2
     assert "--starts" in capsys.readouterr().err
+
+
+def test_cli_reports_an_unwritable_output_directory(tmp_path, capsys):
+    from pregrasp.cli import main
+
+    blocker = tmp_path / "file"
+    blocker.write_text("not a directory")
+    assert main(["bench", "drill", "--out", str(blocker / "out"), "--starts", "1"]) == 2
+    err = capsys.readouterr().err
+    assert str(blocker) in err and "Traceback" not in err and len(err.strip().splitlines()) == 1

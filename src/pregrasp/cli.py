@@ -285,6 +285,13 @@ def main(argv: list[str] | None = None) -> int:
     except PregraspInputError as e:
         print(f"pregrasp: error: {e}", file=sys.stderr)
         return 2
+    except OSError as e:  # an output (or input) path that cannot be used: say which, no traceback
+        where = f" {e.filename}" if e.filename else ""
+        print(
+            f"pregrasp: error:{where}: {e.strerror or e}; expected a path that can be read or written",
+            file=sys.stderr,
+        )
+        return 2
 
 
 if __name__ == "__main__":
