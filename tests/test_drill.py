@@ -321,3 +321,16 @@ def test_cli_reports_an_unwritable_output_directory(tmp_path, capsys):
     assert main(["bench", "drill", "--out", str(blocker / "out"), "--starts", "1"]) == 2
     err = capsys.readouterr().err
     assert str(blocker) in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_cli_unreachable_drill_goal_is_reported(tmp_path, capsys):
+    from pregrasp.cli import main
+    from pregrasp.scene.scene import resolve_scene_path
+
+    doc = yaml.safe_load(resolve_scene_path("drill_01").read_text())
+    doc["task"]["pose"]["xyz"] = [3.0, 0.0, 1.0]  # 3 m away: no arm reaches it
+    path = tmp_path / "far_goal.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    assert main(["bench", "drill", "--out", str(tmp_path / "out"), "--scene", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "far_goal.yaml" in err and "task.pose" in err and "Traceback" not in err

@@ -136,7 +136,7 @@ def _cmd_bench_book(args) -> int:
 def _cmd_bench_drill(args) -> int:
     from .drill.bench import run_drill_bench
 
-    stats = run_drill_bench(args.out, n_starts=args.starts, seed=args.seed)
+    stats = run_drill_bench(args.out, n_starts=args.starts, seed=args.seed, scene=args.scene)
     c, t = stats["counts"], stats["timing"]
     print(
         f"{c['infeasible_without']} of {c['starts']} lifts exceed a motor's continuous torque without "
@@ -267,6 +267,7 @@ def build_parser() -> argparse.ArgumentParser:
     bd.add_argument("--out", required=True)
     bd.add_argument("--starts", type=_count, default=20, help="random start poses")
     bd.add_argument("--seed", type=int, default=0)
+    bd.add_argument("--scene", default="drill_01", help="a drill scene: shipped name or YAML path")
     bd.set_defaults(func=_cmd_bench_drill)
 
     demo = sub.add_parser("demo", help="run the main job on the default scene")

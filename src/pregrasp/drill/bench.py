@@ -26,6 +26,7 @@ from ..chomp import (
     TransportProblem,
     straight_line,
 )
+from ..errors import PregraspInputError
 from ..geometry import inverse, make_transform
 from ..io import write_text_atomic
 from ..planners.book import object_pose_of
@@ -77,7 +78,12 @@ class DrillTask:
         """The lift's goal configuration: the least-loaded IK solution for the goal pose."""
         r = self.least_loaded_ik(self.scene.goal.T_world_object @ inverse(self.T_g), seed=0)
         if r is None:
-            raise RuntimeError(f"{self.scene.name}: no IK solution for the drill's lift goal")
+            raise PregraspInputError(
+                self.scene.source,
+                "task.pose",
+                "the arm has no IK solution holding the drill there",
+                "a reachable pose",
+            )
         return r
 
     def least_loaded_ik(self, T_world_tool, seed: int, tries: int = 8):
@@ -196,6 +202,7 @@ def run_drill_bench(
     field: tuple[int, int, int] = (12, 15, 8),
     timing_repeats: int = 15,
     masses: tuple[float, ...] = (2.5, 3.0),
+    scene: str = "drill_01",
 ) -> dict:
     """For each random start, two lifts without reconfiguration (from the least-loaded grasp IK,
     and from the grasp posture optimized in the arm's null space: the baseline) and the lifts after
@@ -207,7 +214,7 @@ def run_drill_bench(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    ours, paper = DrillTask(), DrillTask(paper_cost=True)
+    ours, paper = DrillTask(scene), DrillTask(scene, paper_cost=True)
     tasks = {"ours": ours, "distance_only": ours, "paper": paper}
     starts = ours.start_poses(n_starts, seed)
     rows = []
@@ -244,11 +251,13 @@ def run_drill_bench(
         counts[f"collision_free_{k}"] = sum(r[k]["collision_free"] for r in rows)
     for k in ("as_grasped", "posture"):
         counts[f"collision_free_{k}"] = sum(r[k]["collision_free"] for r in rows)
-    heavier = [_mass_counts(m, n_starts, seed, progress) for m in masses]
+    heavier = [_mass_counts(scene, m, n_starts, seed, progress) for m in masses]
     timing = chomp_timing(ours, starts[0][1], timing_repeats)
     grads = _gradient_check(ours, paper, starts)
     fig = _sweep_figure(ours, starts[_figure_start(rows)], out / "fig9_weightings.png", field)
     stats = {
+        "scene": ours.scene.name,
+        "mass": ours.mass,
         "counts": counts,
         "heavier": heavier,
         "timing": timing,
@@ -265,9 +274,9 @@ def run_drill_bench(
     return stats
 
 
-def _mass_counts(mass: float, n_starts: int, seed: int, progress: bool) -> dict:
+def _mass_counts(scene, mass: float, n_starts: int, seed: int, progress: bool) -> dict:
     """The feasibility counts for a heavier drill (same starts, ours and beta_f = 0)."""
-    task = DrillTask(mass=mass)
+    task = DrillTask(scene, mass=mass)
     n = fixed_ours = fixed_d = broken_ours = broken_d = 0
     for _, q0 in task.start_poses(n_starts, seed):
         base = task.evaluate(task.posture(q0), q0)["feasible"]
@@ -459,13 +468,14 @@ def _report(out: Path, stats: dict, fig: Path, rows: list) -> None:
     lines = [
         "# Drill lift: torque-aware reconfiguration (paper Sec. VI-B)",
         "",
-        f"{n} random start poses of the 2 kg drill on the far part of the table (x > 0.1 m in the table "
-        "frame, heading within +-0.8 rad; each has a grasp IK), seeded. Every lift (101 waypoints, 100 "
-        "CHOMP iterations) is checked at every waypoint: the joint torques holding the drill and the "
-        "arm's own links (libbarrett's inertials) are mapped to motor torques through the WAM's cable "
-        "transmissions (shoulder and wrist differentials, libbarrett's j2mp) and compared with each "
-        "motor's continuous torque (Barrett's specification); a lift is feasible when every motor load "
-        f"is at most 1. Collisions are checked exactly (coal). The lift's goal holds the drill at load "
+        f"{n} random start poses of the {stats['mass']:g} kg drill ({stats['scene']}) on the far part "
+        "of the table (x > 0.1 m in the table frame, heading within +-0.8 rad; each has a grasp IK), "
+        "seeded. Every lift (101 waypoints, 100 CHOMP iterations) is checked at every waypoint: the "
+        "joint torques holding the drill and the arm's own links (libbarrett's inertials) are mapped "
+        "to motor torques through the WAM's cable transmissions (shoulder and wrist differentials, "
+        "libbarrett's j2mp) and compared with each motor's continuous torque (Barrett's "
+        "specification); a lift is feasible when every motor load is at most 1. Collisions are "
+        "checked exactly (coal). The lift's goal holds the drill at load "
         f"{stats['goal_load']:.2f}. Sources: data/robots/wam_drives.yaml and data/robots/README.md.",
         "",
         "Reconfiguration frees the start on the table plane with the start cost (16), "
