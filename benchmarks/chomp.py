@@ -2,7 +2,8 @@
 
 HERB's right WAM, 101 waypoints, the full sphere model (16 spheres), shipped scene book_03
 (table, one obstacle, bookshelf: 11 boxes). Both variants run a fixed number of iterations
-(tolerance 0), interleaved, so the ratio is measured under the same machine load.
+(tolerance 0), in interleaved pairs, so the ratio (the median of the per-pair ratios of the
+100-iteration times, with its quartiles) is measured under the same machine load.
 The paper: 30 ms and 38 ms per iteration (+27 %), 3.1 s and 3.9 s for 100 iterations.
 Targets: <= 0.5 ms, <= 0.65 ms, ratio <= 1.3, 100 iterations <= 65 ms.
 """
@@ -64,10 +65,12 @@ def main() -> None:
             dt = time.perf_counter() - t
             tot.append(dt)
             per.append(np.median(np.diff([0.0] + [e["time"] for e in r.log])))
+    ratios = np.array(tot_cons) / np.array(tot_plain)
     out = {
         "iter_ms_plain": round(float(np.median(per_plain)) * 1e3, 3),
         "iter_ms_constrained": round(float(np.median(per_cons)) * 1e3, 3),
-        "ratio": round(float(np.median(per_cons) / np.median(per_plain)), 3),
+        "ratio": round(float(np.median(ratios)), 3),
+        "ratio_quartiles": [round(float(x), 3) for x in np.percentile(ratios, [25, 75])],
         "hundred_iters_ms": round(float(np.median(tot_cons)) * 1e3, 1),
         "hundred_iters_ms_plain": round(float(np.median(tot_plain)) * 1e3, 1),
         "paper": {"iter_ms_plain": 30, "iter_ms_constrained": 38, "hundred_iters_s": [3.1, 3.9]},

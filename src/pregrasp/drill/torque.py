@@ -138,7 +138,7 @@ def torque_cost(load: GravityLoad, q: np.ndarray, W: np.ndarray | None = None, p
     With W = I and the payload alone, this is the paper's (17): F^T J J^T F, the sum of squared
     joint torques. ``W = motor_weights(chain)`` with the arm's weight included (``GravityLoad(...,
     robot=...)``) is our default for the drill: the sum of squared motor loads, which sees the wrist
-    (3-7 N m limits) as well as the shoulder (50-84 N m) and the differentials' shared motors."""
+    (1.4-6.9 N m limits) as well as the shoulder (50-84 N m) and the differentials' shared motors."""
     tau, dtau = load(q, pts=pts)
     if W is not None:
         tau, dtau = W @ tau, W @ dtau
