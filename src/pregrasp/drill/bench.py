@@ -42,11 +42,20 @@ from .torque import (
     torque_cost_fd,
 )
 
-# Fig. 9's sweep (our u_f), and the reconfigurations the benchmark compares: (beta_f, beta_d) of ours;
-# the same with beta_f = 0 (an ablation: the free start and u_d alone, no torque cost); the paper's
-# (17), whose u_f is in N^2 m^2 (order 10^3) rather than squared loads (order 1)
+# Fig. 9's sweep (beta_f, beta_d) with our u_f.
 WEIGHTINGS = ((1.0, 0.0), (1.0, 1.0), (1.0, 10.0), (1.0, 100.0))
-VARIANTS = {"ours": (1.0, 10.0), "distance_only": (0.0, 10.0), "paper": (1.0, 1000.0)}
+# The reconfigurations the benchmark compares, as (beta_f, beta_d, rho): ours; the same with
+# beta_f = 0 (an ablation: the free start and u_d alone, no torque cost); the paper's (17), whose
+# u_f is in N^2 m^2 (order 10^3) rather than squared loads (order 1); and ours and the ablation again
+# with the drill's turns priced in u_d (rho = 1 m per rad), so that the turn the smoothness otherwise
+# gets for nothing costs as much as a slide.
+VARIANTS = {
+    "ours": (1.0, 10.0, 0.0),
+    "distance_only": (0.0, 10.0, 0.0),
+    "paper": (1.0, 1000.0, 0.0),
+    "ours_turn": (1.0, 100.0, 1.0),
+    "distance_only_turn": (0.0, 100.0, 1.0),
+}
 
 
 class DrillTask:
@@ -215,7 +224,6 @@ def run_drill_bench(
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     ours, paper = DrillTask(scene), DrillTask(scene, paper_cost=True)
-    tasks = {"ours": ours, "distance_only": ours, "paper": paper}
     starts = ours.start_poses(n_starts, seed)
     rows = []
     with open(out / "results.jsonl", "w") as f:
@@ -225,9 +233,9 @@ def run_drill_bench(
                 "as_grasped": ours.evaluate(ours.lift(q0), q0),
                 "posture": ours.evaluate(ours.posture(q0), q0),
             }
-            for name, (bf, bd) in VARIANTS.items():
-                task = tasks[name]
-                row[name] = ours.evaluate(task.reconfigure(q0, bf, bd), q0)
+            for name, (bf, bd, rho) in VARIANTS.items():
+                task = paper if name == "paper" else ours
+                row[name] = ours.evaluate(task.reconfigure(q0, bf, bd, rho=rho), q0)
             rows.append(row)
             f.write(json.dumps(row) + "\n")
             f.flush()
@@ -275,34 +283,26 @@ def run_drill_bench(
 
 
 def _mass_counts(scene, mass: float, n_starts: int, seed: int, progress: bool) -> dict:
-    """The feasibility counts for a heavier drill (same starts, ours and beta_f = 0)."""
+    """The feasibility counts for a heavier drill: the same start poses, every variant but the
+    paper's, against the posture baseline."""
     task = DrillTask(scene, mass=mass)
-    n = fixed_ours = fixed_d = broken_ours = broken_d = 0
+    names = [k for k in VARIANTS if k != "paper"]
+    out = {"mass": mass, "goal_load": task.worst_load(task.goal_q)[1], "infeasible_without": 0}
+    out |= {f"fixed_{k}": 0 for k in names} | {f"broken_{k}": 0 for k in names}
     for _, q0 in task.start_poses(n_starts, seed):
         base = task.evaluate(task.posture(q0), q0)["feasible"]
-        ok = {
-            k: task.evaluate(task.reconfigure(q0, *VARIANTS[k]), q0)["feasible"]
-            for k in ("ours", "distance_only")
-        }
-        n += not base
-        fixed_ours += (not base) and ok["ours"]
-        fixed_d += (not base) and ok["distance_only"]
-        broken_ours += base and not ok["ours"]
-        broken_d += base and not ok["distance_only"]
+        out["infeasible_without"] += not base
+        for k in names:
+            bf, bd, rho = VARIANTS[k]
+            ok = task.evaluate(task.reconfigure(q0, bf, bd, rho=rho), q0)["feasible"]
+            out[f"fixed_{k}"] += (not base) and ok
+            out[f"broken_{k}"] += base and not ok
     if progress:
         print(
-            f"{mass:g} kg: {n} over a limit without reconfiguration; "
-            f"fixed {fixed_ours} (ours), {fixed_d} (beta_f = 0)"
+            f"{mass:g} kg: {out['infeasible_without']} over a limit without reconfiguration; fixed "
+            + ", ".join(f"{out[f'fixed_{k}']} ({k})" for k in names)
         )
-    return {
-        "mass": mass,
-        "goal_load": task.worst_load(task.goal_q)[1],
-        "infeasible_without": n,
-        "fixed_ours": fixed_ours,
-        "fixed_distance_only": fixed_d,
-        "broken_ours": broken_ours,
-        "broken_distance_only": broken_d,
-    }
+    return out
 
 
 def _figure_start(rows) -> int:
@@ -310,20 +310,22 @@ def _figure_start(rows) -> int:
     return next((i for i, r in enumerate(rows) if not r["posture"]["feasible"]), 0)
 
 
-def _gradient_check(ours: DrillTask, paper: DrillTask, starts) -> dict:
+def _gradient_check(ours: DrillTask, paper: DrillTask, starts, repeats: int = 20) -> dict:
     """Exact (kinematic Hessian) against finite-difference gradients of u_f at the start grasps:
-    the largest relative difference, and the time of each (median over the starts)."""
+    the largest relative difference, and the time of each (median over the starts of the mean of
+    ``repeats`` calls)."""
     out = {}
     for name, task in (("ours", ours), ("paper", paper)):
         err, t_exact, t_fd = [], [], []
         for _, q in starts:
-            t = time.perf_counter()
             g = torque_cost(task.load, q, task.W)[1]
-            t_exact.append(time.perf_counter() - t)
-            t = time.perf_counter()
             g_fd = torque_cost_fd(task.load, q, task.W)
-            t_fd.append(time.perf_counter() - t)
             err.append(float(np.abs(g - g_fd).max() / max(np.abs(g).max(), 1e-12)))
+            for fn, acc in ((torque_cost, t_exact), (torque_cost_fd, t_fd)):
+                t = time.perf_counter()
+                for _ in range(repeats):
+                    fn(task.load, q, task.W)
+                acc.append((time.perf_counter() - t) / repeats)
         out[name] = {
             "max_rel_diff": max(err),
             "exact_us": 1e6 * float(np.median(t_exact)),
@@ -463,6 +465,8 @@ def _report(out: Path, stats: dict, fig: Path, rows: list) -> None:
         "ours": "ours",
         "distance_only": "beta_f = 0 (u_d only)",
         "paper": "the paper's (17)",
+        "ours_turn": "ours, turns priced",
+        "distance_only_turn": "beta_f = 0, turns priced",
     }
     cols = list(VARIANTS)
     lines = [
@@ -483,7 +487,10 @@ def _report(out: Path, stats: dict, fig: Path, rows: list) -> None:
         f"(beta_f = {w['ours'][0]:g}, beta_d = {w['ours'][1]:g}); the same with **beta_f = 0** (an "
         "ablation: what the free start and the trajectory's smoothness do without any torque cost); "
         "**the paper's** (17), u_f = ||J^T F||^2, the drill's weight alone in raw joint torques "
-        f"(beta_f = {w['paper'][0]:g}, beta_d = {w['paper'][1]:g}).",
+        f"(beta_f = {w['paper'][0]:g}, beta_d = {w['paper'][1]:g}). The paper's u_d prices translation "
+        "only, so the drill turns for free; the last two columns price a turn as well, u_d = "
+        f"sqrt(|dp|^2 + (rho dtheta)^2) with rho = {w['ours_turn'][2]:g} m per rad (beta_f = "
+        f"{w['ours_turn'][0]:g} or 0, beta_d = {w['ours_turn'][1]:g}).",
         "",
         "Without reconfiguration the drill stays where it lies and the lift starts from its grasp: "
         "from the least-loaded of 8 IK solutions (**as grasped**), or, our baseline, from the grasp "
@@ -508,29 +515,37 @@ def _report(out: Path, stats: dict, fig: Path, rows: list) -> None:
         "| median turn (deg) | "
         + " | ".join(f"{np.degrees(stats['median_turned_rad'][k]):.0f}" for k in cols)
         + " |",
-        "| median worst motor load of the lift | "
+        f"| median worst motor load of the lift (posture: {stats['median_load']['posture']:.2f}) | "
         + " | ".join(f"{stats['median_load'][k]:.2f}" for k in cols)
-        + f" (posture: {stats['median_load']['posture']:.2f}) |",
+        + " |",
         "",
         "What this shows. Reconfiguration is what makes the overloaded lifts feasible, but on this "
-        "scene not because of the torque term: with beta_f = 0 the freed start fixes the same lifts "
-        "(for the heavier drills below as well), "
-        "because the trajectory's smoothness already turns the drill (u_d, as in the paper, prices "
-        "translation only) and moves the arm toward the lightly loaded goal posture. The torque term "
-        "changes where the drill goes (Fig. 9). The paper's u_f (17) makes lifts worse: it sees raw "
+        "scene mostly not because of the torque term: with beta_f = 0 the freed start fixes the same "
+        "lifts (for the heavier drills below as well), because the trajectory's smoothness already "
+        "turns the drill (u_d, as in the paper, prices translation only) and moves the arm toward the "
+        "lightly loaded goal posture. Where turns are priced too (the last two columns), the torque "
+        "term matters, and more so for heavier drills: it rescues "
+        + ", ".join(
+            f"{h['fixed_ours_turn']} against {h['fixed_distance_only_turn']} of {h['infeasible_without']} "
+            f"({h['mass']:g} kg)"
+            for h in [{"mass": stats["mass"], **c}, *stats["heavier"]]
+        )
+        + " without it. The torque "
+        "term also changes where the drill goes (Fig. 9). The paper's u_f (17) makes lifts worse: it "
+        "sees raw "
         "joint torques, dominated by the shoulder, so it pulls the drill close and turns the wrist "
         "under the load, and the wrist motors (0.356 N m through a 9.7:1 differential) saturate first. "
         "Weighting each motor by its own limit fixes that. Per-start rows: results.jsonl.",
         "",
-        "The same counts for heavier drills (the same seeded start poses; the goal's load in brackets):",
+        "The same counts for heavier drills (the same seeded start poses; the goal's load in brackets): "
+        "feasible after reconfiguration, of those over a limit without (made infeasible in brackets):",
         "",
-        "| drill | over a limit without | feasible after: ours | beta_f = 0 "
-        "| made infeasible: ours | beta_f = 0 |",
-        "|---|---|---|---|---|---|",
+        "| drill | over a limit without | " + " | ".join(names[k] for k in cols if k != "paper") + " |",
+        "|---|---|" + "---|" * (len(cols) - 1),
         *(
-            f"| {h['mass']:g} kg ({h['goal_load']:.2f}) | {h['infeasible_without']} of {n} "
-            f"| {h['fixed_ours']} | {h['fixed_distance_only']} | {h['broken_ours']} "
-            f"| {h['broken_distance_only']} |"
+            f"| {h['mass']:g} kg ({h['goal_load']:.2f}) | {h['infeasible_without']} of {n} | "
+            + " | ".join(f"{h[f'fixed_{k}']} ({h[f'broken_{k}']})" for k in cols if k != "paper")
+            + " |"
             for h in stats["heavier"]
         ),
         "",
