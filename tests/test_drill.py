@@ -334,3 +334,30 @@ def test_cli_unreachable_drill_goal_is_reported(tmp_path, capsys):
     assert main(["bench", "drill", "--out", str(tmp_path / "out"), "--scene", str(path)]) == 2
     err = capsys.readouterr().err
     assert "far_goal.yaml" in err and "task.pose" in err and "Traceback" not in err
+
+
+def test_turn_priced_distance_matches_its_reference_and_finite_differences(drill, rng):
+    """u_d = sqrt(|dp|^2 + (rho dtheta)^2): the fused kernel against distance_cost with the heading
+    term, and its gradient against finite differences; with no turn and no slide it is zero."""
+    from pregrasp.chomp.start_costs import planar_object_pose
+    from pregrasp.drill.torque import heading_error
+
+    s, c, T = drill
+    load = GravityLoad(c, s.obj.mass, T)
+    T_tw = inverse(s.table.T_world_table)
+    Tg = s.obj.T_tool_object
+    for _ in range(5):
+        q0 = rng.uniform(c.lower, c.upper)
+        p0 = point_jacobian_hessian(c, q0, T)[0]
+        th0 = planar_object_pose(c, q0, Tg, s.table.T_world_table)[2]
+        fn = drill_start_cost(c, load, p0, 0.0, 1.0, T_tw, np.array([50.0, 50.0]), turn=(0.7, Tg, th0))
+        assert fn(q0)[0] == pytest.approx(0.0, abs=1e-9)
+        q = q0 + rng.normal(scale=0.2, size=7)
+        dth, gth = heading_error(c, c.link_poses(q), Tg, T_tw, th0)
+        ref = distance_cost(c, q, p0, T, turn=(0.7, dth, gth))
+        v, g, H = fn(q)
+        np.testing.assert_allclose((v, g, H)[0], ref[0], rtol=1e-12)
+        np.testing.assert_allclose(g, ref[1], rtol=1e-9, atol=1e-12)
+        h = 1e-6
+        fd = np.array([(fn(q + h * e)[0] - fn(q - h * e)[0]) / (2 * h) for e in np.eye(7)])
+        np.testing.assert_allclose(g, fd, rtol=1e-5, atol=1e-7)

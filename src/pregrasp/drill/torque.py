@@ -231,6 +231,8 @@ def drill_start_cost(
     translational Jacobian (translation only: not with ``turn``)."""
     if distance_direction not in ("gradient", "pinv"):
         raise ValueError(f"distance_direction is {distance_direction!r}; expected 'gradient' or 'pinv'")
+    if turn is not None and T_table_world is None:
+        raise ValueError("turn needs the table: pass T_table_world (and half_extent)")
     if distance_direction == "pinv" and turn is not None:
         raise ValueError("distance_direction='pinv' is the paper's translational u_d: pass turn=None")
     D = chain.dof
