@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import json
 import os
-import time
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
@@ -26,6 +25,7 @@ from pregrasp.chomp import (  # noqa: E402
     TransportProblem,
     straight_line,
 )
+from pregrasp.experiments.timing import paired_timing  # noqa: E402
 from pregrasp.geometry import inverse  # noqa: E402
 from pregrasp.robot.ik import solve_ik  # noqa: E402
 from pregrasp.scene import load_scene  # noqa: E402
@@ -56,23 +56,14 @@ def main() -> None:
         ),
         options=opts,
     )
-    plain.optimize(xi0), cons.optimize(xi0)  # compile and warm up
-    per_plain, per_cons, tot_plain, tot_cons = [], [], [], []
-    for _ in range(21):
-        for opt, per, tot in ((plain, per_plain, tot_plain), (cons, per_cons, tot_cons)):
-            t = time.perf_counter()
-            r = opt.optimize(xi0)
-            dt = time.perf_counter() - t
-            tot.append(dt)
-            per.append(np.median(np.diff([0.0] + [e["time"] for e in r.log])))
-    ratios = np.array(tot_cons) / np.array(tot_plain)
+    t = paired_timing(plain, cons, xi0, repeats=21)
     out = {
-        "iter_ms_plain": round(float(np.median(per_plain)) * 1e3, 3),
-        "iter_ms_constrained": round(float(np.median(per_cons)) * 1e3, 3),
-        "ratio": round(float(np.median(ratios)), 3),
-        "ratio_quartiles": [round(float(x), 3) for x in np.percentile(ratios, [25, 75])],
-        "hundred_iters_ms": round(float(np.median(tot_cons)) * 1e3, 1),
-        "hundred_iters_ms_plain": round(float(np.median(tot_plain)) * 1e3, 1),
+        "iter_ms_plain": round(t["iter_ms_plain"], 3),
+        "iter_ms_constrained": round(t["iter_ms_constrained"], 3),
+        "ratio": round(t["ratio"], 3),
+        "ratio_quartiles": [round(x, 3) for x in t["ratio_quartiles"]],
+        "hundred_iters_ms": round(t["hundred_ms_constrained"], 1),
+        "hundred_iters_ms_plain": round(t["hundred_ms_plain"], 1),
         "paper": {"iter_ms_plain": 30, "iter_ms_constrained": 38, "hundred_iters_s": [3.1, 3.9]},
         "targets": {"iter_ms_plain": 0.5, "iter_ms_constrained": 0.65, "ratio": 1.3, "hundred_iters_ms": 65},
     }

@@ -16,11 +16,9 @@ from pregrasp.drill.torque import (
     GravityLoad,
     distance_cost,
     drill_start_cost,
-    holding_torques,
     motor_weights,
     point_jacobian_hessian,
     table_extent_cost,
-    torque_check,
     torque_cost,
     torque_cost_fd,
 )
@@ -101,7 +99,7 @@ def test_holding_torques_are_the_gradient_of_potential_energy(drill, rng):
 
     h = 1e-6
     dV = np.array([(V(q + h * e) - V(q - h * e)) / (2 * h) for e in np.eye(c.dof)])
-    np.testing.assert_allclose(holding_torques(c, q, m, T), dV, atol=1e-6)
+    np.testing.assert_allclose(GravityLoad(c, m, T)(q)[0], dV, atol=1e-6)
 
 
 def test_distance_cost_gradient(drill, rng):
@@ -121,9 +119,9 @@ def test_torque_check_flags_an_outstretched_lift(drill):
     s, c, T = drill
     q_out = c.home.copy()
     q_out[1], q_out[3] = -1.2, 0.0  # the arm stretched out sideways
-    ok, load, _, _ = torque_check(c, q_out, 20.0, T, s.robot)
+    ok, load, _, _ = GravityLoad(c, 20.0, T, s.robot).check(q_out)
     assert not ok and load > 1
-    ok, load, _, _ = torque_check(c, c.home, 0.1, T, s.robot)
+    ok, load, _, _ = GravityLoad(c, 0.1, T, s.robot).check(c.home)
     assert ok and load < 1
 
 
@@ -268,23 +266,15 @@ def test_table_extent_cost_gradient_and_zero_inside(drill, rng):
 def test_arm_gravity_torques_match_pinocchio(drill, rng):
     import pinocchio as pin
 
-    from pregrasp.drill.torque import gravity_torques
+    from pin_oracle import PinArm
 
     s, c, T = drill
     robot = s.robot
-    model = pin.buildModelFromUrdf(str(robot.urdf_path))
-    data = model.createData()
-    cols = [model.joints[model.getJointId(j)].idx_v for j in c.joint_names]
-    home = robot.home_positions()
+    arm = PinArm(robot, c)
     for _ in range(10):
         q = rng.uniform(c.lower, c.upper)
-        qf = pin.neutral(model)
-        for jn, v in home.items():
-            qf[model.joints[model.getJointId(jn)].idx_q] = v
-        for jn, v in zip(c.joint_names, q, strict=True):
-            qf[model.joints[model.getJointId(jn)].idx_q] = v
-        ref = pin.computeGeneralizedGravity(model, data, qf)[cols]
-        np.testing.assert_allclose(gravity_torques(robot, c, q), ref, atol=1e-8)
+        ref = pin.computeGeneralizedGravity(arm.model, arm.data, arm.q(q))[arm.cols]
+        np.testing.assert_allclose(GravityLoad(c, 0.0, np.eye(4), robot)(q)[0], ref, atol=1e-8)
 
 
 def test_paper_distance_direction_moves_the_drill_straight_away_from_its_start(drill, rng):

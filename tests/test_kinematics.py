@@ -4,34 +4,24 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from pin_oracle import PinArm
 from pregrasp import load_robot
 from pregrasp.geometry import make_transform
 
 CASES = [("wam7", "right_arm"), ("herb", "right_arm"), ("herb", "left_arm"), ("arms", "right_arm")]
 
 
-def _pin_q(model, robot, chain, q):
-    """Full pinocchio configuration: the group's joints from q, every other joint at home."""
-    home = robot.home_positions()
-    qf = pin.neutral(model)
-    for jname, v in home.items():
-        qf[model.joints[model.getJointId(jname)].idx_q] = v
-    for jname, v in zip(chain.joint_names, q, strict=True):
-        qf[model.joints[model.getJointId(jname)].idx_q] = v
-    return qf
-
-
 @pytest.mark.parametrize("robot_name,group", CASES)
 def test_link_and_tool_poses_match_pinocchio(robot_name, group, rng):
     robot = load_robot(robot_name)
     chain = robot.chain(group)
-    model = pin.buildModelFromUrdf(str(robot.urdf_path))
-    data = model.createData()
+    arm = PinArm(robot, chain)
+    model, data = arm.model, arm.data
     qs = rng.uniform(chain.lower, chain.upper, size=(120, chain.dof))
     ours = chain.link_poses(qs)
     worst = 0.0
     for n, q in enumerate(qs):
-        pin.framesForwardKinematics(model, data, _pin_q(model, robot, chain, q))
+        pin.framesForwardKinematics(model, data, arm.q(q))
         for f, name in enumerate(chain.frame_names):
             ref = data.oMf[model.getFrameId(name, pin.FrameType.BODY)].homogeneous
             worst = max(worst, np.abs(ours[n, f] - ref).max())
@@ -42,15 +32,14 @@ def test_link_and_tool_poses_match_pinocchio(robot_name, group, rng):
 def test_tool_jacobian_matches_pinocchio(robot_name, group, rng):
     robot = load_robot(robot_name)
     chain = robot.chain(group)
-    model = pin.buildModelFromUrdf(str(robot.urdf_path))
-    data = model.createData()
+    arm = PinArm(robot, chain)
     qs = rng.uniform(chain.lower, chain.upper, size=(100, chain.dof))
     J = chain.tool_jacobian(qs)
-    cols = [model.joints[model.getJointId(j)].idx_v for j in chain.joint_names]
-    fid = model.getFrameId(robot.groups[group].tool_frame, pin.FrameType.BODY)
+    fid = arm.model.getFrameId(robot.groups[group].tool_frame, pin.FrameType.BODY)
     for n, q in enumerate(qs):
-        qf = _pin_q(model, robot, chain, q)
-        Jp = pin.computeFrameJacobian(model, data, qf, fid, pin.LOCAL_WORLD_ALIGNED)[:, cols]
+        Jp = pin.computeFrameJacobian(arm.model, arm.data, arm.q(q), fid, pin.LOCAL_WORLD_ALIGNED)[
+            :, arm.cols
+        ]
         np.testing.assert_allclose(J[n], Jp, atol=1e-9)
 
 

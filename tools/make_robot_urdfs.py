@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from pregrasp.geometry import make_transform
+
 OUT = Path(__file__).resolve().parents[1] / "src" / "pregrasp" / "data" / "robots"
 PI = math.pi
 
@@ -137,26 +139,16 @@ def joint_effort_limits() -> list[float]:
     return [float(min(limit[k] / abs(A[k, i]) for k in range(7) if abs(A[k, i]) > 1e-12)) for i in range(7)]
 
 
-def _rot(axis: int, a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    i, j = [(1, 2), (2, 0), (0, 1)][axis]
-    R = np.eye(4)
-    R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
-    return R
-
-
 def _urdf_joint(xyz, rpy, q: float) -> np.ndarray:
-    T = _rot(2, rpy[2]) @ _rot(1, rpy[1]) @ _rot(0, rpy[0])
-    T[:3, 3] = xyz
-    return T @ _rot(2, q)
+    """A revolute joint about its z axis, as the package's kinematics reads it: origin, then q."""
+    return make_transform(xyz, rpy) @ make_transform(rpy=(0.0, 0.0, q))
 
 
 def _dh(q: float, alpha_pi: float, a: float, d: float) -> np.ndarray:
-    T = _rot(2, q)
-    T[:3, 3] = (0, 0, d)
-    X = _rot(0, alpha_pi * PI)
-    X[:3, 3] = (a, 0, 0)
-    return T @ X
+    """Standard Denavit-Hartenberg link transform Rz(q) Tz(d) Tx(a) Rx(alpha)."""
+    return make_transform((0.0, 0.0, d), (0.0, 0.0, q)) @ make_transform(
+        (a, 0.0, 0.0), (alpha_pi * PI, 0.0, 0.0)
+    )
 
 
 def wam_link_inertials() -> list[tuple[float, np.ndarray, np.ndarray]]:
@@ -171,7 +163,7 @@ def wam_link_inertials() -> list[tuple[float, np.ndarray, np.ndarray]]:
         for i, (_, xyz, rpy, *_) in enumerate(WAM_JOINTS):
             T_u = T_u @ _urdf_joint(xyz, rpy, q[i])
             if T_d is None:
-                T_d = T_u @ _rot(2, -q[0])
+                T_d = T_u @ make_transform(rpy=(0.0, 0.0, -q[0]))
             T_d = T_d @ _dh(q[i], *WAM_DH[i])
             X.append(np.linalg.inv(T_d) @ T_u)
         Xs.append(X)

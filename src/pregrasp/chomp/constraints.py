@@ -14,7 +14,7 @@ from functools import cached_property
 import numpy as np
 from numba import njit
 
-from ..geometry import inverse
+from ..geometry import inverse, wrap_angle
 from ..robot import kinematics as K
 from ..robot.model import ArmChain
 
@@ -62,6 +62,13 @@ class WaypointState:
             )
         return self._cache[key]
 
+    def held_planar(self, T_tool_object: np.ndarray, T_table_world: np.ndarray):
+        """The held object's planar pose (x, y, theta) of (12) and its Jacobian (3, D)."""
+        key = ("planar", id(T_tool_object), id(T_table_world))
+        if key not in self._cache:
+            self._cache[key] = planar_pose_and_jacobian(*self.held_object(T_tool_object, T_table_world))
+        return self._cache[key]
+
 
 @njit(cache=True)
 def table_plane_kernel(T, J, height, h, C):
@@ -100,6 +107,14 @@ def planar_jacobian_kernel(T, J, Jp):
         Jp[0, d] = J[0, d]
         Jp[1, d] = J[1, d]
         Jp[2, d] = (ax * day - ay * dax) * inv
+
+
+def planar_pose_and_jacobian(T: np.ndarray, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(x, y, theta) of (12) and its Jacobian (3, D), from the object's table-frame pose T and its
+    Jacobian J (6, D) (:func:`held_object_pose_and_jacobian`)."""
+    Jp = np.empty((3, J.shape[1]))
+    planar_jacobian_kernel(T, J, Jp)
+    return project_to_table(T), Jp
 
 
 @dataclass(frozen=True)
@@ -145,7 +160,6 @@ class TablePoseConstraint(TablePlaneConstraint):
         D = J.shape[1]
         h, C = np.empty(6), np.empty((6, D))
         table_plane_kernel(T, J, self.height, h[:3], C[:3])
-        planar_jacobian_kernel(T, J, C[3:])
-        x, y, th = project_to_table(T)
-        h[3:] = x - self.planar[0], y - self.planar[1], (th - self.planar[2] + np.pi) % (2 * np.pi) - np.pi
+        (x, y, th), C[3:] = state.held_planar(self.T_tool_object, self.T_table_world)
+        h[3:] = x - self.planar[0], y - self.planar[1], wrap_angle(th - self.planar[2])
         return h, C

@@ -16,7 +16,7 @@ from functools import cached_property
 import numpy as np
 
 from ..geometry import inverse
-from .constraints import held_object_pose_and_jacobian, planar_jacobian_kernel, project_to_table
+from .constraints import held_object_pose_and_jacobian, project_to_table
 
 # field(x, y, theta) -> (value, (d/dx, d/dy, d/dtheta)) or (value, gradient, 3 x 3 Hessian),
 # all in the table frame
@@ -48,11 +48,8 @@ class PlanarFieldStartCost:
         return planar_object_pose(chain, q, self.T_tool_object, self.T_world_table)
 
     def value_and_gradient(self, state):
-        T, J = state.held_object(self.T_tool_object, self.T_table_world)
-        x, y, th = project_to_table(T)
+        (x, y, th), Jp = state.held_planar(self.T_tool_object, self.T_table_world)
         out = self.field(x, y, th)
-        Jp = np.empty((3, J.shape[1]))
-        planar_jacobian_kernel(T, J, Jp)
         grad = Jp.T @ np.asarray(out[1], np.float64)
         hess = Jp.T @ np.asarray(out[2]) @ Jp if len(out) > 2 and out[2] is not None else None
         return float(out[0]), grad, hess

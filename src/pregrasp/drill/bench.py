@@ -26,10 +26,11 @@ from ..chomp import (
     TransportProblem,
     straight_line,
 )
+from ..chomp.start_costs import planar_object_pose
 from ..errors import PregraspInputError
-from ..geometry import inverse, make_transform
+from ..experiments.timing import paired_timing
+from ..geometry import inverse, make_transform, wrap_angle
 from ..io import write_text_atomic
-from ..planners.book import object_pose_of
 from ..planners.validate import TransportChecker
 from ..robot.ik import solve_ik
 from ..scene.scene import load_scene
@@ -37,7 +38,6 @@ from .torque import (
     GravityLoad,
     drill_start_cost,
     motor_weights,
-    torque_check,
     torque_cost,
     torque_cost_fd,
 )
@@ -75,7 +75,9 @@ class DrillTask:
         # weight and weighs each motor by its continuous limit (torque.py)
         self.paper_cost = paper_cost
         self.rho = rho
-        self.load = GravityLoad(self.chain, self.mass, self.T_tool_com, None if paper_cost else s.robot)
+        # the full model (drill + arm links) is what every lift is checked against
+        self.full = GravityLoad(self.chain, self.mass, self.T_tool_com, s.robot)
+        self.load = GravityLoad(self.chain, self.mass, self.T_tool_com) if paper_cost else self.full
         self.W = None if paper_cost else motor_weights(self.chain)
         self.constraint = TablePlaneConstraint(s.table.T_world_table, self.T_g)
         self.goal_q = self._goal()
@@ -95,19 +97,19 @@ class DrillTask:
             )
         return r
 
-    def least_loaded_ik(self, T_world_tool, seed: int, tries: int = 8):
-        """Of ``tries`` IK solutions for a tool pose (the arm is redundant: the elbow and wrist can
-        take many postures for one grasp), the one whose motors are least loaded holding the drill;
-        None when IK fails every time."""
-        rng = np.random.default_rng(seed)
-        best = None
-        for _ in range(tries):
-            r = solve_ik(self.chain, T_world_tool, restarts=4, rng=int(rng.integers(1 << 30)))
-            if r.success:
-                load = self.worst_load(r.q)[1]
-                if best is None or load < best[0]:
-                    best = (load, r.q)
-        return None if best is None else best[1]
+    def least_loaded_ik(self, T_world_tool, seed: int, candidates: int = 8):
+        """Of ``candidates`` IK solutions for a tool pose (the arm is redundant: the elbow and wrist
+        can take many postures for one grasp), the one whose motors are least loaded holding the
+        drill; None when IK fails."""
+        r = solve_ik(
+            self.chain,
+            T_world_tool,
+            restarts=5 * candidates,
+            rng=seed,
+            candidates=candidates,
+            prefer=lambda q: -self.worst_load(q)[1],
+        )
+        return r.q if r.success else None
 
     def com_position(self, q) -> np.ndarray:
         return (self.chain.tool_pose(q)[0] @ self.T_tool_com)[:3, 3]
@@ -127,14 +129,14 @@ class DrillTask:
             "collision": report.reason,
             "end_pose": p1.tolist(),
             "moved_m": float(np.linalg.norm(self.com_position(result.xi[0]) - self.com_position(q0))),
-            "turned_rad": float(abs((p1[2] - p0[2] + np.pi) % (2 * np.pi) - np.pi)),
+            "turned_rad": float(abs(wrap_angle(p1[2] - p0[2]))),
             "constraint_violation": result.costs.get("constraint_violation", 0.0),
             "time_s": result.elapsed,
         }
 
     def worst_load(self, xi):
-        """torque_check with the full model (payload + arm weight, motor limits)."""
-        return torque_check(self.chain, xi, self.mass, self.T_tool_com, self.scene.robot)
+        """(ok, worst motor load, waypoint, motor) of a configuration or trajectory, full model."""
+        return self.full.check(xi)
 
     def grasp(self, planar, seed=0):
         """The least-loaded grasp of the drill lying at ``planar`` (table frame), or None."""
@@ -159,7 +161,8 @@ class DrillTask:
         return TransportProblem(self.chain, self.world, self.goal_q, free, cons, start_cost)
 
     def planar_of(self, q):
-        return object_pose_of(self, q)
+        """The drill's planar pose (x, y, theta) on the table when held at q (12)."""
+        return planar_object_pose(self.chain, q, self.T_g, self.scene.table.T_world_table)
 
     def start_cost(self, q0, beta_f, beta_d, rho: float | None = None) -> JointStartCost:
         """(16) for the drill grasped at q0 where it lies, as CHOMP's start cost; u_d prices a turn
@@ -214,12 +217,12 @@ def run_drill_bench(
     scene: str = "drill_01",
 ) -> dict:
     """For each random start, two lifts without reconfiguration (from the least-loaded grasp IK,
-    and from the grasp posture optimized in the arm's null space: the baseline) and the lifts after
-    reconfiguration (VARIANTS); every lift checked for motor loads along its whole length and for
-    collisions (coal). Writes results.jsonl (a row per start, as they finish), fig9_weightings.png,
-    stats.json and report.md into ``out``. ``field`` is Fig. 9's torque-field grid (x cells, y
-    cells, headings); ``masses``: heavier drills for which the feasibility counts are repeated
-    (ours against beta_f = 0)."""
+    and from the grasp posture optimized in the arm's null space; the baseline is the better of the
+    two) and the lifts after reconfiguration (VARIANTS); every lift checked for motor loads along
+    its whole length and for collisions (coal). Writes results.jsonl (a row per start, as they
+    finish), fig9_weightings.png, stats.json and report.md into ``out``. ``field`` is Fig. 9's
+    torque-field grid (x cells, y cells, headings); ``masses``: heavier drills for which the
+    feasibility counts are repeated."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
@@ -228,14 +231,7 @@ def run_drill_bench(
     rows = []
     with open(out / "results.jsonl", "w") as f:
         for i, (p, q0) in enumerate(starts):
-            row = {
-                "start": p.tolist(),
-                "as_grasped": ours.evaluate(ours.lift(q0), q0),
-                "posture": ours.evaluate(ours.posture(q0), q0),
-            }
-            for name, (bf, bd, rho) in VARIANTS.items():
-                task = paper if name == "paper" else ours
-                row[name] = ours.evaluate(task.reconfigure(q0, bf, bd, rho=rho), q0)
+            row = {"start": p.tolist(), **_lifts(ours, paper, q0, VARIANTS)}
             rows.append(row)
             f.write(json.dumps(row) + "\n")
             f.flush()
@@ -248,16 +244,8 @@ def run_drill_bench(
                         for k in ("as_grasped", "posture", *VARIANTS)
                     )
                 )
-    counts = {
-        "starts": len(rows),
-        "infeasible_as_grasped": sum(not r["as_grasped"]["feasible"] for r in rows),
-        "infeasible_without": sum(not r["posture"]["feasible"] for r in rows),
-    }
-    for k in VARIANTS:
-        counts[f"fixed_{k}"] = sum((not r["posture"]["feasible"]) and r[k]["feasible"] for r in rows)
-        counts[f"broken_{k}"] = sum(r["posture"]["feasible"] and not r[k]["feasible"] for r in rows)
-        counts[f"collision_free_{k}"] = sum(r[k]["collision_free"] for r in rows)
-    for k in ("as_grasped", "posture"):
+    counts = {"starts": len(rows), **_counts(rows, VARIANTS)}
+    for k in ("as_grasped", "posture", "without", *VARIANTS):
         counts[f"collision_free_{k}"] = sum(r[k]["collision_free"] for r in rows)
     heavier = [_mass_counts(scene, m, n_starts, seed, progress) for m in masses]
     timing = chomp_timing(ours, starts[0][1], timing_repeats)
@@ -274,7 +262,7 @@ def run_drill_bench(
         "goal_load": ours.worst_load(ours.goal_q)[1],
         "median_moved_m": {k: float(np.median([r[k]["moved_m"] for r in rows])) for k in VARIANTS},
         "median_turned_rad": {k: float(np.median([r[k]["turned_rad"] for r in rows])) for k in VARIANTS},
-        "median_load": {k: float(np.median([r[k]["load"] for r in rows])) for k in ("posture", *VARIANTS)},
+        "median_load": {k: float(np.median([r[k]["load"] for r in rows])) for k in ("without", *VARIANTS)},
         "wall_s": time.perf_counter() - t0,
     }
     write_text_atomic(out / "stats.json", json.dumps(stats, indent=2) + "\n")
@@ -282,32 +270,48 @@ def run_drill_bench(
     return stats
 
 
+def _lifts(ours: DrillTask, paper: DrillTask | None, q0, variants) -> dict:
+    """The evaluated lifts from one start. Without reconfiguration: from the grasp as found
+    (``as_grasped``), from the grasp posture optimized in the arm's null space (``posture``), and the
+    better (lower worst load) of the two, the baseline (``without``). Then each reconfiguration
+    variant (the paper's with ``paper``'s u_f)."""
+    out = {"as_grasped": ours.evaluate(ours.lift(q0), q0), "posture": ours.evaluate(ours.posture(q0), q0)}
+    out["without"] = min(out["as_grasped"], out["posture"], key=lambda e: e["load"])
+    for name, (bf, bd, rho) in variants.items():
+        task = paper if name == "paper" else ours
+        out[name] = ours.evaluate(task.reconfigure(q0, bf, bd, rho=rho), q0)
+    return out
+
+
+def _counts(rows, variants) -> dict:
+    """Starts over a limit without reconfiguration (each way, and the baseline: both ways), and per
+    variant those it makes feasible (fixed) and the feasible ones it makes infeasible (broken)."""
+    out = {f"infeasible_{k}": sum(not r[k]["feasible"] for r in rows) for k in ("as_grasped", "posture")}
+    out["infeasible_without"] = sum(not r["without"]["feasible"] for r in rows)
+    for k in variants:
+        out[f"fixed_{k}"] = sum((not r["without"]["feasible"]) and r[k]["feasible"] for r in rows)
+        out[f"broken_{k}"] = sum(r["without"]["feasible"] and not r[k]["feasible"] for r in rows)
+    return out
+
+
 def _mass_counts(scene, mass: float, n_starts: int, seed: int, progress: bool) -> dict:
     """The feasibility counts for a heavier drill: the same start poses, every variant but the
-    paper's, against the posture baseline."""
+    paper's."""
     task = DrillTask(scene, mass=mass)
-    names = [k for k in VARIANTS if k != "paper"]
-    out = {"mass": mass, "goal_load": task.worst_load(task.goal_q)[1], "infeasible_without": 0}
-    out |= {f"fixed_{k}": 0 for k in names} | {f"broken_{k}": 0 for k in names}
-    for _, q0 in task.start_poses(n_starts, seed):
-        base = task.evaluate(task.posture(q0), q0)["feasible"]
-        out["infeasible_without"] += not base
-        for k in names:
-            bf, bd, rho = VARIANTS[k]
-            ok = task.evaluate(task.reconfigure(q0, bf, bd, rho=rho), q0)["feasible"]
-            out[f"fixed_{k}"] += (not base) and ok
-            out[f"broken_{k}"] += base and not ok
+    variants = {k: v for k, v in VARIANTS.items() if k != "paper"}
+    rows = [_lifts(task, None, q0, variants) for _, q0 in task.start_poses(n_starts, seed)]
+    out = {"mass": mass, "goal_load": task.worst_load(task.goal_q)[1], **_counts(rows, variants)}
     if progress:
         print(
             f"{mass:g} kg: {out['infeasible_without']} over a limit without reconfiguration; fixed "
-            + ", ".join(f"{out[f'fixed_{k}']} ({k})" for k in names)
+            + ", ".join(f"{out[f'fixed_{k}']} ({k})" for k in variants)
         )
     return out
 
 
 def _figure_start(rows) -> int:
     """The start drawn in Fig. 9: the first one that needs reconfiguration (else the first)."""
-    return next((i for i, r in enumerate(rows) if not r["posture"]["feasible"]), 0)
+    return next((i for i, r in enumerate(rows) if not r["without"]["feasible"]), 0)
 
 
 def _gradient_check(ours: DrillTask, paper: DrillTask, starts, repeats: int = 20) -> dict:
@@ -336,29 +340,11 @@ def _gradient_check(ours: DrillTask, paper: DrillTask, starts, repeats: int = 20
 
 def chomp_timing(task: DrillTask, q0, repeats: int = 15) -> dict:
     """100 iterations of plain single-goal CHOMP against 100 with the table-plane constraint and
-    the start cost (16), run in interleaved pairs (this machine is shared and noisy): medians of
-    the times, and the median and quartiles of the per-pair ratio."""
+    the start cost (16), from the straight line out of q0 (:func:`paired_timing`)."""
     opts = ChompOptions(iterations=100, min_iterations=100, tolerance=0.0)
     plain = Chomp(task.problem(False), 101, opts)
     cons = Chomp(task.problem(True, task.start_cost(q0, *VARIANTS["ours"])), 101, opts)
-    xi0 = straight_line(q0, task.goal_q)
-    plain.optimize(xi0), cons.optimize(xi0)  # compile and warm up
-    tp, tc = [], []
-    for _ in range(repeats):
-        for opt, acc in ((plain, tp), (cons, tc)):
-            t = time.perf_counter()
-            opt.optimize(xi0)
-            acc.append(time.perf_counter() - t)
-    ratios = np.array(tc) / np.array(tp)
-    return {
-        "iter_ms_plain": 10 * float(np.median(tp)),
-        "iter_ms_constrained": 10 * float(np.median(tc)),
-        "hundred_ms_plain": 1e3 * float(np.median(tp)),
-        "hundred_ms_constrained": 1e3 * float(np.median(tc)),
-        "ratio": float(np.median(ratios)),
-        "ratio_quartiles": [float(x) for x in np.percentile(ratios, [25, 75])],
-        "repeats": repeats,
-    }
+    return paired_timing(plain, cons, straight_line(q0, task.goal_q), repeats)
 
 
 def _torque_field(task: DrillTask, q0, half, nx: int = 12, ny: int = 15, headings: int = 8):
@@ -435,7 +421,7 @@ def _sweep_figure(task: DrillTask, start, path: Path, field=(12, 15, 8)) -> Path
                 W[k, 0], W[k, 1], 0.06 * np.cos(a), 0.06 * np.sin(a), color="white", width=0.004, zorder=9
             )
         load = task.worst_load(r.xi)[1]
-        turned = np.degrees(abs((P[-1, 2] - P[0, 2] + np.pi) % (2 * np.pi) - np.pi))
+        turned = np.degrees(abs(wrap_angle(P[-1, 2] - P[0, 2])))
         ax.set_title(
             f"beta_f = {bf:g}, beta_d = {bd:g}\nslid {100 * np.linalg.norm(W[-1] - W[0]):.0f} cm, "
             f"turned {turned:.0f} deg\nworst motor load of the lift {load:.2f}",
@@ -493,10 +479,13 @@ def _report(out: Path, stats: dict, fig: Path, rows: list) -> None:
         f"{w['ours_turn'][0]:g} or 0, beta_d = {w['ours_turn'][1]:g}).",
         "",
         "Without reconfiguration the drill stays where it lies and the lift starts from its grasp: "
-        "from the least-loaded of 8 IK solutions (**as grasped**), or, our baseline, from the grasp "
-        "posture CHOMP finds in the arm's null space with u_f as start cost and the drill's pose fixed "
+        "from the least-loaded of 8 IK solutions (**as grasped**), or from the grasp posture CHOMP "
+        "finds in the arm's null space with u_f as start cost and the drill's pose fixed "
         f"(**posture**). As grasped, {c['infeasible_as_grasped']} of {n} lifts exceed a motor's "
-        f"continuous torque; with the posture optimized, **{c['infeasible_without']} of {n}** still do.",
+        f"continuous torque; from the optimized posture, {c['infeasible_posture']} (u_f sums squared "
+        "loads, and the smoothness pulls the posture toward the goal's, so the worst motor can get "
+        "worse). The baseline takes the better of the two for every start: "
+        f"**{c['infeasible_without']} of {n}** lifts are over a limit without reconfiguration.",
         "",
         "| after reconfiguration | " + " | ".join(names[k] for k in cols) + " |",
         "|---|" + "---|" * len(cols),
@@ -506,7 +495,7 @@ def _report(out: Path, stats: dict, fig: Path, rows: list) -> None:
         f"| over a limit, of the {n - c['infeasible_without']} feasible without | "
         + " | ".join(str(c[f"broken_{k}"]) for k in cols)
         + " |",
-        f"| collision-free lifts, of {n} (posture: {c['collision_free_posture']}) | "
+        f"| collision-free lifts, of {n} (without: {c['collision_free_without']}) | "
         + " | ".join(str(c[f"collision_free_{k}"]) for k in cols)
         + " |",
         "| median slide before the lift (cm) | "
@@ -515,22 +504,22 @@ def _report(out: Path, stats: dict, fig: Path, rows: list) -> None:
         "| median turn (deg) | "
         + " | ".join(f"{np.degrees(stats['median_turned_rad'][k]):.0f}" for k in cols)
         + " |",
-        f"| median worst motor load of the lift (posture: {stats['median_load']['posture']:.2f}) | "
+        f"| median worst motor load of the lift (without: {stats['median_load']['without']:.2f}) | "
         + " | ".join(f"{stats['median_load'][k]:.2f}" for k in cols)
         + " |",
         "",
-        "What this shows. Reconfiguration is what makes the overloaded lifts feasible, but on this "
-        "scene mostly not because of the torque term: with beta_f = 0 the freed start fixes the same "
-        "lifts (for the heavier drills below as well), because the trajectory's smoothness already "
-        "turns the drill (u_d, as in the paper, prices translation only) and moves the arm toward the "
-        "lightly loaded goal posture. Where turns are priced too (the last two columns), the torque "
-        "term matters, and more so for heavier drills: it rescues "
+        "What this shows. Freeing the start does most of the work: with beta_f = 0 (no torque "
+        f"term) reconfiguration rescues {c['fixed_distance_only']} of {c['infeasible_without']} "
+        f"(ours: {c['fixed_ours']}), because the trajectory's smoothness turns the drill (the paper's "
+        "u_d prices translation only) and moves the arm toward the lightly loaded goal posture. "
+        "Where turns are priced too (the last two columns), so that the smoothness cannot turn the "
+        "drill for free, ours against beta_f = 0 rescues "
         + ", ".join(
             f"{h['fixed_ours_turn']} against {h['fixed_distance_only_turn']} of {h['infeasible_without']} "
             f"({h['mass']:g} kg)"
             for h in [{"mass": stats["mass"], **c}, *stats["heavier"]]
         )
-        + " without it. The torque "
+        + ". The torque "
         "term also changes where the drill goes (Fig. 9). The paper's u_f (17) makes lifts worse: it "
         "sees raw "
         "joint torques, dominated by the shoulder, so it pulls the drill close and turns the wrist "
@@ -552,19 +541,19 @@ def _report(out: Path, stats: dict, fig: Path, rows: list) -> None:
         "The starts over a limit without reconfiguration (table frame; loads are the worst motor's "
         "over the whole lift):",
         "",
-        "| start (x m, y m, theta rad) | load, posture | load after (ours) | end pose | slid | turned |",
+        "| start (x m, y m, theta rad) | load without | load after (ours) | end pose | slid | turned |",
         "|---|---|---|---|---|---|",
     ]
     for r in rows:
-        if r["posture"]["feasible"]:
+        if r["without"]["feasible"]:
             continue
         o = r["ours"]
         lines.append(
             "| ({:.2f}, {:.2f}, {:.2f}) | {:.2f} (motor {}) | {:.2f} (motor {}) | ({:.2f}, {:.2f}, {:.2f}) "
             "| {:.0f} cm | {:.0f} deg |".format(
                 *r["start"],
-                r["posture"]["load"],
-                r["posture"]["motor"] + 1,
+                r["without"]["load"],
+                r["without"]["motor"] + 1,
                 o["load"],
                 o["motor"] + 1,
                 *o["end_pose"],

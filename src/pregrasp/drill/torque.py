@@ -26,7 +26,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..chomp.constraints import held_object_pose_and_jacobian, planar_jacobian_kernel, project_to_table
+from ..chomp.constraints import held_object_pose_and_jacobian, planar_pose_and_jacobian
+from ..geometry import wrap_angle
 from ..robot.kinematics import _joint_axes
 from ..robot.model import ArmChain
 
@@ -118,18 +119,77 @@ class GravityLoad:
 
     def __call__(self, q: np.ndarray, frames: np.ndarray | None = None, pts=None):
         _, J, H = self.points(q, frames) if pts is None else pts
-        return self.mg @ J[:, 2, :], np.einsum("n,nki->ik", self.mg, H[:, :, 2, :])
+        D = self.chain.dof
+        tau, dtau = np.zeros(D), np.zeros((D, D))
+        _load_sum(J, H, self.mg, tau, dtau)
+        return tau, dtau
+
+    def check(self, xi: np.ndarray):
+        """Motor loads along a trajectory: (ok, worst load, waypoint, motor). The load is
+        |tau_motor| / the motor's continuous torque (:meth:`ArmChain.torque_load`, so the shoulder
+        and wrist differentials are modelled); ``ok`` when every load is at most 1 everywhere."""
+        xi = np.atleast_2d(xi)
+        frames = self.chain.link_poses(xi)
+        load = self.chain.torque_load(np.array([self(q, frames[n : n + 1])[0] for n, q in enumerate(xi)]))
+        i, j = np.unravel_index(np.argmax(load), load.shape)
+        return bool(load.max() <= 1.0), float(load.max()), int(i), int(j)
+
+
+@njit(cache=True)
+def _load_sum(J, H, mg, tau, dtau):
+    """tau_i += sum_n m_n g J_n[z, i] and dtau[i, k] += sum_n m_n g dJ_n[z, i]/dq_k (point 0 first)."""
+    D = J.shape[2]
+    for n in range(J.shape[0]):
+        for i in range(D):
+            tau[i] += mg[n] * J[n, 2, i]
+            for k in range(D):
+                dtau[i, k] += mg[n] * H[n, k, 2, i]
+
+
+@njit(cache=True)
+def _torque_terms(tau, dtau, W, scale, g, h):
+    """Adds scale * u_f = scale ||W tau||^2 to (g, h): its gradient and Gauss-Newton Hessian."""
+    wt = W @ tau
+    wd = W @ dtau
+    g += 2.0 * scale * (wd.T @ wt)
+    h += 2.0 * scale * (wd.T @ wd)
+    return scale * (wt @ wt)
+
+
+@njit(cache=True)
+def _distance_terms(p, J, p_start, rho, dth, gth, scale, g, h):
+    """Adds scale * u_d, u_d = sqrt(|p - p_s|^2 + (rho dtheta)^2), to (g, h)."""
+    d = p - p_start
+    nd = np.sqrt(d @ d + (rho * dth) ** 2)
+    Ju = (J.T @ d + rho * rho * dth * gth) / max(nd, 1e-12)
+    g += scale * Ju
+    h += scale * np.outer(Ju, Ju) / max(nd, 1e-3)
+    return scale * nd
+
+
+@njit(cache=True)
+def _wall_terms(p, J, R, t, half, weight, g, h):
+    """Adds weight * sum(max(0, |x_a| - half_a)^2) over the table-frame x, y of p to (g, h)."""
+    loc = R @ p + t
+    Jl = R @ J
+    v = 0.0
+    for a in range(2):
+        over = max(abs(loc[a]) - half[a], 0.0) * np.sign(loc[a])
+        if over != 0.0:
+            v += weight * over * over
+            g += 2.0 * weight * over * Jl[a]
+            h += 2.0 * weight * np.outer(Jl[a], Jl[a])
+    return v
+
+
+def _zeros(D: int):
+    return np.zeros(D), np.zeros((D, D))
 
 
 def motor_weights(chain: ArmChain) -> np.ndarray:
     """W with W tau = the motor loads |tau_motor| / limit (signed): (17) with W weights each motor
     by its own limit instead of summing raw joint torques (see :func:`torque_cost`)."""
     return chain.motor_from_joint / chain.motor_limit[:, None]
-
-
-def holding_torques(chain: ArmChain, q: np.ndarray, mass: float, T_tool_com: np.ndarray) -> np.ndarray:
-    """Joint torques (D,) that hold a payload of ``mass`` at T_tool_com: tau = -J^T F, F = m g down."""
-    return GravityLoad(chain, mass, T_tool_com)(q)[0]
 
 
 def torque_cost(load: GravityLoad, q: np.ndarray, W: np.ndarray | None = None, pts=None):
@@ -140,9 +200,9 @@ def torque_cost(load: GravityLoad, q: np.ndarray, W: np.ndarray | None = None, p
     robot=...)``) is our default for the drill: the sum of squared motor loads, which sees the wrist
     (1.4-6.9 N m limits) as well as the shoulder (50-84 N m) and the differentials' shared motors."""
     tau, dtau = load(q, pts=pts)
-    if W is not None:
-        tau, dtau = W @ tau, W @ dtau
-    return float(tau @ tau), 2.0 * dtau.T @ tau, 2.0 * dtau.T @ dtau
+    g, h = _zeros(len(tau))
+    v = _torque_terms(tau, dtau, np.eye(len(tau)) if W is None else np.ascontiguousarray(W, float), 1.0, g, h)
+    return float(v), g, h
 
 
 def torque_cost_fd(load: GravityLoad, q: np.ndarray, W: np.ndarray | None = None, h: float = 1e-6):
@@ -160,35 +220,28 @@ def distance_cost(
     q: np.ndarray,
     p_start: np.ndarray,
     T_tool_point: np.ndarray,
-    direction: str = "gradient",
     pjh=None,
     turn=None,
 ):
-    """u_d = ||p(q) - p_s|| and its joint-space direction: the exact gradient J^T u, or (as the
-    paper) u through the pseudo-inverse of the translational Jacobian, J^+ u.
+    """u_d = ||p(q) - p_s||, its gradient J^T u and a Gauss-Newton Hessian (the paper's J^+ u
+    direction: :func:`drill_start_cost` with ``distance_direction="pinv"``).
 
     ``turn = (rho, dtheta, gtheta)`` also counts the drill's turn from its start heading:
     u_d = sqrt(||p - p_s||^2 + rho^2 dtheta^2), with dtheta/dq = gtheta (see :func:`heading_error`);
     rho (m per rad) prices a turn as a slide. The paper's u_d is rho = 0."""
     p, J, _ = pjh if pjh is not None else point_jacobian_hessian(chain, q, T_tool_point)
-    d = p - p_start
     rho, dth, gth = (0.0, 0.0, np.zeros(chain.dof)) if turn is None else turn
-    n = float(np.sqrt(d @ d + (rho * dth) ** 2))
-    g = (J.T @ d + rho**2 * dth * gth) / max(n, 1e-12)
-    hess = np.outer(g, g) / max(n, 1e-3)
-    if direction != "gradient":  # the paper's direction: the translation through J^+
-        g = np.linalg.pinv(J) @ (d / max(n, 1e-12))
-    return n, g, hess
+    g, h = _zeros(chain.dof)
+    v = _distance_terms(p, np.ascontiguousarray(J), np.asarray(p_start, float), rho, dth, gth, 1.0, g, h)
+    return float(v), g, h
 
 
 def heading_error(chain: ArmChain, frames: np.ndarray, T_tool_object, T_table_world, theta_start: float):
-    """The drill's heading on the table minus its start heading, wrapped to (-pi, pi], and its
+    """The drill's heading on the table minus its start heading, wrapped to [-pi, pi), and its
     gradient (D,): theta = atan2 of the object's x axis in the table frame (12)."""
     T, J = held_object_pose_and_jacobian(chain, frames[0], T_tool_object, T_table_world)
-    Jp = np.empty((3, chain.dof))
-    planar_jacobian_kernel(T, J, Jp)
-    dth = (project_to_table(T)[2] - theta_start + np.pi) % (2 * np.pi) - np.pi
-    return float(dth), Jp[2].copy()
+    planar, Jp = planar_pose_and_jacobian(T, J)
+    return float(wrap_angle(planar[2] - theta_start)), Jp[2].copy()
 
 
 def table_extent_cost(pjh, T_table_world: np.ndarray, half_extent: np.ndarray, weight: float = 1e4):
@@ -196,14 +249,10 @@ def table_extent_cost(pjh, T_table_world: np.ndarray, half_extent: np.ndarray, w
     on it): weight * sum(max(0, |x_i| - half_i)^2) in the table frame, with gradient and
     Gauss-Newton Hessian."""
     p, J, _ = pjh
-    loc = T_table_world[:3, :3] @ p + T_table_world[:3, 3]
-    Jl = T_table_world[:3, :3] @ J
-    over = np.maximum(np.abs(loc[:2]) - half_extent, 0.0) * np.sign(loc[:2])
-    v = weight * float(over @ over)
-    g = 2 * weight * Jl[:2].T @ over
-    active = (over != 0).astype(float)
-    h = 2 * weight * (Jl[:2].T * active) @ Jl[:2]
-    return v, g, h
+    g, h = _zeros(J.shape[1])
+    R, t = np.ascontiguousarray(T_table_world[:3, :3]), np.ascontiguousarray(T_table_world[:3, 3])
+    v = _wall_terms(p, np.ascontiguousarray(J), R, t, np.asarray(half_extent, float), weight, g, h)
+    return float(v), g, h
 
 
 def drill_start_cost(
@@ -274,46 +323,11 @@ def _start_cost_kernel(
     D = J.shape[2]
     tau = np.zeros(D)
     dtau = np.zeros((D, D))
-    for n in range(P.shape[0]):
-        for i in range(D):
-            tau[i] += mg[n] * J[n, 2, i]
-            for k in range(D):
-                dtau[i, k] += mg[n] * H[n, k, 2, i]
-    wt = W @ tau
-    wd = W @ dtau
-    v = beta_f * (wt @ wt)
-    g[:] = 2.0 * beta_f * (wd.T @ wt)
-    h[:, :] = 2.0 * beta_f * (wd.T @ wd)
-    J0 = J[0]
-    d = P[0] - p_start
-    nd = np.sqrt(d @ d + (rho * dth) ** 2)
-    Ju = (J0.T @ d + rho * rho * dth * gth) / max(nd, 1e-12)
-    v += beta_d * nd
-    g += beta_d * Ju
-    h += beta_d * np.outer(Ju, Ju) / max(nd, 1e-3)
+    _load_sum(J, H, mg, tau, dtau)
+    g[:] = 0.0
+    h[:, :] = 0.0
+    v = _torque_terms(tau, dtau, W, beta_f, g, h)
+    v += _distance_terms(P[0], J[0], p_start, rho, dth, gth, beta_d, g, h)
     if walls:
-        loc = R @ P[0] + t
-        Jl = R @ J0
-        for a in range(2):
-            over = max(abs(loc[a]) - half[a], 0.0) * np.sign(loc[a])
-            if over != 0.0:
-                v += wall_weight * over * over
-                g += 2.0 * wall_weight * over * Jl[a]
-                h += 2.0 * wall_weight * np.outer(Jl[a], Jl[a])
+        v += _wall_terms(P[0], J[0], R, t, half, wall_weight, g, h)
     return v
-
-
-def torque_check(chain: ArmChain, xi: np.ndarray, mass: float, T_tool_com: np.ndarray, robot=None):
-    """Motor loads along a trajectory: (ok, worst load, waypoint, motor). The load is
-    |tau_motor| / the motor's continuous torque (:meth:`ArmChain.torque_load`, so the shoulder and
-    wrist differentials are modelled); the joint torques hold the payload and, given ``robot``,
-    the arm's own links. ``ok`` when every load is at most 1 at every waypoint."""
-    g = GravityLoad(chain, mass, T_tool_com, robot)
-    load = chain.torque_load(np.array([g(q)[0] for q in np.atleast_2d(xi)]))
-    i, j = np.unravel_index(np.argmax(load), load.shape)
-    return bool(load.max() <= 1.0), float(load.max()), int(i), int(j)
-
-
-def gravity_torques(robot, chain: ArmChain, q: np.ndarray) -> np.ndarray:
-    """Joint torques (D,) holding the arm's own links against gravity (the URDF's inertials)."""
-    return GravityLoad(chain, 0.0, np.eye(4), robot)(q)[0]

@@ -175,10 +175,25 @@ def run_benchmark(
     return stats
 
 
+def _paired_t(name: str, a: np.ndarray, b: np.ndarray) -> dict:
+    """Means and the paired t-test of Reconfiguration CHOMP's ``a`` against another's ``b``, keys
+    prefixed by ``name``; empty with fewer than two pairs."""
+    from scipy import stats
+
+    if len(a) < 2:
+        return {}
+    t = stats.ttest_rel(a, b)
+    return {
+        f"{name}_reconfiguration": float(a.mean()),
+        f"{name}_other": float(b.mean()),
+        f"{name}_t": float(t.statistic),
+        f"{name}_dof": len(a) - 1,
+        f"{name}_p": float(t.pvalue),
+    }
+
+
 def aggregate(rows: list[dict]) -> dict:
     """Success rates, paired costs and times with t-tests, and the H1 / H2 verdicts."""
-    from scipy import stats as st
-
     h1 = [r for r in rows if r["kind"] == "h1"]
     out = {"cases": len(h1), "success": {}, "single_run_s": {}, "pairs": {}}
     for a in ALGORITHMS:
@@ -197,26 +212,9 @@ def aggregate(rows: list[dict]) -> dict:
         c_o = np.array([_finite(r["algorithms"][other]["total"]) for r in both])
         t_r = np.array([r["algorithms"]["reconfiguration"]["single_run_s"] for r in h1])
         t_o = np.array([r["algorithms"][other]["single_run_s"] for r in h1])
-        pair = {"n_both": len(both)}
-        if len(both) >= 2:
-            t = st.ttest_rel(c_r, c_o)
-            pair.update(
-                cost_reconfiguration=float(c_r.mean()),
-                cost_other=float(c_o.mean()),
-                cost_t=float(t.statistic),
-                cost_dof=len(both) - 1,
-                cost_p=float(t.pvalue),
-            )
-        if len(h1) >= 2:
-            t = st.ttest_rel(t_r, t_o)
-            pair.update(
-                time_reconfiguration=float(t_r.mean()),
-                time_other=float(t_o.mean()),
-                time_t=float(t.statistic),
-                time_dof=len(h1) - 1,
-                time_p=float(t.pvalue),
-            )
-        out["pairs"][other] = pair
+        out["pairs"][other] = (
+            {"n_both": len(both)} | _paired_t("cost", c_r, c_o) | _paired_t("time", t_r, t_o)
+        )
     s = out["success"]
     higher = all(s["reconfiguration"] > s[o] for o in ("pregrasp", "startset"))
     lower = all(

@@ -55,6 +55,7 @@ def solve_ik(
     rng: np.random.Generator | int | None = 0,
     accept=None,
     candidates: int = 1,
+    prefer=None,
 ) -> IKResult:
     """Find q with FK(q) (the tool frame, or ``frame``, times ``T_frame_point``) = T_world_target.
 
@@ -62,8 +63,9 @@ def solve_ik(
     uniformly random configurations within limits (``rng`` makes them reproducible). Each
     iteration is a damped least-squares step ``dq = J^T (J J^T + damping^2 I)^-1 e``, clipped to
     the joint limits. ``accept(q) -> bool`` may reject converged solutions (e.g. in collision).
-    With ``candidates > 1`` up to that many solutions are collected and the one farthest from the
-    joint limits (smallest margin over range, maximized) is returned.
+    With ``candidates > 1`` up to that many solutions are collected and the best is returned: the
+    one farthest from the joint limits (smallest margin over range, maximized), or the one with the
+    largest ``prefer(q)``.
     """
     if not np.all(np.isfinite(T_world_target)):
         return IKResult("invalid_target", np.full(chain.dof, np.nan), np.inf, np.inf, 0, 0)
@@ -105,7 +107,8 @@ def solve_ik(
                 dq *= 0.5 / step
             q = np.clip(q + dq, lo, hi)
         if pe < pos_tol and re < rot_tol and (accept is None or accept(q)):
-            found.append((float(np.min(np.minimum(q - lo, hi - q) / (hi - lo))), q, pe, re, attempt))
+            margin = np.min(np.minimum(q - lo, hi - q) / (hi - lo)) if prefer is None else prefer(q)
+            found.append((float(margin), q, pe, re, attempt))
             if len(found) >= candidates:
                 break
     if found:
