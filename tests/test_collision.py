@@ -5,7 +5,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pregrasp.geometry import make_transform
-from pregrasp.scene.collision import Box, CollisionWorld, Cylinder, VoxelField, self_distances
+from pregrasp.scene.collision import Ball, Box, CollisionWorld, Cylinder, VoxelField, self_distances
 
 
 def _random_boxes(rng, n):
@@ -98,7 +98,7 @@ def test_voxel_gradient_is_the_interpolants_derivative(rng):
 def test_world_mixes_exact_boxes_and_voxels():
     box = Box("b", make_transform((1.0, 0, 0)), np.array([0.2, 0.2, 0.2]))
     cyl = Cylinder("c", make_transform((-1.0, 0, 0)), 0.1, 0.2)
-    world = CollisionWorld([box], [cyl], resolution=0.01)
+    world = CollisionWorld([box], voxelized=[cyl], resolution=0.01)
     d, _ = world.distance(np.array([[0.8, 0, 0], [-0.8, 0, 0], [0.0, 0, 0]]))
     np.testing.assert_allclose(d[:2], [0.1, 0.1], atol=0.011)
     assert abs(d[2] - 0.9) < 0.011
@@ -123,3 +123,66 @@ def test_sphere_distances_subtract_radii(rng):
     dp, gp = world.distance(centers.reshape(-1, 3))
     np.testing.assert_allclose(d, dp.reshape(4, 5) - radii)
     assert g.shape == (4, 5, 3)
+
+
+def _coal_distance(shape, p):
+    """Signed distance of point p to a shape by coal (an independent library): a tiny ball's
+    distance plus its radius (coal's penetration depth inside)."""
+    import coal
+
+    if isinstance(shape, Box):
+        g, T = coal.Box(*shape.size), shape.T_world_box
+    elif isinstance(shape, Cylinder):
+        g, T = coal.Cylinder(shape.radius, shape.length), shape.T_world_cyl
+    else:
+        g, T = coal.Sphere(shape.radius), make_transform(shape.center)
+    r = 1e-4
+    res = coal.DistanceResult()
+    d = coal.distance(
+        g,
+        coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3])),
+        coal.Sphere(r),
+        coal.Transform3s(np.eye(3), np.ascontiguousarray(p, float)),
+        coal.DistanceRequest(),
+        res,
+    )
+    return d + r
+
+
+def test_exact_cylinders_and_balls_match_coal_outside_and_the_closed_form_inside(rng):
+    """Outside, the exact cylinder and ball distances agree with coal's to 1e-6; inside (where
+    coal's EPA depth for curved shapes is only approximate) with the closed form min over faces."""
+    cyl = Cylinder("c", make_transform((0.1, -0.2, 0.3), (0.4, 0.2, 0.1)), 0.05, 0.3)
+    ball = Ball("s", np.array([0.5, 0.1, -0.2]), 0.08)
+    for shape, c in ((cyl, cyl.T_world_cyl[:3, 3]), (ball, ball.center)):
+        world = CollisionWorld([shape])
+        pts = c + rng.uniform(-0.12, 0.12, (400, 3))
+        d, _ = world.distance(pts)
+        ref = np.array([_coal_distance(shape, p) for p in pts])
+        out = ref > 1e-3
+        np.testing.assert_allclose(d[out], ref[out], atol=1e-6)
+        np.testing.assert_allclose(d[~out], shape.signed_distance(pts[~out]), atol=1e-12)
+        assert (~out).sum() > 5  # some points inside
+
+
+def test_exact_shape_gradients_match_finite_differences(rng):
+    cyl = Cylinder("c", make_transform((0.1, -0.2, 0.3), (0.4, 0.2, 0.1)), 0.05, 0.3)
+    world = CollisionWorld([cyl, Ball("s", np.array([0.5, 0.1, -0.2]), 0.08), *_random_boxes(rng, 2)])
+    pts = rng.uniform(-0.6, 0.8, (400, 3))
+    _, g = world.distance(pts)
+    h = 1e-7
+    fd = np.stack(
+        [(world.distance(pts + h * e)[0] - world.distance(pts - h * e)[0]) / (2 * h) for e in np.eye(3)], 1
+    )
+    ok = np.abs(fd - g).max(axis=1) < 1e-5
+    assert ok.mean() > 0.98  # medial surfaces (equidistant faces / shapes) have kinks
+
+
+def test_world_without_drops_named_shapes():
+    a = Box("a", make_transform((1.0, 0, 0)), np.array([0.2, 0.2, 0.2]))
+    b = Ball("b", np.array([-1.0, 0, 0]), 0.1)
+    w = CollisionWorld([a, b])
+    p = np.array([[-0.8, 0.0, 0.0]])
+    assert abs(w.distance(p)[0][0] - 0.1) < 1e-12
+    assert abs(w.without(["b"]).distance(p)[0][0] - 1.7) < 1e-12
+    assert w.without(["nope"]) is w

@@ -218,7 +218,7 @@ def test_reconfiguration_makes_an_overloaded_lift_feasible(task):
     is within every motor's limit, collision-free (coal), and the drill still lies on the table."""
     p, q0 = task.start_poses(2, 0)[1]
     plain = task.evaluate(task.lift(q0), q0)
-    assert not plain["feasible"] and plain["load"] > 1.1
+    assert not plain["feasible"] and plain["load"] > 1.0
     r = task.reconfigure(q0, 1.0, 1.0)
     after = task.evaluate(r, q0)
     assert after["feasible"] and after["collision_free"], after

@@ -84,9 +84,11 @@ def test_tool_jacobian_matches_finite_differences(rng):
 
 def test_spheres_only_move_with_their_ancestors():
     chain = load_robot("herb").chain("right_arm")
-    i = chain.sphere_names.index("right_shoulder")
-    assert not chain.sphere_moved_by[i].any()  # on the WAM base: fixed
-    j = chain.sphere_names.index("right_hand")
+    # only links the group moves carry spheres (the rest of the robot is an exact obstacle)
+    assert all(chain.sphere_moved_by[i].any() for i in range(len(chain.sphere_names)))
+    i = chain.sphere_links.index("right_wam1")
+    assert chain.sphere_moved_by[i].tolist() == [True] + [False] * 6  # moved by j1 alone
+    j = chain.sphere_links.index("right_hand")
     assert chain.sphere_moved_by[j].all()
 
 

@@ -103,29 +103,64 @@ def book03():
     return s, PushPlanner(s)
 
 
-def test_edges_keep_the_object_clear_and_stable(book03):
+def _coal_clearance(s, poses):
+    """Smallest coal distance of the book at table poses (M, 3) to the scene's obstacles and shelf
+    boxes: an oracle independent of the lattice's rasterization."""
+    import coal
+
+    boxes = list(s.obstacles) + list(s.shelf.boxes)
+    best = np.inf
+    for T in s.T_world_object_batch(np.asarray(poses)):
+        for p in s.obj.parts:
+            Tp = T @ p.T_object_part
+            for b in boxes:
+                d = coal.distance(
+                    coal.Box(*p.dims),
+                    coal.Transform3s(Tp[:3, :3].copy(), Tp[:3, 3].copy()),
+                    coal.Box(*b.size),
+                    coal.Transform3s(b.T_world_box[:3, :3].copy(), b.T_world_box[:3, 3].copy()),
+                    coal.DistanceRequest(),
+                    coal.DistanceResult(),
+                )
+                best = min(best, d)
+    return best
+
+
+def test_edges_keep_the_object_clear_and_stable_over_their_whole_motion(book03):
+    """Every edge is at least the stated clearance from every obstacle at every point of its
+    continuous motion (intermediate headings of arcs included; coal on dense samples), and stable."""
     s, P = book03
     L = P.lattice
-    world = CollisionWorld(list(s.obstacles) + list(s.shelf.boxes))
     rng = np.random.default_rng(0)
-    for e in rng.choice(len(L.edge_u), 40, replace=False):
+    arcs = np.flatnonzero([L.primitives[i].dk != 0 for i in L.edge_prim])
+    for e in np.concatenate(
+        [rng.choice(len(L.edge_u), 20, replace=False), rng.choice(arcs, 20, replace=False)]
+    ):
         pr = L.primitives[L.edge_prim[e]]
         start = L.node_pose(L.edge_u[e])
-        local = se2_exp(pr.twist, np.linspace(0, 1, 6))
+        local = se2_exp(pr.twist, np.linspace(0, 1, 40))
         c, sn = np.cos(start[2]), np.sin(start[2])
-        for lx, ly, lth in local:
-            pose = (start[0] + c * lx - sn * ly, start[1] + sn * lx + c * ly, start[2] + lth)
-            pts = s.obj.sample_points(s.T_world_object(pose), spacing=0.02)
-            assert world.distance(pts)[0].min() > -0.012  # within the lattice's 1 cm rasterization
-            assert s.table.contains_xy(np.array(pose[:2]), 0.02 - 0.011)
+        poses = np.column_stack(
+            [
+                start[0] + c * local[:, 0] - sn * local[:, 1],
+                start[1] + sn * local[:, 0] + c * local[:, 1],
+                start[2] + local[:, 2],
+            ]
+        )
+        assert _coal_clearance(s, poses) >= L.options.clearance - 1e-6
+        assert s.table.contains_xy(poses[:, :2], L.options.stability_margin - 1e-9).all()
 
 
-def test_field_is_zero_at_start_and_its_gradient_is_the_interpolants(book01):
+def test_field_counts_the_push_from_the_exact_start(book01):
+    """The source is the scene's real start pose: the field at a start connector's lattice pose is
+    that connector's length, and the field's gradient is the interpolant's."""
     s, P = book01
     f, status, _ = P.cost_field()
-    assert status == "success"
-    start = P.lattice.node_pose(f.start_node)
-    assert f(*start)[0] == pytest.approx(0.0, abs=1e-12)
+    assert status == "success" and f.connectors
+    np.testing.assert_allclose(f.start_pose, s.obj.start)
+    for n, c in f.connectors.items():
+        np.testing.assert_allclose(c.poses[0], s.obj.start, atol=1e-12)
+        assert f.value_at_node(n) == pytest.approx(c.length)
     rng = np.random.default_rng(1)
     for _ in range(30):
         p = np.array([rng.uniform(-0.25, 0.25), rng.uniform(-0.3, 0.3), rng.uniform(0, 2 * np.pi)])
@@ -160,28 +195,69 @@ def test_numerical_gradient_agrees_with_analytic_on_smooth_parts(book01):
     np.testing.assert_allclose(f.numerical_gradient(*p), f(*p)[1], atol=0.6)  # a cell's variation
 
 
-def test_path_reaches_target_and_costs_the_field_value(book01):
+def test_path_starts_at_the_exact_start_and_ends_at_the_exact_target(book01):
+    """A path from the scene's start pose to a continuous target (not a lattice pose) begins and
+    ends exactly there, is right in continuous terms, and keeps the hand's contact on the face."""
+    from pregrasp.push.contact import face_frames
+    from pregrasp.push.field import validate_path
+
     s, P = book01
     f, _, _ = P.cost_field()
-    target = (-0.05, -0.315, 0.0)
+    target = np.array([-0.047, -0.2737, 0.061])  # between lattice cells and headings
     path = f.path_to(target, s)
-    n, _ = P.lattice.nearest_node(target)
-    assert path.cost == pytest.approx(f.value_at_node(n))
-    np.testing.assert_allclose(path.poses[-1][:2], P.lattice.node_pose(n)[:2], atol=1e-9)
-    np.testing.assert_allclose(path.poses[0], P.lattice.node_pose(f.start_node), atol=1e-9)
+    assert path is not None
+    np.testing.assert_allclose(path.poses[0], s.obj.start, atol=1e-12)
+    np.testing.assert_allclose(path.poses[-1], target, atol=1e-12)
+    assert validate_path(path, s, P.lattice)[0]
     steps = np.linalg.norm(np.diff(path.poses[:, :2], axis=0), axis=1)
     assert steps.max() < 0.02  # densely sampled
     assert set(np.unique(path.sides)) <= {0, 1, 2, 3}
     assert all(path.sides[i] != path.sides[i - 1] for i in path.switches)
-    # the hand's tool point stands hand_standoff outside the pushed face
-    o = P.lattice.options
-    for i in range(0, len(path.poses), 7):
-        T_obj = s.T_world_object(path.poses[i])
-        tool_in_obj = np.linalg.inv(T_obj) @ path.hand_poses[i][:, 3]
-        sd = path.sides[i]
-        axis, sign = (0, -1) if sd == 0 else (1, -1) if sd == 1 else (0, 1) if sd == 2 else (1, 1)
-        depth = 0.5 * s.obj.footprint[axis]
-        assert sign * tool_in_obj[axis] == pytest.approx(depth + o.hand_standoff, abs=1e-9)
+    # the hand sits at the push contact on the pushed face at every pose
+    T_face = s.table.T_world_table @ face_frames(s.obj.footprint, path.poses, path.sides)
+    rel = np.linalg.inv(T_face) @ path.hand_poses
+    np.testing.assert_allclose(rel, np.repeat(P.lattice.contact.T_face_tool[None], len(rel), 0), atol=1e-9)
+
+
+def test_push_contact_touches_only_the_face_and_clears_the_table(book01):
+    """At the derived contact, coal finds the contact fingers 1 mm into the face (allowed: 2 mm),
+    every other hand link clear of the book and every hand link clear of the table."""
+    import coal
+
+    from pregrasp.push.contact import face_frames, hand_bodies
+
+    s, P = book01
+    c = P.lattice.contact
+    assert c.depth <= 0.002 and c.contact_links
+    for side in range(4):
+        pose = np.array([0.0, 0.0, 0.3])
+        T_tool = s.table.T_world_table @ face_frames(s.obj.footprint, pose[None], [side])[0] @ c.T_face_tool
+        T_book = s.T_world_object(pose) @ s.obj.parts[0].T_object_part
+        table = s.table.box()
+        for link, g, Tb in hand_bodies(s.robot, s.chain()):
+            T = T_tool @ Tb
+            tf = coal.Transform3s(T[:3, :3].copy(), T[:3, 3].copy())
+            d_book = coal.distance(
+                g,
+                tf,
+                coal.Box(*s.obj.parts[0].dims),
+                coal.Transform3s(T_book[:3, :3].copy(), T_book[:3, 3].copy()),
+                coal.DistanceRequest(),
+                coal.DistanceResult(),
+            )
+            d_table = coal.distance(
+                g,
+                tf,
+                coal.Box(*table.size),
+                coal.Transform3s(table.T_world_box[:3, :3].copy(), table.T_world_box[:3, 3].copy()),
+                coal.DistanceRequest(),
+                coal.DistanceResult(),
+            )
+            assert d_table > 0.003
+            if link in c.contact_links:
+                assert -0.002 <= d_book < 0
+            else:
+                assert d_book > 0.002
 
 
 def test_path_extraction_is_fast_enough_to_call_often(book01):
@@ -208,6 +284,7 @@ def test_arm_follows_a_reachable_push(book01):
     # the hand poses are reached
     T = s.chain().tool_pose(q)
     assert np.abs(T[:, :3, 3] - r.path.hand_poses[:, :3, 3]).max() < 1e-3
+    np.testing.assert_allclose(r.path.poses[-1], (-0.05, -0.315, 0.0), atol=1e-12)
 
 
 # -- failures are answers --------------------------------------------------------------------

@@ -22,6 +22,10 @@ sum up to discretization error, which the tests bound and show shrinking with N.
 
 Self-collision: f_self = sum over sphere pairs of c(d_ab) dt with its own margin, no velocity
 weighting (the exact gradient of the discrete sum).
+
+Support contact: while a held object rests on (or rises from) its support, its lowest points p_v
+must stay above the plane z = z0 (the support's top minus the allowed contact depth):
+f_sup = sum over those waypoints and points of c(z_v - z0) with its own margin (exact gradient).
 """
 
 from __future__ import annotations
@@ -135,11 +139,205 @@ def obstacle_cost(centers, jac, clearance, sdf_grad, weight, eps, s0: float = 0.
     return v, g
 
 
-def self_collision_cost(centers, jac, radii, pairs, eps: float):
-    """Self-collision cost and its gradient over all waypoints, (N, D)."""
+def self_collision_cost(centers, jac, radii, pairs, eps: float, groups: SelfPairGroups | None = None):
+    """Self-collision cost and its gradient over all waypoints, (N, D); with ``groups`` (the same
+    pairs grouped by link), link pairs farther apart than eps are skipped (the same value)."""
     N = centers.shape[0]
     g = np.zeros((N, jac.shape[3]))
     if len(pairs) == 0:
         return 0.0, g
+    if groups is not None:
+        v = grouped_self_kernel(
+            centers,
+            jac,
+            radii,
+            groups.pairs,
+            groups.start,
+            groups.bodies,
+            groups.members,
+            groups.mstart,
+            groups.radius,
+            eps,
+            1.0 / (N - 1),
+            g,
+        )
+        return v, g
     v = self_collision_kernel(centers, jac, radii, pairs, eps, 1.0 / (N - 1), g)
     return v, g
+
+
+def support_cost(points: np.ndarray, jac: np.ndarray, z0: float, eps: float):
+    """Support-contact cost of points (N, P, 3) with Jacobians (N, P, 3, D) above the plane z = z0,
+    and its gradient (N, D)."""
+    d = points[..., 2] - z0
+    c = np.where(d < 0, -d + 0.5 * eps, np.where(d <= eps, (d - eps) ** 2 / (2 * eps), 0.0))
+    dc = np.where(d < 0, -1.0, np.where(d <= eps, (d - eps) / eps, 0.0))
+    return float(c.sum()), np.einsum("np,npd->nd", dc, jac[:, :, 2, :])
+
+
+# ------------------------------------------------------------------------------------------------
+# Self-collision pairs grouped by link: a pair of links whose bounding spheres are farther apart
+# than the margin skips all its sphere pairs (most of them, at most waypoints).
+
+
+class SelfPairGroups:
+    """A chain's self-collision pairs grouped by the pair of frames (links) their spheres are on.
+
+    ``pairs`` (P, 2) sorted so that group q owns ``pairs[start[q]:start[q+1]]``; ``bodies`` (q, 2)
+    the frames' body indices; a body's spheres are ``members[mstart[b]:mstart[b+1]]`` and its
+    bounding sphere (about the centroid of its sphere centres, a point fixed to the frame) has
+    radius ``radius[b]``."""
+
+    def __init__(self, chain):
+        pairs = np.asarray(chain.self_pairs, np.int64).reshape(-1, 2)
+        frame = np.asarray(chain.sphere_frame)
+        bodies = np.unique(frame)
+        body_of = {int(f): i for i, f in enumerate(bodies)}
+        members = [np.flatnonzero(frame == f) for f in bodies]
+        self.members = np.concatenate(members).astype(np.int64) if members else np.zeros(0, np.int64)
+        self.mstart = np.concatenate([[0], np.cumsum([len(m) for m in members])]).astype(np.int64)
+        local = np.asarray(chain.sphere_local)
+        rad = np.asarray(chain.sphere_radius)
+        self.radius = np.array(
+            [(np.linalg.norm(local[m] - local[m].mean(axis=0), axis=1) + rad[m]).max() for m in members]
+        )
+        key = np.array([(body_of[int(frame[a])], body_of[int(frame[b])]) for a, b in pairs]).reshape(-1, 2)
+        order = np.lexsort((key[:, 1], key[:, 0])) if len(key) else np.zeros(0, np.int64)
+        self.pairs = np.ascontiguousarray(pairs[order])
+        key = key[order]
+        change = np.ones(len(key), bool)
+        change[1:] = np.any(key[1:] != key[:-1], axis=1)
+        first = np.flatnonzero(change)
+        self.start = np.concatenate([first, [len(key)]]).astype(np.int64)
+        self.bodies = np.ascontiguousarray(key[first]).reshape(-1, 2).astype(np.int64)
+
+
+_GROUPS: dict = {}
+
+
+def pair_groups(chain) -> SelfPairGroups:
+    """The grouping of a chain's pairs (cached by the chain's pair array)."""
+    key = id(chain.self_pairs)
+    hit = _GROUPS.get(key)
+    if hit is None or hit[0] is not chain.self_pairs:
+        if len(_GROUPS) > 64:
+            _GROUPS.clear()
+        hit = (chain.self_pairs, SelfPairGroups(chain))
+        _GROUPS[key] = hit
+    return hit[1]
+
+
+@njit(cache=True)
+def _body_centres(centers, i, members, mstart, out):
+    for b in range(mstart.shape[0] - 1):
+        x = 0.0
+        y = 0.0
+        z = 0.0
+        n = mstart[b + 1] - mstart[b]
+        for k in range(mstart[b], mstart[b + 1]):
+            m = members[k]
+            x += centers[i, m, 0]
+            y += centers[i, m, 1]
+            z += centers[i, m, 2]
+        out[b, 0] = x / n
+        out[b, 1] = y / n
+        out[b, 2] = z / n
+
+
+@njit(cache=True)
+def grouped_self_kernel(
+    centers, jac, radii, pairs, start, bodies, members, mstart, bradius, eps, dt, grad_out
+):
+    """Self-collision cost sum_i sum_pairs c(d_ab) dt and its exact gradient into grad_out (N, D),
+    skipping the sphere pairs of link pairs whose bounding spheres are farther apart than eps."""
+    N = centers.shape[0]
+    D = jac.shape[3]
+    cb = np.empty((mstart.shape[0] - 1, 3))
+    total = 0.0
+    for i in range(N):
+        _body_centres(centers, i, members, mstart, cb)
+        for q in range(bodies.shape[0]):
+            A = bodies[q, 0]
+            B = bodies[q, 1]
+            dx = cb[A, 0] - cb[B, 0]
+            dy = cb[A, 1] - cb[B, 1]
+            dz = cb[A, 2] - cb[B, 2]
+            if np.sqrt(dx * dx + dy * dy + dz * dz) - bradius[A] - bradius[B] > eps:
+                continue
+            for k in range(start[q], start[q + 1]):
+                a = pairs[k, 0]
+                b = pairs[k, 1]
+                dx = centers[i, a, 0] - centers[i, b, 0]
+                dy = centers[i, a, 1] - centers[i, b, 1]
+                dz = centers[i, a, 2] - centers[i, b, 2]
+                dist = np.sqrt(dx * dx + dy * dy + dz * dz)
+                c, dc = _hinge(dist - radii[a] - radii[b], eps)
+                if c == 0.0:
+                    continue
+                total += c * dt
+                inv = 1.0 / max(dist, 1e-12)
+                ux = dx * inv * dc * dt
+                uy = dy * inv * dc * dt
+                uz = dz * inv * dc * dt
+                for d in range(D):
+                    grad_out[i, d] += (
+                        (jac[i, a, 0, d] - jac[i, b, 0, d]) * ux
+                        + (jac[i, a, 1, d] - jac[i, b, 1, d]) * uy
+                        + (jac[i, a, 2, d] - jac[i, b, 2, d]) * uz
+                    )
+    return total
+
+
+@njit(cache=True)
+def grouped_min_self_kernel(centers, radii, pairs, start, bodies, members, mstart, bradius, dmin, kmin):
+    """Per configuration (N,), the smallest gap |c_a - c_b| - r_a - r_b over the pairs and its
+    pair index (dmin = 1e3, kmin = -1 when every link pair is farther apart than that)."""
+    N = centers.shape[0]
+    cb = np.empty((mstart.shape[0] - 1, 3))
+    for i in range(N):
+        dmin[i] = 1e3
+        kmin[i] = -1
+        _body_centres(centers, i, members, mstart, cb)
+        for q in range(bodies.shape[0]):
+            A = bodies[q, 0]
+            B = bodies[q, 1]
+            dx = cb[A, 0] - cb[B, 0]
+            dy = cb[A, 1] - cb[B, 1]
+            dz = cb[A, 2] - cb[B, 2]
+            if np.sqrt(dx * dx + dy * dy + dz * dz) - bradius[A] - bradius[B] >= dmin[i]:
+                continue
+            for k in range(start[q], start[q + 1]):
+                a = pairs[k, 0]
+                b = pairs[k, 1]
+                dx = centers[i, a, 0] - centers[i, b, 0]
+                dy = centers[i, a, 1] - centers[i, b, 1]
+                dz = centers[i, a, 2] - centers[i, b, 2]
+                d = np.sqrt(dx * dx + dy * dy + dz * dz) - radii[a] - radii[b]
+                if d < dmin[i]:
+                    dmin[i] = d
+                    kmin[i] = k
+
+
+def min_self_gap(chain, centers: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Smallest self-collision gap per configuration (N,) of sphere centres (N, S, 3), and the
+    sphere pair (N, 2) realizing it (-1 where no pair is within 1e3 m)."""
+    g = pair_groups(chain)
+    N = centers.shape[0]
+    dmin = np.empty(N)
+    kmin = np.empty(N, np.int64)
+    if not len(g.pairs):
+        return np.full(N, 1e3), np.full((N, 2), -1)
+    grouped_min_self_kernel(
+        np.ascontiguousarray(centers),
+        chain.sphere_radius,
+        g.pairs,
+        g.start,
+        g.bodies,
+        g.members,
+        g.mstart,
+        g.radius,
+        dmin,
+        kmin,
+    )
+    pair = np.where(kmin[:, None] >= 0, g.pairs[np.maximum(kmin, 0)], -1)
+    return dmin, pair

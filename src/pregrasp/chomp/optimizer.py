@@ -26,6 +26,13 @@ waypoint; constraints elsewhere use A alone). With H_0 = 0 this is exactly (11a)
 Joint limits: after each step the trajectory is projected back into the limits in the A metric
 (the smallest smooth correction that puts every violating waypoint on its bound, found by an
 active set per joint; the original planner shifted along single columns of A^-1 instead).
+
+Its own collisions. The spheres contain the robot's (and a held object's) collision geometry, so
+a trajectory whose spheres are clear is clear. After the iterations, the result is checked in the
+optimizer's own model at the package's motion resolution (no point moves more than 1 cm between
+check points, :mod:`pregrasp.robot.motion`); a trajectory that is not clear there ends with status
+``in_collision``, naming the deepest sphere, what it penetrates and where: a failure, never a
+candidate for validation.
 """
 
 from __future__ import annotations
@@ -37,13 +44,16 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
+from ..robot import kinematics as K
 from ..robot.model import ArmChain
+from ..robot.motion import checkpoints, point_motion_bounds
 from ..scene.collision import CollisionWorld
 from .constraints import WaypointState
-from .costs import obstacle_cost, self_collision_cost
+from .costs import min_self_gap, obstacle_cost, pair_groups, self_collision_cost, support_cost
 from .prior import SmoothnessPrior
 
-STATUSES = ("converged", "iteration_limit", "time_limit", "invalid_input", "diverged")
+STATUSES = ("converged", "iteration_limit", "time_limit", "in_collision", "invalid_input", "diverged")
+MOTION_RESOLUTION = 0.01  # m: no point moves more than this between the final check's configurations
 
 
 @dataclass(frozen=True)
@@ -64,7 +74,9 @@ class ChompOptions:
     velocity_weight: float = 1.0
     acceleration_weight: float = 0.0
     s0: float = 0.02  # m per unit time: speed floor of the obstacle cost's velocity weighting
-    liftoff_fraction: float = 0.1  # held-object spheres ramp from 0 to full weight over this part
+    liftoff_fraction: float = 0.05  # the grasp spheres' heavier weight applies over this first part
+    support_weight: float = 100.0  # weight of the support-contact term (held object above its support)
+    support_eps: float = 0.005  # m, its margin
     max_step: float = 0.15  # rad: largest change of any joint at any waypoint in one iteration
     constraint_tolerance: float = 1e-6  # |h| (m, rad) required at the end
     # Newton-correct constrained waypoints after every update (about one FK per iteration), so that
@@ -75,16 +87,47 @@ class ChompOptions:
     callback: Callable | None = field(default=None, compare=False)
 
 
+@dataclass(frozen=True)
+class SupportContact:
+    """Over the waypoints of time fraction in [first, last] (the lift-off, the placement) a held
+    object rests on, or rises from, a support whose top is the world plane z = ``top``; its points
+    ``points`` (tool frame: the object's vertices) must stay above ``top - depth``. (Its spheres
+    ignore the support there: see :class:`~pregrasp.scene.arm_world.SupportWindow`.)"""
+
+    points: np.ndarray  # (P, 3) in the tool frame
+    top: float  # m, world z of the support's top face
+    first: float
+    last: float
+    depth: float = 0.002  # m: the most the object may press into its support
+
+    def rows(self, fractions: np.ndarray) -> np.ndarray:
+        """Indices of the time fractions that fall in the window."""
+        return np.flatnonzero((fractions >= self.first - 1e-12) & (fractions <= self.last + 1e-12))
+
+    def waypoints(self, N: int) -> np.ndarray:
+        return self.rows(np.arange(N) / (N - 1))
+
+
+def sphere_clearance(world, centers: np.ndarray, radii: np.ndarray, fractions: np.ndarray | None = None):
+    """Clearance (M, S) of spheres at configurations with time fractions ``fractions`` (default:
+    M evenly spaced waypoints); a world without time windows ignores them."""
+    if fractions is not None and getattr(world, "windows", ()):
+        return world.sphere_distances(centers, radii, fractions)[0]
+    return world.sphere_distances(centers, radii)[0]
+
+
 @dataclass
 class TransportProblem:
     """What CHOMP optimizes: an arm trajectory to a fixed goal, start fixed or free.
 
-    ``chain`` includes any held-object spheres (``held`` lists their indices: they ramp in over the
-    lift-off, because the object rests on its support at the grasp); ``grasp_spheres`` (the
-    fingers) work close to the support and use the smaller margin ``grasp_eps``;
-    ``constraints``
-    act at waypoints (free start: typically the table-plane constraint at waypoint 0);
-    ``start_cost`` is an optional cost on the start configuration.
+    ``world`` is what the chain's spheres are checked against: a
+    :class:`~pregrasp.scene.collision.CollisionWorld` or an
+    :class:`~pregrasp.scene.arm_world.ArmWorld` (the scene plus the static robot, with each
+    sphere's exclusions and a held object's support windows). ``chain`` includes any held-object
+    spheres (``held`` lists their indices); ``supports`` keep a held object above its support while
+    it rests on it; ``grasp_spheres`` (the fingers) work close to the support and use the smaller
+    margin ``grasp_eps``; ``constraints`` act at waypoints (free start: typically the table-plane
+    constraint at waypoint 0); ``start_cost`` is an optional cost on the start configuration.
     """
 
     chain: ArmChain
@@ -97,6 +140,20 @@ class TransportProblem:
     grasp_spheres: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     grasp_eps: float = 0.02  # m: the obstacle margin of the grasp spheres (they work close to the support)
     grasp_weight: float = 100.0  # their weight multiplier over the lift-off: a grasp may not hide a finger
+    supports: list = field(default_factory=list)  # SupportContact terms
+
+
+@dataclass
+class Penetration:
+    """The deepest violation of the optimizer's own model along a trajectory."""
+
+    waypoint: float  # fractional waypoint index
+    a: str  # sphere (or object point) name
+    b: str  # what it penetrates: an obstacle, another sphere, or "support <name>"
+    depth: float  # m, > 0
+
+    def describe(self) -> str:
+        return f"{self.a} {self.depth * 100:.1f} cm into {self.b} at waypoint {self.waypoint:.1f}"
 
 
 @dataclass
@@ -108,9 +165,11 @@ class ChompResult:
     log: list  # one dict per iteration
     iterations: int
     elapsed: float  # s
+    penetration: Penetration | None = None  # set when status is "in_collision"
 
     @property
     def success(self) -> bool:
+        """Optimized and clear in the optimizer's own model (at the motion resolution)."""
         return self.status in ("converged", "iteration_limit", "time_limit")
 
     @property
@@ -133,19 +192,18 @@ class Chomp:
         )
         self.dt = 1.0 / (n_waypoints - 1)
         chain = problem.chain
-        # per-waypoint sphere weights: held-object spheres are off at the grasp and ramp up, so
-        # that their contact with the support surface at lift-off is not penalized.
+        # per-waypoint sphere weights: the fingers weigh more over the lift-off (a grasp may not
+        # hide a finger in the support); a held object's contact with its support is the world's
+        # support window and the support term, not a weight
         self.sphere_weight = np.ones((n_waypoints, len(chain.sphere_names)))
-        ramped = np.asarray(problem.held, np.int64)
         self.sphere_eps = np.full(len(chain.sphere_names), o.obstacle_eps)
         self.sphere_eps[np.asarray(problem.grasp_spheres, np.int64)] = problem.grasp_eps
         k = max(1, int(round(o.liftoff_fraction * (n_waypoints - 1))))
-        if len(ramped):
-            ramp = np.clip(np.arange(n_waypoints) / k, 0.0, 1.0)
-            self.sphere_weight[:, ramped] = ramp[:, None]
         grasp = np.asarray(problem.grasp_spheres, np.int64)
         if len(grasp):
             self.sphere_weight[: k + 1, grasp] = problem.grasp_weight
+        self.motion_bounds = point_motion_bounds(chain)
+        self._support_wps = [sc.waypoints(n_waypoints) for sc in problem.supports]
         self._identity = np.eye(problem.chain.dof)
         # columns of A^-1 for the constrained waypoints
         free = self.prior.free
@@ -172,11 +230,20 @@ class Chomp:
         f_obs, g_obs = obstacle_cost(
             centers, jac, clearance, sgrad, self.sphere_weight, self.sphere_eps, o.s0
         )
-        f_self, g_self = self_collision_cost(centers, jac, chain.sphere_radius, chain.self_pairs, o.self_eps)
+        f_self, g_self = self_collision_cost(
+            centers, jac, chain.sphere_radius, chain.self_pairs, o.self_eps, pair_groups(chain)
+        )
         G = g + o.obstacle_weight * g_obs + o.self_weight * g_self
+        f_obs = o.obstacle_weight * f_obs
+        for sc, wps in zip(p.supports, self._support_wps, strict=True):
+            if len(wps):
+                pts, pj = self.attached_points(frames[wps], sc.points)
+                f_s, g_s = support_cost(pts, pj, sc.top - sc.depth, o.support_eps)
+                f_obs += o.support_weight * f_s
+                G[wps] += o.support_weight * g_s
         costs = {
             "smoothness": f_prior,
-            "obstacle": o.obstacle_weight * f_obs,
+            "obstacle": f_obs,
             "self_collision": o.self_weight * f_self,
             "start_cost": 0.0,
         }
@@ -296,6 +363,71 @@ class Chomp:
             out[:, d] = np.clip(x, lo[d], hi[d])
         return out
 
+    def attached_points(self, frames: np.ndarray, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World positions (N, P, 3) and Jacobians (N, P, 3, D) of points fixed in the tool frame."""
+        chain = self.problem.chain
+        P = len(local)
+        tool = chain.tool_frame
+        centers = np.empty((len(frames), P, 3))
+        jac = np.empty((len(frames), P, 3, chain.dof))
+        K.spheres_kernel(
+            np.ascontiguousarray(frames),
+            np.full(P, tool, np.int64),
+            np.ascontiguousarray(local, float),
+            np.ascontiguousarray(np.repeat(chain.frame_moved_by[tool][None], P, 0)),
+            chain.joint_frame,
+            chain.joint_axis,
+            chain.joint_type,
+            centers,
+            jac,
+        )
+        return centers, jac
+
+    def deepest_penetration(
+        self, xi: np.ndarray, resolution: float = MOTION_RESOLUTION
+    ) -> Penetration | None:
+        """The deepest violation of the optimizer's own model along ``xi`` at the motion resolution:
+        a sphere inside an obstacle, two spheres of a self-collision pair overlapping, a held object
+        pressed into its support by more than the allowed depth; None when all are clear."""
+        p = self.problem
+        chain = p.chain
+        qs, wps = checkpoints(xi, self.motion_bounds, resolution)
+        frames = chain.link_poses(qs)
+        centers, _ = chain.spheres(qs, frames)
+        worst = None
+        frac = wps / (len(xi) - 1)
+        clearance = sphere_clearance(p.world, centers, chain.sphere_radius, frac)
+        i, s = np.unravel_index(np.argmin(clearance), clearance.shape)
+        if clearance[i, s] < 0:
+            worst = Penetration(
+                float(wps[i]),
+                chain.sphere_names[s],
+                self._obstacle_at(centers[i, s], s),
+                -float(clearance[i, s]),
+            )
+        if len(chain.self_pairs):
+            gap, pair = min_self_gap(chain, centers)
+            i = int(np.argmin(gap))
+            if gap[i] < 0 and (worst is None or -gap[i] > worst.depth):
+                a, b = pair[i]
+                worst = Penetration(
+                    float(wps[i]), chain.sphere_names[a], chain.sphere_names[b], -float(gap[i])
+                )
+        for sc in p.supports:
+            sel = sc.rows(frac)
+            if not len(sel):
+                continue
+            pts, _ = self.attached_points(frames[sel], sc.points)
+            z = pts[..., 2] - (sc.top - sc.depth)
+            i, v = np.unravel_index(np.argmin(z), z.shape)
+            if z[i, v] < 0 and (worst is None or -z[i, v] > worst.depth):
+                worst = Penetration(float(wps[sel[i]]), f"held point {v}", "its support", -float(z[i, v]))
+        return worst
+
+    def _obstacle_at(self, point: np.ndarray, sphere: int) -> str:
+        world = self.problem.world
+        return getattr(world, "world", world).nearest_name(point)
+
     # ------------------------------------------------------------------------------------------
     def optimize(self, xi0: np.ndarray) -> ChompResult:
         """Run CHOMP from the initial trajectory xi0 (N, D); its last row is the goal."""
@@ -354,7 +486,12 @@ class Chomp:
         if p.constraints and costs["constraint_violation"] > o.constraint_tolerance and status != "diverged":
             status = "diverged"
             reason = f"constraint violation {costs['constraint_violation']:.2e} after the final projection"
-        return ChompResult(status, reason, xi, costs, log, len(log), time.perf_counter() - t0)
+        pen = None
+        if status not in ("diverged", "invalid_input"):
+            pen = self.deepest_penetration(xi)
+            if pen is not None:
+                status, reason = "in_collision", f"ends in collision in its own model: {pen.describe()}"
+        return ChompResult(status, reason, xi, costs, log, len(log), time.perf_counter() - t0, pen)
 
     def _reproject(self, xi: np.ndarray, tolerance: float, newton_steps: int) -> np.ndarray:
         """Newton steps of (11c) alone, in the metric A, until every |h| < tolerance (joint limits

@@ -31,7 +31,9 @@ from ..errors import PregraspInputError
 from ..experiments.timing import paired_timing
 from ..geometry import inverse, make_transform, wrap_angle
 from ..io import write_text_atomic
-from ..planners.validate import TransportChecker
+from ..chomp.optimizer import SupportContact
+from ..planners.validate import AllowedContact, MotionChecker
+from ..scene.arm_world import SupportWindow
 from ..robot.ik import solve_ik
 from ..scene.scene import load_scene
 from .torque import (
@@ -41,6 +43,8 @@ from .torque import (
     torque_cost,
     torque_cost_fd,
 )
+
+LIFT_OFF = 0.1  # the first tenth of a lift: the drill rises from the table
 
 # Fig. 9's sweep (beta_f, beta_d) with our u_f.
 WEIGHTINGS = ((1.0, 0.0), (1.0, 1.0), (1.0, 10.0), (1.0, 100.0))
@@ -66,9 +70,22 @@ class DrillTask:
     def __init__(self, scene="drill_01", paper_cost: bool = False, rho: float = 0.0, mass=None):
         self.scene = load_scene(scene)
         s = self.scene
-        self.chain = s.chain()
-        self.world = s.collision_world()
         self.T_g = s.obj.T_tool_object
+        self.arm = s.chain()
+        # the held drill as spheres containing it (as the book's), the whole robot as obstacles,
+        # and the drill's lift-off from the table (its spheres ignore the table over the first
+        # tenth of the lift, its lowest points stay above the table minus 2 mm)
+        c_obj, r_obj = s.obj.sphere_cover(0.015)
+        P_tool = c_obj @ self.T_g[:3, :3].T + self.T_g[:3, 3]
+        self.chain = self.arm.with_attached_spheres(
+            self.arm.tool_frame, P_tool, r_obj, [f"drill_{i}" for i in range(len(r_obj))]
+        )
+        self.held = np.arange(len(self.arm.sphere_names), len(self.chain.sphere_names))
+        self.world = s.arm_world(self.chain).with_windows(
+            [SupportWindow(self.held, 0.0, LIFT_OFF, ("table",), 0.002)]
+        )
+        pts = s.obj.extreme_points() @ self.T_g[:3, :3].T + self.T_g[:3, 3]
+        self.supports = [SupportContact(pts, s.table.height, 0.0, LIFT_OFF, 0.002)]
         self.T_tool_com = self.T_g @ make_transform(s.obj.com)
         self.mass = s.obj.mass if mass is None else float(mass)  # ``mass`` overrides the scene's
         # u_f's torques: the paper's (17) is the payload alone, unweighted; ours adds the arm's
@@ -81,9 +98,10 @@ class DrillTask:
         self.W = None if paper_cost else motor_weights(self.chain)
         self.constraint = TablePlaneConstraint(s.table.T_world_table, self.T_g)
         self.goal_q = self._goal()
-        self.checker = TransportChecker(
-            s.robot, self.chain, s.static_boxes(), s.obj.parts, self.T_g, support="table"
-        )
+        self.checker = MotionChecker(s.robot, self.arm, s.static_boxes(), s.obj.parts)
+        # the drill rests on the table at the grasp: over the lift-off it may touch it (at most
+        # 2 mm deep), never pass through it -- the optimizer's rule
+        self.lift_contacts = (AllowedContact(("object",), "table", 0.002, 0.0, LIFT_OFF),)
 
     def _goal(self):
         """The lift's goal configuration: the least-loaded IK solution for the goal pose."""
@@ -117,7 +135,9 @@ class DrillTask:
     def evaluate(self, result, q0) -> dict:
         """One lift: CHOMP's status, motor loads along it, collisions (coal) and the slide before it."""
         ok, load, waypoint, motor = self.worst_load(result.xi)
-        report = self.checker.check(result.xi)
+        report = self.checker.check(
+            result.xi, attached=self.T_g, excepted=self.arm.fingers, allowed=self.lift_contacts
+        )
         p0, p1 = self.planar_of(q0), self.planar_of(result.xi[0])
         return {
             "status": result.status,
@@ -158,7 +178,16 @@ class DrillTask:
         """The lift as a CHOMP problem; with ``free`` the start moves under ``constraint`` (the
         table plane unless given)."""
         cons = [constraint or self.constraint] if free else []
-        return TransportProblem(self.chain, self.world, self.goal_q, free, cons, start_cost)
+        return TransportProblem(
+            self.chain,
+            self.world,
+            self.goal_q,
+            free,
+            cons,
+            start_cost,
+            held=self.held,
+            supports=self.supports,
+        )
 
     def planar_of(self, q):
         """The drill's planar pose (x, y, theta) on the table when held at q (12)."""

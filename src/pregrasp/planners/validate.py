@@ -1,25 +1,39 @@
-"""Exact validation of a transport trajectory, independent of the optimizer's spheres.
+"""Exact validation of motions, independent of the optimizer's spheres: the whole robot and the object.
 
-The arm's URDF collision primitives (boxes, cylinders, spheres) and the held object's own parts
-are placed at every waypoint and at ``substeps`` interpolated configurations in between, and their
-signed distances to every scene box are computed by coal (the FCL successor). Self-collision is
-checked between link primitives of links that can move relative to each other, minus the robot's
-excluded link pairs. A waypoint fails when any distance is below ``-tolerance``.
+Bodies are the URDF's collision primitives of every robot link (the planning arm's links moved by
+its joints; every other link, the other arm at its configuration, the torso and the base, where
+they stand) and the object's parts. At every check point of a motion (no point moves more than
+``resolution``, 1 cm, between consecutive ones: :mod:`pregrasp.robot.motion`) coal computes the
+signed distance of every pair that can touch:
 
-Excluded contacts, by design: the held object against its support at the grasp (the first
-``liftoff_fraction`` of the trajectory: the object is lifted off the table there) and against
-the shelf board it is placed on (the last ``placement_fraction``).
+- every robot link against every scene box;
+- robot links against each other where they can move relative to each other, minus the robot's
+  excluded pairs (its file's list and joint neighbours);
+- the object against every scene box and every robot link: held (attached to the tool), it moves
+  with the hand and only the grasping fingers are excepted; resting on the table or pushed, it is
+  where the motion says.
+
+A pair fails when it penetrates deeper than ``tolerance`` (0.1 mm, numerical), unless an allowed
+contact covers it: named bodies that may press into each other by at most a stated depth over a
+stated part of the motion (the object on its support at lift-off and placement, the pushing fingers
+on the pushed face). A broad phase (bounding spheres, vectorized over all check points) leaves coal
+only the pairs that come within ``broad_margin`` of touching.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import coal
 import numpy as np
 
 from ..robot.model import ArmChain, RobotModel
+from ..robot.motion import checkpoints, frame_motion_bounds, point_motion_bounds
 from ..scene.collision import Box
+
+TOLERANCE = 1e-4  # m: penetration below this is numerical noise, not contact
+RESOLUTION = 0.01  # m: the most any point moves between check points
+OBJECT = "object"  # the body name prefix of the object's parts
 
 
 def _geometry(kind: str, dims) -> coal.CollisionGeometry:
@@ -30,141 +44,322 @@ def _geometry(kind: str, dims) -> coal.CollisionGeometry:
     return coal.Sphere(dims[0])
 
 
+def _bound_radius(kind: str, dims) -> float:
+    if kind == "box":
+        return 0.5 * float(np.linalg.norm(dims))
+    if kind == "cylinder":
+        return float(np.hypot(dims[0], dims[1] / 2))
+    return float(dims[0])
+
+
 def _tf(T: np.ndarray) -> coal.Transform3s:
     return coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
 
 
+@dataclass(frozen=True)
+class AllowedContact:
+    """Bodies ``a`` (names, or "object" for every object part) may press into body ``b`` by at
+    most ``depth`` between time fractions ``first`` and ``last`` of a motion."""
+
+    a: tuple[str, ...]
+    b: str
+    depth: float
+    first: float = 0.0
+    last: float = 1.0
+
+    def covers(self, x: str, y: str, frac: float) -> bool:
+        if not (self.first - 1e-12 <= frac <= self.last + 1e-12):
+            return False
+
+        def match(name, pattern):
+            return name == pattern or (pattern == OBJECT and name.startswith(OBJECT + "."))
+
+        return (any(match(x, a) for a in self.a) and match(y, self.b)) or (
+            any(match(y, a) for a in self.a) and match(x, self.b)
+        )
+
+    def to_dict(self) -> dict:
+        return {
+            "a": list(self.a),
+            "b": self.b,
+            "max_depth_m": self.depth,
+            "first": self.first,
+            "last": self.last,
+        }
+
+
 @dataclass
 class Contact:
-    waypoint: float  # fractional waypoint index (substeps in between)
+    waypoint: float  # fractional waypoint index of the motion
     a: str
     b: str
     distance: float  # m, negative = penetration
 
+    def to_dict(self) -> dict:
+        return dict(self.__dict__)
+
 
 @dataclass
 class ValidationReport:
+    """A motion's verdict. ``worst`` is the closest pair seen (exact when within the broad-phase
+    margin); ``violation`` the first pair that failed, in the motion's order."""
+
     ok: bool
     reason: str
     worst: Contact | None
     min_distance: float
     within_limits: bool
+    violation: Contact | None = None
+    checkpoints: int = 0
+    pairs_checked: int = 0
 
     def to_dict(self) -> dict:
-        w = None if self.worst is None else self.worst.__dict__
         return {
             "ok": self.ok,
             "reason": self.reason,
-            "worst": w,
-            "min_distance": self.min_distance,
+            "worst": None if self.worst is None else self.worst.to_dict(),
+            "violation": None if self.violation is None else self.violation.to_dict(),
+            "min_distance": None if not np.isfinite(self.min_distance) else float(self.min_distance),
             "within_limits": self.within_limits,
+            "checkpoints": self.checkpoints,
         }
 
 
-class TransportChecker:
-    """Checks arm (+ held object) trajectories against a scene's boxes with coal."""
+@dataclass
+class _Body:
+    name: str
+    link: str  # robot link ("" for scene boxes and the object)
+    geom: coal.CollisionGeometry
+    T_local: np.ndarray  # pose in its link / tool / object frame
+    radius: float  # bounding sphere radius about T_local's origin
 
-    def __init__(
-        self,
-        robot: RobotModel,
-        chain: ArmChain,
-        boxes: list[Box],
-        held_parts=(),
-        T_tool_object: np.ndarray | None = None,
-        support: str | None = "table",
-        placement_support: tuple[str, ...] = (),
-        tolerance: float = 1e-3,
-        liftoff_fraction: float = 0.1,
-        placement_fraction: float = 0.1,
-        substeps: int = 2,
-    ):
-        self.chain = chain
-        self.tolerance = tolerance
-        self.liftoff_fraction = liftoff_fraction
-        self.placement_fraction = placement_fraction
-        self.substeps = substeps
-        self.support = support
-        self.placement_support = set(placement_support)
-        frames = set(chain.frame_names)
-        self.links = []  # (name, frame index, T_link_geom, geometry)
+
+@dataclass
+class MotionChecker:
+    """Exact checks of one planning arm's motions in a scene (the robot's other joints at
+    ``q_other``, default home). Build once per scene and arm; :meth:`check` each motion."""
+
+    robot: RobotModel
+    chain: ArmChain  # the planning arm, placed (without held-object spheres)
+    boxes: list[Box]  # the scene's static boxes
+    object_parts: tuple = ()
+    q_other: dict | None = None
+    tolerance: float = TOLERANCE
+    resolution: float = RESOLUTION
+    broad_margin: float = 0.02
+    _built: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self):
+        robot, chain = self.robot, self.chain
+        moved = robot.moved_links(chain.joint_names)
+        poses = robot.link_poses(self.q_other, chain.T_world_root)
+        self.moving: list[_Body] = []
+        self.moving_frame: list[int] = []
+        self.static: list[tuple[_Body, np.ndarray]] = []  # (body, T_world_body)
+        per_link: dict[str, int] = {}
         for g in robot.geometry:
-            if g.link in frames:
-                self.links.append(
-                    (g.link, chain.frame_index(g.link), g.T_link_geom, _geometry(g.kind, g.dims))
+            k = per_link.get(g.link, 0)
+            per_link[g.link] = k + 1
+            body = _Body(
+                f"{g.link}#{k}" if k else g.link,
+                g.link,
+                _geometry(g.kind, g.dims),
+                g.T_link_geom,
+                _bound_radius(g.kind, g.dims),
+            )
+            if g.link in moved:
+                self.moving.append(body)
+                self.moving_frame.append(chain.frame_index(g.link))
+            else:
+                self.static.append((body, poses[g.link] @ g.T_link_geom))
+        for b in self.boxes:
+            self.static.append(
+                (
+                    _Body(b.name, "", coal.Box(*b.size), np.eye(4), 0.5 * float(np.linalg.norm(b.size))),
+                    b.T_world_box,
                 )
-        self.held = []
-        if T_tool_object is not None:
-            for p in held_parts:
-                geom = _geometry(p.kind, p.dims)
-                self.held.append((f"object.{p.name}", T_tool_object @ p.T_object_part, geom))
-        self.boxes = [(b.name, _tf(b.T_world_box), coal.Box(*b.size)) for b in boxes]
-        moved = chain.frame_moved_by
-        self.self_pairs = []
-        for i, (la, fa, _, _) in enumerate(self.links):
-            for j in range(i + 1, len(self.links)):
-                lb, fb = self.links[j][0], self.links[j][1]
-                if la == lb or frozenset((la, lb)) in robot.self_collision_exclude:
-                    continue
-                if not (moved[fa] != moved[fb]).any():
-                    continue
-                if _adjacent(robot, la, lb):
-                    continue
-                self.self_pairs.append((i, j))
+            )
+        self.parts = [
+            _Body(
+                f"{OBJECT}.{p.name}",
+                "",
+                _geometry(p.kind, p.dims),
+                p.T_object_part,
+                _bound_radius(p.kind, p.dims),
+            )
+            for p in self.object_parts
+        ]
+        # moving-moving pairs that can move relative to each other and are not excluded
+        mb = chain.frame_moved_by
+        self.self_pairs = [
+            (i, j)
+            for i in range(len(self.moving))
+            for j in range(i + 1, len(self.moving))
+            if not robot.excluded(self.moving[i].link, self.moving[j].link)
+            and (mb[self.moving_frame[i]] != mb[self.moving_frame[j]]).any()
+        ]
+        # moving-static pairs (scene boxes and the rest of the robot), minus excluded links
+        self.static_pairs = [
+            (i, j)
+            for i in range(len(self.moving))
+            for j, (sb, _) in enumerate(self.static)
+            if not (sb.link and robot.excluded(self.moving[i].link, sb.link))
+        ]
+        self.bounds = point_motion_bounds(chain)
         self._req = coal.DistanceRequest()
 
+    # ------------------------------------------------------------------------------------------
     def _distance(self, g1, T1, g2, T2) -> float:
         res = coal.DistanceResult()
-        return coal.distance(g1, T1, g2, T2, self._req, res)
+        return coal.distance(g1, _tf(T1), g2, _tf(T2), self._req, res)
 
-    def check(self, xi: np.ndarray) -> ValidationReport:
-        """Validate a trajectory (N, D): joint limits, then every body against every box."""
-        xi = np.asarray(xi, float)
-        within = bool(self.chain.within_limits(xi).all())
+    def check(
+        self,
+        xi: np.ndarray,
+        *,
+        attached: np.ndarray | None = None,
+        object_poses: np.ndarray | None = None,
+        excepted: tuple[str, ...] = (),
+        allowed: tuple[AllowedContact, ...] = (),
+    ) -> ValidationReport:
+        """Validate a motion of the planning arm, ``xi`` (N, D) waypoints linearly interpolated.
+
+        The object, if any: held with ``attached`` = T_tool_object (its parts then never touch the
+        links in ``excepted``, the grasping fingers), or at ``object_poses`` (N, 4, 4) world poses
+        per waypoint (interpolated between them; one pose for an object at rest). ``allowed``
+        contacts may press in by their depth."""
+        xi = np.atleast_2d(np.asarray(xi, float))
         N = len(xi)
-        s = np.linspace(0.0, 1.0, self.substeps + 1)[:-1]
-        qs = np.concatenate(
-            [(1 - s)[:, None] * xi[i] + s[:, None] * xi[i + 1] for i in range(N - 1)] + [xi[-1:]]
+        within = bool(self.chain.within_limits(xi).all())
+        L, extra = self.bounds, None
+        if attached is not None and self.parts:
+            reach = max(np.linalg.norm((attached @ p.T_local)[:3, 3]) + p.radius for p in self.parts)
+            L = np.maximum(L, frame_motion_bounds(self.chain, self.chain.tool_frame, reach))
+        elif object_poses is not None and self.parts and len(object_poses) > 1:
+            T = np.asarray(object_poses, float).reshape(-1, 4, 4)
+            reach = max(np.linalg.norm(p.T_local[:3, 3]) + p.radius for p in self.parts)
+            dR = np.einsum("nji,njk->nik", T[:-1, :3, :3], T[1:, :3, :3])
+            ang = np.arccos(np.clip((np.trace(dR, axis1=1, axis2=2) - 1) / 2, -1, 1))
+            extra = np.linalg.norm(np.diff(T[:, :3, 3], axis=0), axis=1) + ang * reach
+        qs, wps = checkpoints(xi, L, self.resolution, extra)
+        frac = wps / max(N - 1, 1)
+        frames = self.chain.link_poses(qs)  # (M, F, 4, 4)
+        M = len(qs)
+        # world poses of the moving links' bodies and of the object's parts, per check point
+        T_mov = np.stack(
+            [frames[:, f] @ b.T_local for b, f in zip(self.moving, self.moving_frame, strict=True)], 1
         )
-        wp = np.concatenate([i + s for i in range(N - 1)] + [[N - 1.0]])
-        frames = self.chain.link_poses(qs)
-        worst = None
-        lift = self.liftoff_fraction * (N - 1)
-        place = (1 - self.placement_fraction) * (N - 1)
-        for n in range(len(qs)):
-            bodies = [(name, _tf(frames[n, f] @ Tg), geom) for name, f, Tg, geom in self.links]
-            T_tool = frames[n, self.chain.tool_frame]
-            held = [(name, _tf(T_tool @ T), geom) for name, T, geom in self.held]
-            for name, T, geom in bodies + held:
-                is_held = name.startswith("object.")
-                for bname, bT, bgeom in self.boxes:
-                    if is_held and bname == self.support and wp[n] <= lift:
-                        continue
-                    if is_held and bname in self.placement_support and wp[n] >= place:
-                        continue
-                    d = self._distance(geom, T, bgeom, bT)
-                    if worst is None or d < worst.distance:
-                        worst = Contact(float(wp[n]), name, bname, float(d))
-            for i, j in self.self_pairs:
-                d = self._distance(bodies[i][2], bodies[i][1], bodies[j][2], bodies[j][1])
+        T_obj = None
+        if self.parts and (attached is not None or object_poses is not None):
+            if attached is not None:
+                T_wo = frames[:, self.chain.tool_frame] @ attached
+            else:
+                T_wo = _interpolate_poses(np.asarray(object_poses, float).reshape(-1, 4, 4), wps)
+            T_obj = np.stack([T_wo @ p.T_local for p in self.parts], 1)  # (M, P, 4, 4)
+        T_sta = np.array([T for _, T in self.static]).reshape(-1, 4, 4)
+
+        # candidate pairs (kind, I, J, lower bounds): "ms" moving-static, "mm" moving-moving,
+        # "os" object-static, "om" object-moving
+        c_mov, r_mov = T_mov[..., :3, 3], np.array([b.radius for b in self.moving])
+        c_sta, r_sta = T_sta[:, :3, 3], np.array([b.radius for b, _ in self.static])
+        cand = []
+        if self.static_pairs:
+            I, J = np.array(self.static_pairs).T
+            lb = np.linalg.norm(c_mov[:, I] - c_sta[J], axis=-1) - r_mov[I] - r_sta[J]
+            cand.append(("ms", I, J, lb))
+        if self.self_pairs:
+            I, J = np.array(self.self_pairs).T
+            lb = np.linalg.norm(c_mov[:, I] - c_mov[:, J], axis=-1) - r_mov[I] - r_mov[J]
+            cand.append(("mm", I, J, lb))
+        if T_obj is not None:
+            c_obj, r_obj = T_obj[..., :3, 3], np.array([p.radius for p in self.parts])
+            I, J = np.meshgrid(np.arange(len(self.parts)), np.arange(len(self.static)), indexing="ij")
+            I, J = I.ravel(), J.ravel()
+            lb = np.linalg.norm(c_obj[:, I] - c_sta[J], axis=-1) - r_obj[I] - r_sta[J]
+            cand.append(("os", I, J, lb))
+            om = [
+                (i, j)
+                for i in range(len(self.parts))
+                for j, b in enumerate(self.moving)
+                if not (attached is not None and b.link in excepted)
+            ]
+            if om:
+                I, J = np.array(om).T
+                lb = np.linalg.norm(c_obj[:, I] - c_mov[:, J], axis=-1) - r_obj[I] - r_mov[J]
+                cand.append(("om", I, J, lb))
+
+        def body(kind, side, idx, m):
+            if kind[side] == "m":
+                b = self.moving[idx]
+                return b.name, b.geom, T_mov[m, idx]
+            if kind[side] == "s":
+                b, T = self.static[idx]
+                return b.name, b.geom, T
+            b = self.parts[idx]
+            return b.name, b.geom, T_obj[m, idx]
+
+        worst, first_bad, n_pairs = None, None, 0
+        for kind, I, J, lb in cand:
+            for m, k in zip(*np.nonzero(lb < self.broad_margin), strict=True):
+                na, ga, Ta = body(kind, 0, I[k], m)
+                nb, gb, Tb = body(kind, 1, J[k], m)
+                d = self._distance(ga, Ta, gb, Tb)
+                n_pairs += 1
+                c = Contact(float(wps[m]), na, nb, float(d))
                 if worst is None or d < worst.distance:
-                    worst = Contact(float(wp[n]), bodies[i][0], bodies[j][0], float(d))
-        min_d = worst.distance if worst is not None else np.inf
+                    worst = c
+                if d < -self.tolerance:
+                    limit = max(
+                        (a.depth for a in allowed if a.covers(na, nb, frac[m])), default=self.tolerance
+                    )
+                    if d < -limit - 1e-12 and (first_bad is None or wps[m] < first_bad.waypoint):
+                        first_bad = c
+        min_d = worst.distance if worst is not None else self.broad_margin
         if not within:
-            return ValidationReport(False, "a waypoint exceeds the joint limits", worst, min_d, within)
-        if worst is not None and worst.distance < -self.tolerance:
+            return ValidationReport(
+                False, "a waypoint exceeds the joint limits", worst, min_d, within, None, M, n_pairs
+            )
+        if first_bad is not None:
             return ValidationReport(
                 False,
-                f"{worst.a} penetrates {worst.b} by {-worst.distance * 100:.1f} cm at waypoint "
-                f"{worst.waypoint:.1f}",
+                f"{first_bad.a} penetrates {first_bad.b} by {-first_bad.distance * 1000:.1f} mm at waypoint "
+                f"{first_bad.waypoint:.1f}",
                 worst,
                 min_d,
                 within,
+                first_bad,
+                M,
+                n_pairs,
             )
-        return ValidationReport(True, "", worst, min_d, within)
+        return ValidationReport(True, "", worst, min_d, within, None, M, n_pairs)
+
+    def object_clearance(self, T_world_object: np.ndarray, ignore: tuple[str, ...] = ()) -> Contact | None:
+        """The closest (or deepest) pair of the object at rest at ``T_world_object`` and the scene's
+        static bodies (boxes and the static robot), ignoring bodies named in ``ignore``."""
+        worst = None
+        for p in self.parts:
+            T = T_world_object @ p.T_local
+            for sb, Ts in self.static:
+                if sb.name in ignore:
+                    continue
+                d = self._distance(p.geom, T, sb.geom, Ts)
+                if worst is None or d < worst.distance:
+                    worst = Contact(0.0, p.name, sb.name, float(d))
+        return worst
 
 
-def _adjacent(robot: RobotModel, a: str, b: str) -> bool:
-    ja, jb = robot.parent_joint.get(a), robot.parent_joint.get(b)
-    return (ja is not None and robot.joints[ja].parent == b) or (
-        jb is not None and robot.joints[jb].parent == a
-    )
+def _interpolate_poses(T: np.ndarray, wps: np.ndarray) -> np.ndarray:
+    """Poses at fractional waypoint indices: translations linearly, rotations about the relative
+    axis (exact for the planar motions of a pushed object)."""
+    from scipy.spatial.transform import Rotation, Slerp
+
+    if len(T) == 1:
+        return np.repeat(T, len(wps), axis=0)
+    idx = np.arange(len(T), dtype=float)
+    slerp = Slerp(idx, Rotation.from_matrix(T[:, :3, :3]))
+    out = np.tile(np.eye(4), (len(wps), 1, 1))
+    w = np.clip(wps, 0, len(T) - 1)
+    out[:, :3, :3] = slerp(w).as_matrix()
+    for a in range(3):
+        out[:, a, 3] = np.interp(w, idx, T[:, a, 3])
+    return out

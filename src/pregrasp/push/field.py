@@ -1,9 +1,15 @@
 """The reconfiguration cost field u_R*(x, y, theta) and push paths (paper Sec. III eq. (4), Sec. V).
 
 One single-source Dijkstra from the start pose over the push lattice gives u_R* at every lattice
-pose (the minimum over pushed sides, see lattice.py). Continuous evaluation is trilinear
-interpolation over (x, y, theta), theta periodic, with the interpolant's own gradient; the paper's
-numerical-difference gradient is available as :meth:`CostField.numerical_gradient`.
+pose (the minimum over pushed sides, see lattice.py). The source is the object's real start pose,
+not the nearest lattice pose: a virtual node joined to nearby lattice poses by *connectors*, single
+constant-twist pushes inside a side's motion cone, each checked in continuous terms (stable, at
+least the lattice's clearance from every obstacle over its whole sweep, the hand clear and in
+reach). A path to a continuous target ends with a connector from a lattice pose to the target
+itself, so a path starts exactly at the start and ends exactly at the target. Continuous
+evaluation is trilinear interpolation over (x, y, theta), theta periodic, with the interpolant's
+own gradient; the paper's numerical-difference gradient is available as
+:meth:`CostField.numerical_gradient`.
 
 Unreachable poses (u_R* = inf) get a finite extension so that an optimizer always has a gradient
 leading back: u_ext(p) = u_R*(n(p)) + kappa * dist(p, n(p)), where n(p) is the nearest reachable
@@ -23,7 +29,8 @@ from scipy import ndimage
 from scipy.sparse import csgraph
 
 from ..interp import trilerp
-from .lattice import PushLattice, se2_exp
+from .lattice import PushLattice, se2_exp, se2_log, swept_samples
+from .mechanics import SIDE_DIRECTIONS
 
 EXTENSION_SLOPE = 50.0  # kappa
 THETA_SCALE = 0.1  # rho, m per rad
@@ -84,7 +91,7 @@ class PushPath:
 
     poses: np.ndarray  # (M, 3) table-frame (x, y, theta), from the start to the target
     sides: np.ndarray  # (M,) side pushed to reach pose i (sides[0] = sides[1])
-    edges: np.ndarray  # (E,) lattice edge of every segment
+    edges: np.ndarray  # (E,) lattice edge of every segment (-1: a connector at either end)
     segment: np.ndarray  # (M,) index of the segment (edge) pose i belongs to (-1 for the start)
     switches: np.ndarray  # indices of poses where the pushed side changes
     hand_poses: np.ndarray  # (M, 4, 4) T_world_tool at the contact for that pose's side
@@ -100,23 +107,58 @@ class PushPath:
         }
 
 
-class CostField:
-    """u_R* from one start over a push lattice, with continuous evaluation and paths."""
+@dataclass(frozen=True)
+class Connector:
+    """One constant-twist push between a continuous pose and a lattice pose (or the reverse)."""
 
-    def __init__(self, lattice: PushLattice, start_node: int, dist: np.ndarray, pred: np.ndarray):
+    side: int
+    twist: np.ndarray  # body twist over unit time, in the start pose's frame
+    length: float  # m travelled by the object's origin
+    poses: np.ndarray  # (M, 3) table frame, start and end included
+
+
+class CostField:
+    """u_R* from one start pose over a push lattice, with continuous evaluation and paths."""
+
+    def __init__(
+        self,
+        lattice: PushLattice,
+        start_node: int,
+        dist: np.ndarray,
+        pred: np.ndarray,
+        start_pose=None,
+        connectors: dict | None = None,
+        scene=None,
+    ):
         self.lattice = lattice
-        self.start_node = int(start_node)
-        self.dist = dist.reshape(lattice.nx, lattice.ny, lattice.K)
+        self.start_node = int(start_node)  # the virtual source when start_pose is given
+        self.start_pose = None if start_pose is None else np.asarray(start_pose, float)
+        self.connectors = connectors or {}  # lattice node -> Connector from the start pose
+        self.scene = scene
+        self.dist = dist[: lattice.n_nodes].reshape(lattice.nx, lattice.ny, lattice.K)
         self.pred = pred
-        self.reachable_any = bool(np.isfinite(dist).sum() > 1)
+        self.reachable_any = bool(np.isfinite(self.dist).sum() > 1)
         self.grid = self._extend(self.dist)
 
     @classmethod
-    def from_start(cls, lattice: PushLattice, start_node: int) -> CostField:
-        d, pred = csgraph.dijkstra(
-            lattice.graph(), directed=True, indices=start_node, return_predecessors=True
-        )
-        return cls(lattice, start_node, d, pred)
+    def from_start(cls, lattice: PushLattice, start, scene=None, banned=()) -> CostField:
+        """The field from a start: a lattice node index, or a continuous pose (x, y, theta) joined to
+        the lattice by connectors (then ``scene`` is needed; ``banned`` lists connector target
+        nodes not to use)."""
+        if np.ndim(start) == 0:
+            d, pred = csgraph.dijkstra(
+                lattice.graph(), directed=True, indices=int(start), return_predecessors=True
+            )
+            return cls(lattice, int(start), d, pred, scene=scene)
+        start = np.asarray(start, float)
+        conns = start_connectors(lattice, scene, start, banned)
+        n = lattice.n_nodes
+        G = lattice.graph()
+        targets = np.array(sorted(conns), np.int64)
+        costs = np.array([conns[t].length for t in targets])
+        G = _with_source_edges(G, n, targets, costs)
+        d, pred = csgraph.dijkstra(G, directed=True, indices=n, return_predecessors=True)
+        return cls(lattice, n, d, pred, start, conns, scene)
 
     def _extend(self, D: np.ndarray) -> np.ndarray:
         finite = np.isfinite(D)
@@ -191,11 +233,25 @@ class CostField:
         return float(self.dist.reshape(-1)[n])
 
     # -- paths ----------------------------------------------------------------------------------
-    def path_to(self, pose, scene=None) -> PushPath | None:
-        """The cheapest push path to the lattice pose nearest ``pose``; None if unreachable."""
+    def path_to(self, pose, scene=None, exact: bool = True) -> PushPath | None:
+        """The cheapest push path to ``pose``: ending exactly there through an end connector when
+        ``exact`` (None if no connector from a reachable lattice pose reaches it), else at the
+        lattice pose nearest to it. None if unreachable."""
+        scene = scene if scene is not None else self.scene
         L = self.lattice
+        pose = np.asarray(pose, float)
         target, on_grid = L.nearest_node(pose)
-        if not on_grid or not np.isfinite(self.dist.reshape(-1)[target]):
+        end = None
+        if (
+            exact
+            and scene is not None
+            and np.abs(L.node_pose(target) - pose)[:2].max() + _ang(pose[2] - L.node_pose(target)[2]) > 1e-9
+        ):
+            found = self._end_connector(pose, scene)
+            if found is None:
+                return None
+            target, end = found
+        elif not on_grid or not np.isfinite(self.dist.reshape(-1)[target]):
             return None
         nodes = [target]
         while nodes[-1] != self.start_node:
@@ -204,33 +260,76 @@ class CostField:
                 return None
             nodes.append(int(p))
         nodes.reverse()
-        return self._path_from_nodes(nodes, scene)
+        return self._path_from_nodes(nodes, scene, end)
 
-    def _path_from_nodes(self, nodes: list[int], scene) -> PushPath:
+    def _end_connector(self, pose, scene):
+        """(lattice node, Connector to ``pose``) of least total cost, or None."""
         L = self.lattice
         res = L.options.resolution
-        poses = [L.node_pose(nodes[0])]
-        sides, segment, edges = [-1], [-1], []
-        for e_i, (u, v) in enumerate(zip(nodes[:-1], nodes[1:], strict=True)):
+        dist = self.dist.reshape(-1)
+        best = None
+        cands = []
+        w = int(np.ceil(END_REACH / res))
+        ix0 = int(round((pose[0] - L.x0) / res))
+        iy0 = int(round((pose[1] - L.y0) / res))
+        kf = (pose[2] - 0.0) / (2 * np.pi / L.K)
+        ks = {int(np.floor(kf)) % L.K, int(np.ceil(kf)) % L.K}
+        for ix in range(max(0, ix0 - w), min(L.nx, ix0 + w + 1)):
+            for iy in range(max(0, iy0 - w), min(L.ny, iy0 + w + 1)):
+                for k in ks:
+                    n = int(L.node(ix, iy, k))
+                    if np.isfinite(dist[n]):
+                        lb = dist[n] + np.hypot(*(L.node_pose(n)[:2] - pose[:2]))
+                        cands.append((lb, n))
+        cands.sort()
+        for lb, n in cands:
+            if best is not None and lb >= best[0]:
+                break
+            for side in range(4):
+                c = make_connector(L, scene, L.node_pose(n), pose, side)
+                if c is not None and (best is None or dist[n] + c.length < best[0]):
+                    best = (dist[n] + c.length, n, c)
+        return None if best is None else (best[1], best[2])
+
+    def _path_from_nodes(self, nodes: list[int], scene, end=None) -> PushPath:
+        L = self.lattice
+        res = L.options.resolution
+        poses, sides, segment, edges, cost = [], [], [], [], 0.0
+        walk = nodes
+        if self.start_pose is not None:  # the first step is the start connector
+            c = self.connectors[nodes[1]]
+            poses.extend(c.poses)
+            sides.extend([c.side] * len(c.poses))
+            segment.extend([-1] + [0] * (len(c.poses) - 1))
+            edges.append(-1)
+            cost += c.length
+            walk = nodes[1:]
+        else:
+            poses.append(L.node_pose(nodes[0]))
+            sides.append(-1)
+            segment.append(-1)
+        for u, v in zip(walk[:-1], walk[1:], strict=True):
             e = L.edge_index(u, v)
-            edges.append(e)
             pr = L.primitives[L.edge_prim[e]]
             start = L.node_pose(u)
             n_s = max(2, int(np.ceil(pr.length / res)) + 1)
             local = se2_exp(pr.twist, np.linspace(0, 1, n_s)[1:])
-            c, s = np.cos(start[2]), np.sin(start[2])
-            pts = np.column_stack(
-                [
-                    start[0] + c * local[:, 0] - s * local[:, 1],
-                    start[1] + s * local[:, 0] + c * local[:, 1],
-                    start[2] + local[:, 2],
-                ]
-            )
+            pts = _compose(start, local)
             pts[-1] = L.node_pose(v)  # snap the end onto the lattice pose
             pts[-1, 2] = start[2] + pr.dk * 2 * np.pi / L.K
+            e_i = len(edges)
+            edges.append(e)
+            cost += L.edge_cost[e]
             poses.extend(pts)
             sides.extend([pr.side] * len(pts))
             segment.extend([e_i] * len(pts))
+        if end is not None:
+            e_i = len(edges)
+            edges.append(-1)
+            cost += end.length
+            poses.extend(end.poses[1:])
+            sides.extend([end.side] * (len(end.poses) - 1))
+            segment.extend([e_i] * (len(end.poses) - 1))
         poses = np.array(poses)
         sides = np.array(sides)
         if len(sides) > 1:
@@ -238,47 +337,229 @@ class CostField:
         switches = np.flatnonzero(np.diff(sides) != 0) + 1
         hand = hand_poses(L, poses, sides, scene) if scene is not None else np.zeros((len(poses), 4, 4))
         return PushPath(
-            poses,
-            sides,
-            np.array(edges, np.int64),
-            np.array(segment),
-            switches,
-            hand,
-            float(sum(L.edge_cost[e] for e in edges)),
+            poses, sides, np.array(edges, np.int64), np.array(segment), switches, hand, float(cost)
         )
 
 
-def push_hand_frames(o, poses: np.ndarray, sides: np.ndarray, obj) -> np.ndarray:
-    """T_table_tool of the pushing hand for object poses (M, 3) and sides (M,), given the
-    lattice's :class:`~pregrasp.push.lattice.PushOptions` ``o``: the tool point
-    ``hand_standoff`` outside the centre of the pushed face, ``obj_height + 2 cm`` above the table,
-    its z axis along the push direction pitched down by ``push_pitch`` (so the fingertips reach the
-    face's top edge), its y axis along the face (the fingers' spread)."""
-    from .mechanics import SIDE_DIRECTIONS
+END_REACH = 0.06  # m: end connectors start from lattice poses this close to the target
+START_REACH = 0.05  # m: start connectors end at lattice poses this close to the start
 
-    poses = np.atleast_2d(poses)
-    sides = np.asarray(sides).reshape(-1)
-    heights = [
-        p.T_object_part[2, 3] + (p.dims[2] / 2 if p.kind == "box" else p.dims[1] / 2) for p in obj.parts
-    ]
-    z = max(heights) + 0.02
-    d = SIDE_DIRECTIONS[sides]  # (M, 2) body push directions
-    depth = 0.5 * np.where(sides % 2 == 0, obj.footprint[0], obj.footprint[1])
-    c, sn = np.cos(poses[:, 2]), np.sin(poses[:, 2])
-    dw = np.stack([c * d[:, 0] - sn * d[:, 1], sn * d[:, 0] + c * d[:, 1]], 1)
-    p = poses[:, :2] - dw * (depth + o.hand_standoff)[:, None]
-    cp, sp = np.cos(o.push_pitch), np.sin(o.push_pitch)
-    zt = np.column_stack([cp * dw, np.full(len(dw), -sp)])
-    xt = np.column_stack([sp * dw, np.full(len(dw), cp)])
-    yt = np.cross(zt, xt)
-    T = np.zeros((len(poses), 4, 4))
-    T[:, :3, 0], T[:, :3, 1], T[:, :3, 2] = xt, yt, zt
-    T[:, :2, 3] = p
-    T[:, 2, 3] = z
-    T[:, 3, 3] = 1.0
-    return T
+
+def _ang(a: float) -> float:
+    return abs((a + np.pi) % (2 * np.pi) - np.pi)
+
+
+def _compose(start: np.ndarray, local: np.ndarray) -> np.ndarray:
+    """Table-frame poses of body-frame offsets ``local`` (M, 3) from pose ``start``."""
+    c, s = np.cos(start[2]), np.sin(start[2])
+    return np.column_stack(
+        [
+            start[0] + c * local[:, 0] - s * local[:, 1],
+            start[1] + s * local[:, 0] + c * local[:, 1],
+            start[2] + local[:, 2],
+        ]
+    )
+
+
+def _with_source_edges(G, n: int, targets: np.ndarray, costs: np.ndarray):
+    """G ((n+1) x (n+1) CSR, its last row empty) with edges from node n to ``targets``."""
+    from scipy import sparse
+
+    indptr = G.indptr.copy()
+    indptr[n + 1] = indptr[n] + len(targets)
+    return sparse.csr_matrix(
+        (np.concatenate([G.data, costs]), np.concatenate([G.indices, targets]), indptr), shape=G.shape
+    )
+
+
+def make_connector(lattice: PushLattice, scene, a, b, side: int) -> Connector | None:
+    """The constant-twist push of ``side`` from pose a to pose b (table frame), if it lies in that
+    side's motion cone, moves forward, keeps the object stable and at least the lattice's clearance
+    from every obstacle over its whole sweep (exactly: coal), and the hand clear at every sample."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    ca, sa = np.cos(a[2]), np.sin(a[2])
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    rel = np.array([ca * dx + sa * dy, -sa * dx + ca * dy, (b[2] - a[2] + np.pi) % (2 * np.pi) - np.pi])
+    tw = se2_log(*rel)
+    model = lattice.model
+    if tw[:2] @ SIDE_DIRECTIONS[side] <= 1e-9 or not model.twist_feasible(side, tw):
+        return None
+    checks = _object_checks(lattice, scene)
+    samples = _compose(a, swept_samples(tw, checks.reach, lattice.options.sweep_step))
+    samples[-1] = b
+    if not checks.stable(samples) or not checks.hand_ok(samples, side):
+        return None
+    if checks.clearance(samples)[0] < lattice.options.clearance:
+        return None
+    return Connector(side, tw, float(np.hypot(tw[0], tw[1])), samples)
+
+
+def start_connectors(lattice: PushLattice, scene, start: np.ndarray, banned=()) -> dict:
+    """Connectors from the start pose to nearby lattice poses: per side and neighbouring heading,
+    the shortest feasible one, keyed by the lattice node they reach."""
+    L = lattice
+    res = L.options.resolution
+    w = int(np.ceil(START_REACH / res))
+    ix0 = int(round((start[0] - L.x0) / res))
+    iy0 = int(round((start[1] - L.y0) / res))
+    kf = start[2] / (2 * np.pi / L.K)
+    ks = sorted({int(np.floor(kf)) % L.K, int(np.ceil(kf)) % L.K})
+    out = {}
+    banned = set(int(b) for b in banned)
+    for side in range(4):
+        for k in ks:
+            cands = []
+            for ix in range(max(0, ix0 - w), min(L.nx, ix0 + w + 1)):
+                for iy in range(max(0, iy0 - w), min(L.ny, iy0 + w + 1)):
+                    n = int(L.node(ix, iy, k))
+                    if n in banned or not L.free_object[k, ix, iy]:
+                        continue
+                    q = L.node_pose(n)
+                    fwd = (q[:2] - start[:2]) @ _world_dir(start[2], side)
+                    if fwd > 0:
+                        cands.append((float(np.hypot(*(q[:2] - start[:2]))), n))
+            for _, n in sorted(cands):
+                c = make_connector(L, scene, start, L.node_pose(n), side)
+                if c is not None:
+                    if n not in out or c.length < out[n].length:
+                        out[n] = c
+                    break
+    return out
+
+
+def _world_dir(theta: float, side: int) -> np.ndarray:
+    d = SIDE_DIRECTIONS[side]
+    c, s = np.cos(theta), np.sin(theta)
+    return np.array([c * d[0] - s * d[1], s * d[0] + c * d[1]])
+
+
+class _ObjectChecks:
+    """Exact per-pose checks of the object on a scene's table (cached per lattice)."""
+
+    def __init__(self, lattice: PushLattice, scene):
+        import coal
+
+        self.lattice, self.scene = lattice, scene
+        obj = scene.obj
+        self.parts = [
+            (coal.Box(*p.dims) if p.kind == "box" else coal.Cylinder(*p.dims), p.T_object_part)
+            for p in obj.parts
+        ]
+        boxes = list(scene.obstacles) + (list(scene.shelf.boxes) if scene.shelf else [])
+        self.boxes = [(b.name, coal.Box(*b.size), b.T_world_box) for b in boxes]
+        self.reach = max(
+            np.linalg.norm(p.T_object_part[:2, 3]) + 0.5 * np.linalg.norm(p.dims[:2]) for p in obj.parts
+        )
+        self.req = coal.DistanceRequest()
+        self._coal = coal
+
+    def stable(self, poses: np.ndarray) -> bool:
+        obj, table = self.scene.obj, self.scene.table
+        c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+        com = poses[:, :2] + np.stack([c * obj.com[0] - s * obj.com[1], s * obj.com[0] + c * obj.com[1]], 1)
+        return bool(table.contains_xy(com, self.lattice.options.stability_margin).all())
+
+    def hand_ok(self, poses: np.ndarray, side: int) -> bool:
+        L = self.lattice
+        T = push_hand_frames(L.contact, poses, np.full(len(poses), side), self.scene.obj)
+        d = SIDE_DIRECTIONS[side]
+        depth = 0.5 * (self.scene.obj.footprint[0] if side % 2 == 0 else self.scene.obj.footprint[1])
+        c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+        dw = np.stack([c * d[0] - s * d[1], s * d[0] + c * d[1]], 1)
+        contact = poses[:, :2] - dw * (depth + L.contact.standoff())
+        res = L.options.resolution
+        ix = np.round((contact[:, 0] - L.x0) / res).astype(int) + L.pad
+        iy = np.round((contact[:, 1] - L.y0) / res).astype(int) + L.pad
+        H = L.hand_clear
+        inside = (ix >= 0) & (ix < H.shape[0]) & (iy >= 0) & (iy < H.shape[1])
+        if not inside.all() or not H[ix, iy].all():
+            return False
+        del T
+        return True
+
+    def clearance(self, poses: np.ndarray) -> tuple[float, int, str]:
+        """Smallest distance of the object, at table-frame poses (M, 3), to any obstacle or shelf
+        box (the table excluded: the object rests on it), the pose index and the box's name."""
+        coal = self._coal
+        best = (np.inf, -1, "")
+        Tw = self.scene.T_world_object_batch(poses)
+        for i, T in enumerate(Tw):
+            for g, Tp in self.parts:
+                Tg = T @ Tp
+                tf = coal.Transform3s(np.ascontiguousarray(Tg[:3, :3]), np.ascontiguousarray(Tg[:3, 3]))
+                for name, bg, Tb in self.boxes:
+                    if (
+                        np.linalg.norm(Tg[:3, 3] - Tb[:3, 3])
+                        - self.reach
+                        - 0.5 * np.linalg.norm(bg.halfSide) * 2
+                        > best[0]
+                    ):
+                        continue
+                    tb = coal.Transform3s(np.ascontiguousarray(Tb[:3, :3]), np.ascontiguousarray(Tb[:3, 3]))
+                    d = coal.distance(g, tf, bg, tb, self.req, coal.DistanceResult())
+                    if d < best[0]:
+                        best = (float(d), i, name)
+        return best
+
+
+def validate_path(path: PushPath, scene, lattice: PushLattice) -> tuple[bool, str, int]:
+    """The push path in continuous terms: at poses no more than the lattice's sweep step apart,
+    the object is stable and at least the lattice's clearance from every obstacle (exact
+    distances, coal; the start pose itself may be closer, if it is). (ok, reason, index of the
+    first failing path pose)."""
+    checks = _object_checks(lattice, scene)
+    P = path.poses
+    if not checks.stable(P):
+        return False, "the object leaves the table's stable region", int(np.argmax(~_stable_each(checks, P)))
+    dense, owner = [], []
+    for i in range(len(P) - 1):
+        a, b = P[i], P[i + 1]
+        step = np.hypot(*(b[:2] - a[:2])) + abs(b[2] - a[2]) * checks.reach
+        n = max(1, int(np.ceil(step / lattice.options.sweep_step)))
+        t = np.arange(n) / n
+        dense.append((1 - t)[:, None] * a + t[:, None] * b)
+        owner.extend([i + 1] * n)
+    dense.append(P[-1:])
+    owner.append(len(P) - 1)
+    dense = np.concatenate(dense)
+    start_c = checks.clearance(P[:1])[0]
+    need = min(lattice.options.clearance, start_c) - 1e-6
+    d, i, name = checks.clearance(dense)
+    if d < need:
+        return (
+            False,
+            f"the object comes {d * 1000:.1f} mm from {name} "
+            f"(the clearance is {lattice.options.clearance * 1000:g} mm)",
+            int(owner[i]),
+        )
+    return True, "", -1
+
+
+def _stable_each(checks, P):
+    return np.array([checks.stable(p[None]) for p in P])
+
+
+_CHECKS: dict = {}
+
+
+def _object_checks(lattice: PushLattice, scene) -> _ObjectChecks:
+    key = id(lattice.free_object)  # shared by a lattice and its edge-removed copies
+    hit = _CHECKS.get(key)
+    if hit is None or hit[0] is not lattice.free_object:
+        hit = (lattice.free_object, _ObjectChecks(lattice, scene))
+        _CHECKS.clear()
+        _CHECKS[key] = hit
+    return hit[1]
+
+
+def push_hand_frames(contact, poses: np.ndarray, sides: np.ndarray, obj) -> np.ndarray:
+    """T_table_tool of the pushing hand for object poses (M, 3) and sides (M,): the hand's push
+    contact (:class:`~pregrasp.push.contact.PushContact`) on the pushed face's frame."""
+    from .contact import face_frames
+
+    return face_frames(obj.footprint, poses, sides) @ contact.T_face_tool
 
 
 def hand_poses(lattice: PushLattice, poses: np.ndarray, sides: np.ndarray, scene) -> np.ndarray:
     """T_world_tool of the pushing hand (see :func:`push_hand_frames`), (M, 4, 4)."""
-    return lattice.T_world_table @ push_hand_frames(lattice.options, poses, sides, scene.obj)
+    return lattice.T_world_table @ push_hand_frames(lattice.contact, poses, sides, scene.obj)

@@ -11,10 +11,19 @@ on the new side; every primitive here checks exactly that placement at its start
 it), so distances in this 3-D graph equal the 4-D lattice's minimum over sides, with a quarter of
 the states. Paths still record the side of every segment and where it switches.
 
-Each primitive is checked, for every start cell at once (array shifts of precomputed maps), for:
-the object's footprint against obstacles (configuration-space maps from FFT correlation of the
-rasterized footprint with the obstacle grid), stability (the centre of mass over the table top
-with a margin; overhanging an edge is allowed), and the hand at its contact against obstacles.
+Each primitive is checked, for every start cell at once, for:
+
+- the object against obstacles over its whole motion, in continuous terms: the primitive's swept
+  footprint (the top-view footprint at samples no more than ``sweep_step`` apart, each grown by
+  that step and by the stated ``clearance``) is rasterized as every cell whose square it touches
+  (a separating-axis test), the obstacles as every cell their top view touches, and an FFT
+  correlation of the two marks the start cells where they share a cell. A shared cell is
+  necessary for the object to come within ``clearance`` of an obstacle, so every edge kept is at
+  least ``clearance`` clear (``clearance`` is the pushing model's stated error budget);
+- stability: the centre of mass at every sample over the table top with a margin (overhanging
+  an edge is allowed), exactly;
+- the hand at its contact against obstacles (a top-view disk), and its reach (necessary test).
+
 Edge cost = distance the object's origin travels.
 """
 
@@ -23,8 +32,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 from scipy import ndimage, sparse
-from scipy.signal import fftconvolve
 from scipy.spatial import ConvexHull
 
 from ..geometry import inverse
@@ -40,12 +49,14 @@ class PushOptions:
     headings: int = 16  # yaw discretization (a multiple of 4)
     straight_steps: tuple[int, ...] = (1, 5)  # straight primitives, in lattice direction vectors
     arc_radius_factor: float = 1.25  # arcs use radius >= this x R_min(side)
-    contact_halfwidth: float = 0.04  # the hand's contact spread on a face (two fingers at +-)
-    hand_standoff: float = 0.03  # tool point distance outside the pushed face
+    # the hand's contact spread on a face (two finger groups at +-); None: the hand's own, from
+    # its collision geometry (pregrasp.push.contact), no wider than the face
+    contact_halfwidth: float | None = None
     hand_radius: float = 0.06  # top-view clearance radius of the hand at its contact
     hand_height: float = 0.12  # obstacles lower than this above the table block the hand
     stability_margin: float = 0.02  # the centre of mass stays this far inside the table top
-    push_pitch: float = 0.8  # the hand's tool axis points this much below horizontal while pushing
+    clearance: float = 0.005  # the object stays this far from obstacles: the pushing model's error budget
+    sweep_step: float = 0.002  # m: footprint samples along a motion are at most this far apart
 
     def __post_init__(self):
         if self.headings % 4:
@@ -197,6 +208,94 @@ def _convex_polygons_2d(shapes, T_table_world) -> list[tuple[np.ndarray, float, 
     return out
 
 
+def cells_touching(poly: np.ndarray, centers: np.ndarray, half: float, grow: float = 0.0) -> np.ndarray:
+    """Which grid cells (squares of half side ``half`` at ``centers`` (..., 2)) touch a CCW convex
+    polygon whose edges are pushed out by ``grow``: the separating-axis test over the polygon's
+    edge normals and the square's two axes (exact for convex shapes; the pushed-out polygon
+    contains the polygon grown by ``grow`` in every direction)."""
+    ok = np.ones(centers.shape[:-1], bool)
+    lo, hi = poly.min(axis=0) - grow, poly.max(axis=0) + grow
+    for a in range(2):
+        ok &= (centers[..., a] + half >= lo[a]) & (centers[..., a] - half <= hi[a])
+    n = len(poly)
+    for i in range(n):
+        e = poly[(i + 1) % n] - poly[i]
+        nrm = np.array([e[1], -e[0]]) / np.linalg.norm(e)  # outward for CCW
+        ok &= (centers - poly[i]) @ nrm - half * (abs(nrm[0]) + abs(nrm[1])) <= grow
+    return ok
+
+
+def swept_samples(twist: np.ndarray, reach: float, step: float) -> np.ndarray:
+    """Poses (M, 3) along a constant body twist over unit time from the identity, end included,
+    spaced so that no point within ``reach`` of the origin moves more than ``step`` between them."""
+    motion = float(np.hypot(twist[0], twist[1]) + abs(twist[2]) * reach)
+    n = max(1, int(np.ceil(motion / step)))
+    return se2_exp(twist, np.linspace(0.0, 1.0, n + 1))
+
+
+def swept_kernel(polys, samples: np.ndarray, th0: float, res: float, P: int, grow: float) -> np.ndarray:
+    """Cells (2P+1, 2P+1), relative to the start cell, touched by the object's top-view polygons
+    ``polys`` (object frame, CCW) at poses ``samples`` (relative to a start at the origin with
+    heading th0), each grown by ``grow`` (:func:`cells_touching`'s test, in one numba kernel)."""
+    V = max(len(p) for p in polys)
+    arr = np.zeros((len(polys), V, 2))
+    nv = np.zeros(len(polys), np.int64)
+    for i, p in enumerate(polys):
+        arr[i, : len(p)] = p
+        nv[i] = len(p)
+    ker = np.zeros((2 * P + 1, 2 * P + 1), np.bool_)
+    _swept_kernel(arr, nv, np.ascontiguousarray(samples, float), th0, res, P, grow, ker)
+    return ker
+
+
+@njit(cache=True)
+def _swept_kernel(polys, nv, samples, th0, res, P, grow, ker):
+    half = 0.5 * res
+    c0, s0 = np.cos(th0), np.sin(th0)
+    W = np.empty((polys.shape[1], 2))
+    for m in range(samples.shape[0]):
+        x, y, th = samples[m, 0], samples[m, 1], samples[m, 2]
+        c, s = np.cos(th0 + th), np.sin(th0 + th)
+        tx = c0 * x - s0 * y
+        ty = s0 * x + c0 * y
+        for q in range(polys.shape[0]):
+            n = nv[q]
+            lox, loy, hix, hiy = 1e9, 1e9, -1e9, -1e9
+            for v in range(n):
+                px, py = polys[q, v, 0], polys[q, v, 1]
+                W[v, 0] = c * px - s * py + tx
+                W[v, 1] = s * px + c * py + ty
+                lox = min(lox, W[v, 0])
+                hix = max(hix, W[v, 0])
+                loy = min(loy, W[v, 1])
+                hiy = max(hiy, W[v, 1])
+            i0 = max(0, int(np.floor((lox - grow - half) / res)) + P)
+            i1 = min(2 * P, int(np.ceil((hix + grow + half) / res)) + P)
+            j0 = max(0, int(np.floor((loy - grow - half) / res)) + P)
+            j1 = min(2 * P, int(np.ceil((hiy + grow + half) / res)) + P)
+            for i in range(i0, i1 + 1):
+                cx = (i - P) * res
+                if cx + half < lox - grow or cx - half > hix + grow:
+                    continue
+                for j in range(j0, j1 + 1):
+                    if ker[i, j]:
+                        continue
+                    cy = (j - P) * res
+                    if cy + half < loy - grow or cy - half > hiy + grow:
+                        continue
+                    ok = True
+                    for v in range(n):
+                        ex = W[(v + 1) % n, 0] - W[v, 0]
+                        ey = W[(v + 1) % n, 1] - W[v, 1]
+                        ln = np.sqrt(ex * ex + ey * ey)
+                        nx, ny = ey / ln, -ex / ln  # outward for CCW
+                        if (cx - W[v, 0]) * nx + (cy - W[v, 1]) * ny - half * (abs(nx) + abs(ny)) > grow:
+                            ok = False
+                            break
+                    if ok:
+                        ker[i, j] = True
+
+
 def _inside_convex(poly: np.ndarray, pts: np.ndarray, inflate: float) -> np.ndarray:
     """Points (..., 2) within ``inflate`` of a CCW convex polygon (its edges pushed out)."""
     inside = np.ones(pts.shape[:-1], bool)
@@ -228,6 +327,9 @@ class PushLattice:
     free_object: np.ndarray  # (K, nx, ny) bool: the object fits, stable, at this pose
     hand_free: np.ndarray  # (K, 4, nx, ny) bool: the hand fits at its contact on that side
     T_world_table: np.ndarray
+    contact: object = None  # the hand's PushContact (pregrasp.push.contact)
+    hand_clear: np.ndarray | None = None  # (nx + 2 pad, ny + 2 pad) top view: the hand fits here
+    pad: int = 0
     removed: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     _graph: sparse.csr_matrix | None = None
     _order: np.ndarray | None = None  # edges sorted by (u, v), for lookups
@@ -264,14 +366,19 @@ class PushLattice:
         ok = 0 <= ix < self.nx and 0 <= iy < self.ny
         return int(self.node(np.clip(ix, 0, self.nx - 1), np.clip(iy, 0, self.ny - 1), k)), ok
 
-    def graph(self) -> sparse.csr_matrix:
+    def graph(self, extra_node: bool = True) -> sparse.csr_matrix:
+        """The lattice as a sparse matrix of edge costs (the cheapest edge per node pair), with one
+        more node (index n_nodes, no edges yet) for a virtual source."""
         if self._graph is None:
             keep = np.ones(len(self.edge_u), bool)
             keep[self.removed] = False
-            self._graph = sparse.csr_matrix(
-                (self.edge_cost[keep], (self.edge_u[keep], self.edge_v[keep])),
-                shape=(self.n_nodes, self.n_nodes),
-            )
+            u, v, c = self.edge_u[keep], self.edge_v[keep], self.edge_cost[keep]
+            order = np.lexsort((c, v, u))
+            u, v, c = u[order], v[order], c[order]
+            first = np.ones(len(u), bool)
+            first[1:] = (u[1:] != u[:-1]) | (v[1:] != v[:-1])
+            n = self.n_nodes + 1
+            self._graph = sparse.csr_matrix((c[first], (u[first], v[first])), shape=(n, n))
         return self._graph
 
     def edge_index(self, u: int, v: int) -> int:
@@ -350,15 +457,39 @@ class WristReach:
         return (r >= self.r_min + margin) & (r <= self.r_max - margin)
 
 
+def _correlator(occ: np.ndarray, P: int, nx: int, ny: int):
+    """A function mapping a (2P+1, 2P+1) kernel to the (nx, ny) map of node cells where the kernel,
+    centred on the node, shares a cell with ``occ`` (the occupancy grid padded by P on each side).
+    The occupancy's FFT is computed once."""
+    from scipy import fft
+
+    shape = (occ.shape[0] + 2 * P, occ.shape[1] + 2 * P)
+    shape = (fft.next_fast_len(shape[0], real=True), fft.next_fast_len(shape[1], real=True))
+    F = fft.rfft2(occ.astype(float), shape)
+
+    def hits(ker: np.ndarray) -> np.ndarray:
+        # correlation = convolution with the flipped kernel; node (i, j) sits at padded (P+i, P+j)
+        full = fft.irfft2(F * fft.rfft2(ker[::-1, ::-1].astype(float), shape), shape)
+        return full[2 * P : 2 * P + nx, 2 * P : 2 * P + ny] > 0.5
+
+    return hits
+
+
 def build_lattice(scene: Scene, options: PushOptions | None = None, chain=None) -> PushLattice:
     """Build the push lattice of a scene's object on its table (obstacles and shelf included).
 
+    The hand's contact is the scene arm's own (:func:`~pregrasp.push.contact.derive_push_contact`).
     With ``chain`` (the pushing arm, placed), hand placements the arm cannot reach by the
     :class:`WristReach` test are excluded too, so that u_R* only counts pushes the arm can make."""
+    from .contact import push_contact
+
     opts = options or PushOptions()
     obj = scene.obj
     res, K = opts.resolution, opts.headings
-    model = PushModel.for_rectangle(obj.footprint, obj.mu_finger, opts.contact_halfwidth)
+    arm = scene.chain()
+    contact = push_contact(scene.robot, arm, obj)
+    h = contact.halfwidth if opts.contact_halfwidth is None else opts.contact_halfwidth
+    model = PushModel.for_rectangle(obj.footprint, obj.mu_finger, h)
     prims = build_primitives(model, opts)
 
     # node grid over the table top
@@ -367,11 +498,14 @@ def build_lattice(scene: Scene, options: PushOptions | None = None, chain=None) 
     x0, y0 = -Lx / 2 + res / 2, -Ly / 2 + res / 2
 
     T_tw = inverse(scene.table.T_world_table)
-    polys_obj = _convex_polygons_2d(obj.shapes(np.eye(4)), np.eye(4))
-    obj_height = max(p[2] for p in polys_obj)
-    reach = max(np.linalg.norm(p[0], axis=1).max() for p in polys_obj)
+    polys_info = _convex_polygons_2d(obj.shapes(np.eye(4)), np.eye(4))
+    polys_obj = [p[0] for p in polys_info]
+    obj_height = max(p[2] for p in polys_info)
+    reach = max(np.linalg.norm(p, axis=1).max() for p in polys_obj)
     depth_max = 0.5 * max(obj.footprint)
-    margin = max(reach, depth_max + opts.hand_standoff + opts.hand_radius) + 2 * res
+    longest = max((pr.length for pr in prims), default=0.0)
+    grow = opts.clearance + 0.5 * opts.sweep_step
+    margin = max(reach + longest + grow, depth_max + contact.standoff() + opts.hand_radius) + 2 * res
     P = int(np.ceil(margin / res))
     gx = x0 + (np.arange(nx + 2 * P) - P) * res
     gy = y0 + (np.arange(ny + 2 * P) - P) * res
@@ -383,55 +517,79 @@ def build_lattice(scene: Scene, options: PushOptions | None = None, chain=None) 
     for poly, zlo, zhi in _convex_polygons_2d(static, T_tw):
         if zhi <= 1e-6:
             continue  # entirely below the table top
-        cells = _inside_convex(poly, G, res / 2)
         if zlo < obj_height:
-            occ_obj |= cells
+            occ_obj |= cells_touching(poly, G, res / 2)
         if zlo < opts.hand_height:
-            occ_hand |= cells
+            occ_hand |= _inside_convex(poly, G, res / 2)
     hand_clear = ndimage.distance_transform_edt(~occ_hand, sampling=res) > opts.hand_radius
+    hits = _correlator(occ_obj, P, nx, ny)
 
-    # per heading: the object fits (C-space map from FFT correlation) and is stable
-    free_object = np.zeros((K, nx, ny), bool)
-    hand_free = np.zeros((K, 4, nx, ny), bool)
-    ker_r = np.arange(-P, P + 1) * res
-    KX, KY = np.meshgrid(ker_r, ker_r, indexing="ij")
-    kpts = np.stack([KX, KY], -1)
     node_x = x0 + np.arange(nx) * res
     node_y = y0 + np.arange(ny) * res
     NX, NY = np.meshgrid(node_x, node_y, indexing="ij")
-    reach = WristReach.of(chain) if chain is not None else None
+    half_top = np.asarray(scene.table.size) / 2 - opts.stability_margin
+
+    def stable(offsets: np.ndarray) -> np.ndarray:
+        """Start nodes from which every centre-of-mass offset (M, 2) stays over the table's inset."""
+        lo, hi = offsets.min(axis=0), offsets.max(axis=0)
+        return (
+            (NX + lo[0] >= -half_top[0])
+            & (NX + hi[0] <= half_top[0])
+            & (NY + lo[1] >= -half_top[1])
+            & (NY + hi[1] <= half_top[1])
+        )
+
+    def com_offsets(samples: np.ndarray, th0: float) -> np.ndarray:
+        c0, s0 = np.cos(th0), np.sin(th0)
+        c, s = np.cos(th0 + samples[:, 2]), np.sin(th0 + samples[:, 2])
+        cx = samples[:, 0] * c0 - samples[:, 1] * s0 + c * obj.com[0] - s * obj.com[1]
+        cy = samples[:, 0] * s0 + samples[:, 1] * c0 + s * obj.com[0] + c * obj.com[1]
+        return np.stack([cx, cy], 1)
+
+    # per heading: the object fits (clearance included) and is stable
+    free_object = np.zeros((K, nx, ny), bool)
+    hand_free = np.zeros((K, 4, nx, ny), bool)
+    reach_test = WristReach.of(chain) if chain is not None else None
+    rest = np.zeros((1, 3))
     for k in range(K):
         th = 2 * np.pi * k / K
-        c, s = np.cos(th), np.sin(th)
-        R = np.array([[c, -s], [s, c]])
-        ker = np.zeros(KX.shape, bool)
-        for poly, _, _ in polys_obj:
-            ker |= _inside_convex(poly @ R.T, kpts, res / 2)
-        hits = fftconvolve(occ_obj.astype(float), ker[::-1, ::-1].astype(float), mode="same") > 0.5
-        com = R @ obj.com[:2]
-        stable = scene.table.contains_xy(np.stack([NX + com[0], NY + com[1]], -1), opts.stability_margin)
-        free_object[k] = ~hits[P : P + nx, P : P + ny] & stable
+        ker = swept_kernel(polys_obj, rest, th, res, P, opts.clearance)
+        free_object[k] = ~hits(ker) & stable(com_offsets(rest, th))
         for side in range(4):
             d = SIDE_DIRECTIONS[side]
             depth = 0.5 * (obj.footprint[0] if side % 2 == 0 else obj.footprint[1])
-            off = R @ (-d * (depth + opts.hand_standoff))
+            c, sn = np.cos(th), np.sin(th)
+            R = np.array([[c, -sn], [sn, c]])
+            off = R @ (-d * (depth + contact.standoff()))
             ox, oy = int(round(off[0] / res)), int(round(off[1] / res))
             hand_free[k, side] = hand_clear[P + ox : P + ox + nx, P + oy : P + oy + ny]
-            if reach is not None:
+            if reach_test is not None:
                 from .field import push_hand_frames
 
                 cells = np.stack([NX.ravel(), NY.ravel(), np.full(NX.size, th)], 1)
-                T = scene.table.T_world_table @ push_hand_frames(opts, cells, np.full(NX.size, side), obj)
-                hand_free[k, side] &= reach.reachable(T).reshape(nx, ny)
+                T = scene.table.T_world_table @ push_hand_frames(contact, cells, np.full(NX.size, side), obj)
+                hand_free[k, side] &= reach_test.reachable(T).reshape(nx, ny)
 
     # edges: every primitive from every start cell at once
     us, vs, cs, ps = [], [], [], []
     IX, IY = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
     for pi, pr in enumerate(prims):
-        valid = free_object[pr.k] & hand_free[pr.k, pr.side]
+        th0 = pr.k * 2 * np.pi / K
+        samples = swept_samples(pr.twist, reach, opts.sweep_step)
+        valid = free_object[pr.k] & hand_free[pr.k, pr.side] & stable(com_offsets(samples, th0))
+        if not valid.any():
+            continue
+        valid &= ~hits(swept_kernel(polys_obj, samples, th0, res, P, grow))
         for dx, dy, kk in pr.samples:
-            valid = valid & _shifted(free_object[kk] & hand_free[kk, pr.side], dx, dy)
+            valid = valid & _shifted(hand_free[kk, pr.side], dx, dy)
         ix, iy = IX[valid], IY[valid]
+        end_ok = (
+            (ix + pr.dcell[0] >= 0)
+            & (ix + pr.dcell[0] < nx)
+            & (iy + pr.dcell[1] >= 0)
+            & (iy + pr.dcell[1] < ny)
+        )
+        ix, iy = ix[end_ok], iy[end_ok]
         if not len(ix):
             continue
         us.append((ix * ny + iy) * K + pr.k)
@@ -458,6 +616,9 @@ def build_lattice(scene: Scene, options: PushOptions | None = None, chain=None) 
         free_object,
         hand_free,
         scene.table.T_world_table,
+        contact=contact,
+        hand_clear=hand_clear,
+        pad=P,
     )
 
 

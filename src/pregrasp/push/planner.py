@@ -11,7 +11,7 @@ import numpy as np
 from ..robot.ik import solve_ik
 from ..robot.model import ArmChain
 from ..scene.scene import Scene
-from .field import CostField, PushPath
+from .field import CostField, PushPath, validate_path
 from .lattice import PushLattice, PushOptions, build_lattice
 
 PUSH_STATUSES = (
@@ -131,7 +131,8 @@ def _track_between(chain, lattice, scene, path, i, q_prev, max_joint_step, rng, 
 
 
 class PushPlanner:
-    """The push planner of one scene. The lattice depends only on the scene and is built once."""
+    """The push planner of one scene. The lattice depends only on the scene and is built once;
+    :meth:`plan` never changes it (re-plans work on copies without the failing edges)."""
 
     def __init__(
         self,
@@ -146,33 +147,43 @@ class PushPlanner:
         self.lattice = lattice if lattice is not None else build_lattice(scene, self.options, chain)
         self._fields: dict = {}
 
-    def cost_field(self, start=None) -> tuple[CostField | None, str, str]:
-        """u_R* from ``start`` (default: the scene's object start), with a status and reason."""
+    def cost_field(
+        self, start=None, lattice: PushLattice | None = None, banned=()
+    ) -> tuple[CostField | None, str, str]:
+        """u_R* from ``start`` (default: the scene's object start pose, exactly), over ``lattice``
+        (default: the planner's), with a status and reason. ``banned``: connector targets not to use."""
         start = self.scene.obj.start if start is None else np.asarray(start, float)
-        L = self.lattice
-        n0, on_grid = L.nearest_node(start)
-        ix, iy, k = L.node_coords(n0)
-        if not on_grid or not L.free_object[k, ix, iy]:
-            return (
-                None,
-                "start_in_collision",
-                (
-                    f"the start pose {np.round(start, 3).tolist()} is not a free lattice pose (object "
-                    f"against an obstacle or off the table, within the lattice's "
-                    f"{L.options.resolution * 100:g} cm margin)"
-                ),
-            )
-        key = (n0, len(L.removed))
+        L = self.lattice if lattice is None else lattice
+        key = (tuple(np.round(start, 12)), id(L), len(L.removed), tuple(sorted(banned)))
         if key not in self._fields:
-            self._fields[key] = CostField.from_start(L, n0)
-        f = self._fields[key]
+            if L is not self.lattice:  # a re-plan's lattice: no need to keep its fields
+                self._fields = {k: v for k, v in self._fields.items() if k[1] == id(self.lattice)}
+            self._fields[key] = (L, CostField.from_start(L, start, self.scene, banned))
+        f = self._fields[key][1]
+        if not f.connectors:
+            return (
+                f,
+                "start_in_collision" if not _start_free(L, self.scene, start) else "enclosed",
+                f"no push leaves the start pose {np.round(start, 3).tolist()}: the object is against an "
+                "obstacle, off the table's stable region, or enclosed (within the lattice's clearance)",
+            )
         if not f.reachable_any:
             return f, "enclosed", "no push primitive leaves the start pose: the object is enclosed"
         return f, "success", ""
 
-    def plan(self, target, chain: ArmChain | None = None, q_seed=None, max_replans: int = 20) -> PushResult:
-        """A push path from the object's start to ``target`` (table frame), and, given a chain, the
-        arm trajectory that follows it (edges the arm cannot follow are removed, then re-planned)."""
+    def plan(
+        self,
+        target,
+        chain: ArmChain | None = None,
+        q_seed=None,
+        max_replans: int = 20,
+        follow=None,
+    ) -> PushResult:
+        """A push path from the object's start to exactly ``target`` (table frame), right in
+        continuous terms (:func:`~pregrasp.push.field.validate_path`), and, given a chain, the arm
+        that follows it. ``follow(path) -> ArmFollow`` replaces the plain IK follow. Edges the
+        continuous check or the arm cannot take are removed and the search runs again (the
+        paper's loop)."""
         target = np.asarray(target, float)
         if not np.all(np.isfinite(target)) or target.shape != (3,):
             return PushResult("target_unreachable", f"target {target.tolist()} is not a finite (x, y, theta)")
@@ -182,38 +193,65 @@ class PushPlanner:
                 f"target ({target[0]:.3f}, {target[1]:.3f}) m lies off the "
                 f"{self.scene.table.size[0]:g} x {self.scene.table.size[1]:g} m table top",
             )
-        replans = 0
+        if follow is None and chain is not None:
+
+            def follow(path):
+                return follow_path(chain, path, L, self.scene, q_seed)
+
+        L, banned, replans = self.lattice, set(), 0
         while True:
-            field, status, reason = self.cost_field()
+            field, status, reason = self.cost_field(lattice=L, banned=banned)
             if status != "success":
                 return PushResult(status, reason, field=field, replans=replans)
             path = field.path_to(target, self.scene)
             if path is None:
                 return PushResult(
                     "target_unreachable",
-                    f"no push path reaches {np.round(target, 3).tolist()} (unreachable lattice pose)",
+                    f"no push path reaches {np.round(target, 3).tolist()} (no reachable lattice pose "
+                    "connects to it)",
                     field=field,
                     replans=replans,
                 )
-            if chain is None:
-                return PushResult("success", "", path, None, field, replans)
-            arm = follow_path(chain, path, self.lattice, self.scene, q_seed)
-            if arm.status == "success":
+            ok, why, bad_pose = validate_path(path, self.scene, L)
+            arm = None
+            if ok and follow is not None:
+                arm = follow(path)
+                if arm.status != "success":
+                    bad_pose, why = arm.failed_pose, arm.reason
+            if ok and (arm is None or arm.status == "success"):
                 return PushResult("success", "", path, arm, field, replans)
-            if replans >= max_replans or arm.failed_edge < 0:
+            if replans >= max_replans:
+                status = "arm_follow_failed" if arm is not None else "target_unreachable"
                 return PushResult(
-                    "arm_follow_failed",
-                    f"{arm.reason}; gave up after {replans} re-plans",
-                    path,
-                    arm,
-                    field,
-                    replans,
+                    status, f"{why}; gave up after {replans} re-plans", path, arm, field, replans
                 )
-            # the paper's loop: drop the edge the arm could not follow -- and every other edge that
-            # needs the same hand placement, so one re-plan does not rediscover the same failure
-            fp = arm.failed_pose
-            bad = np.union1d(
-                self.lattice.edges_through(path.poses[fp], int(path.sides[fp])), [arm.failed_edge]
-            )
-            self.lattice = self.lattice.without_edges(bad)
+            # the paper's loop: drop the edge that failed -- and every other edge that needs the same
+            # hand placement, so one re-plan does not rediscover the same failure
+            seg = int(path.segment[max(bad_pose, 0)])
+            edge = int(path.edges[max(seg, 0)]) if len(path.edges) else -1
+            if edge < 0:  # a connector failed: a start connector is banned, an end one cannot be
+                if seg <= 0 and field.start_pose is not None:
+                    first = (
+                        int(np.flatnonzero(path.segment == 1)[0])
+                        if (path.segment == 1).any()
+                        else len(path.poses) - 1
+                    )
+                    n, _ = L.nearest_node(path.poses[first])
+                    banned.add(n)
+                    replans += 1
+                    continue
+                status = "arm_follow_failed" if arm is not None else "target_unreachable"
+                return PushResult(status, f"{why} (on the final connector)", path, arm, field, replans)
+            bad = np.union1d(L.edges_through(path.poses[bad_pose], int(path.sides[bad_pose])), [edge])
+            L = L.without_edges(bad)
             replans += 1
+
+
+def _start_free(L: PushLattice, scene: Scene, start) -> bool:
+    from .field import _object_checks
+
+    checks = _object_checks(L, scene)
+    return (
+        checks.stable(np.asarray(start, float)[None])
+        and checks.clearance(np.asarray(start, float)[None])[0] >= 0
+    )

@@ -1,7 +1,12 @@
-"""Robot models: a URDF (parsed by yourdfpy) plus a YAML file of groups, homes and spheres.
+"""Robot models: a URDF (parsed by yourdfpy) plus a YAML file of groups, homes and collision data.
 
 ``RobotModel`` is built once and never changes (Pinocchio's model/data split): per-query work
 happens in the :class:`ArmChain` functions, which only read the model's arrays.
+
+Collision spheres are generated from the URDF's collision primitives (:mod:`.spheres`) for every
+link a group's joints move; a robot file may override some links with hand-written spheres, which
+must cover those links' primitives (checked at load). Links no group moves (bases, torsos) need no
+spheres: the planners treat them, and the other arm at its configuration, as exact obstacles.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ import numpy as np
 from ..errors import PregraspInputError
 from ..io import Node, load_yaml
 from . import kinematics as K
+from .spheres import SPHERE_TOLERANCE, cover_in_frame, coverage_gaps
 
 JOINT_TYPES = {"fixed": 0, "revolute": 1, "continuous": 1, "prismatic": 2}
 
@@ -67,6 +73,7 @@ class GroupSpec:
     joints: tuple[str, ...]
     tool_frame: str
     home: np.ndarray
+    fingers: tuple[str, ...] = ()  # links that close on a grasped object (excepted from its checks)
     # the drives (see wam_drives.yaml): tau_motor = motor_from_joint @ tau_joint, |tau_motor| <= motor_limit
     motor_from_joint: np.ndarray | None = None
     motor_limit: np.ndarray | None = None
@@ -92,6 +99,38 @@ class RobotModel:
     @property
     def movable_joints(self) -> list[str]:
         return [j.name for j in self.joints.values() if j.type != "fixed"]
+
+    def excluded(self, a: str, b: str) -> bool:
+        """Whether links a and b are never checked against each other: listed in the robot file,
+        or joined by one joint (neighbours overlap at their joint by construction)."""
+        if a == b or frozenset((a, b)) in self.self_collision_exclude:
+            return True
+        ja, jb = self.parent_joint.get(a), self.parent_joint.get(b)
+        return (ja is not None and self.joints[ja].parent == b) or (
+            jb is not None and self.joints[jb].parent == a
+        )
+
+    def link_poses(self, q: dict[str, float] | None = None, T_world_root=None) -> dict[str, np.ndarray]:
+        """T_world_link of every link for joint values ``q`` (name -> value; missing joints at
+        home), the root placed at ``T_world_root``."""
+        values = self.home_positions()
+        values.update(q or {})
+        T_root = np.eye(4) if T_world_root is None else np.asarray(T_world_root, float)
+        out = {self.root: T_root}
+        for lk in _topological_links(self.root, self.joints)[1:]:
+            j = self.joints[self.parent_joint[lk]]
+            out[lk] = out[j.parent] @ j.origin @ _joint_motion(j, values.get(j.name, 0.0))
+        return out
+
+    def moved_links(self, joints) -> set[str]:
+        """Links whose pose depends on any of ``joints``."""
+        joints = set(joints)
+        moved: set[str] = set()
+        for lk in _topological_links(self.root, self.joints)[1:]:
+            j = self.joints[self.parent_joint[lk]]
+            if j.name in joints or j.parent in moved:
+                moved.add(lk)
+        return moved
 
     def home_positions(self) -> dict[str, float]:
         """Joint name -> home value (groups' homes; 0 for joints in no group)."""
@@ -148,6 +187,7 @@ class ArmChain:
     home: np.ndarray
     motor_from_joint: np.ndarray  # (D, D): tau_motor = motor_from_joint @ tau_joint (identity if no drives)
     motor_limit: np.ndarray  # (D,) continuous motor torques (the joints' effort if no drives)
+    fingers: tuple[str, ...] = ()  # links that close on a grasped object
     T_world_root: np.ndarray = field(default_factory=lambda: np.eye(4))
 
     @property
@@ -291,7 +331,7 @@ class ArmChain:
 def load_robot(name_or_path: str | Path) -> RobotModel:
     """Load a shipped robot by name (``wam7``, ``herb``, ``arms``), a robot YAML file, or any
     serial-chain URDF by path (then every movable joint forms one group ``arm`` whose tool frame
-    is the last link, with no spheres)."""
+    is the last link; its spheres are generated from the collision primitives)."""
     p = Path(name_or_path)
     if p.suffix in (".yaml", ".yml") and p.exists():
         return _load_robot_yaml(p)
@@ -412,9 +452,10 @@ def _load_plain_urdf(path: Path) -> RobotModel:
     tool = max(order, key=lambda lk: depth[lk])
     home = np.clip(np.zeros(len(movable)), [j.lower for j in movable], [j.upper for j in movable])
     group = GroupSpec("arm", tuple(j.name for j in movable), tool, home)
-    return RobotModel(
+    model = RobotModel(
         name, path, root, links, joints, parent_joint, geometry, (), {"arm": group}, frozenset(), inertials
     )
+    return dataclasses.replace(model, spheres=_generated_spheres(model, SPHERE_TOLERANCE, path))
 
 
 def _topological_links(root: str, joints: dict[str, Joint]) -> list[str]:
@@ -431,7 +472,7 @@ def _topological_links(root: str, joints: dict[str, Joint]) -> list[str]:
 
 def _load_robot_yaml(path: Path) -> RobotModel:
     doc = load_yaml(path)
-    doc.unknown_keys({"name", "urdf", "sphere_models", "groups", "self_collision_exclude"})
+    doc.unknown_keys({"name", "urdf", "spheres", "sphere_models", "groups", "self_collision_exclude"})
     urdf_path = (path.parent / doc.string("urdf")).resolve()
     if not urdf_path.exists():
         raise doc.error(
@@ -441,32 +482,38 @@ def _load_robot_yaml(path: Path) -> RobotModel:
         )
     name, root, links, joints, parent_joint, geometry, inertials = _parse_urdf(urdf_path)
     link_set = set(links)
-    spheres: list[Sphere] = []
+    overrides: list[tuple[Path, Sphere]] = []
     exclude: set[frozenset] = set()
     for sm in doc.nodes("sphere_models", []):
+        sm.unknown_keys({"file", "prefix"})
         prefix = sm.string("prefix", "")
         sfile = path.parent / sm.string("file")
         sdoc = load_yaml(sfile)
-        for s in sdoc.nodes("spheres"):
+        sdoc.unknown_keys({"spheres", "self_collision_exclude"})
+        for s in sdoc.nodes("spheres", []):
+            s.unknown_keys({"name", "link", "center", "radius"})
             link = prefix + s.string("link")
             if link not in link_set:
                 raise s.error(
                     "link", f"{link!r} is not a link of {urdf_path.name}", "a link name of the URDF"
                 )
-            spheres.append(
-                Sphere(
-                    prefix + s.string("name", s.string("link")),
-                    link,
-                    np.array(s.vector("center", 3)),
-                    s.number("radius", positive=True),
-                )
+            sph = Sphere(
+                prefix + s.string("name", s.string("link")),
+                link,
+                np.array(s.vector("center", 3)),
+                s.number("radius", positive=True),
             )
+            overrides.append((sfile, sph))
         exclude |= _pairs(sdoc, "self_collision_exclude", prefix, link_set, urdf_path)
     exclude |= _pairs(doc, "self_collision_exclude", "", link_set, urdf_path)
+    sn = doc.mapping("spheres", optional=True)
+    sn.unknown_keys({"tolerance"})
+    tolerance = sn.number("tolerance", SPHERE_TOLERANCE, positive=True)
     groups = {}
     gnodes = doc.mapping("groups")
     for gname in gnodes.data:
         gn = gnodes.mapping(gname)
+        gn.unknown_keys({"joints", "tool_frame", "fingers", "drives", "home"})
         jn = gn.raw("joints")
         if not isinstance(jn, list) or not jn:
             raise gn.error("joints", f"is {jn!r}", "a non-empty list of joint names")
@@ -488,8 +535,12 @@ def _load_robot_yaml(path: Path) -> RobotModel:
                     f"is {home[i]:g}, outside {j}'s limits [{joints[j].lower:g}, {joints[j].upper:g}]",
                     "a value within the joint limits",
                 )
-        groups[gname] = GroupSpec(gname, tuple(jn), tool, home, *_drives(gn, path, len(jn)))
-    return RobotModel(
+        fingers = tuple(gn.raw("fingers", []))
+        for f in fingers:
+            if f not in link_set:
+                raise gn.error("fingers", f"{f!r} is not a link of {urdf_path.name}", "link names")
+        groups[gname] = GroupSpec(gname, tuple(jn), tool, home, fingers, *_drives(gn, path, len(jn)))
+    model = RobotModel(
         doc.string("name", name),
         urdf_path,
         root,
@@ -497,11 +548,60 @@ def _load_robot_yaml(path: Path) -> RobotModel:
         joints,
         parent_joint,
         geometry,
-        tuple(spheres),
+        (),
         groups,
         frozenset(exclude),
         inertials,
     )
+    spheres = _generated_spheres(model, tolerance, path)
+    if overrides:
+        spheres = _apply_overrides(model, spheres, overrides)
+    return dataclasses.replace(model, spheres=tuple(spheres))
+
+
+def _generated_spheres(model: RobotModel, tolerance: float, source: Path) -> tuple[Sphere, ...]:
+    """Spheres covering the collision primitives of every link some group moves (module doc)."""
+    moved: set[str] = set()
+    for g in model.groups.values():
+        moved |= model.moved_links(g.joints)
+    out: list[Sphere] = []
+    count: dict[str, int] = {}
+    for g in model.geometry:
+        if g.link not in moved:
+            continue
+        try:
+            cover = cover_in_frame(g.kind, g.dims, g.T_link_geom, tolerance)
+        except ValueError as e:
+            raise PregraspInputError(
+                source,
+                f"spheres.tolerance (link {g.link})",
+                f"is {tolerance:g} m: {e}",
+                "a larger tolerance or smaller collision primitives",
+            ) from None
+        for c, r in zip(cover.centers, cover.radii, strict=True):
+            k = count.get(g.link, 0)
+            count[g.link] = k + 1
+            out.append(Sphere(f"{g.link}_{k}", g.link, c, float(r)))
+    return tuple(out)
+
+
+def _apply_overrides(model: RobotModel, generated, overrides) -> list[Sphere]:
+    """Hand-written spheres replace the generated ones of their links, if they cover them."""
+    links = {s.link for _, s in overrides}
+    hand = [s for _, s in overrides]
+    gaps = coverage_gaps([g for g in model.geometry if g.link in links], hand)
+    if gaps:
+        gap = gaps[0]
+        source = next(f for f, s in overrides if s.link == gap.link)
+        raise PregraspInputError(
+            source,
+            f"spheres (link {gap.link})",
+            f"leave a point of the link's collision geometry {gap.gap * 1000:.1f} mm outside every "
+            f"sphere (at {np.round(gap.point, 3).tolist()} in the link frame)",
+            "spheres that contain every point of the link's URDF collision primitives "
+            "(or no override: generated spheres always do)",
+        )
+    return [s for s in generated if s.link not in links] + hand
 
 
 def _drives(group: Node, path: Path, dof: int):
@@ -584,14 +684,15 @@ def _build_chain(model: RobotModel, g: GroupSpec) -> ArmChain:
             if fjoint[a] >= 0:
                 moved_by[f, fjoint[a]] = True
             a = parent[a]
-    sph = [s for s in model.spheres if s.link in index]
+    # spheres of the links the group moves; the rest of the robot is static for this group and
+    # enters planning as exact obstacles (see static_shapes)
+    sph = [s for s in model.spheres if s.link in moved]
     sframe = np.array([index[s.link] for s in sph], np.int64)
     pairs = [
         (a, b)
         for a in range(len(sph))
         for b in range(a + 1, len(sph))
-        if sph[a].link != sph[b].link
-        and frozenset((sph[a].link, sph[b].link)) not in model.self_collision_exclude
+        if not model.excluded(sph[a].link, sph[b].link)
         and (moved_by[sframe[a]] != moved_by[sframe[b]]).any()  # relative motion is possible
     ]
     jl = [joints[n] for n in g.joints]
@@ -624,6 +725,7 @@ def _build_chain(model: RobotModel, g: GroupSpec) -> ArmChain:
         home=g.home.copy(),
         motor_from_joint=np.eye(D) if g.motor_from_joint is None else g.motor_from_joint,
         motor_limit=np.array([j.effort for j in jl]) if g.motor_limit is None else g.motor_limit,
+        fingers=g.fingers,
     )
 
 

@@ -1,9 +1,10 @@
 """Scenes (YAML data) and the collision world built from them."""
 
-from .collision import Box, CollisionWorld, Cylinder, VoxelField, self_distances
+from .collision import Ball, Box, CollisionWorld, Cylinder, VoxelField, self_distances
 from .scene import Scene, load_scene, shipped_scenes
 
 __all__ = [
+    "Ball",
     "Box",
     "CollisionWorld",
     "Cylinder",

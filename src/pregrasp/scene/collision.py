@@ -1,9 +1,10 @@
 """The static collision world: signed distance and gradient for batches of points.
 
-Box primitives are exact (the closed-form box SDF). Any other geometry (cylinders, compound
-objects) is rasterized into a voxel field whose signed distance comes from scipy's Euclidean
-distance transform and is read by trilinear interpolation (its gradient is the interpolant's own,
-so value and gradient agree to finite differences). The world's distance is the minimum of both.
+Boxes, balls (spheres) and cylinders are exact (closed-form signed distances). Any other geometry
+is rasterized into a voxel field whose signed distance comes from scipy's Euclidean distance
+transform and is read by trilinear interpolation (its gradient is the interpolant's own, so value
+and gradient agree to finite differences). The world's distance is the minimum over its shapes:
+exact outside every shape, and inside the deepest one's (a lower bound where shapes overlap).
 """
 
 from __future__ import annotations
@@ -61,7 +62,8 @@ def _box_eval(R, t, h, b, px, py, pz, out):
 
 @njit(cache=True, fastmath=True)
 def box_sdf_kernel(points, R, t, h, d_out, g_out):
-    """Signed distance (P,) and world gradient (P, 3) of points (P, 3) to the union of B boxes.
+    """Lower d_out (P,) and g_out (P, 3) to the signed distance and world gradient of points (P, 3)
+    to the union of B boxes where that is smaller (initialize d_out to BIG for the boxes alone).
 
     Box b: centre t[b], axes R[b] (columns), half extents h[b]. Exact inside and outside.
     Two passes: a branch-free, box-major pass (which the compiler vectorizes) finds each point's
@@ -69,12 +71,13 @@ def box_sdf_kernel(points, R, t, h, d_out, g_out):
     """
     P = points.shape[0]
     B = R.shape[0]
+    if B == 0:
+        return
     xs = np.ascontiguousarray(points[:, 0])
     ys = np.ascontiguousarray(points[:, 1])
     zs = np.ascontiguousarray(points[:, 2])
-    arg = np.zeros(P, np.int64)
-    for i in range(P):
-        d_out[i] = BIG
+    arg = np.full(P, -1, np.int64)
+    best = d_out.copy()
     for b in range(B):
         r00, r01, r02 = R[b, 0, 0], R[b, 0, 1], R[b, 0, 2]
         r10, r11, r12 = R[b, 1, 0], R[b, 1, 1], R[b, 1, 2]
@@ -92,20 +95,390 @@ def box_sdf_kernel(points, R, t, h, d_out, g_out):
             oy = max(qy, 0.0)
             oz = max(qz, 0.0)
             d = np.sqrt(ox * ox + oy * oy + oz * oz) + min(max(qx, max(qy, qz)), 0.0)
-            if d < d_out[i]:
-                d_out[i] = d
+            if d < best[i]:
+                best[i] = d
                 arg[i] = b
     res = np.empty(4)
     for i in range(P):
-        if B == 0:
+        if arg[i] < 0:
+            continue
+        _box_eval(R, t, h, arg[i], xs[i], ys[i], zs[i], res)
+        d_out[i] = res[0]
+        g_out[i, 0] = res[1]
+        g_out[i, 1] = res[2]
+        g_out[i, 2] = res[3]
+
+
+@njit(cache=True, fastmath=True)
+def ball_sdf_kernel(points, c, r, d_out, g_out):
+    """Lower d_out, g_out to the exact signed distance to the union of balls (centres c (B, 3),
+    radii r (B,)) where that is smaller."""
+    P = points.shape[0]
+    for b in range(c.shape[0]):
+        cx, cy, cz, rb = c[b, 0], c[b, 1], c[b, 2], r[b]
+        for i in range(P):
+            dx = points[i, 0] - cx
+            dy = points[i, 1] - cy
+            dz = points[i, 2] - cz
+            n = np.sqrt(dx * dx + dy * dy + dz * dz)
+            d = n - rb
+            if d < d_out[i]:
+                d_out[i] = d
+                if n > 1e-12:
+                    g_out[i, 0] = dx / n
+                    g_out[i, 1] = dy / n
+                    g_out[i, 2] = dz / n
+                else:
+                    g_out[i, 0] = 0.0
+                    g_out[i, 1] = 0.0
+                    g_out[i, 2] = 1.0
+
+
+@njit(cache=True, fastmath=True)
+def cylinder_sdf_kernel(points, R, t, rl, d_out, g_out):
+    """Lower d_out, g_out to the exact signed distance to the union of cylinders (axis R[b][:, 2]
+    through centre t[b], radius rl[b, 0], half length rl[b, 1]) where that is smaller. A cylinder
+    whose bounding sphere is farther than the current d_out is skipped (it cannot be nearer)."""
+    P = points.shape[0]
+    for b in range(R.shape[0]):
+        rad, hl = rl[b, 0], rl[b, 1]
+        bound = np.sqrt(rad * rad + hl * hl)
+        for i in range(P):
+            dx = points[i, 0] - t[b, 0]
+            dy = points[i, 1] - t[b, 1]
+            dz = points[i, 2] - t[b, 2]
+            lb = np.sqrt(dx * dx + dy * dy + dz * dz) - bound
+            if lb >= d_out[i]:
+                continue
+            lx = R[b, 0, 0] * dx + R[b, 1, 0] * dy + R[b, 2, 0] * dz
+            ly = R[b, 0, 1] * dx + R[b, 1, 1] * dy + R[b, 2, 1] * dz
+            lz = R[b, 0, 2] * dx + R[b, 1, 2] * dy + R[b, 2, 2] * dz
+            rho = np.sqrt(lx * lx + ly * ly)
+            dr = rho - rad
+            sz = 1.0 if lz >= 0.0 else -1.0
+            dzz = abs(lz) - hl
+            if dr > 0.0 and dzz > 0.0:
+                d = np.sqrt(dr * dr + dzz * dzz)
+            elif dr > dzz:
+                d = dr
+            else:
+                d = dzz
+            if d >= d_out[i]:
+                continue
+            d_out[i] = d
+            ux = lx / rho if rho > 1e-12 else 1.0
+            uy = ly / rho if rho > 1e-12 else 0.0
+            if dr > 0.0 and dzz > 0.0:
+                gx, gy, gz = ux * dr / d, uy * dr / d, sz * dzz / d
+            elif dr > dzz:
+                gx, gy, gz = ux, uy, 0.0
+            else:
+                gx, gy, gz = 0.0, 0.0, sz
+            g_out[i, 0] = R[b, 0, 0] * gx + R[b, 0, 1] * gy + R[b, 0, 2] * gz
+            g_out[i, 1] = R[b, 1, 0] * gx + R[b, 1, 1] * gy + R[b, 1, 2] * gz
+            g_out[i, 2] = R[b, 2, 0] * gx + R[b, 2, 1] * gy + R[b, 2, 2] * gz
+
+
+@njit(cache=True, fastmath=True)
+def shapes_sdf_kernel(points, chunk, cap, kind, R, t, h, d_out, g_out):
+    """Signed distance (P,) and world gradient (P, 3) of points (P, 3) to the union of S shapes,
+    exact where it is below ``cap`` and ``cap`` (gradient +z) elsewhere.
+
+    Shape s: ``kind[s]`` 0 box (half extents h[s]), 1 ball (radius h[s, 0]), 2 cylinder along its
+    z axis (radius h[s, 0], half length h[s, 1]); centre t[s], axes R[s] (columns). Points are
+    taken ``chunk`` at a time (pass neighbouring points together: one sphere over consecutive
+    waypoints): a shape whose bounding sphere is farther from the chunk's bounding box than the
+    chunk's current largest distance cannot be nearer to any of its points and is skipped. Within
+    a chunk, a branch-free pass per shape finds each point's nearest shape; the gradient is then
+    evaluated for that shape alone."""
+    P = points.shape[0]
+    S = kind.shape[0]
+    bound = np.empty(S)
+    for s in range(S):
+        if kind[s] == 0:
+            bound[s] = np.sqrt(h[s, 0] ** 2 + h[s, 1] ** 2 + h[s, 2] ** 2)
+        elif kind[s] == 1:
+            bound[s] = h[s, 0]
+        else:
+            bound[s] = np.sqrt(h[s, 0] ** 2 + h[s, 1] ** 2)
+    arg = np.full(P, -1, np.int64)
+    for i in range(P):
+        d_out[i] = cap
+    lo = np.empty(3)
+    hi = np.empty(3)
+    for c0 in range(0, P, chunk):
+        c1 = min(P, c0 + chunk)
+        for a in range(3):
+            lo[a] = points[c0, a]
+            hi[a] = points[c0, a]
+        for i in range(c0 + 1, c1):
+            for a in range(3):
+                lo[a] = min(lo[a], points[i, a])
+                hi[a] = max(hi[a], points[i, a])
+        cmax = cap
+        for s in range(S):
+            e2 = 0.0
+            for a in range(3):
+                v = max(lo[a] - t[s, a], 0.0, t[s, a] - hi[a])
+                e2 += v * v
+            if np.sqrt(e2) - bound[s] >= cmax:
+                continue
+            r00, r01, r02 = R[s, 0, 0], R[s, 0, 1], R[s, 0, 2]
+            r10, r11, r12 = R[s, 1, 0], R[s, 1, 1], R[s, 1, 2]
+            r20, r21, r22 = R[s, 2, 0], R[s, 2, 1], R[s, 2, 2]
+            tx, ty, tz = t[s, 0], t[s, 1], t[s, 2]
+            hx, hy, hz = h[s, 0], h[s, 1], h[s, 2]
+            if kind[s] == 0:
+                for i in range(c0, c1):
+                    dx = points[i, 0] - tx
+                    dy = points[i, 1] - ty
+                    dz = points[i, 2] - tz
+                    qx = abs(r00 * dx + r10 * dy + r20 * dz) - hx
+                    qy = abs(r01 * dx + r11 * dy + r21 * dz) - hy
+                    qz = abs(r02 * dx + r12 * dy + r22 * dz) - hz
+                    ox = max(qx, 0.0)
+                    oy = max(qy, 0.0)
+                    oz = max(qz, 0.0)
+                    d = np.sqrt(ox * ox + oy * oy + oz * oz) + min(max(qx, max(qy, qz)), 0.0)
+                    if d < d_out[i]:
+                        d_out[i] = d
+                        arg[i] = s
+            elif kind[s] == 1:
+                for i in range(c0, c1):
+                    dx = points[i, 0] - tx
+                    dy = points[i, 1] - ty
+                    dz = points[i, 2] - tz
+                    d = np.sqrt(dx * dx + dy * dy + dz * dz) - hx
+                    if d < d_out[i]:
+                        d_out[i] = d
+                        arg[i] = s
+            else:
+                for i in range(c0, c1):
+                    dx = points[i, 0] - tx
+                    dy = points[i, 1] - ty
+                    dz = points[i, 2] - tz
+                    lx = r00 * dx + r10 * dy + r20 * dz
+                    ly = r01 * dx + r11 * dy + r21 * dz
+                    lz = r02 * dx + r12 * dy + r22 * dz
+                    qr = np.sqrt(lx * lx + ly * ly) - hx
+                    qz = abs(lz) - hy
+                    orr = max(qr, 0.0)
+                    oz = max(qz, 0.0)
+                    d = np.sqrt(orr * orr + oz * oz) + min(max(qr, qz), 0.0)
+                    if d < d_out[i]:
+                        d_out[i] = d
+                        arg[i] = s
+            cmax = d_out[c0]
+            for i in range(c0 + 1, c1):
+                cmax = max(cmax, d_out[i])
+    res = np.empty(4)
+    for i in range(P):
+        s = arg[i]
+        if s < 0:
             g_out[i, 0] = 0.0
             g_out[i, 1] = 0.0
             g_out[i, 2] = 1.0
             continue
-        _box_eval(R, t, h, arg[i], xs[i], ys[i], zs[i], res)
+        if kind[s] == 0:
+            _box_eval(R, t, h, s, points[i, 0], points[i, 1], points[i, 2], res)
+        elif kind[s] == 1:
+            dx = points[i, 0] - t[s, 0]
+            dy = points[i, 1] - t[s, 1]
+            dz = points[i, 2] - t[s, 2]
+            n = max(np.sqrt(dx * dx + dy * dy + dz * dz), 1e-12)
+            res[1] = dx / n
+            res[2] = dy / n
+            res[3] = dz / n if n > 1e-12 else 1.0
+        else:
+            _cylinder_grad(R, t, h, s, points[i, 0], points[i, 1], points[i, 2], res)
         g_out[i, 0] = res[1]
         g_out[i, 1] = res[2]
         g_out[i, 2] = res[3]
+
+
+@njit(cache=True, inline="always")
+def _shape_sdf(kind, R, t, h, s, px, py, pz):
+    """Exact signed distance of one point to shape s (kinds as in :func:`shapes_sdf_kernel`)."""
+    dx = px - t[s, 0]
+    dy = py - t[s, 1]
+    dz = pz - t[s, 2]
+    if kind[s] == 1:
+        return np.sqrt(dx * dx + dy * dy + dz * dz) - h[s, 0]
+    lx = R[s, 0, 0] * dx + R[s, 1, 0] * dy + R[s, 2, 0] * dz
+    ly = R[s, 0, 1] * dx + R[s, 1, 1] * dy + R[s, 2, 1] * dz
+    lz = R[s, 0, 2] * dx + R[s, 1, 2] * dy + R[s, 2, 2] * dz
+    if kind[s] == 0:
+        qx = abs(lx) - h[s, 0]
+        qy = abs(ly) - h[s, 1]
+        qz = abs(lz) - h[s, 2]
+        ox = max(qx, 0.0)
+        oy = max(qy, 0.0)
+        oz = max(qz, 0.0)
+        return np.sqrt(ox * ox + oy * oy + oz * oz) + min(max(qx, max(qy, qz)), 0.0)
+    qr = np.sqrt(lx * lx + ly * ly) - h[s, 0]
+    qz = abs(lz) - h[s, 1]
+    orr = max(qr, 0.0)
+    oz = max(qz, 0.0)
+    return np.sqrt(orr * orr + oz * oz) + min(max(qr, qz), 0.0)
+
+
+@njit(cache=True, fastmath=True)
+def sphere_field_kernel(centers, cut, ignore, chunk, kind, R, t, h, d_out, g_out):
+    """Signed distance of sphere centres to the union of shapes, sphere by sphere.
+
+    centers (N, S, 3): S spheres over N configurations; cut (S,): exact below this; ignore (S, B):
+    shapes a sphere is not checked against. d_out (N, S) gets the exact distance where it is below
+    cut[s], else a lower bound that is at least cut[s]; g_out (N, S, 3) its gradient (+z where the
+    value is a bound). Consecutive configurations are taken ``chunk`` at a time: a shape whose
+    lower bound over the chunk (its bounding sphere's distance from the chunk's bounding box, then
+    its own distance from the box's centre minus the box's half diagonal: distances are 1-Lipschitz)
+    is at least cut[s] is skipped for the chunk."""
+    N, S = centers.shape[0], centers.shape[1]
+    B = kind.shape[0]
+    arg = np.full(N, -1, np.int64)
+    dd = np.empty(N)
+    res = np.empty(4)
+    bound = np.empty(B)
+    for b in range(B):
+        if kind[b] == 0:
+            bound[b] = np.sqrt(h[b, 0] ** 2 + h[b, 1] ** 2 + h[b, 2] ** 2)
+        elif kind[b] == 1:
+            bound[b] = h[b, 0]
+        else:
+            bound[b] = np.sqrt(h[b, 0] ** 2 + h[b, 1] ** 2)
+    for s in range(S):
+        c = centers[:, s]
+        for i in range(N):
+            dd[i] = 1e3
+            arg[i] = -1
+        for c0 in range(0, N, chunk):
+            c1 = min(N, c0 + chunk)
+            lox, loy, loz = c[c0, 0], c[c0, 1], c[c0, 2]
+            hix, hiy, hiz = lox, loy, loz
+            for i in range(c0 + 1, c1):
+                lox = min(lox, c[i, 0])
+                loy = min(loy, c[i, 1])
+                loz = min(loz, c[i, 2])
+                hix = max(hix, c[i, 0])
+                hiy = max(hiy, c[i, 1])
+                hiz = max(hiz, c[i, 2])
+            mx, my, mz = 0.5 * (lox + hix), 0.5 * (loy + hiy), 0.5 * (loz + hiz)
+            half = 0.5 * np.sqrt((hix - lox) ** 2 + (hiy - loy) ** 2 + (hiz - loz) ** 2)
+            culled = 1e3  # the smallest lower bound among skipped shapes
+            cs = cut[s]
+            for b in range(B):
+                if ignore[s, b]:
+                    continue
+                ex = mx - t[b, 0]
+                ey = my - t[b, 1]
+                ez = mz - t[b, 2]
+                lb = np.sqrt(ex * ex + ey * ey + ez * ez) - bound[b] - half
+                if lb < cs:
+                    lb = _shape_sdf(kind, R, t, h, b, mx, my, mz) - half
+                if lb >= cs:
+                    culled = min(culled, lb)
+                    continue
+                k = kind[b]
+                tx, ty, tz = t[b, 0], t[b, 1], t[b, 2]
+                hx, hy, hz = h[b, 0], h[b, 1], h[b, 2]
+                r00, r01, r02 = R[b, 0, 0], R[b, 0, 1], R[b, 0, 2]
+                r10, r11, r12 = R[b, 1, 0], R[b, 1, 1], R[b, 1, 2]
+                r20, r21, r22 = R[b, 2, 0], R[b, 2, 1], R[b, 2, 2]
+                if k == 0:
+                    for i in range(c0, c1):
+                        dx = c[i, 0] - tx
+                        dy = c[i, 1] - ty
+                        dz = c[i, 2] - tz
+                        qx = abs(r00 * dx + r10 * dy + r20 * dz) - hx
+                        qy = abs(r01 * dx + r11 * dy + r21 * dz) - hy
+                        qz = abs(r02 * dx + r12 * dy + r22 * dz) - hz
+                        ox = max(qx, 0.0)
+                        oy = max(qy, 0.0)
+                        oz = max(qz, 0.0)
+                        d = np.sqrt(ox * ox + oy * oy + oz * oz) + min(max(qx, max(qy, qz)), 0.0)
+                        if d < dd[i]:
+                            dd[i] = d
+                            arg[i] = b
+                elif k == 1:
+                    for i in range(c0, c1):
+                        dx = c[i, 0] - tx
+                        dy = c[i, 1] - ty
+                        dz = c[i, 2] - tz
+                        d = np.sqrt(dx * dx + dy * dy + dz * dz) - hx
+                        if d < dd[i]:
+                            dd[i] = d
+                            arg[i] = b
+                else:
+                    for i in range(c0, c1):
+                        dx = c[i, 0] - tx
+                        dy = c[i, 1] - ty
+                        dz = c[i, 2] - tz
+                        lx = r00 * dx + r10 * dy + r20 * dz
+                        ly = r01 * dx + r11 * dy + r21 * dz
+                        lz = r02 * dx + r12 * dy + r22 * dz
+                        qr = np.sqrt(lx * lx + ly * ly) - hx
+                        qz = abs(lz) - hy
+                        orr = max(qr, 0.0)
+                        oz = max(qz, 0.0)
+                        d = np.sqrt(orr * orr + oz * oz) + min(max(qr, qz), 0.0)
+                        if d < dd[i]:
+                            dd[i] = d
+                            arg[i] = b
+            for i in range(c0, c1):
+                if culled < dd[i]:
+                    dd[i] = culled
+                    arg[i] = -1
+        for i in range(N):
+            d_out[i, s] = dd[i]
+            b = arg[i]
+            if b < 0:
+                g_out[i, s, 0] = 0.0
+                g_out[i, s, 1] = 0.0
+                g_out[i, s, 2] = 1.0
+                continue
+            if kind[b] == 0:
+                _box_eval(R, t, h, b, c[i, 0], c[i, 1], c[i, 2], res)
+            elif kind[b] == 1:
+                dx = c[i, 0] - t[b, 0]
+                dy = c[i, 1] - t[b, 1]
+                dz = c[i, 2] - t[b, 2]
+                n = max(np.sqrt(dx * dx + dy * dy + dz * dz), 1e-12)
+                res[1] = dx / n
+                res[2] = dy / n
+                res[3] = dz / n
+            else:
+                _cylinder_grad(R, t, h, b, c[i, 0], c[i, 1], c[i, 2], res)
+            g_out[i, s, 0] = res[1]
+            g_out[i, s, 1] = res[2]
+            g_out[i, s, 2] = res[3]
+
+
+@njit(cache=True, inline="always")
+def _cylinder_grad(R, t, h, b, px, py, pz, out):
+    """World gradient of the exact cylinder distance of one point (out[1:4])."""
+    dx = px - t[b, 0]
+    dy = py - t[b, 1]
+    dz = pz - t[b, 2]
+    lx = R[b, 0, 0] * dx + R[b, 1, 0] * dy + R[b, 2, 0] * dz
+    ly = R[b, 0, 1] * dx + R[b, 1, 1] * dy + R[b, 2, 1] * dz
+    lz = R[b, 0, 2] * dx + R[b, 1, 2] * dy + R[b, 2, 2] * dz
+    rho = np.sqrt(lx * lx + ly * ly)
+    dr = rho - h[b, 0]
+    dzz = abs(lz) - h[b, 1]
+    sz = 1.0 if lz >= 0.0 else -1.0
+    ux = lx / rho if rho > 1e-12 else 1.0
+    uy = ly / rho if rho > 1e-12 else 0.0
+    if dr > 0.0 and dzz > 0.0:
+        n = np.sqrt(dr * dr + dzz * dzz)
+        gx, gy, gz = ux * dr / n, uy * dr / n, sz * dzz / n
+    elif dr > dzz:
+        gx, gy, gz = ux, uy, 0.0
+    else:
+        gx, gy, gz = 0.0, 0.0, sz
+    out[0] = 0.0
+    out[1] = R[b, 0, 0] * gx + R[b, 0, 1] * gy + R[b, 0, 2] * gz
+    out[2] = R[b, 1, 0] * gx + R[b, 1, 1] * gy + R[b, 1, 2] * gz
+    out[3] = R[b, 2, 0] * gx + R[b, 2, 1] * gy + R[b, 2, 2] * gz
 
 
 @njit(cache=True)
@@ -165,6 +538,21 @@ class Box:
     name: str
     T_world_box: np.ndarray
     size: np.ndarray
+
+
+@dataclass(frozen=True)
+class Ball:
+    """A sphere primitive (called a ball here: "sphere" means a robot's collision sphere)."""
+
+    name: str
+    center: np.ndarray  # world, (3,)
+    radius: float
+
+    def signed_distance(self, pts: np.ndarray) -> np.ndarray:
+        return np.linalg.norm(pts - self.center, axis=-1) - self.radius
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.center - self.radius, self.center + self.radius
 
 
 @dataclass(frozen=True)
@@ -230,23 +618,67 @@ class VoxelField:
 
 
 class CollisionWorld:
-    """Signed distance of the static scene: exact boxes plus a voxel field for other shapes."""
+    """Signed distance of static shapes: exact boxes, balls and cylinders, and a voxel field for
+    ``voxelized`` shapes of any other kind (anything with ``signed_distance`` and ``bounds``)."""
 
-    def __init__(self, boxes: list[Box] = (), others: list = (), resolution: float = 0.01):
-        self.boxes = list(boxes)
-        self.others = list(others)
-        B = len(self.boxes)
+    def __init__(self, shapes=(), voxelized=(), resolution: float = 0.01):
+        self.shapes = list(shapes)
+        self.voxelized = list(voxelized)
+        self.resolution = resolution
+        self.boxes = [s for s in self.shapes if isinstance(s, Box)]
+        self.balls = [s for s in self.shapes if isinstance(s, Ball)]
+        self.cylinders = [s for s in self.shapes if isinstance(s, Cylinder)]
+        other = [s for s in self.shapes if not isinstance(s, Box | Ball | Cylinder)]
+        if other:
+            raise TypeError(f"exact shapes are Box, Ball or Cylinder, not {type(other[0]).__name__}")
+        B, L, C = len(self.boxes), len(self.balls), len(self.cylinders)
         self._R = np.ascontiguousarray(np.array([b.T_world_box[:3, :3] for b in self.boxes]).reshape(B, 3, 3))
         self._t = np.ascontiguousarray(np.array([b.T_world_box[:3, 3] for b in self.boxes]).reshape(B, 3))
         self._h = np.ascontiguousarray(np.array([b.size / 2 for b in self.boxes]).reshape(B, 3))
-        self.voxels = VoxelField.from_primitives(self.others, resolution) if self.others else None
+        self._bc = np.ascontiguousarray(np.array([b.center for b in self.balls], float).reshape(L, 3))
+        self._br = np.array([b.radius for b in self.balls], float)
+        self._cR = np.ascontiguousarray(
+            np.array([c.T_world_cyl[:3, :3] for c in self.cylinders]).reshape(C, 3, 3)
+        )
+        self._ct = np.ascontiguousarray(
+            np.array([c.T_world_cyl[:3, 3] for c in self.cylinders]).reshape(C, 3)
+        )
+        self._crl = np.array([[c.radius, c.length / 2] for c in self.cylinders], float).reshape(C, 2)
+        # all exact shapes in one table for the chunked kernel
+        n = B + L + C
+        self._kind = np.array([0] * B + [1] * L + [2] * C, np.int64)
+        self._aR = np.ascontiguousarray(
+            np.concatenate([self._R, np.tile(np.eye(3), (L, 1, 1)), self._cR]).reshape(n, 3, 3)
+        )
+        self._at = np.ascontiguousarray(np.concatenate([self._t, self._bc, self._ct]).reshape(n, 3))
+        hh = np.zeros((n, 3))
+        hh[:B] = self._h
+        hh[B : B + L, 0] = self._br
+        hh[B + L :, :2] = self._crl
+        self._ah = hh
+        self.voxels = VoxelField.from_primitives(self.voxelized, resolution) if self.voxelized else None
 
-    def distance(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Signed distance (P,) and its gradient (P, 3) at world points (..., 3)."""
+    @property
+    def names(self) -> list[str]:
+        return [s.name for s in self.shapes] + [s.name for s in self.voxelized]
+
+    def without(self, names) -> CollisionWorld:
+        """The same world without the shapes of the given names (exact shapes only are dropped)."""
+        names = set(names)
+        if not names & {s.name for s in self.shapes}:
+            return self
+        return CollisionWorld(
+            [s for s in self.shapes if s.name not in names], self.voxelized, self.resolution
+        )
+
+    def distance(self, points: np.ndarray, cap: float = BIG, chunk: int = 8) -> tuple[np.ndarray, np.ndarray]:
+        """Signed distance (P,) and its gradient (P, 3) at world points (..., 3), exact below
+        ``cap`` and ``cap`` (gradient +z) where the world is farther (BIG for an empty world).
+        ``chunk``: how many neighbouring points share one culling test."""
         pts = np.ascontiguousarray(points, float).reshape(-1, 3)
         d = np.empty(len(pts))
         g = np.empty((len(pts), 3))
-        box_sdf_kernel(pts, self._R, self._t, self._h, d, g)
+        shapes_sdf_kernel(pts, chunk, cap, self._kind, self._aR, self._at, self._ah, d, g)
         if self.voxels is not None:
             dv, gv = self.voxels.query(pts)
             use = dv < d
@@ -254,11 +686,56 @@ class CollisionWorld:
             g[use] = gv[use]
         return d, g
 
-    def sphere_distances(self, centers: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Clearance d = sdf(centre) - r, shape (N, S), and its gradient wrt centres (N, S, 3)."""
-        shp = centers.shape[:-1]
-        d, g = self.distance(centers)
-        return d.reshape(shp) - radii, g.reshape(*shp, 3)
+    def sphere_field(
+        self, centers: np.ndarray, cut: np.ndarray, ignore: np.ndarray | None = None, chunk: int = 16
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Signed distances (N, S) of sphere centres (N, S, 3) and gradients (N, S, 3), exact below
+        ``cut`` (S,) and lower bounds of at least ``cut`` elsewhere; ``ignore`` (S, shapes) masks
+        shapes per sphere (shape order: :attr:`shape_order`). See :func:`sphere_field_kernel`."""
+        N, S = centers.shape[:2]
+        if ignore is None:
+            ignore = np.zeros((S, len(self._kind)), bool)
+        d = np.empty((N, S))
+        g = np.empty((N, S, 3))
+        sphere_field_kernel(
+            np.ascontiguousarray(centers, float),
+            np.ascontiguousarray(cut, float),
+            np.ascontiguousarray(ignore, bool),
+            chunk,
+            self._kind,
+            self._aR,
+            self._at,
+            self._ah,
+            d,
+            g,
+        )
+        if self.voxels is not None:  # voxelized shapes: exact interpolation everywhere
+            dv, gv = self.voxels.query(centers.reshape(-1, 3))
+            dv, gv = dv.reshape(N, S), gv.reshape(N, S, 3)
+            use = dv < d
+            d[use], g[use] = dv[use], gv[use]
+        return d, g
+
+    @property
+    def shape_order(self) -> list[str]:
+        """Names of the exact shapes in the order of the kernels' shape index."""
+        return [s.name for s in self.boxes] + [s.name for s in self.balls] + [s.name for s in self.cylinders]
+
+    def nearest_name(self, point: np.ndarray) -> str:
+        """The name of the shape nearest to (or deepest around) one point (for reports)."""
+        best, name = np.inf, "nothing"
+        for s in self.shapes:
+            d, _ = CollisionWorld([s]).distance(np.asarray(point, float)[None])
+            if d[0] < best:
+                best, name = d[0], s.name
+        return name
+
+    def sphere_distances(
+        self, centers: np.ndarray, radii: np.ndarray, cap: float = BIG
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Clearance d = sdf(centre) - r, shape (N, S), and its gradient wrt centres (N, S, 3);
+        exact while sdf < ``cap``."""
+        return _sphere_major(self, centers, radii, cap)
 
 
 def self_distances(centers: np.ndarray, radii: np.ndarray, pairs: np.ndarray):
@@ -268,3 +745,14 @@ def self_distances(centers: np.ndarray, radii: np.ndarray, pairs: np.ndarray):
     dist = np.linalg.norm(diff, axis=-1)
     u = diff / np.maximum(dist, 1e-12)[..., None]
     return dist - radii[pairs[:, 0]] - radii[pairs[:, 1]], u
+
+
+def _sphere_major(world: CollisionWorld, centers: np.ndarray, radii: np.ndarray, cap: float):
+    """Clearances of spheres (N, S, 3) computed sphere-major, so that each chunk of the kernel is
+    one sphere over consecutive waypoints (a tight bounding box: far shapes are culled)."""
+    if centers.ndim < 3:
+        d, g = world.distance(centers, cap)
+        return d.reshape(centers.shape[:-1]) - radii, g.reshape(centers.shape)
+    N, S = centers.shape[:2]
+    d, g = world.distance(np.ascontiguousarray(centers.transpose(1, 0, 2)), cap)
+    return d.reshape(S, N).T - radii, np.ascontiguousarray(g.reshape(S, N, 3).transpose(1, 0, 2))

@@ -76,6 +76,33 @@ class ObjectSpec:
     T_tool_object: np.ndarray  # grasp transform T_g of (13)
     footprint: np.ndarray  # (lx, ly) of the support rectangle, centred at the object origin
 
+    def sphere_cover(self, tolerance: float = 0.015):
+        """Spheres containing every part (object frame): centres (k, 3), radii (k,); see
+        :mod:`pregrasp.robot.spheres` for the rule and ``tolerance`` (m of protrusion)."""
+        from ..robot.spheres import cover_in_frame
+
+        covers = [cover_in_frame(p.kind, p.dims, p.T_object_part, tolerance) for p in self.parts]
+        return np.concatenate([c.centers for c in covers]), np.concatenate([c.radii for c in covers])
+
+    def extreme_points(self, n_rim: int = 16) -> np.ndarray:
+        """Points (P, 3), object frame, whose convex hull contains every part: box vertices and
+        points on cylinder rims (polygons circumscribing the rims, so the hull contains them)."""
+        pts = []
+        for p in self.parts:
+            if p.kind == "box":
+                h = np.array(p.dims) / 2
+                local = np.array(
+                    [[x, y, z] for x in (-h[0], h[0]) for y in (-h[1], h[1]) for z in (-h[2], h[2])]
+                )
+            else:
+                r, L = p.dims
+                a = np.linspace(0, 2 * np.pi, n_rim, endpoint=False)
+                rr = r / np.cos(np.pi / n_rim)  # circumscribed polygon
+                ring = np.stack([rr * np.cos(a), rr * np.sin(a), np.zeros(n_rim)], 1)
+                local = np.concatenate([ring + [0, 0, -L / 2], ring + [0, 0, L / 2]])
+            pts.append(local @ p.T_object_part[:3, :3].T + p.T_object_part[:3, 3])
+        return np.concatenate(pts)
+
     def shapes(self, T_world_object: np.ndarray, prefix: str = "object") -> list:
         out = []
         for p in self.parts:
@@ -110,6 +137,17 @@ class Shelf:
     boxes: tuple[Box, ...]  # world frame
     T_world_slot: np.ndarray  # goal pose of the object in the slot
     slot_size: np.ndarray
+    # placement by insertion: the object is carried to a pre-place pose ``insert_length`` in front of
+    # the slot (against ``insert_direction``, a world unit vector into the slot) and ``insert_rise``
+    # above it, then moved along a straight line into the slot
+    insert_direction: np.ndarray = field(default_factory=lambda: np.array([0.0, 1.0, 0.0]))
+    insert_length: float = 0.15
+    insert_rise: float = 0.02
+
+    def T_world_preplace(self) -> np.ndarray:
+        T = self.T_world_slot.copy()
+        T[:3, 3] += -self.insert_length * self.insert_direction + np.array([0.0, 0.0, self.insert_rise])
+        return T
 
 
 @dataclass(frozen=True)
@@ -145,6 +183,25 @@ class Scene:
         if self.shelf is not None:
             boxes += list(self.shelf.boxes)
         return boxes
+
+    def arm_world(self, chain: ArmChain | None = None):
+        """What the planning arm's spheres (``chain``, default :meth:`chain`) are checked against:
+        the scene's boxes and every link of the robot the arm does not move, at home, exactly;
+        cached per chain."""
+        from .arm_world import ArmWorld
+
+        chain = self.chain() if chain is None else chain
+        key = ("arm_world", id(chain))
+        if key not in self._cache:
+            self._cache[key] = (chain, ArmWorld.build(self.static_boxes(), self.robot, chain))
+        return self._cache[key][1]
+
+    def support_top(self, name: str) -> float:
+        """World z of the top face of an upright static box (the table's is the table height)."""
+        for b in self.static_boxes():
+            if b.name == name:
+                return float(b.T_world_box[2, 3] + 0.5 * np.abs(b.T_world_box[2, :3]) @ b.size)
+        raise KeyError(name)
 
     def collision_world(self, resolution: float = 0.01) -> CollisionWorld:
         """The static world (table, obstacles, shelf): exact boxes, cached per resolution."""
@@ -259,9 +316,22 @@ def load_scene(name_or_path: str | Path) -> Scene:
         T_ws = _pose(sn, "pose")
         boxes = tuple(_box(b, f"shelf {i}", T_ws) for i, b in enumerate(sn.nodes("boxes")))
         slot = sn.mapping("slot")
-        slot.unknown_keys({"pose", "size"})
+        slot.unknown_keys({"pose", "size", "insertion"})
+        ins = slot.mapping("insertion", optional=True)
+        ins.unknown_keys({"direction", "length", "rise"})
+        direction = np.array(ins.vector("direction", 3, [0.0, 1.0, 0.0]))
+        if np.linalg.norm(direction) < 1e-9:
+            raise ins.error(
+                "direction", "is the zero vector", "a direction into the slot, in the shelf frame"
+            )
         shelf = Shelf(
-            T_ws, boxes, T_ws @ _pose(slot, "pose"), np.array(slot.vector("size", 3, positive=True))
+            T_ws,
+            boxes,
+            T_ws @ _pose(slot, "pose"),
+            np.array(slot.vector("size", 3, positive=True)),
+            T_ws[:3, :3] @ (direction / np.linalg.norm(direction)),
+            ins.number("length", 0.15, positive=True),
+            ins.number("rise", 0.02, nonnegative=True),
         )
 
     obj = _object(doc.mapping("object"))
@@ -386,18 +456,9 @@ def _validate_object(scene: Scene, doc: Node) -> None:
         d, _ = world.distance(pts)
         if d.min() < 0:
             hit = int(np.argmin(d))
-            name = _deepest_box(others, pts[hit])
+            name = world.nearest_name(pts[hit])
             raise on.error(
                 "start",
                 f"puts the object inside {name} (penetration {-d.min() * 100:.1f} cm)",
                 "a start pose clear of every obstacle",
             )
-
-
-def _deepest_box(boxes: list[Box], p: np.ndarray) -> str:
-    best, name = np.inf, boxes[0].name
-    for b in boxes:
-        d, _ = CollisionWorld([b]).distance(p[None])
-        if d[0] < best:
-            best, name = d[0], b.name
-    return name

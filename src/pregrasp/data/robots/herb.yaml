@@ -1,19 +1,21 @@
 # HERB: two Barrett WAMs hanging from a frame 1.05 m above the base footprint (DESIGN.md section 6).
 name: herb
 urdf: herb.urdf
-sphere_models:
-  - {file: wam_spheres.yaml, prefix: right_}
-  - {file: wam_spheres.yaml, prefix: left_}
-  - {file: herb_body_spheres.yaml, prefix: ""}
+spheres: {tolerance: 0.01}     # generated from the URDF collision primitives: protrusion <= 1 cm
+sphere_models:                  # self-collision exclusions per arm (and optional hand-written spheres)
+  - {file: wam_collision.yaml, prefix: right_}
+  - {file: wam_collision.yaml, prefix: left_}
 groups:
   right_arm:
     joints: [right_j1, right_j2, right_j3, right_j4, right_j5, right_j6, right_j7]
     tool_frame: right_tool
+    fingers: [right_f1_prox, right_f1_dist, right_f2_prox, right_f2_dist, right_f3_prox, right_f3_dist]
     drives: wam_drives.yaml
     home: [3.68, -1.90, 0.0, 2.20, 0.0, 0.0, 0.0]
   left_arm:
     joints: [left_j1, left_j2, left_j3, left_j4, left_j5, left_j6, left_j7]
     tool_frame: left_tool
+    fingers: [left_f1_prox, left_f1_dist, left_f2_prox, left_f2_dist, left_f3_prox, left_f3_dist]
     drives: wam_drives.yaml
     home: [2.60, -1.90, 0.0, 2.20, 0.0, 0.0, 0.0]
 

@@ -27,7 +27,7 @@ bookshelf:
     pose: {xyz: [0.015, -0.035, 1.10], rpy: [0.0, -1.5707963267948966, 0.0]}
     size: [0.10, 0.30, 0.38]
 obstacles:                   # boxes on the table, poses in the table frame (z = 0 is the top)
-  - {name: wall_near, size: [0.17, 0.06, 0.15], pose: {xyz: [-0.215, -0.1, 0.075], rpy: [0.0, 0.0, 0.0]}}
+  - {name: wall_near, size: [0.17, 0.06, 0.15], pose: {xyz: [-0.19, -0.1, 0.075], rpy: [0.0, 0.0, 0.0]}}
   - {name: wall_far, size: [0.17, 0.06, 0.15], pose: {xyz: [0.215, -0.1, 0.075], rpy: [0.0, 0.0, 0.0]}}
 object:
   type: book

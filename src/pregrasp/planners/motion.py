@@ -1,0 +1,214 @@
+"""Motions between configurations that no paper equation covers: free moves and straight lines.
+
+- :func:`free_motion`: an arm move between two configurations among obstacles (the approach from
+  the robot's start, the transfers where the hand changes sides, the move to the grasp). CHOMP with
+  fixed ends from a straight seed; if that ends in collision in its own model, a sampling-based
+  seed (OMPL's RRTConnect, on the same sphere model) simplified and smoothed by CHOMP. Returns a
+  status, never raises for a planning failure.
+- :func:`cartesian_path`: the tool along a straight line (position linear, orientation by slerp)
+  by IK seeded step by step, with bounded joint steps: contacts, retreats, grasp approach,
+  insertion.
+
+Both work in the optimizer's sphere model; the plan's exact checker judges every motion after.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+from ..chomp import Chomp, ChompOptions, TransportProblem, straight_line
+from ..chomp.costs import min_self_gap
+from ..robot.ik import solve_ik
+from ..robot.model import ArmChain
+from ..robot.motion import checkpoints, point_motion_bounds
+
+
+@dataclass
+class MotionResult:
+    status: str  # "success" | "in_collision" | "ik_failed" | "no_path"
+    q: np.ndarray | None  # (M, D)
+    reason: str = ""
+    planner: str = ""  # which method produced it ("chomp", "rrtconnect+chomp", "line")
+
+    @property
+    def success(self) -> bool:
+        return self.status == "success"
+
+
+def free_motion_options() -> ChompOptions:
+    """CHOMP settings for free moves: the book task's obstacle terms, fixed ends."""
+    return ChompOptions(iterations=120, obstacle_weight=30.0, obstacle_eps=0.08, s0=1.0, lam=20.0)
+
+
+def sphere_model_clear(chain: ArmChain, world, q: np.ndarray, resolution: float = 0.01) -> tuple[bool, str]:
+    """Whether the motion through configurations ``q`` (M, D) is clear in the sphere model at the
+    motion resolution (spheres against ``world``, the chain's self-collision pairs)."""
+    qs, wps = checkpoints(np.atleast_2d(q), point_motion_bounds(chain), resolution)
+    c, _ = chain.spheres(qs)
+    d, _ = world.sphere_distances(c, chain.sphere_radius)
+    i, s = np.unravel_index(np.argmin(d), d.shape)
+    if d[i, s] < 0:
+        return (
+            False,
+            f"{chain.sphere_names[s]} {-d[i, s] * 100:.1f} cm into an obstacle at waypoint {wps[i]:.1f}",
+        )
+    gap, pair = min_self_gap(chain, c)
+    i = int(np.argmin(gap))
+    if gap[i] < 0:
+        a, b = pair[i]
+        return False, f"{chain.sphere_names[a]} into {chain.sphere_names[b]} at waypoint {wps[i]:.1f}"
+    return True, ""
+
+
+def free_motion(
+    chain: ArmChain,
+    world,
+    q_a: np.ndarray,
+    q_b: np.ndarray,
+    n_waypoints: int = 41,
+    seed: int = 0,
+    rrt_time: float = 1.0,
+) -> MotionResult:
+    """A collision-free move from q_a to q_b in the sphere model (module docstring)."""
+    q_a, q_b = np.asarray(q_a, float), np.asarray(q_b, float)
+    for q, what in ((q_a, "start"), (q_b, "end")):
+        ok, why = sphere_model_clear(chain, world, q[None])
+        if not ok:
+            return MotionResult("in_collision", None, f"the {what} configuration is in collision: {why}")
+    if np.abs(q_b - q_a).max() < 1e-9:
+        return MotionResult("success", np.stack([q_a, q_b]), planner="none")
+    ok, _ = sphere_model_clear(chain, world, np.stack([q_a, q_b]))
+    if ok:  # the straight line is already clear
+        return MotionResult("success", straight_line(q_a, q_b, max(3, n_waypoints // 4)), planner="line")
+    problem = TransportProblem(chain, world, q_b, start_free=False)
+    opt = Chomp(problem, n_waypoints, free_motion_options())
+    r = opt.optimize(straight_line(q_a, q_b, n_waypoints))
+    r.xi[0] = q_a
+    if r.success:
+        return MotionResult("success", r.xi, planner="chomp")
+    seed_path = rrt_connect(chain, world, q_a, q_b, time_limit=rrt_time, seed=seed)
+    if seed_path is None:
+        return MotionResult("no_path", None, f"CHOMP {r.reason}; RRTConnect found no path in {rrt_time:g} s")
+    xi0 = resample(seed_path, n_waypoints)
+    r2 = opt.optimize(xi0)
+    r2.xi[0] = q_a
+    if r2.success:
+        return MotionResult("success", r2.xi, planner="rrtconnect+chomp")
+    ok, why = sphere_model_clear(chain, world, seed_path)
+    if ok:
+        return MotionResult("success", seed_path, planner="rrtconnect")
+    return MotionResult("in_collision", None, f"CHOMP {r.reason}; after an RRTConnect seed: {r2.reason}")
+
+
+def resample(path: np.ndarray, n: int) -> np.ndarray:
+    """``n`` configurations evenly spaced by joint-space arc length along a polyline (M, D)."""
+    path = np.asarray(path, float)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    if s[-1] <= 0:
+        return np.repeat(path[:1], n, axis=0)
+    t = np.linspace(0.0, s[-1], n)
+    return np.stack([np.interp(t, s, path[:, d]) for d in range(path.shape[1])], 1)
+
+
+def rrt_connect(
+    chain: ArmChain,
+    world,
+    q_a: np.ndarray,
+    q_b: np.ndarray,
+    time_limit: float = 1.0,
+    seed: int = 0,
+    planner: str = "RRTConnect",
+    resolution: float = 0.01,
+) -> np.ndarray | None:
+    """A path (M, D) from q_a to q_b by an OMPL geometric planner (RRTConnect by default) over the
+    joint limits, states and motions checked in the sphere model (motions at ``resolution`` of
+    point motion), simplified by OMPL; None if none is found within ``time_limit`` s."""
+    try:
+        from ompl import base as ob
+        from ompl import geometric as og
+        from ompl import util as ou
+    except ImportError:  # OMPL is an optional dependency of free moves
+        return None
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)
+    ou.RNG.setSeed(int(seed) + 1)
+    D = chain.dof
+    space = ob.RealVectorStateSpace(D)
+    bounds = ob.RealVectorBounds(D)
+    for d in range(D):
+        bounds.setLow(d, float(chain.lower[d]))
+        bounds.setHigh(d, float(chain.upper[d]))
+    space.setBounds(bounds)
+    # OMPL checks motions at a fraction of the space's extent: choose it so that no point moves
+    # more than ``resolution`` per check (joint steps weighted by the chain's motion bounds)
+    L = point_motion_bounds(chain)
+    extent = float(np.linalg.norm(chain.upper - chain.lower))
+    space.setLongestValidSegmentFraction(resolution / (float(np.linalg.norm(L)) * extent))
+    ss = og.SimpleSetup(space)
+
+    def valid(state) -> bool:
+        q = np.array([state[i] for i in range(D)])
+        c, _ = chain.spheres(q)
+        d, _ = world.sphere_distances(c, chain.sphere_radius)
+        if d.min() < 0:
+            return False
+        return bool(min_self_gap(chain, c)[0].min() >= 0)
+
+    ss.setStateValidityChecker(valid)
+    si = ss.getSpaceInformation()
+    start, goal = si.allocState(), si.allocState()
+    for d in range(D):
+        start[d], goal[d] = float(q_a[d]), float(q_b[d])
+    ss.setStartAndGoalStates(start, goal)
+    algo = getattr(og, planner)(si)
+    if hasattr(algo, "setRange"):
+        algo.setRange(0.3)
+    ss.setPlanner(algo)
+    status = ss.solve(float(time_limit))
+    if not ss.haveExactSolutionPath():
+        del status
+        return None
+    ss.simplifySolution()
+    p = ss.getSolutionPath()
+    out = np.array([[p.getState(i)[d] for d in range(D)] for i in range(p.getStateCount())])
+    out[0], out[-1] = q_a, q_b
+    return out
+
+
+def cartesian_path(
+    chain: ArmChain,
+    q_start: np.ndarray,
+    T_goal: np.ndarray,
+    step: float = 0.005,
+    max_joint_step: float = 0.1,
+    T_start: np.ndarray | None = None,
+) -> MotionResult:
+    """The tool from its pose at ``q_start`` (or ``T_start``) to ``T_goal`` along a straight line,
+    by IK seeded at each step with the previous solution; joint steps at most ``max_joint_step``."""
+    q = np.asarray(q_start, float)
+    T0 = chain.tool_pose(q)[0] if T_start is None else T_start
+    dist = float(np.linalg.norm(T_goal[:3, 3] - T0[:3, 3]))
+    ang = float(Rotation.from_matrix(T0[:3, :3].T @ T_goal[:3, :3]).magnitude())
+    n = max(2, int(np.ceil(max(dist / step, ang / 0.05))) + 1)
+    slerp = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([T0[:3, :3], T_goal[:3, :3]])))
+    qs = [q]
+    for t in np.linspace(0.0, 1.0, n)[1:]:
+        T = np.eye(4)
+        T[:3, :3] = slerp(t).as_matrix()
+        T[:3, 3] = (1 - t) * T0[:3, 3] + t * T_goal[:3, 3]
+        r = solve_ik(chain, T, seed_q=q, restarts=0, max_iters=80)
+        if not r.success or np.abs(r.q - q).max() > max_joint_step:
+            why = "no IK" if not r.success else f"a joint step of {np.abs(r.q - q).max():.2f} rad"
+            return MotionResult("ik_failed", None, f"the straight tool line breaks at {t:.0%}: {why}")
+        q = r.q
+        qs.append(q)
+    return MotionResult("success", np.array(qs), planner="line")
+
+
+def pose_offset(T: np.ndarray, d_world: np.ndarray) -> np.ndarray:
+    """T translated by a world vector."""
+    out = T.copy()
+    out[:3, 3] = out[:3, 3] + d_world
+    return out

@@ -1,0 +1,265 @@
+"""The pushing arm, planned and checked: every motion from the robot's start to the hand at the grasp.
+
+Along a push path the hand keeps its contact (pregrasp.push.contact) with the pushed face: IK at
+every path pose, seeded with the previous solution, joint steps bounded. A configuration is kept
+only if the arm is clear in the sphere model (the hand itself is excepted from the table and the
+object: its contact pose keeps it 4 mm above the table and pressing 1 mm into the face, which the
+exact check of every push segment verifies). Where the side changes, where tracking stalls, or
+where a posture would collide, the hand leaves the object: it retreats along a straight line
+(back and up), moves freely to the next contact's pre-contact pose, and engages along a straight
+line. The move from the robot's start to the first contact and from the last contact to the
+pre-grasp pose are free moves too. Every motion is a :class:`Segment`; none is left unplanned.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..chomp.costs import min_self_gap
+from ..push.contact import hand_bodies
+from ..push.field import PushPath
+from ..push.planner import ArmFollow
+from ..robot.ik import solve_ik
+from ..scene.collision import Box, CollisionWorld
+from .motion import cartesian_path, free_motion
+from .segments import Segment
+from .validate import AllowedContact
+
+RETREAT_BACK = 0.04  # m: the hand leaves a face this far back along the push direction ...
+RETREAT_UP = 0.05  # ... and this far up
+MAX_JOINT_STEP = 0.25  # rad between consecutive push poses
+
+
+@dataclass
+class PushArmPlan:
+    status: str  # "success" or the failing step: "ik_failed", "joint_jump", "in_collision", "no_path"
+    reason: str
+    segments: list = field(default_factory=list)
+    failed_pose: int = -1  # path pose where it failed (for the lattice's re-plan loop)
+    follow: ArmFollow | None = None
+
+    @property
+    def success(self) -> bool:
+        return self.status == "success"
+
+
+class PushArmContext:
+    """What the pushing arm's planning needs from a book task, built once per task."""
+
+    def __init__(self, task):
+        self.task = task
+        scene = task.scene
+        self.chain = task.free_chain
+        self.lattice = task.push.lattice
+        self.contact = self.lattice.contact
+        self.hand_links = {link for link, _, _ in hand_bodies(scene.robot, self.chain)}
+        self.hand_spheres = np.array(
+            [i for i, lk in enumerate(self.chain.sphere_links) if lk in self.hand_links], np.int64
+        )
+        self.arm_spheres = np.setdiff1d(np.arange(len(self.chain.sphere_names)), self.hand_spheres)
+        self.world = scene.arm_world(self.chain)  # scene + static robot, the object not included
+        order = self.world.world.shape_order
+        # while pushing, the hand's spheres ignore the table (the contact pose keeps it clear)
+        ign = self.world.ignore.copy()
+        ign[np.ix_(self.hand_spheres, [j for j, n in enumerate(order) if n == "table"])] = True
+        self.push_world = type(self.world)(self.world.world, ign, (), self.world.exact_below)
+        self.part_dims = [
+            (p.name, p.T_object_part, np.array(p.dims)) for p in scene.obj.parts if p.kind == "box"
+        ]
+        self.contact_allowed = tuple(self.contact.contact_links)
+
+    def object_boxes(self, T_world_object: np.ndarray) -> list[Box]:
+        return [Box(f"object.{n}", T_world_object @ T, d) for n, T, d in self.part_dims]
+
+    def world_with_object(self, T_world_object: np.ndarray):
+        return self.world.with_shapes(self.object_boxes(T_world_object), self.task.scene.robot, self.chain)
+
+    def push_clear(self, q: np.ndarray, T_world_object: np.ndarray) -> bool:
+        """A push configuration is clear: every sphere against the static world (the hand ignoring
+        the table), the arm's (not the hand's) against the object, self-collision pairs."""
+        c, _ = self.chain.spheres(q)
+        d, _ = self.push_world.sphere_distances(c, self.chain.sphere_radius)
+        if d.min() < 0:
+            return False
+        if len(self.arm_spheres):
+            ob = CollisionWorld(self.object_boxes(T_world_object))
+            do, _ = ob.sphere_distances(c[:, self.arm_spheres], self.chain.sphere_radius[self.arm_spheres])
+            if do.min() < 0:
+                return False
+        return bool(min_self_gap(self.chain, c)[0].min() >= 0)
+
+
+def _retreat_pose(T_tool: np.ndarray, push_dir_world: np.ndarray) -> np.ndarray:
+    T = T_tool.copy()
+    T[:3, 3] += -RETREAT_BACK * push_dir_world + np.array([0.0, 0.0, RETREAT_UP])
+    return T
+
+
+def follow_push(ctx: PushArmContext, path: PushPath, rng: int = 0) -> tuple[ArmFollow, list[int]]:
+    """IK for the hand at every path pose (module docstring). Returns the follow result and the
+    path indices where a new contact starts (0, side switches, re-placements)."""
+    chain, scene = ctx.chain, ctx.task.scene
+    T_obj = scene.T_world_object_batch(path.poses)
+    q = None
+    qs = []
+    starts = [0]
+    switches = set(path.switches.tolist())
+    for i, T in enumerate(path.hand_poses):
+        seg = int(path.segment[i])
+        edge = int(path.edges[max(seg, 0)]) if len(path.edges) else -1
+
+        def accept(qq, i=i):
+            return ctx.push_clear(qq, T_obj[i])
+
+        fresh = i == 0 or i in switches
+        r = None
+        if not fresh:
+            r = solve_ik(chain, T, seed_q=q, restarts=0, rng=rng, max_iters=60)
+            if not r.success or np.abs(r.q - q).max() > MAX_JOINT_STEP or not accept(r.q):
+                r, fresh = None, True
+        if fresh:
+            r = solve_ik(
+                chain, T, seed_q=q, restarts=30, rng=rng + i, max_iters=100, candidates=4, accept=accept
+            )
+            if not r.success:
+                return (
+                    ArmFollow(
+                        "ik_failed",
+                        None,
+                        tuple(starts),
+                        i,
+                        edge,
+                        f"no collision-free IK for the pushing hand at path pose {i} "
+                        f"(residual {r.position_error * 100:.1f} cm)",
+                    ),
+                    starts,
+                )
+            if i > 0:
+                starts.append(i)
+        q = r.q
+        qs.append(q)
+    return ArmFollow("success", np.array(qs), tuple(starts[1:])), starts
+
+
+def plan_push_arm(
+    ctx: PushArmContext, path: PushPath, q_start: np.ndarray, q_pregrasp: np.ndarray, rng: int = 0
+) -> PushArmPlan:
+    """Every motion from ``q_start`` through the push to ``q_pregrasp`` (the pre-grasp
+    configuration), as segments; or the first step that fails."""
+    scene = ctx.task.scene
+    chain = ctx.chain
+    follow, starts = follow_push(ctx, path, rng)
+    if follow.status != "success":
+        return PushArmPlan(follow.status, follow.reason, failed_pose=follow.failed_pose, follow=follow)
+    Q = follow.q
+    T_obj = scene.T_world_object_batch(path.poses)
+    bounds = starts + [len(path.poses)]
+    segments: list[Segment] = []
+    q_prev = np.asarray(q_start, float)
+    on_table = AllowedContact(("object",), "table", 0.002)
+    touch = AllowedContact(ctx.contact_allowed, "object", 0.002)
+    for r, (a, b) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
+        side = int(path.sides[a if a < len(path.sides) else -1])
+        d = _push_dir(path.poses[a], side)
+        # pre-contact: back and up from the first contact of the run, reached by a straight line
+        T_pre = _retreat_pose(path.hand_poses[a], d)
+        line = cartesian_path(chain, Q[a], T_pre)
+        if not line.success:
+            return PushArmPlan(
+                "ik_failed", f"engaging contact at path pose {a}: {line.reason}", failed_pose=a, follow=follow
+            )
+        engage = line.q[::-1]
+        world = ctx.world_with_object(T_obj[a])
+        move = free_motion(chain, world, q_prev, engage[0], seed=rng + r)
+        if not move.success:
+            what = "approach" if r == 0 else "transfer"
+            return PushArmPlan(
+                move.status, f"{what} to path pose {a}: {move.reason}", failed_pose=a, follow=follow
+            )
+        segments.append(
+            Segment(
+                "approach" if r == 0 else "transfer",
+                move.q,
+                "static",
+                T_obj[a][None],
+                (on_table,),
+                info={"planner": move.planner},
+            )
+        )
+        segments.append(
+            Segment(
+                "engage",
+                engage,
+                "static",
+                T_obj[a][None],
+                (on_table, _window(touch, 0.5, 1.0)),
+                info={"side": side},
+            )
+        )
+        idx = np.arange(a, b)
+        q_run = Q[idx]
+        poses = T_obj[idx]
+        if len(idx) == 1:  # a lone contact: nothing is pushed from here
+            q_run, poses = np.repeat(q_run, 2, 0), np.repeat(poses, 2, 0)
+        segments.append(
+            Segment(
+                "push",
+                q_run,
+                "pushed",
+                poses,
+                (on_table, touch),
+                info={
+                    "side": side,
+                    "path_poses": [int(a), int(b - 1)],
+                    "table_poses": path.poses[idx].tolist(),
+                },
+            )
+        )
+        last = b - 1
+        T_post = _retreat_pose(path.hand_poses[last], _push_dir(path.poses[last], side))
+        out = cartesian_path(chain, Q[last], T_post)
+        if not out.success:
+            return PushArmPlan(
+                "ik_failed",
+                f"leaving contact at path pose {last}: {out.reason}",
+                failed_pose=last,
+                follow=follow,
+            )
+        segments.append(
+            Segment(
+                "retreat",
+                out.q,
+                "static",
+                T_obj[last][None],
+                (on_table, _window(touch, 0.0, 0.5)),
+                info={"side": side},
+            )
+        )
+        q_prev = out.q[-1]
+    world = ctx.world_with_object(T_obj[-1])
+    move = free_motion(chain, world, q_prev, q_pregrasp, seed=rng + 99)
+    if not move.success:
+        return PushArmPlan(
+            move.status,
+            f"move to the pre-grasp pose: {move.reason}",
+            failed_pose=len(path.poses) - 1,
+            follow=follow,
+        )
+    segments.append(
+        Segment("transfer", move.q, "static", T_obj[-1][None], (on_table,), info={"planner": move.planner})
+    )
+    return PushArmPlan("success", "", segments, follow=follow)
+
+
+def _window(a: AllowedContact, first: float, last: float) -> AllowedContact:
+    return AllowedContact(a.a, a.b, a.depth, first, last)
+
+
+def _push_dir(pose: np.ndarray, side: int) -> np.ndarray:
+    from ..push.mechanics import SIDE_DIRECTIONS
+
+    d = SIDE_DIRECTIONS[side]
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    return np.array([c * d[0] - s * d[1], s * d[0] + c * d[1], 0.0])

@@ -1,0 +1,103 @@
+"""A plan's motion as one timed sequence of labelled segments, each checked by the exact checker.
+
+Labels (docs/plan_schema.md): ``approach`` (free move from the robot's start), ``engage`` (the tool
+along a straight line into contact with a face), ``push``, ``retreat`` (straight out of contact),
+``transfer`` (free move between contacts, or to the grasp), ``grasp`` (straight approach onto the
+spine), ``transport``, ``insert`` (straight into the slot), ``release`` (straight out of the slot,
+the object left there).
+
+The object in a segment is ``static`` (at rest at one pose), ``pushed`` (one pose per waypoint,
+moving with the hand) or ``held`` (attached to the tool with the grasp transform). Each segment
+carries the contacts it allows (:class:`~pregrasp.planners.validate.AllowedContact`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .validate import AllowedContact, MotionChecker, ValidationReport
+
+LABELS = ("approach", "engage", "push", "retreat", "transfer", "grasp", "transport", "insert", "release")
+PUSH_SPEED = 0.03  # m/s: the object's speed while pushed (slow enough for the quasi-static model)
+
+
+@dataclass
+class Segment:
+    label: str
+    q: np.ndarray  # (M, D) planning-arm waypoints
+    object_mode: str  # "static" | "pushed" | "held"
+    object_poses: np.ndarray | None = None  # (M or 1, 4, 4) T_world_object (static: one pose)
+    allowed: tuple[AllowedContact, ...] = ()
+    times: np.ndarray | None = None  # (M,) s, absolute, strictly increasing
+    validation: ValidationReport | None = None
+    info: dict = field(default_factory=dict)  # e.g. the pushed side, the planner used
+
+    def to_dict(self, T_tool_object: np.ndarray | None = None) -> dict:
+        out = {
+            "label": self.label,
+            "object": self.object_mode,
+            "times": None if self.times is None else np.asarray(self.times, float).tolist(),
+            "q": np.asarray(self.q, float).tolist(),
+            "allowed_contacts": [a.to_dict() for a in self.allowed],
+            "validation": None if self.validation is None else self.validation.to_dict(),
+            "info": self.info,
+        }
+        if self.object_mode in ("static", "pushed"):
+            out["T_world_object"] = np.asarray(self.object_poses, float).tolist()
+        return out
+
+
+def check_segment(
+    checker: MotionChecker, seg: Segment, T_tool_object: np.ndarray, fingers
+) -> ValidationReport:
+    """The exact check of one segment (its validation is stored on it too)."""
+    if seg.object_mode == "held":
+        rep = checker.check(seg.q, attached=T_tool_object, excepted=tuple(fingers), allowed=seg.allowed)
+    else:
+        rep = checker.check(seg.q, object_poses=seg.object_poses, allowed=seg.allowed)
+    seg.validation = rep
+    return rep
+
+
+def time_parametrize(q: np.ndarray, velocity: np.ndarray, min_duration: float = 0.5) -> np.ndarray:
+    """Waypoint times (M,) from 0 for a uniform timing that respects the joint velocity limits."""
+    q = np.atleast_2d(q)
+    if len(q) < 2:
+        return np.zeros(1)
+    steps = np.abs(np.diff(q, axis=0)) / velocity
+    dt = max(float(steps.max()), min_duration / (len(q) - 1))
+    return np.arange(len(q)) * dt
+
+
+def push_times(q: np.ndarray, velocity: np.ndarray, poses: np.ndarray) -> np.ndarray:
+    """Times (M,) from 0 along a push: each step at most the joint velocity limits allow and no
+    faster than PUSH_SPEED for the object (and 2 s per rad of its rotation)."""
+    dq = np.abs(np.diff(np.atleast_2d(q), axis=0)) / velocity
+    dp = np.linalg.norm(np.diff(poses[:, :2], axis=0), axis=1) / PUSH_SPEED
+    dth = np.abs(np.diff(poses[:, 2])) * 2.0
+    dt = np.maximum(np.maximum(dq.max(axis=1), dp), np.maximum(dth, 1e-3))
+    return np.concatenate([[0.0], np.cumsum(dt)])
+
+
+def stitch_times(segments: list[Segment], velocity: np.ndarray, pause: float = 0.2) -> None:
+    """Give every segment absolute times: one sequence, a short pause between segments."""
+    t0 = 0.0
+    for seg in segments:
+        if seg.label == "push" and "table_poses" in seg.info:
+            rel = push_times(seg.q, velocity, np.asarray(seg.info["table_poses"]))
+        else:
+            rel = time_parametrize(seg.q, velocity, min_duration=0.3)
+        seg.times = t0 + rel
+        t0 = float(seg.times[-1]) + pause
+
+
+def continuity_error(segments: list[Segment]) -> tuple[float, int]:
+    """The largest joint jump between consecutive segments (rad) and where (segment index)."""
+    worst, at = 0.0, -1
+    for i in range(1, len(segments)):
+        j = float(np.abs(segments[i].q[0] - segments[i - 1].q[-1]).max())
+        if j > worst:
+            worst, at = j, i
+    return worst, at

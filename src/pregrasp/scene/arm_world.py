@@ -1,0 +1,141 @@
+"""The world as one planning arm's collision spheres see it.
+
+Obstacles are the scene's shapes and the rest of the robot: every link the planning group does not
+move (the other arm at its configuration, the torso, the base, the arm's own base), as the exact
+URDF primitives placed by forward kinematics. A sphere is not checked against the robot links its
+own link is never checked against (the robot file's exclusions and joint neighbours). A held
+object's spheres may also ignore its support during a time window (the lift-off, the placement),
+where the planners check the support contact separately (see ``SupportWindow``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..robot.model import ArmChain, RobotModel
+from .collision import Ball, Box, CollisionWorld, Cylinder
+
+# m: clearances are exact below EXACT_BELOW. Above it a sphere may be given a lower bound (at least
+# EXACT_BELOW): no cost looks that far (the optimizer's margins are smaller), and a lower bound is
+# enough to call a sphere clear. Each link's spheres share a bounding sphere; a link whose bounding
+# sphere is that far from every shape is not evaluated sphere by sphere.
+EXACT_BELOW = 0.15
+
+
+def link_of(shape_name: str) -> str:
+    """The robot link a robot shape belongs to (shapes are named ``link`` or ``link#k``)."""
+    return shape_name.split("#", 1)[0]
+
+
+def robot_shapes(robot: RobotModel, links, poses: dict[str, np.ndarray]) -> list:
+    """World shapes of the collision primitives of ``links``, at their poses ``poses``."""
+    links = set(links)
+    per_link: dict[str, list] = {}
+    for g in robot.geometry:
+        if g.link in links:
+            per_link.setdefault(g.link, []).append(g)
+    out = []
+    for link, gs in per_link.items():
+        for k, g in enumerate(gs):
+            name = link if len(gs) == 1 else f"{link}#{k}"
+            T = poses[link] @ g.T_link_geom
+            if g.kind == "box":
+                out.append(Box(name, T, np.array(g.dims, float)))
+            elif g.kind == "cylinder":
+                out.append(Cylinder(name, T, float(g.dims[0]), float(g.dims[1])))
+            else:
+                out.append(Ball(name, T[:3, 3].copy(), float(g.dims[0])))
+    return out
+
+
+def static_robot_shapes(robot: RobotModel, chain: ArmChain, q_other: dict | None = None) -> list:
+    """The exact shapes of every link ``chain``'s group does not move, the robot placed at
+    ``chain.T_world_root`` and its other joints at ``q_other`` (default: home)."""
+    poses = robot.link_poses(q_other, chain.T_world_root)
+    moved = robot.moved_links(chain.joint_names)
+    return robot_shapes(robot, [lk for lk in robot.links if lk not in moved], poses)
+
+
+@dataclass(frozen=True)
+class SupportWindow:
+    """Over the waypoints whose time fraction lies in [first, last], the spheres ``spheres`` (a
+    held object) ignore the shapes ``ignore`` (its support): the object rests on it there, and the
+    planner checks instead that the object's lowest points stay above the support's top minus
+    ``contact_depth``."""
+
+    spheres: np.ndarray
+    first: float
+    last: float
+    ignore: tuple[str, ...]
+    contact_depth: float = 0.002
+
+    def rows(self, fractions: np.ndarray) -> np.ndarray:
+        return np.flatnonzero((fractions >= self.first - 1e-12) & (fractions <= self.last + 1e-12))
+
+
+@dataclass(frozen=True)
+class ArmWorld:
+    """Obstacles of one planning chain's spheres, with the shapes each sphere ignores."""
+
+    world: CollisionWorld
+    ignore: np.ndarray  # (S, shapes) bool, shapes in world.shape_order
+    windows: tuple[SupportWindow, ...] = ()
+    exact_below: float = EXACT_BELOW
+
+    @classmethod
+    def build(cls, scene_shapes, robot: RobotModel, chain: ArmChain, q_other: dict | None = None) -> ArmWorld:
+        world = CollisionWorld(list(scene_shapes) + static_robot_shapes(robot, chain, q_other))
+        return cls(world, cls._ignore(world, robot, chain))
+
+    @staticmethod
+    def _ignore(world: CollisionWorld, robot: RobotModel, chain: ArmChain) -> np.ndarray:
+        """(S, shapes): a sphere ignores the robot shapes of links its own link is never checked
+        against (the robot file's exclusions and joint neighbours)."""
+        order = world.shape_order
+        owner = [link_of(n) if link_of(n) in robot.links else None for n in order]
+        out = np.zeros((len(chain.sphere_names), len(order)), bool)
+        for i, link in enumerate(chain.sphere_links):
+            if link not in robot.links:
+                continue
+            for j, o in enumerate(owner):
+                out[i, j] = o is not None and robot.excluded(link, o)
+        return out
+
+    def for_chain(self, robot: RobotModel, chain: ArmChain) -> ArmWorld:
+        """The same obstacles for another chain (e.g. with a held object's spheres attached)."""
+        return ArmWorld(self.world, self._ignore(self.world, robot, chain), self.windows, self.exact_below)
+
+    def with_shapes(self, shapes, robot: RobotModel, chain: ArmChain) -> ArmWorld:
+        """The same obstacles plus ``shapes`` (e.g. the object resting on the table)."""
+        world = CollisionWorld(self.world.shapes + list(shapes), self.world.voxelized, self.world.resolution)
+        return ArmWorld(world, self._ignore(world, robot, chain), self.windows, self.exact_below)
+
+    def with_windows(self, windows) -> ArmWorld:
+        return ArmWorld(self.world, self.ignore, tuple(windows), self.exact_below)
+
+    def sphere_distances(
+        self, centers: np.ndarray, radii: np.ndarray, fractions: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Clearance sdf(centre) - r (N, S) of the chain's spheres and its gradient (N, S, 3), for
+        configurations at time fractions ``fractions`` (N,) of a motion (default: N evenly spaced
+        waypoints), which place the support windows. Exact below ``exact_below``; above it a
+        clearance may be a lower bound (still above ``exact_below``)."""
+        N, S = centers.shape[:2]
+        if fractions is None:
+            fractions = np.arange(N) / max(N - 1, 1)
+        cut = self.exact_below + radii
+        d, g = self.world.sphere_field(centers, cut, self.ignore)
+        order = self.world.shape_order
+        for w in self.windows:
+            wp = w.rows(fractions)
+            sel = np.asarray(w.spheres, np.int64)
+            if not len(wp) or not len(sel):
+                continue
+            ign = self.ignore[sel].copy()
+            ign[:, [j for j, n in enumerate(order) if n in w.ignore]] = True
+            dd, gg = self.world.sphere_field(np.ascontiguousarray(centers[np.ix_(wp, sel)]), cut[sel], ign)
+            d[np.ix_(wp, sel)] = dd
+            g[np.ix_(wp, sel)] = gg
+        return d - radii, g
