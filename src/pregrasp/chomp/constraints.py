@@ -163,3 +163,91 @@ class TablePoseConstraint(TablePlaneConstraint):
         (x, y, th), C[3:] = state.held_planar(self.T_tool_object, self.T_table_world)
         h[3:] = x - self.planar[0], y - self.planar[1], wrap_angle(th - self.planar[2])
         return h, C
+
+
+@dataclass(frozen=True)
+class TableEdge:
+    """One edge of the table top, in the table frame: the points p with n . p = offset, n the unit
+    normal pointing into the top; ``lo``, ``hi`` bound the position along it, t . p, t = (-n_y,
+    n_x). An object whose spine faces out over this edge has yaw ``theta`` (its -y face, the spine,
+    pointing along -n)."""
+
+    name: str
+    normal: tuple[float, float]
+    offset: float
+    lo: float
+    hi: float
+
+    @property
+    def theta(self) -> float:
+        nx, ny = self.normal
+        # object -y axis = (sin theta, -cos theta) = -n  ->  theta = atan2(-n_x, n_y)
+        return float(np.arctan2(-nx, ny))
+
+    @property
+    def tangent(self) -> np.ndarray:
+        return np.array([-self.normal[1], self.normal[0]])
+
+    def pose_at(self, s: float, overhang: float, half_width: float) -> np.ndarray:
+        """The planar pose (x, y, theta) of the object with its spine ``overhang`` beyond this edge
+        at position s along it (half_width: the spine's distance from the object's origin)."""
+        n = np.asarray(self.normal)
+        c = (self.offset + half_width - overhang) * n + s * self.tangent
+        return np.array([c[0], c[1], self.theta])
+
+
+def table_edges(size) -> list[TableEdge]:
+    """The four edges of a table top of size (Lx, Ly) centred at the table frame's origin."""
+    Lx, Ly = float(size[0]), float(size[1])
+    return [
+        TableEdge("-y", (0.0, 1.0), -Ly / 2, -Lx / 2, Lx / 2),
+        TableEdge("+x", (-1.0, 0.0), -Lx / 2, -Ly / 2, Ly / 2),
+        TableEdge("+y", (0.0, -1.0), -Ly / 2, -Lx / 2, Lx / 2),
+        TableEdge("-x", (1.0, 0.0), -Lx / 2, -Ly / 2, Ly / 2),
+    ]
+
+
+@dataclass(frozen=True)
+class TableEdgeConstraint(TablePlaneConstraint):
+    """The start set S of the book experiment (paper Sec. VI-A; DESIGN.md section 3): the held
+    object flat on the table (14), its spine parallel to the table edge ``edge`` and ``overhang``
+    beyond it. h = (z, -n_y, n_x) of (14), then
+
+        n_e . p_spine - offset_e + overhang        (the spine's line on the overhang)
+        sin(theta - theta_e)                       (the spine parallel to the edge)
+
+    p_spine = (x, y) + half_width (sin theta, -cos theta): the spine's point on the object's y axis
+    (the object's -y face). C is exact: rows of the object's planar Jacobian (x, y, theta) of (12)
+    (exact off the plane too) through these expressions. What is left free: the slide along the
+    edge, and the arm's null space. Units: m, rad."""
+
+    edge: TableEdge = TableEdge("-y", (0.0, 1.0), -0.35, -0.3, 0.3)
+    overhang: float = 0.08
+    half_width: float = 0.105
+    dim: int = 5
+
+    def residual(self, planar) -> np.ndarray:
+        """The edge rows of h at a planar pose (x, y, theta)."""
+        x, y, th = planar
+        n = self.edge.normal
+        ps = np.array([x + self.half_width * np.sin(th), y - self.half_width * np.cos(th)])
+        return np.array(
+            [n[0] * ps[0] + n[1] * ps[1] - self.edge.offset + self.overhang, np.sin(th - self.edge.theta)]
+        )
+
+    def evaluate(self, state: WaypointState):
+        T, J = state.held_object(self.T_tool_object, self.T_table_world)
+        D = J.shape[1]
+        h, C = np.empty(5), np.empty((5, D))
+        table_plane_kernel(T, J, self.height, h[:3], C[:3])
+        (x, y, th), Jp = state.held_planar(self.T_tool_object, self.T_table_world)
+        n = self.edge.normal
+        h[3:] = self.residual((x, y, th))
+        w = self.half_width
+        C[3] = n[0] * (Jp[0] + w * np.cos(th) * Jp[2]) + n[1] * (Jp[1] + w * np.sin(th) * Jp[2])
+        C[4] = np.cos(th - self.edge.theta) * Jp[2]
+        return h, C
+
+    def slide(self, planar) -> float:
+        """The object's position along the edge, t . (x, y)."""
+        return float(self.edge.tangent @ np.asarray(planar[:2]))

@@ -289,9 +289,13 @@ def grouped_self_kernel(
 
 
 @njit(cache=True)
-def grouped_min_self_kernel(centers, radii, pairs, start, bodies, members, mstart, bradius, dmin, kmin):
+def grouped_min_self_kernel(
+    centers, radii, pairs, start, bodies, members, mstart, bradius, threshold, dmin, kmin
+):
     """Per configuration (N,), the smallest gap |c_a - c_b| - r_a - r_b over the pairs and its
-    pair index (dmin = 1e3, kmin = -1 when every link pair is farther apart than that)."""
+    pair index, exact where it is below ``threshold``: link pairs whose bounding spheres are at
+    least that far apart are skipped (dmin is then a lower bound; 1e3 and kmin = -1 when no pair
+    was evaluated)."""
     N = centers.shape[0]
     cb = np.empty((mstart.shape[0] - 1, 3))
     for i in range(N):
@@ -304,7 +308,11 @@ def grouped_min_self_kernel(centers, radii, pairs, start, bodies, members, mstar
             dx = cb[A, 0] - cb[B, 0]
             dy = cb[A, 1] - cb[B, 1]
             dz = cb[A, 2] - cb[B, 2]
-            if np.sqrt(dx * dx + dy * dy + dz * dz) - bradius[A] - bradius[B] >= dmin[i]:
+            lb = np.sqrt(dx * dx + dy * dy + dz * dz) - bradius[A] - bradius[B]
+            if lb >= dmin[i]:
+                continue
+            if lb >= threshold:
+                dmin[i] = lb
                 continue
             for k in range(start[q], start[q + 1]):
                 a = pairs[k, 0]
@@ -318,9 +326,10 @@ def grouped_min_self_kernel(centers, radii, pairs, start, bodies, members, mstar
                     kmin[i] = k
 
 
-def min_self_gap(chain, centers: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Smallest self-collision gap per configuration (N,) of sphere centres (N, S, 3), and the
-    sphere pair (N, 2) realizing it (-1 where no pair is within 1e3 m)."""
+def min_self_gap(chain, centers: np.ndarray, threshold: float = np.inf) -> tuple[np.ndarray, np.ndarray]:
+    """Smallest self-collision gap per configuration (N,) of sphere centres (N, S, 3), exact below
+    ``threshold`` (a lower bound at or above it), and the sphere pair (N, 2) realizing it (-1
+    where the value is a bound)."""
     g = pair_groups(chain)
     N = centers.shape[0]
     dmin = np.empty(N)
@@ -336,6 +345,7 @@ def min_self_gap(chain, centers: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         g.members,
         g.mstart,
         g.radius,
+        float(threshold),
         dmin,
         kmin,
     )

@@ -69,3 +69,36 @@ class JointStartCost:
     def value_and_gradient(self, state):
         out = self.fn(state.q, state.frames[None]) if self.uses_frames else self.fn(state.q)
         return float(out[0]), np.asarray(out[1], float), (out[2] if len(out) > 2 else None)
+
+
+@dataclass(frozen=True)
+class EdgeSlideWall:
+    """Keeps a start sliding along a table edge (:class:`TableEdgeConstraint`) within the edge's
+    usable stretch [lo, hi]: weight * max(0, lo - s, s - hi)^2 of the slide s, with its gradient
+    through the planar Jacobian and a Gauss-Newton Hessian (zero inside the stretch). Optionally
+    added to another start cost (``base``)."""
+
+    constraint: object  # TableEdgeConstraint
+    lo: float
+    hi: float
+    weight: float = 1e4
+    base: object | None = None
+
+    @cached_property
+    def T_table_world(self) -> np.ndarray:
+        return inverse(self.constraint.T_world_table)
+
+    def value_and_gradient(self, state):
+        (x, y, th), Jp = state.held_planar(self.constraint.T_tool_object, self.T_table_world)
+        t = self.constraint.edge.tangent
+        s = float(t[0] * x + t[1] * y)
+        e = max(0.0, self.lo - s, s - self.hi)
+        sign = -1.0 if s < self.lo else 1.0
+        js = t[0] * Jp[0] + t[1] * Jp[1]  # ds/dq
+        v = self.weight * e * e
+        g = 2.0 * self.weight * e * sign * js
+        H = 2.0 * self.weight * np.outer(js, js) if e > 0 else np.zeros((len(js), len(js)))
+        if self.base is None:
+            return v, g, H
+        bv, bg, bh = self.base.value_and_gradient(state)
+        return bv + v, bg + g, H if bh is None else bh + H

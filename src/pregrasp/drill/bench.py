@@ -26,15 +26,15 @@ from ..chomp import (
     TransportProblem,
     straight_line,
 )
+from ..chomp.optimizer import SupportContact
 from ..chomp.start_costs import planar_object_pose
 from ..errors import PregraspInputError
 from ..experiments.timing import paired_timing
 from ..geometry import inverse, make_transform, wrap_angle
 from ..io import write_text_atomic
-from ..chomp.optimizer import SupportContact
 from ..planners.validate import AllowedContact, MotionChecker
-from ..scene.arm_world import SupportWindow
 from ..robot.ik import solve_ik
+from ..scene.arm_world import SupportWindow
 from ..scene.scene import load_scene
 from .torque import (
     GravityLoad,
@@ -98,7 +98,7 @@ class DrillTask:
         self.W = None if paper_cost else motor_weights(self.chain)
         self.constraint = TablePlaneConstraint(s.table.T_world_table, self.T_g)
         self.goal_q = self._goal()
-        self.checker = MotionChecker(s.robot, self.arm, s.static_boxes(), s.obj.parts)
+        self.checker = MotionChecker(s.robot, self.arm, s.static_boxes(), s.obj.parts, s.q_other)
         # the drill rests on the table at the grasp: over the lift-off it may touch it (at most
         # 2 mm deep), never pass through it -- the optimizer's rule
         self.lift_contacts = (AllowedContact(("object",), "table", 0.002, 0.0, LIFT_OFF),)

@@ -36,9 +36,10 @@ from ..chomp import (
     TransportProblem,
     straight_line,
 )
+from ..chomp.constraints import TableEdgeConstraint
 from ..chomp.costs import min_self_gap
 from ..chomp.optimizer import SupportContact, sphere_clearance
-from ..chomp.start_costs import planar_object_pose
+from ..chomp.start_costs import EdgeSlideWall, planar_object_pose
 from ..errors import PregraspInputError
 from ..geometry import inverse, rotation_log
 from ..push.field import PushPath
@@ -46,9 +47,10 @@ from ..push.planner import ArmFollow, PushPlanner
 from ..robot.ik import solve_ik
 from ..scene.arm_world import SupportWindow
 from ..scene.scene import Scene, load_scene
-from .motion import cartesian_path
+from .motion import cartesian_path, resample, rrt_connect
 from .segments import Segment, check_segment, continuity_error, stitch_times
 from .segments import time_parametrize as time_parametrize
+from .sphere_check import PlaneRule, SphereChecker
 from .validate import AllowedContact, MotionChecker, ValidationReport
 
 # Time fraction of the transport over which the book rests on (or rises from) the table: its
@@ -57,11 +59,16 @@ from .validate import AllowedContact, MotionChecker, ValidationReport
 LIFTOFF = 0.05
 CONTACT_DEPTH = 0.002  # m
 HELD_SPHERE_TOLERANCE = 0.015  # m: the held book's spheres protrude at most this (48 spheres)
-GRASP_APPROACH = 0.10  # m: the hand slides onto the spine along its approach axis from this far back
+GRASP_APPROACH = (0.10, 0.08, 0.065)  # m: the hand slides onto the spine along its approach axis from
+# this far back (the longest the arm can do; the fingers overlap the spine by about 6 cm)
 RELEASE = 0.10  # m: and leaves the placed book the same way
 PUSH_END_TOLERANCE = (0.005, np.radians(1.0))  # m, rad: the push must end at the grasp's pose
 
 ALGORITHMS = ("reconfiguration", "pregrasp", "startset")
+# how a transport is seeded: the paper's straight line; an OMPL RRTConnect path in the optimizer's
+# sphere model (simplified, resampled); or "auto": the straight line, and if CHOMP ends in
+# collision in its own model, once more from an RRTConnect seed
+SEED_PLANNERS = ("straight", "rrtconnect", "auto")
 STAGES = ("input", "push_lattice", "grasp", "placement", "transport", "validation", "arm_follow", "done")
 
 
@@ -92,10 +99,101 @@ class PlanResult:
     segments: list = field(default_factory=list)  # the whole motion (Segment), on success
     failure: dict = field(default_factory=dict)  # the first failing segment, waypoint and pair
     seed_digest: str = ""  # identifies the seed trajectory (restarts must differ)
+    info: dict = field(default_factory=dict)  # how it was seeded
 
     @property
     def success(self) -> bool:
         return self.status == "success"
+
+
+OVERHANG = 0.08  # m: the spine overhangs the table edge by this in S (the graspable band is 6-10 cm)
+S_STEP = 0.01  # m: S is discretized along each edge this finely
+
+
+@dataclass
+class StartSet:
+    """S of (5) as the paper's book experiment defines it (Sec. VI-A): the book flat on the table,
+    its spine parallel to a table edge and OVERHANG beyond it, at the poses along the edges (every
+    S_STEP, the centre of mass at least the stability margin inside the top) where the book is
+    clear of every obstacle and the arm has a collision-free grasp from which the book can be lifted
+    straight up. ``poses`` (M, 3) table frame, ``edge`` (M,) index into ``edges``, ``q`` (M, D) the
+    grasps; ``sampled`` counts the edge poses tried."""
+
+    edges: list
+    poses: np.ndarray
+    edge: np.ndarray
+    q: np.ndarray
+    sampled: int
+
+    @classmethod
+    def build(cls, task) -> StartSet:
+        from ..chomp.constraints import table_edges
+        from ..push.field import _object_checks
+
+        scene = task.scene
+        edges = table_edges(scene.table.size)
+        half_w = 0.5 * scene.obj.footprint[1]
+        margin = 0.02  # the stability margin along the edge
+        checks = _object_checks(task.push.lattice, scene)
+        poses, edge_of, qs, sampled = [], [], [], 0
+        for e_i, e in enumerate(edges):
+            q_prev = None
+            for s_ in np.arange(e.lo + margin, e.hi - margin + 1e-9, S_STEP):
+                p = e.pose_at(s_, OVERHANG, half_w)
+                sampled += 1
+                if not checks.stable(p[None]) or checks.clearance(p[None])[0] < 0:
+                    q_prev = None
+                    continue
+                T = scene.T_world_object(p) @ inverse(task.T_g)
+                r = None
+                if q_prev is not None:  # continue along the edge from the neighbour's grasp
+                    r = solve_ik(
+                        task.chain, T, seed_q=q_prev, restarts=0, accept=lambda q: task.clear(q, 0.0)
+                    )
+                if r is None or not r.success:
+                    r = solve_ik(task.chain, T, restarts=12, rng=sampled, accept=lambda q: task.clear(q, 0.0))
+                if not r.success or not task.liftable(r.q):
+                    q_prev = None
+                    continue
+                poses.append(p)
+                edge_of.append(e_i)
+                qs.append(r.q)
+                q_prev = r.q
+        D = task.chain.dof
+        return cls(
+            edges,
+            np.array(poses).reshape(-1, 3),
+            np.array(edge_of, np.int64),
+            np.array(qs).reshape(-1, D),
+            sampled,
+        )
+
+    def node_mask(self, L) -> np.ndarray:
+        """The lattice poses nearest to S's poses, (nx, ny, K)."""
+        mask = np.zeros(L.n_nodes, bool)
+        for p in self.poses:
+            n, ok = L.nearest_node(p)
+            mask[n] |= ok
+        return mask.reshape(L.nx, L.ny, L.K)
+
+    def edge_of_pose(self, planar, half_width: float) -> int:
+        """The edge a planar pose lies on in S: the one whose spine direction it has and whose
+        overhang line its spine is nearest to."""
+        x, y, th = planar
+        best, arg = np.inf, 0
+        for i, e in enumerate(self.edges):
+            n = np.asarray(e.normal)
+            ps = np.array([x + half_width * np.sin(th), y - half_width * np.cos(th)])
+            r = (1.0 - np.cos(th - e.theta)) + abs(n @ ps - e.offset + OVERHANG)
+            if r < best:
+                best, arg = r, i
+        return arg
+
+    def stretch(self, edge: int) -> tuple[float, float]:
+        """The positions along edge ``edge`` S covers (its reachable poses' extreme slides)."""
+        e = self.edges[edge]
+        s = self.poses[self.edge == edge, :2] @ e.tangent
+        return (float(s.min()), float(s.max())) if len(s) else (e.lo, e.hi)
 
 
 class BookTask:
@@ -138,11 +236,13 @@ class BookTask:
         self.lattice_time = t1 - t0
         if status != "success":
             raise _StageError("push_lattice", reason)
-        self.graspable = self._graspable_mask()
-        # S of (5): the start cost counts only stable, reachable *and graspable* poses; elsewhere its
-        # extension pulls the start back toward them (the full field still gives the push paths)
+        # S of (5), the paper's start set: edge poses with a clear, liftable grasp (StartSet)
+        self.start_set = StartSet.build(self)
+        self.graspable = self.start_set.node_mask(self.push.lattice)
+        # the start cost counts only the poses of S a push reaches; elsewhere its extension pulls
+        # the start back toward them (the full field still gives the push paths)
         self.start_field = self.field.restricted(self.graspable)
-        self.checker = MotionChecker(scene.robot, base, scene.static_boxes(), scene.obj.parts)
+        self.checker = MotionChecker(scene.robot, base, scene.static_boxes(), scene.obj.parts, scene.q_other)
         self.transport_contacts = (AllowedContact(("object",), "table", CONTACT_DEPTH, 0.0, LIFTOFF),)
         # the goal: the pre-place configuration, then the insertion and the release (the same for
         # every seed)
@@ -152,24 +252,22 @@ class BookTask:
         self._starts: dict = {}
         self._push_arm = None
 
-    def _graspable_mask(self) -> np.ndarray:
-        """Lattice poses whose spine overhangs a table edge by 6-10 cm (the fingers can close on
-        it) and whose grasp passes the wrist-reach test, (nx, ny, K)."""
-        from ..push.lattice import WristReach
-
-        L = self.push.lattice
-        n = np.arange(L.n_nodes)
-        poses = L.node_pose(n)
+    def edge_constraint(self, planar) -> TableEdgeConstraint:
+        """The start-set constraint (TableEdgeConstraint) on the edge a start pose lies on."""
         half_w = 0.5 * self.scene.obj.footprint[1]
-        normal = np.stack([np.sin(poses[:, 2]), -np.cos(poses[:, 2])], 1)
-        ok = self.scene.table.contains_xy(poses[:, :2] + (half_w - 0.10) * normal)
-        ok &= ~self.scene.table.contains_xy(poses[:, :2] + (half_w - 0.06) * normal)
-        reach = WristReach.of(self.chain)
-        if reach is not None and ok.any():
-            idx = np.flatnonzero(ok)
-            T = self.scene.T_world_object_batch(poses[idx]) @ inverse(self.T_g)
-            ok[idx] = reach.reachable(T)
-        return ok.reshape(L.nx, L.ny, L.K)
+        e = self.start_set.edges[self.start_set.edge_of_pose(planar, half_w)]
+        return TableEdgeConstraint(
+            self.scene.table.T_world_table, self.T_g, edge=e, overhang=OVERHANG, half_width=half_w
+        )
+
+    def liftable(self, q: np.ndarray) -> bool:
+        """Whether the book grasped at q can be lifted straight up by LIFTS[-1] clear in the sphere
+        model (the sampling planners' model: its spheres ignore the table)."""
+        checker = self.rrt_checker()
+        T = self.chain.tool_pose(q)[0]
+        T[2, 3] += LIFTS[-1]
+        line = cartesian_path(self.chain, q, T)
+        return line.success and checker.path_valid(line.q)
 
     def _placement_support(self) -> str:
         """The static box the book rests on in its goal pose: the one whose top face is level with
@@ -293,6 +391,16 @@ class BookTask:
             self._branches[key] = found
         return self._branches[key]
 
+    def rrt_checker(self) -> SphereChecker:
+        """The sampling planners' checker for transports: the held book's spheres ignore the table
+        (it rests on it at the grasp) and its lowest points never go below the table top minus the
+        contact depth."""
+        if not hasattr(self, "_rrt_checker"):
+            sup = self.supports[0]
+            world = self.world.with_windows(()).ignoring(self.held, ("table",))
+            self._rrt_checker = SphereChecker(self.chain, world, PlaneRule(sup.points, sup.top - sup.depth))
+        return self._rrt_checker
+
     def push_arm(self):
         """The pushing arm's planning context (built on first use)."""
         if self._push_arm is None:
@@ -302,38 +410,27 @@ class BookTask:
         return self._push_arm
 
     def start(self, seed: int) -> np.ndarray | None:
-        """A start configuration sampled uniformly on the constraint surface: an object pose
-        uniform over the table top (x, y, theta), reached by IK (poses without IK are redrawn).
-        Seed k always gives the same start (its own random stream, per scene)."""
-        if seed in self._starts:
-            return self._starts[seed]
+        """A start configuration sampled uniformly on S (in arc length over its reachable parts:
+        the poses along the table's edges with a clear, liftable grasp), with that grasp. Seed k
+        always gives the same start (its own random stream, per scene)."""
+        S = self.start_set
+        if not len(S.q):
+            return None
         rng = np.random.default_rng([zlib.crc32(self.scene.name.encode()), seed])
-        half = self.scene.table.size / 2
-        q = None
-        for _ in range(200):
-            p = (rng.uniform(-half[0], half[0]), rng.uniform(-half[1], half[1]), rng.uniform(-np.pi, np.pi))
-            T = self.scene.T_world_object(p) @ inverse(self.T_g)
-            r = solve_ik(self.chain, T, restarts=3, rng=int(rng.integers(1 << 31)), max_iters=80)
-            if r.success:
-                q = r.q
-                break
-        self._starts[seed] = q
-        return q
+        return S.q[int(rng.integers(len(S.q)))]
 
     def pregrasp_pose(self):
-        """argmin u_R* over graspable poses (S of (5)): graspable lattice poses (see
-        :meth:`_graspable_mask`) in increasing u_R*, the first with a collision-free grasp IK. Cached."""
+        """argmin u_R* over S (5): the poses of S in increasing u_R* (the field's value), the first
+        a push reaches exactly; its grasp. Cached."""
         if self._pregrasp is None:
-            L = self.push.lattice
-            d = np.where(self.graspable, self.field.dist, np.inf).reshape(-1)
-            order = np.argsort(d)
-            order = order[np.isfinite(d[order])]
+            S = self.start_set
             self._pregrasp = (None, None)
-            for n in order[:150]:
-                pose = L.node_pose(n)
-                r = self.grasp_ik(pose, seed=int(n) % 1000)
-                if r.success:
-                    self._pregrasp = (pose, r.q)
+            u = np.array([self.field(*p)[0] if self.field.is_reachable(p) else np.inf for p in S.poses])
+            for i in np.argsort(u):
+                if not np.isfinite(u[i]):
+                    break
+                if push_to(self, S.poses[i]).success:
+                    self._pregrasp = (S.poses[i], S.q[i])
                     break
         return self._pregrasp
 
@@ -375,11 +472,18 @@ def optimize(task: BookTask, algorithm: str, alpha: float, xi0: np.ndarray, iter
     """One CHOMP run of an algorithm from a seed trajectory; returns the ChompResult."""
     opts = chomp_options(alpha, iterations)
     common = dict(held=task.held, grasp_spheres=task.grasp_spheres, supports=task.supports)
-    if algorithm == "reconfiguration":
-        sc = PlanarFieldStartCost(task.start_field.with_curvature, task.scene.table.T_world_table, task.T_g)
-        prob = TransportProblem(task.chain, task.world, task.goal_q, True, [task.constraint], sc, **common)
-    elif algorithm == "startset":
-        prob = TransportProblem(task.chain, task.world, task.goal_q, True, [task.constraint], None, **common)
+    if algorithm in ("reconfiguration", "startset"):
+        # the start on S: the edge of the seed's start, its stretch held by a wall (the edge is
+        # fixed within a run: crossing a corner would turn the book a quarter turn at once)
+        con = task.edge_constraint(object_pose_of(task, xi0[0]))
+        lo, hi = task.start_set.stretch(task.start_set.edges.index(con.edge))
+        field = (
+            PlanarFieldStartCost(task.start_field.with_curvature, task.scene.table.T_world_table, task.T_g)
+            if algorithm == "reconfiguration"
+            else None
+        )
+        sc = EdgeSlideWall(con, lo, hi, base=field)
+        prob = TransportProblem(task.chain, task.world, task.goal_q, True, [con], sc, **common)
     elif algorithm == "pregrasp":
         prob = TransportProblem(task.chain, task.world, task.goal_q, False, [], None, **common)
     else:
@@ -427,6 +531,32 @@ def seed_trajectory(task: BookTask, algorithm: str, seed: int, start: str, n_way
     return straight_line(q0, task.goal_q, n_waypoints), ""
 
 
+LIFTS = (0.06, 0.04, 0.025)  # m: a sampling-based transport seed starts by lifting the book straight up
+
+
+def rrt_seed(task: BookTask, q_start: np.ndarray, n_waypoints: int, seed: int, time_limit: float = 1.0):
+    """A transport seed from OMPL's RRTConnect: the book lifted straight up from q_start (a
+    Cartesian line, the highest of LIFTS that is clear), then RRTConnect to the task's goal, every
+    state and motion clear in the optimizer's sphere model with the held book (its spheres
+    ignoring the table, its lowest points never below the table top minus the contact depth);
+    simplified, resampled evenly. None if either step fails (RRTConnect within ``time_limit`` s)."""
+    checker = task.rrt_checker()
+    lift = None
+    rrt_seed.why = "the book cannot be lifted straight up clear"
+    for h in LIFTS:
+        T = task.chain.tool_pose(q_start)[0]
+        T[2, 3] += h
+        line = cartesian_path(task.chain, q_start, T)
+        if line.success and checker.path_valid(line.q):
+            lift = line
+            break
+    if lift is None:
+        return None
+    path = rrt_connect(checker, lift.q[-1], task.goal_q, time_limit=time_limit, seed=seed)
+    rrt_seed.why = f"RRTConnect found no path in {time_limit:g} s"
+    return None if path is None else resample(np.concatenate([lift.q, path[1:]]), n_waypoints)
+
+
 def plan(
     scene,
     algorithm: str = "reconfiguration",
@@ -436,6 +566,7 @@ def plan(
     iterations: int = 300,
     follow_arm: bool = True,
     n_waypoints: int = 101,
+    seed_planner: str = "auto",
 ) -> PlanResult:
     """Plan the book task with one algorithm. ``start`` chooses the seed trajectory's first
     configuration: "sampled" (on the constraint surface, from ``seed``) or "optimum" (the grasp at
@@ -447,6 +578,9 @@ def plan(
     res = PlanResult("failed", "input", "", name, algorithm, float(alpha), int(seed))
     if algorithm not in ALGORITHMS:
         res.reason = f"unknown algorithm {algorithm!r}; expected one of {', '.join(ALGORITHMS)}"
+        return res
+    if seed_planner not in SEED_PLANNERS:
+        res.reason = f"unknown seed planner {seed_planner!r}; expected one of {', '.join(SEED_PLANNERS)}"
         return res
     if not (np.isfinite(alpha) and alpha >= 0):
         res.reason = f"alpha must be a finite number >= 0, got {alpha}"
@@ -467,10 +601,30 @@ def plan(
     if xi0 is None:
         res.stage, res.reason = "grasp", why
         return res
+    if seed_planner == "rrtconnect":
+        t_r = time.perf_counter()
+        xi_r = rrt_seed(task, xi0[0], n_waypoints, seed)
+        res.timings["seed_s"] += time.perf_counter() - t_r
+        if xi_r is None:
+            res.stage, res.reason = "transport", "RRTConnect found no transport seed in 1 s"
+            return res
+        xi0 = xi_r
     res.seed_digest = f"{zlib.crc32(np.round(xi0, 9).tobytes()):08x}"
     # -- optimization --------------------------------------------------------------------------
     t2 = time.perf_counter()
     r = optimize(task, algorithm, alpha, xi0, iterations)
+    res.info = {"seed_planner": "rrtconnect" if seed_planner == "rrtconnect" else "straight"}
+    if seed_planner == "auto" and r.status == "in_collision":
+        xi_r = rrt_seed(task, xi0[0], n_waypoints, seed)
+        if xi_r is None:
+            res.info["rrtconnect"] = rrt_seed.why
+        if xi_r is not None:
+            r2 = optimize(task, algorithm, alpha, xi_r, iterations)
+            res.info = {
+                "seed_planner": "rrtconnect (after a straight seed ended in collision)",
+                "straight": r.reason,
+            }
+            r = r2
     res.timings["optimize_s"] = time.perf_counter() - t2
     res.chomp_status, res.iterations = r.status, r.iterations
     res.transport = r.xi
@@ -530,18 +684,39 @@ def finish(
             segment="transport",
             **({} if v is None else v.to_dict()),
         )
-    # the push, to exactly the grasp's object pose
+    # the push, to exactly the grasp's object pose; where none reaches it, o_tau moves to the
+    # nearest graspable lattice pose a push reaches and the transport is re-optimized from there
     t4 = time.perf_counter()
     pr = push_to(task, pose)
-    res.timings["push_s"] = time.perf_counter() - t4
     if not pr.success:
-        return _fail(
-            res,
-            "push_lattice",
-            f"no push reaches o_tau = {np.round(pose, 3).tolist()}: {pr.reason}",
-            t0,
-            segment="push",
+        snapped = snap_transport(task, xi, pose, alpha)
+        if snapped is None:
+            res.timings["push_s"] = time.perf_counter() - t4
+            return _fail(
+                res,
+                "push_lattice",
+                f"no push reaches o_tau = {np.round(pose, 3).tolist()}: {pr.reason}; "
+                "and no nearby graspable lattice pose works",
+                t0,
+                segment="push",
+            )
+        xi, chomp_costs, transport, pr = snapped
+        res.info["snapped"] = {
+            "from": np.round(pose, 4).tolist(),
+            "to": np.round(object_pose_of(task, xi[0]), 4).tolist(),
+        }
+        pose = object_pose_of(task, xi[0])
+        res.object_pose, res.transport = pose, xi
+        res.T_world_tool_grasp = task.chain.tool_pose(xi[0])[0]
+        res.validation = transport.validation
+        transport_cost = chomp_costs["smoothness"] + chomp_costs["obstacle"] + chomp_costs["self_collision"]
+        res.costs.update(
+            transport=float(transport_cost),
+            smoothness=float(chomp_costs["smoothness"]),
+            obstacle=float(chomp_costs["obstacle"]),
+            self_collision=float(chomp_costs["self_collision"]),
         )
+    res.timings["push_s"] = time.perf_counter() - t4
     u = pr.path.cost
     res.costs["reconfiguration_m"] = float(u)
     res.costs["total"] = float(transport_cost + alpha * u)
@@ -566,17 +741,66 @@ def finish(
     return res
 
 
+SNAP_REACH = 0.03  # m: o_tau moves to a lattice pose at most this far (and one heading) away
+
+
+def snap_transport(task: BookTask, xi: np.ndarray, pose, alpha: float):
+    """When no push reaches o_tau exactly: the nearest graspable lattice poses a push reaches (at
+    most SNAP_REACH and one heading away), each with a grasp IK seeded at xi[0]; the transport
+    re-optimized from that exact start (fixed), checked in its own model and exactly. Returns
+    (xi, costs, transport segment, push result) of the first that works, or None."""
+    L = task.push.lattice
+    res_, dth = L.options.resolution, 2 * np.pi / L.K
+    w = int(np.ceil(SNAP_REACH / res_))
+    ix0, iy0 = int(round((pose[0] - L.x0) / res_)), int(round((pose[1] - L.y0) / res_))
+    kf = pose[2] / dth
+    cands = []
+    for ix in range(max(0, ix0 - w), min(L.nx, ix0 + w + 1)):
+        for iy in range(max(0, iy0 - w), min(L.ny, iy0 + w + 1)):
+            for k in {int(np.floor(kf)) % L.K, int(np.ceil(kf)) % L.K}:
+                if task.graspable[ix, iy, k] and np.isfinite(task.field.dist[ix, iy, k]):
+                    n = int(L.node(ix, iy, k))
+                    p = L.node_pose(n)
+                    gap = np.hypot(*(p[:2] - pose[:2])) + 0.1 * abs(
+                        (p[2] - pose[2] + np.pi) % (2 * np.pi) - np.pi
+                    )
+                    cands.append((gap, tuple(p)))
+    for _, p in sorted(cands)[:6]:
+        r = task.grasp_ik(np.array(p), seed=0, q_seed=xi[0])
+        if not r.success:
+            continue
+        s = np.linspace(1.0, 0.0, len(xi))[:, None]
+        xi0 = xi + s * (r.q - xi[0])  # the old transport, bent to start at the new grasp
+        out = optimize(task, "pregrasp", alpha, np.clip(xi0, task.chain.lower, task.chain.upper), 120)
+        if not out.success:
+            continue
+        seg = Segment("transport", out.xi, "held", None, task.transport_contacts)
+        if not check_segment(task.checker, seg, task.T_g, task.free_chain.fingers).ok:
+            continue
+        pr = push_to(task, np.array(p))
+        if pr.success:
+            return out.xi, out.costs, seg, pr
+    return None
+
+
 def assemble(task: BookTask, pose, xi: np.ndarray, transport: Segment, res: PlanResult):
     """Plan and check every segment but the transport (already checked) and join them; fills
     ``res`` (segments, push path, push arm) and returns None, or (stage, reason, failure)."""
     chain, scene = task.free_chain, task.scene
     # the grasp approach: along the tool's approach axis onto the spine, ending exactly at xi[0]
     T_grasp = chain.tool_pose(xi[0])[0]
-    T_pre = T_grasp.copy()
-    T_pre[:3, 3] -= GRASP_APPROACH * T_grasp[:3, 2]
-    back = cartesian_path(chain, xi[0], T_pre)
+    for length in GRASP_APPROACH:
+        T_pre = T_grasp.copy()
+        T_pre[:3, 3] -= length * T_grasp[:3, 2]
+        back = cartesian_path(chain, xi[0], T_pre)
+        if back.success:
+            break
     if not back.success:
-        return "grasp", f"grasp approach: {back.reason}", {"segment": "grasp"}
+        return (
+            "grasp",
+            f"grasp approach ({GRASP_APPROACH[-1] * 100:g} cm): {back.reason}",
+            {"segment": "grasp"},
+        )
     T_obj = scene.T_world_object(pose)
     grasp = Segment(
         "grasp", back.q[::-1], "static", T_obj[None], (AllowedContact(("object",), "table", CONTACT_DEPTH),)

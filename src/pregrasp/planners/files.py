@@ -1,4 +1,10 @@
-"""Plans as files: JSON (schema in docs/plan_schema.md) and joint trajectories as CSV."""
+"""Plans as files: JSON (schema in docs/plan_schema.md) and the whole motion as one CSV.
+
+A plan file holds what an independent checker needs to replay it from the URDF and the scene
+file alone: their paths, the planning group's joint names and every other joint's value, the
+object's parts and grasp transform, and the motion as labelled segments (times, joint values, the
+object's pose or attachment, the contacts each allows).
+"""
 
 from __future__ import annotations
 
@@ -12,64 +18,98 @@ import numpy as np
 from ..io import write_text_atomic
 from .book import PlanResult
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
 
 def _arr(a):
     return None if a is None else np.asarray(a, float).tolist()
 
 
-def plan_to_dict(r: PlanResult, robot: str = "") -> dict:
-    """The plan as plain data (see docs/plan_schema.md)."""
+def _finite(v):
+    return float(v) if v is not None and np.isfinite(v) else None
+
+
+def plan_to_dict(r: PlanResult, scene=None) -> dict:
+    """The plan as plain data (see docs/plan_schema.md). ``scene``: the planned Scene (for the
+    robot, scene file and object facts a replay needs)."""
     push = None if r.push_path is None else r.push_path.to_dict()
-    return {
+    out = {
         "schema_version": SCHEMA_VERSION,
         "scene": r.scene,
-        "robot": robot,
         "algorithm": r.algorithm,
         "alpha": r.alpha,
         "seed": r.seed,
         "status": r.status,
         "stage": r.stage,
         "reason": r.reason,
+        "failure": r.failure,
+        "seed_digest": r.seed_digest,
+        "info": r.info,
         "joint_names": list(r.joint_names),
         "push_path": push,
-        "push_arm_trajectory": None
-        if r.push_arm is None
-        else {"times": _arr(r.push_arm_times), "q": _arr(r.push_arm)},
         "grasp": None
         if r.object_pose is None
         else {"object_pose_table": _arr(r.object_pose), "T_world_tool": _arr(r.T_world_tool_grasp)},
+        "segments": [s.to_dict() for s in r.segments],
         "transport": None
         if r.transport is None
         else {"times": _arr(r.transport_times), "q": _arr(r.transport)},
-        "costs": {k: (float(v) if np.isfinite(v) else None) for k, v in r.costs.items()},
+        "costs": {k: _finite(v) for k, v in r.costs.items()},
         "validation": None if r.validation is None else r.validation.to_dict(),
         "chomp": {"status": r.chomp_status, "iterations": r.iterations},
         "timings_s": dict(r.timings),
     }
+    if scene is not None:
+        chain = scene.chain()
+        out.update(
+            scene_file=str(Path(scene.source).resolve()),
+            robot=scene.robot.name,
+            urdf=str(Path(scene.robot.urdf_path).resolve()),
+            planning_group=scene.arm,
+            T_world_robot=_arr(scene.T_world_robot),
+            other_joints={k: float(v) for k, v in scene.q_other.items()},
+            object={
+                "parts": [
+                    {
+                        "name": p.name,
+                        "type": p.kind,
+                        "dims": list(p.dims),
+                        "T_object_part": _arr(p.T_object_part),
+                    }
+                    for p in scene.obj.parts
+                ],
+                "T_tool_object": _arr(scene.obj.T_tool_object),
+                "start_pose_table": _arr(scene.obj.start),
+                "grasping_fingers": list(chain.fingers),
+                "T_world_table": _arr(scene.table.T_world_table),
+            },
+            checks={"motion_resolution_m": 0.01, "tolerance_m": 1e-4},
+        )
+    return out
 
 
-def trajectory_csv(times, q, joint_names) -> str:
+def motion_csv(r: PlanResult) -> str:
+    """The whole motion, one row per waypoint: time, segment label, joint values."""
     buf = io.StringIO()
     w = csv.writer(buf)
-    w.writerow(["time_s", *joint_names])
-    for t, row in zip(times, q, strict=True):
-        w.writerow([f"{t:.6f}", *(f"{v:.9f}" for v in row)])
+    w.writerow(["time_s", "segment", *r.joint_names])
+    for seg in r.segments:
+        for t, row in zip(seg.times, seg.q, strict=True):
+            w.writerow([f"{t:.6f}", seg.label, *(f"{v:.9f}" for v in row)])
     return buf.getvalue()
 
 
-def write_plan(r: PlanResult, out: str | Path, robot: str = "") -> list[Path]:
-    """Write plan.json and, next to it, <stem>_transport.csv and <stem>_push_arm.csv."""
+def write_plan(r: PlanResult, out: str | Path, scene=None) -> list[Path]:
+    """Write plan.json and, next to it, <stem>_motion.csv (when the plan has a motion). The CSV
+    is written first and the JSON last; a motion CSV left from an earlier plan of that name is
+    removed when this plan has none."""
     out = Path(out)
-    write_text_atomic(out, json.dumps(plan_to_dict(r, robot), indent=1))
-    written = [out]
-    for name, times, q in (
-        ("transport", r.transport_times, r.transport),
-        ("push_arm", r.push_arm_times, r.push_arm),
-    ):
-        if q is not None and times is not None:
-            p = out.with_name(f"{out.stem}_{name}.csv")
-            write_text_atomic(p, trajectory_csv(times, q, r.joint_names))
-            written.append(p)
-    return written
+    written = []
+    csv_path = out.with_name(f"{out.stem}_motion.csv")
+    if r.segments:
+        write_text_atomic(csv_path, motion_csv(r))
+        written.append(csv_path)
+    else:
+        csv_path.unlink(missing_ok=True)
+    write_text_atomic(out, json.dumps(plan_to_dict(r, scene), indent=1, allow_nan=False))
+    return [out, *written]

@@ -24,6 +24,7 @@ from ..chomp.costs import min_self_gap
 from ..robot.ik import solve_ik
 from ..robot.model import ArmChain
 from ..robot.motion import checkpoints, point_motion_bounds
+from .sphere_check import SphereChecker
 
 
 @dataclass
@@ -89,7 +90,7 @@ def free_motion(
     r.xi[0] = q_a
     if r.success:
         return MotionResult("success", r.xi, planner="chomp")
-    seed_path = rrt_connect(chain, world, q_a, q_b, time_limit=rrt_time, seed=seed)
+    seed_path = rrt_connect(SphereChecker(chain, world), q_a, q_b, time_limit=rrt_time, seed=seed)
     if seed_path is None:
         return MotionResult("no_path", None, f"CHOMP {r.reason}; RRTConnect found no path in {rrt_time:g} s")
     xi0 = resample(seed_path, n_waypoints)
@@ -114,24 +115,25 @@ def resample(path: np.ndarray, n: int) -> np.ndarray:
 
 
 def rrt_connect(
-    chain: ArmChain,
-    world,
+    checker,
     q_a: np.ndarray,
     q_b: np.ndarray,
     time_limit: float = 1.0,
     seed: int = 0,
     planner: str = "RRTConnect",
-    resolution: float = 0.01,
+    step: float = 0.3,
 ) -> np.ndarray | None:
     """A path (M, D) from q_a to q_b by an OMPL geometric planner (RRTConnect by default) over the
-    joint limits, states and motions checked in the sphere model (motions at ``resolution`` of
-    point motion), simplified by OMPL; None if none is found within ``time_limit`` s."""
+    chain's joint limits; states and motions judged by ``checker`` (a
+    :class:`~pregrasp.planners.sphere_check.SphereChecker`: each motion in one batched call at the
+    motion resolution); simplified by OMPL. None if none is found within ``time_limit`` s."""
     try:
         from ompl import base as ob
         from ompl import geometric as og
         from ompl import util as ou
     except ImportError:  # OMPL is an optional dependency of free moves
         return None
+    chain = checker.chain
     ou.setLogLevel(ou.LogLevel.LOG_NONE)
     ou.RNG.setSeed(int(seed) + 1)
     D = chain.dof
@@ -141,38 +143,35 @@ def rrt_connect(
         bounds.setLow(d, float(chain.lower[d]))
         bounds.setHigh(d, float(chain.upper[d]))
     space.setBounds(bounds)
-    # OMPL checks motions at a fraction of the space's extent: choose it so that no point moves
-    # more than ``resolution`` per check (joint steps weighted by the chain's motion bounds)
-    L = point_motion_bounds(chain)
-    extent = float(np.linalg.norm(chain.upper - chain.lower))
-    space.setLongestValidSegmentFraction(resolution / (float(np.linalg.norm(L)) * extent))
-    ss = og.SimpleSetup(space)
+    si = ob.SpaceInformation(space)
 
-    def valid(state) -> bool:
-        q = np.array([state[i] for i in range(D)])
-        c, _ = chain.spheres(q)
-        d, _ = world.sphere_distances(c, chain.sphere_radius)
-        if d.min() < 0:
-            return False
-        return bool(min_self_gap(chain, c)[0].min() >= 0)
+    def vec(state) -> np.ndarray:
+        return np.array([state[i] for i in range(D)])
 
-    ss.setStateValidityChecker(valid)
-    si = ss.getSpaceInformation()
+    si.setStateValidityChecker(lambda state: bool(checker.states_valid(vec(state)[None])[0]))
+
+    class Motions(ob.MotionValidator):
+        def checkMotion(self, s1, s2, *last):
+            return checker.motion_valid(vec(s1), vec(s2))
+
+    motions = Motions(si)
+    si.setMotionValidator(motions)
+    si.setup()
+    ss = og.SimpleSetup(si)
     start, goal = si.allocState(), si.allocState()
     for d in range(D):
         start[d], goal[d] = float(q_a[d]), float(q_b[d])
     ss.setStartAndGoalStates(start, goal)
     algo = getattr(og, planner)(si)
     if hasattr(algo, "setRange"):
-        algo.setRange(0.3)
+        algo.setRange(step)
     ss.setPlanner(algo)
-    status = ss.solve(float(time_limit))
+    ss.solve(float(time_limit))
     if not ss.haveExactSolutionPath():
-        del status
         return None
     ss.simplifySolution()
     p = ss.getSolutionPath()
-    out = np.array([[p.getState(i)[d] for d in range(D)] for i in range(p.getStateCount())])
+    out = np.array([vec(p.getState(i)) for i in range(p.getStateCount())])
     out[0], out[-1] = q_a, q_b
     return out
 
@@ -198,7 +197,7 @@ def cartesian_path(
         T = np.eye(4)
         T[:3, :3] = slerp(t).as_matrix()
         T[:3, 3] = (1 - t) * T0[:3, 3] + t * T_goal[:3, 3]
-        r = solve_ik(chain, T, seed_q=q, restarts=0, max_iters=80)
+        r = solve_ik(chain, T, seed_q=q, restarts=0, max_iters=300)
         if not r.success or np.abs(r.q - q).max() > max_joint_step:
             why = "no IK" if not r.success else f"a joint step of {np.abs(r.q - q).max():.2f} rad"
             return MotionResult("ik_failed", None, f"the straight tool line breaks at {t:.0%}: {why}")

@@ -77,18 +77,28 @@ class PushArmContext:
         return self.world.with_shapes(self.object_boxes(T_world_object), self.task.scene.robot, self.chain)
 
     def push_clear(self, q: np.ndarray, T_world_object: np.ndarray) -> bool:
-        """A push configuration is clear: every sphere against the static world (the hand ignoring
-        the table), the arm's (not the hand's) against the object, self-collision pairs."""
-        c, _ = self.chain.spheres(q)
+        """A push configuration is clear: in the sphere model (every sphere against the static
+        world, the hand ignoring the table; the arm's, not the hand's, against the object;
+        self-collision pairs), or, where that conservative model objects, in the exact whole-robot
+        check with the hand's contact allowed (the judge of every segment anyway)."""
+        c = self.chain.sphere_centers(q)
         d, _ = self.push_world.sphere_distances(c, self.chain.sphere_radius)
-        if d.min() < 0:
-            return False
-        if len(self.arm_spheres):
+        ok = d.min() >= 0
+        if ok and len(self.arm_spheres):
             ob = CollisionWorld(self.object_boxes(T_world_object))
             do, _ = ob.sphere_distances(c[:, self.arm_spheres], self.chain.sphere_radius[self.arm_spheres])
-            if do.min() < 0:
-                return False
-        return bool(min_self_gap(self.chain, c)[0].min() >= 0)
+            ok = do.min() >= 0
+        if ok and min_self_gap(self.chain, c, threshold=0.0)[0].min() >= 0:
+            return True
+        rep = self.task.checker.check(
+            np.asarray(q, float)[None],
+            object_poses=T_world_object[None],
+            allowed=(
+                AllowedContact(("object",), "table", 0.002),
+                AllowedContact(self.contact_allowed, "object", 0.002),
+            ),
+        )
+        return rep.ok
 
 
 def _retreat_pose(T_tool: np.ndarray, push_dir_world: np.ndarray) -> np.ndarray:

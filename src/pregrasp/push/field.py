@@ -144,7 +144,7 @@ class CostField:
     def from_start(cls, lattice: PushLattice, start, scene=None, banned=()) -> CostField:
         """The field from a start: a lattice node index, or a continuous pose (x, y, theta) joined to
         the lattice by connectors (then ``scene`` is needed; ``banned`` lists connector target
-        nodes not to use)."""
+        nodes and ("side", s) sides not to use)."""
         if np.ndim(start) == 0:
             d, pred = csgraph.dijkstra(
                 lattice.graph(), directed=True, indices=int(start), return_predecessors=True
@@ -405,8 +405,10 @@ def start_connectors(lattice: PushLattice, scene, start: np.ndarray, banned=()) 
     kf = start[2] / (2 * np.pi / L.K)
     ks = sorted({int(np.floor(kf)) % L.K, int(np.ceil(kf)) % L.K})
     out = {}
-    banned = set(int(b) for b in banned)
+    banned = set(banned)  # lattice nodes, and ("side", s) for sides the hand cannot take here
     for side in range(4):
+        if ("side", side) in banned:
+            continue
         for k in ks:
             cands = []
             for ix in range(max(0, ix0 - w), min(L.nx, ix0 + w + 1)):

@@ -154,7 +154,7 @@ class PushPlanner:
         (default: the planner's), with a status and reason. ``banned``: connector targets not to use."""
         start = self.scene.obj.start if start is None else np.asarray(start, float)
         L = self.lattice if lattice is None else lattice
-        key = (tuple(np.round(start, 12)), id(L), len(L.removed), tuple(sorted(banned)))
+        key = (tuple(np.round(start, 12)), id(L), len(L.removed), tuple(sorted(banned, key=str)))
         if key not in self._fields:
             if L is not self.lattice:  # a re-plan's lattice: no need to keep its fields
                 self._fields = {k: v for k, v in self._fields.items() if k[1] == id(self.lattice)}
@@ -231,13 +231,13 @@ class PushPlanner:
             edge = int(path.edges[max(seg, 0)]) if len(path.edges) else -1
             if edge < 0:  # a connector failed: a start connector is banned, an end one cannot be
                 if seg <= 0 and field.start_pose is not None:
-                    first = (
-                        int(np.flatnonzero(path.segment == 1)[0])
-                        if (path.segment == 1).any()
-                        else len(path.poses) - 1
-                    )
-                    n, _ = L.nearest_node(path.poses[first])
-                    banned.add(n)
+                    # the start connector failed: at its first pose the hand cannot take that side
+                    # at the start at all (ban the side); later, ban the lattice pose it reaches
+                    if bad_pose <= 0:
+                        banned.add(("side", int(path.sides[0])))
+                    else:
+                        last = int(np.flatnonzero(path.segment <= 0)[-1])
+                        banned.add(int(L.nearest_node(path.poses[last])[0]))
                     replans += 1
                     continue
                 status = "arm_follow_failed" if arm is not None else "target_unreachable"

@@ -39,6 +39,33 @@ def pose_error(T: np.ndarray, T_target: np.ndarray, free_axis: np.ndarray | None
     return e
 
 
+def _dls_steps(chain, qs, f, T_fp, T_target, fa, damping):
+    """One damped least-squares iteration for a batch of configurations (M, D): (errors (M, 6),
+    steps (M, D)); :func:`~pregrasp.robot.kinematics.ik_step_kernel`."""
+    from . import kinematics as K
+
+    frames = chain.link_poses(qs)
+    M = len(qs)
+    err = np.empty((M, 6))
+    dq = np.empty((M, chain.dof))
+    K.ik_step_kernel(
+        frames,
+        f,
+        np.ascontiguousarray(T_fp, float),
+        np.ascontiguousarray(T_target, float),
+        np.zeros(3) if fa is None else fa,
+        fa is not None,
+        np.ascontiguousarray(chain.frame_moved_by[f]),
+        chain.joint_frame,
+        chain.joint_axis,
+        chain.joint_type,
+        float(damping),
+        err,
+        dq,
+    )
+    return err, dq
+
+
 def solve_ik(
     chain: ArmChain,
     T_world_target: np.ndarray,
@@ -59,13 +86,13 @@ def solve_ik(
 ) -> IKResult:
     """Find q with FK(q) (the tool frame, or ``frame``, times ``T_frame_point``) = T_world_target.
 
-    The first attempt starts at ``seed_q`` (default: the chain's home), then restarts from
-    uniformly random configurations within limits (``rng`` makes them reproducible). Each
-    iteration is a damped least-squares step ``dq = J^T (J J^T + damping^2 I)^-1 e``, clipped to
-    the joint limits. ``accept(q) -> bool`` may reject converged solutions (e.g. in collision).
-    With ``candidates > 1`` up to that many solutions are collected and the best is returned: the
-    one farthest from the joint limits (smallest margin over range, maximized), or the one with the
-    largest ``prefer(q)``.
+    The first attempt starts at ``seed_q`` (default: the chain's home); if it does not give an
+    accepted solution, ``restarts`` uniformly random configurations within limits (``rng`` makes
+    them reproducible) iterate together, in one batch. Each iteration is a damped least-squares
+    step ``dq = J^T (J J^T + damping^2 I)^-1 e``, clipped to the joint limits. ``accept(q) ->
+    bool`` may reject converged solutions (e.g. in collision). With ``candidates > 1`` up to that
+    many solutions are collected and the best is returned: the one farthest from the joint limits
+    (smallest margin over range, maximized), or the one with the largest ``prefer(q)``.
     """
     if not np.all(np.isfinite(T_world_target)):
         return IKResult("invalid_target", np.full(chain.dof, np.nan), np.inf, np.inf, 0, 0)
@@ -77,42 +104,46 @@ def solve_ik(
     best = (np.inf, None, 0.0, 0.0)
     total = 0
     found = []
-    for attempt in range(restarts + 1):
-        if attempt == 0:
-            q = np.clip(chain.home if seed_q is None else np.asarray(seed_q, float), lo, hi)
-        else:
-            q = rng.uniform(lo, hi)
+
+    def run(q0: np.ndarray, first_attempt: int):
+        """Iterate a batch from q0 (M, D); record converged (accepted) solutions in order."""
+        nonlocal best, total
+        qs = np.clip(q0, lo, hi)
+        active = np.ones(len(qs), bool)
+        err = np.full((len(qs), 2), np.inf)
         for _ in range(max_iters):
-            total += 1
-            frames = chain.link_poses(q)
-            T = frames[0, f] @ T_fp
-            e = pose_error(T, T_world_target, fa)
-            pe, re = np.linalg.norm(e[:3]), np.linalg.norm(e[3:])
+            idx = np.flatnonzero(active)
+            if not len(idx):
+                break
+            total += len(idx)
+            e, dq = _dls_steps(chain, qs[idx], f, T_fp, T_world_target, fa, damping)
+            pe, re = np.linalg.norm(e[:, :3], axis=1), np.linalg.norm(e[:, 3:], axis=1)
+            err[idx, 0], err[idx, 1] = pe, re
+            done = (pe < pos_tol) & (re < rot_tol)
             score = pe + 0.2 * re
-            if score < best[0]:
-                best = (score, q.copy(), pe, re)
-            if pe < pos_tol and re < rot_tol:
-                break
-            J = chain.frame_jacobian(q, f, frames)[0]
-            # Jacobian of the offset point: v_p = v_f + omega x r  ->  J_v -= [r]x J_w
-            r = T[:3, 3] - frames[0, f][:3, 3]
-            Jv = J[:3] - np.cross(r[:, None], J[3:], axis=0)
-            Jw = J[3:]
-            if fa is not None:
-                Jw = Jw - np.outer(fa, fa @ Jw)
-            Jf = np.vstack([Jv, Jw])
-            dq = Jf.T @ np.linalg.solve(Jf @ Jf.T + damping**2 * np.eye(6), e)
-            step = np.linalg.norm(dq)
-            if step > 0.5:
-                dq *= 0.5 / step
-            q = np.clip(q + dq, lo, hi)
-        if pe < pos_tol and re < rot_tol and (accept is None or accept(q)):
-            margin = np.min(np.minimum(q - lo, hi - q) / (hi - lo)) if prefer is None else prefer(q)
-            found.append((float(margin), q, pe, re, attempt))
-            if len(found) >= candidates:
-                break
+            k = int(np.argmin(score))
+            if score[k] < best[0]:
+                best = (float(score[k]), qs[idx[k]].copy(), float(pe[k]), float(re[k]))
+            active[idx[done]] = False
+            move = idx[~done]
+            qs[move] = np.clip(qs[move] + dq[~done], lo, hi)
+        for i in range(len(qs)):
+            pe, re = err[i]
+            if pe < pos_tol and re < rot_tol and (accept is None or accept(qs[i])):
+                margin = (
+                    np.min(np.minimum(qs[i] - lo, hi - qs[i]) / (hi - lo))
+                    if prefer is None
+                    else prefer(qs[i])
+                )
+                found.append((float(margin), qs[i].copy(), pe, re, first_attempt + i))
+                if len(found) >= candidates:
+                    return
+
+    run(np.asarray(chain.home if seed_q is None else seed_q, float)[None], 0)
+    if len(found) < candidates and restarts > 0:
+        run(rng.uniform(lo, hi, size=(restarts, chain.dof)), 1)
     if found:
-        _, q, pe, re, attempt = max(found, key=lambda f: f[0])
+        _, q, pe, re, attempt = max(found, key=lambda x: x[0])
         return IKResult("success", q, pe, re, total, attempt)
     _, qb, pe, re = best
     return IKResult("not_converged", qb, pe, re, total, restarts)

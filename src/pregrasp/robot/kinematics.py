@@ -210,3 +210,141 @@ def attached_frame_kernel(
     T_out[3, 1] = 0.0
     T_out[3, 2] = 0.0
     T_out[3, 3] = 1.0
+
+
+@njit(cache=True)
+def sphere_centers_kernel(frames, sphere_frame, sphere_local, centers):
+    """Sphere centres only (N, S, 3), world frame: what a validity check needs (no Jacobians)."""
+    N = frames.shape[0]
+    S = sphere_frame.shape[0]
+    for n in range(N):
+        for s in range(S):
+            T = frames[n, sphere_frame[s]]
+            lx = sphere_local[s, 0]
+            ly = sphere_local[s, 1]
+            lz = sphere_local[s, 2]
+            centers[n, s, 0] = T[0, 0] * lx + T[0, 1] * ly + T[0, 2] * lz + T[0, 3]
+            centers[n, s, 1] = T[1, 0] * lx + T[1, 1] * ly + T[1, 2] * lz + T[1, 3]
+            centers[n, s, 2] = T[2, 0] * lx + T[2, 1] * ly + T[2, 2] * lz + T[2, 3]
+
+
+@njit(cache=True, inline="always")
+def rotvec_of(R, out):
+    """Rotation vector (axis * angle, angle in [0, pi]) of a rotation matrix, via its unit
+    quaternion (Shepperd's method): accurate near 0 and near pi."""
+    tr = R[0, 0] + R[1, 1] + R[2, 2]
+    if tr > R[0, 0] and tr > R[1, 1] and tr > R[2, 2]:
+        s = np.sqrt(1.0 + tr) * 2.0
+        w = 0.25 * s
+        x = (R[2, 1] - R[1, 2]) / s
+        y = (R[0, 2] - R[2, 0]) / s
+        z = (R[1, 0] - R[0, 1]) / s
+    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
+        s = np.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2]) * 2.0
+        w = (R[2, 1] - R[1, 2]) / s
+        x = 0.25 * s
+        y = (R[0, 1] + R[1, 0]) / s
+        z = (R[0, 2] + R[2, 0]) / s
+    elif R[1, 1] > R[2, 2]:
+        s = np.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2]) * 2.0
+        w = (R[0, 2] - R[2, 0]) / s
+        x = (R[0, 1] + R[1, 0]) / s
+        y = 0.25 * s
+        z = (R[1, 2] + R[2, 1]) / s
+    else:
+        s = np.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1]) * 2.0
+        w = (R[1, 0] - R[0, 1]) / s
+        x = (R[0, 2] + R[2, 0]) / s
+        y = (R[1, 2] + R[2, 1]) / s
+        z = 0.25 * s
+    if w < 0.0:
+        w, x, y, z = -w, -x, -y, -z
+    n = np.sqrt(x * x + y * y + z * z)
+    if n < 1e-12:
+        out[0] = 2.0 * x
+        out[1] = 2.0 * y
+        out[2] = 2.0 * z
+        return
+    a = 2.0 * np.arctan2(n, w) / n
+    out[0] = a * x
+    out[1] = a * y
+    out[2] = a * z
+
+
+@njit(cache=True)
+def ik_step_kernel(
+    frames, f, T_fp, T_target, fa, use_fa, moved_by_f, joint_frame, joint_axis, joint_type, damping, err, dq
+):
+    """One damped least-squares IK step for a batch: for configurations with frames (M, F, 4, 4),
+    the pose error err (M, 6) of the point T_fp on frame f against T_target (position; rotation
+    vector, its component about the unit axis fa removed when use_fa), and the step
+    dq = J^T (J J^T + damping^2 I)^-1 err (M, D), scaled to at most 0.5 rad."""
+    M = frames.shape[0]
+    D = joint_frame.shape[0]
+    Jf = np.empty((6, D))
+    Rerr = np.empty((3, 3))
+    w = np.empty(3)
+    A = np.empty((6, 6))
+    for m in range(M):
+        Tf = frames[m, f]
+        T = Tf @ T_fp
+        for i in range(3):
+            err[m, i] = T_target[i, 3] - T[i, 3]
+        for i in range(3):
+            for j in range(3):
+                Rerr[i, j] = T_target[i, 0] * T[j, 0] + T_target[i, 1] * T[j, 1] + T_target[i, 2] * T[j, 2]
+        rotvec_of(Rerr, w)
+        if use_fa:
+            c = w[0] * fa[0] + w[1] * fa[1] + w[2] * fa[2]
+            for i in range(3):
+                w[i] -= c * fa[i]
+        for i in range(3):
+            err[m, 3 + i] = w[i]
+        px, py, pz = T[0, 3], T[1, 3], T[2, 3]
+        for d in range(D):
+            for i in range(6):
+                Jf[i, d] = 0.0
+            if not moved_by_f[d]:
+                continue
+            Tj = frames[m, joint_frame[d]]
+            zx = Tj[0, 0] * joint_axis[d, 0] + Tj[0, 1] * joint_axis[d, 1] + Tj[0, 2] * joint_axis[d, 2]
+            zy = Tj[1, 0] * joint_axis[d, 0] + Tj[1, 1] * joint_axis[d, 1] + Tj[1, 2] * joint_axis[d, 2]
+            zz = Tj[2, 0] * joint_axis[d, 0] + Tj[2, 1] * joint_axis[d, 1] + Tj[2, 2] * joint_axis[d, 2]
+            if joint_type[d] == 1:
+                rx = px - Tj[0, 3]
+                ry = py - Tj[1, 3]
+                rz = pz - Tj[2, 3]
+                Jf[0, d] = zy * rz - zz * ry
+                Jf[1, d] = zz * rx - zx * rz
+                Jf[2, d] = zx * ry - zy * rx
+                wx, wy, wz = zx, zy, zz
+                if use_fa:
+                    c = wx * fa[0] + wy * fa[1] + wz * fa[2]
+                    wx -= c * fa[0]
+                    wy -= c * fa[1]
+                    wz -= c * fa[2]
+                Jf[3, d] = wx
+                Jf[4, d] = wy
+                Jf[5, d] = wz
+            else:
+                Jf[0, d] = zx
+                Jf[1, d] = zy
+                Jf[2, d] = zz
+        for i in range(6):
+            for j in range(6):
+                s = 0.0
+                for d in range(D):
+                    s += Jf[i, d] * Jf[j, d]
+                A[i, j] = s + (damping * damping if i == j else 0.0)
+        y = np.linalg.solve(A, err[m])
+        n2 = 0.0
+        for d in range(D):
+            s = 0.0
+            for i in range(6):
+                s += Jf[i, d] * y[i]
+            dq[m, d] = s
+            n2 += s * s
+        n = np.sqrt(n2)
+        if n > 0.5:
+            for d in range(D):
+                dq[m, d] *= 0.5 / n

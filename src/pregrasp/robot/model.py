@@ -74,6 +74,7 @@ class GroupSpec:
     tool_frame: str
     home: np.ndarray
     fingers: tuple[str, ...] = ()  # links that close on a grasped object (excepted from its checks)
+    stow: np.ndarray | None = None  # where the arm waits while another arm plans (None: home)
     # the drives (see wam_drives.yaml): tau_motor = motor_from_joint @ tau_joint, |tau_motor| <= motor_limit
     motor_from_joint: np.ndarray | None = None
     motor_limit: np.ndarray | None = None
@@ -137,6 +138,16 @@ class RobotModel:
         q = {n: 0.0 for n in self.movable_joints}
         for g in self.groups.values():
             q.update(zip(g.joints, g.home, strict=True))
+        return q
+
+    def other_arms(self, planning: str, how: str = "stow") -> dict[str, float]:
+        """Joint values of every group but ``planning``: at their ``stow`` configuration (out of
+        the shared workspace; home where a group has none) or at ``home``."""
+        q = {}
+        for g in self.groups.values():
+            if g.name != planning:
+                values = g.stow if how == "stow" and g.stow is not None else g.home
+                q.update(zip(g.joints, values, strict=True))
         return q
 
     def chain(self, group: str) -> ArmChain:
@@ -291,6 +302,15 @@ class ArmChain:
             jac,
         )
         return centers, jac
+
+    def sphere_centers(self, q, frames: np.ndarray | None = None) -> np.ndarray:
+        """Sphere centres (N, S, 3), world frame, without Jacobians."""
+        q = self._q(q)
+        if frames is None:
+            frames = self.link_poses(q)
+        out = np.empty((q.shape[0], len(self.sphere_names), 3))
+        K.sphere_centers_kernel(frames, self.sphere_frame, self.sphere_local, out)
+        return out
 
     def frame_jacobian(self, q, frame: int | None = None, frames: np.ndarray | None = None) -> np.ndarray:
         """Geometric Jacobian (N, 6, D) of a frame's origin, rows (v; omega) in world axes."""
@@ -513,7 +533,7 @@ def _load_robot_yaml(path: Path) -> RobotModel:
     gnodes = doc.mapping("groups")
     for gname in gnodes.data:
         gn = gnodes.mapping(gname)
-        gn.unknown_keys({"joints", "tool_frame", "fingers", "drives", "home"})
+        gn.unknown_keys({"joints", "tool_frame", "fingers", "drives", "home", "stow"})
         jn = gn.raw("joints")
         if not isinstance(jn, list) or not jn:
             raise gn.error("joints", f"is {jn!r}", "a non-empty list of joint names")
@@ -528,18 +548,20 @@ def _load_robot_yaml(path: Path) -> RobotModel:
         if tool not in link_set:
             raise gn.error("tool_frame", f"{tool!r} is not a link of {urdf_path.name}", "a link name")
         home = np.array(gn.vector("home", len(jn)))
-        for i, j in enumerate(jn):
-            if not joints[j].lower - 1e-9 <= home[i] <= joints[j].upper + 1e-9:
-                raise gn.error(
-                    f"home[{i}]",
-                    f"is {home[i]:g}, outside {j}'s limits [{joints[j].lower:g}, {joints[j].upper:g}]",
-                    "a value within the joint limits",
-                )
+        stow = np.array(gn.vector("stow", len(jn))) if gn.has("stow") else None
+        for key, values in (("home", home), ("stow", stow)):
+            for i, j in enumerate(jn if values is not None else []):
+                if not joints[j].lower - 1e-9 <= values[i] <= joints[j].upper + 1e-9:
+                    raise gn.error(
+                        f"{key}[{i}]",
+                        f"is {values[i]:g}, outside {j}'s limits [{joints[j].lower:g}, {joints[j].upper:g}]",
+                        "a value within the joint limits",
+                    )
         fingers = tuple(gn.raw("fingers", []))
         for f in fingers:
             if f not in link_set:
                 raise gn.error("fingers", f"{f!r} is not a link of {urdf_path.name}", "link names")
-        groups[gname] = GroupSpec(gname, tuple(jn), tool, home, fingers, *_drives(gn, path, len(jn)))
+        groups[gname] = GroupSpec(gname, tuple(jn), tool, home, fingers, stow, *_drives(gn, path, len(jn)))
     model = RobotModel(
         doc.string("name", name),
         urdf_path,

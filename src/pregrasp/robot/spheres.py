@@ -11,7 +11,10 @@ its corners are):
   equal slabs (s = L / n, s_max = 2 sqrt(2 r delta + delta^2)), each of radius sqrt(r^2 + (s/2)^2),
   the distance from its centre to its slab's rim. They protrude at most delta sideways; past the
   flat ends they protrude sqrt(r^2 + (s/2)^2) - s/2 (any sphere containing a disk of radius r
-  reaches at least that far past it).
+  reaches at least that far past it). Where that exceeds END_TOLERANCE (a fat, short cylinder:
+  a shoulder housing), each end slab is covered instead by a sphere over its central disk and a
+  ring of sector spheres around it (each containing its cell's corners and outer arc), with axis
+  spheres between the two end slabs; the cheapest such cover within END_TOLERANCE is kept.
 - box: cells, each in the sphere through its corners (radius = the cell's half diagonal |h|). A
   cell touching the box's faces protrudes |h| minus its centre's distance to the nearest face. Two
   partitions are tried and the one with fewer spheres kept: the equal-cell nx x ny x nz grid with the
@@ -30,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 SPHERE_TOLERANCE = 0.01  # m: default protrusion bound delta
+END_TOLERANCE = 0.035  # m: past a cylinder's flat ends, covers may protrude this much
 MAX_CELLS = 4096  # a primitive needing more spheres than this is refused (a bound on the work)
 
 
@@ -46,8 +50,48 @@ def cover_sphere(radius: float) -> Cover:
     return Cover(np.zeros((1, 3)), np.array([float(radius)]), 0.0)
 
 
-def cover_cylinder(radius: float, length: float, delta: float = SPHERE_TOLERANCE) -> Cover:
-    """Spheres on the axis (z) of a cylinder centred at the origin (see the module docstring)."""
+def _cell_sphere(ra, rb, a0, a1, z0, z1):
+    """Centre and radius of a sphere containing the cylindrical cell [ra, rb] x [a0, a1] x [z0, z1]:
+    centred in the box of its extreme points, through the farthest of them (corners and outer-arc
+    points; the arc between samples adds at most half a sample step)."""
+    A = np.linspace(a0, a1, 33)
+    pts = np.array([(rr * np.cos(a), rr * np.sin(a), z) for z in (z0, z1) for rr in (ra, rb) for a in A])
+    c = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+    R = float(np.linalg.norm(pts - c, axis=1).max() + rb * (a1 - a0) / 64)
+    return c, R
+
+
+def _capped_cylinder(radius: float, length: float, delta: float) -> Cover | None:
+    """The cheapest end-capped cover of a cylinder within END_TOLERANCE (module docstring)."""
+    best = None
+    for t_frac in (0.15, 0.2, 0.25, 0.3):
+        t = t_frac * length
+        for inner in (0.3, 0.4, 0.5):
+            for k in (6, 8, 10, 12):
+                centers, radii = [], []
+                for z0, z1 in ((-length / 2, -length / 2 + t), (length / 2 - t, length / 2)):
+                    c, R = _cell_sphere(0.0, inner * radius, 0.0, 2 * np.pi, z0, z1)
+                    centers.append(c)
+                    radii.append(R)
+                    for j in range(k):
+                        c, R = _cell_sphere(
+                            inner * radius, radius, 2 * np.pi * j / k, 2 * np.pi * (j + 1) / k, z0, z1
+                        )
+                        centers.append(c)
+                        radii.append(R)
+                mid = cover_cylinder(radius, length - 2 * t, delta, caps=False)
+                centers = np.concatenate([np.array(centers), mid.centers])
+                radii = np.concatenate([np.array(radii), mid.radii])
+                rho = np.hypot(centers[:, 0], centers[:, 1])
+                inner_d = np.minimum(radius - rho, length / 2 - np.abs(centers[:, 2]))
+                prot = float(np.max(radii - inner_d))
+                if prot <= END_TOLERANCE and (best is None or len(radii) < len(best.radii)):
+                    best = Cover(centers, radii, prot)
+    return best
+
+
+def cover_cylinder(radius: float, length: float, delta: float = SPHERE_TOLERANCE, caps: bool = True) -> Cover:
+    """Spheres covering a cylinder along z, centred at the origin (see the module docstring)."""
     s_max = 2.0 * np.sqrt(2.0 * radius * delta + delta * delta)
     n = max(1, int(np.ceil(length / s_max - 1e-12)))
     if n > MAX_CELLS:
@@ -56,7 +100,12 @@ def cover_cylinder(radius: float, length: float, delta: float = SPHERE_TOLERANCE
     z = -length / 2 + s * (np.arange(n) + 0.5)
     R = float(np.hypot(radius, s / 2))
     centers = np.column_stack([np.zeros(n), np.zeros(n), z])
-    return Cover(centers, np.full(n, R), max(R - radius, R - s / 2))
+    axis = Cover(centers, np.full(n, R), max(R - radius, R - s / 2))
+    if caps and axis.protrusion > END_TOLERANCE:
+        capped = _capped_cylinder(radius, length, delta)
+        if capped is not None:
+            return capped
+    return axis
 
 
 def box_grid(size, delta: float = SPHERE_TOLERANCE) -> tuple[int, int, int]:

@@ -112,6 +112,13 @@ class ArmWorld:
         world = CollisionWorld(self.world.shapes + list(shapes), self.world.voxelized, self.world.resolution)
         return ArmWorld(world, self._ignore(world, robot, chain), self.windows, self.exact_below)
 
+    def ignoring(self, spheres, names) -> ArmWorld:
+        """The same obstacles with spheres ``spheres`` ignoring the shapes ``names`` everywhere."""
+        ign = self.ignore.copy()
+        cols = [j for j, n in enumerate(self.world.shape_order) if n in set(names)]
+        ign[np.ix_(np.asarray(spheres, np.int64), cols)] = True
+        return ArmWorld(self.world, ign, self.windows, self.exact_below)
+
     def with_windows(self, windows) -> ArmWorld:
         return ArmWorld(self.world, self.ignore, tuple(windows), self.exact_below)
 

@@ -756,3 +756,51 @@ def _sphere_major(world: CollisionWorld, centers: np.ndarray, radii: np.ndarray,
     N, S = centers.shape[:2]
     d, g = world.distance(np.ascontiguousarray(centers.transpose(1, 0, 2)), cap)
     return d.reshape(S, N).T - radii, np.ascontiguousarray(g.reshape(S, N, 3).transpose(1, 0, 2))
+
+
+@njit(cache=True, fastmath=True)
+def sphere_margin_kernel(centers, radii, members, mstart, bradius, body_ignore, ignore, kind, R, t, h, out):
+    """The smallest clearance sdf(c) - r over a chain's spheres per configuration, out (M,), exact
+    where it is negative and a positive lower bound otherwise (enough to call a state valid).
+
+    centers (M, S, 3); bodies (a link's spheres) are ``members[mstart[b]:mstart[b+1]]`` with a
+    bounding sphere of radius bradius[b] about their centres' centroid; a body whose bounding
+    sphere is clear of a shape (its distance minus the radius >= 0: distances are 1-Lipschitz)
+    skips that shape for all its spheres. ``body_ignore`` (B, K): every member ignores shape k;
+    ``ignore`` (S, K): per sphere."""
+    M = centers.shape[0]
+    K = kind.shape[0]
+    for m in range(M):
+        best = 1e3
+        for b in range(mstart.shape[0] - 1):
+            n = mstart[b + 1] - mstart[b]
+            cx = 0.0
+            cy = 0.0
+            cz = 0.0
+            for j in range(mstart[b], mstart[b + 1]):
+                s = members[j]
+                cx += centers[m, s, 0]
+                cy += centers[m, s, 1]
+                cz += centers[m, s, 2]
+            cx /= n
+            cy /= n
+            cz /= n
+            for k in range(K):
+                if body_ignore[b, k]:
+                    continue
+                lb = _shape_sdf(kind, R, t, h, k, cx, cy, cz) - bradius[b]
+                if lb >= 0.0:
+                    if lb < best:
+                        best = lb
+                    continue
+                for j in range(mstart[b], mstart[b + 1]):
+                    s = members[j]
+                    if ignore[s, k]:
+                        continue
+                    d = (
+                        _shape_sdf(kind, R, t, h, k, centers[m, s, 0], centers[m, s, 1], centers[m, s, 2])
+                        - radii[s]
+                    )
+                    if d < best:
+                        best = d
+        out[m] = best

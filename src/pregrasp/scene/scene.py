@@ -165,6 +165,7 @@ class Scene:
     T_world_robot: np.ndarray
     arm: str
     start_q: np.ndarray
+    q_other: dict  # joint values of the robot's other groups (stowed by default): static for planning
     table: Table
     obstacles: tuple[Box, ...]
     shelf: Shelf | None
@@ -193,7 +194,7 @@ class Scene:
         chain = self.chain() if chain is None else chain
         key = ("arm_world", id(chain))
         if key not in self._cache:
-            self._cache[key] = (chain, ArmWorld.build(self.static_boxes(), self.robot, chain))
+            self._cache[key] = (chain, ArmWorld.build(self.static_boxes(), self.robot, chain, self.q_other))
         return self._cache[key][1]
 
     def support_top(self, name: str) -> float:
@@ -257,7 +258,7 @@ def load_scene(name_or_path: str | Path) -> Scene:
     doc.unknown_keys({"name", "description", "robot", "table", "obstacles", "bookshelf", "object", "task"})
 
     rn = doc.mapping("robot")
-    rn.unknown_keys({"name", "base", "arm", "start"})
+    rn.unknown_keys({"name", "base", "arm", "start", "other_arms"})
     rname = rn.string("name")
     rpath = Path(rname)
     if rpath.suffix in (".yaml", ".yml", ".urdf") and not rpath.is_absolute():
@@ -292,6 +293,8 @@ def load_scene(name_or_path: str | Path) -> Scene:
                 f"is {start_q[i]:g}, outside {chain.joint_names[i]}'s limits",
                 f"a value in [{chain.lower[i]:g}, {chain.upper[i]:g}]",
             )
+
+    q_other = robot.other_arms(arm, rn.string("other_arms", "stow", choices=("stow", "home")))
 
     tn = doc.mapping("table")
     tn.unknown_keys({"center", "yaw", "size", "height", "thickness"})
@@ -344,6 +347,7 @@ def load_scene(name_or_path: str | Path) -> Scene:
         T_world_robot,
         arm,
         start_q,
+        q_other,
         table,
         obstacles,
         shelf,

@@ -12,12 +12,14 @@ groups:
     fingers: [right_f1_prox, right_f1_dist, right_f2_prox, right_f2_dist, right_f3_prox, right_f3_dist]
     drives: wam_drives.yaml
     home: [3.68, -1.90, 0.0, 2.20, 0.0, 0.0, 0.0]
+    stow: [5.68, -1.95, 0.0, -0.85, 0.0, 0.0, 0.0]   # hanging at the side, out of the workspace
   left_arm:
     joints: [left_j1, left_j2, left_j3, left_j4, left_j5, left_j6, left_j7]
     tool_frame: left_tool
     fingers: [left_f1_prox, left_f1_dist, left_f2_prox, left_f2_dist, left_f3_prox, left_f3_dist]
     drives: wam_drives.yaml
     home: [2.60, -1.90, 0.0, 2.20, 0.0, 0.0, 0.0]
+    stow: [0.60, -1.95, 0.0, -0.85, 0.0, 0.0, 0.0]   # hanging at the side, out of the workspace
 
 # The torso's box is a stand-in for geometry we do not have: it is not checked against the
 # shoulder links it surrounds (the real mount keeps them apart).
