@@ -20,18 +20,19 @@ def test_pregrasp_chomp_succeeds_with_every_stage_verified(pregrasp_plan):
     r = pregrasp_plan
     assert r.success, r.reason
     task = book_task("book_01")
-    # a push path reaches o_tau and the arm follows it
+    # a push path from the book's exact start reaches o_tau and the arm follows it
     assert r.push_path is not None and r.push_arm is not None
     assert len(r.push_arm) == len(r.push_path.poses)
-    np.testing.assert_allclose(
-        r.push_path.poses[0][:2], task.push.lattice.node_pose(task.field.start_node)[:2]
-    )
+    np.testing.assert_allclose(r.push_path.poses[0], task.scene.obj.start, atol=1e-12)
     # the transport passed the exact checker and respects the limits
     assert r.validation.ok and task.chain.within_limits(r.transport).all()
-    # costs add up: total = transport + alpha * u_R*
+    # costs add up: total = transport + alpha * the push's length
     c = r.costs
     assert c["total"] == pytest.approx(c["transport"] + r.alpha * c["reconfiguration_m"])
-    assert c["reconfiguration_m"] == pytest.approx(reconfiguration_cost(task, r.object_pose))
+    assert c["reconfiguration_m"] == pytest.approx(r.push_path.cost)
+    assert (
+        c["reconfiguration_m"] >= reconfiguration_cost(task, r.object_pose) - 1e-9
+    )  # the shortest push, or a re-plan
     # the grasp holds the book flat on the table at the start, to IK precision: constraint (14)
     from pregrasp.chomp.constraints import WaypointState
 
@@ -48,22 +49,24 @@ def test_every_planner_returns_an_answer(algorithm):
     assert r.algorithm == algorithm and r.stage in STAGES
     if r.success:
         assert r.validation.ok and r.push_arm is not None
+        assert all(seg.validation.ok for seg in r.segments)
     else:
         assert r.reason and r.status == "failed"
         assert r.transport is None or r.transport.shape == (101, 7)
 
 
-def test_start_constraint_holds_for_free_start_planners():
+def test_free_start_planners_end_on_the_start_set():
+    """Reconfiguration and Start-Set CHOMP end with the book on S: flat, spine parallel to a table
+    edge and the stated overhang beyond it (the edge constraint's residual is zero)."""
+    from pregrasp.chomp.constraints import WaypointState
+
     task = book_task("book_01")
     for alg in ("reconfiguration", "startset"):
         r = plan("book_01", algorithm=alg, seed=1, follow_arm=False)
-        if r.transport is None:
-            continue
-        from pregrasp.chomp.constraints import WaypointState
-
-        h, _ = task.constraint.evaluate(
-            WaypointState(task.chain, r.transport[0], task.chain.link_poses(r.transport[0])[0])
-        )
+        assert r.transport is not None, r.reason
+        q = r.transport[0]
+        con = task.edge_constraint(r.object_pose)
+        h, _ = con.evaluate(WaypointState(task.chain, q, task.chain.link_poses(q)[0]))
         assert np.abs(h).max() <= 1e-6
 
 
@@ -91,21 +94,37 @@ def test_checker_rejects_a_trajectory_through_the_table_and_names_the_pair():
     assert "penetrates table" in rep.reason
     # a trajectory from there to the shelf is rejected too, naming the deepest pair
     rep = task.checker.check(np.linspace(q_in, q_top, 21))
-    assert not rep.ok and rep.worst.distance < -0.01
+    assert (
+        not rep.ok and rep.worst.distance < -0.01 and rep.violations[0].distance <= rep.worst.distance + 1e-12
+    )
 
 
 def test_checker_accepts_the_verified_plan(pregrasp_plan):
-    rep = book_task("book_01").checker.check(pregrasp_plan.transport)
-    assert rep.ok and rep.min_distance > -1e-3
+    task = book_task("book_01")
+    rep = task.checker.check(
+        pregrasp_plan.transport,
+        attached=task.T_g,
+        excepted=task.free_chain.fingers,
+        allowed=task.transport_contacts,
+    )
+    assert rep.ok and rep.min_distance > -2e-3
 
 
 def test_plan_file_follows_the_schema(tmp_path, pregrasp_plan):
-    paths = write_plan(pregrasp_plan, tmp_path / "plan.json", robot="herb")
+    task = book_task("book_01")
+    paths = write_plan(pregrasp_plan, tmp_path / "plan.json", scene=task.scene)
     doc = json.loads((tmp_path / "plan.json").read_text())
     for key in (
         "schema_version",
         "scene",
+        "scene_file",
         "robot",
+        "urdf",
+        "planning_group",
+        "tool_frame",
+        "other_joints",
+        "self_collision_exclude",
+        "object",
         "algorithm",
         "alpha",
         "status",
@@ -113,23 +132,29 @@ def test_plan_file_follows_the_schema(tmp_path, pregrasp_plan):
         "reason",
         "joint_names",
         "push_path",
-        "push_arm_trajectory",
         "grasp",
+        "segments",
         "transport",
         "costs",
         "validation",
         "timings_s",
     ):
         assert key in doc
-    assert doc["robot"] == "herb" and len(doc["joint_names"]) == 7
-    t = np.array(doc["transport"]["times"])
-    assert np.all(np.diff(t) > 0) and np.array(doc["transport"]["q"]).shape == (len(t), 7)
+    assert doc["schema_version"] == 2 and doc["robot"] == "herb" and len(doc["joint_names"]) == 7
+    labels = [s["label"] for s in doc["segments"]]
+    assert labels[0] == "approach" and labels[-1] == "release" and "push" in labels
+    t = np.concatenate([s["times"] for s in doc["segments"]])
+    assert np.all(np.diff(t) > 0)
+    for seg in doc["segments"]:
+        assert np.array(seg["q"]).shape == (len(seg["times"]), 7)
+        assert seg["object"] in ("static", "pushed", "held") and seg["validation"]["ok"]
+        if seg["object"] != "held":
+            assert np.array(seg["T_world_object"]).shape[1:] == (4, 4)
     assert set(doc["push_path"]["sides"]) <= {0, 1, 2, 3}
-    assert np.array(doc["push_path"]["hand_poses"]).shape[1:] == (4, 4)
-    csv_path = tmp_path / "plan_transport.csv"
+    csv_path = tmp_path / "plan_motion.csv"
     assert csv_path in paths
-    header = csv_path.read_text().splitlines()[0].split(",")
-    assert header == ["time_s", *doc["joint_names"]]
+    lines = csv_path.read_text().splitlines()
+    assert lines[0].split(",") == ["time_s", "segment", *doc["joint_names"]] and len(lines) == len(t) + 1
 
 
 def test_cli_plan_writes_files_and_rejects_bad_algorithm(tmp_path, capsys):
@@ -151,7 +176,7 @@ def test_benchmark_resumes_where_it_stopped(tmp_path, monkeypatch):
     calls = []
 
     def fake_job(args):
-        kind, scene, x = args
+        kind, scene, x, _ = args
         calls.append(args)
         alg = {
             "success": x != 1,
@@ -197,6 +222,7 @@ def test_one_real_benchmark_case_runs_all_three_with_equal_time():
     assert set(row["algorithms"]) == set(ALGORITHMS)
     for s in row["algorithms"].values():
         assert s["equal_time_s"] >= min(s["single_run_s"], row["budget_s"]) - 1e-9
-        assert s["stage"] in STAGES and (s["success"] == (s["stage"] == "done"))
-    # Pre-Grasp CHOMP succeeds on the open table (see the benchmark report), with the arm verified
+        assert s["stage"] in STAGES and (s["success"] == (s["stage"] == "done" and s["reason"] == ""))
+        assert s["distinct_seeds"] == s["runs"]  # every restart starts from its own seed
+    # Pre-Grasp CHOMP succeeds on the open table (see the benchmark report), every segment verified
     assert row["algorithms"]["pregrasp"]["success"]

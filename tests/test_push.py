@@ -19,7 +19,6 @@ from pregrasp.push.mechanics import (
 )
 from pregrasp.push.planner import PushPlanner
 from pregrasp.scene import load_scene
-from pregrasp.scene.collision import CollisionWorld
 
 
 # -- mechanics --------------------------------------------------------------------------------

@@ -89,9 +89,9 @@ def _cmd_plan(args) -> int:
     from .scene.scene import load_scene
 
     s = load_scene(args.scene)
-    r = plan(s, algorithm=args.algorithm, alpha=args.alpha, seed=args.seed)
+    r = plan(s, algorithm=args.algorithm, alpha=args.alpha, seed=args.seed, seed_planner=args.seed_planner)
     _print_plan(r)
-    for p in write_plan(r, args.out, robot=s.robot.name):
+    for p in write_plan(r, args.out, scene=s):
         print(f"wrote {p}")
     if args.figure:
         from .viz.plan import plan_figure
@@ -105,7 +105,8 @@ def _print_plan(r) -> None:
         c = r.costs
         print(
             f"{r.algorithm}: success; total cost {c['total']:.3f} = transport {c['transport']:.3f} + "
-            f"alpha {r.alpha:g} x push {c['reconfiguration_m']:.3f} m; {r.iterations} CHOMP iterations"
+            f"alpha {r.alpha:g} x push {c['reconfiguration_m']:.3f} m; {r.iterations} CHOMP iterations; "
+            f"{len(r.segments)} segments, every one checked ({r.segments[-1].times[-1]:.1f} s of motion)"
         )
     else:
         print(f"{r.algorithm}: failed at stage {r.stage}: {r.reason}")
@@ -120,6 +121,7 @@ def _cmd_bench_book(args) -> int:
         resume=args.resume,
         scenes=args.scenes.split(",") if args.scenes else None,
         seeds=args.seeds,
+        seed_planner=args.seed_planner,
     )
     t = Table(title="book benchmark (H1)")
     t.add_column("algorithm")
@@ -183,7 +185,7 @@ def _cmd_demo(args) -> int:
             if alg == "pregrasp" or r.success:
                 break
         r = best
-        write_plan(r, out / f"{s.name}_{alg}.json", robot=s.robot.name)
+        write_plan(r, out / f"{s.name}_{alg}.json", scene=s)
         plan_figure(task, r, out / f"{s.name}_{alg}.png")
         c = r.costs
         t.add_row(
@@ -251,6 +253,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     pl.add_argument("--alpha", type=float, default=1.0, help="weight of the reconfiguration cost (per metre)")
     pl.add_argument("--seed", type=int, default=0, help="which sampled start seeds the trajectory")
+    pl.add_argument(
+        "--seed-planner",
+        default="auto",
+        choices=("straight", "rrtconnect", "auto"),
+        help="the transport's seed: the paper's straight line, an OMPL RRTConnect path, or auto "
+        "(straight, then RRTConnect if CHOMP ends in collision)",
+    )
     pl.add_argument("--out", required=True, help="plan JSON file (CSV trajectories are written next to it)")
     pl.add_argument("--figure", help="draw the plan to this PNG file")
     pl.set_defaults(func=_cmd_plan)
@@ -262,6 +271,12 @@ def build_parser() -> argparse.ArgumentParser:
     bb.add_argument("--resume", action="store_true", help="keep finished cases and run the rest")
     bb.add_argument("--scenes", help="comma-separated subset of scenes (default: all book scenes)")
     bb.add_argument("--seeds", type=int, default=14)
+    bb.add_argument(
+        "--seed-planner",
+        default="straight",
+        choices=("straight", "rrtconnect", "auto"),
+        help="transport seeds: the paper's protocol is straight lines (default)",
+    )
     bb.set_defaults(func=_cmd_bench_book)
     bd = bench.add_parser("drill", help="the drill lift with torque-aware reconfiguration")
     bd.add_argument("--out", required=True)

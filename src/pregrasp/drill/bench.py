@@ -45,6 +45,9 @@ from .torque import (
 )
 
 LIFT_OFF = 0.1  # the first tenth of a lift: the drill rises from the table
+# the obstacle cost's speed floor (m per unit time): as the book task's, so that the held drill and the
+# arm are kept off obstacles at the slow start too (the start cost pulls the drill toward the robot)
+S0 = 1.0
 
 # Fig. 9's sweep (beta_f, beta_d) with our u_f.
 WEIGHTINGS = ((1.0, 0.0), (1.0, 1.0), (1.0, 10.0), (1.0, 100.0))
@@ -214,7 +217,7 @@ class DrillTask:
     def reconfigure(self, q0, beta_f, beta_d, iterations=100, record=None, rho=None):
         """Lift after reconfiguration: the start is free on the table plane under the start cost."""
         fn = self.start_cost(q0, beta_f, beta_d, rho)
-        opts = ChompOptions(iterations=iterations, min_iterations=iterations, callback=record)
+        opts = ChompOptions(iterations=iterations, min_iterations=iterations, callback=record, s0=S0)
         return Chomp(self.problem(True, fn), 101, opts).optimize(straight_line(q0, self.goal_q))
 
     def posture(self, q0, iterations=100):
@@ -224,13 +227,13 @@ class DrillTask:
         fixed = TablePoseConstraint(
             self.scene.table.T_world_table, self.T_g, planar=tuple(self.planar_of(q0))
         )
-        opts = ChompOptions(iterations=iterations, min_iterations=iterations)
+        opts = ChompOptions(iterations=iterations, min_iterations=iterations, s0=S0)
         problem = self.problem(True, self.start_cost(q0, 1.0, 0.0), fixed)
         return Chomp(problem, 101, opts).optimize(straight_line(q0, self.goal_q))
 
     def lift(self, q0, iterations=100):
         """Lift from the grasp q0 as it is: plain single-goal CHOMP, the start fixed."""
-        return Chomp(self.problem(False), 101, ChompOptions(iterations=iterations)).optimize(
+        return Chomp(self.problem(False), 101, ChompOptions(iterations=iterations, s0=S0)).optimize(
             straight_line(q0, self.goal_q)
         )
 

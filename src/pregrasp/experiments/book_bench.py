@@ -37,16 +37,21 @@ def book_scenes() -> list[str]:
 
 
 def _summary(r: PlanResult) -> dict:
+    def num(v):
+        return float(v) if v is not None and np.isfinite(v) else None
+
     return {
         "success": r.success,
         "stage": r.stage,
         "reason": r.reason,
-        "total": r.costs.get("total"),
-        "transport": r.costs.get("transport"),
-        "reconfiguration_m": r.costs.get("reconfiguration_m"),
+        "total": num(r.costs.get("total")),
+        "transport": num(r.costs.get("transport")),
+        "reconfiguration_m": num(r.costs.get("reconfiguration_m")),
         "object_pose": None if r.object_pose is None else [float(v) for v in r.object_pose],
-        "time_s": sum(r.timings.get(k, 0.0) for k in ("seed_s", "optimize_s", "validate_s")),
+        "time_s": sum(r.timings.get(k, 0.0) for k in ("seed_s", "optimize_s", "validate_s", "push_s")),
         "arm_follow_s": r.timings.get("arm_follow_s", 0.0),
+        "failure": r.failure,
+        "seed_planner": r.info.get("seed_planner", ""),
     }
 
 
@@ -54,12 +59,17 @@ def _finite(x) -> float:
     return float(x) if x is not None and np.isfinite(x) else np.inf
 
 
-def run_case(scene: str, seed: int, alpha: float = 1.0, restart_budget: bool = True) -> dict:
-    """One H1 case: every algorithm once, then equal-time restarts; the best verified plan each."""
+def run_case(
+    scene: str, seed: int, alpha: float = 1.0, restart_budget: bool = True, seed_planner: str = "straight"
+) -> dict:
+    """One H1 case: every algorithm once, then equal-time restarts (each from its own seed); the
+    candidates (transport and push checked) are then fully planned and checked in increasing total
+    cost, and the first whose every segment passes counts (the arm's planning is not timed: it is
+    the same for every algorithm)."""
     out = {"kind": "h1", "scene": scene, "seed": seed, "alpha": alpha, "algorithms": {}}
     first = {}
     for alg in ALGORITHMS:
-        first[alg] = plan(scene, alg, alpha, seed=seed, follow_arm=False)
+        first[alg] = plan(scene, alg, alpha, seed=seed, follow_arm=False, seed_planner=seed_planner)
     single = {a: _summary(r)["time_s"] for a, r in first.items()}
     budget = max(single.values())
     for alg in ALGORITHMS:
@@ -68,34 +78,48 @@ def run_case(scene: str, seed: int, alpha: float = 1.0, restart_budget: bool = T
         k = 0
         while restart_budget and used < budget and k < 20:
             k += 1
-            r = plan(scene, alg, alpha, seed=1000 + 37 * seed + k, follow_arm=False)
+            r = plan(
+                scene, alg, alpha, seed=1000 + 37 * seed + k, follow_arm=False, seed_planner=seed_planner
+            )
             used += _summary(r)["time_s"]
             runs.append(r)
-        ok = [r for r in runs if r.success]
-        best = min(ok, key=lambda r: r.costs["total"]) if ok else runs[0]
-        final = best
-        if best.success:  # the arm must follow the push path to the best plan's o_tau
-            task = book_task(scene)
-            final = _verify_arm(task, best, alpha)
+        final, tried = _best_verified(scene, runs, alpha)
         s = _summary(final)
-        s.update(single_run_s=single[alg], equal_time_s=used, runs=len(runs))
+        s.update(
+            single_run_s=single[alg],
+            equal_time_s=used,
+            runs=len(runs),
+            distinct_seeds=len({r.seed_digest for r in runs if r.seed_digest}),
+            candidates=sum(r.status == "candidate" for r in runs),
+            verified=tried,
+        )
         out["algorithms"][alg] = s
     out["budget_s"] = budget
     return out
 
 
-def _verify_arm(task, r: PlanResult, alpha: float) -> PlanResult:
-    """The full verification (with the arm following the push path) of an already optimized plan."""
+def _best_verified(scene: str, runs: list[PlanResult], alpha: float) -> tuple[PlanResult, int]:
+    """The cheapest candidate whose whole plan passes (or the first run's failure), and how many
+    candidates were planned in full."""
     from ..planners.book import finish
 
-    return finish(task, r, r.transport, r.costs, alpha, True, time.perf_counter())
+    cands = sorted((r for r in runs if r.status == "candidate"), key=lambda r: r.costs["total"])
+    task = book_task(scene)
+    last = None
+    for i, r in enumerate(cands):
+        full = finish(task, r, r.transport, r.costs, alpha, True, time.perf_counter())
+        if full.success:
+            return full, i + 1
+        last = full
+    return (last if last is not None else runs[0]), len(cands)
 
 
-def run_alpha_case(scene: str, alpha: float) -> dict:
-    """One H2 case: the three algorithms seeded at the optimal reconfiguration pose, at one alpha."""
+def run_alpha_case(scene: str, alpha: float, seed_planner: str = "straight") -> dict:
+    """One H2 case: the three algorithms seeded at the optimal reconfiguration pose, at one alpha,
+    each plan fully planned and checked."""
     out = {"kind": "h2", "scene": scene, "alpha": alpha, "algorithms": {}}
     for alg in ALGORITHMS:
-        r = plan(scene, alg, alpha, seed=0, start="optimum", follow_arm=False)
+        r = plan(scene, alg, alpha, seed=0, start="optimum", seed_planner=seed_planner)
         out["algorithms"][alg] = _summary(r)
     return out
 
@@ -120,10 +144,10 @@ def _append(path: Path, row: dict) -> None:
 
 
 def _job(args):
-    kind, scene, x = args
+    kind, scene, x, seed_planner = args
     if kind == "h1":
-        return run_case(scene, int(x))
-    return run_alpha_case(scene, float(x))
+        return run_case(scene, int(x), seed_planner=seed_planner)
+    return run_alpha_case(scene, float(x), seed_planner=seed_planner)
 
 
 def run_benchmark(
@@ -134,6 +158,7 @@ def run_benchmark(
     seeds: int = N_SEEDS,
     alphas=ALPHAS,
     progress: bool = True,
+    seed_planner: str = "straight",
 ) -> dict:
     """Run (or resume) the whole benchmark into ``out``; returns the aggregated statistics."""
     from rich.progress import Progress
@@ -146,8 +171,8 @@ def run_benchmark(
     done = _read_done(results)
     have = {(r["kind"], r["scene"], r.get("seed", r.get("alpha"))) for r in done}
     scenes = scenes or book_scenes()
-    todo = [("h1", s, k) for s in scenes for k in range(seeds) if ("h1", s, k) not in have]
-    todo += [("h2", s, a) for s in scenes for a in alphas if ("h2", s, a) not in have]
+    todo = [("h1", s, k, seed_planner) for s in scenes for k in range(seeds) if ("h1", s, k) not in have]
+    todo += [("h2", s, a, seed_planner) for s in scenes for a in alphas if ("h2", s, a) not in have]
     t0 = time.perf_counter()
     if todo:
         with Progress(disable=not progress) as bar:
@@ -169,6 +194,7 @@ def run_benchmark(
     stats = aggregate(done)
     stats["wall_s"] = time.perf_counter() - t0
     stats["ran_now"] = len(todo)
+    stats["seed_planner"] = seed_planner
     from .report import write_report
 
     write_report(out, done, stats)

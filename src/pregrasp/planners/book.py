@@ -22,6 +22,7 @@ alpha * u_R*(o_tau), u_R* the push distance in metres (of the push path actually
 
 from __future__ import annotations
 
+import dataclasses
 import time
 import zlib
 from dataclasses import dataclass, field
@@ -411,13 +412,15 @@ class BookTask:
 
     def start(self, seed: int) -> np.ndarray | None:
         """A start configuration sampled uniformly on S (in arc length over its reachable parts:
-        the poses along the table's edges with a clear, liftable grasp), with that grasp. Seed k
-        always gives the same start (its own random stream, per scene)."""
+        the poses along the table's edges with a clear, liftable grasp, every S_STEP), with that
+        grasp: seeds take S's poses in one random order per scene, each pose once before any
+        repeats (a repeated pose's seed is bent: see :func:`seed_trajectory`)."""
         S = self.start_set
         if not len(S.q):
             return None
-        rng = np.random.default_rng([zlib.crc32(self.scene.name.encode()), seed])
-        return S.q[int(rng.integers(len(S.q)))]
+        # a fixed random order of S's poses per scene: seeds 0, 1, ... take them in turn, each once
+        order = np.random.default_rng(zlib.crc32(self.scene.name.encode())).permutation(len(S.q))
+        return S.q[order[seed % len(S.q)]]
 
     def pregrasp_pose(self):
         """argmin u_R* over S (5): the poses of S in increasing u_R* (the field's value), the first
@@ -455,14 +458,16 @@ def book_task(scene: Scene | str) -> BookTask:
 
 
 def chomp_options(alpha: float, iterations: int = 150) -> ChompOptions:
-    """The book task's CHOMP settings (tuned on book_01; see the README): obstacle weight 30,
-    margin 10 cm, speed floor s0 = 1 (static parts of the arm count as much as moving ones, so a
-    grasp cannot hide a finger in the table at the slow start), lift-off over the first 3 %."""
+    """The book task's CHOMP settings (tuned on book_01; see the README): obstacle and
+    self-collision weight 30, obstacle margin 10 cm, speed floor s0 = 1 (static parts of the arm
+    count as much as moving ones, so a grasp cannot hide a finger in the table at the slow start),
+    lift-off over the first LIFTOFF of the transport."""
     return ChompOptions(
         iterations=iterations,
         start_cost_weight=alpha,
         obstacle_weight=30.0,
         obstacle_eps=0.1,
+        self_weight=30.0,
         s0=1.0,
         liftoff_fraction=LIFTOFF,
     )
@@ -520,15 +525,24 @@ def seed_trajectory(task: BookTask, algorithm: str, seed: int, start: str, n_way
         q0 = branches[seed % len(branches)]
         xi0 = straight_line(q0, task.goal_q, n_waypoints)
         if seed >= len(branches):
-            rng = np.random.default_rng([zlib.crc32(task.scene.name.encode()), seed])
-            s = np.linspace(0.0, 1.0, n_waypoints)[:, None]
-            bump = np.sin(np.pi * s) * rng.normal(0.0, 0.4, task.chain.dof)  # zero at both ends
-            xi0 = np.clip(xi0 + bump, task.chain.lower, task.chain.upper)
+            xi0 = _bend(task, xi0, seed)
         return xi0, ""
     q0 = task.start(seed)
     if q0 is None:
         return None, "could not sample a start configuration on the constraint surface"
-    return straight_line(q0, task.goal_q, n_waypoints), ""
+    xi0 = straight_line(q0, task.goal_q, n_waypoints)
+    if seed >= len(task.start_set.q):  # every pose of S used once: bend the line too
+        xi0 = _bend(task, xi0, seed)
+    return xi0, ""
+
+
+def _bend(task: BookTask, xi0: np.ndarray, seed: int) -> np.ndarray:
+    """A straight seed bent by a smooth random perturbation, zero at both ends (the paper's
+    random restarts)."""
+    rng = np.random.default_rng([zlib.crc32(task.scene.name.encode()), seed])
+    s = np.linspace(0.0, 1.0, len(xi0))[:, None]
+    bump = np.sin(np.pi * s) * rng.normal(0.0, 0.4, task.chain.dof)
+    return np.clip(xi0 + bump, task.chain.lower, task.chain.upper)
 
 
 LIFTS = (0.06, 0.04, 0.025)  # m: a sampling-based transport seed starts by lifting the book straight up
@@ -624,6 +638,11 @@ def plan(
                 "seed_planner": "rrtconnect (after a straight seed ended in collision)",
                 "straight": r.reason,
             }
+            if not r2.success:  # the RRTConnect path itself, unoptimized, if it is clear
+                r3 = optimize(task, algorithm, alpha, xi_r, 0)
+                if r3.success:
+                    res.info["seed_planner"] = "rrtconnect, unoptimized (CHOMP from it ended in collision)"
+                    r2 = r3
             r = r2
     res.timings["optimize_s"] = time.perf_counter() - t2
     res.chomp_status, res.iterations = r.status, r.iterations
@@ -783,6 +802,16 @@ def snap_transport(task: BookTask, xi: np.ndarray, pose, alpha: float):
     return None
 
 
+def push_end_matches(task: BookTask, push_end, q_grasp: np.ndarray) -> tuple[bool, float, float]:
+    """Whether the push's last pose (table frame) is where the grasp at q_grasp holds the book
+    (forward kinematics: FK(q) T_g), within PUSH_END_TOLERANCE; (ok, distance m, angle rad)."""
+    T_held = task.free_chain.tool_pose(q_grasp)[0] @ task.T_g
+    T_end = task.scene.T_world_object(push_end)
+    dp = float(np.linalg.norm(T_held[:3, 3] - T_end[:3, 3]))
+    da = float(np.linalg.norm(rotation_log(T_end[:3, :3].T @ T_held[:3, :3])))
+    return dp <= PUSH_END_TOLERANCE[0] and da <= PUSH_END_TOLERANCE[1], dp, da
+
+
 def assemble(task: BookTask, pose, xi: np.ndarray, transport: Segment, res: PlanResult):
     """Plan and check every segment but the transport (already checked) and join them; fills
     ``res`` (segments, push path, push arm) and returns None, or (stage, reason, failure)."""
@@ -839,9 +868,13 @@ def assemble(task: BookTask, pose, xi: np.ndarray, transport: Segment, res: Plan
     if not pr.success or arm is None or not arm.success:
         why = pr.reason if arm is None or arm.success else arm.reason
         return "arm_follow", f"pushing arm: {why}", box.get("failure", {"segment": "push"})
+    # the push the arm follows may differ from the first one found (re-plans): its length counts
+    res.costs["reconfiguration_m"] = float(pr.path.cost)
+    res.costs["total"] = float(res.costs["transport"] + res.alpha * pr.path.cost)
     res.push_arm = arm.follow.q
     res.push_arm_times = time_parametrize(arm.follow.q, chain.velocity) if len(arm.follow.q) > 1 else None
-    segments = [*arm.segments, grasp, transport, *task.placement]
+    # the task's placement segments are shared by every plan: each plan times its own copies
+    segments = [*arm.segments, grasp, transport, *(dataclasses.replace(p) for p in task.placement)]
     jump, at = continuity_error(segments)
     if jump > 1e-6:
         return (
@@ -849,13 +882,8 @@ def assemble(task: BookTask, pose, xi: np.ndarray, transport: Segment, res: Plan
             f"segments {segments[at - 1].label} and {segments[at].label} do not join: a {jump:.3f} rad jump",
             {"segment": segments[at].label},
         )
-    # the push ends where the grasp begins: the held object's pose at the grasp (FK) against the
-    # pushed object's last pose
-    T_held = chain.tool_pose(xi[0])[0] @ task.T_g
-    T_end = scene.T_world_object(pr.path.poses[-1])
-    dp = float(np.linalg.norm(T_held[:3, 3] - T_end[:3, 3]))
-    da = float(np.linalg.norm(rotation_log(T_end[:3, :3].T @ T_held[:3, :3])))
-    if dp > PUSH_END_TOLERANCE[0] or da > PUSH_END_TOLERANCE[1]:
+    ok, dp, da = push_end_matches(task, pr.path.poses[-1], xi[0])
+    if not ok:
         return (
             "validation",
             f"the push ends {dp * 1000:.1f} mm and {np.degrees(da):.2f} deg from the grasp's object pose",

@@ -66,6 +66,9 @@ def plan_to_dict(r: PlanResult, scene=None) -> dict:
             robot=scene.robot.name,
             urdf=str(Path(scene.robot.urdf_path).resolve()),
             planning_group=scene.arm,
+            tool_frame=chain.frame_names[chain.tool_frame],
+            # the robot's disabled collision pairs (its robot file; joint neighbours are implied)
+            self_collision_exclude=sorted(sorted(p) for p in scene.robot.self_collision_exclude),
             T_world_robot=_arr(scene.T_world_robot),
             other_joints={k: float(v) for k, v in scene.q_other.items()},
             object={

@@ -23,12 +23,13 @@ from ..push.field import PushPath
 from ..push.planner import ArmFollow
 from ..robot.ik import solve_ik
 from ..scene.collision import Box, CollisionWorld
-from .motion import cartesian_path, free_motion
+from .motion import cartesian_path, free_motion, sphere_model_clear
 from .segments import Segment
 from .validate import AllowedContact
 
-RETREAT_BACK = 0.04  # m: the hand leaves a face this far back along the push direction ...
-RETREAT_UP = 0.05  # ... and this far up
+# (back along the push direction, up) m: the ways a hand leaves a face (and comes to it), tried in
+# order until the straight line is kinematically feasible and its far end is clear
+RETREATS = ((0.04, 0.05), (0.0, 0.08), (0.07, 0.03), (0.02, 0.11), (0.10, 0.06))
 MAX_JOINT_STEP = 0.25  # rad between consecutive push poses
 
 
@@ -101,10 +102,22 @@ class PushArmContext:
         return rep.ok
 
 
-def _retreat_pose(T_tool: np.ndarray, push_dir_world: np.ndarray) -> np.ndarray:
-    T = T_tool.copy()
-    T[:3, 3] += -RETREAT_BACK * push_dir_world + np.array([0.0, 0.0, RETREAT_UP])
-    return T
+def _retreat(ctx: PushArmContext, q_contact: np.ndarray, T_tool: np.ndarray, push_dir: np.ndarray, T_obj):
+    """The straight line from a contact configuration out to a clear pre/post-contact pose (the
+    first of RETREATS that works), or the reason none does."""
+    world = ctx.world_with_object(T_obj)
+    why = ""
+    for back, up in RETREATS:
+        T = T_tool.copy()
+        T[:3, 3] += -back * push_dir + np.array([0.0, 0.0, up])
+        line = cartesian_path(ctx.chain, q_contact, T)
+        if not line.success:
+            why = line.reason
+            continue
+        ok, why = sphere_model_clear(ctx.chain, world, line.q[-1:])
+        if ok:
+            return line, ""
+    return None, why
 
 
 def follow_push(ctx: PushArmContext, path: PushPath, rng: int = 0) -> tuple[ArmFollow, list[int]]:
@@ -172,13 +185,12 @@ def plan_push_arm(
     touch = AllowedContact(ctx.contact_allowed, "object", 0.002)
     for r, (a, b) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
         side = int(path.sides[a if a < len(path.sides) else -1])
-        d = _push_dir(path.poses[a], side)
+        d = _push_dir(path.poses[a], side, scene.table.T_world_table[:3, :3])
         # pre-contact: back and up from the first contact of the run, reached by a straight line
-        T_pre = _retreat_pose(path.hand_poses[a], d)
-        line = cartesian_path(chain, Q[a], T_pre)
-        if not line.success:
+        line, why = _retreat(ctx, Q[a], path.hand_poses[a], d, T_obj[a])
+        if line is None:
             return PushArmPlan(
-                "ik_failed", f"engaging contact at path pose {a}: {line.reason}", failed_pose=a, follow=follow
+                "ik_failed", f"engaging contact at path pose {a}: {why}", failed_pose=a, follow=follow
             )
         engage = line.q[::-1]
         world = ctx.world_with_object(T_obj[a])
@@ -228,14 +240,11 @@ def plan_push_arm(
             )
         )
         last = b - 1
-        T_post = _retreat_pose(path.hand_poses[last], _push_dir(path.poses[last], side))
-        out = cartesian_path(chain, Q[last], T_post)
-        if not out.success:
+        d_last = _push_dir(path.poses[last], side, scene.table.T_world_table[:3, :3])
+        out, why = _retreat(ctx, Q[last], path.hand_poses[last], d_last, T_obj[last])
+        if out is None:
             return PushArmPlan(
-                "ik_failed",
-                f"leaving contact at path pose {last}: {out.reason}",
-                failed_pose=last,
-                follow=follow,
+                "ik_failed", f"leaving contact at path pose {last}: {why}", failed_pose=last, follow=follow
             )
         segments.append(
             Segment(
@@ -267,9 +276,11 @@ def _window(a: AllowedContact, first: float, last: float) -> AllowedContact:
     return AllowedContact(a.a, a.b, a.depth, first, last)
 
 
-def _push_dir(pose: np.ndarray, side: int) -> np.ndarray:
+def _push_dir(pose: np.ndarray, side: int, R_world_table: np.ndarray | None = None) -> np.ndarray:
+    """The push direction of ``side`` at a table pose, in world axes."""
     from ..push.mechanics import SIDE_DIRECTIONS
 
     d = SIDE_DIRECTIONS[side]
     c, s = np.cos(pose[2]), np.sin(pose[2])
-    return np.array([c * d[0] - s * d[1], s * d[0] + c * d[1], 0.0])
+    v = np.array([c * d[0] - s * d[1], s * d[0] + c * d[1], 0.0])
+    return v if R_world_table is None else R_world_table @ v

@@ -112,6 +112,7 @@ class ValidationReport:
     violation: Contact | None = None
     checkpoints: int = 0
     pairs_checked: int = 0
+    violations: list = field(default_factory=list)  # every failing pair, at its deepest
 
     def to_dict(self) -> dict:
         return {
@@ -119,6 +120,7 @@ class ValidationReport:
             "reason": self.reason,
             "worst": None if self.worst is None else self.worst.to_dict(),
             "violation": None if self.violation is None else self.violation.to_dict(),
+            "violations": [v.to_dict() for v in self.violations],
             "min_distance": None if not np.isfinite(self.min_distance) else float(self.min_distance),
             "within_limits": self.within_limits,
             "checkpoints": self.checkpoints,
@@ -298,7 +300,7 @@ class MotionChecker:
             b = self.parts[idx]
             return b.name, b.geom, T_obj[m, idx]
 
-        worst, first_bad, n_pairs = None, None, 0
+        worst, first_bad, n_pairs, failing = None, None, 0, {}
         for kind, I, J, lb in cand:
             for m, k in zip(*np.nonzero(lb < self.broad_margin), strict=True):
                 na, ga, Ta = body(kind, 0, I[k], m)
@@ -312,8 +314,12 @@ class MotionChecker:
                     limit = max(
                         (a.depth for a in allowed if a.covers(na, nb, frac[m])), default=self.tolerance
                     )
-                    if d < -limit - 1e-12 and (first_bad is None or wps[m] < first_bad.waypoint):
-                        first_bad = c
+                    if d < -limit - 1e-12:
+                        if first_bad is None or wps[m] < first_bad.waypoint:
+                            first_bad = c
+                        key = (na, nb)
+                        if key not in failing or d < failing[key].distance:
+                            failing[key] = c
         min_d = worst.distance if worst is not None else self.broad_margin
         if not within:
             return ValidationReport(
@@ -330,6 +336,7 @@ class MotionChecker:
                 first_bad,
                 M,
                 n_pairs,
+                sorted(failing.values(), key=lambda c: c.distance),
             )
         return ValidationReport(True, "", worst, min_d, within, None, M, n_pairs)
 

@@ -1,0 +1,246 @@
+"""An independent replay of a plan file: nothing of the pregrasp package, only the plan JSON, the
+robot's URDF (read by pinocchio, whose geometry model gives coal shapes) and the scene's YAML file
+(read here with PyYAML). The oracle of the "every success is a plan that works" tests.
+
+It checks, with its own fine subdivision (no joint moves more than ``step`` rad between checks):
+every robot link against every scene box and against every other link that can move relative to
+it (minus the robot's disabled pairs and joint neighbours); the object against the scene and the
+robot's links (held: the grasping fingers excepted); allowed contacts as the plan states them; the
+segments joining without a jump; the push ending where the grasp begins; joint limits; time order.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import coal
+import numpy as np
+import pinocchio as pin
+import yaml
+
+
+def _rpy(r, p, y):
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def _T(node):
+    T = np.eye(4)
+    if node:
+        T[:3, :3] = _rpy(*node.get("rpy", [0, 0, 0]))
+        T[:3, 3] = node.get("xyz", [0, 0, 0])
+    return T
+
+
+def scene_boxes(scene_file: str) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """(name, T_world_box, size) of the table, obstacles and shelf boxes, from the YAML itself."""
+    doc = yaml.safe_load(Path(scene_file).read_text())
+    t = doc["table"]
+    T_table = np.eye(4)
+    T_table[:3, :3] = _rpy(0, 0, t.get("yaw", 0.0))
+    T_table[:3, 3] = [t["center"][0], t["center"][1], t["height"]]
+    th = t.get("thickness", 0.04)
+    Tb = T_table.copy()
+    Tb[:3, 3] = T_table[:3, 3] + T_table[:3, :3] @ [0, 0, -th / 2]
+    out = [("table", Tb, np.array([t["size"][0], t["size"][1], th]))]
+    for i, o in enumerate(doc.get("obstacles") or []):
+        base = np.eye(4) if o.get("frame") == "world" else T_table
+        out.append((o.get("name", f"obstacle {i}"), base @ _T(o.get("pose")), np.array(o["size"], float)))
+    shelf = doc.get("bookshelf")
+    if shelf:
+        Ts = _T(shelf["pose"])
+        for i, b in enumerate(shelf["boxes"]):
+            out.append((b.get("name", f"shelf {i}"), Ts @ _T(b.get("pose")), np.array(b["size"], float)))
+    return out
+
+
+def _tf(T):
+    return coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
+
+
+def _dist(g1, T1, g2, T2):
+    return coal.distance(g1, _tf(T1), g2, _tf(T2), coal.DistanceRequest(), coal.DistanceResult())
+
+
+def _radius(g):
+    if isinstance(g, coal.Box):
+        return float(np.linalg.norm(g.halfSide))
+    if isinstance(g, coal.Cylinder):
+        return float(np.hypot(g.radius, g.halfLength))
+    return float(g.radius)
+
+
+def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list[str]:
+    """Every violation found in a plan file (an empty list: the plan works)."""
+    doc = json.loads(Path(plan_file).read_text())
+    problems = []
+    model = pin.buildModelFromUrdf(doc["urdf"])
+    gmodel = pin.buildGeomFromUrdf(model, doc["urdf"], pin.GeometryType.COLLISION)
+    data, gdata = model.createData(), None
+    gdata = pin.GeometryData(gmodel)
+    T_root = np.asarray(doc["T_world_robot"])
+    links = [model.frames[o.parentFrame].name for o in gmodel.geometryObjects]
+    geoms = [o.geometry for o in gmodel.geometryObjects]
+    radii = np.array([_radius(g) for g in geoms])
+    q_base = pin.neutral(model)
+    for name, v in doc["other_joints"].items():
+        q_base[model.joints[model.getJointId(name)].idx_q] = v
+    cols = [model.joints[model.getJointId(j)].idx_q for j in doc["joint_names"]]
+    tool = model.getFrameId(doc["tool_frame"])
+    # which links move with the planning joints; disabled pairs: the robot's list and neighbours
+    planning = {model.getJointId(j) for j in doc["joint_names"]}
+    moved = set()
+    for _fi, fr in enumerate(model.frames):
+        j = fr.parentJoint
+        while j > 0:
+            if j in planning:
+                moved.add(fr.name)
+                break
+            j = model.parents[j]
+    excl = {frozenset(p) for p in doc["self_collision_exclude"]}
+    parent = {}
+    for fr in model.frames:
+        if fr.type == pin.FrameType.BODY and fr.parentFrame < len(model.frames):
+            parent[fr.name] = model.frames[fr.parentFrame].name
+    # a body frame's parent frame is its joint frame; that joint frame's parent is the parent body
+
+    def parent_link(name):
+        f = model.frames[model.getFrameId(name)]
+        jf = model.frames[f.parentFrame]
+        return model.frames[jf.parentFrame].name if jf.parentFrame < len(model.frames) else None
+
+    def disabled(a, b):
+        return a == b or frozenset((a, b)) in excl or parent_link(a) == b or parent_link(b) == a
+
+    boxes = [
+        (n, coal.Box(*s), T, 0.5 * float(np.linalg.norm(s))) for n, T, s in scene_boxes(doc["scene_file"])
+    ]
+    obj = doc["object"]
+    parts = []
+    for p in obj["parts"]:
+        g = coal.Box(*p["dims"]) if p["type"] == "box" else coal.Cylinder(p["dims"][0], p["dims"][1])
+        parts.append((f"object.{p['name']}", g, np.asarray(p["T_object_part"]), _radius(g)))
+    T_tool_object = np.asarray(obj["T_tool_object"])
+    fingers = set(obj["grasping_fingers"])
+    lo, hi = model.lowerPositionLimit[cols], model.upperPositionLimit[cols]
+
+    segs = doc["segments"]
+    if doc["status"] == "success" and not segs:
+        problems.append("a success without a motion")
+    last_q, last_t = None, -np.inf
+    for si, seg in enumerate(segs):
+        Q = np.asarray(seg["q"], float)
+        times = np.asarray(seg["times"], float)
+        if np.any(np.diff(times) <= 0) or times[0] <= last_t:
+            problems.append(f"segment {si} ({seg['label']}): times not strictly increasing")
+        last_t = times[-1]
+        if last_q is not None and np.abs(Q[0] - last_q).max() > 1e-6:
+            problems.append(
+                f"segment {si} ({seg['label']}) starts {np.abs(Q[0] - last_q).max():.4f} rad from the last"
+            )
+        last_q = Q[-1]
+        if np.any(Q < lo - 1e-9) or np.any(Q > hi + 1e-9):
+            problems.append(f"segment {si} ({seg['label']}): outside the joint limits")
+        allowed = seg["allowed_contacts"]
+        obj_T = None if seg["object"] == "held" else np.asarray(seg["T_world_object"], float)
+        n = max(1, int(np.ceil(np.abs(np.diff(Q, axis=0)).max() / step))) if len(Q) > 1 else 1
+        worst_by_pair = {}
+        # the pairs to check, as index lists into one body list: robot links 0..G-1, scene boxes
+        # G..G+B-1, object parts after
+        G, B = len(geoms), len(boxes)
+        names = links + [b[0] for b in boxes] + [p[0] for p in parts]
+        gg = geoms + [b[1] for b in boxes] + [p[1] for p in parts]
+        rr = np.concatenate([radii, [b[3] for b in boxes], [p[3] for p in parts]])
+        held = seg["object"] == "held"
+        pairs = []
+        for i in range(G):
+            if links[i] not in moved:
+                continue
+            pairs += [(i, G + j) for j in range(B)]
+            pairs += [
+                (i, j)
+                for j in range(G)
+                if (links[j] not in moved or j > i) and not disabled(links[i], links[j])
+            ]
+        for k in range(len(parts)):
+            pairs += [(G + B + k, G + j) for j in range(B)]
+            pairs += [(G + B + k, j) for j in range(G) if not (held and links[j] in fingers)]
+        I, J = np.array(pairs).T
+        grid = [(i, s_) for i in range(max(1, len(Q) - 1)) for s_ in np.arange(n) / n] + [(len(Q) - 1, 0.0)]
+        for i, s_ in grid:
+            j = min(i + 1, len(Q) - 1)
+            q = (1 - s_) * Q[i] + s_ * Q[j]
+            frac = (i + s_) / max(len(Q) - 1, 1)
+            qf = q_base.copy()
+            qf[cols] = q
+            pin.framesForwardKinematics(model, data, qf)
+            pin.updateGeometryPlacements(model, data, gmodel, gdata, qf)
+            Tg = [T_root @ gdata.oMg[k].homogeneous for k in range(G)]
+            if held:
+                T_obj = T_root @ data.oMf[tool].homogeneous @ T_tool_object
+            elif len(obj_T) == 1:
+                T_obj = obj_T[0]
+            else:
+                T_obj = _interp(obj_T, i + s_)
+            Ts = Tg + [b[2] for b in boxes] + [T_obj @ p[2] for p in parts]
+            C = np.array([T[:3, 3] for T in Ts])
+            near = np.linalg.norm(C[I] - C[J], axis=1) - rr[I] - rr[J] < 0.01
+            for a, b in zip(I[near], J[near], strict=True):
+                d = _dist(gg[a], Ts[a], gg[b], Ts[b])
+                if d >= -tolerance:
+                    continue
+                limit = tolerance
+                for c in allowed:
+                    if c["first"] - 1e-9 <= frac <= c["last"] + 1e-9 and _match(names[a], names[b], c):
+                        limit = max(limit, c["max_depth_m"])
+                if d < -limit - 1e-9:
+                    key = (names[a], names[b])
+                    worst_by_pair[key] = min(worst_by_pair.get(key, 0.0), d)
+        for (a, b), d in worst_by_pair.items():
+            problems.append(f"segment {si} ({seg['label']}): {a} into {b} by {-d * 1000:.1f} mm")
+    # the push ends where the grasp begins
+    push = doc.get("push_path")
+    grasp = [s for s in segs if s["label"] == "transport"]
+    if push and grasp:
+        q = np.asarray(grasp[0]["q"][0])
+        qf = q_base.copy()
+        qf[cols] = q
+        pin.framesForwardKinematics(model, data, qf)
+        T_held = T_root @ data.oMf[tool].homogeneous @ T_tool_object
+        T_table = np.asarray(obj["T_world_table"])
+        x, y, th = push["poses"][-1]
+        T_end = T_table @ np.array(
+            [[np.cos(th), -np.sin(th), 0, x], [np.sin(th), np.cos(th), 0, y], [0, 0, 1, 0], [0, 0, 0, 1]]
+        )
+        dp = np.linalg.norm(T_held[:3, 3] - T_end[:3, 3])
+        ang = np.arccos(np.clip((np.trace(T_end[:3, :3].T @ T_held[:3, :3]) - 1) / 2, -1, 1))
+        if dp > 0.005 or ang > np.radians(1.0):
+            problems.append(f"the push ends {dp * 1000:.1f} mm / {np.degrees(ang):.2f} deg from the grasp")
+        x0, y0, th0 = push["poses"][0]
+        if np.abs(np.array([x0, y0, th0]) - np.asarray(obj["start_pose_table"])).max() > 1e-9:
+            problems.append("the push does not start at the object's start pose")
+    return problems
+
+
+def _match(a, b, c):
+    def m(name, pat):
+        return name == pat or (pat == "object" and name.startswith("object."))
+
+    return (any(m(a, p) for p in c["a"]) and m(b, c["b"])) or (any(m(b, p) for p in c["a"]) and m(a, c["b"]))
+
+
+def _interp(T, w):
+    i = min(int(np.floor(w)), len(T) - 2)
+    s = w - i
+    A, B = T[i], T[i + 1]
+    out = (1 - s) * A + s * B  # planar motions between close samples: re-orthonormalize
+    U, _, Vt = np.linalg.svd(out[:3, :3])
+    out[:3, :3] = U @ Vt
+    return out

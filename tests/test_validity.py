@@ -1,0 +1,323 @@
+"""Plans that work: one geometric truth (spheres cover the URDF), the exact whole-robot checker
+rejects what it must, the fast checker is conservative, and a real plan survives an independent
+replay (pinocchio + coal, none of this package's code)."""
+
+import json
+
+import coal
+import numpy as np
+import pytest
+
+from pregrasp import load_robot
+from pregrasp.geometry import inverse
+from pregrasp.planners.book import book_task, plan, push_end_matches
+from pregrasp.planners.files import write_plan
+from pregrasp.planners.validate import AllowedContact
+from pregrasp.robot.ik import solve_ik
+from pregrasp.robot.model import Sphere
+from pregrasp.robot.spheres import coverage_gaps
+
+
+# -- one geometric truth ------------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["wam7", "herb", "arms"])
+def test_every_shipped_robot_s_spheres_cover_its_moving_links(name):
+    robot = load_robot(name)
+    moved = set()
+    for g in robot.groups.values():
+        moved |= robot.moved_links(g.joints)
+    geometry = [g for g in robot.geometry if g.link in moved]
+    assert geometry and coverage_gaps(geometry, robot.spheres, spacing=0.004) == []
+
+
+def test_coverage_check_fails_for_a_model_with_a_link_removed():
+    robot = load_robot("wam7")
+    moved = robot.moved_links(robot.groups["right_arm"].joints)
+    geometry = [g for g in robot.geometry if g.link in moved]
+    without = [s for s in robot.spheres if s.link != "wam4"]
+    gaps = coverage_gaps(geometry, without)
+    assert [g.link for g in gaps] == ["wam4"] and gaps[0].gap == np.inf
+    # and a sphere shrunk by 5 mm leaves its link's surface uncovered by about that much
+    shrunk = [
+        Sphere(s.name, s.link, s.center, s.radius - 0.005 if s.link == "wam2" else s.radius)
+        for s in robot.spheres
+    ]
+    gap = [g for g in coverage_gaps(geometry, shrunk) if g.link == "wam2"][0]
+    assert 0.004 < gap.gap <= 0.005 + 1e-9
+
+
+def test_a_hand_written_sphere_file_must_cover_its_links(tmp_path):
+    """An override that under-covers a link is refused at load, naming the file and the link."""
+    import shutil
+
+    from pregrasp.errors import PregraspInputError
+    from pregrasp.robot.model import robots_dir
+
+    for f in ("wam7.urdf", "wam_collision.yaml", "wam_drives.yaml"):
+        shutil.copy(robots_dir() / f, tmp_path / f)
+    (tmp_path / "elbow.yaml").write_text(
+        "spheres:\n  - {name: elbow, link: wam4, center: [0, 0, 0], radius: 0.06}\n"
+    )
+    text = (robots_dir() / "wam7.yaml").read_text()
+    text = text.replace(
+        '  - {file: wam_collision.yaml, prefix: ""}',
+        '  - {file: wam_collision.yaml, prefix: ""}\n  - {file: elbow.yaml}',
+    )
+    (tmp_path / "r.yaml").write_text(text)
+    with pytest.raises(PregraspInputError) as e:
+        load_robot(tmp_path / "r.yaml")
+    assert "elbow.yaml" in str(e.value) and "wam4" in str(e.value) and "5.0 mm" in str(e.value)
+    (tmp_path / "elbow.yaml").write_text(
+        "spheres:\n  - {name: elbow, link: wam4, center: [0, 0, 0], radius: 0.066}\n"
+    )
+    r = load_robot(tmp_path / "r.yaml")
+    assert [s.radius for s in r.spheres if s.link == "wam4"] == [0.066]
+
+
+# -- the exact whole-robot checker rejects -------------------------------------------------------
+@pytest.fixture(scope="module")
+def task():
+    return book_task("book_01")
+
+
+def _coal_pair(task, q, a_link, b_link):
+    """coal's distance between two links' primitives at q (the independent oracle)."""
+    robot = task.scene.robot
+    poses = robot.link_poses(
+        {**task.scene.q_other, **dict(zip(task.free_chain.joint_names, q, strict=True))},
+        task.scene.T_world_robot,
+    )
+    best = np.inf
+    for ga in [g for g in robot.geometry if g.link == a_link]:
+        for gb in [g for g in robot.geometry if g.link == b_link]:
+            best = min(
+                best,
+                _coal(
+                    ga.kind,
+                    ga.dims,
+                    poses[a_link] @ ga.T_link_geom,
+                    gb.kind,
+                    gb.dims,
+                    poses[b_link] @ gb.T_link_geom,
+                ),
+            )
+    return best
+
+
+def _geom(kind, dims):
+    return (
+        coal.Box(*dims)
+        if kind == "box"
+        else coal.Cylinder(*dims)
+        if kind == "cylinder"
+        else coal.Sphere(*dims)
+    )
+
+
+def _coal(ka, da, Ta, kb, db, Tb):
+    tf = lambda T: coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))  # noqa: E731
+    return coal.distance(
+        _geom(ka, da), tf(Ta), _geom(kb, db), tf(Tb), coal.DistanceRequest(), coal.DistanceResult()
+    )
+
+
+def test_checker_rejects_the_right_arm_through_the_left_arm(task):
+    """The other arm (stowed) is an obstacle: the right hand driven into it is refused, naming both."""
+    scene, chain = task.scene, task.free_chain
+    left_elbow = scene.robot.link_poses(scene.q_other, scene.T_world_robot)["left_wam4"][:3, 3]
+    T = chain.tool_pose(chain.home)[0]
+    T[:3, 3] = left_elbow
+    q = solve_ik(chain, T, restarts=40, rng=0, pos_tol=0.02, rot_tol=10.0).q
+    assert (
+        min(_coal_pair(task, q, f"right_{lk}", "left_wam4") for lk in ("hand", "wam7", "f1_dist", "f3_dist"))
+        < -0.005
+    )
+    rep = task.checker.check(q[None])
+    assert not rep.ok and rep.violation.b.startswith("left_") or rep.violation.a.startswith("left_")
+
+
+def test_checker_rejects_the_held_book_through_the_arm_s_own_links(task):
+    """The held book against the arm's own links (all but the fingers holding it): a posture that
+    folds it into the upper arm or the shoulder (coal decides) is refused, naming the pair."""
+    chain = task.free_chain
+    robot = task.scene.robot
+    arm_links = ["right_wam1", "right_wam3", "right_wam4", "right_wam5"]
+    rng = np.random.default_rng(3)
+    found = None
+    for _ in range(4000):
+        q = rng.uniform(chain.lower, chain.upper)
+        T = chain.tool_pose(q)[0] @ task.T_g @ task.scene.obj.parts[0].T_object_part
+        poses = robot.link_poses(
+            {**task.scene.q_other, **dict(zip(chain.joint_names, q, strict=True))}, task.scene.T_world_robot
+        )
+        for lk in arm_links:
+            g = [g for g in robot.geometry if g.link == lk][0]
+            if (
+                _coal("box", task.scene.obj.parts[0].dims, T, g.kind, g.dims, poses[lk] @ g.T_link_geom)
+                < -0.01
+            ):
+                found = (q, lk)
+                break
+        if found:
+            break
+    assert found is not None
+    q, lk = found
+    rep = task.checker.check(q[None], attached=task.T_g, excepted=chain.fingers)
+    assert not rep.ok
+    pairs = {frozenset((c.a, c.b)) for c in rep.violations}
+    assert frozenset(("object.book", lk)) in pairs
+
+
+def test_checker_allows_touching_the_table_at_lift_off_but_not_pressing_5_mm_into_it(task):
+    pose, q0 = task.pregrasp_pose()
+    chain = task.free_chain
+    xi = task.placement[0].q  # any clear continuation; we only look at the first waypoints
+
+    def pressed(depth):
+        T = chain.tool_pose(q0)[0]
+        T[2, 3] -= depth
+        q = solve_ik(chain, T, seed_q=q0, restarts=0).q
+        return np.vstack([q0, q, q0, np.repeat(q0[None], 60, 0)])
+
+    ok = task.checker.check(
+        pressed(0.001), attached=task.T_g, excepted=chain.fingers, allowed=task.transport_contacts
+    )
+    assert ok.ok, ok.reason
+    bad = task.checker.check(
+        pressed(0.005), attached=task.T_g, excepted=chain.fingers, allowed=task.transport_contacts
+    )
+    assert not bad.ok and {bad.violation.a, bad.violation.b} == {"object.book", "table"}
+    assert -0.006 < bad.violations[0].distance < -0.004  # the deepest: 5 mm at the pressed waypoint
+    assert xi.shape[1] == 7
+
+
+def test_checker_rejects_a_pushing_fingertip_1_cm_into_the_table(task):
+    from pregrasp.planners.book import push_to
+
+    pr = push_to(task, task.pregrasp_pose()[0])
+    path = pr.path
+    T = path.hand_poses[0].copy()
+    T_obj = task.scene.T_world_object(path.poses[0])
+    allowed = (
+        AllowedContact(("object",), "table", 0.002),
+        AllowedContact(task.push.lattice.contact.contact_links, "object", 0.002),
+    )
+    q = solve_ik(task.free_chain, T, restarts=30, rng=0).q
+    assert task.checker.check(q[None], object_poses=T_obj[None], allowed=allowed).ok  # the designed contact
+    T[2, 3] -= 0.01
+    q_low = solve_ik(task.free_chain, T, seed_q=q, restarts=0).q
+    rep = task.checker.check(q_low[None], object_poses=T_obj[None], allowed=allowed)
+    assert not rep.ok and "table" in (rep.violation.a, rep.violation.b)
+
+
+def test_a_push_ending_one_lattice_heading_from_the_grasp_is_refused(task):
+    pose, q = task.pregrasp_pose()
+    assert push_end_matches(task, pose, q)[0]
+    off = pose + np.array([0.0, 0.0, 2 * np.pi / task.push.lattice.K])
+    ok, dp, da = push_end_matches(task, off, q)
+    assert not ok and da == pytest.approx(np.pi / 8, abs=2e-3)
+
+
+def test_book_06_path_through_box_a_is_refused():
+    """A path whose sweep cuts into box_a between lattice headings fails the continuous check."""
+    from pregrasp.push.field import PushPath, validate_path
+    from pregrasp.push.planner import PushPlanner
+    from pregrasp.scene import load_scene
+
+    s = load_scene("book_06")
+    P = PushPlanner(s)
+    box = [o for o in s.obstacles if o.name == "box_a"][0]
+    c = (inverse(s.table.T_world_table) @ box.T_world_box)[:2, 3]
+    th = np.radians(-53.0)  # between lattice headings
+    poses = np.array([c + [0.0, 0.22 - 0.02 * i] for i in range(12)])
+    poses = np.column_stack([poses, np.full(len(poses), th)])
+    path = PushPath(
+        poses,
+        np.zeros(len(poses), int),
+        np.array([-1]),
+        np.zeros(len(poses), int),
+        np.zeros(0, int),
+        np.zeros((len(poses), 4, 4)),
+        0.2,
+    )
+    ok, why, i = validate_path(path, s, P.lattice)
+    assert not ok and "box_a" in why and i > 0
+
+
+def test_the_optimizer_refuses_its_own_collision_and_names_it():
+    """A transport CHOMP cannot clear ends as a failure naming its deepest penetration."""
+    from pregrasp.chomp import Chomp, ChompOptions, TransportProblem, straight_line
+    from pregrasp.scene import load_scene
+
+    s = load_scene("book_01")
+    chain = s.chain()
+    world = s.arm_world(chain)
+    T = s.T_world_object((0.0, 0.0, 0.0)) @ inverse(s.obj.T_tool_object)
+    T[2, 3] -= 0.02  # the hand 2 cm below the top, inside the 4 cm slab: no clear goal
+    q = solve_ik(chain, T, restarts=20, rng=0).q
+    r = Chomp(TransportProblem(chain, world, q), 21, ChompOptions(iterations=5)).optimize(
+        straight_line(chain.home, q, 21)
+    )
+    assert r.status == "in_collision" and not r.success
+    assert r.penetration.b == "table" and r.penetration.depth > 0.01 and "into table" in r.reason
+
+
+# -- the fast checker is conservative -----------------------------------------------------------
+def test_fast_checker_never_calls_clear_what_the_exact_checker_rejects(task):
+    """Random states near the table and the shelf: valid in the sphere model implies clear."""
+    ck = task.rrt_checker()
+    chain = task.chain
+    rng = np.random.default_rng(0)
+    base = np.vstack([task.goal_q, task.start_set.q[: min(5, len(task.start_set.q))]])
+    Q = base[rng.integers(len(base), size=400)] + rng.normal(0, 0.25, (400, chain.dof))
+    Q = np.clip(Q, chain.lower, chain.upper)
+    valid = ck.states_valid(Q)
+    assert 0.05 < valid.mean() < 0.95  # near obstacles: both verdicts occur
+    for q in Q[valid][:60]:
+        rep = task.checker.check(
+            q[None],
+            attached=task.T_g,
+            excepted=task.free_chain.fingers,
+            allowed=(AllowedContact(("object",), "table", 0.002),),
+        )
+        assert rep.ok, rep.reason
+
+
+# -- a real plan survives an independent replay ---------------------------------------------------
+@pytest.fixture(scope="module")
+def book01_plan():
+    return plan("book_01", "pregrasp", seed=0)
+
+
+def test_a_successful_plan_is_whole_and_its_push_ends_at_the_grasp(task, book01_plan):
+    r = book01_plan
+    assert r.success, r.reason
+    labels = [s.label for s in r.segments]
+    assert labels[0] == "approach" and "push" in labels and labels[-3:] == ["transport", "insert", "release"]
+    assert all(s.validation is not None and s.validation.ok for s in r.segments)
+    np.testing.assert_allclose(r.push_path.poses[0], task.scene.obj.start, atol=1e-12)
+    assert push_end_matches(task, r.push_path.poses[-1], r.transport[0])[0]
+    t = np.concatenate([s.times for s in r.segments])
+    assert np.all(np.diff(t) > 0)
+
+
+def test_a_successful_plan_survives_an_independent_replay(tmp_path, task, book01_plan):
+    from independent_check import replay
+
+    write_plan(book01_plan, tmp_path / "p.json", scene=task.scene)
+    assert replay(str(tmp_path / "p.json")) == []
+    # and the replay is not blind: the same file with the transport pushed 4 cm down fails it
+    doc = json.loads((tmp_path / "p.json").read_text())
+    seg = [s for s in doc["segments"] if s["label"] == "transport"][0]
+    q = np.array(seg["q"])
+    q[5:40, 1] += 0.25  # the shoulder dips: the arm sweeps through the table
+    seg["q"] = q.tolist()
+    (tmp_path / "bad.json").write_text(json.dumps(doc))
+    assert any("transport" in p for p in replay(str(tmp_path / "bad.json")))
+
+
+def test_restarts_of_pre_grasp_chomp_start_from_different_seeds():
+    a, b = (
+        plan("book_01", "pregrasp", seed=0, follow_arm=False),
+        plan("book_01", "pregrasp", seed=1, follow_arm=False),
+    )
+    assert a.seed_digest and b.seed_digest and a.seed_digest != b.seed_digest
