@@ -1,10 +1,14 @@
 """Planning speed. Prints one JSON object.
 
-- plan_reconfiguration_s: one Reconfiguration CHOMP plan on book_01 (cost field + optimization +
-  validation + arm follow), median over seeds, the scene's lattice and field rebuilt for each plan.
-  Target <= 1 s (the paper's comparable figure: 3.9 s).
+- plan_reconfiguration_s: one whole Reconfiguration CHOMP plan on book_01 from scratch (lattice,
+  cost field, start set, placement, optimization, the push, the pushing arm with its transfers,
+  the grasp approach, every segment checked exactly), the scene's task rebuilt for each plan;
+  median over seeds. Target <= 1.5 s (the paper's comparable figure: 3.9 s, without any of the
+  checks).
+- validate_ms_per_plan: the exact whole-robot check of every segment of one successful plan
+  (median over repeats of the same plan).
 - bench_book_s: the full 126 x 3 equal-time benchmark plus the alpha sweep with 2 workers, from
-  scratch. Target <= 10 min. Set PREGRASP_BENCH_SKIP_FULL=1 to skip it (it takes minutes).
+  scratch. Set PREGRASP_BENCH_SKIP_FULL=1 to skip it (it takes minutes).
 """
 
 from __future__ import annotations
@@ -17,21 +21,33 @@ import time
 import numpy as np
 
 from pregrasp.planners import book as B
+from pregrasp.planners.segments import check_segment
 
 
 def main() -> None:
     B.plan("book_01", "reconfiguration", seed=0)  # compile kernels
-    ts, ok = [], 0
+    ts, ok, last = [], 0, None
     for seed in range(5):
-        B._TASKS.clear()  # rebuild the lattice and cost field: part of the plan's cost
+        B._TASKS.clear()  # rebuild the task: part of the plan's cost
         t = time.perf_counter()
         r = B.plan("book_01", "reconfiguration", seed=seed)
         ts.append(time.perf_counter() - t)
         ok += r.success
+        last = r if r.success else last
     out = {
         "plan_reconfiguration_s": round(float(np.median(ts)), 3),
         "plan_reconfiguration_successes": f"{ok}/5",
     }
+    if last is not None:
+        task = B.book_task("book_01")
+        vs = []
+        for _ in range(5):
+            t = time.perf_counter()
+            for seg in last.segments:
+                check_segment(task.checker, seg, task.T_g, task.free_chain.fingers)
+            vs.append(time.perf_counter() - t)
+        out["validate_ms_per_plan"] = round(1e3 * float(np.median(vs)), 1)
+        out["validate_checkpoints_per_plan"] = int(sum(s.validation.checkpoints for s in last.segments))
     if not os.environ.get("PREGRASP_BENCH_SKIP_FULL"):
         from pregrasp.experiments.book_bench import run_benchmark
 
@@ -39,7 +55,7 @@ def main() -> None:
             t = time.perf_counter()
             run_benchmark(d, jobs=2, progress=False)
             out["bench_book_s"] = round(time.perf_counter() - t, 1)
-    out["targets"] = {"plan_reconfiguration_s": 1.0, "bench_book_s": 600}
+    out["targets"] = {"plan_reconfiguration_s": 1.5, "bench_book_s": 360}
     print(json.dumps(out))
 
 

@@ -328,3 +328,103 @@ def test_time_budget_stops_early(book):
         straight_line(start, goal)
     )
     assert r.status == "time_limit" and r.elapsed < 1.0
+
+
+# -- the start set S of the book experiment: the table-edge constraint -------------------------------
+def test_edge_constraint_vanishes_on_S_and_its_jacobian_is_exact(rng):
+    """h = 0 at every pose of S (each edge, the stated overhang, spine parallel), not off it; C
+    matches finite differences, on S and at random configurations (off the table plane too)."""
+    from pregrasp.chomp.constraints import TableEdgeConstraint, table_edges
+    from pregrasp.geometry import inverse
+    from pregrasp.robot.ik import solve_ik
+
+    s = load_scene("book_01")
+    c = s.chain()
+    Tg = s.obj.T_tool_object
+    half_w = 0.5 * s.obj.footprint[1]
+    reached = 0
+    for e in table_edges(s.table.size):
+        con = TableEdgeConstraint(s.table.T_world_table, Tg, edge=e, overhang=0.08, half_width=half_w)
+        p = e.pose_at(0.05, 0.08, half_w)
+        np.testing.assert_allclose(con.residual(p), 0.0, atol=1e-12)
+        # the spine (the object's -y face) lies 8 cm beyond the edge line, parallel to it
+        spine = p[:2] + half_w * np.array([np.sin(p[2]), -np.cos(p[2])])
+        assert np.asarray(e.normal) @ spine - e.offset == pytest.approx(-0.08)
+        assert (
+            abs(con.residual(p + [0.0, 0.0, 0.1])[1]) > 0.09
+            and abs(con.residual(p + [0.01, 0.01, 0])[0]) > 1e-3
+        )
+        ik = solve_ik(c, s.T_world_object(p) @ inverse(Tg), restarts=20, rng=0)
+        q = ik.q
+        for x in [q, rng.uniform(c.lower, c.upper)]:
+            h, C = con.evaluate(WaypointState(c, x, c.link_poses(x)[0]))
+            Cfd = np.stack(
+                [
+                    fd_gradient(
+                        lambda y, i=i, con=con: con.evaluate(WaypointState(c, y, c.link_poses(y)[0]))[0][i], x
+                    )
+                    for i in range(5)
+                ]
+            )
+            np.testing.assert_allclose(C, Cfd, atol=1e-6)
+        if ik.success:  # the arm reaches this edge: the grasp there is on S
+            reached += 1
+            h, _ = con.evaluate(WaypointState(c, q, c.link_poses(q)[0]))
+            assert np.abs(h).max() < 1e-3  # IK precision
+    assert reached >= 1
+
+
+def test_the_free_start_never_leaves_S_while_optimizing():
+    """With the edge constraint and reprojection, every iterate's start lies on S (|h| <= 1e-4),
+    the final one to 1e-6; the start slides along the edge (the book moves), the wall keeps it on
+    the edge's usable stretch."""
+    from pregrasp.chomp.start_costs import EdgeSlideWall
+    from pregrasp.planners.book import OVERHANG, book_task, object_pose_of
+
+    task = book_task("book_01")
+    S = task.start_set
+    q0 = S.q[0]
+    con = task.edge_constraint(S.poses[0])
+    lo, hi = S.stretch(S.edges.index(con.edge))
+    worst = []
+
+    def cb(entry, xi):
+        h, _ = con.evaluate(WaypointState(task.chain, xi[0], task.chain.link_poses(xi[0])[0]))
+        worst.append(np.abs(h).max())
+
+    opts = ChompOptions(
+        iterations=40, reproject=True, obstacle_weight=30.0, obstacle_eps=0.1, s0=1.0, callback=cb
+    )
+    prob = TransportProblem(
+        task.chain,
+        task.world,
+        task.goal_q,
+        True,
+        [con],
+        EdgeSlideWall(con, lo, hi),
+        held=task.held,
+        supports=task.supports,
+    )
+    r = Chomp(prob, 101, opts).optimize(straight_line(q0, task.goal_q))
+    assert max(worst) <= 1e-4 and r.costs["constraint_violation"] <= 1e-6
+    p = object_pose_of(task, r.xi[0])
+    assert lo - 0.01 <= con.slide(p) <= hi + 0.01
+    np.testing.assert_allclose(con.residual(p), 0.0, atol=1e-6)
+    assert OVERHANG == 0.08
+
+
+def test_edge_slide_wall_gradient_matches_finite_differences(rng):
+    from pregrasp.chomp.constraints import TableEdgeConstraint, table_edges
+    from pregrasp.chomp.start_costs import EdgeSlideWall
+
+    s = load_scene("book_01")
+    c = s.chain()
+    con = TableEdgeConstraint(
+        s.table.T_world_table, s.obj.T_tool_object, edge=table_edges(s.table.size)[0], half_width=0.105
+    )
+    wall = EdgeSlideWall(con, -0.05, 0.05, weight=10.0)
+    for _ in range(5):
+        q = rng.uniform(c.lower, c.upper)
+        v, g, _ = wall.value_and_gradient(WaypointState(c, q, c.link_poses(q)[0]))
+        fd = fd_gradient(lambda x: wall.value_and_gradient(WaypointState(c, x, c.link_poses(x)[0]))[0], q)
+        np.testing.assert_allclose(g, fd, atol=1e-5 * max(1.0, abs(v)))

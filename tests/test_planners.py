@@ -226,3 +226,39 @@ def test_one_real_benchmark_case_runs_all_three_with_equal_time():
         assert s["distinct_seeds"] == s["runs"]  # every restart starts from its own seed
     # Pre-Grasp CHOMP succeeds on the open table (see the benchmark report), every segment verified
     assert row["algorithms"]["pregrasp"]["success"]
+
+
+def test_seeds_lie_on_the_start_set_and_are_distinct():
+    """The 14 seeds of a scene start on S (the edge constraint's residual vanishes at their grasp),
+    from clear grasps, each pose once."""
+    from pregrasp.chomp.constraints import WaypointState
+    from pregrasp.planners.book import object_pose_of
+
+    task = book_task("book_01")
+    poses = []
+    for k in range(14):
+        q = task.start(k)
+        p = object_pose_of(task, q)
+        con = task.edge_constraint(p)
+        h, _ = con.evaluate(WaypointState(task.chain, q, task.chain.link_poses(q)[0]))
+        assert np.abs(h).max() < 1e-3 and task.clear(q, 0.0)
+        poses.append(tuple(np.round(p, 3)))
+    assert len(set(poses)) == min(14, len(task.start_set.q))
+
+
+def test_insertion_is_a_straight_line_into_the_slot_that_the_checker_accepts():
+    task = book_task("book_01")
+    insert, release = task.placement
+    assert insert.label == "insert" and insert.validation.ok and release.validation.ok
+    T = task.free_chain.tool_pose(insert.q)[:, :3, 3]
+    a, b = T[0], T[-1]
+    u = (b - a) / np.linalg.norm(b - a)
+    off = np.linalg.norm((T - a) - np.outer((T - a) @ u, u), axis=1)
+    assert off.max() < 2e-3  # a straight line (IK precision along it)
+    shelf = task.scene.shelf
+    T_end = task.free_chain.tool_pose(insert.q[-1])[0] @ task.T_g
+    np.testing.assert_allclose(T_end[:3, 3], shelf.T_world_slot[:3, 3], atol=1e-3)
+    assert np.linalg.norm(b - a) == pytest.approx(np.hypot(shelf.insert_length, shelf.insert_rise), abs=2e-3)
+    np.testing.assert_allclose(
+        task.free_chain.tool_pose(insert.q[0])[0], task.chain.tool_pose(task.goal_q)[0], atol=1e-9
+    )

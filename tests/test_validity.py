@@ -301,7 +301,7 @@ def test_a_successful_plan_is_whole_and_its_push_ends_at_the_grasp(task, book01_
 
 
 def test_a_successful_plan_survives_an_independent_replay(tmp_path, task, book01_plan):
-    from independent_check import replay
+    from replay_check import replay
 
     write_plan(book01_plan, tmp_path / "p.json", scene=task.scene)
     assert replay(str(tmp_path / "p.json")) == []

@@ -460,7 +460,7 @@ class Chomp:
                 step *= o.max_step / big
             xi[free] = self._project_limits(xi[free] + step + offset)
             if p.constraints and o.reproject:
-                xi = self._reproject(xi, o.reproject_tolerance, 1)
+                xi = self._reproject(xi, o.reproject_tolerance, 5)
             entry = {"iteration": it, "time": time.perf_counter() - t0, "step": float(big), **costs}
             log.append(entry)
             if o.callback is not None:

@@ -135,7 +135,10 @@ class StartSet:
         edges = table_edges(scene.table.size)
         half_w = 0.5 * scene.obj.footprint[1]
         margin = 0.02  # the stability margin along the edge
+        from ..push.lattice import WristReach
+
         checks = _object_checks(task.push.lattice, scene)
+        reach = WristReach.of(task.chain)
         poses, edge_of, qs, sampled = [], [], [], 0
         for e_i, e in enumerate(edges):
             q_prev = None
@@ -146,6 +149,9 @@ class StartSet:
                     q_prev = None
                     continue
                 T = scene.T_world_object(p) @ inverse(task.T_g)
+                if reach is not None and not reach.reachable(T, margin=0.0):
+                    q_prev = None
+                    continue
                 r = None
                 if q_prev is not None:  # continue along the edge from the neighbour's grasp
                     r = solve_ik(

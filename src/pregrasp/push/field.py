@@ -454,6 +454,12 @@ class _ObjectChecks:
         )
         self.req = coal.DistanceRequest()
         self._coal = coal
+        from .contact import hand_bodies
+        from .lattice import WristReach
+
+        arm = scene.chain()
+        self.hand = [(g, T) for _, g, T in hand_bodies(scene.robot, arm)]
+        self.reach_test = WristReach.of(arm)
 
     def stable(self, poses: np.ndarray) -> bool:
         obj, table = self.scene.obj, self.scene.table
@@ -462,21 +468,29 @@ class _ObjectChecks:
         return bool(table.contains_xy(com, self.lattice.options.stability_margin).all())
 
     def hand_ok(self, poses: np.ndarray, side: int) -> bool:
+        """The pushing hand at its contact on ``side`` at every pose: within the arm's reach (the
+        necessary wrist test) and at least the lattice's clearance from every obstacle and shelf box
+        (exact, coal; the table excepted: the contact keeps the hand above it)."""
+        coal = self._coal
         L = self.lattice
-        T = push_hand_frames(L.contact, poses, np.full(len(poses), side), self.scene.obj)
-        d = SIDE_DIRECTIONS[side]
-        depth = 0.5 * (self.scene.obj.footprint[0] if side % 2 == 0 else self.scene.obj.footprint[1])
-        c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
-        dw = np.stack([c * d[0] - s * d[1], s * d[0] + c * d[1]], 1)
-        contact = poses[:, :2] - dw * (depth + L.contact.standoff())
-        res = L.options.resolution
-        ix = np.round((contact[:, 0] - L.x0) / res).astype(int) + L.pad
-        iy = np.round((contact[:, 1] - L.y0) / res).astype(int) + L.pad
-        H = L.hand_clear
-        inside = (ix >= 0) & (ix < H.shape[0]) & (iy >= 0) & (iy < H.shape[1])
-        if not inside.all() or not H[ix, iy].all():
+        T_tools = self.scene.table.T_world_table @ push_hand_frames(
+            L.contact, poses, np.full(len(poses), side), self.scene.obj
+        )
+        if self.reach_test is not None and not self.reach_test.reachable(T_tools).all():
             return False
-        del T
+        need = L.options.clearance
+        for Tt in T_tools:
+            for g, Tb in self.hand:
+                Tg = Tt @ Tb
+                tf = coal.Transform3s(np.ascontiguousarray(Tg[:3, :3]), np.ascontiguousarray(Tg[:3, 3]))
+                for _, bg, Tbox in self.boxes:
+                    if np.linalg.norm(Tg[:3, 3] - Tbox[:3, 3]) - 0.3 - np.linalg.norm(bg.halfSide) > need:
+                        continue
+                    tb = coal.Transform3s(
+                        np.ascontiguousarray(Tbox[:3, :3]), np.ascontiguousarray(Tbox[:3, 3])
+                    )
+                    if coal.distance(g, tf, bg, tb, self.req, coal.DistanceResult()) < need:
+                        return False
         return True
 
     def clearance(self, poses: np.ndarray) -> tuple[float, int, str]:

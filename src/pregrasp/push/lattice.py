@@ -52,8 +52,8 @@ class PushOptions:
     # the hand's contact spread on a face (two finger groups at +-); None: the hand's own, from
     # its collision geometry (pregrasp.push.contact), no wider than the face
     contact_halfwidth: float | None = None
-    hand_radius: float = 0.06  # top-view clearance radius of the hand at its contact
-    hand_height: float = 0.12  # obstacles lower than this above the table block the hand
+    hand_radius: float = 0.06  # a quick top-view clearance radius at a contact point (connectors)
+    hand_height: float = 0.12  # ... against obstacles lower than this above the table
     stability_margin: float = 0.02  # the centre of mass stays this far inside the table top
     clearance: float = 0.005  # the object stays this far from obstacles: the pushing model's error budget
     sweep_step: float = 0.002  # m: footprint samples along a motion are at most this far apart
@@ -475,12 +475,55 @@ def _correlator(occ: np.ndarray, P: int, nx: int, ny: int):
     return hits
 
 
+def hand_footprints(contact, robot, arm, obj) -> list[tuple[np.ndarray, float, float]]:
+    """Per pushed side, the pushing hand's top view at its contact, in the object frame: the
+    convex hull of every hand body (boxes' corners, cylinders' rims, spheres' equators, widened to
+    circumscribe them), and the hand's lowest and highest z above the table."""
+    from .contact import face_frames, hand_bodies
+
+    n = 16
+    ring = np.stack(
+        [
+            np.cos(np.linspace(0, 2 * np.pi, n, endpoint=False)),
+            np.sin(np.linspace(0, 2 * np.pi, n, endpoint=False)),
+        ],
+        1,
+    )
+    ring /= np.cos(np.pi / n)  # the polygon circumscribes the circle
+    out = []
+    for side in range(4):
+        T_obj_tool = face_frames(obj.footprint, np.zeros((1, 3)), [side])[0] @ contact.T_face_tool
+        pts = []
+        for _, g, T_tool_body in hand_bodies(robot, arm):
+            T = T_obj_tool @ T_tool_body
+            if hasattr(g, "halfSide"):
+                h = np.asarray(g.halfSide)
+                loc = np.array(
+                    [[x, y, z] for x in (-h[0], h[0]) for y in (-h[1], h[1]) for z in (-h[2], h[2])]
+                )
+            elif hasattr(g, "halfLength"):
+                rim = np.column_stack([g.radius * ring, np.zeros(n)])
+                loc = np.concatenate([rim + [0, 0, -g.halfLength], rim + [0, 0, g.halfLength]])
+            else:
+                r = g.radius
+                loc = np.concatenate([np.column_stack([r * ring, np.zeros(n)]), [[0, 0, -r], [0, 0, r]]])
+            # a rotated circle's top view is an ellipse inside its rim polygon's hull; the rim's
+            # points, circumscribed, bound it in every direction
+            pts.append(loc @ T[:3, :3].T + T[:3, 3])
+        P = np.concatenate(pts)
+        hull = P[ConvexHull(P[:, :2]).vertices, :2]
+        out.append((hull, float(P[:, 2].min()), float(P[:, 2].max())))
+    return out
+
+
 def build_lattice(scene: Scene, options: PushOptions | None = None, chain=None) -> PushLattice:
     """Build the push lattice of a scene's object on its table (obstacles and shelf included).
 
-    The hand's contact is the scene arm's own (:func:`~pregrasp.push.contact.derive_push_contact`).
-    With ``chain`` (the pushing arm, placed), hand placements the arm cannot reach by the
-    :class:`WristReach` test are excluded too, so that u_R* only counts pushes the arm can make."""
+    The hand's contact is the scene arm's own (:func:`~pregrasp.push.contact.derive_push_contact`);
+    the hand's top view at that contact (:func:`hand_footprints`) sweeps with the object and is
+    checked like it, against every obstacle it could meet at its height. With ``chain`` (the
+    pushing arm, placed), hand placements the arm cannot reach by the :class:`WristReach` test are
+    excluded too, so that u_R* only counts pushes the arm can make."""
     from .contact import push_contact
 
     opts = options or PushOptions()
@@ -502,10 +545,11 @@ def build_lattice(scene: Scene, options: PushOptions | None = None, chain=None) 
     polys_obj = [p[0] for p in polys_info]
     obj_height = max(p[2] for p in polys_info)
     reach = max(np.linalg.norm(p, axis=1).max() for p in polys_obj)
-    depth_max = 0.5 * max(obj.footprint)
     longest = max((pr.length for pr in prims), default=0.0)
     grow = opts.clearance + 0.5 * opts.sweep_step
-    margin = max(reach + longest + grow, depth_max + contact.standoff() + opts.hand_radius) + 2 * res
+    hands = hand_footprints(contact, scene.robot, arm, obj)
+    hand_reach = max(np.linalg.norm(h[0], axis=1).max() for h in hands)
+    margin = max(reach, hand_reach) + longest + grow + 2 * res
     P = int(np.ceil(margin / res))
     gx = x0 + (np.arange(nx + 2 * P) - P) * res
     gy = y0 + (np.arange(ny + 2 * P) - P) * res
@@ -514,15 +558,22 @@ def build_lattice(scene: Scene, options: PushOptions | None = None, chain=None) 
     static = list(scene.obstacles) + (list(scene.shelf.boxes) if scene.shelf else [])
     occ_obj = np.zeros(GX.shape, bool)
     occ_hand = np.zeros(GX.shape, bool)
+    occ_disk = np.zeros(GX.shape, bool)
+    hand_lo = min(h[1] for h in hands)
+    hand_hi = max(h[2] for h in hands)
     for poly, zlo, zhi in _convex_polygons_2d(static, T_tw):
         if zhi <= 1e-6:
             continue  # entirely below the table top
         if zlo < obj_height:
             occ_obj |= cells_touching(poly, G, res / 2)
+        if zhi > hand_lo and zlo < hand_hi:  # the hand meets it at some height
+            occ_hand |= cells_touching(poly, G, res / 2)
         if zlo < opts.hand_height:
-            occ_hand |= _inside_convex(poly, G, res / 2)
-    hand_clear = ndimage.distance_transform_edt(~occ_hand, sampling=res) > opts.hand_radius
+            occ_disk |= _inside_convex(poly, G, res / 2)
+    # a top-view clearance map around hand contact points (connectors' quick test)
+    hand_clear = ndimage.distance_transform_edt(~occ_disk, sampling=res) > opts.hand_radius
     hits = _correlator(occ_obj, P, nx, ny)
+    hits_hand = _correlator(occ_hand, P, nx, ny)
 
     node_x = x0 + np.arange(nx) * res
     node_y = y0 + np.arange(ny) * res
@@ -556,13 +607,7 @@ def build_lattice(scene: Scene, options: PushOptions | None = None, chain=None) 
         ker = swept_kernel(polys_obj, rest, th, res, P, opts.clearance)
         free_object[k] = ~hits(ker) & stable(com_offsets(rest, th))
         for side in range(4):
-            d = SIDE_DIRECTIONS[side]
-            depth = 0.5 * (obj.footprint[0] if side % 2 == 0 else obj.footprint[1])
-            c, sn = np.cos(th), np.sin(th)
-            R = np.array([[c, -sn], [sn, c]])
-            off = R @ (-d * (depth + contact.standoff()))
-            ox, oy = int(round(off[0] / res)), int(round(off[1] / res))
-            hand_free[k, side] = hand_clear[P + ox : P + ox + nx, P + oy : P + oy + ny]
+            hand_free[k, side] = ~hits_hand(swept_kernel([hands[side][0]], rest, th, res, P, opts.clearance))
             if reach_test is not None:
                 from .field import push_hand_frames
 
@@ -580,6 +625,9 @@ def build_lattice(scene: Scene, options: PushOptions | None = None, chain=None) 
         if not valid.any():
             continue
         valid &= ~hits(swept_kernel(polys_obj, samples, th0, res, P, grow))
+        if not valid.any():
+            continue
+        valid &= ~hits_hand(swept_kernel([hands[pr.side][0]], samples, th0, res, P, grow))
         for dx, dy, kk in pr.samples:
             valid = valid & _shifted(hand_free[kk, pr.side], dx, dy)
         ix, iy = IX[valid], IY[valid]

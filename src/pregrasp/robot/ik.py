@@ -39,33 +39,6 @@ def pose_error(T: np.ndarray, T_target: np.ndarray, free_axis: np.ndarray | None
     return e
 
 
-def _dls_steps(chain, qs, f, T_fp, T_target, fa, damping):
-    """One damped least-squares iteration for a batch of configurations (M, D): (errors (M, 6),
-    steps (M, D)); :func:`~pregrasp.robot.kinematics.ik_step_kernel`."""
-    from . import kinematics as K
-
-    frames = chain.link_poses(qs)
-    M = len(qs)
-    err = np.empty((M, 6))
-    dq = np.empty((M, chain.dof))
-    K.ik_step_kernel(
-        frames,
-        f,
-        np.ascontiguousarray(T_fp, float),
-        np.ascontiguousarray(T_target, float),
-        np.zeros(3) if fa is None else fa,
-        fa is not None,
-        np.ascontiguousarray(chain.frame_moved_by[f]),
-        chain.joint_frame,
-        chain.joint_axis,
-        chain.joint_type,
-        float(damping),
-        err,
-        dq,
-    )
-    return err, dq
-
-
 def solve_ik(
     chain: ArmChain,
     T_world_target: np.ndarray,
@@ -106,27 +79,43 @@ def solve_ik(
     found = []
 
     def run(q0: np.ndarray, first_attempt: int):
-        """Iterate a batch from q0 (M, D); record converged (accepted) solutions in order."""
+        """Iterate a batch from q0 (M, D) in one kernel; record converged (accepted) solutions in
+        order."""
         nonlocal best, total
-        qs = np.clip(q0, lo, hi)
-        active = np.ones(len(qs), bool)
-        err = np.full((len(qs), 2), np.inf)
-        for _ in range(max_iters):
-            idx = np.flatnonzero(active)
-            if not len(idx):
-                break
-            total += len(idx)
-            e, dq = _dls_steps(chain, qs[idx], f, T_fp, T_world_target, fa, damping)
-            pe, re = np.linalg.norm(e[:, :3], axis=1), np.linalg.norm(e[:, 3:], axis=1)
-            err[idx, 0], err[idx, 1] = pe, re
-            done = (pe < pos_tol) & (re < rot_tol)
-            score = pe + 0.2 * re
-            k = int(np.argmin(score))
-            if score[k] < best[0]:
-                best = (float(score[k]), qs[idx[k]].copy(), float(pe[k]), float(re[k]))
-            active[idx[done]] = False
-            move = idx[~done]
-            qs[move] = np.clip(qs[move] + dq[~done], lo, hi)
+        from . import kinematics as K
+
+        qs = np.ascontiguousarray(np.clip(q0, lo, hi))
+        err = np.empty((len(qs), 2))
+        K.ik_batch_kernel(
+            qs,
+            lo,
+            hi,
+            chain.T_world_root,
+            chain.frame_parent,
+            chain.frame_origin,
+            chain.frame_joint,
+            chain.frame_axis,
+            chain.frame_type,
+            f,
+            np.ascontiguousarray(T_fp, float),
+            np.ascontiguousarray(T_world_target, float),
+            np.zeros(3) if fa is None else fa,
+            fa is not None,
+            np.ascontiguousarray(chain.frame_moved_by[f]),
+            chain.joint_frame,
+            chain.joint_axis,
+            chain.joint_type,
+            float(damping),
+            int(max_iters),
+            float(pos_tol),
+            float(rot_tol),
+            err,
+        )
+        total += len(qs)
+        score = err[:, 0] + 0.2 * err[:, 1]
+        k = int(np.argmin(score))
+        if score[k] < best[0]:
+            best = (float(score[k]), qs[k].copy(), float(err[k, 0]), float(err[k, 1]))
         for i in range(len(qs)):
             pe, re = err[i]
             if pe < pos_tol and re < rot_tol and (accept is None or accept(qs[i])):

@@ -348,3 +348,73 @@ def ik_step_kernel(
         if n > 0.5:
             for d in range(D):
                 dq[m, d] *= 0.5 / n
+
+
+@njit(cache=True)
+def ik_batch_kernel(
+    q,
+    lo,
+    hi,
+    T_base,
+    parent,
+    origin,
+    joint,
+    axis,
+    jtype,
+    f,
+    T_fp,
+    T_target,
+    fa,
+    use_fa,
+    moved_by_f,
+    joint_frame,
+    joint_axis,
+    joint_type,
+    damping,
+    max_iters,
+    pos_tol,
+    rot_tol,
+    err,
+):
+    """Damped least-squares IK for a batch of starts q (M, D), in place: every configuration
+    iterates (:func:`ik_step_kernel`'s step, clipped to [lo, hi]) until its position error is below
+    pos_tol and its rotation error below rot_tol, or max_iters; err (M, 2) gets the final (position,
+    rotation) errors."""
+    M, D = q.shape
+    F = parent.shape[0]
+    frames = np.empty((1, F, 4, 4))
+    e = np.empty((1, 6))
+    dq = np.empty((1, D))
+    qm = np.empty((1, D))
+    for m in range(M):
+        for d in range(D):
+            qm[0, d] = q[m, d]
+        pe = 1e9
+        re = 1e9
+        for _ in range(max_iters):
+            fk_kernel(qm, T_base, parent, origin, joint, axis, jtype, frames)
+            ik_step_kernel(
+                frames,
+                f,
+                T_fp,
+                T_target,
+                fa,
+                use_fa,
+                moved_by_f,
+                joint_frame,
+                joint_axis,
+                joint_type,
+                damping,
+                e,
+                dq,
+            )
+            pe = np.sqrt(e[0, 0] ** 2 + e[0, 1] ** 2 + e[0, 2] ** 2)
+            re = np.sqrt(e[0, 3] ** 2 + e[0, 4] ** 2 + e[0, 5] ** 2)
+            if pe < pos_tol and re < rot_tol:
+                break
+            for d in range(D):
+                qm[0, d] = min(max(qm[0, d] + dq[0, d], lo[d]), hi[d])
+        for d in range(D):
+            q[m, d] = qm[0, d]
+        err[m, 0] = pe
+        err[m, 1] = re

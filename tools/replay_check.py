@@ -2,6 +2,10 @@
 robot's URDF (read by pinocchio, whose geometry model gives coal shapes) and the scene's YAML file
 (read here with PyYAML). The oracle of the "every success is a plan that works" tests.
 
+    python tools/replay_check.py plan.json [more.json ...]    # prints the problems; exit 1 if any
+
+Needs pinocchio (`pip install pin`, a dev dependency of pregrasp).
+
 It checks, with its own fine subdivision (no joint moves more than ``step`` rad between checks):
 every robot link against every scene box and against every other link that can move relative to
 it (minus the robot's disabled pairs and joint neighbours); the object against the scene and the
@@ -244,3 +248,21 @@ def _interp(T, w):
     U, _, Vt = np.linalg.svd(out[:3, :3])
     out[:3, :3] = U @ Vt
     return out
+
+
+def main(argv=None) -> int:
+    import sys
+
+    files = sys.argv[1:] if argv is None else argv
+    bad = 0
+    for f in files:
+        problems = replay(f)
+        print(f"{f}: {'ok' if not problems else f'{len(problems)} problem(s)'}")
+        for p in problems:
+            print(f"  {p}")
+        bad += bool(problems)
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
