@@ -221,10 +221,10 @@ def plan_push_arm(
             )
         )
         idx = np.arange(a, b)
+        if len(idx) == 1:  # a lone contact: nothing is pushed from here
+            idx = np.repeat(idx, 2)
         q_run = Q[idx]
         poses = T_obj[idx]
-        if len(idx) == 1:  # a lone contact: nothing is pushed from here
-            q_run, poses = np.repeat(q_run, 2, 0), np.repeat(poses, 2, 0)
         segments.append(
             Segment(
                 "push",
