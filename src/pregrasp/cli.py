@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -83,11 +84,39 @@ def _cmd_push(args) -> int:
     return 0 if r.success else 1
 
 
+def _cmd_scenes_generate(args) -> int:
+    from .scene.generate import SETTINGS, generate
+
+    for p in generate(args.out, args.count, args.seed, args.settings or SETTINGS):
+        print(p)
+    return 0
+
+
+def _json_safe(v):
+    """NaN and infinities as null, so that the printed object is strict JSON."""
+    if isinstance(v, dict):
+        return {str(k): _json_safe(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [_json_safe(x) for x in v]
+    if isinstance(v, float) and not (v == v and abs(v) != float("inf")):
+        return None
+    return v
+
+
+def _check_seed_planner(name: str) -> None:
+    """PregraspInputError (exit 2) for a seed planner that is neither straight, auto nor OMPL's."""
+    from .planners.book import SEED_PLANNERS, ompl_planner
+
+    if name not in SEED_PLANNERS:
+        ompl_planner(name)
+
+
 def _cmd_plan(args) -> int:
     from .planners import book_task, plan
     from .planners.files import write_plan
     from .scene.scene import load_scene
 
+    _check_seed_planner(args.seed_planner)
     s = load_scene(args.scene)
     r = plan(s, algorithm=args.algorithm, alpha=args.alpha, seed=args.seed, seed_planner=args.seed_planner)
     _print_plan(r)
@@ -113,13 +142,14 @@ def _print_plan(r) -> None:
 
 
 def _cmd_bench_book(args) -> int:
-    from .experiments.book_bench import run_benchmark
+    from .experiments.book_bench import run_benchmark, scene_list
 
+    _check_seed_planner(args.seed_planner)
     stats = run_benchmark(
         args.out,
         jobs=args.jobs,
         resume=args.resume,
-        scenes=args.scenes.split(",") if args.scenes else None,
+        scenes=scene_list(args.scenes),
         seeds=args.seeds,
         seed_planner=args.seed_planner,
     )
@@ -132,6 +162,16 @@ def _cmd_bench_book(args) -> int:
     console.print(t)
     print(f"H1: {stats['h1_verdict']}; H2: {stats['h2_verdict']}")
     print(f"report: {Path(args.out) / 'report.md'}")
+    summary = {
+        "cases": stats["cases"],
+        "success": stats["success"],
+        "pregrasp_success_where_s_reachable": stats.get("pregrasp_success_where_s_reachable"),
+        "h1": stats["pairs"],
+        "h1_verdict": stats["h1_verdict"],
+        "h2_verdict": stats["h2_verdict"],
+        "bench_book_s": round(stats["wall_s"], 1),
+    }
+    print(json.dumps(_json_safe(summary)))
     return 0
 
 
@@ -228,6 +268,12 @@ def build_parser() -> argparse.ArgumentParser:
     show.add_argument("scene", help="a shipped scene's name or a path to a scene YAML file")
     show.add_argument("--figure", help="write the top view to this PNG file")
     show.set_defaults(func=_cmd_scenes_show)
+    gen = sc.add_parser("generate", help="write random book scenes (validated, the book start reachable)")
+    gen.add_argument("--count", type=int, required=True, help="how many scenes")
+    gen.add_argument("--seed", type=int, default=0, help="the same seed writes the same scenes")
+    gen.add_argument("--out", required=True, help="directory for the scene files (gen_<seed>_<k>.yaml)")
+    gen.add_argument("--settings", help="generator settings YAML (default: the shipped book_scenes.yaml)")
+    gen.set_defaults(func=_cmd_scenes_generate)
 
     push = sub.add_parser("push", help="plan a push from the object's start to a table pose")
     push.add_argument("scene", help="a shipped scene's name or a path to a scene YAML file")
@@ -256,9 +302,9 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument(
         "--seed-planner",
         default="auto",
-        choices=("straight", "rrtconnect", "auto"),
-        help="the transport's seed: the paper's straight line, an OMPL RRTConnect path, or auto "
-        "(straight, then RRTConnect if CHOMP ends in collision)",
+        help="the transport's seed: straight (the paper's line), rrtconnect or any OMPL geometric "
+        "planner by name (RRTstar, PRM, BITstar, ...), or auto (default: straight, then RRTConnect "
+        "if CHOMP ends in collision)",
     )
     pl.add_argument("--out", required=True, help="plan JSON file (CSV trajectories are written next to it)")
     pl.add_argument("--figure", help="draw the plan to this PNG file")
@@ -269,13 +315,16 @@ def build_parser() -> argparse.ArgumentParser:
     bb.add_argument("--out", required=True)
     bb.add_argument("--jobs", type=_count, default=2)
     bb.add_argument("--resume", action="store_true", help="keep finished cases and run the rest")
-    bb.add_argument("--scenes", help="comma-separated subset of scenes (default: all book scenes)")
+    bb.add_argument(
+        "--scenes",
+        help="a directory of scene files (e.g. from `scenes generate`) or a comma-separated list of "
+        "scene names and paths (default: the shipped book scenes)",
+    )
     bb.add_argument("--seeds", type=int, default=14)
     bb.add_argument(
         "--seed-planner",
         default="straight",
-        choices=("straight", "rrtconnect", "auto"),
-        help="transport seeds: the paper's protocol is straight lines (default)",
+        help="transport seeds (as for plan); the paper's protocol is straight lines (default)",
     )
     bb.set_defaults(func=_cmd_bench_book)
     bd = bench.add_parser("drill", help="the drill lift with torque-aware reconfiguration")

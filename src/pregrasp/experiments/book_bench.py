@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..io import write_text_atomic
 from ..planners.book import ALGORITHMS, PlanResult, book_task, plan
 from ..scene.scene import load_scene, shipped_scenes
 
@@ -34,6 +35,28 @@ ALPHAS = tuple(float(a) for a in np.logspace(-1, 1.5, 8))  # 0.1 ... 31.6
 
 def book_scenes() -> list[str]:
     return [p.stem for p in shipped_scenes() if load_scene(p).obj.kind == "book"]
+
+
+def scene_id(scene: str) -> str:
+    """How results name a scene: a shipped scene by its name, a scene file by its file name's stem."""
+    return Path(scene).stem if str(scene).endswith((".yaml", ".yml")) else str(scene)
+
+
+def scene_list(spec: str | None) -> list[str] | None:
+    """Scenes from the CLI's --scenes: a directory (its *.yaml files, sorted) or a comma-separated
+    list of names and paths; None for the shipped book scenes."""
+    if not spec:
+        return None
+    if Path(spec).is_dir():
+        files = sorted(str(p) for p in Path(spec).glob("*.yaml"))
+        if not files:
+            from ..errors import PregraspInputError
+
+            raise PregraspInputError(
+                spec, "--scenes", "is a directory with no .yaml scene files", "scene files"
+            )
+        return files
+    return [s for s in spec.split(",") if s]
 
 
 def _summary(r: PlanResult) -> dict:
@@ -66,7 +89,7 @@ def run_case(
     candidates (transport and push checked) are then fully planned and checked in increasing total
     cost, and the first whose every segment passes counts (the arm's planning is not timed: it is
     the same for every algorithm)."""
-    out = {"kind": "h1", "scene": scene, "seed": seed, "alpha": alpha, "algorithms": {}}
+    out = {"kind": "h1", "scene": scene_id(scene), "seed": seed, "alpha": alpha, "algorithms": {}}
     first = {}
     for alg in ALGORITHMS:
         first[alg] = plan(scene, alg, alpha, seed=seed, follow_arm=False, seed_planner=seed_planner)
@@ -95,6 +118,7 @@ def run_case(
         )
         out["algorithms"][alg] = s
     out["budget_s"] = budget
+    out["s_reachable"] = book_task(scene).pregrasp_pose()[0] is not None
     return out
 
 
@@ -117,7 +141,7 @@ def _best_verified(scene: str, runs: list[PlanResult], alpha: float) -> tuple[Pl
 def run_alpha_case(scene: str, alpha: float, seed_planner: str = "straight") -> dict:
     """One H2 case: the three algorithms seeded at the optimal reconfiguration pose, at one alpha,
     each plan fully planned and checked."""
-    out = {"kind": "h2", "scene": scene, "alpha": alpha, "algorithms": {}}
+    out = {"kind": "h2", "scene": scene_id(scene), "alpha": alpha, "algorithms": {}}
     for alg in ALGORITHMS:
         r = plan(scene, alg, alpha, seed=0, start="optimum", seed_planner=seed_planner)
         out["algorithms"][alg] = _summary(r)
@@ -171,8 +195,10 @@ def run_benchmark(
     done = _read_done(results)
     have = {(r["kind"], r["scene"], r.get("seed", r.get("alpha"))) for r in done}
     scenes = scenes or book_scenes()
-    todo = [("h1", s, k, seed_planner) for s in scenes for k in range(seeds) if ("h1", s, k) not in have]
-    todo += [("h2", s, a, seed_planner) for s in scenes for a in alphas if ("h2", s, a) not in have]
+    todo = [
+        ("h1", s, k, seed_planner) for s in scenes for k in range(seeds) if ("h1", scene_id(s), k) not in have
+    ]
+    todo += [("h2", s, a, seed_planner) for s in scenes for a in alphas if ("h2", scene_id(s), a) not in have]
     t0 = time.perf_counter()
     if todo:
         with Progress(disable=not progress) as bar:
@@ -198,7 +224,13 @@ def run_benchmark(
     from .report import write_report
 
     write_report(out, done, stats)
+    write_text_atomic(out / "stats.json", json.dumps(stats, indent=1, default=_plain) + "\n")
     return stats
+
+
+def _plain(v):
+    """numpy scalars as Python numbers for stats.json."""
+    return v.item() if hasattr(v, "item") else str(v)
 
 
 def _paired_t(name: str, a: np.ndarray, b: np.ndarray) -> dict:
@@ -241,6 +273,37 @@ def aggregate(rows: list[dict]) -> dict:
         out["pairs"][other] = (
             {"n_both": len(both)} | _paired_t("cost", c_r, c_o) | _paired_t("time", t_r, t_o)
         )
+    # Pre-Grasp where it can succeed at all: cases whose S has a pose a push reaches
+    reach = [r for r in h1 if r.get("s_reachable")]
+    out["s_reachable_cases"] = len(reach)
+    out["pregrasp_success_where_s_reachable"] = (
+        float(np.mean([r["algorithms"]["pregrasp"]["success"] for r in reach])) if reach else None
+    )
+    # failures per stage, and for pushes that could not reach the optimizer's pose, why
+    out["failures"] = {}
+    for a in ALGORITHMS:
+        fails = [r["algorithms"][a] for r in h1 if not r["algorithms"][a]["success"]]
+        stages: dict = {}
+        for f in fails:
+            stages[f["stage"]] = stages.get(f["stage"], 0) + 1
+        targets: dict = {}
+        for f in fails:
+            if f["stage"] == "push_lattice" and (f.get("failure") or {}).get("target"):
+                targets[f["failure"]["target"]] = targets.get(f["failure"]["target"], 0) + 1
+        out["failures"][a] = {"stages": stages, "push_targets": targets}
+    # beside the paper: success difference, relative cost difference where both succeed, time ratio
+    out["vs_paper"] = {}
+    for o in ("pregrasp", "startset"):
+        p = out["pairs"][o]
+        out["vs_paper"][o] = {
+            "success_difference": out["success"]["reconfiguration"] - out["success"][o],
+            "cost_lower_fraction": (
+                (p["cost_other"] - p["cost_reconfiguration"]) / p["cost_other"]
+                if p.get("cost_other")
+                else None
+            ),
+            "time_ratio": (p["time_reconfiguration"] / p["time_other"] if p.get("time_other") else None),
+        }
     s = out["success"]
     higher = all(s["reconfiguration"] > s[o] for o in ("pregrasp", "startset"))
     lower = all(

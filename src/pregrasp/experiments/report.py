@@ -72,25 +72,53 @@ def write_report(out: Path, rows: list[dict], stats: dict, figures: bool = True)
         "and lower total cost than planners that ignore or fix the reconfiguration.)",
         "",
     ]
-    # failure breakdown
+    # beside the paper (its Sec. VI-A; Fig. 6 itself is not recoverable: DESIGN.md section 3)
+    vp = stats.get("vs_paper", {}).get("startset", {})
+    ps = stats["pairs"].get("startset", {})
+
+    def pct(v):
+        return "-" if v is None else f"{v:+.0%}"
+
     lines += [
-        "Where plans failed (stage of the best attempt):",
+        "### Beside the paper (Reconfiguration CHOMP vs Start-Set CHOMP)",
         "",
-        "| algorithm | "
-        + " | ".join(("push_lattice", "grasp", "transport", "validation", "arm_follow"))
+        "| measure | paper | ours |",
+        "|---|---|---|",
+        f"| success, R minus Start-Set | +29 % | {pct(vp.get('success_difference'))} |",
+        f"| total cost where both succeed, R lower by | 12 % | {pct(vp.get('cost_lower_fraction'))} |",
+        "| cases where both succeed | 51 (from t(50)) | " + f"{ps.get('n_both', 0)} |",
+        "| paired t of cost (dof) | 16.58 (50) | "
+        + (f"{ps['cost_t']:.2f} ({ps['cost_dof']})" if "cost_t" in ps else "-")
         + " |",
-        "|---" * 6 + "|",
+        "| paired t of single-run time (dof); R slower | 36.03 (50) | "
+        + (f"{ps['time_t']:.2f} ({ps['time_dof']})" if "time_t" in ps else "-")
+        + " |",
+        "",
+    ]
+    pr = stats.get("pregrasp_success_where_s_reachable")
+    if pr is not None:
+        lines += [
+            f"Pre-Grasp CHOMP on the {stats['s_reachable_cases']} cases whose start set has a pose a push "
+            f"reaches (its argmin of u_R* exists): {pr:.1%} success.",
+            "",
+        ]
+    # failure breakdown
+    stage_names = ("push_lattice", "grasp", "transport", "validation", "arm_follow")
+    lines += [
+        "Where plans failed (stage of the best attempt); for `push_lattice`, why no push reaches the "
+        "optimizer's pose (occupied: an obstacle within the clearance of the book there; unstable: "
+        "off the table's stable region; no_hand_contact: the hand cannot touch any side there; "
+        "unreachable: a free pose the push graph does not reach):",
+        "",
+        "| algorithm | " + " | ".join(stage_names) + " | push targets |",
+        "|---" * 7 + "|",
     ]
     h1 = [r for r in rows if r["kind"] == "h1"]
     for a in ALGORITHMS:
-        stages = [r["algorithms"][a]["stage"] for r in h1 if not r["algorithms"][a]["success"]]
+        fl = stats.get("failures", {}).get(a, {"stages": {}, "push_targets": {}})
+        tg = ", ".join(f"{k} {v}" for k, v in sorted(fl["push_targets"].items())) or "-"
         lines.append(
-            f"| {NAMES[a]} | "
-            + " | ".join(
-                str(stages.count(s))
-                for s in ("push_lattice", "grasp", "transport", "validation", "arm_follow")
-            )
-            + " |"
+            f"| {NAMES[a]} | " + " | ".join(str(fl["stages"].get(s, 0)) for s in stage_names) + f" | {tg} |"
         )
     lines += ["", "Per scene success (reconfiguration / pre-grasp / start-set):", ""]
     for scene in sorted({r["scene"] for r in h1}):

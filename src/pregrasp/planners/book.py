@@ -26,6 +26,7 @@ import dataclasses
 import time
 import zlib
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -43,9 +44,9 @@ from ..chomp.optimizer import SupportContact, sphere_clearance
 from ..chomp.start_costs import EdgeSlideWall, planar_object_pose
 from ..errors import PregraspInputError
 from ..geometry import inverse, rotation_log
-from ..push.field import PushPath
+from ..push.field import PushPath, classify_target
 from ..push.planner import ArmFollow, PushPlanner
-from ..robot.ik import solve_ik
+from ..robot.ik import ik_branches, solve_ik
 from ..scene.arm_world import SupportWindow
 from ..scene.scene import Scene, load_scene
 from .motion import cartesian_path, resample, rrt_connect
@@ -58,6 +59,7 @@ from .validate import AllowedContact, MotionChecker, ValidationReport
 # spheres ignore the table there, its lowest points stay at most CONTACT_DEPTH inside it. The same
 # window in the optimizer and in the exact checker.
 LIFTOFF = 0.05
+LIFTED_CLEARANCE = 0.001  # m: a sampled transport keeps the book this far above the table after the lift
 CONTACT_DEPTH = 0.002  # m
 HELD_SPHERE_TOLERANCE = 0.015  # m: the held book's spheres protrude at most this (48 spheres)
 GRASP_APPROACH = (0.10, 0.08, 0.065)  # m: the hand slides onto the spine along its approach axis from
@@ -382,31 +384,32 @@ class BookTask:
         )
 
     def grasp_branches(self, planar, count: int = 6) -> list[np.ndarray]:
-        """Distinct collision-free grasp configurations for the book at table pose (x, y, theta):
-        IK from different random starts, solutions closer than 0.3 rad in every joint merged.
-        Cached per pose."""
-        key = tuple(np.round(planar, 6))
+        """Distinct collision-free grasp configurations for the book at table pose (x, y, theta)
+        (:func:`~pregrasp.robot.ik.ik_branches`: 16 random IK starts per wanted branch, solutions
+        closer than 0.3 rad in every joint merged, the hand clear of the table), farthest from the
+        joint limits first. Cached per pose."""
+        key = (tuple(np.round(planar, 6)), count)
         if key not in self._branches:
             T = self.scene.T_world_object(planar) @ inverse(self.T_g)
-            found: list[np.ndarray] = []
-            for k in range(4 * count):
-                r = solve_ik(self.chain, T, restarts=3, rng=7919 * k + 1, accept=lambda q: self.clear(q, 0.0))
-                if r.success and all(np.abs(r.q - f).max() > 0.3 for f in found):
-                    found.append(r.q)
-                    if len(found) >= count:
-                        break
-            self._branches[key] = found
+            rng = zlib.crc32(self.scene.name.encode())
+            self._branches[key] = ik_branches(
+                self.chain, T, count, starts=16 * count, rng=rng, accept=lambda q: self.clear(q, 0.0)
+            )
         return self._branches[key]
 
-    def rrt_checker(self) -> SphereChecker:
-        """The sampling planners' checker for transports: the held book's spheres ignore the table
-        (it rests on it at the grasp) and its lowest points never go below the table top minus the
-        contact depth."""
-        if not hasattr(self, "_rrt_checker"):
+    def rrt_checker(self, lifted: bool = False) -> SphereChecker:
+        """The sampling planners' checker for transports, with the held book: its spheres ignore
+        the table and its lowest points (the box's vertices) stay above the table top. At the
+        grasp and along the lift (``lifted`` False) they may sink by the contact depth (the book
+        rests on the table there); once lifted, never below the top plus LIFTED_CLEARANCE (the exact
+        check allows no contact after the lift-off)."""
+        key = "_rrt_checker_lifted" if lifted else "_rrt_checker"
+        if not hasattr(self, key):
             sup = self.supports[0]
             world = self.world.with_windows(()).ignoring(self.held, ("table",))
-            self._rrt_checker = SphereChecker(self.chain, world, PlaneRule(sup.points, sup.top - sup.depth))
-        return self._rrt_checker
+            z = sup.top + LIFTED_CLEARANCE if lifted else sup.top - sup.depth
+            setattr(self, key, SphereChecker(self.chain, world, PlaneRule(sup.points, z)))
+        return getattr(self, key)
 
     def push_arm(self):
         """The pushing arm's planning context (built on first use)."""
@@ -455,9 +458,14 @@ _TASKS: dict = {}
 
 
 def book_task(scene: Scene | str) -> BookTask:
-    """The (cached) task of a scene."""
+    """The (cached) task of a scene: cached by the scene file's path and content, so a file
+    rewritten in place (a regenerated scene) gets a new task."""
     s = load_scene(scene) if not isinstance(scene, Scene) else scene
-    key = str(s.source)
+    try:
+        digest = zlib.crc32(Path(s.source).read_bytes())
+    except OSError:  # a scene built in memory: its identity
+        digest = id(s)
+    key = (str(s.source), digest)
     if key not in _TASKS:
         _TASKS[key] = BookTask(s)
     return _TASKS[key]
@@ -554,27 +562,109 @@ def _bend(task: BookTask, xi0: np.ndarray, seed: int) -> np.ndarray:
 LIFTS = (0.06, 0.04, 0.025)  # m: a sampling-based transport seed starts by lifting the book straight up
 
 
-def rrt_seed(task: BookTask, q_start: np.ndarray, n_waypoints: int, seed: int, time_limit: float = 1.0):
-    """A transport seed from OMPL's RRTConnect: the book lifted straight up from q_start (a
-    Cartesian line, the highest of LIFTS that is clear), then RRTConnect to the task's goal, every
-    state and motion clear in the optimizer's sphere model with the held book (its spheres
-    ignoring the table, its lowest points never below the table top minus the contact depth);
-    simplified, resampled evenly. None if either step fails (RRTConnect within ``time_limit`` s)."""
+def ompl_planner(name: str) -> str:
+    """The OMPL geometric planner called ``name`` (any case: "rrtconnect" -> "RRTConnect");
+    PregraspInputError naming the known ones otherwise."""
+    try:
+        from ompl import geometric as og
+    except ImportError as e:  # pragma: no cover - ompl is a dependency
+        raise PregraspInputError(
+            None, "seed_planner", f"is {name!r} but OMPL is not installed", "straight"
+        ) from e
+    known = {
+        n.lower(): n for n in dir(og) if isinstance(getattr(og, n), type) and hasattr(getattr(og, n), "solve")
+    }
+    known = {k: v for k, v in known.items() if k not in ("simplesetup", "planner")}
+    if name.lower() not in known:
+        raise PregraspInputError(
+            None,
+            "seed_planner",
+            f"is {name!r}",
+            "straight, auto, or an OMPL geometric planner: " + ", ".join(sorted(known.values())),
+        )
+    return known[name.lower()]
+
+
+def lift(task: BookTask, q_start: np.ndarray) -> np.ndarray | None:
+    """The book lifted straight up from q_start: a Cartesian line of the tool, the highest of
+    LIFTS that is clear in the sampling planners' checker (:meth:`BookTask.rrt_checker`); None if
+    none is."""
     checker = task.rrt_checker()
-    lift = None
-    rrt_seed.why = "the book cannot be lifted straight up clear"
     for h in LIFTS:
         T = task.chain.tool_pose(q_start)[0]
         T[2, 3] += h
         line = cartesian_path(task.chain, q_start, T)
         if line.success and checker.path_valid(line.q):
-            lift = line
-            break
-    if lift is None:
-        return None
-    path = rrt_connect(checker, lift.q[-1], task.goal_q, time_limit=time_limit, seed=seed)
-    rrt_seed.why = f"RRTConnect found no path in {time_limit:g} s"
-    return None if path is None else resample(np.concatenate([lift.q, path[1:]]), n_waypoints)
+            return line.q
+    return None
+
+
+def rrt_transport(
+    task: BookTask, q_start: np.ndarray, seed: int, time_limit: float = 1.0, planner: str = "RRTConnect"
+) -> tuple[np.ndarray | None, str]:
+    """A transport by a sampling-based planner alone: the book lifted straight up from q_start
+    (:func:`lift`), then OMPL's ``planner`` to the task's goal, every state and motion clear in the
+    optimizer's sphere model with the held book (its spheres ignoring the table, its lowest points
+    never below the table top minus the contact depth), simplified by OMPL. (path (M, D) or None,
+    why not)."""
+    up = lift(task, q_start)
+    if up is None:
+        return None, "the book cannot be lifted straight up clear"
+    path = rrt_connect(
+        task.rrt_checker(lifted=True), up[-1], task.goal_q, time_limit=time_limit, seed=seed, planner=planner
+    )
+    if path is None:
+        return None, f"{planner} found no path in {time_limit:g} s"
+    return np.concatenate([up, path[1:]]), ""
+
+
+def transport(
+    task: BookTask,
+    algorithm: str,
+    alpha: float,
+    xi0: np.ndarray,
+    seed: int,
+    iterations: int = 300,
+    seed_planner: str = "auto",
+    time_limit: float = 1.0,
+):
+    """The transport of one run from its straight seed ``xi0`` (N, D), by ``seed_planner``:
+
+    - "straight": CHOMP from xi0 (the paper's protocol);
+    - an OMPL planner's name ("rrtconnect", ...): CHOMP from that planner's path from xi0's start
+      (:func:`rrt_transport`, resampled to N waypoints); where CHOMP ends in collision in its own
+      model, the sampled path itself, unoptimized, if it is clear;
+    - "auto": "straight", and "rrtconnect" where CHOMP from the straight seed ends in collision.
+
+    Returns (ChompResult or None, info): None when the sampling planner found no path (info
+    "reason" says why); info "seed_planner" says which seed the result is from, "seed" the seed
+    trajectory itself."""
+    if seed_planner == "straight":
+        return optimize(task, algorithm, alpha, xi0, iterations), {"seed_planner": "straight", "seed": xi0}
+    info: dict = {}
+    if seed_planner == "auto":
+        r = optimize(task, algorithm, alpha, xi0, iterations)
+        if r.status != "in_collision":
+            return r, {"seed_planner": "straight", "seed": xi0}
+        info["straight"] = r.reason
+        name = "RRTConnect"
+    else:
+        r, name = None, ompl_planner(seed_planner)
+    path, why = rrt_transport(task, xi0[0], seed, time_limit, name)
+    if path is None:
+        if r is not None:  # auto: the straight seed's result stands
+            return r, {**info, "seed_planner": "straight", "seed": xi0, name.lower(): why}
+        return None, {**info, "reason": why}
+    xi_r = resample(path, len(xi0))
+    after = " (after a straight seed ended in collision)" if seed_planner == "auto" else ""
+    r2 = optimize(task, algorithm, alpha, xi_r, iterations)
+    info.update(seed_planner=name.lower() + after, seed=xi_r)
+    if not r2.success:  # the sampled path itself, unoptimized, if it is clear
+        r3 = optimize(task, algorithm, alpha, xi_r, 0)
+        if r3.success:
+            info["seed_planner"] = f"{name.lower()}, unoptimized (CHOMP from it ended in collision)"
+            r2 = r3
+    return r2, info
 
 
 def plan(
@@ -600,8 +690,11 @@ def plan(
         res.reason = f"unknown algorithm {algorithm!r}; expected one of {', '.join(ALGORITHMS)}"
         return res
     if seed_planner not in SEED_PLANNERS:
-        res.reason = f"unknown seed planner {seed_planner!r}; expected one of {', '.join(SEED_PLANNERS)}"
-        return res
+        try:
+            ompl_planner(seed_planner)
+        except PregraspInputError as e:
+            res.reason = str(e)
+            return res
     if not (np.isfinite(alpha) and alpha >= 0):
         res.reason = f"alpha must be a finite number >= 0, got {alpha}"
         return res
@@ -621,35 +714,14 @@ def plan(
     if xi0 is None:
         res.stage, res.reason = "grasp", why
         return res
-    if seed_planner == "rrtconnect":
-        t_r = time.perf_counter()
-        xi_r = rrt_seed(task, xi0[0], n_waypoints, seed)
-        res.timings["seed_s"] += time.perf_counter() - t_r
-        if xi_r is None:
-            res.stage, res.reason = "transport", "RRTConnect found no transport seed in 1 s"
-            return res
-        xi0 = xi_r
-    res.seed_digest = f"{zlib.crc32(np.round(xi0, 9).tobytes()):08x}"
-    # -- optimization --------------------------------------------------------------------------
     t2 = time.perf_counter()
-    r = optimize(task, algorithm, alpha, xi0, iterations)
-    res.info = {"seed_planner": "rrtconnect" if seed_planner == "rrtconnect" else "straight"}
-    if seed_planner == "auto" and r.status == "in_collision":
-        xi_r = rrt_seed(task, xi0[0], n_waypoints, seed)
-        if xi_r is None:
-            res.info["rrtconnect"] = rrt_seed.why
-        if xi_r is not None:
-            r2 = optimize(task, algorithm, alpha, xi_r, iterations)
-            res.info = {
-                "seed_planner": "rrtconnect (after a straight seed ended in collision)",
-                "straight": r.reason,
-            }
-            if not r2.success:  # the RRTConnect path itself, unoptimized, if it is clear
-                r3 = optimize(task, algorithm, alpha, xi_r, 0)
-                if r3.success:
-                    res.info["seed_planner"] = "rrtconnect, unoptimized (CHOMP from it ended in collision)"
-                    r2 = r3
-            r = r2
+    r, info = transport(task, algorithm, alpha, xi0, seed, iterations, seed_planner)
+    res.seed_digest = f"{zlib.crc32(np.round(info.pop('seed'), 9).tobytes()):08x}" if "seed" in info else ""
+    res.info = info
+    if r is None:
+        res.timings["optimize_s"] = time.perf_counter() - t2
+        res.stage, res.reason = "transport", info["reason"]
+        return res
     res.timings["optimize_s"] = time.perf_counter() - t2
     res.chomp_status, res.iterations = r.status, r.iterations
     res.transport = r.xi
@@ -717,13 +789,15 @@ def finish(
         snapped = snap_transport(task, xi, pose, alpha)
         if snapped is None:
             res.timings["push_s"] = time.perf_counter() - t4
+            why = classify_target(task.push.lattice, task.scene, pose)
             return _fail(
                 res,
                 "push_lattice",
-                f"no push reaches o_tau = {np.round(pose, 3).tolist()}: {pr.reason}; "
+                f"no push reaches o_tau = {np.round(pose, 3).tolist()} ({why}): {pr.reason}; "
                 "and no nearby graspable lattice pose works",
                 t0,
                 segment="push",
+                target=why,
             )
         xi, chomp_costs, transport, pr = snapped
         res.info["snapped"] = {

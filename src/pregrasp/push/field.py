@@ -551,6 +551,26 @@ def validate_path(path: PushPath, scene, lattice: PushLattice) -> tuple[bool, st
     return True, "", -1
 
 
+TARGET_CLASSES = ("unstable", "occupied", "no_hand_contact", "unreachable")
+
+
+def classify_target(lattice: PushLattice, scene, pose) -> str:
+    """Why no push ends at table pose (x, y, theta), for failure reports: "unstable" (the object's
+    centre of mass off the table's stable region), "occupied" (an obstacle within the lattice's
+    clearance of the object there: the paper's pose "occupied by an obstacle"), "no_hand_contact"
+    (on no side can the hand touch the object there, clear and within reach) or "unreachable" (a
+    free pose the push graph does not reach from the start)."""
+    checks = _object_checks(lattice, scene)
+    P = np.asarray(pose, float)[None]
+    if not checks.stable(P):
+        return "unstable"
+    if checks.clearance(P)[0] < lattice.options.clearance:
+        return "occupied"
+    if not any(checks.hand_ok(P, side) for side in range(4)):
+        return "no_hand_contact"
+    return "unreachable"
+
+
 def _stable_each(checks, P):
     return np.array([checks.stable(p[None]) for p in P])
 

@@ -39,6 +39,40 @@ def pose_error(T: np.ndarray, T_target: np.ndarray, free_axis: np.ndarray | None
     return e
 
 
+def _converge(chain, T_target, q0, f, T_fp, fa, damping, max_iters, pos_tol, rot_tol):
+    """Damped least squares from every start of q0 (M, D) in one kernel: (q (M, D), err (M, 2))."""
+    from . import kinematics as K
+
+    qs = np.ascontiguousarray(np.clip(q0, chain.lower, chain.upper))
+    err = np.empty((len(qs), 2))
+    K.ik_batch_kernel(
+        qs,
+        chain.lower,
+        chain.upper,
+        chain.T_world_root,
+        chain.frame_parent,
+        chain.frame_origin,
+        chain.frame_joint,
+        chain.frame_axis,
+        chain.frame_type,
+        f,
+        np.ascontiguousarray(T_fp, float),
+        np.ascontiguousarray(T_target, float),
+        np.zeros(3) if fa is None else fa,
+        fa is not None,
+        np.ascontiguousarray(chain.frame_moved_by[f]),
+        chain.joint_frame,
+        chain.joint_axis,
+        chain.joint_type,
+        float(damping),
+        int(max_iters),
+        float(pos_tol),
+        float(rot_tol),
+        err,
+    )
+    return qs, err
+
+
 def solve_ik(
     chain: ArmChain,
     T_world_target: np.ndarray,
@@ -82,35 +116,7 @@ def solve_ik(
         """Iterate a batch from q0 (M, D) in one kernel; record converged (accepted) solutions in
         order."""
         nonlocal best, total
-        from . import kinematics as K
-
-        qs = np.ascontiguousarray(np.clip(q0, lo, hi))
-        err = np.empty((len(qs), 2))
-        K.ik_batch_kernel(
-            qs,
-            lo,
-            hi,
-            chain.T_world_root,
-            chain.frame_parent,
-            chain.frame_origin,
-            chain.frame_joint,
-            chain.frame_axis,
-            chain.frame_type,
-            f,
-            np.ascontiguousarray(T_fp, float),
-            np.ascontiguousarray(T_world_target, float),
-            np.zeros(3) if fa is None else fa,
-            fa is not None,
-            np.ascontiguousarray(chain.frame_moved_by[f]),
-            chain.joint_frame,
-            chain.joint_axis,
-            chain.joint_type,
-            float(damping),
-            int(max_iters),
-            float(pos_tol),
-            float(rot_tol),
-            err,
-        )
+        qs, err = _converge(chain, T_world_target, q0, f, T_fp, fa, damping, max_iters, pos_tol, rot_tol)
         total += len(qs)
         score = err[:, 0] + 0.2 * err[:, 1]
         k = int(np.argmin(score))
@@ -136,3 +142,35 @@ def solve_ik(
         return IKResult("success", q, pe, re, total, attempt)
     _, qb, pe, re = best
     return IKResult("not_converged", qb, pe, re, total, restarts)
+
+
+def ik_branches(
+    chain: ArmChain,
+    T_world_target: np.ndarray,
+    count: int = 10,
+    *,
+    starts: int = 64,
+    rng: np.random.Generator | int | None = 0,
+    accept=None,
+    distinct: float = 0.3,
+    max_iters: int = 150,
+) -> list[np.ndarray]:
+    """Up to ``count`` distinct IK solutions of the tool at T_world_target: ``starts`` random
+    configurations within the limits iterate together (as in :func:`solve_ik`); converged
+    solutions are deduplicated (two are the same branch when no joint differs by more than
+    ``distinct`` rad), screened by ``accept(q) -> bool`` and returned farthest from the joint
+    limits first. A redundant arm has a continuum of solutions: these are samples of it at least
+    ``distinct`` apart, over every branch the random starts reached."""
+    rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+    lo, hi = chain.lower, chain.upper
+    q0 = rng.uniform(lo, hi, size=(starts, chain.dof))
+    T_fp = np.eye(4)
+    qs, err = _converge(chain, T_world_target, q0, chain.tool_frame, T_fp, None, 0.05, max_iters, 1e-4, 1e-3)
+    sols: list[np.ndarray] = []
+    for q, (pe, re) in zip(qs, err, strict=True):
+        if pe >= 1e-4 or re >= 1e-3 or any(np.abs(q - f).max() <= distinct for f in sols):
+            continue
+        if accept is None or accept(q):
+            sols.append(q.copy())
+    margin = [float(np.min(np.minimum(q - lo, hi - q) / (hi - lo))) for q in sols]
+    return [sols[i] for i in np.argsort(margin)[::-1][:count]]
