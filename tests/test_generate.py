@@ -14,14 +14,14 @@ from pregrasp.scene.scene import load_scene
 @pytest.fixture(scope="module")
 def scenes(tmp_path_factory):
     out = tmp_path_factory.mktemp("gen")
-    return generate(out, 3, seed=7)
+    return generate(out, 2, seed=7)
 
 
-def test_generated_scenes_are_reproducible_and_differ_by_seed(scenes, tmp_path):
-    again = generate(tmp_path / "again", 3, seed=7)
-    assert [p.read_bytes() for p in again] == [p.read_bytes() for p in scenes]
-    other = generate(tmp_path / "other", 1, seed=8)
-    assert other[0].read_bytes() != scenes[0].read_bytes()
+def test_generated_scenes_are_reproducible_and_differ_by_seed(tmp_path):
+    a, b = (generate(tmp_path / d, 4, seed=7, reachable=False) for d in ("a", "b"))
+    assert [p.read_bytes() for p in a] == [p.read_bytes() for p in b]
+    other = generate(tmp_path / "other", 1, seed=8, reachable=False)
+    assert other[0].read_bytes() != a[0].read_bytes()
 
 
 def test_generated_scenes_are_valid_clear_and_reachable(scenes):

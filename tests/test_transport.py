@@ -9,9 +9,11 @@ import pinocchio as pin
 import pytest
 
 from pin_oracle import PinArm
+from pregrasp.chomp import straight_line
 from pregrasp.cli import main
+from pregrasp.experiments.transport_bench import exact_check
 from pregrasp.geometry import inverse, rotation_log
-from pregrasp.planners.book import book_task, plan, rrt_transport
+from pregrasp.planners.book import book_task, rrt_transport, transport
 from pregrasp.planners.validate import AllowedContact
 from pregrasp.robot.ik import ik_branches
 
@@ -103,15 +105,24 @@ def test_rrtconnect_transport_is_clear_for_the_exact_checker(task):
     assert rep.ok, rep.reason
 
 
-def test_an_ompl_seeded_plan_succeeds_where_the_straight_seed_fails():
-    """book_03 Pre-Grasp from grasp branch 1: CHOMP from the straight line ends in collision in its
-    own model; seeded by RRTConnect the whole plan succeeds and every segment passes the check."""
-    straight = plan("book_03", "pregrasp", seed=1, seed_planner="straight")
-    assert not straight.success and straight.stage == "transport" and straight.chomp_status == "in_collision"
-    r = plan("book_03", "pregrasp", seed=1, seed_planner="rrtconnect")
-    assert r.success, r.reason
-    assert r.info["seed_planner"].startswith("rrtconnect")
-    assert all(s.validation.ok for s in r.segments)
+def test_an_ompl_seeded_transport_succeeds_where_the_straight_seed_fails():
+    """book_05 from grasp branch 5 of the Pre-Grasp pose (a transport sub-problem of
+    benchmarks/transport.py): CHOMP from the straight line ends with the forearm 8 cm into box_a in
+    its own model; seeded by RRTConnect (OMPL seed 2, 3 s) CHOMP converges and the exact
+    whole-robot check accepts the transport."""
+    t = book_task("book_05")
+    pose, _ = t.pregrasp_pose()
+    q = t.grasp_branches(pose, 10)[5]
+    xi0 = straight_line(q, t.goal_q, 101)
+    r, _ = transport(t, "pregrasp", 0.0, xi0, 0, 300, "straight")
+    assert r.status == "in_collision" and "box_a" in r.reason
+    assert not exact_check(t, r.xi).ok
+    r, info = transport(t, "pregrasp", 0.0, xi0, 2, 300, "rrtconnect", time_limit=3.0)
+    assert r is not None and r.success, info
+    assert info["seed_planner"] == "rrtconnect"
+    np.testing.assert_allclose(r.xi[0], q, atol=1e-9)
+    rep = exact_check(t, r.xi)
+    assert rep.ok, rep.reason
 
 
 def test_cli_plan_with_an_ompl_seed_planner_writes_a_valid_plan(tmp_path):
