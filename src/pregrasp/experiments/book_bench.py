@@ -106,6 +106,7 @@ def run_case(
             )
             used += _summary(r)["time_s"]
             runs.append(r)
+        n_candidates = sum(r.status == "candidate" for r in runs)  # before verification promotes them
         final, tried = _best_verified(scene, runs, alpha)
         s = _summary(final)
         s.update(
@@ -113,7 +114,7 @@ def run_case(
             equal_time_s=used,
             runs=len(runs),
             distinct_seeds=len({r.seed_digest for r in runs if r.seed_digest}),
-            candidates=sum(r.status == "candidate" for r in runs),
+            candidates=n_candidates,
             verified=tried,
         )
         out["algorithms"][alg] = s

@@ -48,7 +48,7 @@ from ..push.field import PushPath, classify_target
 from ..push.planner import ArmFollow, PushPlanner
 from ..robot.ik import ik_branches, solve_ik
 from ..scene.arm_world import SupportWindow
-from ..scene.scene import Scene, load_scene
+from ..scene.scene import Scene, load_scene, resolve_scene_path
 from .motion import cartesian_path, resample, rrt_connect
 from .segments import Segment, check_segment, continuity_error, stitch_times
 from .segments import time_parametrize as time_parametrize
@@ -459,15 +459,18 @@ _TASKS: dict = {}
 
 def book_task(scene: Scene | str) -> BookTask:
     """The (cached) task of a scene: cached by the scene file's path and content, so a file
-    rewritten in place (a regenerated scene) gets a new task."""
-    s = load_scene(scene) if not isinstance(scene, Scene) else scene
+    rewritten in place (a regenerated scene) gets a new task; a name or path is looked up before
+    the file is loaded."""
+    if isinstance(scene, Scene):
+        s, path = scene, Path(scene.source)
+    else:
+        s, path = None, resolve_scene_path(scene)
     try:
-        digest = zlib.crc32(Path(s.source).read_bytes())
+        key = (str(path), zlib.crc32(path.read_bytes()))
     except OSError:  # a scene built in memory: its identity
-        digest = id(s)
-    key = (str(s.source), digest)
+        key = (str(path), id(s))
     if key not in _TASKS:
-        _TASKS[key] = BookTask(s)
+        _TASKS[key] = BookTask(s if s is not None else load_scene(path))
     return _TASKS[key]
 
 

@@ -385,13 +385,20 @@ def make_connector(lattice: PushLattice, scene, a, b, side: int) -> Connector | 
     if tw[:2] @ SIDE_DIRECTIONS[side] <= 1e-9 or not model.twist_feasible(side, tw):
         return None
     checks = _object_checks(lattice, scene)
+    key = (a.tobytes(), b.tobytes(), side)
+    if key in checks.connectors:  # the same connector is asked for by every re-plan
+        return checks.connectors[key]
     samples = _compose(a, swept_samples(tw, checks.reach, lattice.options.sweep_step))
     samples[-1] = b
-    if not checks.stable(samples) or not checks.hand_ok(samples, side):
-        return None
-    if checks.clearance(samples)[0] < lattice.options.clearance:
-        return None
-    return Connector(side, tw, float(np.hypot(tw[0], tw[1])), samples)
+    out = None
+    if (
+        checks.stable(samples)
+        and checks.hand_ok(samples, side)
+        and checks.clearance(samples)[0] >= lattice.options.clearance
+    ):
+        out = Connector(side, tw, float(np.hypot(tw[0], tw[1])), samples)
+    checks.connectors[key] = out
+    return out
 
 
 def start_connectors(lattice: PushLattice, scene, start: np.ndarray, banned=()) -> dict:
@@ -460,6 +467,16 @@ class _ObjectChecks:
         arm = scene.chain()
         self.hand = [(g, T) for _, g, T in hand_bodies(scene.robot, arm)]
         self.reach_test = WristReach.of(arm)
+        # arrays for the vectorized broad phases, and the boxes' coal transforms
+        self._hand_T = np.array([T for _, T in self.hand]).reshape(-1, 4, 4)
+        self._part_T = np.array([T for _, T in self.parts]).reshape(-1, 4, 4)
+        self._box_c = np.array([Tb[:3, 3] for _, _, Tb in self.boxes]).reshape(-1, 3)
+        self._box_r = np.array([np.linalg.norm(bg.halfSide) for _, bg, _ in self.boxes])
+        self._coal_boxes = [
+            (name, bg, coal.Transform3s(np.ascontiguousarray(Tb[:3, :3]), np.ascontiguousarray(Tb[:3, 3])))
+            for name, bg, Tb in self.boxes
+        ]
+        self.connectors: dict = {}  # make_connector's results, by (a, b, side)
 
     def stable(self, poses: np.ndarray) -> bool:
         obj, table = self.scene.obj, self.scene.table
@@ -479,18 +496,19 @@ class _ObjectChecks:
         if self.reach_test is not None and not self.reach_test.reachable(T_tools).all():
             return False
         need = L.options.clearance
-        for Tt in T_tools:
-            for g, Tb in self.hand:
-                Tg = Tt @ Tb
-                tf = coal.Transform3s(np.ascontiguousarray(Tg[:3, :3]), np.ascontiguousarray(Tg[:3, 3]))
-                for _, bg, Tbox in self.boxes:
-                    if np.linalg.norm(Tg[:3, 3] - Tbox[:3, 3]) - 0.3 - np.linalg.norm(bg.halfSide) > need:
-                        continue
-                    tb = coal.Transform3s(
-                        np.ascontiguousarray(Tbox[:3, :3]), np.ascontiguousarray(Tbox[:3, 3])
-                    )
-                    if coal.distance(g, tf, bg, tb, self.req, coal.DistanceResult()) < need:
-                        return False
+        if not self.boxes:
+            return True
+        # broad phase for every (sample, hand body, box) at once: centre distance minus bounding
+        # radii (0.3 m bounds a hand body's extent from its frame); coal only where that can be near
+        Tg = np.einsum("mij,hjk->mhik", T_tools, self._hand_T)  # (M, H, 4, 4)
+        d = np.linalg.norm(Tg[:, :, None, :3, 3] - self._box_c[None, None], axis=-1)
+        near = np.argwhere(d - 0.3 - self._box_r[None, None] <= need)
+        for m, h, b in near:
+            T = Tg[m, h]
+            tf = coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
+            _, bg, tb = self._coal_boxes[b]
+            if coal.distance(self.hand[h][0], tf, bg, tb, self.req, coal.DistanceResult()) < need:
+                return False
         return True
 
     def clearance(self, poses: np.ndarray) -> tuple[float, int, str]:
@@ -498,23 +516,24 @@ class _ObjectChecks:
         box (the table excluded: the object rests on it), the pose index and the box's name."""
         coal = self._coal
         best = (np.inf, -1, "")
+        if not self.boxes:
+            return best
         Tw = self.scene.T_world_object_batch(poses)
-        for i, T in enumerate(Tw):
-            for g, Tp in self.parts:
-                Tg = T @ Tp
-                tf = coal.Transform3s(np.ascontiguousarray(Tg[:3, :3]), np.ascontiguousarray(Tg[:3, 3]))
-                for name, bg, Tb in self.boxes:
-                    if (
-                        np.linalg.norm(Tg[:3, 3] - Tb[:3, 3])
-                        - self.reach
-                        - 0.5 * np.linalg.norm(bg.halfSide) * 2
-                        > best[0]
-                    ):
-                        continue
-                    tb = coal.Transform3s(np.ascontiguousarray(Tb[:3, :3]), np.ascontiguousarray(Tb[:3, 3]))
-                    d = coal.distance(g, tf, bg, tb, self.req, coal.DistanceResult())
-                    if d < best[0]:
-                        best = (float(d), i, name)
+        Tg = np.einsum("mij,pjk->mpik", Tw, self._part_T)  # (M, P, 4, 4)
+        lb = np.linalg.norm(Tg[:, :, None, :3, 3] - self._box_c[None, None], axis=-1)
+        lb = lb - self.reach - self._box_r[None, None]  # a lower bound of each part-box distance
+        order = np.argsort(lb, axis=None)
+        flat = lb.reshape(-1)
+        for idx in order:
+            if flat[idx] > best[0]:
+                break  # every remaining pair is at least this far
+            i, p, b = np.unravel_index(idx, lb.shape)
+            T = Tg[i, p]
+            tf = coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
+            name, bg, tb = self._coal_boxes[b]
+            d = coal.distance(self.parts[p][0], tf, bg, tb, self.req, coal.DistanceResult())
+            if d < best[0]:
+                best = (float(d), int(i), name)
         return best
 
 

@@ -28,6 +28,7 @@ primitive's surface and interior on a grid and reports the points no sphere of t
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -173,6 +174,14 @@ def cover_box(size, delta: float = SPHERE_TOLERANCE) -> Cover:
 
 
 def cover_primitive(kind: str, dims, delta: float = SPHERE_TOLERANCE) -> Cover:
+    """The cover of one primitive (its own frame); memoized by (kind, dims, delta): every robot
+    load asks for the same few, and the capped cylinder's search is not free."""
+    c = _cover_memo(kind, tuple(float(v) for v in dims), float(delta))
+    return Cover(c.centers.copy(), c.radii.copy(), c.protrusion)
+
+
+@functools.lru_cache(maxsize=1024)
+def _cover_memo(kind: str, dims: tuple, delta: float) -> Cover:
     if kind == "sphere":
         return cover_sphere(dims[0])
     if kind == "cylinder":
