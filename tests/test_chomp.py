@@ -428,3 +428,39 @@ def test_edge_slide_wall_gradient_matches_finite_differences(rng):
         v, g, _ = wall.value_and_gradient(WaypointState(c, q, c.link_poses(q)[0]))
         fd = fd_gradient(lambda x: wall.value_and_gradient(WaypointState(c, x, c.link_poses(x)[0]))[0], q)
         np.testing.assert_allclose(g, fd, atol=1e-5 * max(1.0, abs(v)))
+
+
+def test_at_a_corner_the_start_keeps_its_edge_and_the_wall_stops_it_before_the_corner():
+    """Corners: a pose at either end of an edge (next to a table corner) belongs to that edge, not
+    to the perpendicular one (its heading differs by a quarter turn); a start slid past the end of
+    its edge's stretch costs the wall, and the wall's gradient step slides it back."""
+    from pregrasp.chomp.start_costs import EdgeSlideWall
+    from pregrasp.planners.book import OVERHANG, book_task, object_pose_of
+
+    task = book_task("book_01")
+    S = task.start_set
+    half_w = 0.5 * task.scene.obj.footprint[1]
+    for e_i, e in enumerate(S.edges):
+        for s_ in (e.lo + 0.02, e.hi - 0.02):
+            assert S.edge_of_pose(e.pose_at(s_, OVERHANG, half_w), half_w) == e_i
+    e_i = int(S.edge[0])
+    e = S.edges[e_i]
+    lo, hi = S.stretch(e_i)
+    con = task.edge_constraint(S.poses[S.edge == e_i][0])
+    wall = EdgeSlideWall(con, lo, hi)
+    chain = task.chain
+    tried = 0
+    for s_ in (lo - 0.03, hi + 0.03, 0.5 * (lo + hi)):
+        p = e.pose_at(s_, OVERHANG, half_w)
+        ik = solve_ik(chain, task.scene.T_world_object(p) @ inverse(task.T_g), restarts=20, rng=1)
+        if not ik.success:
+            continue
+        tried += 1
+        v, g, _ = wall.value_and_gradient(WaypointState(chain, ik.q, chain.link_poses(ik.q)[0]))
+        inside = lo <= s_ <= hi
+        assert (v == 0.0) == inside
+        if not inside:  # a small step against the gradient moves the start back toward the stretch
+            q2 = ik.q - 1e-3 * g / np.linalg.norm(g)
+            s2 = float(e.tangent @ object_pose_of(task, q2)[:2])
+            assert abs(s2 - np.clip(s2, lo, hi)) < abs(s_ - np.clip(s_, lo, hi))
+    assert tried >= 2

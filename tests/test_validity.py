@@ -321,3 +321,18 @@ def test_restarts_of_pre_grasp_chomp_start_from_different_seeds():
         plan("book_01", "pregrasp", seed=1, follow_arm=False),
     )
     assert a.seed_digest and b.seed_digest and a.seed_digest != b.seed_digest
+
+
+def test_a_urdf_with_mesh_collision_geometry_is_refused_not_ignored(tmp_path):
+    from pregrasp.errors import PregraspInputError
+    from pregrasp.robot.model import load_robot as load
+
+    urdf = tmp_path / "m.urdf"
+    urdf.write_text(
+        '<robot name="m"><link name="base"/><link name="l1"><collision><geometry>'
+        '<mesh filename="l1.stl"/></geometry></collision></link>'
+        '<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>'
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>'
+    )
+    with pytest.raises(PregraspInputError, match=r"link 'l1' collision.*mesh"):
+        load(str(urdf))

@@ -1,5 +1,6 @@
-"""pregrasp: pregrasp manipulation as trajectory optimization (Lee, Dogar, Dragan, Srinivasa,
-RSS 2013), rebuilt: push reconfiguration, CHOMP with start costs, and their joint planning."""
+"""pregrasp: pregrasp manipulation as trajectory optimization (King, Klingensmith, Dellin,
+Dogar, Velagapudi, Pollard, Srinivasa, RSS 2013), rebuilt: push reconfiguration, CHOMP with
+start costs, and their joint planning."""
 
 from .errors import PregraspInputError
 from .robot import ArmChain, RobotModel, load_robot

@@ -142,9 +142,14 @@ def follow_push(ctx: PushArmContext, path: PushPath, rng: int = 0) -> tuple[ArmF
             r = solve_ik(chain, T, seed_q=q, restarts=0, rng=rng, max_iters=60)
             if not r.success or np.abs(r.q - q).max() > MAX_JOINT_STEP or not accept(r.q):
                 r, fresh = None, True
-        if fresh:
+        if fresh:  # a new contact: its posture must also let the hand come in along a straight line
+            d = _push_dir(path.poses[i], int(path.sides[i]), scene.table.T_world_table[:3, :3])
+
+            def accept_fresh(qq, i=i, T=T, d=d):
+                return accept(qq) and _retreat(ctx, qq, T, d, T_obj[i])[0] is not None
+
             r = solve_ik(
-                chain, T, seed_q=q, restarts=30, rng=rng + i, max_iters=100, candidates=4, accept=accept
+                chain, T, seed_q=q, restarts=30, rng=rng + i, max_iters=100, candidates=4, accept=accept_fresh
             )
             if not r.success:
                 return (

@@ -442,6 +442,14 @@ def _parse_urdf(path: Path):
                 )
             elif g.sphere is not None:
                 geometry.append(Geometry(lk.name, "sphere", (float(g.sphere.radius),), T))
+            else:  # a mesh (or anything else): no sphere cover for it yet; refuse, never ignore
+                kind = "mesh" if getattr(g, "mesh", None) is not None else "unknown geometry"
+                raise PregraspInputError(
+                    path,
+                    f"link {lk.name!r} collision",
+                    f"is a {kind}: the collision model covers boxes, cylinders and spheres only",
+                    "collision geometry made of box, cylinder and sphere primitives",
+                )
     parent_joint = {j.child: j.name for j in joints.values()}
     inertials = {}
     for lk in robot.links:
