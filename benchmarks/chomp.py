@@ -10,7 +10,6 @@ Targets: <= 0.5 ms, <= 0.65 ms, ratio <= 1.3, 100 iterations <= 65 ms.
 
 from __future__ import annotations
 
-import json
 import os
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
@@ -27,6 +26,7 @@ from pregrasp.chomp import (  # noqa: E402
 )
 from pregrasp.experiments.timing import paired_timing  # noqa: E402
 from pregrasp.geometry import inverse  # noqa: E402
+from pregrasp.io import dumps_json
 from pregrasp.robot.ik import solve_ik  # noqa: E402
 from pregrasp.scene import load_scene  # noqa: E402
 
@@ -67,7 +67,7 @@ def main() -> None:
         "paper": {"iter_ms_plain": 30, "iter_ms_constrained": 38, "hundred_iters_s": [3.1, 3.9]},
         "targets": {"iter_ms_plain": 0.5, "iter_ms_constrained": 0.65, "ratio": 1.3, "hundred_iters_ms": 65},
     }
-    print(json.dumps(out))
+    print(dumps_json(out))
 
 
 if __name__ == "__main__":

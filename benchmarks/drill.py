@@ -11,7 +11,6 @@ exact gradient of u_f at least 5x faster than the paper's finite differences.
 
 from __future__ import annotations
 
-import json
 import os
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
@@ -19,6 +18,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 from _util import median_us  # noqa: E402
 from pregrasp.drill.bench import VARIANTS, DrillTask, chomp_timing  # noqa: E402
 from pregrasp.drill.torque import torque_cost, torque_cost_fd  # noqa: E402
+from pregrasp.io import dumps_json
 
 
 def main() -> None:
@@ -40,7 +40,7 @@ def main() -> None:
         "paper": {"iter_ms_plain": 30, "iter_ms_constrained": 38, "hundred_iters_s": [3.1, 3.9]},
         "targets": {"ratio": 1.3, "start_cost_us": 30, "fd_over_exact": 5},
     }
-    print(json.dumps(out))
+    print(dumps_json(out))
 
 
 if __name__ == "__main__":

@@ -7,7 +7,6 @@
 
 from __future__ import annotations
 
-import json
 import os
 import sys
 
@@ -19,6 +18,7 @@ import numpy as np  # noqa: E402
 from _util import median_us  # noqa: E402
 from pregrasp import load_robot  # noqa: E402
 from pregrasp.geometry import make_transform  # noqa: E402
+from pregrasp.io import dumps_json
 from pregrasp.scene.collision import Box, CollisionWorld  # noqa: E402
 
 
@@ -50,7 +50,7 @@ def main() -> None:
         "box_sdf_3000pts_us": round(median_us(sdf), 1),
         "targets_us": {"fk_spheres_jacobians_us": 100, "box_sdf_3000pts_us": 100},
     }
-    print(json.dumps(out))
+    print(dumps_json(out))
 
 
 if __name__ == "__main__":

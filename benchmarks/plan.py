@@ -13,13 +13,13 @@
 
 from __future__ import annotations
 
-import json
 import os
 import tempfile
 import time
 
 import numpy as np
 
+from pregrasp.io import dumps_json
 from pregrasp.planners import book as B
 from pregrasp.planners.segments import check_segment
 
@@ -56,7 +56,7 @@ def main() -> None:
             run_benchmark(d, jobs=2, progress=False)
             out["bench_book_s"] = round(time.perf_counter() - t, 1)
     out["targets"] = {"plan_reconfiguration_s": 1.5, "bench_book_s": 360}
-    print(json.dumps(out))
+    print(dumps_json(out))
 
 
 if __name__ == "__main__":

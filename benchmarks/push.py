@@ -10,12 +10,12 @@
 
 from __future__ import annotations
 
-import json
 import resource
 import time
 
 import numpy as np
 
+from pregrasp.io import dumps_json
 from pregrasp.push.field import CostField
 from pregrasp.push.lattice import build_lattice
 from pregrasp.scene import load_scene
@@ -61,7 +61,7 @@ def main() -> None:
         "edges": int(len(L.edge_u)),
         "targets": {"cost_field_cold_s": 0.5, "cost_field_cached_s": 0.15, "path_ms": 5},
     }
-    print(json.dumps(out))
+    print(dumps_json(out))
 
 
 if __name__ == "__main__":

@@ -18,7 +18,6 @@ state_check_us <= 5.
 
 from __future__ import annotations
 
-import json
 import os
 import sys
 
@@ -29,6 +28,7 @@ from rich.table import Table
 from _util import median_us
 from pregrasp.experiments.book_bench import book_scenes
 from pregrasp.experiments.transport_bench import METHODS, run
+from pregrasp.io import dumps_json
 from pregrasp.planners.book import book_task
 
 
@@ -56,7 +56,7 @@ def main() -> None:
     print(file=sys.stderr)
     if os.environ.get("PREGRASP_BENCH_TRANSPORT_ROWS"):  # every run, one JSON line each
         with open(os.environ["PREGRASP_BENCH_TRANSPORT_ROWS"], "w") as f:
-            f.writelines(json.dumps(r) + "\n" for r in res["rows"])
+            f.writelines(dumps_json(r) + "\n" for r in res["rows"])
     out = {"subproblems": res["subproblems"]}
     t = Table(title=f"transport: {res['subproblems']} sub-problems, one exact check judging all")
     for col in ("method", "success", "median s", "p90 s", "path length rad", "smoothness", "only this"):
@@ -92,7 +92,7 @@ def main() -> None:
         "state_check_us": 5.0,
     }
     Console(stderr=True).print(t)
-    print(json.dumps(out))
+    print(dumps_json(out))
 
 
 if __name__ == "__main__":

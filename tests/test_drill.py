@@ -146,7 +146,7 @@ def test_bad_drives_file_is_reported(tmp_path, rows, words):
     d = tmp_path / "robots"
     shutil.copytree(robots_dir(), d)
     doc = yaml.safe_load((d / "wam_drives.yaml").read_text())
-    doc["joint_to_motor"] = rows
+    doc["joint_to_motor"] = [list(r) for r in rows]  # distinct lists: no YAML aliases (refused)
     (d / "wam_drives.yaml").write_text(yaml.safe_dump(doc))
     with pytest.raises(PregraspInputError) as ei:
         load_robot(d / "wam7.yaml")

@@ -53,7 +53,9 @@ def test_bad_settings_and_counts_are_refused_by_field(tmp_path, capsys):
     bad.write_text(SETTINGS.read_text().replace("count: [0, 3]", "count: [3, 1]"))
     with pytest.raises(PregraspInputError, match=r"obstacles\.count"):
         load_settings(bad)
-    assert main(["scenes", "generate", "--count", "0", "--out", str(tmp_path / "o")]) == 2
+    with pytest.raises(SystemExit) as e:  # argparse's refusal: one line, exit 2
+        main(["scenes", "generate", "--count", "0", "--out", str(tmp_path / "o")])
+    assert e.value.code == 2
     assert "--count" in capsys.readouterr().err and not (tmp_path / "o").exists()
     assert (
         main(["scenes", "generate", "--count", "1", "--settings", str(bad), "--out", str(tmp_path / "o")])

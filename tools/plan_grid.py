@@ -8,13 +8,12 @@ and writes it to OUT/summary.json (with OUT/<scene>_<algorithm>_<seed>.json plan
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from collections import Counter
 from pathlib import Path
 
 from pregrasp.experiments.book_bench import book_scenes
-from pregrasp.io import write_text_atomic
+from pregrasp.io import dumps_json, write_text_atomic
 from pregrasp.planners import ALGORITHMS, book_task, plan
 from pregrasp.planners.files import write_plan
 from replay_check import replay
@@ -73,8 +72,8 @@ def main() -> None:
         "wall_s": round(time.perf_counter() - t0, 1),
         "rows": rows,
     }
-    write_text_atomic(out / "summary.json", json.dumps(summary, indent=1))
-    print(json.dumps({k: v for k, v in summary.items() if k != "rows"}))
+    write_text_atomic(out / "summary.json", dumps_json(summary, indent=1))
+    print(dumps_json({k: v for k, v in summary.items() if k != "rows"}))
 
 
 if __name__ == "__main__":

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -11,6 +10,7 @@ from rich.console import Console
 from rich.table import Table
 
 from .errors import PregraspInputError
+from .io import dumps_json
 
 console = Console()
 
@@ -30,6 +30,8 @@ def _cmd_scenes_show(args) -> int:
     from .scene.scene import load_scene
 
     s = load_scene(args.scene)
+    if args.figure:
+        check_output(args.figure, "--figure")
     t = Table(title=f"scene {s.name}  ({s.source})", show_header=False)
     t.add_row("description", s.description)
     t.add_row(
@@ -62,6 +64,8 @@ def _cmd_push(args) -> int:
     from .viz.push import push_figure
 
     s = load_scene(args.scene)
+    if args.figure:
+        check_output(args.figure, "--figure")
     planner = PushPlanner(s, arm_aware=not args.no_arm)
     target = np.array(args.to, float)
     r = planner.plan(target, chain=s.chain() if args.follow else None, q_seed=s.start_q)
@@ -87,20 +91,10 @@ def _cmd_push(args) -> int:
 def _cmd_scenes_generate(args) -> int:
     from .scene.generate import SETTINGS, generate
 
+    check_output(args.out, "--out", directory=True)
     for p in generate(args.out, args.count, args.seed, args.settings or SETTINGS):
         print(p)
     return 0
-
-
-def _json_safe(v):
-    """NaN and infinities as null, so that the printed object is strict JSON."""
-    if isinstance(v, dict):
-        return {str(k): _json_safe(x) for k, x in v.items()}
-    if isinstance(v, list | tuple):
-        return [_json_safe(x) for x in v]
-    if isinstance(v, float) and not (v == v and abs(v) != float("inf")):
-        return None
-    return v
 
 
 def _check_seed_planner(name: str) -> None:
@@ -117,6 +111,9 @@ def _cmd_plan(args) -> int:
     from .scene.scene import load_scene
 
     _check_seed_planner(args.seed_planner)
+    check_output(args.out, "--out")
+    if args.figure:
+        check_output(args.figure, "--figure")
     s = load_scene(args.scene)
     r = plan(s, algorithm=args.algorithm, alpha=args.alpha, seed=args.seed, seed_planner=args.seed_planner)
     _print_plan(r)
@@ -145,6 +142,7 @@ def _cmd_bench_book(args) -> int:
     from .experiments.book_bench import run_benchmark, scene_list
 
     _check_seed_planner(args.seed_planner)
+    check_output(args.out, "--out", directory=True)
     stats = run_benchmark(
         args.out,
         jobs=args.jobs,
@@ -171,13 +169,14 @@ def _cmd_bench_book(args) -> int:
         "h2_verdict": stats["h2_verdict"],
         "bench_book_s": round(stats["wall_s"], 1),
     }
-    print(json.dumps(_json_safe(summary)))
+    print(dumps_json(summary))
     return 0
 
 
 def _cmd_bench_drill(args) -> int:
     from .drill.bench import run_drill_bench
 
+    check_output(args.out, "--out", directory=True)
     stats = run_drill_bench(args.out, n_starts=args.starts, seed=args.seed, scene=args.scene)
     c, t = stats["counts"], stats["timing"]
     print(
@@ -208,8 +207,8 @@ def _cmd_demo(args) -> int:
     from .viz.topview import scene_figure
 
     t0 = time.perf_counter()
-    out = Path(args.out)
     s = load_scene(args.scene)
+    out = check_output(args.out, "--out", directory=True)
     console.print(f"[bold]pregrasp demo[/bold]: scene {s.name} ({s.description})")
     print(f"figure: {scene_figure(s, out / f'{s.name}_scene.png')}")
     task = book_task(s)
@@ -244,7 +243,7 @@ def _cmd_demo(args) -> int:
 
 
 def _count(text: str) -> int:
-    """argparse type: a whole number >= 1 (argparse reports anything else and exits 2)."""
+    """argparse type: a whole number >= 1."""
     try:
         n = int(text)
     except ValueError:
@@ -254,10 +253,71 @@ def _count(text: str) -> int:
     return n
 
 
+def _index(text: str) -> int:
+    """argparse type: a whole number >= 0 (seeds)."""
+    try:
+        n = int(text)
+    except ValueError:
+        n = -1
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"is {text!r}; expected a whole number >= 0")
+    return n
+
+
+def _finite(text: str) -> float:
+    """argparse type: a finite number."""
+    try:
+        v = float(text)
+    except ValueError:
+        v = float("nan")
+    if v != v or v in (float("inf"), float("-inf")):
+        raise argparse.ArgumentTypeError(f"is {text!r}; expected a finite number")
+    return v
+
+
+def _weight(text: str) -> float:
+    """argparse type: a finite number >= 0 (the reconfiguration weight alpha)."""
+    v = _finite(text)
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"is {text!r}; expected a finite number >= 0")
+    return v
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that refuses in one line (no usage block), exit status 2."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def check_output(path: str, option: str, directory: bool = False) -> Path:
+    """Refuse an output path that cannot be written, before any work, naming the user's path and
+    option; nothing is created (the nearest existing directory is probed with a temporary file)."""
+    import tempfile
+
+    p = Path(path)
+    expected = "a directory that can be created" if directory else "a file path in a writable directory"
+    if not str(path).strip():
+        raise PregraspInputError(repr(path), option, "is empty", expected)
+    if not directory and (p.is_dir() or str(path).endswith("/")):
+        raise PregraspInputError(path, option, "is a directory", "a file path")
+    if directory and p.exists() and not p.is_dir():
+        raise PregraspInputError(path, option, "is a file", "a directory")
+    base = p if directory else p.parent
+    while not base.exists():
+        base = base.parent
+    if not base.is_dir():
+        raise PregraspInputError(path, option, f"lies under {base}, which is not a directory", expected)
+    try:
+        with tempfile.TemporaryFile(dir=base):
+            pass
+    except OSError as e:
+        raise PregraspInputError(path, option, f"cannot be written ({e.strerror or e})", expected) from None
+    return p
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="pregrasp", description="Pregrasp manipulation as trajectory optimization."
-    )
+    p = _Parser(prog="pregrasp", description="Pregrasp manipulation as trajectory optimization.")
     sub = p.add_subparsers(dest="command", required=True)
 
     sc = sub.add_parser("scenes", help="list or inspect scenes").add_subparsers(
@@ -269,8 +329,8 @@ def build_parser() -> argparse.ArgumentParser:
     show.add_argument("--figure", help="write the top view to this PNG file")
     show.set_defaults(func=_cmd_scenes_show)
     gen = sc.add_parser("generate", help="write random book scenes (validated, the book start reachable)")
-    gen.add_argument("--count", type=int, required=True, help="how many scenes")
-    gen.add_argument("--seed", type=int, default=0, help="the same seed writes the same scenes")
+    gen.add_argument("--count", type=_count, required=True, help="how many scenes")
+    gen.add_argument("--seed", type=_index, default=0, help="the same seed writes the same scenes")
     gen.add_argument("--out", required=True, help="directory for the scene files (gen_<seed>_<k>.yaml)")
     gen.add_argument("--settings", help="generator settings YAML (default: the shipped book_scenes.yaml)")
     gen.set_defaults(func=_cmd_scenes_generate)
@@ -280,7 +340,7 @@ def build_parser() -> argparse.ArgumentParser:
     push.add_argument(
         "--to",
         nargs=3,
-        type=float,
+        type=_finite,
         required=True,
         metavar=("X", "Y", "THETA"),
         help="target pose in the table frame (m, m, rad)",
@@ -297,8 +357,10 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument(
         "--algorithm", default="reconfiguration", choices=("reconfiguration", "pregrasp", "startset")
     )
-    pl.add_argument("--alpha", type=float, default=1.0, help="weight of the reconfiguration cost (per metre)")
-    pl.add_argument("--seed", type=int, default=0, help="which sampled start seeds the trajectory")
+    pl.add_argument(
+        "--alpha", type=_weight, default=1.0, help="weight of the reconfiguration cost (per metre)"
+    )
+    pl.add_argument("--seed", type=_index, default=0, help="which sampled start seeds the trajectory")
     pl.add_argument(
         "--seed-planner",
         default="auto",
@@ -320,7 +382,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="a directory of scene files (e.g. from `scenes generate`) or a comma-separated list of "
         "scene names and paths (default: the shipped book scenes)",
     )
-    bb.add_argument("--seeds", type=int, default=14)
+    bb.add_argument("--seeds", type=_count, default=14, help="cases per scene (the paper: 14)")
     bb.add_argument(
         "--seed-planner",
         default="straight",
@@ -330,30 +392,44 @@ def build_parser() -> argparse.ArgumentParser:
     bd = bench.add_parser("drill", help="the drill lift with torque-aware reconfiguration")
     bd.add_argument("--out", required=True)
     bd.add_argument("--starts", type=_count, default=20, help="random start poses")
-    bd.add_argument("--seed", type=int, default=0)
+    bd.add_argument("--seed", type=_index, default=0)
     bd.add_argument("--scene", default="drill_01", help="a drill scene: shipped name or YAML path")
     bd.set_defaults(func=_cmd_bench_drill)
 
     demo = sub.add_parser("demo", help="run the main job on the default scene")
     demo.add_argument("--scene", default="book_01")
     demo.add_argument("--out", default="demo_out")
-    demo.add_argument("--alpha", type=float, default=1.0)
-    demo.add_argument("--seeds", type=int, default=4, help="sampled starts tried per algorithm")
+    demo.add_argument("--alpha", type=_weight, default=1.0)
+    demo.add_argument("--seeds", type=_count, default=4, help="sampled starts tried per algorithm")
     demo.set_defaults(func=_cmd_demo)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
+    from .experiments.book_bench import BenchmarkError, BenchmarkInterrupted
+
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
     except PregraspInputError as e:
         print(f"pregrasp: error: {e}", file=sys.stderr)
         return 2
-    except OSError as e:  # an output (or input) path that cannot be used: say which, no traceback
-        where = f" {e.filename}" if e.filename else ""
+    except BenchmarkInterrupted as e:
+        print(f"pregrasp: {e}", file=sys.stderr)
+        return 130
+    except KeyboardInterrupt:
+        print("pregrasp: interrupted; nothing half-written was kept", file=sys.stderr)
+        return 130
+    except BenchmarkError as e:
+        first, _, rest = str(e).partition("\n")
+        print(f"pregrasp: error: a benchmark case failed: {first}", file=sys.stderr)
+        if rest:
+            print(rest, file=sys.stderr, end="")
+        return 1
+    except OSError as e:  # an input path that cannot be used: say which, no traceback
+        where = f" {e.filename}:" if e.filename else ""
         print(
-            f"pregrasp: error:{where}: {e.strerror or e}; expected a path that can be read or written",
+            f"pregrasp: error:{where} {e.strerror or e}; expected a path that can be read or written",
             file=sys.stderr,
         )
         return 2

@@ -21,3 +21,6 @@ class PregraspInputError(ValueError):
         if expected:
             msg += f"; expected {expected}"
         super().__init__(msg)
+
+    def __reduce__(self):  # picklable across processes (a benchmark worker's error reaches the parent)
+        return (type(self), (self.source, self.field, self.problem, self.expected))

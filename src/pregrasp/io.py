@@ -2,12 +2,21 @@
 
 Every accessor of :class:`Node` raises :class:`~pregrasp.errors.PregraspInputError` naming the
 file, the dotted field path, what is wrong and what would be right.
+
+YAML is read by :class:`StrictLoader` (PyYAML's safe loader, hardened): the file must be UTF-8
+text of at most ``MAX_FILE_BYTES``; aliases are refused (no "billion laughs"), nesting is limited
+to ``MAX_DEPTH`` levels, a key given twice in one mapping is an error, and numbers are read as
+YAML 1.2 reads them (``8e-1`` and ``1e3`` are numbers, not strings).
 """
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
+import json
 import math
 import os
+import re
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -17,22 +26,133 @@ import yaml
 from .errors import PregraspInputError
 
 _MISSING = object()
+MAX_FILE_BYTES = 4 * 1024 * 1024  # far beyond any scene, robot or settings file
+MAX_DEPTH = 32  # nesting levels of mappings and lists (real files use fewer than 8)
 
 
-def load_yaml(path: str | Path) -> Node:
+class _Refusal(Exception):
+    """A structural refusal while composing YAML: (line, column, problem, expected)."""
+
+    def __init__(self, mark, problem: str, expected: str):
+        super().__init__(problem)
+        self.mark, self.problem, self.expected = mark, problem, expected
+
+
+class StrictLoader(yaml.SafeLoader):
+    """Safe YAML with no aliases, bounded nesting, unique keys and YAML 1.2 floats."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._depth = 0
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            ev = self.peek_event()
+            raise _Refusal(
+                ev.start_mark, f"uses the alias *{ev.anchor}", "plain YAML without anchors and aliases"
+            )
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH:
+                raise _Refusal(
+                    self.peek_event().start_mark,
+                    f"nests deeper than {MAX_DEPTH} levels",
+                    "a scene, robot or settings file (a few levels of mappings and lists)",
+                )
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            try:
+                dup = key in seen
+            except TypeError:  # an unhashable key: PyYAML's own error says so
+                break
+            if dup:
+                raise _Refusal(key_node.start_mark, f"gives the key {key!r} twice", "each key once")
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
+# YAML 1.2 floats: an exponent without a decimal point (1e3, 8e-1) is a number too
+StrictLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def parse_yaml(text: bytes | str, path: str | Path) -> Any:
+    """YAML text (bytes must be UTF-8) as Python data; PregraspInputError for anything refused."""
     path = Path(path)
+    if isinstance(text, bytes):
+        if len(text) > MAX_FILE_BYTES:
+            raise PregraspInputError(
+                path, "<file>", f"is {len(text)} bytes", f"a file of at most {MAX_FILE_BYTES} bytes"
+            )
+        try:
+            text = text.decode("utf-8")
+        except UnicodeDecodeError as e:
+            raise PregraspInputError(
+                path,
+                "<file>",
+                f"is not UTF-8 text (byte {e.start} is 0x{text[e.start]:02x})",
+                "a UTF-8 YAML file",
+            ) from None
+    if "\x00" in text:
+        raise PregraspInputError(path, "<file>", "contains NUL bytes", "a UTF-8 YAML text file")
     try:
-        text = path.read_text()
-    except OSError as e:
-        raise PregraspInputError(
-            path, "<file>", f"cannot be read ({e.strerror})", "a readable YAML file"
-        ) from None
-    try:
-        data = yaml.safe_load(text)
+        return yaml.load(text, Loader=StrictLoader)  # noqa: S506 (StrictLoader is a SafeLoader)
+    except _Refusal as e:
+        where = f" at line {e.mark.line + 1}, column {e.mark.column + 1}" if e.mark else ""
+        raise PregraspInputError(path, "<file>", f"{e.problem}{where}", e.expected) from None
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         raise PregraspInputError(path, "<file>", f"is not valid YAML{where}", "a YAML mapping") from None
+    except RecursionError:  # deep flow collections recurse in the scanner before composing
+        raise PregraspInputError(
+            path, "<file>", "nests too deeply", "a scene, robot or settings file"
+        ) from None
+
+
+_TRACKING: list[list] = []
+
+
+@contextlib.contextmanager
+def track_reads():
+    """Collect the paths :func:`load_yaml` reads inside the block (for caches keyed by content)."""
+    files: list = []
+    _TRACKING.append(files)
+    try:
+        yield files
+    finally:
+        _TRACKING.remove(files)
+
+
+def file_digest(path: str | Path) -> str | None:
+    """SHA-256 of a file's bytes (None when it cannot be read)."""
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except OSError:
+        return None
+
+
+def load_yaml(path: str | Path) -> Node:
+    path = Path(path)
+    for files in _TRACKING:
+        files.append(path)
+    try:
+        with open(path, "rb") as f:
+            text = f.read(MAX_FILE_BYTES + 1)
+    except OSError as e:
+        raise PregraspInputError(
+            path, "<file>", f"cannot be read ({e.strerror})", "a readable YAML file"
+        ) from None
+    data = parse_yaml(text, path)
     if not isinstance(data, dict):
         raise PregraspInputError(path, "<top level>", f"is a {type(data).__name__}", "a YAML mapping")
     return Node(data, path, "")
@@ -89,18 +209,32 @@ class Node:
             raise self.error(key, f"is {v!r}", "one of " + ", ".join(map(repr, choices)))
         return v
 
-    def number(self, key: str, default: Any = _MISSING, positive=False, nonnegative=False) -> float:
+    def number(
+        self, key: str, default: Any = _MISSING, positive=False, nonnegative=False, bound=None, unit=""
+    ) -> float:
+        """A finite number; ``bound``: its magnitude at most this (a physical bound, in ``unit``);
+        every number is at most MAX_MAGNITUDE in magnitude whatever the field."""
         v = self.raw(key, default)
-        return _check_number(self, key, v, positive, nonnegative)
+        return _check_number(self, key, v, positive, nonnegative, bound, unit)
 
     def vector(
-        self, key: str, n: int | None, default: Any = _MISSING, positive=False, nonnegative=False
+        self,
+        key: str,
+        n: int | None,
+        default: Any = _MISSING,
+        positive=False,
+        nonnegative=False,
+        bound=None,
+        unit="",
     ) -> list[float]:
         v = self.raw(key, default)
         what = f"a list of {n} numbers" if n else "a list of numbers"
         if not isinstance(v, list | tuple) or (n is not None and len(v) != n):
-            raise self.error(key, f"is {v!r}", what)
-        return [_check_number(self, f"{key}[{i}]", x, positive, nonnegative) for i, x in enumerate(v)]
+            shown = repr(v) if len(repr(v)) <= 60 else repr(v)[:57] + "..."
+            raise self.error(key, f"is {shown}", what)
+        return [
+            _check_number(self, f"{key}[{i}]", x, positive, nonnegative, bound, unit) for i, x in enumerate(v)
+        ]
 
     def unknown_keys(self, allowed) -> None:
         extra = sorted(set(self.data) - set(allowed))
@@ -108,12 +242,24 @@ class Node:
             raise self.error(extra[0], "is not a known field", "one of " + ", ".join(sorted(allowed)))
 
 
-def _check_number(node: Node, key: str, v: Any, positive: bool, nonnegative: bool) -> float:
+MAX_MAGNITUDE = 1e6  # no number in any data file is larger than this in magnitude
+
+
+def _check_number(
+    node: Node, key: str, v: Any, positive: bool, nonnegative: bool, bound=None, unit=""
+) -> float:
     if isinstance(v, bool) or not isinstance(v, int | float):
-        raise node.error(key, f"is {v!r}", "a number")
-    v = float(v)
+        shown = repr(v) if len(repr(v)) <= 60 else repr(v)[:57] + "..."
+        raise node.error(key, f"is {shown}", "a number")
+    try:
+        v = float(v)
+    except OverflowError:  # an integer too large for a float
+        raise node.error(key, "is an integer beyond any physical value", "a number") from None
     if not math.isfinite(v):
         raise node.error(key, f"is {v}", "a finite number")
+    limit = MAX_MAGNITUDE if bound is None else min(bound, MAX_MAGNITUDE)
+    if abs(v) > limit:
+        raise node.error(key, f"is {v:g}{unit}", f"a magnitude of at most {limit:g}{unit}")
     if positive and v <= 0:
         raise node.error(key, f"is {v:g}", "a positive number")
     if nonnegative and v < 0:
@@ -121,17 +267,83 @@ def _check_number(node: Node, key: str, v: Any, positive: bool, nonnegative: boo
     return v
 
 
+def _umask() -> int:
+    m = os.umask(0)
+    os.umask(m)
+    return m
+
+
+def _output_error(path: Path, problem: str) -> PregraspInputError:
+    return PregraspInputError(path, "<output>", problem, "a file path in a writable directory")
+
+
+def _temp_for(path: Path) -> tuple[int, str]:
+    """A temporary file next to ``path`` with the permissions a new file would get (the umask),
+    not mkstemp's 0600; PregraspInputError naming ``path`` when it cannot be created."""
+    if str(path) in ("", "."):
+        raise _output_error(path, "is empty")
+    if path.is_dir():
+        raise _output_error(path, "is a directory")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as e:
+        raise _output_error(path, f"cannot be written ({e.strerror or e})") from None
+    try:
+        os.fchmod(fd, 0o666 & ~_umask())
+    except OSError:
+        pass
+    return fd, tmp
+
+
+def write_texts_atomic(files: list[tuple[str | Path, str]]) -> None:
+    """Write several files as a set: every one to a temporary file first, then all renamed in the
+    given order (put the file that names the others last), so that an interruption before the
+    renames leaves the old set, and an error leaves no temporary file."""
+    temps: list[tuple[str, Path]] = []
+    try:
+        for path, text in files:
+            path = Path(path)
+            fd, tmp = _temp_for(path)
+            temps.append((tmp, path))
+            try:
+                with os.fdopen(fd, "w", encoding="utf-8") as f:
+                    f.write(text)
+                    f.flush()
+                    os.fsync(f.fileno())
+            except OSError as e:
+                raise _output_error(path, f"cannot be written ({e.strerror or e})") from None
+        for tmp, path in temps:
+            try:
+                os.replace(tmp, path)
+            except OSError as e:
+                raise _output_error(path, f"cannot be written ({e.strerror or e})") from None
+    finally:
+        for tmp, _ in temps:
+            Path(tmp).unlink(missing_ok=True)
+
+
 def write_text_atomic(path: str | Path, text: str) -> None:
     """Write a file so that readers see either the old or the whole new content."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_texts_atomic([(path, text)])
+
+
+def json_safe(v):
+    """Data with NaN and infinities as None (JSON null: "no finite value"), numpy scalars and
+    arrays as Python numbers and lists, so that json.dumps(..., allow_nan=False) always works."""
+    if isinstance(v, dict):
+        return {str(k): json_safe(x) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [json_safe(x) for x in v]
+    if hasattr(v, "tolist") and not isinstance(v, str):  # numpy scalars and arrays
+        return json_safe(v.tolist())
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    if v is None or isinstance(v, str | int | float):
+        return v
+    return str(v)  # paths and other plain values by their text
+
+
+def dumps_json(data, indent: int | None = None) -> str:
+    """Strict JSON (RFC 8259): no NaN or Infinity tokens; see :func:`json_safe`."""
+    return json.dumps(json_safe(data), indent=indent, allow_nan=False)

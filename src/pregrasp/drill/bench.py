@@ -11,7 +11,6 @@ checked at every waypoint against the motors' continuous torques through the WAM
 
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
@@ -31,7 +30,7 @@ from ..chomp.start_costs import planar_object_pose
 from ..errors import PregraspInputError
 from ..experiments.timing import paired_timing
 from ..geometry import inverse, make_transform, wrap_angle
-from ..io import write_text_atomic
+from ..io import dumps_json, write_text_atomic
 from ..planners.validate import AllowedContact, MotionChecker
 from ..robot.ik import solve_ik
 from ..scene.arm_world import SupportWindow
@@ -265,7 +264,7 @@ def run_drill_bench(
         for i, (p, q0) in enumerate(starts):
             row = {"start": p.tolist(), **_lifts(ours, paper, q0, VARIANTS)}
             rows.append(row)
-            f.write(json.dumps(row) + "\n")
+            f.write(dumps_json(row) + "\n")
             f.flush()
             if progress:
                 print(
@@ -297,7 +296,7 @@ def run_drill_bench(
         "median_load": {k: float(np.median([r[k]["load"] for r in rows])) for k in ("without", *VARIANTS)},
         "wall_s": time.perf_counter() - t0,
     }
-    write_text_atomic(out / "stats.json", json.dumps(stats, indent=2) + "\n")
+    write_text_atomic(out / "stats.json", dumps_json(stats, indent=2) + "\n")
     _report(out, stats, fig, rows)
     return stats
 

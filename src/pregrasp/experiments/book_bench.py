@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io import write_text_atomic
+from ..io import dumps_json, write_text_atomic
 from ..planners.book import ALGORITHMS, PlanResult, book_task, plan
 from ..scene.scene import load_scene, shipped_scenes
 
@@ -151,28 +151,97 @@ def run_alpha_case(scene: str, alpha: float, seed_planner: str = "straight") -> 
 
 # ------------------------------------------------------------------------------------------------
 def _read_done(path: Path) -> list[dict]:
+    """The kept cases of a results file. A last line cut by an interruption (no newline, or not
+    JSON) is truncated away, so the file again ends at its last complete case and that case runs
+    again once; a damaged line before the last is an error (the file is not ours to repair)."""
+    if not path.exists():
+        return []
+    data = path.read_bytes()
+    keep = data.rfind(b"\n") + 1  # bytes up to the last complete line
     rows = []
-    if path.exists():
-        for line in path.read_text().splitlines():
-            try:
-                rows.append(json.loads(line))
-            except json.JSONDecodeError:
-                continue  # a line cut by an interruption: that case runs again
+    lines = data[:keep].splitlines()
+    for i, line in enumerate(lines):
+        try:
+            rows.append(json.loads(line))
+        except (json.JSONDecodeError, UnicodeDecodeError):
+            if i == len(lines) - 1:  # a last line written without its end: drop it
+                keep -= len(line) + 1
+                break
+            from ..errors import PregraspInputError
+
+            raise PregraspInputError(
+                path, f"line {i + 1}", "is not a JSON object", "a results file this benchmark wrote"
+            ) from None
+    if keep != len(data):
+        with open(path, "r+b") as f:
+            f.truncate(keep)
     return rows
 
 
 def _append(path: Path, row: dict) -> None:
-    with open(path, "a") as f:
-        f.write(json.dumps(row) + "\n")
+    with open(path, "a", encoding="utf-8") as f:
+        f.write(dumps_json(row) + "\n")
         f.flush()
         os.fsync(f.fileno())
 
 
 def _job(args):
+    """One case in a worker: its row, or ("error", text) for an exception (which then ends the run
+    in the parent: an exception that crossed the process boundary itself could hang the pool)."""
     kind, scene, x, seed_planner = args
-    if kind == "h1":
-        return run_case(scene, int(x), seed_planner=seed_planner)
-    return run_alpha_case(scene, float(x), seed_planner=seed_planner)
+    try:
+        if kind == "h1":
+            return run_case(scene, int(x), seed_planner=seed_planner)
+        return run_alpha_case(scene, float(x), seed_planner=seed_planner)
+    except Exception as e:  # noqa: BLE001 -- reported by the parent with the case named
+        from ..errors import PregraspInputError
+
+        if isinstance(e, PregraspInputError):
+            return ("input_error", (e.source, e.field, e.problem, e.expected))
+        import traceback
+
+        return (
+            "error",
+            f"{kind} case {scene_id(scene)} {x}: {type(e).__name__}: {e}\n{traceback.format_exc()}",
+        )
+
+
+def _worker_init() -> None:
+    """Workers leave SIGINT to the parent, which stops them and keeps what finished."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class BenchmarkInterrupted(Exception):
+    """SIGINT during a benchmark: ``kept`` of ``total`` cases are in the results file."""
+
+    def __init__(self, kept: int, total: int, results: Path):
+        super().__init__(f"interrupted; {kept} of {total} cases kept in {results}; resume with --resume")
+        self.kept, self.total, self.results = kept, total, results
+
+
+class BenchmarkError(RuntimeError):
+    """A case raised: the run stops with that case's error (the finished cases are kept)."""
+
+
+def _take(row, results: Path, done: list) -> None:
+    if isinstance(row, tuple):
+        kind, detail = row
+        if kind == "input_error":
+            from ..errors import PregraspInputError
+
+            raise PregraspInputError(*detail)
+        raise BenchmarkError(detail)
+    _append(results, row)
+    done.append(row)
+
+
+def check_scenes(scenes) -> None:
+    """Every scene of a benchmark loads (PregraspInputError naming the first that does not), before
+    any case runs."""
+    for s in scenes:
+        load_scene(s)
 
 
 def run_benchmark(
@@ -185,9 +254,17 @@ def run_benchmark(
     progress: bool = True,
     seed_planner: str = "straight",
 ) -> dict:
-    """Run (or resume) the whole benchmark into ``out``; returns the aggregated statistics."""
+    """Run (or resume) the whole benchmark into ``out``; returns the aggregated statistics.
+    Raises BenchmarkInterrupted on SIGINT (the finished cases kept), BenchmarkError or
+    PregraspInputError when a case fails to run (the run stops, the finished cases kept)."""
     from rich.progress import Progress
 
+    if seeds < 1 or jobs < 1:
+        from ..errors import PregraspInputError
+
+        raise PregraspInputError(None, "seeds" if seeds < 1 else "jobs", "is below 1", "a whole number >= 1")
+    scenes = scenes or book_scenes()
+    check_scenes(scenes)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results = out / "results.jsonl"
@@ -195,29 +272,33 @@ def run_benchmark(
         results.unlink()
     done = _read_done(results)
     have = {(r["kind"], r["scene"], r.get("seed", r.get("alpha"))) for r in done}
-    scenes = scenes or book_scenes()
     todo = [
         ("h1", s, k, seed_planner) for s in scenes for k in range(seeds) if ("h1", scene_id(s), k) not in have
     ]
     todo += [("h2", s, a, seed_planner) for s in scenes for a in alphas if ("h2", scene_id(s), a) not in have]
+    total = len(done) + len(todo)
     t0 = time.perf_counter()
     if todo:
-        with Progress(disable=not progress) as bar:
-            task = bar.add_task("book benchmark", total=len(todo))
-            if jobs > 1:
-                import multiprocessing as mp
+        try:
+            with Progress(disable=not progress) as bar:
+                task = bar.add_task("book benchmark", total=len(todo))
+                if jobs > 1:
+                    import multiprocessing as mp
 
-                with mp.get_context("fork").Pool(jobs) as pool:
-                    for row in pool.imap_unordered(_job, todo):
-                        _append(results, row)
-                        done.append(row)
+                    pool = mp.get_context("fork").Pool(min(jobs, len(todo)), initializer=_worker_init)
+                    try:
+                        for row in pool.imap_unordered(_job, todo):
+                            _take(row, results, done)
+                            bar.advance(task)
+                    finally:
+                        pool.terminate()
+                        pool.join()
+                else:
+                    for job in todo:
+                        _take(_job(job), results, done)
                         bar.advance(task)
-            else:
-                for job in todo:
-                    row = _job(job)
-                    _append(results, row)
-                    done.append(row)
-                    bar.advance(task)
+        except KeyboardInterrupt:
+            raise BenchmarkInterrupted(len(done), total, results) from None
     stats = aggregate(done)
     stats["wall_s"] = time.perf_counter() - t0
     stats["ran_now"] = len(todo)
@@ -225,13 +306,8 @@ def run_benchmark(
     from .report import write_report
 
     write_report(out, done, stats)
-    write_text_atomic(out / "stats.json", json.dumps(stats, indent=1, default=_plain) + "\n")
+    write_text_atomic(out / "stats.json", dumps_json(stats, indent=1) + "\n")
     return stats
-
-
-def _plain(v):
-    """numpy scalars as Python numbers for stats.json."""
-    return v.item() if hasattr(v, "item") else str(v)
 
 
 def _paired_t(name: str, a: np.ndarray, b: np.ndarray) -> dict:

@@ -23,10 +23,10 @@ alpha * u_R*(o_tau), u_R* the push distance in metres (of the push path actually
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import time
 import zlib
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -48,7 +48,7 @@ from ..push.field import PushPath, classify_target
 from ..push.planner import ArmFollow, PushPlanner
 from ..robot.ik import ik_branches, solve_ik
 from ..scene.arm_world import SupportWindow
-from ..scene.scene import Scene, load_scene, resolve_scene_path
+from ..scene.scene import Scene, check_scene, load_scene, resolve_scene_path
 from .motion import cartesian_path, resample, rrt_connect
 from .segments import Segment, check_segment, continuity_error, stitch_times
 from .segments import time_parametrize as time_parametrize
@@ -210,12 +210,13 @@ class BookTask:
 
     def __init__(self, scene: Scene, goal_seed: int = 0):
         t0 = time.perf_counter()
-        if scene.obj.kind != "book" or scene.shelf is None:
+        if scene.obj.kind != "book":
             raise PregraspInputError(
-                scene.source,
-                "object.type",
-                f"is {scene.obj.kind!r}",
-                "a book scene with a bookshelf for the book planners",
+                scene.source, "object.type", f"is {scene.obj.kind!r}", "a book for the book planners"
+            )
+        if scene.shelf is None:
+            raise PregraspInputError(
+                scene.source, "bookshelf", "is missing", "a bookshelf with a slot for the book planners"
             )
         self.scene = scene
         self.T_g = scene.obj.T_tool_object
@@ -455,22 +456,39 @@ class _StageError(Exception):
 
 
 _TASKS: dict = {}
+_TASKS_KEPT = 32  # tasks kept per process (the oldest dropped first)
 
 
 def book_task(scene: Scene | str) -> BookTask:
-    """The (cached) task of a scene: cached by the scene file's path and content, so a file
-    rewritten in place (a regenerated scene) gets a new task; a name or path is looked up before
-    the file is loaded."""
+    """The task of a scene, cached by the scene's content (:meth:`Scene.fingerprint`): a Scene
+    changed in any way, or a file rewritten in place, gets its own task, never a stale one. A name
+    or path is looked up by the file's bytes before the file is loaded. A Scene built or modified
+    through the API is checked as a loaded one is (PregraspInputError otherwise)."""
     if isinstance(scene, Scene):
-        s, path = scene, Path(scene.source)
+        check_scene(scene)
+        key = ("scene", scene.fingerprint())
+        s = scene
     else:
-        s, path = None, resolve_scene_path(scene)
-    try:
-        key = (str(path), zlib.crc32(path.read_bytes()))
-    except OSError:  # a scene built in memory: its identity
-        key = (str(path), id(s))
+        path = resolve_scene_path(scene)
+        try:
+            data = path.read_bytes()
+        except OSError as e:
+            raise PregraspInputError(
+                path, "<file>", f"cannot be read ({e.strerror})", "a scene file"
+            ) from None
+        key = ("file", str(path.resolve()), hashlib.sha256(data).hexdigest())
+        s = None
     if key not in _TASKS:
-        _TASKS[key] = BookTask(s if s is not None else load_scene(path))
+        skey = key
+        if s is None:
+            s = load_scene(path)
+            skey = ("scene", s.fingerprint())
+        task = _TASKS.get(skey)  # the same scene met before under its other key
+        if task is None:
+            while len(_TASKS) >= _TASKS_KEPT:
+                _TASKS.pop(next(iter(_TASKS)))
+            task = BookTask(s)
+        _TASKS[key] = _TASKS[skey] = task
     return _TASKS[key]
 
 
@@ -705,6 +723,9 @@ def plan(
         task = book_task(scene)
     except _StageError as e:
         res.stage, res.reason = e.stage, e.reason
+        return res
+    except PregraspInputError as e:  # a scene that does not load, or a Scene that fails its checks
+        res.reason = str(e)
         return res
     res.scene = task.scene.name
     res.joint_names = task.chain.joint_names

@@ -9,13 +9,13 @@ object's pose or attachment, the contacts each allows).
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
-import json
 from pathlib import Path
 
 import numpy as np
 
-from ..io import write_text_atomic
+from ..io import dumps_json, write_texts_atomic
 from .book import PlanResult
 
 SCHEMA_VERSION = 2
@@ -102,17 +102,33 @@ def motion_csv(r: PlanResult) -> str:
     return buf.getvalue()
 
 
+LEGACY_CSV = ("transport", "push_arm")  # names earlier versions wrote next to a plan
+
+
 def write_plan(r: PlanResult, out: str | Path, scene=None) -> list[Path]:
-    """Write plan.json and, next to it, <stem>_motion.csv (when the plan has a motion). The CSV
-    is written first and the JSON last; a motion CSV left from an earlier plan of that name is
-    removed when this plan has none."""
+    """Write plan.json and, next to it, <stem>_motion.csv (when the plan has a motion), as a set:
+    both go to temporary files first and are renamed CSV first, JSON last; the JSON names the CSV
+    and its SHA-256, so a CSV that does not belong to the JSON is detectable. CSVs an earlier plan
+    of that name left (its motion CSV when this plan has none, older versions' trajectory CSVs)
+    are removed."""
     out = Path(out)
-    written = []
     csv_path = out.with_name(f"{out.stem}_motion.csv")
+    data = plan_to_dict(r, scene)
+    files = []
     if r.segments:
-        write_text_atomic(csv_path, motion_csv(r))
-        written.append(csv_path)
+        text = motion_csv(r)
+        data["motion_csv"] = {
+            "file": csv_path.name,
+            "sha256": hashlib.sha256(text.encode("utf-8")).hexdigest(),
+        }
+        files.append((csv_path, text))
     else:
-        csv_path.unlink(missing_ok=True)
-    write_text_atomic(out, json.dumps(plan_to_dict(r, scene), indent=1, allow_nan=False))
-    return [out, *written]
+        data["motion_csv"] = None
+    files.append((out, dumps_json(data, indent=1)))
+    write_texts_atomic(files)
+    stale = [out.with_name(f"{out.stem}_{n}.csv") for n in LEGACY_CSV]
+    if not r.segments:
+        stale.append(csv_path)
+    for p in stale:
+        p.unlink(missing_ok=True)
+    return [p for p, _ in files][::-1]

@@ -19,11 +19,12 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import PregraspInputError
-from ..io import Node, load_yaml
+from ..io import Node, file_digest, load_yaml, track_reads
 from . import kinematics as K
 from .spheres import SPHERE_TOLERANCE, cover_in_frame, coverage_gaps
 
 JOINT_TYPES = {"fixed": 0, "revolute": 1, "continuous": 1, "prismatic": 2}
+URDF_BOUND = 100.0  # m: no link offset or collision primitive dimension beyond this
 
 
 def robots_dir() -> Path:
@@ -351,23 +352,41 @@ class ArmChain:
 def load_robot(name_or_path: str | Path) -> RobotModel:
     """Load a shipped robot by name (``wam7``, ``herb``, ``arms``), a robot YAML file, or any
     serial-chain URDF by path (then every movable joint forms one group ``arm`` whose tool frame
-    is the last link; its spheres are generated from the collision primitives)."""
+    is the last link; its spheres are generated from the collision primitives).
+
+    Robots are cached by the content of every file their loading read (robot YAML, URDF, sphere
+    and drive files): an unchanged robot is not parsed again, a file changed in any way is."""
     p = Path(name_or_path)
     if p.suffix in (".yaml", ".yml") and p.exists():
-        return _load_robot_yaml(p)
+        return _cached(p, _load_robot_yaml)
     if p.suffix == ".urdf":
         if not p.exists():
             raise PregraspInputError(p, "<file>", "does not exist", "a path to a URDF file")
-        return _load_plain_urdf(p)
+        return _cached(p, _load_plain_urdf)
     shipped = robots_dir() / f"{name_or_path}.yaml"
     if shipped.exists():
-        return _load_robot_yaml(shipped)
+        return _cached(shipped, _load_robot_yaml)
     raise PregraspInputError(
         name_or_path,
         "robot",
         f"unknown robot {str(name_or_path)!r}",
         "one of " + ", ".join(shipped_robots()) + ", or a path to a .urdf or robot .yaml file",
     )
+
+
+_ROBOTS: dict = {}  # resolved path -> (((file, sha256), ...), RobotModel)
+
+
+def _cached(path: Path, load) -> RobotModel:
+    key = str(path.resolve())
+    hit = _ROBOTS.get(key)
+    if hit is not None and all(file_digest(f) == d for f, d in hit[0]):
+        return hit[1]
+    with track_reads() as files:
+        model = load(path)
+        files.append(model.urdf_path)
+    _ROBOTS[key] = (tuple((f, file_digest(f)) for f in dict.fromkeys(map(str, files))), model)
+    return model
 
 
 def _parse_urdf(path: Path):
@@ -419,14 +438,52 @@ def _parse_urdf(path: Path):
             lo, hi = float(lim.lower), float(lim.upper)
         vel = float(lim.velocity) if lim is not None and lim.velocity else 1.0
         eff = float(lim.effort) if lim is not None and lim.effort else np.inf
+        if not (np.all(np.isfinite(origin)) and np.all(np.abs(origin[:3, 3]) <= URDF_BOUND)):
+            raise PregraspInputError(
+                path,
+                f"joint {j.name}.origin",
+                "is not a finite pose",
+                f"xyz within {URDF_BOUND:g} m, finite rpy",
+            )
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi and abs(lo) <= 1e3 and abs(hi) <= 1e3):
+            raise PregraspInputError(
+                path, f"joint {j.name}.limit", f"is [{lo:g}, {hi:g}]", "finite limits, lower <= upper"
+            )
         joints[j.name] = Joint(j.name, j.type, j.parent, j.child, origin, axis, lo, hi, vel, eff)
-    children = {j.child for j in joints.values()}
-    roots = [lk.name for lk in robot.links if lk.name not in children]
+    link_names = {lk.name for lk in robot.links}
+    parent_of: dict[str, str] = {}
+    for j in joints.values():
+        for end in ("parent", "child"):
+            if getattr(j, end) not in link_names:
+                raise PregraspInputError(
+                    path,
+                    f"joint {j.name}.{end}",
+                    f"names the link {getattr(j, end)!r}, which the URDF does not define",
+                    "the name of one of its links",
+                )
+        if j.child in parent_of:
+            raise PregraspInputError(
+                path,
+                f"joint {j.name}.child",
+                f"makes {j.child!r} the child of a second joint ({parent_of[j.child]} is the first)",
+                "a tree: every link the child of at most one joint",
+            )
+        parent_of[j.child] = j.name
+    roots = [lk.name for lk in robot.links if lk.name not in parent_of]
     if len(roots) != 1:
         raise PregraspInputError(
             path,
             "robot",
-            f"has {len(roots)} root links {roots}",
+            f"has {len(roots)} root links {roots[:5]}" + (" (its joints form a cycle)" if not roots else ""),
+            "a single tree with exactly one root link",
+        )
+    reached = set(_topological_links(roots[0], joints))
+    if reached != link_names:
+        lost = sorted(link_names - reached)
+        raise PregraspInputError(
+            path,
+            f"link {lost[0]}",
+            "is not connected to the root (its joints form a cycle)",
             "a single tree with exactly one root link",
         )
     geometry = []
@@ -450,6 +507,16 @@ def _parse_urdf(path: Path):
                     f"is a {kind}: the collision model covers boxes, cylinders and spheres only",
                     "collision geometry made of box, cylinder and sphere primitives",
                 )
+    for g in geometry:
+        if not (
+            all(np.isfinite(d) and 0 < d <= URDF_BOUND for d in g.dims) and np.all(np.isfinite(g.T_link_geom))
+        ):
+            raise PregraspInputError(
+                path,
+                f"link {g.link!r} collision {g.kind}",
+                f"has dimensions {list(g.dims)}",
+                f"finite sizes in (0, {URDF_BOUND:g}] m at a finite origin",
+            )
     parent_joint = {j.child: j.name for j in joints.values()}
     inertials = {}
     for lk in robot.links:
@@ -487,14 +554,18 @@ def _load_plain_urdf(path: Path) -> RobotModel:
 
 
 def _topological_links(root: str, joints: dict[str, Joint]) -> list[str]:
+    """Links from ``root`` outward, each after its parent; each link once (a cycle cannot loop)."""
     kids: dict[str, list[str]] = {}
     for j in joints.values():
         kids.setdefault(j.parent, []).append(j.child)
-    order, stack = [], [root]
+    order, stack, seen = [], [root], {root}
     while stack:
         lk = stack.pop(0)
         order.append(lk)
-        stack.extend(kids.get(lk, []))
+        for c in kids.get(lk, []):
+            if c not in seen:
+                seen.add(c)
+                stack.append(c)
     return order
 
 

@@ -11,6 +11,8 @@ has table-frame pose (x, y, 0) with yaw theta, and the start constraint (14) is 
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -24,6 +26,15 @@ from ..robot.model import ArmChain, RobotModel, load_robot
 from .collision import Box, CollisionWorld, Cylinder
 
 STABILITY_MARGIN = 0.02  # m: the centre of mass must lie this far inside the table top
+
+# Physical bounds, checked at load before anything is sized by the input (docs/scenes.md):
+POSITION_BOUND = 100.0  # m: every position, and every obstacle or shelf box dimension
+ANGLE_BOUND = 100.0  # rad: every angle
+TABLE_BOUND = 4.0  # m: a side of the table top (the push lattice covers it at 1 cm)
+TABLE_HEIGHT_BOUND = 3.0  # m: table height; its thickness at most 1 m
+OBJECT_BOUND = 1.0  # m: a dimension of the manipulated object (something a hand pushes and grasps)
+MASS_BOUND = 1e4  # kg: masses in (0, 1e4]
+FRICTION_BOUND = 10.0  # friction coefficients in (0, 10]
 
 
 def scenes_dir() -> Path:
@@ -39,6 +50,28 @@ class Table:
     T_world_table: np.ndarray  # frame at the centre of the top surface
     size: np.ndarray  # (lx, ly) of the top, m
     thickness: float
+
+    def __post_init__(self):  # a Table built through the API is held to the loader's bounds
+        size = np.asarray(self.size, float)
+        if (
+            size.shape != (2,)
+            or not np.all(np.isfinite(size))
+            or np.any(size <= 0)
+            or np.any(size > TABLE_BOUND)
+        ):
+            raise PregraspInputError(
+                "<Table>",
+                "size",
+                f"is {np.asarray(self.size).tolist()}",
+                f"two sides in (0, {TABLE_BOUND:g}] m",
+            )
+        if not (np.isfinite(self.thickness) and 0 < self.thickness <= 1.0):
+            raise PregraspInputError(
+                "<Table>", "thickness", f"is {self.thickness}", "a thickness in (0, 1] m"
+            )
+        T = np.asarray(self.T_world_table, float)
+        if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+            raise PregraspInputError("<Table>", "T_world_table", "is not a finite 4 x 4 pose", "a pose")
 
     @property
     def height(self) -> float:
@@ -103,6 +136,8 @@ class ObjectSpec:
             pts.append(local @ p.T_object_part[:3, :3].T + p.T_object_part[:3, 3])
         return np.concatenate(pts)
 
+    MAX_SAMPLES_PER_PART = 200_000  # sample_points coarsens its spacing rather than exceed this
+
     def shapes(self, T_world_object: np.ndarray, prefix: str = "object") -> list:
         out = []
         for p in self.parts:
@@ -122,7 +157,10 @@ class ObjectSpec:
             else:
                 r, L = p.dims
                 h = np.array([r - shrink, r - shrink, L / 2 - shrink])
-            axes = [np.linspace(-h[a], h[a], max(2, int(np.ceil(2 * h[a] / spacing)) + 1)) for a in range(3)]
+            h = np.maximum(h, 0.0)
+            # at most MAX_SAMPLES_PER_PART points, whatever the part's size
+            step = max(spacing, float(np.prod(2 * h + spacing) / self.MAX_SAMPLES_PER_PART) ** (1 / 3))
+            axes = [np.linspace(-h[a], h[a], max(2, int(np.ceil(2 * h[a] / step)) + 1)) for a in range(3)]
             g = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
             if p.kind == "cylinder":
                 g = g[np.hypot(g[:, 0], g[:, 1]) <= h[0]]
@@ -228,6 +266,48 @@ class Scene:
     def T_world_object_start(self) -> np.ndarray:
         return self.T_world_object(self.obj.start)
 
+    def fingerprint(self) -> str:
+        """A digest of everything the scene says (robot included; caches excluded), computed from
+        the current contents: two scenes with equal fingerprints plan alike, and a scene changed in
+        any way (a field replaced, an array edited in place) gets a new one."""
+        h = hashlib.sha256()
+        _digest(self, h)
+        return h.hexdigest()
+
+
+def _digest(v, h) -> None:
+    """Feed a canonical serialization of ``v`` (dataclasses, mappings, sequences, arrays, scalars)
+    to the hash ``h``; dataclass fields declared ``compare=False`` (caches) are skipped."""
+    if dataclasses.is_dataclass(v) and not isinstance(v, type):
+        h.update(f"<{type(v).__name__}".encode())
+        for f in dataclasses.fields(v):
+            if f.compare:
+                h.update(f.name.encode())
+                _digest(getattr(v, f.name), h)
+        h.update(b">")
+    elif isinstance(v, dict):
+        h.update(b"{")
+        for k in sorted(v, key=repr):
+            _digest(k, h)
+            _digest(v[k], h)
+        h.update(b"}")
+    elif isinstance(v, list | tuple):
+        h.update(b"[")
+        for x in v:
+            _digest(x, h)
+        h.update(b"]")
+    elif isinstance(v, frozenset | set):
+        h.update(b"(")
+        for x in sorted(v, key=repr):
+            _digest(x, h)
+        h.update(b")")
+    elif isinstance(v, np.ndarray):
+        a = np.ascontiguousarray(v)
+        h.update(f"a{a.dtype.str}{a.shape}".encode())
+        h.update(a.tobytes())
+    else:
+        h.update(f"{type(v).__name__}:{v!r};".encode())
+
 
 # ----------------------------------------------------------------------------------------------
 # Loading
@@ -298,13 +378,14 @@ def load_scene(name_or_path: str | Path) -> Scene:
 
     tn = doc.mapping("table")
     tn.unknown_keys({"center", "yaw", "size", "height", "thickness"})
-    cx, cy = tn.vector("center", 2)
-    height = tn.number("height", positive=True)
-    T_world_table = make_transform((cx, cy, height), (0, 0, tn.number("yaw", 0.0)))
+    cx, cy = tn.vector("center", 2, bound=POSITION_BOUND, unit=" m")
+    height = tn.number("height", positive=True, bound=TABLE_HEIGHT_BOUND, unit=" m")
+    yaw = tn.number("yaw", 0.0, bound=ANGLE_BOUND, unit=" rad")
+    T_world_table = make_transform((cx, cy, height), (0, 0, yaw))
     table = Table(
         T_world_table,
-        np.array(tn.vector("size", 2, positive=True)),
-        tn.number("thickness", 0.04, positive=True),
+        np.array(tn.vector("size", 2, positive=True, bound=TABLE_BOUND, unit=" m")),
+        tn.number("thickness", 0.04, positive=True, bound=1.0, unit=" m"),
     )
 
     obstacles = tuple(
@@ -322,7 +403,7 @@ def load_scene(name_or_path: str | Path) -> Scene:
         slot.unknown_keys({"pose", "size", "insertion"})
         ins = slot.mapping("insertion", optional=True)
         ins.unknown_keys({"direction", "length", "rise"})
-        direction = np.array(ins.vector("direction", 3, [0.0, 1.0, 0.0]))
+        direction = np.array(ins.vector("direction", 3, [0.0, 1.0, 0.0], bound=POSITION_BOUND))
         if np.linalg.norm(direction) < 1e-9:
             raise ins.error(
                 "direction", "is the zero vector", "a direction into the slot, in the shelf frame"
@@ -331,10 +412,10 @@ def load_scene(name_or_path: str | Path) -> Scene:
             T_ws,
             boxes,
             T_ws @ _pose(slot, "pose"),
-            np.array(slot.vector("size", 3, positive=True)),
+            np.array(slot.vector("size", 3, positive=True, bound=POSITION_BOUND, unit=" m")),
             T_ws[:3, :3] @ (direction / np.linalg.norm(direction)),
-            ins.number("length", 0.15, positive=True),
-            ins.number("rise", 0.02, nonnegative=True),
+            ins.number("length", 0.15, positive=True, bound=10.0, unit=" m"),
+            ins.number("rise", 0.02, nonnegative=True, bound=10.0, unit=" m"),
         )
 
     obj = _object(doc.mapping("object"))
@@ -354,7 +435,7 @@ def load_scene(name_or_path: str | Path) -> Scene:
         obj,
         goal,
     )
-    _validate_object(scene, doc)
+    check_scene(scene)
     return scene
 
 
@@ -363,7 +444,10 @@ def _pose(node: Node, key: str, optional: bool = False) -> np.ndarray:
         return np.eye(4)
     p = node.mapping(key)
     p.unknown_keys({"xyz", "rpy"})
-    return make_transform(p.vector("xyz", 3, [0.0, 0.0, 0.0]), p.vector("rpy", 3, [0.0, 0.0, 0.0]))
+    return make_transform(
+        p.vector("xyz", 3, [0.0, 0.0, 0.0], bound=POSITION_BOUND, unit=" m"),
+        p.vector("rpy", 3, [0.0, 0.0, 0.0], bound=ANGLE_BOUND, unit=" rad"),
+    )
 
 
 def _box(node: Node, default_name: str, T_world_frame: np.ndarray, allow_frame: bool = False) -> Box:
@@ -374,7 +458,7 @@ def _box(node: Node, default_name: str, T_world_frame: np.ndarray, allow_frame: 
     return Box(
         node.string("name", default_name),
         T @ _pose(node, "pose"),
-        np.array(node.vector("size", 3, positive=True)),
+        np.array(node.vector("size", 3, positive=True, bound=POSITION_BOUND, unit=" m")),
     )
 
 
@@ -395,7 +479,7 @@ def _object(on: Node) -> ObjectSpec:
     )
     kind = on.string("type", choices=("book", "drill"))
     if kind == "book":
-        size = on.vector("size", 3, positive=True)
+        size = on.vector("size", 3, positive=True, bound=OBJECT_BOUND, unit=" m")
         parts = (Part("book", "box", make_transform((0, 0, size[2] / 2)), tuple(size)),)
         com = np.array([0.0, 0.0, size[2] / 2])
         footprint = np.array(size[:2])
@@ -405,22 +489,28 @@ def _object(on: Node) -> ObjectSpec:
             pn.unknown_keys({"name", "type", "size", "radius", "length", "pose"})
             pk = pn.string("type", choices=("box", "cylinder"))
             dims = (
-                tuple(pn.vector("size", 3, positive=True))
+                tuple(pn.vector("size", 3, positive=True, bound=OBJECT_BOUND, unit=" m"))
                 if pk == "box"
-                else (pn.number("radius", positive=True), pn.number("length", positive=True))
+                else (
+                    pn.number("radius", positive=True, bound=OBJECT_BOUND, unit=" m"),
+                    pn.number("length", positive=True, bound=OBJECT_BOUND, unit=" m"),
+                )
             )
             parts.append(Part(pn.string("name", f"part{i}"), pk, _pose(pn, "pose"), dims))
         parts = tuple(parts)
-        com = np.array(on.vector("com", 3))
-        footprint = np.array(on.vector("footprint", 2, positive=True))
-    start = np.array(on.vector("start", 3))
+        com = np.array(on.vector("com", 3, bound=OBJECT_BOUND, unit=" m"))
+        footprint = np.array(on.vector("footprint", 2, positive=True, bound=OBJECT_BOUND, unit=" m"))
+    x, y = on.vector("start", 3, bound=POSITION_BOUND, unit=" m")[:2]
+    start = np.array([x, y, on.vector("start", 3, bound=ANGLE_BOUND, unit=" rad")[2]])
+    if not parts:
+        raise on.error("parts", "is empty", "at least one box or cylinder")
     return ObjectSpec(
         kind,
         parts,
-        on.number("mass", positive=True),
+        on.number("mass", positive=True, bound=MASS_BOUND, unit=" kg"),
         com,
-        on.number("mu_table", positive=True),
-        on.number("mu_finger", positive=True),
+        on.number("mu_table", positive=True, bound=FRICTION_BOUND),
+        on.number("mu_finger", positive=True, bound=FRICTION_BOUND),
         start,
         _pose(on, "grasp"),
         footprint,
@@ -441,28 +531,61 @@ def _goal(tn: Node, shelf: Shelf | None) -> Goal:
     return Goal(kind, _pose(tn, "pose"))
 
 
-def _validate_object(scene: Scene, doc: Node) -> None:
-    on = doc.mapping("object")
-    x, y, th = scene.obj.start
-    c, s = np.cos(th), np.sin(th)
-    com_xy = np.array([x, y]) + np.array([[c, -s], [s, c]]) @ scene.obj.com[:2]
+def check_scene(scene: Scene) -> None:
+    """The checks a scene passes beyond its fields' formats, for a loaded scene and for one built or
+    modified through the API alike (PregraspInputError naming the scene's file and the field): the
+    robot's start inside its limits, every box finite and within the bounds, the object's centre
+    of mass on the table top and its start clear of every obstacle."""
+    src = scene.source
+
+    def err(fld, problem, expected):
+        return PregraspInputError(src, fld, problem, expected)
+
+    chain = scene.robot.chain(scene.arm)
+    q = np.asarray(scene.start_q, float)
+    if q.shape != (chain.dof,) or not np.all(np.isfinite(q)):
+        raise err("robot.start", f"is {q.tolist()}", f"{chain.dof} finite joint values")
+    bad = np.flatnonzero((q < chain.lower - 1e-9) | (q > chain.upper + 1e-9))
+    if len(bad):
+        i = int(bad[0])
+        raise err(
+            f"robot.start[{i}]",
+            f"is {q[i]:g}, outside {chain.joint_names[i]}'s limits",
+            f"a value in [{chain.lower[i]:g}, {chain.upper[i]:g}]",
+        )
+    for b in [*scene.obstacles, *(scene.shelf.boxes if scene.shelf else ())]:
+        size, T = np.asarray(b.size, float), np.asarray(b.T_world_box, float)
+        ok = size.shape == (3,) and np.all(np.isfinite(size)) and np.all(size > 0)
+        if not (ok and np.all(size <= POSITION_BOUND) and np.all(np.isfinite(T))):
+            raise err(
+                f"box {b.name}.size", f"is {size.tolist()}", f"three sizes in (0, {POSITION_BOUND:g}] m"
+            )
+    o = scene.obj
+    if not (np.isfinite(o.mass) and 0 < o.mass <= MASS_BOUND):
+        raise err("object.mass", f"is {o.mass}", f"a mass in (0, {MASS_BOUND:g}] kg")
+    start = np.asarray(o.start, float)
+    if start.shape != (3,) or not np.all(np.isfinite(start)):
+        raise err("object.start", f"is {start.tolist()}", "(x, y, theta): three finite numbers")
+    x, y, th = start
+    c, s_ = np.cos(th), np.sin(th)
+    com_xy = np.array([x, y]) + np.array([[c, -s_], [s_, c]]) @ np.asarray(o.com, float)[:2]
     if not scene.table.contains_xy(com_xy, STABILITY_MARGIN):
-        raise on.error(
-            "start",
+        raise err(
+            "object.start",
             f"puts the object's centre of mass at table ({com_xy[0]:.3f}, {com_xy[1]:.3f}) m, "
             f"off the {scene.table.size[0]:g} x {scene.table.size[1]:g} m table top",
             f"a pose with the centre of mass at least {STABILITY_MARGIN} m inside the top",
         )
     others = [*scene.obstacles] + (list(scene.shelf.boxes) if scene.shelf else [])
     if others:
-        pts = scene.obj.sample_points(scene.T_world_object_start)
+        pts = o.sample_points(scene.T_world_object_start)
         world = CollisionWorld(others)
         d, _ = world.distance(pts)
         if d.min() < 0:
             hit = int(np.argmin(d))
             name = world.nearest_name(pts[hit])
-            raise on.error(
-                "start",
+            raise err(
+                "object.start",
                 f"puts the object inside {name} (penetration {-d.min() * 100:.1f} cm)",
                 "a start pose clear of every obstacle",
             )

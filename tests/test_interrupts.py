@@ -1,0 +1,127 @@
+"""Interruptions: SIGINT ends a benchmark with one line and exit 130, keeping every finished case;
+resume repairs a cut last line and never runs a kept case again; a worker's exception ends the run
+with that error instead of hanging; results are strict JSON."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+# A benchmark whose cases are fakes (the machinery under test is the runner's, not the planner's).
+FAKE = r"""
+import sys, time
+from pregrasp.experiments import book_bench as bb
+from pregrasp.errors import PregraspInputError
+MODE = sys.argv[1]
+
+def fake_case(scene, seed, alpha=1.0, restart_budget=True, seed_planner="straight"):
+    if MODE == "raise" and seed == 1:
+        raise RuntimeError("boom in a worker")
+    if MODE == "input" and seed == 1:
+        raise PregraspInputError("some.yaml", "object.start", "is wrong", "a right one")
+    time.sleep(0.25)
+    return {"kind": "h1", "scene": bb.scene_id(scene), "seed": seed, "alpha": alpha,
+            "algorithms": {}, "worst": float("inf")}
+
+def fake_alpha(scene, alpha, seed_planner="straight"):
+    time.sleep(0.25)
+    return {"kind": "h2", "scene": bb.scene_id(scene), "alpha": alpha, "algorithms": {}}
+
+bb.run_case, bb.run_alpha_case = fake_case, fake_alpha
+from pregrasp.cli import main
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+def _start(tmp_path: Path, mode: str, *args) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-c", FAKE, mode, "bench", "book", "--jobs", "2", "--out", str(tmp_path / "b")]
+        + list(args),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+def _rows(path: Path) -> list[dict]:
+    def refuse(c):
+        raise AssertionError(f"{c} is not JSON")
+
+    return [json.loads(line, parse_constant=refuse) for line in path.read_text().splitlines()]
+
+
+def _interrupt_after(p: subprocess.Popen, results: Path, lines: int, timeout: float = 60) -> tuple:
+    t = time.perf_counter()
+    while time.perf_counter() - t < timeout:
+        if results.exists() and results.read_text().count("\n") >= lines:
+            break
+        time.sleep(0.05)
+    else:
+        p.kill()
+        pytest.fail("the benchmark wrote no results")
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=30)
+    return p.returncode, out, err
+
+
+def _key(r):
+    return (r["kind"], r["scene"], r.get("seed", r.get("alpha")))
+
+
+def test_sigint_keeps_finished_cases_and_resume_repairs_a_cut_line_and_runs_nothing_twice(tmp_path):
+    results = tmp_path / "b" / "results.jsonl"
+    code, out, err = _interrupt_after(_start(tmp_path, "ok", "--scenes", "book_01,book_02"), results, 3)
+    assert code == 130, err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    first = _rows(results)
+    assert f"interrupted; {len(first)} of " in err and "resume with --resume" in err
+    assert all(r.get("worst", None) is None for r in first)  # infinity written as null
+    # a last line cut in half (a kill mid-write), then resume, interrupted again
+    with open(results, "a") as f:
+        f.write('{"kind": "h1", "scene": "book_0')
+    code, out, err = _interrupt_after(
+        _start(tmp_path, "ok", "--scenes", "book_01,book_02", "--resume"), results, len(first) + 3
+    )
+    assert code == 130, err
+    rows = _rows(results)  # every line whole: the cut one was truncated away
+    keys = [_key(r) for r in rows]
+    assert len(keys) == len(set(keys)), "a kept case ran again"
+    assert keys[: len(first)] == [_key(r) for r in first]
+
+
+@pytest.mark.parametrize("mode,code,words", [("raise", 1, "boom in a worker"), ("input", 2, "object.start")])
+def test_a_workers_exception_ends_the_run_with_that_error_not_a_hang(tmp_path, mode, code, words):
+    p = _start(tmp_path, mode, "--scenes", "book_01")
+    try:
+        out, err = p.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        pytest.fail("the benchmark hung on a worker's exception")
+    assert p.returncode == code, err
+    assert words in err.splitlines()[0]
+    results = tmp_path / "b" / "results.jsonl"
+    rows = _rows(results) if results.exists() else []  # what finished before is kept
+    assert all(_key(r) != ("h1", "book_01", 1) for r in rows)
+
+
+def test_sigint_during_plan_is_one_line_and_leaves_no_partial_file(tmp_path):
+    p = subprocess.Popen(
+        [sys.executable, "-m", "pregrasp", "plan", "book_03", "--out", str(tmp_path / "p.json")],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(2.5)  # inside loading or planning (book_03's task alone takes longer than this)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    assert p.returncode == 130, (out, err)
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert "interrupted" in err
+    assert os.listdir(tmp_path) == []
