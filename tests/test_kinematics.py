@@ -109,3 +109,43 @@ def test_plain_urdf_loads_as_serial_chain(tmp_path):
     chain = robot.chain("arm")
     assert chain.dof == 7
     assert chain.frame_names[chain.tool_frame] in ("tool", "f1_dist", "f2_dist", "f3_dist")
+
+
+def test_rotation_log_is_exact_near_pi(rng):
+    """rotation_log against Rodrigues' closed form, for angles within 1e-3 of pi (where the trace
+    formula loses digits: the old one erred by up to 9.4e-6 rad)."""
+    from pregrasp.geometry import rotation_log
+
+    def rodrigues(w):
+        a = np.linalg.norm(w)
+        k = w / a
+        K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+        return np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * K @ K
+
+    for _ in range(200):
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        angle = np.pi - 10 ** rng.uniform(-12, -3)
+        R = rodrigues(angle * axis)
+        w = rotation_log(R)
+        assert abs(np.linalg.norm(w) - angle) < 1e-9
+        assert np.abs(rodrigues(w) - R).max() < 1e-12
+
+
+def test_a_plain_urdf_tree_must_name_its_chain_and_then_loads_that_chain(rng):
+    """load_robot(urdf): a tree (HERB: two arms, fingers) is refused unless tool= names the chain's
+    end; with it, the group is that chain, whose FK equals the robot file's arm."""
+    from pregrasp.errors import PregraspInputError
+    from pregrasp.robot import load_robot
+
+    herb = load_robot("herb")
+    with pytest.raises(PregraspInputError, match="tool=<link>"):
+        load_robot(herb.urdf_path)
+    plain = load_robot(herb.urdf_path, tool="right_tool")
+    a, b = plain.chain("arm"), herb.chain("right_arm")
+    assert a.joint_names == b.joint_names
+    q = rng.uniform(b.lower, b.upper, (20, b.dof))
+    np.testing.assert_allclose(a.link_poses(q)[:, a.tool_frame], b.link_poses(q)[:, b.tool_frame], atol=1e-12)
+    assert len(a.sphere_names) > 0  # spheres generated from the URDF primitives
+    with pytest.raises(PregraspInputError, match="base"):
+        load_robot(herb.urdf_path, tool="right_tool", base="left_tool")

@@ -262,3 +262,17 @@ def test_insertion_is_a_straight_line_into_the_slot_that_the_checker_accepts():
     np.testing.assert_allclose(
         task.free_chain.tool_pose(insert.q[0])[0], task.chain.tool_pose(task.goal_q)[0], atol=1e-9
     )
+
+
+@pytest.mark.parametrize("algorithm", ["reconfiguration", "pregrasp"])
+def test_the_same_seed_gives_an_identical_plan(algorithm):
+    """Planning is deterministic: the same scene, algorithm and seed give the same plan file (all
+    but its timings), to the last digit."""
+    from pregrasp.planners.files import plan_to_dict
+
+    a, b = (plan_to_dict(pregrasp.plan("book_03", algorithm, seed=2, follow_arm=False)) for _ in range(2))
+    for d in (a, b):
+        d.pop("timings_s")
+        d["info"].pop("seed_s", None)
+    assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
+    assert a["seed_digest"]

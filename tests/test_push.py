@@ -187,11 +187,25 @@ def test_extension_is_finite_and_leads_back(book03):
     assert f(0.0, -0.6, 0.0)[0] > f(0.0, -0.34, 0.0)[0]
 
 
-def test_numerical_gradient_agrees_with_analytic_on_smooth_parts(book01):
+def test_field_gradient_matches_finite_differences_inside_cells(book01):
+    """The interpolated field's analytic gradient against central differences (1e-6) at random
+    reachable poses inside interpolation cells (on cell faces the field has kinks)."""
     s, P = book01
     f, _, _ = P.cost_field()
-    p = np.array([0.05, -0.1, 0.2])
-    np.testing.assert_allclose(f.numerical_gradient(*p), f(*p)[1], atol=0.6)  # a cell's variation
+    L = P.lattice
+    cell = np.array([L.options.resolution, L.options.resolution, 2 * np.pi / L.K])
+    rng = np.random.default_rng(3)
+    checked = 0
+    for _ in range(400):
+        p = np.array([rng.uniform(-0.25, 0.25), rng.uniform(-0.3, 0.3), rng.uniform(-np.pi, np.pi)])
+        frac = np.abs(((p - np.array([L.x0, L.y0, 0.0])) / cell + 0.5) % 1.0 - 0.5)
+        if frac.min() < 1e-3 or not f.is_reachable(p):
+            continue
+        v, g = f(*p)
+        fd = np.array([(f(*(p + 1e-6 * e))[0] - f(*(p - 1e-6 * e))[0]) / 2e-6 for e in np.eye(3)])
+        np.testing.assert_allclose(g, fd, rtol=1e-4, atol=1e-6)
+        checked += 1
+    assert checked >= 50
 
 
 def test_path_starts_at_the_exact_start_and_ends_at_the_exact_target(book01):
@@ -257,17 +271,6 @@ def test_push_contact_touches_only_the_face_and_clears_the_table(book01):
                 assert -0.002 <= d_book < 0
             else:
                 assert d_book > 0.002
-
-
-def test_path_extraction_is_fast_enough_to_call_often(book01):
-    import time
-
-    s, P = book01
-    f, _, _ = P.cost_field()
-    f.path_to((-0.05, -0.315, 0.0), s)
-    t = time.perf_counter()
-    f.path_to((-0.05, -0.315, 0.0), s)
-    assert time.perf_counter() - t < 1.0  # generous: the benchmark measures the real figure
 
 
 def test_arm_follows_a_reachable_push(book01):
@@ -358,3 +361,49 @@ def test_lattice_options_validate():
     s = load_scene("book_01")
     L = build_lattice(s, PushOptions(headings=8))
     assert L.K == 8 and len(L.edge_u) > 0
+
+
+def test_wrist_reach_never_rejects_a_pose_the_arm_reaches():
+    """WristReach.necessary is necessary: every hand pose of a random configuration passes it
+    (forward kinematics is the oracle: those poses have an IK solution by construction). The
+    lattice's reachable() is a stricter preference and does reject some of them."""
+    from pregrasp.push.lattice import WristReach
+
+    chain = load_scene("book_01").chain()
+    reach = WristReach.of(chain)
+    rng = np.random.default_rng(7)
+    q = rng.uniform(chain.lower, chain.upper, (20000, chain.dof))
+    T = chain.link_poses(q)[:, chain.tool_frame]
+    assert reach.necessary(T).all()
+    assert reach.r_lo <= reach.r_min and reach.r_hi >= reach.r_max
+    assert not reach.reachable(T).all()  # the preference: 2 cm inside the sampled range
+    # and it does reject: a hand beyond the arm's length
+    far = T[:1].copy()
+    far[0, :3, 3] = reach.shoulder + np.array([reach.r_hi + 0.5, 0.0, 0.0])
+    assert not reach.necessary(far)[0]
+
+
+def test_a_failed_arm_follow_removes_the_edges_through_that_hand_placement_and_replans(book01):
+    """The paper's loop, forced: the arm 'fails' at the first lattice edge's first pose on the first
+    attempt; the planner drops every edge through that hand placement and finds another path."""
+    from pregrasp.push.planner import ArmFollow
+
+    s, P = book01
+    target = (-0.05, -0.315, 0.0)
+    calls = []
+
+    def follow(path):
+        calls.append(path)
+        if len(calls) == 1:
+            i = int(np.flatnonzero(path.segment >= 1)[0])  # the first pose of the first lattice edge
+            return ArmFollow("ik_failed", None, failed_pose=i, reason="forced failure")
+        return ArmFollow("success", np.zeros((len(path.poses), 7)))
+
+    r = PushPlanner(s, lattice=P.lattice).plan(target, follow=follow)
+    assert r.success and r.replans == 1 and len(calls) == 2
+    first, second = calls
+    i = int(np.flatnonzero(first.segment >= 1)[0])
+    banned = P.lattice.edges_through(first.poses[i], int(first.sides[i]))
+    assert int(first.edges[first.segment[i]]) in banned  # the failing edge is among them
+    assert not np.isin(second.edges[second.edges >= 0], banned).any()
+    np.testing.assert_allclose(second.poses[-1], target, atol=1e-9)

@@ -167,3 +167,20 @@ def test_cli_show_draws_a_figure(tmp_path):
     out = tmp_path / "top.png"
     assert main(["scenes", "show", "book_06", "--figure", str(out)]) == 0
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_drawing_figures_never_switches_the_users_backend(tmp_path):
+    """The figures use matplotlib's object API: importing and drawing leave pyplot untouched."""
+    import subprocess
+    import sys
+
+    code = (
+        "import matplotlib; matplotlib.use('svg'); import sys\n"
+        "from pregrasp.viz.topview import scene_figure\n"
+        "from pregrasp.scene import load_scene\n"
+        f"scene_figure(load_scene('book_03'), {str(tmp_path / 't.png')!r})\n"
+        "assert matplotlib.get_backend() == 'svg', matplotlib.get_backend()\n"
+        "assert 'matplotlib.pyplot' not in sys.modules\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
+    assert (tmp_path / "t.png").stat().st_size > 1000

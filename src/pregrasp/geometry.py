@@ -9,6 +9,7 @@
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 
 def rot_x(a: float) -> np.ndarray:
@@ -67,23 +68,10 @@ def planar_to_transform(x: float, y: float, theta: float, z: float = 0.0) -> np.
 
 
 def rotation_log(R: np.ndarray) -> np.ndarray:
-    """Axis-angle vector w with exp([w]x) = R (angle in [0, pi])."""
-    cos = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
-    angle = np.arccos(cos)
-    v = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    if angle < 1e-7:
-        return 0.5 * v
-    if np.pi - angle < 1e-5:
-        # Near pi: axis from the symmetric part; sign from v when it is informative.
-        B = (R + np.eye(3)) / 2.0
-        axis = np.sqrt(np.clip(np.diag(B), 0.0, None))
-        k = int(np.argmax(axis))
-        axis = B[k] / max(axis[k], 1e-12)
-        axis /= np.linalg.norm(axis)
-        if v @ axis < 0:
-            axis = -axis
-        return angle * axis
-    return angle / (2.0 * np.sin(angle)) * v
+    """Axis-angle vector w with exp([w]x) = R (angle in [0, pi]): scipy's rotation vector, which
+    goes through the quaternion and so stays accurate near pi (where the trace formula loses
+    digits)."""
+    return Rotation.from_matrix(np.asarray(R, float)).as_rotvec()
 
 
 def wrap_angle(a):

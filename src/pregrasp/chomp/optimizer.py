@@ -337,30 +337,19 @@ class Chomp:
         return step - proj, offs
 
     def _project_limits(self, xf: np.ndarray) -> np.ndarray:
-        """Smallest A-metric correction putting every free waypoint within the joint limits."""
+        """Smallest A-metric correction putting every free waypoint within the joint limits: per
+        joint, min (x - x0)^T A (x - x0) subject to lo <= x <= hi (a box QP), by a primal
+        active-set method: violated waypoints are pinned to their bound (x = x0 + A^-1 E mu with
+        banded solves), a pinned waypoint whose multiplier pulls the wrong way (mu < 0 at a lower
+        bound, > 0 at an upper) is released, until the KKT conditions hold. Falls back to scipy's
+        bounded least squares should the active set not settle."""
         lo, hi = self.problem.chain.lower, self.problem.chain.upper
         bad = (xf < lo) | (xf > hi)
         if not bad.any():
             return xf
         out = xf.copy()
-        n = xf.shape[0]
         for d in np.flatnonzero(bad.any(axis=0)):
-            x0 = xf[:, d]
-            active = np.zeros(n, bool)
-            x = x0
-            for _ in range(20):
-                viol = (x < lo[d] - 1e-12) | (x > hi[d] + 1e-12)
-                if not (viol & ~active).any():
-                    break
-                active |= viol
-                V = np.flatnonzero(active)
-                E = np.zeros((n, len(V)))
-                E[V, np.arange(len(V))] = 1.0
-                AinvE = self.prior.solve(E)  # (n, |V|)
-                target = np.clip(x0[V], lo[d], hi[d])
-                mu = np.linalg.solve(AinvE[V], target - x0[V])
-                x = x0 + AinvE @ mu
-            out[:, d] = np.clip(x, lo[d], hi[d])
+            out[:, d] = _box_projection(self.prior, xf[:, d], lo[d], hi[d])
         return out
 
     def attached_points(self, frames: np.ndarray, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -567,6 +556,38 @@ def metric_step_kernel(u, a0, col, k, C, h, P, w, lam, step, offset):
         for d in range(D):
             step[j, d] += a * v[d, 0]
             offset[j, d] = -a * v[d, 1]
+
+
+def _box_projection(prior, x0: np.ndarray, lo: float, hi: float, tol: float = 1e-12) -> np.ndarray:
+    """argmin (x - x0)^T A (x - x0) over lo <= x <= hi, A the prior's metric (see
+    Chomp._project_limits)."""
+    n = len(x0)
+    pinned = np.zeros(n, np.int8)  # 0 free, -1 at lo, +1 at hi
+    x = x0
+    for _ in range(4 * n + 10):
+        viol = ((x < lo - tol) | (x > hi + tol)) & (pinned == 0)
+        if viol.any():
+            pinned[viol & (x < lo)] = -1
+            pinned[viol & (x > hi)] = 1
+        V = np.flatnonzero(pinned)
+        E = np.zeros((n, len(V)))
+        E[V, np.arange(len(V))] = 1.0
+        AinvE = prior.solve(E)
+        target = np.where(pinned[V] < 0, lo, hi)
+        mu = np.linalg.solve(AinvE[V], target - x0[V])
+        x = x0 + AinvE @ mu
+        if viol.any():
+            continue
+        wrong = np.flatnonzero((pinned[V] < 0) & (mu < -1e-12) | (pinned[V] > 0) & (mu > 1e-12))
+        if not len(wrong):
+            return np.clip(x, lo, hi)
+        worst = wrong[np.argmax(np.abs(mu[wrong]))]
+        pinned[V[worst]] = 0
+    from scipy.optimize import lsq_linear
+
+    A = prior.M[np.ix_(prior.free, prior.free)]
+    L = np.linalg.cholesky(A).T
+    return lsq_linear(L, L @ x0, bounds=(lo, hi), method="bvls").x
 
 
 def straight_line(q_start: np.ndarray, q_goal: np.ndarray, n_waypoints: int = 101) -> np.ndarray:

@@ -407,11 +407,7 @@ def _sweep_figure(task: DrillTask, start, path: Path, field=(12, 15, 8)) -> Path
     """Fig. 9: the drill's start pose through the optimization (one panel per weighting) over the
     torque-cost field u_f on the table (at each point the lowest over the drill's headings), with
     the feasibility boundary (a heading whose grasp has worst motor load 1)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    from ..viz.figures import new_figure, save_figure
     from ..viz.topview import draw_scene
 
     p0, q0 = start
@@ -420,7 +416,7 @@ def _sweep_figure(task: DrillTask, start, path: Path, field=(12, 15, 8)) -> Path
     T_wt = task.scene.table.T_world_table
     X, Y = np.meshgrid(xs, ys, indexing="ij")
     WX, WY = T_wt[0, 0] * X + T_wt[0, 1] * Y + T_wt[0, 3], T_wt[1, 0] * X + T_wt[1, 1] * Y + T_wt[1, 3]
-    fig, axes = plt.subplots(1, len(WEIGHTINGS), figsize=(4.4 * len(WEIGHTINGS), 5.4))
+    fig, axes = new_figure(1, len(WEIGHTINGS), figsize=(4.4 * len(WEIGHTINGS), 5.4))
     for ax, (bf, bd) in zip(axes, WEIGHTINGS, strict=True):
         draw_scene(ax, task.scene, object_pose=p0, show_start=False)
         m = ax.pcolormesh(
@@ -469,9 +465,7 @@ def _sweep_figure(task: DrillTask, start, path: Path, field=(12, 15, 8)) -> Path
         "heading); hatched: no heading's grasp within the motor limits",
         fontsize=10,
     )
-    fig.savefig(path, dpi=100, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=100)
 
 
 def _report(out: Path, stats: dict, fig: Path, rows: list) -> None:

@@ -4,14 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ..io import write_text_atomic  # noqa: E402
-from ..planners.book import ALGORITHMS  # noqa: E402
+from ..io import write_text_atomic
+from ..planners.book import ALGORITHMS
+from ..viz.figures import new_figure, save_figure
 
 NAMES = {
     "reconfiguration": "Reconfiguration CHOMP",
@@ -181,7 +178,7 @@ def _figures(out: Path, rows: list[dict], stats: dict) -> list[Path]:
     # Fig. 4: the scenes
     n = len(scenes)
     cols = 3
-    fig, axes = plt.subplots(int(np.ceil(n / cols)), cols, figsize=(12, 4 * int(np.ceil(n / cols))))
+    fig, axes = new_figure(int(np.ceil(n / cols)), cols, figsize=(12, 4 * int(np.ceil(n / cols))))
     for ax, name in zip(np.ravel(axes), scenes, strict=False):
         s = load_scene(name)
         draw_scene(ax, s)
@@ -210,7 +207,7 @@ def _figures(out: Path, rows: list[dict], stats: dict) -> list[Path]:
             )
         )
     # Fig. 6: success, cost, time
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4))
+    fig, axes = new_figure(1, 3, figsize=(13, 4))
     axes[0].bar(
         [NAMES[a] for a in ALGORITHMS],
         [stats["success"][a] for a in ALGORITHMS],
@@ -244,7 +241,7 @@ def _figures(out: Path, rows: list[dict], stats: dict) -> list[Path]:
         al = sorted({r["alpha"] for r in h2 if r["scene"] == name})
         if al:
             s = load_scene(name)
-            fig, axes = plt.subplots(1, 2, figsize=(12, 5.5))
+            fig, axes = new_figure(1, 2, figsize=(12, 5.5))
             for ax, a in zip(axes, (al[0], al[-1]), strict=True):
                 draw_scene(ax, s)
                 r = next(r for r in h2 if r["scene"] == name and r["alpha"] == a)
@@ -272,7 +269,7 @@ def _figures(out: Path, rows: list[dict], stats: dict) -> list[Path]:
     # Fig. 8: the alpha sweep
     if stats["h2"]:
         a = np.array(sorted(stats["h2"]))
-        fig, ax = plt.subplots(figsize=(6.5, 4.5))
+        fig, ax = new_figure(figsize=(6.5, 4.5))
         for key, label, col in (
             ("reconfiguration_cost", NAMES["reconfiguration"], COLORS["reconfiguration"]),
             ("pregrasp_cost", NAMES["pregrasp"], COLORS["pregrasp"]),
@@ -291,9 +288,4 @@ def _figures(out: Path, rows: list[dict], stats: dict) -> list[Path]:
 
 
 def _save(fig, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    tmp.replace(path)
-    return path
+    return save_figure(fig, path, dpi=110)

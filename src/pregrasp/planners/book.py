@@ -151,7 +151,7 @@ class StartSet:
                     q_prev = None
                     continue
                 T = scene.T_world_object(p) @ inverse(task.T_g)
-                if reach is not None and not reach.reachable(T, margin=0.0):
+                if reach is not None and not reach.necessary(T):
                     q_prev = None
                     continue
                 r = None

@@ -428,17 +428,30 @@ class PushLattice:
 
 @dataclass(frozen=True)
 class WristReach:
-    """A necessary reachability test for a hand pose: for an arm with a spherical wrist, the wrist
-    centre sits at a fixed point of the tool frame, and its distance from the shoulder centre lies in
-    [r_min, r_max] (sampled over the joint limits). Poses outside are unreachable for sure."""
+    """Reach of a hand pose for an arm with a spherical wrist: the wrist centre sits at a fixed point
+    of the tool frame, and its distance r from the shoulder centre lies in a range set by the
+    joints before the wrist.
+
+    :meth:`necessary` is a necessary condition (a pose it rejects has no IK solution): r within
+    [r_lo, r_hi], the extremes of r found by sampling the joint limits and then refining the best
+    samples by bounded local optimization, widened by ``SLACK``. :meth:`reachable` is the
+    lattice's *preference*, deliberately stricter: r at least ``margin`` inside the sampled range,
+    so pushes are not planned at the very edge of the arm's reach, where IK is poorly conditioned
+    and the arm cannot follow a push."""
+
+    SLACK = 1e-3  # m: beyond the refined extremes of r
 
     p_tool_wrist: np.ndarray  # wrist centre in the tool frame
     shoulder: np.ndarray  # world
-    r_min: float
+    r_min: float  # sampled extremes of r
     r_max: float
+    r_lo: float = 0.0  # bounds of r (refined extremes, widened by SLACK)
+    r_hi: float = np.inf
 
     @classmethod
     def of(cls, chain, samples: int = 4000, seed: int = 0) -> WristReach | None:
+        from scipy.optimize import minimize
+
         rng = np.random.default_rng(seed)
         q = rng.uniform(chain.lower, chain.upper, size=(samples, chain.dof))
         F = chain.link_poses(q)
@@ -449,11 +462,36 @@ class WristReach:
             return None  # the wrist point moves in the tool frame: not a spherical wrist
         shoulder = F[0, chain.joint_frame[0], :3, 3]
         r = np.linalg.norm(wrist - shoulder, axis=1)
-        return cls(local[0], shoulder, float(r.min()), float(r.max()))
+
+        def dist(x):
+            Fx = chain.link_poses(x[None])[0]
+            return float(np.linalg.norm(Fx[chain.joint_frame[-1], :3, 3] - shoulder))
+
+        bounds = list(zip(chain.lower, chain.upper, strict=True))
+        extremes = []
+        for sign, order in ((1.0, np.argsort(r)), (-1.0, np.argsort(-r))):
+            best = sign * r[order[0]]
+            for i in order[:4]:  # refine from the best samples
+                res = minimize(lambda x, s=sign: s * dist(x), q[i], bounds=bounds, method="L-BFGS-B")
+                best = min(best, float(res.fun))
+            extremes.append(sign * best)
+        r_lo, r_hi = extremes
+        return cls(
+            local[0], shoulder, float(r.min()), float(r.max()), max(0.0, r_lo - cls.SLACK), r_hi + cls.SLACK
+        )
+
+    def _radius(self, T_world_tool: np.ndarray) -> np.ndarray:
+        w = T_world_tool[..., :3, :3] @ self.p_tool_wrist + T_world_tool[..., :3, 3]
+        return np.linalg.norm(w - self.shoulder, axis=-1)
+
+    def necessary(self, T_world_tool: np.ndarray) -> np.ndarray:
+        """False only for hand poses no configuration reaches (r outside [r_lo, r_hi])."""
+        r = self._radius(T_world_tool)
+        return (r >= self.r_lo) & (r <= self.r_hi)
 
     def reachable(self, T_world_tool: np.ndarray, margin: float = 0.02) -> np.ndarray:
-        w = T_world_tool[..., :3, :3] @ self.p_tool_wrist + T_world_tool[..., :3, 3]
-        r = np.linalg.norm(w - self.shoulder, axis=-1)
+        """The lattice's preference: r at least ``margin`` inside the sampled range (see the class)."""
+        r = self._radius(T_world_tool)
         return (r >= self.r_min + margin) & (r <= self.r_max - margin)
 
 

@@ -6,7 +6,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry import rotation_log
 from .model import ArmChain
 
 
@@ -24,19 +23,6 @@ class IKResult:
     @property
     def success(self) -> bool:
         return self.status == "success"
-
-
-def pose_error(T: np.ndarray, T_target: np.ndarray, free_axis: np.ndarray | None) -> np.ndarray:
-    """6-vector (position; rotation) from T to T_target in world axes; with ``free_axis``
-    (a world unit vector) the rotation component about it is removed: a zero error then means
-    T equals T_target rotated about that axis (yaw left free)."""
-    e = np.empty(6)
-    e[:3] = T_target[:3, 3] - T[:3, 3]
-    w = rotation_log(T_target[:3, :3] @ T[:3, :3].T)
-    if free_axis is not None:
-        w = w - free_axis * (free_axis @ w)
-    e[3:] = w
-    return e
 
 
 def _converge(chain, T_target, q0, f, T_fp, fa, damping, max_iters, pos_tol, rot_tol):

@@ -349,20 +349,25 @@ class ArmChain:
 # Loading
 
 
-def load_robot(name_or_path: str | Path) -> RobotModel:
-    """Load a shipped robot by name (``wam7``, ``herb``, ``arms``), a robot YAML file, or any
-    serial-chain URDF by path (then every movable joint forms one group ``arm`` whose tool frame
-    is the last link; its spheres are generated from the collision primitives).
+def load_robot(name_or_path: str | Path, tool: str | None = None, base: str | None = None) -> RobotModel:
+    """Load a shipped robot by name (``wam7``, ``herb``, ``arms``), a robot YAML file, or any URDF
+    by path: then the movable joints from ``base`` (default: the root) to ``tool`` form one group
+    ``arm``; ``tool`` may be left out only when the movable joints form one serial chain (a tree
+    names its chain's end); spheres are generated from the collision primitives.
 
     Robots are cached by the content of every file their loading read (robot YAML, URDF, sphere
     and drive files): an unchanged robot is not parsed again, a file changed in any way is."""
     p = Path(name_or_path)
+    if (tool is not None or base is not None) and p.suffix != ".urdf":
+        raise PregraspInputError(
+            p, "tool", "is given for a robot file", "tool and base only with a .urdf path"
+        )
     if p.suffix in (".yaml", ".yml") and p.exists():
         return _cached(p, _load_robot_yaml)
     if p.suffix == ".urdf":
         if not p.exists():
             raise PregraspInputError(p, "<file>", "does not exist", "a path to a URDF file")
-        return _cached(p, _load_plain_urdf)
+        return _cached(p, lambda q: _load_plain_urdf(q, tool, base), (tool, base))
     shipped = robots_dir() / f"{name_or_path}.yaml"
     if shipped.exists():
         return _cached(shipped, _load_robot_yaml)
@@ -374,11 +379,11 @@ def load_robot(name_or_path: str | Path) -> RobotModel:
     )
 
 
-_ROBOTS: dict = {}  # resolved path -> (((file, sha256), ...), RobotModel)
+_ROBOTS: dict = {}  # (resolved path, options) -> (((file, sha256), ...), RobotModel)
 
 
-def _cached(path: Path, load) -> RobotModel:
-    key = str(path.resolve())
+def _cached(path: Path, load, options=()) -> RobotModel:
+    key = (str(path.resolve()), options)
     hit = _ROBOTS.get(key)
     if hit is not None and all(file_digest(f) == d for f, d in hit[0]):
         return hit[1]
@@ -534,19 +539,56 @@ def _parse_urdf(path: Path):
     )
 
 
-def _load_plain_urdf(path: Path) -> RobotModel:
+def _load_plain_urdf(path: Path, tool: str | None = None, base: str | None = None) -> RobotModel:
+    """A URDF alone: one group ``arm`` of the movable joints from ``base`` (default: the root) to
+    ``tool`` (default: the end of the chain, when the movable joints form a single chain; a tree
+    must name it). Movable joints off that chain stay at 0; their links are static obstacles."""
     name, root, links, joints, parent_joint, geometry, inertials = _parse_urdf(path)
     movable = [j for j in joints.values() if j.type != "fixed"]
     if not movable:
         raise PregraspInputError(path, "robot", "has no movable joint", "a serial chain with joints")
-    # A serial chain: each movable joint is the ancestor of the next; the tool is the deepest link.
-    depth = {root: 0}
-    order = _topological_links(root, joints)
-    for lk in order[1:]:
-        depth[lk] = depth[joints[parent_joint[lk]].parent] + 1
-    tool = max(order, key=lambda lk: depth[lk])
-    home = np.clip(np.zeros(len(movable)), [j.lower for j in movable], [j.upper for j in movable])
-    group = GroupSpec("arm", tuple(j.name for j in movable), tool, home)
+
+    def ancestry(lk: str) -> list[str]:  # joints from the root down to lk
+        out = []
+        while lk in parent_joint:
+            out.append(parent_joint[lk])
+            lk = joints[parent_joint[lk]].parent
+        return out[::-1]
+
+    kids = {j.parent for j in joints.values()}
+    leaves = [lk for lk in links if lk not in kids]
+    if tool is None:
+        # the leaf whose ancestry holds every movable joint: the chain's end
+        ends = [lk for lk in leaves if {j.name for j in movable} <= set(ancestry(lk))]
+        if not ends:
+            tips = sorted(lk for lk in leaves if any(joints[j].type != "fixed" for j in ancestry(lk)))
+            raise PregraspInputError(
+                path,
+                "tool",
+                f"is not given and the URDF is a tree ({len(tips)} branches with movable joints)",
+                "tool=<link> naming the chain's end, one of " + ", ".join(tips[:8]),
+            )
+        depth = {lk: len(ancestry(lk)) for lk in ends}
+        tool = max(ends, key=lambda lk: depth[lk])
+    elif tool not in links:
+        raise PregraspInputError(path, "tool", f"names {tool!r}, which is not a link", "one of its links")
+    chain_joints = ancestry(tool)
+    if base is not None:
+        if base not in links:
+            raise PregraspInputError(path, "base", f"names {base!r}, which is not a link", "one of its links")
+        above = ancestry(base)
+        if chain_joints[: len(above)] != above or base == tool:
+            raise PregraspInputError(
+                path, "base", f"{base!r} is not above the tool {tool!r}", "an ancestor link of the tool"
+            )
+        chain_joints = chain_joints[len(above) :]
+    group_joints = [joints[j] for j in chain_joints if joints[j].type != "fixed"]
+    if not group_joints:
+        raise PregraspInputError(path, "tool", f"{tool!r} is moved by no joint", "a link a joint moves")
+    home = np.clip(
+        np.zeros(len(group_joints)), [j.lower for j in group_joints], [j.upper for j in group_joints]
+    )
+    group = GroupSpec("arm", tuple(j.name for j in group_joints), tool, home)
     model = RobotModel(
         name, path, root, links, joints, parent_joint, geometry, (), {"arm": group}, frozenset(), inertials
     )

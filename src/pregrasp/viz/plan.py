@@ -4,18 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from .push import draw_cost_field, draw_push_path  # noqa: E402
-from .topview import draw_scene  # noqa: E402
+from .figures import new_figure, save_figure
+from .push import draw_cost_field, draw_push_path
+from .topview import draw_scene
 
 
 def plan_figure(task, r, out: str | Path) -> Path:
     s = task.scene
-    fig, ax = plt.subplots(figsize=(7, 6.5))
+    fig, ax = new_figure(figsize=(7, 6.5))
     draw_scene(ax, s, object_pose=r.object_pose)
     mesh = draw_cost_field(ax, s, task.field)
     fig.colorbar(mesh, ax=ax, shrink=0.7, label="u_R* (m)")
@@ -29,8 +25,4 @@ def plan_figure(task, r, out: str | Path) -> Path:
     ax.legend(loc="upper left", fontsize=6)
     status = "success" if r.success else f"failed at {r.stage}: {r.reason[:60]}"
     ax.set_title(f"{s.name} - {r.algorithm} (alpha {r.alpha:g}): {status}", fontsize=8)
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return out
+    return save_figure(fig, out, dpi=110)

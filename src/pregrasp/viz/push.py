@@ -4,14 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ..push.field import CostField, PushPath  # noqa: E402
-from .topview import draw_scene  # noqa: E402
+from ..push.field import CostField, PushPath
+from .figures import new_figure, save_figure
+from .topview import draw_scene
 
 SIDE_COLORS = ["#d62728", "#1f77b4", "#2ca02c", "#9467bd"]
 SIDE_NAMES = ["side 0 (push +x)", "side 1 (push +y)", "side 2 (push -x)", "side 3 (push -y)"]
@@ -49,7 +46,7 @@ def draw_push_path(ax, scene, path: PushPath):
 def push_figure(
     scene, field: CostField, path: PushPath | None, out: str | Path, target=None, title=None
 ) -> Path:
-    fig, ax = plt.subplots(figsize=(7, 6.5))
+    fig, ax = new_figure(figsize=(7, 6.5))
     draw_scene(ax, scene)
     mesh = draw_cost_field(ax, scene, field)
     fig.colorbar(mesh, ax=ax, shrink=0.7, label="u_R* = min over heading of push distance (m)")
@@ -63,8 +60,4 @@ def push_figure(
     ax.autoscale()
     ax.legend(loc="upper left", fontsize=6)
     ax.set_title(title or f"{scene.name}: push cost field and path", fontsize=9)
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    return out
+    return save_figure(fig, out, dpi=120)

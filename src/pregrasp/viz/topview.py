@@ -4,15 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.patches import Circle, Polygon
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.patches import Circle, Polygon  # noqa: E402
-
-from ..scene.collision import Box  # noqa: E402
-from ..scene.scene import Scene  # noqa: E402
+from ..scene.collision import Box
+from ..scene.scene import Scene
+from .figures import new_figure, save_figure
 
 
 def box_outline(T: np.ndarray, size) -> np.ndarray:
@@ -112,15 +109,11 @@ def draw_scene(ax, scene: Scene, object_pose=None, show_start: bool = True) -> N
 
 
 def scene_figure(scene: Scene, path: str | Path) -> Path:
-    fig, ax = plt.subplots(figsize=(6, 6))
+    fig, ax = new_figure(figsize=(6, 6))
     draw_scene(ax, scene)
     ax.autoscale_view()
     ax.set_title(f"{scene.name}: {scene.description}", fontsize=8, wrap=True)
     ax.legend(loc="upper left", fontsize=7)
     ax.relim()
     ax.autoscale()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=120)
