@@ -156,7 +156,7 @@ def test_table_pose_constraint_pins_the_object_and_its_jacobian_is_exact(book, r
     """h vanishes at the object's own pose (and not elsewhere); C matches finite differences; an
     optimization under it moves only the arm's posture, never the book."""
     from pregrasp.chomp import TablePoseConstraint
-    from pregrasp.chomp.start_costs import planar_object_pose
+    from pregrasp.robot.held import planar_object_pose
 
     s, c, Tg, start, goal = book
     here = tuple(planar_object_pose(c, start, Tg, s.table.T_world_table))

@@ -329,8 +329,8 @@ def test_cli_unreachable_drill_goal_is_reported(tmp_path, capsys):
 def test_turn_priced_distance_matches_its_reference_and_finite_differences(drill, rng):
     """u_d = sqrt(|dp|^2 + (rho dtheta)^2): the fused kernel against distance_cost with the heading
     term, and its gradient against finite differences; with no turn and no slide it is zero."""
-    from pregrasp.chomp.start_costs import planar_object_pose
     from pregrasp.drill.torque import heading_error
+    from pregrasp.robot.held import planar_object_pose
 
     s, c, T = drill
     load = GravityLoad(c, s.obj.mass, T)

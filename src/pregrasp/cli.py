@@ -242,26 +242,23 @@ def _cmd_demo(args) -> int:
     return 0
 
 
-def _count(text: str) -> int:
-    """argparse type: a whole number >= 1."""
-    try:
-        n = int(text)
-    except ValueError:
-        n = 0
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"is {text!r}; expected a whole number >= 1")
-    return n
+def _whole(minimum: int):
+    """argparse type: a whole number >= ``minimum``."""
+
+    def parse(text: str) -> int:
+        try:
+            n = int(text)
+        except ValueError:
+            n = minimum - 1
+        if n < minimum:
+            raise argparse.ArgumentTypeError(f"is {text!r}; expected a whole number >= {minimum}")
+        return n
+
+    return parse
 
 
-def _index(text: str) -> int:
-    """argparse type: a whole number >= 0 (seeds)."""
-    try:
-        n = int(text)
-    except ValueError:
-        n = -1
-    if n < 0:
-        raise argparse.ArgumentTypeError(f"is {text!r}; expected a whole number >= 0")
-    return n
+_count = _whole(1)  # how many: cases, scenes, jobs, starts
+_index = _whole(0)  # which: a seed
 
 
 def _finite(text: str) -> float:

@@ -16,19 +16,11 @@ from functools import cached_property
 import numpy as np
 
 from ..geometry import inverse
-from .constraints import held_object_pose_and_jacobian, project_to_table
+from ..robot.held import planar_object_pose
 
 # field(x, y, theta) -> (value, (d/dx, d/dy, d/dtheta)) or (value, gradient, 3 x 3 Hessian),
 # all in the table frame
 PlanarField = Callable[[float, float, float], tuple[float, np.ndarray]]
-
-
-def planar_object_pose(
-    chain, q: np.ndarray, T_tool_object: np.ndarray, T_world_table: np.ndarray
-) -> np.ndarray:
-    """(x, y, theta) in the table frame of an object held with T_g = T_tool_object at q (12)."""
-    T, _ = held_object_pose_and_jacobian(chain, chain.link_poses(q)[0], T_tool_object, inverse(T_world_table))
-    return project_to_table(T)
 
 
 @dataclass(frozen=True)

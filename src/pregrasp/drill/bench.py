@@ -26,12 +26,12 @@ from ..chomp import (
     straight_line,
 )
 from ..chomp.optimizer import SupportContact
-from ..chomp.start_costs import planar_object_pose
 from ..errors import PregraspInputError
 from ..experiments.timing import paired_timing
 from ..geometry import inverse, make_transform, wrap_angle
 from ..io import dumps_json, write_text_atomic
 from ..planners.validate import AllowedContact, MotionChecker
+from ..robot.held import grasp_tool_pose, planar_object_pose
 from ..robot.ik import solve_ik
 from ..scene.arm_world import SupportWindow
 from ..scene.scene import load_scene
@@ -107,7 +107,7 @@ class DrillTask:
 
     def _goal(self):
         """The lift's goal configuration: the least-loaded IK solution for the goal pose."""
-        r = self.least_loaded_ik(self.scene.goal.T_world_object @ inverse(self.T_g), seed=0)
+        r = self.least_loaded_ik(grasp_tool_pose(self.scene.goal.T_world_object, self.T_g), seed=0)
         if r is None:
             raise PregraspInputError(
                 self.scene.source,
@@ -162,7 +162,7 @@ class DrillTask:
 
     def grasp(self, planar, seed=0):
         """The least-loaded grasp of the drill lying at ``planar`` (table frame), or None."""
-        return self.least_loaded_ik(self.scene.T_world_object(planar) @ inverse(self.T_g), seed)
+        return self.least_loaded_ik(grasp_tool_pose(self.scene.T_world_object(planar), self.T_g), seed)
 
     def start_poses(self, n: int, seed: int):
         rng = np.random.default_rng(seed)
@@ -391,7 +391,7 @@ def _torque_field(task: DrillTask, q0, half, nx: int = 12, ny: int = 15, heading
         for j, y in enumerate(ys if i % 2 == 0 else ys[::-1]):  # a snake: the neighbour seeds the IK
             j = j if i % 2 == 0 else ny - 1 - j
             for k, th in enumerate(np.linspace(-np.pi, np.pi, headings, endpoint=False)):
-                T = task.scene.T_world_object((x, y, th)) @ inverse(task.T_g)
+                T = grasp_tool_pose(task.scene.T_world_object((x, y, th)), task.T_g)
                 r = solve_ik(
                     task.chain, T, seed_q=seeds[k], restarts=2, rng=(i * ny + j) * headings + k, max_iters=60
                 )

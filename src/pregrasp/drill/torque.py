@@ -26,8 +26,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..chomp.constraints import held_object_pose_and_jacobian, planar_pose_and_jacobian
 from ..geometry import wrap_angle
+from ..robot.held import held_object_pose_and_jacobian, planar_pose_and_jacobian
 from ..robot.kinematics import _joint_axes
 from ..robot.model import ArmChain
 

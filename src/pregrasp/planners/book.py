@@ -41,11 +41,12 @@ from ..chomp import (
 from ..chomp.constraints import TableEdgeConstraint
 from ..chomp.costs import min_self_gap
 from ..chomp.optimizer import SupportContact, sphere_clearance
-from ..chomp.start_costs import EdgeSlideWall, planar_object_pose
+from ..chomp.start_costs import EdgeSlideWall
 from ..errors import PregraspInputError
 from ..geometry import inverse, rotation_log
 from ..push.field import PushPath, classify_target
 from ..push.planner import ArmFollow, PushPlanner
+from ..robot.held import grasp_tool_pose, planar_object_pose
 from ..robot.ik import ik_branches, solve_ik
 from ..scene.arm_world import SupportWindow
 from ..scene.scene import Scene, check_scene, load_scene, resolve_scene_path
@@ -150,7 +151,7 @@ class StartSet:
                 if not checks.stable(p[None]) or checks.clearance(p[None])[0] < 0:
                     q_prev = None
                     continue
-                T = scene.T_world_object(p) @ inverse(task.T_g)
+                T = grasp_tool_pose(scene.T_world_object(p), task.T_g)
                 if reach is not None and not reach.necessary(T):
                     q_prev = None
                     continue
@@ -314,8 +315,8 @@ class BookTask:
         the straight release with the book left in the slot, both checked exactly. Tries up to
         eight pre-place IK solutions; raises _StageError("placement") when none works."""
         shelf = self.scene.shelf
-        T_place = shelf.T_world_slot @ inverse(self.T_g)
-        T_pre = shelf.T_world_preplace() @ inverse(self.T_g)
+        T_place = grasp_tool_pose(shelf.T_world_slot, self.T_g)
+        T_pre = grasp_tool_pose(shelf.T_world_preplace(), self.T_g)
         rng = np.random.default_rng(seed)
         last = "no collision-free IK for the pre-place pose"
         tried = []
@@ -373,7 +374,7 @@ class BookTask:
 
     def grasp_ik(self, planar, seed: int = 0, q_seed=None):
         """IK for grasping the book at table pose (x, y, theta), hand clear of the table."""
-        T = self.scene.T_world_object(planar) @ inverse(self.T_g)
+        T = grasp_tool_pose(self.scene.T_world_object(planar), self.T_g)
         return solve_ik(
             self.chain,
             T,
@@ -391,7 +392,7 @@ class BookTask:
         joint limits first. Cached per pose."""
         key = (tuple(np.round(planar, 6)), count)
         if key not in self._branches:
-            T = self.scene.T_world_object(planar) @ inverse(self.T_g)
+            T = grasp_tool_pose(self.scene.T_world_object(planar), self.T_g)
             rng = zlib.crc32(self.scene.name.encode())
             self._branches[key] = ik_branches(
                 self.chain, T, count, starts=16 * count, rng=rng, accept=lambda q: self.clear(q, 0.0)

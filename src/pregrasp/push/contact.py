@@ -276,3 +276,9 @@ def face_frames(footprint, poses: np.ndarray, sides: np.ndarray) -> np.ndarray:
     T[:, :2, 1] = np.stack([-dw[:, 1], dw[:, 0]], 1)
     T[:, :2, 3] = poses[:, :2] - dw * depth[:, None]
     return T
+
+
+def push_hand_frames(contact, poses: np.ndarray, sides: np.ndarray, obj) -> np.ndarray:
+    """T_table_tool of the pushing hand for object poses (M, 3) and sides (M,): the hand's push
+    contact (:class:`PushContact`) on the pushed face's frame."""
+    return face_frames(obj.footprint, poses, sides) @ contact.T_face_tool

@@ -29,6 +29,7 @@ from scipy import ndimage
 from scipy.sparse import csgraph
 
 from ..interp import trilerp
+from .contact import push_hand_frames
 from .lattice import PushLattice, se2_exp, se2_log, swept_samples
 from .mechanics import SIDE_DIRECTIONS
 
@@ -605,14 +606,6 @@ def _object_checks(lattice: PushLattice, scene) -> _ObjectChecks:
         _CHECKS.clear()
         _CHECKS[key] = hit
     return hit[1]
-
-
-def push_hand_frames(contact, poses: np.ndarray, sides: np.ndarray, obj) -> np.ndarray:
-    """T_table_tool of the pushing hand for object poses (M, 3) and sides (M,): the hand's push
-    contact (:class:`~pregrasp.push.contact.PushContact`) on the pushed face's frame."""
-    from .contact import face_frames
-
-    return face_frames(obj.footprint, poses, sides) @ contact.T_face_tool
 
 
 def hand_poses(lattice: PushLattice, poses: np.ndarray, sides: np.ndarray, scene) -> np.ndarray:

@@ -562,7 +562,7 @@ def build_lattice(scene: Scene, options: PushOptions | None = None, chain=None) 
     checked like it, against every obstacle it could meet at its height. With ``chain`` (the
     pushing arm, placed), hand placements the arm cannot reach by the :class:`WristReach` test are
     excluded too, so that u_R* only counts pushes the arm can make."""
-    from .contact import push_contact
+    from .contact import push_contact, push_hand_frames
 
     opts = options or PushOptions()
     obj = scene.obj
@@ -647,8 +647,6 @@ def build_lattice(scene: Scene, options: PushOptions | None = None, chain=None) 
         for side in range(4):
             hand_free[k, side] = ~hits_hand(swept_kernel([hands[side][0]], rest, th, res, P, opts.clearance))
             if reach_test is not None:
-                from .field import push_hand_frames
-
                 cells = np.stack([NX.ravel(), NY.ravel(), np.full(NX.size, th)], 1)
                 T = scene.table.T_world_table @ push_hand_frames(contact, cells, np.full(NX.size, side), obj)
                 hand_free[k, side] &= reach_test.reachable(T).reshape(nx, ny)
