@@ -105,22 +105,45 @@ def test_the_multi_waypoint_constraint_path_equals_the_dense_solve(rng):
 
 
 @pytest.mark.parametrize("trial", range(6))
-def test_the_limit_projection_is_the_smallest_a_metric_correction(trial):
-    """Against bounded least squares: min (x - x0)^T A (x - x0) subject to lo <= x <= hi, solved
-    by scipy's lsq_linear on the Cholesky factor of A (an independent QP solver)."""
+def test_the_limit_projections_against_a_qp_solver(trial):
+    """ "exact" is the smallest A-metric correction: min (x - x0)^T A (x - x0) subject to
+    lo <= x <= hi, checked against scipy's bounded least squares on the Cholesky factor of A (an
+    independent QP solver). "pinned" (the default) is feasible and costs at least as much."""
+    from pregrasp.chomp.optimizer import _box_projection, _pinned_projection
+
     rng = np.random.default_rng(100 + trial)
     prior = SmoothnessPrior.build(40, start_free=trial % 2 == 0, acceleration_weight=0.3 * (trial % 3))
-    n = len(prior.free)
     A = prior.M[np.ix_(prior.free, prior.free)]
-    lo, hi = np.array([-1.0, -0.5]), np.array([1.0, 0.8])
-    t = np.linspace(0, 1, n)[:, None]
-    xf = np.hstack([1.4 * np.sin(2 * np.pi * (t + rng.uniform())), rng.normal(0.3, 0.6, (n, 1))])
-    fake = SimpleNamespace(problem=SimpleNamespace(chain=SimpleNamespace(lower=lo, upper=hi)), prior=prior)
-    got = Chomp._project_limits(fake, xf)
+    n = len(prior.free)
     L = np.linalg.cholesky(A).T  # A = L^T L
-    for d in range(2):
-        qp = lsq_linear(L, L @ xf[:, d], bounds=(lo[d], hi[d]), method="bvls", tol=1e-14).x
-        x0 = xf[:, d]
-        c_got, c_qp = (got[:, d] - x0) @ A @ (got[:, d] - x0), (qp - x0) @ A @ (qp - x0)
-        assert np.all(got[:, d] >= lo[d] - 1e-12) and np.all(got[:, d] <= hi[d] + 1e-12)
-        assert c_got <= c_qp * (1 + 1e-9) + 1e-12, (c_got, c_qp)
+    t = np.linspace(0, 1, n)
+    lo, hi = -1.0, 0.8
+    x0 = 1.4 * np.sin(2 * np.pi * (t + rng.uniform())) + rng.normal(0, 0.2, n)
+    qp = lsq_linear(L, L @ x0, bounds=(lo, hi), method="bvls", tol=1e-14).x
+
+    def cost(x):
+        return (x - x0) @ A @ (x - x0)
+
+    exact, pinned = _box_projection(prior, x0, lo, hi), _pinned_projection(prior, x0, lo, hi)
+    for x in (exact, pinned):
+        assert np.all(x >= lo - 1e-12) and np.all(x <= hi + 1e-12)
+    assert cost(exact) <= cost(qp) * (1 + 1e-9) + 1e-12, (cost(exact), cost(qp))
+    assert cost(pinned) >= cost(qp) * (1 - 1e-9)
+
+
+def test_chomp_uses_the_projection_its_options_name():
+    fake = SimpleNamespace(
+        problem=SimpleNamespace(chain=SimpleNamespace(lower=np.array([-1.0]), upper=np.array([1.0]))),
+        prior=SmoothnessPrior.build(20, start_free=True),
+        options=SimpleNamespace(limit_projection="exact"),
+    )
+    x0 = (1.5 * np.sin(np.linspace(0, 6, 19)))[:, None]
+    from pregrasp.chomp.optimizer import _box_projection, _pinned_projection
+
+    np.testing.assert_allclose(
+        Chomp._project_limits(fake, x0)[:, 0], _box_projection(fake.prior, x0[:, 0], -1, 1)
+    )
+    fake.options.limit_projection = "pinned"
+    np.testing.assert_allclose(
+        Chomp._project_limits(fake, x0)[:, 0], _pinned_projection(fake.prior, x0[:, 0], -1, 1)
+    )

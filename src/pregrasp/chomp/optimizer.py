@@ -84,6 +84,12 @@ class ChompOptions:
     # step (mm) and (11c) pulls them back next iteration. The final result is always re-projected.
     reproject: bool = False
     reproject_tolerance: float = 1e-6  # |h| below which that correction is skipped
+    # joint limits after each step: "pinned" (default; what the benchmarks ran with) pins every
+    # waypoint that violated a limit at that limit, with the smallest A-metric correction for that
+    # pinned set: feasible, but not the smallest correction overall (the exact box QP costs up to
+    # 5x less in the tests); "exact" solves the box QP (Chomp._project_limits). Measured on the book
+    # benchmark, "exact" was 2x slower per run and Start-Set CHOMP succeeded less often (27 % vs 51 %).
+    limit_projection: str = "pinned"
     callback: Callable | None = field(default=None, compare=False)
 
 
@@ -337,19 +343,21 @@ class Chomp:
         return step - proj, offs
 
     def _project_limits(self, xf: np.ndarray) -> np.ndarray:
-        """Smallest A-metric correction putting every free waypoint within the joint limits: per
-        joint, min (x - x0)^T A (x - x0) subject to lo <= x <= hi (a box QP), by a primal
-        active-set method: violated waypoints are pinned to their bound (x = x0 + A^-1 E mu with
-        banded solves), a pinned waypoint whose multiplier pulls the wrong way (mu < 0 at a lower
-        bound, > 0 at an upper) is released, until the KKT conditions hold. Falls back to scipy's
-        bounded least squares should the active set not settle."""
+        """Put every free waypoint within the joint limits, per joint, by an A-metric correction
+        x = x0 + A^-1 E mu that pins waypoints at their violated bounds (banded solves).
+
+        ``limit_projection="pinned"``: waypoints that violate a limit are pinned, and pinned they
+        stay, until none violates -- the smallest correction *for that pinned set*, not overall.
+        ``"exact"``: min (x - x0)^T A (x - x0) over lo <= x <= hi (:func:`_box_projection`)."""
         lo, hi = self.problem.chain.lower, self.problem.chain.upper
         bad = (xf < lo) | (xf > hi)
         if not bad.any():
             return xf
         out = xf.copy()
+        exact = self.options.limit_projection == "exact"
         for d in np.flatnonzero(bad.any(axis=0)):
-            out[:, d] = _box_projection(self.prior, xf[:, d], lo[d], hi[d])
+            proj = _box_projection if exact else _pinned_projection
+            out[:, d] = proj(self.prior, xf[:, d], lo[d], hi[d])
         return out
 
     def attached_points(self, frames: np.ndarray, local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -558,6 +566,32 @@ def metric_step_kernel(u, a0, col, k, C, h, P, w, lam, step, offset):
             offset[j, d] = -a * v[d, 1]
 
 
+def _pin(prior, x0: np.ndarray, V: np.ndarray, target: np.ndarray):
+    """x = x0 + A^-1 E mu with x[V] = target (E the unit columns of the waypoints V); (x, mu)."""
+    if not len(V):
+        return x0.copy(), np.zeros(0)
+    E = np.zeros((len(x0), len(V)))
+    E[V, np.arange(len(V))] = 1.0
+    AinvE = prior.solve(E)
+    mu = np.linalg.solve(AinvE[V], target - x0[V])
+    return x0 + AinvE @ mu, mu
+
+
+def _pinned_projection(prior, x0: np.ndarray, lo: float, hi: float, tol: float = 1e-12) -> np.ndarray:
+    """The default limit projection (see Chomp._project_limits): every waypoint that violates a
+    limit is pinned at its own value clipped to the limits, until none violates."""
+    pinned = np.zeros(len(x0), bool)
+    x = x0
+    for _ in range(20):
+        viol = (x < lo - tol) | (x > hi + tol)
+        if not (viol & ~pinned).any():
+            break
+        pinned |= viol
+        V = np.flatnonzero(pinned)
+        x, _ = _pin(prior, x0, V, np.clip(x0[V], lo, hi))
+    return np.clip(x, lo, hi)
+
+
 def _box_projection(prior, x0: np.ndarray, lo: float, hi: float, tol: float = 1e-12) -> np.ndarray:
     """argmin (x - x0)^T A (x - x0) over lo <= x <= hi, A the prior's metric (see
     Chomp._project_limits)."""
@@ -570,19 +604,13 @@ def _box_projection(prior, x0: np.ndarray, lo: float, hi: float, tol: float = 1e
             pinned[viol & (x < lo)] = -1
             pinned[viol & (x > hi)] = 1
         V = np.flatnonzero(pinned)
-        E = np.zeros((n, len(V)))
-        E[V, np.arange(len(V))] = 1.0
-        AinvE = prior.solve(E)
-        target = np.where(pinned[V] < 0, lo, hi)
-        mu = np.linalg.solve(AinvE[V], target - x0[V])
-        x = x0 + AinvE @ mu
+        x, mu = _pin(prior, x0, V, np.where(pinned[V] < 0, lo, hi))
         if viol.any():
             continue
         wrong = np.flatnonzero((pinned[V] < 0) & (mu < -1e-12) | (pinned[V] > 0) & (mu > 1e-12))
         if not len(wrong):
             return np.clip(x, lo, hi)
-        worst = wrong[np.argmax(np.abs(mu[wrong]))]
-        pinned[V[worst]] = 0
+        pinned[V[wrong[np.argmax(np.abs(mu[wrong]))]]] = 0
     from scipy.optimize import lsq_linear
 
     A = prior.M[np.ix_(prior.free, prior.free)]
