@@ -149,3 +149,36 @@ def test_a_plain_urdf_tree_must_name_its_chain_and_then_loads_that_chain(rng):
     assert len(a.sphere_names) > 0  # spheres generated from the URDF primitives
     with pytest.raises(PregraspInputError, match="base"):
         load_robot(herb.urdf_path, tool="right_tool", base="left_tool")
+
+
+def test_plain_urdf_self_collision_exclusions_from_an_srdf_or_computed(tmp_path):
+    """Without an SRDF, the pairs in contact at every sampled configuration are excluded (checked
+    against coal at fresh samples: they touch there too) and no pair that can be apart is; with an
+    SRDF, its disable_collisions pairs, an unknown link refused."""
+    from pregrasp.errors import PregraspInputError
+    from pregrasp.exact import coal_shape, distance
+    from pregrasp.robot import load_robot
+
+    urdf = load_robot("wam7").urdf_path
+    plain = load_robot(urdf)
+    ex = plain.self_collision_exclude
+    assert ex
+    rng = np.random.default_rng(5)
+    movable = plain.movable_joints
+    lo = np.array([plain.joints[j].lower for j in movable])
+    hi = np.array([plain.joints[j].upper for j in movable])
+    geo = {}
+    for g in plain.geometry:
+        geo.setdefault(g.link, []).append((coal_shape(g.kind, g.dims), g.T_link_geom))
+    for q in rng.uniform(lo, hi, (20, len(movable))):
+        T = plain.link_poses(dict(zip(movable, q, strict=True)))
+        for pair in ex:
+            a, b = tuple(pair)
+            assert min(distance(ga, T[a] @ Ta, gb, T[b] @ Tb) for ga, Ta in geo[a] for gb, Tb in geo[b]) <= 0
+    assert frozenset(("wam1", "wam7")) not in ex
+    srdf = tmp_path / "r.srdf"
+    srdf.write_text('<robot name="r"><disable_collisions link1="wam1" link2="wam5" reason="x"/></robot>')
+    assert load_robot(urdf, srdf=srdf).self_collision_exclude == {frozenset(("wam1", "wam5"))}
+    srdf.write_text('<robot name="r"><disable_collisions link1="wam1" link2="nope"/></robot>')
+    with pytest.raises(PregraspInputError, match="nope"):
+        load_robot(urdf, srdf=srdf)

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 import coal
 import numpy as np
 
+from ..exact import coal_shape, coal_tf
 from ..robot.model import ArmChain, RobotModel
 from ..robot.motion import checkpoints, frame_motion_bounds, point_motion_bounds
 from ..scene.collision import Box
@@ -36,24 +37,12 @@ RESOLUTION = 0.01  # m: the most any point moves between check points
 OBJECT = "object"  # the body name prefix of the object's parts
 
 
-def _geometry(kind: str, dims) -> coal.CollisionGeometry:
-    if kind == "box":
-        return coal.Box(*dims)
-    if kind == "cylinder":
-        return coal.Cylinder(dims[0], dims[1])
-    return coal.Sphere(dims[0])
-
-
 def _bound_radius(kind: str, dims) -> float:
     if kind == "box":
         return 0.5 * float(np.linalg.norm(dims))
     if kind == "cylinder":
         return float(np.hypot(dims[0], dims[1] / 2))
     return float(dims[0])
-
-
-def _tf(T: np.ndarray) -> coal.Transform3s:
-    return coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
 
 
 @dataclass(frozen=True)
@@ -165,7 +154,7 @@ class MotionChecker:
             body = _Body(
                 f"{g.link}#{k}" if k else g.link,
                 g.link,
-                _geometry(g.kind, g.dims),
+                coal_shape(g.kind, g.dims),
                 g.T_link_geom,
                 _bound_radius(g.kind, g.dims),
             )
@@ -185,7 +174,7 @@ class MotionChecker:
             _Body(
                 f"{OBJECT}.{p.name}",
                 "",
-                _geometry(p.kind, p.dims),
+                coal_shape(p.kind, p.dims),
                 p.T_object_part,
                 _bound_radius(p.kind, p.dims),
             )
@@ -213,7 +202,7 @@ class MotionChecker:
     # ------------------------------------------------------------------------------------------
     def _distance(self, g1, T1, g2, T2) -> float:
         res = coal.DistanceResult()
-        return coal.distance(g1, _tf(T1), g2, _tf(T2), self._req, res)
+        return coal.distance(g1, coal_tf(T1), g2, coal_tf(T2), self._req, res)
 
     def check(
         self,

@@ -26,6 +26,7 @@ import coal
 import numpy as np
 
 from ..errors import PregraspInputError
+from ..exact import coal_shape, coal_tf
 from ..geometry import inverse
 from .mechanics import SIDE_DIRECTIONS
 
@@ -52,18 +53,6 @@ class PushContact:
         return float(self.T_face_tool[2, 3])
 
 
-def _geom(kind, dims):
-    if kind == "box":
-        return coal.Box(*dims)
-    if kind == "cylinder":
-        return coal.Cylinder(dims[0], dims[1])
-    return coal.Sphere(dims[0])
-
-
-def _tf(T):
-    return coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
-
-
 def hand_bodies(robot, chain) -> list[tuple[str, coal.CollisionGeometry, np.ndarray]]:
     """Collision primitives rigidly attached to the tool frame (the hand: links moved by no joint
     after the last one), as (link, coal geometry, T_tool_geometry)."""
@@ -76,7 +65,7 @@ def hand_bodies(robot, chain) -> list[tuple[str, coal.CollisionGeometry, np.ndar
     for g in robot.geometry:
         if g.link in rigid:
             T = T_tool_world @ F[chain.frame_index(g.link)] @ g.T_link_geom
-            out.append((g.link, _geom(g.kind, g.dims), T))
+            out.append((g.link, coal_shape(g.kind, g.dims), T))
     return out
 
 
@@ -171,7 +160,7 @@ def derive_push_contact(
 
     def dist(g, T, other, T_other, res=None):
         return coal.distance(
-            g, _tf(T), other, _tf(T_other), req, res if res is not None else coal.DistanceResult()
+            g, coal_tf(T), other, coal_tf(T_other), req, res if res is not None else coal.DistanceResult()
         )
 
     def place(R):

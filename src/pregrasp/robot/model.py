@@ -349,16 +349,19 @@ class ArmChain:
 # Loading
 
 
-def load_robot(name_or_path: str | Path, tool: str | None = None, base: str | None = None) -> RobotModel:
+def load_robot(
+    name_or_path: str | Path, tool: str | None = None, base: str | None = None, srdf: str | Path | None = None
+) -> RobotModel:
     """Load a shipped robot by name (``wam7``, ``herb``, ``arms``), a robot YAML file, or any URDF
     by path: then the movable joints from ``base`` (default: the root) to ``tool`` form one group
     ``arm``; ``tool`` may be left out only when the movable joints form one serial chain (a tree
-    names its chain's end); spheres are generated from the collision primitives.
+    names its chain's end); spheres are generated from the collision primitives; self-collision
+    exclusions come from ``srdf`` (MoveIt's disable_collisions) or are computed.
 
     Robots are cached by the content of every file their loading read (robot YAML, URDF, sphere
     and drive files): an unchanged robot is not parsed again, a file changed in any way is."""
     p = Path(name_or_path)
-    if (tool is not None or base is not None) and p.suffix != ".urdf":
+    if (tool is not None or base is not None or srdf is not None) and p.suffix != ".urdf":
         raise PregraspInputError(
             p, "tool", "is given for a robot file", "tool and base only with a .urdf path"
         )
@@ -367,7 +370,9 @@ def load_robot(name_or_path: str | Path, tool: str | None = None, base: str | No
     if p.suffix == ".urdf":
         if not p.exists():
             raise PregraspInputError(p, "<file>", "does not exist", "a path to a URDF file")
-        return _cached(p, lambda q: _load_plain_urdf(q, tool, base), (tool, base))
+        opts = (tool, base, None if srdf is None else str(Path(srdf).resolve()))
+        extra = () if srdf is None else (Path(srdf),)
+        return _cached(p, lambda q: _load_plain_urdf(q, tool, base, srdf), opts, extra)
     shipped = robots_dir() / f"{name_or_path}.yaml"
     if shipped.exists():
         return _cached(shipped, _load_robot_yaml)
@@ -382,7 +387,7 @@ def load_robot(name_or_path: str | Path, tool: str | None = None, base: str | No
 _ROBOTS: dict = {}  # (resolved path, options) -> (((file, sha256), ...), RobotModel)
 
 
-def _cached(path: Path, load, options=()) -> RobotModel:
+def _cached(path: Path, load, options=(), extra_files=()) -> RobotModel:
     key = (str(path.resolve()), options)
     hit = _ROBOTS.get(key)
     if hit is not None and all(file_digest(f) == d for f, d in hit[0]):
@@ -390,6 +395,7 @@ def _cached(path: Path, load, options=()) -> RobotModel:
     with track_reads() as files:
         model = load(path)
         files.append(model.urdf_path)
+        files.extend(extra_files)
     _ROBOTS[key] = (tuple((f, file_digest(f)) for f in dict.fromkeys(map(str, files))), model)
     return model
 
@@ -539,10 +545,14 @@ def _parse_urdf(path: Path):
     )
 
 
-def _load_plain_urdf(path: Path, tool: str | None = None, base: str | None = None) -> RobotModel:
+def _load_plain_urdf(
+    path: Path, tool: str | None = None, base: str | None = None, srdf: str | Path | None = None
+) -> RobotModel:
     """A URDF alone: one group ``arm`` of the movable joints from ``base`` (default: the root) to
     ``tool`` (default: the end of the chain, when the movable joints form a single chain; a tree
-    must name it). Movable joints off that chain stay at 0; their links are static obstacles."""
+    must name it). Movable joints off that chain stay at 0; their links are static obstacles.
+    Self-collision exclusions: the SRDF's ``disable_collisions`` pairs when ``srdf`` is given, else
+    computed (:func:`computed_exclusions`)."""
     name, root, links, joints, parent_joint, geometry, inertials = _parse_urdf(path)
     movable = [j for j in joints.values() if j.type != "fixed"]
     if not movable:
@@ -592,7 +602,66 @@ def _load_plain_urdf(path: Path, tool: str | None = None, base: str | None = Non
     model = RobotModel(
         name, path, root, links, joints, parent_joint, geometry, (), {"arm": group}, frozenset(), inertials
     )
+    exclude = srdf_exclusions(Path(srdf), set(links)) if srdf is not None else computed_exclusions(model)
+    model = dataclasses.replace(model, self_collision_exclude=frozenset(exclude))
     return dataclasses.replace(model, spheres=_generated_spheres(model, SPHERE_TOLERANCE, path))
+
+
+def srdf_exclusions(path: Path, links: set) -> set[frozenset]:
+    """The ``<disable_collisions link1= link2=/>`` pairs of an SRDF (MoveIt's format)."""
+    from lxml import etree
+
+    try:
+        root = etree.parse(str(path), etree.XMLParser(recover=False, resolve_entities=False)).getroot()
+    except (OSError, etree.XMLSyntaxError) as e:
+        raise PregraspInputError(
+            path, "<file>", f"is not a readable SRDF ({e})", "a well-formed SRDF"
+        ) from None
+    out = set()
+    for i, el in enumerate(root.iter("disable_collisions")):
+        a, b = el.get("link1"), el.get("link2")
+        for lk in (a, b):
+            if lk not in links:
+                raise PregraspInputError(
+                    path, f"disable_collisions[{i}]", f"names {lk!r}, not a link of the URDF", "link names"
+                )
+        out.add(frozenset((a, b)))
+    return out
+
+
+def computed_exclusions(model: RobotModel, samples: int = 64, seed: int = 0) -> set[frozenset]:
+    """Link pairs whose collision geometry touches at every one of ``samples`` configurations
+    (uniform in the joint limits, seeded) and at home: pairs that can never be apart, whose
+    contact says nothing (MoveIt's setup assistant rule "always in collision"). Joint neighbours
+    are excluded anyway (:meth:`RobotModel.excluded`)."""
+    from ..exact import coal_shape, distance
+
+    by_link: dict[str, list] = {}
+    for g in model.geometry:
+        by_link.setdefault(g.link, []).append((coal_shape(g.kind, g.dims), g.T_link_geom))
+    names = sorted(by_link)
+    pairs = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :] if not model.excluded(a, b)]
+    movable = model.movable_joints
+    lo = np.array([model.joints[j].lower for j in movable])
+    hi = np.array([model.joints[j].upper for j in movable])
+    rng = np.random.default_rng(seed)
+    configs = [model.home_positions()] + [
+        dict(zip(movable, q, strict=True)) for q in rng.uniform(lo, hi, (samples, len(movable)))
+    ]
+    always = set(pairs)
+    for q in configs:
+        if not always:
+            break
+        T = model.link_poses(q)
+        for a, b in list(always):
+            touching = any(
+                distance(ga, T[a] @ Ta, gb, T[b] @ Tb) <= 0.0
+                for ga, Ta in by_link[a]
+                for gb, Tb in by_link[b]
+            )
+            if not touching:
+                always.discard((a, b))
+    return {frozenset(p) for p in always}
 
 
 def _topological_links(root: str, joints: dict[str, Joint]) -> list[str]:

@@ -22,11 +22,11 @@ import math
 import tempfile
 from pathlib import Path
 
-import coal
 import numpy as np
 import yaml
 
 from ..errors import PregraspInputError
+from ..exact import coal_shape, distance
 from ..geometry import inverse, make_transform
 from ..io import load_yaml, write_text_atomic
 from .scene import load_scene, resolve_scene_path
@@ -69,9 +69,7 @@ def load_settings(path: str | Path = SETTINGS) -> dict:
 
 def _box_distance(a, b) -> float:
     """Exact distance between two boxes (size (3,), T (4, 4)) by coal; negative when they overlap."""
-    req, res = coal.DistanceRequest(), coal.DistanceResult()
-    ta, tb = coal.Transform3s(a[1][:3, :3], a[1][:3, 3]), coal.Transform3s(b[1][:3, :3], b[1][:3, 3])
-    return float(coal.distance(coal.Box(*a[0]), ta, coal.Box(*b[0]), tb, req, res))
+    return distance(coal_shape("box", a[0]), a[1], coal_shape("box", b[0]), b[1])
 
 
 def _object_boxes(scene, planar) -> list:

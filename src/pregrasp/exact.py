@@ -1,0 +1,29 @@
+"""Exact geometry through coal: the collision primitives (box, cylinder, sphere) as coal shapes and
+rigid transforms as coal transforms -- one place for the checkers that judge plans."""
+
+from __future__ import annotations
+
+import coal
+import numpy as np
+
+
+def coal_shape(kind: str, dims) -> coal.CollisionGeometry:
+    """A primitive: 'box' (full sizes), 'cylinder' (radius, length along z) or 'sphere' (radius,)."""
+    if kind == "box":
+        return coal.Box(*map(float, dims))
+    if kind == "cylinder":
+        return coal.Cylinder(float(dims[0]), float(dims[1]))
+    if kind == "sphere":
+        return coal.Sphere(float(dims[0]))
+    raise ValueError(f"unknown primitive {kind!r}")
+
+
+def coal_tf(T: np.ndarray) -> coal.Transform3s:
+    return coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
+
+
+def distance(a, Ta: np.ndarray, b, Tb: np.ndarray) -> float:
+    """Signed distance between two coal shapes at world poses Ta, Tb (negative: penetration)."""
+    req, res = coal.DistanceRequest(), coal.DistanceResult()
+    req.enable_signed_distance = True
+    return float(coal.distance(a, coal_tf(Ta), b, coal_tf(Tb), req, res))
