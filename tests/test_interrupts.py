@@ -118,7 +118,7 @@ def test_sigint_during_plan_is_one_line_and_leaves_no_partial_file(tmp_path):
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(2.5)  # inside loading or planning (book_03's task alone takes longer than this)
+    time.sleep(1.5)  # inside start-up, loading or planning (book_03 alone takes longer to plan)
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=60)
     assert p.returncode == 130, (out, err)

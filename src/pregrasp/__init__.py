@@ -3,8 +3,21 @@ Dogar, Velagapudi, Pollard, Srinivasa, RSS 2013), rebuilt: push reconfiguration,
 start costs, and their joint planning."""
 
 from .errors import PregraspInputError
-from .robot import ArmChain, RobotModel, load_robot
-from .scene import load_scene
+
+_LAZY = {  # imported on first use, so that `import pregrasp` (and the CLI's start-up) stays light
+    "ArmChain": ".robot",
+    "RobotModel": ".robot",
+    "load_robot": ".robot",
+    "load_scene": ".scene",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name], __name__), name)
+    raise AttributeError(f"module 'pregrasp' has no attribute {name!r}")
 
 
 def plan(scene, algorithm: str = "reconfiguration", alpha: float = 1.0, seed: int = 0, **kw):

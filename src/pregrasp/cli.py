@@ -9,7 +9,7 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
-from .errors import PregraspInputError
+from .errors import BenchmarkError, BenchmarkInterrupted, PregraspInputError
 from .io import dumps_json
 
 console = Console()
@@ -403,8 +403,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .experiments.book_bench import BenchmarkError, BenchmarkInterrupted
-
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)

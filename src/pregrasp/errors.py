@@ -24,3 +24,15 @@ class PregraspInputError(ValueError):
 
     def __reduce__(self):  # picklable across processes (a benchmark worker's error reaches the parent)
         return (type(self), (self.source, self.field, self.problem, self.expected))
+
+
+class BenchmarkInterrupted(Exception):
+    """SIGINT during a benchmark: ``kept`` of ``total`` cases are in the results file."""
+
+    def __init__(self, kept: int, total: int, results: Path):
+        super().__init__(f"interrupted; {kept} of {total} cases kept in {results}; resume with --resume")
+        self.kept, self.total, self.results = kept, total, results
+
+
+class BenchmarkError(RuntimeError):
+    """A case raised: the run stops with that case's error (the finished cases are kept)."""

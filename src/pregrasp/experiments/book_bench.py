@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import BenchmarkError, BenchmarkInterrupted
 from ..io import dumps_json, write_text_atomic
 from ..planners.book import ALGORITHMS, PlanResult, book_task, plan
 from ..scene.scene import load_scene, shipped_scenes
@@ -211,18 +212,6 @@ def _worker_init() -> None:
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-class BenchmarkInterrupted(Exception):
-    """SIGINT during a benchmark: ``kept`` of ``total`` cases are in the results file."""
-
-    def __init__(self, kept: int, total: int, results: Path):
-        super().__init__(f"interrupted; {kept} of {total} cases kept in {results}; resume with --resume")
-        self.kept, self.total, self.results = kept, total, results
-
-
-class BenchmarkError(RuntimeError):
-    """A case raised: the run stops with that case's error (the finished cases are kept)."""
 
 
 def _take(row, results: Path, done: list) -> None:
