@@ -62,3 +62,31 @@ def test_bad_settings_and_counts_are_refused_by_field(tmp_path, capsys):
         == 2
     )
     assert "obstacles.count" in capsys.readouterr().err
+
+
+def test_a_benchmark_over_scene_files_writes_its_report_and_figures(scenes, tmp_path, monkeypatch):
+    """Rows name a scene file by its stem; the report's figures must still load it (they once
+    looked the stem up among the shipped scenes and failed after the whole run)."""
+    from pregrasp.experiments import book_bench
+    from pregrasp.planners import ALGORITHMS
+
+    def fake_job(args):
+        kind, scene, x, _ = args
+        alg = {"success": True, "stage": "done", "reason": "", "total": 1.0, "transport": 1.0,
+               "reconfiguration_m": 0.1, "object_pose": None, "time_s": 0.1, "arm_follow_s": 0.0,
+               "single_run_s": 0.1, "equal_time_s": 0.1, "runs": 1}  # fmt: skip
+        row = {
+            "kind": kind,
+            "scene": book_bench.scene_id(scene),
+            "algorithms": {a: dict(alg) for a in ALGORITHMS},
+        }
+        row["seed" if kind == "h1" else "alpha"] = x
+        return row
+
+    monkeypatch.setattr(book_bench, "_job", fake_job)
+    out = tmp_path / "b"
+    book_bench.run_benchmark(
+        out, jobs=1, scenes=[str(p) for p in scenes], seeds=1, alphas=(1.0,), progress=False
+    )
+    assert (out / "fig4_scenes.png").stat().st_size > 10_000
+    assert scenes[0].stem in (out / "report.md").read_text()

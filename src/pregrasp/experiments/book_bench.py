@@ -294,7 +294,7 @@ def run_benchmark(
     stats["seed_planner"] = seed_planner
     from .report import write_report
 
-    write_report(out, done, stats)
+    write_report(out, done, stats, sources={scene_id(x): x for x in scenes})
     write_text_atomic(out / "stats.json", dumps_json(stats, indent=1) + "\n")
     return stats
 

@@ -18,10 +18,14 @@ NAMES = {
 COLORS = {"reconfiguration": "#2ca02c", "pregrasp": "#1f77b4", "startset": "#ff7f0e"}
 
 
-def write_report(out: Path, rows: list[dict], stats: dict, figures: bool = True) -> Path:
+def write_report(
+    out: Path, rows: list[dict], stats: dict, figures: bool = True, sources: dict | None = None
+) -> Path:
+    """report.md and figures; ``sources`` maps a row's scene id to what loads it (a scene file's
+    path for scenes that are not shipped; shipped names load by themselves)."""
     figs = []
     if figures:
-        figs = _figures(out, rows, stats)
+        figs = _figures(out, rows, stats, sources or {})
     lines = ["# Book-to-shelf benchmark", ""]
     lines += [
         f"Cases: {stats['cases']} (scenes x seeds), 3 algorithms, equal time per case. "
@@ -167,9 +171,12 @@ def f(v) -> str:
     return "-" if v is None else f"{v:.3f}"
 
 
-def _figures(out: Path, rows: list[dict], stats: dict) -> list[Path]:
+def _figures(out: Path, rows: list[dict], stats: dict, sources: dict) -> list[Path]:
     from ..push.planner import PushPlanner
-    from ..scene.scene import load_scene
+    from ..scene.scene import load_scene as _load
+
+    def load_scene(name):
+        return _load(sources.get(name, name))
     from ..viz.push import push_figure
     from ..viz.topview import draw_scene
 

@@ -1,0 +1,76 @@
+# Generated (seed 0, scene 7, draw 1): 1 box(es) on the table, the book at (0.082, 0.213, -0.365).
+name: gen_0_07
+description: 'Generated (seed 0, scene 7, draw 1): 1 box(es) on the table, the book at (0.082, 0.213,
+  -0.365).'
+robot:
+  name: herb
+  base:
+    xyz: [0.0, 0.0, 0.0]
+    rpy: [0.0, 0.0, 0.0]
+  arm: right_arm
+  start: home
+table:
+  center: [0.85, -0.05]
+  yaw: 0.0
+  size: [0.6, 0.7]
+  height: 0.74
+  thickness: 0.04
+bookshelf:
+  pose:
+    xyz: [1.1, -0.72, 0.0]
+    rpy: [0.0, 0.0, -1.5707963267948966]
+  boxes:
+  - name: shelf_side_a
+    size: [0.02, 0.3, 1.3]
+    pose:
+      xyz: [-0.26, 0.0, 0.65]
+  - name: shelf_side_b
+    size: [0.02, 0.3, 1.3]
+    pose:
+      xyz: [0.26, 0.0, 0.65]
+  - name: shelf_back
+    size: [0.54, 0.02, 1.3]
+    pose:
+      xyz: [0.0, 0.16, 0.65]
+  - name: shelf_board_low
+    size: [0.5, 0.3, 0.02]
+    pose:
+      xyz: [0.0, 0.0, 0.5]
+  - name: shelf_board_mid
+    size: [0.5, 0.3, 0.02]
+    pose:
+      xyz: [0.0, 0.0, 0.95]
+  - name: shelf_board_top
+    size: [0.5, 0.3, 0.02]
+    pose:
+      xyz: [0.0, 0.0, 1.35]
+  - name: shelf_books_a
+    size: [0.2, 0.2, 0.28]
+    pose:
+      xyz: [-0.15, 0.05, 1.1]
+  - name: shelf_books_b
+    size: [0.2, 0.2, 0.28]
+    pose:
+      xyz: [0.15, 0.05, 1.1]
+  slot:
+    pose:
+      xyz: [0.015, -0.035, 1.1]
+      rpy: [0.0, -1.5707963267948966, 0.0]
+    size: [0.1, 0.3, 0.38]
+obstacles:
+- name: box_a
+  size: [0.0669, 0.1039, 0.1517]
+  pose:
+    xyz: [-0.2051, 0.0158, 0.0758]
+    rpy: [0.0, 0.0, 1.221]
+object:
+  type: book
+  size: [0.28, 0.21, 0.03]
+  mass: 0.8
+  mu_table: 0.35
+  mu_finger: 0.6
+  start: [0.0823, 0.2129, -0.3653]
+  grasp:
+    xyz: [0.0, -0.015, 0.085]
+    rpy: [1.5707963267948966, 0.0, 3.141592653589793]
+task: {goal: shelf_slot}
