@@ -381,3 +381,9 @@ def test_an_interrupted_set_write_keeps_the_old_set_and_no_temp_files(tmp_path, 
         io.write_texts_atomic([(a, "new csv"), (b, "new json")])
     assert (a.read_text(), b.read_text()) == ("old csv", "old json")
     assert sorted(os.listdir(tmp_path)) == ["a.csv", "a.json"]
+
+
+def test_plan_refuses_a_scene_the_book_planners_cannot_take(tmp_path):
+    code, so, se = cli("plan", "drill_01", "--out", "p.json", cwd=tmp_path)
+    assert_refused(code, so, se, "drill_01.yaml", "object.type")
+    assert os.listdir(tmp_path) == []

@@ -115,6 +115,7 @@ def _cmd_plan(args) -> int:
     if args.figure:
         check_output(args.figure, "--figure")
     s = load_scene(args.scene)
+    book_task(s)  # a scene the book planners cannot take is refused here (exit 2), nothing written
     r = plan(s, algorithm=args.algorithm, alpha=args.alpha, seed=args.seed, seed_planner=args.seed_planner)
     _print_plan(r)
     for p in write_plan(r, args.out, scene=s):

@@ -286,8 +286,8 @@ def run_benchmark(
                     for job in todo:
                         _take(_job(job), results, done)
                         bar.advance(task)
-        except KeyboardInterrupt:
-            raise BenchmarkInterrupted(len(done), total, results) from None
+        except KeyboardInterrupt:  # what the file holds is what is kept (a row may be mid-append)
+            raise BenchmarkInterrupted(len(_read_done(results)), total, results) from None
     stats = aggregate(done)
     stats["wall_s"] = time.perf_counter() - t0
     stats["ran_now"] = len(todo)

@@ -177,6 +177,7 @@ def _figures(out: Path, rows: list[dict], stats: dict, sources: dict) -> list[Pa
 
     def load_scene(name):
         return _load(sources.get(name, name))
+
     from ..viz.push import push_figure
     from ..viz.topview import draw_scene
 
