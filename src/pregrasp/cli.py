@@ -222,7 +222,7 @@ def _cmd_demo(args) -> int:
             r = plan(s, algorithm=alg, alpha=args.alpha, seed=seed)
             if best is None or (r.success and (not best.success or r.costs["total"] < best.costs["total"])):
                 best = r
-            if alg == "pregrasp" or r.success:
+            if alg == "pregrasp":  # its start is the optimum: one run
                 break
         r = best
         write_plan(r, out / f"{s.name}_{alg}.json", scene=s)
@@ -398,7 +398,12 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--scene", default="book_01")
     demo.add_argument("--out", default="demo_out")
     demo.add_argument("--alpha", type=_weight, default=1.0)
-    demo.add_argument("--seeds", type=_count, default=4, help="sampled starts tried per algorithm")
+    demo.add_argument(
+        "--seeds",
+        type=_count,
+        default=4,
+        help="sampled starts tried per algorithm (the cheapest success is shown)",
+    )
     demo.set_defaults(func=_cmd_demo)
     return p
 
