@@ -198,7 +198,10 @@ def test_benchmark_resumes_where_it_stopped(tmp_path, monkeypatch):
             row["algorithms"]["reconfiguration"]["total"] = 0.5
         return row
 
+    from pregrasp.experiments import report as report_module
+
     monkeypatch.setattr(book_bench, "_job", fake_job)
+    monkeypatch.setattr(report_module, "_figures", lambda *a, **k: [])  # figures: test_generate.py
     out = tmp_path / "b"
     book_bench.run_benchmark(out, jobs=1, scenes=["book_01"], seeds=4, alphas=(0.1, 1.0), progress=False)
     assert len(calls) == 6
