@@ -277,7 +277,7 @@ def _output_error(path: Path, problem: str) -> PregraspInputError:
     return PregraspInputError(path, "<output>", problem, "a file path in a writable directory")
 
 
-def _temp_for(path: Path) -> tuple[int, str]:
+def temp_beside(path: Path) -> tuple[int, str]:
     """A temporary file next to ``path`` with the permissions a new file would get (the umask),
     not mkstemp's 0600; PregraspInputError naming ``path`` when it cannot be created."""
     if str(path) in ("", "."):
@@ -304,7 +304,7 @@ def write_texts_atomic(files: list[tuple[str | Path, str]]) -> None:
     try:
         for path, text in files:
             path = Path(path)
-            fd, tmp = _temp_for(path)
+            fd, tmp = temp_beside(path)
             temps.append((tmp, path))
             try:
                 with os.fdopen(fd, "w", encoding="utf-8") as f:

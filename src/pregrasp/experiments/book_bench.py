@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import BenchmarkError, BenchmarkInterrupted
+from ..errors import BenchmarkError, BenchmarkInterrupted, PregraspInputError
 from ..io import dumps_json, write_text_atomic
 from ..planners.book import ALGORITHMS, PlanResult, book_task, plan
 from ..scene.scene import load_scene, shipped_scenes
@@ -51,8 +51,6 @@ def scene_list(spec: str | None) -> list[str] | None:
     if Path(spec).is_dir():
         files = sorted(str(p) for p in Path(spec).glob("*.yaml"))
         if not files:
-            from ..errors import PregraspInputError
-
             raise PregraspInputError(
                 spec, "--scenes", "is a directory with no .yaml scene files", "scene files"
             )
@@ -168,8 +166,6 @@ def _read_done(path: Path) -> list[dict]:
             if i == len(lines) - 1:  # a last line written without its end: drop it
                 keep -= len(line) + 1
                 break
-            from ..errors import PregraspInputError
-
             raise PregraspInputError(
                 path, f"line {i + 1}", "is not a JSON object", "a results file this benchmark wrote"
             ) from None
@@ -187,23 +183,22 @@ def _append(path: Path, row: dict) -> None:
 
 
 def _job(args):
-    """One case in a worker: its row, or ("error", text) for an exception (which then ends the run
-    in the parent: an exception that crossed the process boundary itself could hang the pool)."""
+    """One case in a worker: its row, or the exception it raised as a value (raised again by the
+    parent, which ends the run): an input error as it is (it pickles), anything else as a
+    BenchmarkError naming the case, with the worker's traceback -- an arbitrary exception might
+    not pickle, and one that fails to cross the process boundary hangs the pool."""
     kind, scene, x, seed_planner = args
     try:
         if kind == "h1":
             return run_case(scene, int(x), seed_planner=seed_planner)
         return run_alpha_case(scene, float(x), seed_planner=seed_planner)
+    except PregraspInputError as e:
+        return e
     except Exception as e:  # noqa: BLE001 -- reported by the parent with the case named
-        from ..errors import PregraspInputError
-
-        if isinstance(e, PregraspInputError):
-            return ("input_error", (e.source, e.field, e.problem, e.expected))
         import traceback
 
-        return (
-            "error",
-            f"{kind} case {scene_id(scene)} {x}: {type(e).__name__}: {e}\n{traceback.format_exc()}",
+        return BenchmarkError(
+            f"{kind} case {scene_id(scene)} {x}: {type(e).__name__}: {e}\n{traceback.format_exc()}"
         )
 
 
@@ -215,13 +210,8 @@ def _worker_init() -> None:
 
 
 def _take(row, results: Path, done: list) -> None:
-    if isinstance(row, tuple):
-        kind, detail = row
-        if kind == "input_error":
-            from ..errors import PregraspInputError
-
-            raise PregraspInputError(*detail)
-        raise BenchmarkError(detail)
+    if isinstance(row, Exception):
+        raise row
     _append(results, row)
     done.append(row)
 
@@ -249,8 +239,6 @@ def run_benchmark(
     from rich.progress import Progress
 
     if seeds < 1 or jobs < 1:
-        from ..errors import PregraspInputError
-
         raise PregraspInputError(None, "seeds" if seeds < 1 else "jobs", "is below 1", "a whole number >= 1")
     scenes = scenes or book_scenes()
     check_scenes(scenes)

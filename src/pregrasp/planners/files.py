@@ -25,10 +25,6 @@ def _arr(a):
     return None if a is None else np.asarray(a, float).tolist()
 
 
-def _finite(v):
-    return float(v) if v is not None and np.isfinite(v) else None
-
-
 def plan_to_dict(r: PlanResult, scene=None) -> dict:
     """The plan as plain data (see docs/plan_schema.md). ``scene``: the planned Scene (for the
     robot, scene file and object facts a replay needs)."""
@@ -54,7 +50,7 @@ def plan_to_dict(r: PlanResult, scene=None) -> dict:
         "transport": None
         if r.transport is None
         else {"times": _arr(r.transport_times), "q": _arr(r.transport)},
-        "costs": {k: _finite(v) for k, v in r.costs.items()},
+        "costs": {k: float(v) for k, v in r.costs.items()},  # non-finite -> null in dumps_json
         "validation": None if r.validation is None else r.validation.to_dict(),
         "chomp": {"status": r.chomp_status, "iterations": r.iterations},
         "timings_s": dict(r.timings),

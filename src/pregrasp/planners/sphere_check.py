@@ -169,12 +169,7 @@ class SphereChecker:
         rule = self.rule
         self._args = (
             (
-                chain.T_world_root,
-                chain.frame_parent,
-                chain.frame_origin,
-                chain.frame_joint,
-                chain.frame_axis,
-                chain.frame_type,
+                *chain.fk_arrays,
                 chain.sphere_frame,
                 chain.sphere_local,
                 chain.sphere_radius,

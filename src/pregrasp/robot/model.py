@@ -263,20 +263,24 @@ class ArmChain:
         q = np.ascontiguousarray(q, dtype=np.float64)
         return q[None] if q.ndim == 1 else q
 
-    def link_poses(self, q) -> np.ndarray:
-        """World poses of every chain frame, (N, F, 4, 4) for q of shape (N, D)."""
-        q = self._q(q)
-        out = np.empty((q.shape[0], len(self.frame_names), 4, 4))
-        K.fk_kernel(
-            q,
+    @property
+    def fk_arrays(self) -> tuple:
+        """The arrays every forward-kinematics kernel takes after q, in their order: (T_world_root,
+        frame_parent, frame_origin, frame_joint, frame_axis, frame_type)."""
+        return (
             self.T_world_root,
             self.frame_parent,
             self.frame_origin,
             self.frame_joint,
             self.frame_axis,
             self.frame_type,
-            out,
         )
+
+    def link_poses(self, q) -> np.ndarray:
+        """World poses of every chain frame, (N, F, 4, 4) for q of shape (N, D)."""
+        q = self._q(q)
+        out = np.empty((q.shape[0], len(self.frame_names), 4, 4))
+        K.fk_kernel(q, *self.fk_arrays, out)
         return out
 
     def tool_pose(self, q) -> np.ndarray:

@@ -364,15 +364,7 @@ def load_scene(name_or_path: str | Path) -> Scene:
     if start == "home":
         start_q = chain.home.copy()
     else:
-        start_q = np.array(rn.vector("start", chain.dof))
-        bad = np.flatnonzero((start_q < chain.lower - 1e-9) | (start_q > chain.upper + 1e-9))
-        if len(bad):
-            i = int(bad[0])
-            raise rn.error(
-                f"start[{i}]",
-                f"is {start_q[i]:g}, outside {chain.joint_names[i]}'s limits",
-                f"a value in [{chain.lower[i]:g}, {chain.upper[i]:g}]",
-            )
+        start_q = np.array(rn.vector("start", chain.dof))  # its limits: check_scene
 
     q_other = robot.other_arms(arm, rn.string("other_arms", "stow", choices=("stow", "home")))
 
@@ -500,8 +492,7 @@ def _object(on: Node) -> ObjectSpec:
         parts = tuple(parts)
         com = np.array(on.vector("com", 3, bound=OBJECT_BOUND, unit=" m"))
         footprint = np.array(on.vector("footprint", 2, positive=True, bound=OBJECT_BOUND, unit=" m"))
-    x, y = on.vector("start", 3, bound=POSITION_BOUND, unit=" m")[:2]
-    start = np.array([x, y, on.vector("start", 3, bound=ANGLE_BOUND, unit=" rad")[2]])
+    start = np.array(on.vector("start", 3, bound=min(POSITION_BOUND, ANGLE_BOUND)))  # m, m, rad
     if not parts:
         raise on.error("parts", "is empty", "at least one box or cylinder")
     return ObjectSpec(

@@ -4,10 +4,11 @@ user's backend or touches pyplot's global figure list; files written atomically.
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 from matplotlib.figure import Figure
+
+from ..io import temp_beside
 
 
 def new_figure(rows: int = 1, cols: int = 1, figsize=(6.5, 5.0)):
@@ -17,16 +18,13 @@ def new_figure(rows: int = 1, cols: int = 1, figsize=(6.5, 5.0)):
 
 
 def save_figure(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
-    """Write ``fig`` to ``path`` (format from the suffix) via a temporary file and a rename."""
+    """Write ``fig`` to ``path`` (format from the suffix) via a temporary file beside it and a
+    rename (:func:`pregrasp.io.temp_beside`: the umask's permissions, the path named on error)."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix or ".png")
+    fd, tmp = temp_beside(path)
     os.close(fd)
     try:
-        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
+        fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", dpi=dpi, bbox_inches="tight")
         os.replace(tmp, path)
     finally:
         Path(tmp).unlink(missing_ok=True)
