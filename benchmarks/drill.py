@@ -16,15 +16,15 @@ import os
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 from _util import median_us  # noqa: E402
-from pregrasp.drill.bench import VARIANTS, DrillTask, chomp_timing  # noqa: E402
 from pregrasp.drill.torque import torque_cost, torque_cost_fd  # noqa: E402
+from pregrasp.experiments.drill_bench import chomp_timing, drill_tasks, start_poses  # noqa: E402
 from pregrasp.io import dumps_json
 
 
 def main() -> None:
-    task = DrillTask()
-    q0 = task.start_poses(1, 0)[0][1]
-    fn = task.start_cost(q0, *VARIANTS["ours"]).fn
+    task = drill_tasks()["ours"]
+    q0 = start_poses(task, 1, 0)[0][1]
+    fn = task.with_rest(q0).start_cost(*task.weights).fn
     exact = median_us(lambda: torque_cost(task.load, q0, task.W))
     fd = median_us(lambda: torque_cost_fd(task.load, q0, task.W), repeats=100)
     t = chomp_timing(task, q0, repeats=21)

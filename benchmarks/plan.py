@@ -20,17 +20,17 @@ import time
 import numpy as np
 
 from pregrasp.io import dumps_json
-from pregrasp.planners import book as B
+from pregrasp.planners.algorithms import plan
 from pregrasp.planners.segments import check_segment
+from pregrasp.tasks import TaskCache
 
 
 def main() -> None:
-    B.plan("book_01", "reconfiguration", seed=0)  # compile kernels
+    plan("book_01", "reconfiguration", seed=0)  # compile kernels
     ts, ok, last = [], 0, None
     for seed in range(5):
-        B._TASKS.clear()  # rebuild the task: part of the plan's cost
         t = time.perf_counter()
-        r = B.plan("book_01", "reconfiguration", seed=seed)
+        r = plan("book_01", "reconfiguration", seed=seed)  # no cache: building the task is part of it
         ts.append(time.perf_counter() - t)
         ok += r.success
         last = r if r.success else last
@@ -39,7 +39,7 @@ def main() -> None:
         "plan_reconfiguration_successes": f"{ok}/5",
     }
     if last is not None:
-        task = B.book_task("book_01")
+        task = TaskCache(1).get("book_01")
         vs = []
         for _ in range(5):
             t = time.perf_counter()

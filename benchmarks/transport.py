@@ -29,11 +29,11 @@ from _util import median_us
 from pregrasp.experiments.book_bench import book_scenes
 from pregrasp.experiments.transport_bench import METHODS, run
 from pregrasp.io import dumps_json
-from pregrasp.planners.book import book_task
+from pregrasp.tasks import TaskCache
 
 
 def checker_speed() -> dict:
-    task = book_task("book_01")
+    task = TaskCache(1).get("book_01")
     checker, chain = task.rrt_checker(), task.chain
     rng = np.random.default_rng(0)
     Q = rng.uniform(chain.lower, chain.upper, (1000, chain.dof))

@@ -301,27 +301,27 @@ def test_bench_with_a_missing_scene_exits_2_within_seconds(tmp_path):
 
 
 def test_a_modified_scene_plans_as_modified_and_as_in_a_fresh_process():
-    from pregrasp.planners import book as B
     from pregrasp.planners import plan
+    from pregrasp.tasks import TaskCache
 
+    cache = TaskCache()
     s = load_scene("book_01")
-    base = plan(s, "pregrasp", follow_arm=False)
+    base = plan(s, "pregrasp", follow_arm=False, cache=cache)
     assert base.status == "candidate", base.reason
     # start moved off the table / into nothing: refused as the loader would, not the cached answer
     off = dataclasses.replace(s, obj=dataclasses.replace(s.obj, start=np.array([0.0, -0.9, 0.0])))
-    r = plan(off, "pregrasp", follow_arm=False)
+    r = plan(off, "pregrasp", follow_arm=False, cache=cache)
     assert (r.status, r.stage) == ("failed", "input") and "off the" in r.reason
     # the start edited in place in an equal object: first the cached task, then a new one
     s2 = load_scene("book_01")
-    assert plan(s2, "pregrasp", follow_arm=False).costs == base.costs
+    assert plan(s2, "pregrasp", follow_arm=False, cache=cache).costs == base.costs
     s2.obj.start[1] -= 0.05
-    b = plan(s2, "pregrasp", follow_arm=False)
-    B._TASKS.clear()  # a fresh process: no task cached
-    c = plan(s2, "pregrasp", follow_arm=False)
+    b = plan(s2, "pregrasp", follow_arm=False, cache=cache)
+    c = plan(s2, "pregrasp", follow_arm=False, cache=TaskCache())  # a fresh process: no task cached
     assert (b.status, b.stage, b.costs.get("total")) == (c.status, c.stage, c.costs.get("total"))
     assert b.costs != base.costs
     # the shelf removed: the task reads the modified scene
-    r = plan(dataclasses.replace(s, shelf=None), "pregrasp", follow_arm=False)
+    r = plan(dataclasses.replace(s, shelf=None), "pregrasp", follow_arm=False, cache=cache)
     assert (r.status, r.stage) == ("failed", "input") and "bookshelf" in r.reason
 
 
@@ -383,7 +383,7 @@ def test_an_interrupted_set_write_keeps_the_old_set_and_no_temp_files(tmp_path, 
     assert sorted(os.listdir(tmp_path)) == ["a.csv", "a.json"]
 
 
-def test_plan_refuses_a_scene_the_book_planners_cannot_take(tmp_path):
-    code, so, se = cli("plan", "drill_01", "--out", "p.json", cwd=tmp_path)
-    assert_refused(code, so, se, "drill_01.yaml", "object.type")
+def test_plan_refuses_an_algorithm_the_task_does_not_offer(tmp_path):
+    code, so, se = cli("plan", "drill_01", "--algorithm", "pregrasp", "--out", "p.json", cwd=tmp_path)
+    assert_refused(code, so, se, "drill.yaml", "algorithms", "'pregrasp'", "reconfiguration")
     assert os.listdir(tmp_path) == []

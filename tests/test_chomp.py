@@ -379,9 +379,9 @@ def test_the_free_start_never_leaves_S_while_optimizing():
     the final one to 1e-6; the start slides along the edge (the book moves), the wall keeps it on
     the edge's usable stretch."""
     from pregrasp.chomp.start_costs import EdgeSlideWall
-    from pregrasp.planners.book import OVERHANG, book_task, object_pose_of
+    from shared_tasks import TASKS
 
-    task = book_task("book_01")
+    task = TASKS.get("book_01")
     S = task.start_set
     q0 = S.q[0]
     con = task.edge_constraint(S.poses[0])
@@ -407,10 +407,10 @@ def test_the_free_start_never_leaves_S_while_optimizing():
     )
     r = Chomp(prob, 101, opts).optimize(straight_line(q0, task.goal_q))
     assert max(worst) <= 1e-4 and r.costs["constraint_violation"] <= 1e-6
-    p = object_pose_of(task, r.xi[0])
+    p = task.object_pose_of(r.xi[0])
     assert lo - 0.01 <= con.slide(p) <= hi + 0.01
     np.testing.assert_allclose(con.residual(p), 0.0, atol=1e-6)
-    assert OVERHANG == 0.08
+    assert task.facts.overhang == 0.08
 
 
 def test_edge_slide_wall_gradient_matches_finite_differences(rng):
@@ -435,14 +435,14 @@ def test_at_a_corner_the_start_keeps_its_edge_and_the_wall_stops_it_before_the_c
     to the perpendicular one (its heading differs by a quarter turn); a start slid past the end of
     its edge's stretch costs the wall, and the wall's gradient step slides it back."""
     from pregrasp.chomp.start_costs import EdgeSlideWall
-    from pregrasp.planners.book import OVERHANG, book_task, object_pose_of
+    from shared_tasks import TASKS
 
-    task = book_task("book_01")
+    task = TASKS.get("book_01")
     S = task.start_set
     half_w = 0.5 * task.scene.obj.footprint[1]
     for e_i, e in enumerate(S.edges):
         for s_ in (e.lo + 0.02, e.hi - 0.02):
-            assert S.edge_of_pose(e.pose_at(s_, OVERHANG, half_w), half_w) == e_i
+            assert S.edge_of_pose(e.pose_at(s_, task.facts.overhang, half_w), half_w) == e_i
     e_i = int(S.edge[0])
     e = S.edges[e_i]
     lo, hi = S.stretch(e_i)
@@ -451,7 +451,7 @@ def test_at_a_corner_the_start_keeps_its_edge_and_the_wall_stops_it_before_the_c
     chain = task.chain
     tried = 0
     for s_ in (lo - 0.03, hi + 0.03, 0.5 * (lo + hi)):
-        p = e.pose_at(s_, OVERHANG, half_w)
+        p = e.pose_at(s_, task.facts.overhang, half_w)
         ik = solve_ik(chain, task.scene.T_world_object(p) @ inverse(task.T_g), restarts=20, rng=1)
         if not ik.success:
             continue
@@ -461,6 +461,6 @@ def test_at_a_corner_the_start_keeps_its_edge_and_the_wall_stops_it_before_the_c
         assert (v == 0.0) == inside
         if not inside:  # a small step against the gradient moves the start back toward the stretch
             q2 = ik.q - 1e-3 * g / np.linalg.norm(g)
-            s2 = float(e.tangent @ object_pose_of(task, q2)[:2])
+            s2 = float(e.tangent @ task.object_pose_of(q2)[:2])
             assert abs(s2 - np.clip(s2, lo, hi)) < abs(s_ - np.clip(s_, lo, hi))
     assert tried >= 2

@@ -39,9 +39,9 @@ def drill():
 
 @pytest.fixture(scope="module")
 def task():
-    from pregrasp.drill.bench import DrillTask
+    from shared_tasks import TASKS
 
-    return DrillTask()
+    return TASKS.get("drill_01")
 
 
 def test_kinematic_hessian_matches_finite_differences_of_the_jacobian(drill, rng):
@@ -216,11 +216,13 @@ def test_fused_start_cost_equals_its_parts_and_finite_differences(drill, rng):
 def test_reconfiguration_makes_an_overloaded_lift_feasible(task):
     """A start whose lift overloads a wrist motor: after reconfiguration with our u_f the whole lift
     is within every motor's limit, collision-free (coal), and the drill still lies on the table."""
-    p, q0 = task.start_poses(2, 0)[1]
-    plain = task.evaluate(task.lift(q0), q0)
+    from pregrasp.experiments.drill_bench import evaluate, run, start_poses
+
+    p, q0 = start_poses(task, 2, 0)[1]
+    plain = evaluate(task, run(task, "fixed_start", q0), q0)
     assert not plain["feasible"] and plain["load"] > 1.0
-    r = task.reconfigure(q0, 1.0, 1.0)
-    after = task.evaluate(r, q0)
+    r = run(task.with_weights((1.0, 1.0, 0.0)), "reconfiguration", q0)
+    after = evaluate(task, r, q0)
     assert after["feasible"] and after["collision_free"], after
     assert after["constraint_violation"] < 1e-6
     T = task.chain.tool_pose(r.xi[0])[0] @ task.T_g  # the drill at the start of the lift
@@ -228,17 +230,78 @@ def test_reconfiguration_makes_an_overloaded_lift_feasible(task):
     assert abs(loc[2, 3]) < 1e-4 and np.all(np.abs(loc[:2, 3]) <= task.scene.table.size / 2)
 
 
-def test_bench_drill_writes_its_report(tmp_path):
-    from pregrasp.drill.bench import run_drill_bench
+def test_bench_drill_runs_end_to_end(tmp_path):
+    """One start through the whole benchmark (no figure): a row per start, stats and a report."""
+    from pregrasp.experiments.drill_bench import run_drill_bench
 
-    stats = run_drill_bench(
-        tmp_path, n_starts=2, progress=False, field=(3, 4, 2), timing_repeats=2, masses=(3.0,)
+    stats = run_drill_bench(tmp_path, n_starts=1, progress=False, timing_repeats=1, masses=(), figure=False)
+    assert len((tmp_path / "results.jsonl").read_text().splitlines()) == 1
+    assert stats["counts"]["starts"] == 1 and stats["gradients"]["ours"]["max_rel_diff"] < 1e-5
+    assert "the paper | 30 -> 38" in (tmp_path / "report.md").read_text()
+
+
+def _synthetic(fixed: dict, broken: dict, infeasible=(3, 4), n=10, paper_motor=5):
+    """Stats and rows of a drill benchmark, made up: ``fixed``/``broken`` per variant."""
+    from pregrasp.experiments.drill_bench import VARIANTS
+
+    counts = {"starts": n, "infeasible_as_grasped": infeasible[0], "infeasible_posture": infeasible[1]}
+    counts["infeasible_without"] = min(infeasible)
+    for k in VARIANTS:
+        counts[f"fixed_{k}"], counts[f"broken_{k}"] = fixed[k], broken[k]
+    for k in ("as_grasped", "posture", "without", *VARIANTS):
+        counts[f"collision_free_{k}"] = n
+    lift = {
+        "feasible": False,
+        "load": 1.2,
+        "motor": paper_motor,
+        "moved_m": 0.1,
+        "turned_rad": 0.2,
+        "end_pose": [0.0, 0.0, 0.0],
+    }
+    rows = [{"start": [0.2, 0.0, 0.0], **{k: dict(lift) for k in ("without", *VARIANTS)}}]
+    stats = {
+        "scene": "drill_x",
+        "mass": 2.0,
+        "counts": counts,
+        "goal_load": 0.5,
+        "wall_s": 1.0,
+        "heavier": [{"mass": 3.0, "goal_load": 0.6, **{k: v for k, v in counts.items() if k != "starts"}}],
+        "timing": None,
+        "gradients": None,
+        "weightings": {k: list(v) for k, v in VARIANTS.items()},
+        "median_moved_m": dict.fromkeys(VARIANTS, 0.1),
+        "median_turned_rad": dict.fromkeys(VARIANTS, 0.2),
+        "median_load": dict.fromkeys(("without", *VARIANTS), 0.9),
+    }
+    return stats, rows
+
+
+def test_drill_report_states_what_the_numbers_show(tmp_path):
+    """The report's conclusions follow the numbers: swap which variant wins and the sentence flips;
+    a sentence the numbers do not support is absent."""
+    from pregrasp.experiments.drill_report import findings, write_report
+
+    zero = dict.fromkeys(("ours", "distance_only", "paper", "ours_turn", "distance_only_turn"), 0)
+    a, rows = _synthetic({**zero, "ours": 3, "distance_only": 3, "paper": 1, "ours_turn": 3}, zero)
+    text = " ".join(findings(a, rows))
+    assert "Freeing the start does most of the work" in text
+    assert "ours rescues more than beta_f = 0 (3 against 0) of 3 (2 kg)" in text
+    assert "does worse than ours" in text and "motor: 6" in text  # paper_motor 5 is motor 6
+    assert "null space alone makes more lifts infeasible (4 against 3" in text
+    b, rows = _synthetic(
+        {**zero, "ours": 3, "distance_only": 1, "paper": 3, "distance_only_turn": 2}, zero, infeasible=(4, 3)
     )
+    text = " ".join(findings(b, rows))
+    assert "The torque term does the work: ours rescues 3 of 3, beta_f = 0" in text
+    assert "ours rescues fewer than beta_f = 0 (0 against 2)" in text
+    assert "does as well as ours" in text and "null space" not in text
+    none, rows = _synthetic(zero, zero, infeasible=(0, 0))
+    assert findings(none, rows) == [
+        "No start is over a motor's limit without reconfiguration: there is nothing to rescue here."
+    ]
+    write_report(tmp_path, a, None, rows)
     report = (tmp_path / "report.md").read_text()
-    assert (tmp_path / "fig9_weightings.png").stat().st_size > 10_000
-    assert len((tmp_path / "results.jsonl").read_text().splitlines()) == 2
-    assert "the paper | 30 -> 38" in report and f"of {stats['counts']['starts']}" in report
-    assert stats["gradients"]["ours"]["max_rel_diff"] < 1e-5
+    assert "Freeing the start does most of the work" in report and "| 3 kg (0.60) | 3 of 10 |" in report
 
 
 def test_table_extent_cost_gradient_and_zero_inside(drill, rng):

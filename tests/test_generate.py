@@ -6,9 +6,9 @@ import pytest
 from pregrasp.cli import main
 from pregrasp.errors import PregraspInputError
 from pregrasp.geometry import inverse
-from pregrasp.planners.book import book_task
 from pregrasp.scene.generate import SETTINGS, generate, load_settings
 from pregrasp.scene.scene import load_scene
+from shared_tasks import TASKS
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +44,7 @@ def test_generated_scenes_are_valid_clear_and_reachable(scenes):
                 coal.DistanceResult(),
             )
             assert d >= st["clearance"] - 1e-3
-        pose, q = book_task(s).pregrasp_pose()
+        pose, q = TASKS.get(s).pregrasp_pose()
         assert pose is not None and q is not None
 
 
@@ -68,7 +68,7 @@ def test_a_benchmark_over_scene_files_writes_its_report_and_figures(scenes, tmp_
     """Rows name a scene file by its stem; the report's figures must still load it (they once
     looked the stem up among the shipped scenes and failed after the whole run)."""
     from pregrasp.experiments import book_bench
-    from pregrasp.planners import ALGORITHMS
+    from pregrasp.experiments.book_bench import ALGORITHMS
 
     def fake_job(args):
         kind, scene, x, _ = args

@@ -6,20 +6,22 @@ import numpy as np
 import pytest
 
 import pregrasp
-from pregrasp.planners import ALGORITHMS, book_task, plan
-from pregrasp.planners.book import STAGES, reconfiguration_cost
+from pregrasp.experiments.book_bench import ALGORITHMS
+from pregrasp.planners import plan
 from pregrasp.planners.files import write_plan
+from pregrasp.planners.result import STAGES
+from shared_tasks import TASKS
 
 
 @pytest.fixture(scope="module")
 def pregrasp_plan():
-    return plan("book_01", algorithm="pregrasp", alpha=1.0, seed=0)
+    return plan("book_01", algorithm="pregrasp", alpha=1.0, seed=0, cache=TASKS)
 
 
 def test_pregrasp_chomp_succeeds_with_every_stage_verified(pregrasp_plan):
     r = pregrasp_plan
     assert r.success, r.reason
-    task = book_task("book_01")
+    task = TASKS.get("book_01")
     # a push path from the book's exact start reaches o_tau and the arm follows it
     assert r.push_path is not None and r.push_arm is not None
     assert len(r.push_arm) == len(r.push_path.poses)
@@ -31,7 +33,7 @@ def test_pregrasp_chomp_succeeds_with_every_stage_verified(pregrasp_plan):
     assert c["total"] == pytest.approx(c["transport"] + r.alpha * c["reconfiguration_m"])
     assert c["reconfiguration_m"] == pytest.approx(r.push_path.cost)
     assert (
-        c["reconfiguration_m"] >= reconfiguration_cost(task, r.object_pose) - 1e-9
+        c["reconfiguration_m"] >= task.reconfiguration(r.object_pose)[0] - 1e-9
     )  # the shortest push, or a re-plan
     # the grasp holds the book flat on the table at the start, to IK precision: constraint (14)
     from pregrasp.chomp.constraints import WaypointState
@@ -45,7 +47,7 @@ def test_pregrasp_chomp_succeeds_with_every_stage_verified(pregrasp_plan):
 
 @pytest.mark.parametrize("algorithm", ["reconfiguration", "startset"])
 def test_every_planner_returns_an_answer(algorithm):
-    r = pregrasp.plan("book_01", algorithm=algorithm, alpha=1.0, seed=0)
+    r = pregrasp.plan("book_01", algorithm=algorithm, alpha=1.0, seed=0, cache=TASKS)
     assert r.algorithm == algorithm and r.stage in STAGES
     if r.success:
         assert r.validation.ok and r.push_arm is not None
@@ -60,9 +62,9 @@ def test_free_start_planners_end_on_the_start_set():
     edge and the stated overhang beyond it (the edge constraint's residual is zero)."""
     from pregrasp.chomp.constraints import WaypointState
 
-    task = book_task("book_01")
+    task = TASKS.get("book_01")
     for alg in ("reconfiguration", "startset"):
-        r = plan("book_01", algorithm=alg, seed=1, follow_arm=False)
+        r = plan("book_01", algorithm=alg, seed=1, follow_arm=False, cache=TASKS)
         assert r.transport is not None, r.reason
         q = r.transport[0]
         con = task.edge_constraint(r.object_pose)
@@ -71,14 +73,14 @@ def test_free_start_planners_end_on_the_start_set():
 
 
 def test_bad_requests_are_answers_not_exceptions():
-    r = plan("book_01", algorithm="teleport")
+    r = plan("book_01", algorithm="teleport", cache=TASKS)
     assert not r.success and r.stage == "input" and "teleport" in r.reason
-    r = plan("book_01", alpha=-1.0)
+    r = plan("book_01", alpha=-1.0, cache=TASKS)
     assert not r.success and r.stage == "input"
 
 
 def test_checker_rejects_a_trajectory_through_the_table_and_names_the_pair():
-    task = book_task("book_01")
+    task = TASKS.get("book_01")
     chain = task.chain
     q_top = task.goal_q
     # a configuration with the hand well below the table top: IK for a tool pose inside the table
@@ -100,7 +102,7 @@ def test_checker_rejects_a_trajectory_through_the_table_and_names_the_pair():
 
 
 def test_checker_accepts_the_verified_plan(pregrasp_plan):
-    task = book_task("book_01")
+    task = TASKS.get("book_01")
     rep = task.checker.check(
         pregrasp_plan.transport,
         attached=task.T_g,
@@ -111,7 +113,7 @@ def test_checker_accepts_the_verified_plan(pregrasp_plan):
 
 
 def test_plan_file_follows_the_schema(tmp_path, pregrasp_plan):
-    task = book_task("book_01")
+    task = TASKS.get("book_01")
     paths = write_plan(pregrasp_plan, tmp_path / "plan.json", scene=task.scene)
     doc = json.loads((tmp_path / "plan.json").read_text())
     for key in (
@@ -235,13 +237,12 @@ def test_seeds_lie_on_the_start_set_and_are_distinct():
     """The 14 seeds of a scene start on S (the edge constraint's residual vanishes at their grasp),
     from clear grasps, each pose once."""
     from pregrasp.chomp.constraints import WaypointState
-    from pregrasp.planners.book import object_pose_of
 
-    task = book_task("book_01")
+    task = TASKS.get("book_01")
     poses = []
     for k in range(14):
         q = task.start(k)
-        p = object_pose_of(task, q)
+        p = task.object_pose_of(q)
         con = task.edge_constraint(p)
         h, _ = con.evaluate(WaypointState(task.chain, q, task.chain.link_poses(q)[0]))
         assert np.abs(h).max() < 1e-3 and task.clear(q, 0.0)
@@ -250,8 +251,8 @@ def test_seeds_lie_on_the_start_set_and_are_distinct():
 
 
 def test_insertion_is_a_straight_line_into_the_slot_that_the_checker_accepts():
-    task = book_task("book_01")
-    insert, release = task.placement
+    task = TASKS.get("book_01")
+    insert, release = task.goal.segments
     assert insert.label == "insert" and insert.validation.ok and release.validation.ok
     T = task.free_chain.tool_pose(insert.q)[:, :3, 3]
     a, b = T[0], T[-1]

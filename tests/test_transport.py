@@ -13,14 +13,15 @@ from pregrasp.chomp import straight_line
 from pregrasp.cli import main
 from pregrasp.experiments.transport_bench import exact_check
 from pregrasp.geometry import inverse, rotation_log
-from pregrasp.planners.book import book_task, rrt_transport, transport
+from pregrasp.planners.algorithms import rrt_transport, transport
 from pregrasp.planners.validate import AllowedContact
 from pregrasp.robot.ik import ik_branches
+from shared_tasks import TASKS
 
 
 @pytest.fixture(scope="module")
 def task():
-    return book_task("book_01")
+    return TASKS.get("book_01")
 
 
 def _near_obstacles(task, n, rng, spread=0.25):
@@ -110,7 +111,7 @@ def test_an_ompl_seeded_transport_succeeds_where_the_straight_seed_fails():
     benchmarks/transport.py): CHOMP from the straight line ends with the forearm 8 cm into box_a in
     its own model; seeded by RRTConnect (OMPL seed 2, 3 s) CHOMP converges and the exact
     whole-robot check accepts the transport."""
-    t = book_task("book_05")
+    t = TASKS.get("book_05")
     pose, _ = t.pregrasp_pose()
     q = t.grasp_branches(pose, 10)[5]
     xi0 = straight_line(q, t.goal_q, 101)

@@ -10,12 +10,13 @@ import pytest
 
 from pregrasp import load_robot
 from pregrasp.geometry import inverse
-from pregrasp.planners.book import book_task, plan, push_end_matches
+from pregrasp.planners.algorithms import plan
 from pregrasp.planners.files import write_plan
 from pregrasp.planners.validate import AllowedContact
 from pregrasp.robot.ik import solve_ik
 from pregrasp.robot.model import Sphere
 from pregrasp.robot.spheres import coverage_gaps
+from shared_tasks import TASKS
 
 
 # -- one geometric truth ------------------------------------------------------------------------
@@ -76,7 +77,7 @@ def test_a_hand_written_sphere_file_must_cover_its_links(tmp_path):
 # -- the exact whole-robot checker rejects -------------------------------------------------------
 @pytest.fixture(scope="module")
 def task():
-    return book_task("book_01")
+    return TASKS.get("book_01")
 
 
 def _coal_pair(task, q, a_link, b_link):
@@ -170,7 +171,7 @@ def test_checker_rejects_the_held_book_through_the_arm_s_own_links(task):
 def test_checker_allows_touching_the_table_at_lift_off_but_not_pressing_5_mm_into_it(task):
     pose, q0 = task.pregrasp_pose()
     chain = task.free_chain
-    xi = task.placement[0].q  # any clear continuation; we only look at the first waypoints
+    xi = task.goal.segments[0].q  # any clear continuation; we only look at the first waypoints
 
     def pressed(depth):
         T = chain.tool_pose(q0)[0]
@@ -191,9 +192,8 @@ def test_checker_allows_touching_the_table_at_lift_off_but_not_pressing_5_mm_int
 
 
 def test_checker_rejects_a_pushing_fingertip_1_cm_into_the_table(task):
-    from pregrasp.planners.book import push_to
 
-    pr = push_to(task, task.pregrasp_pose()[0])
+    pr = task.push_to(task.pregrasp_pose()[0])
     path = pr.path
     T = path.hand_poses[0].copy()
     T_obj = task.scene.T_world_object(path.poses[0])
@@ -211,9 +211,9 @@ def test_checker_rejects_a_pushing_fingertip_1_cm_into_the_table(task):
 
 def test_a_push_ending_one_lattice_heading_from_the_grasp_is_refused(task):
     pose, q = task.pregrasp_pose()
-    assert push_end_matches(task, pose, q)[0]
+    assert task.push_end_matches(pose, q)[0]
     off = pose + np.array([0.0, 0.0, 2 * np.pi / task.push.lattice.K])
-    ok, dp, da = push_end_matches(task, off, q)
+    ok, dp, da = task.push_end_matches(off, q)
     assert not ok and da == pytest.approx(np.pi / 8, abs=2e-3)
 
 
@@ -285,7 +285,7 @@ def test_fast_checker_never_calls_clear_what_the_exact_checker_rejects(task):
 # -- a real plan survives an independent replay ---------------------------------------------------
 @pytest.fixture(scope="module")
 def book01_plan():
-    return plan("book_01", "pregrasp", seed=0)
+    return plan("book_01", "pregrasp", seed=0, cache=TASKS)
 
 
 def test_a_successful_plan_is_whole_and_its_push_ends_at_the_grasp(task, book01_plan):
@@ -295,7 +295,7 @@ def test_a_successful_plan_is_whole_and_its_push_ends_at_the_grasp(task, book01_
     assert labels[0] == "approach" and "push" in labels and labels[-3:] == ["transport", "insert", "release"]
     assert all(s.validation is not None and s.validation.ok for s in r.segments)
     np.testing.assert_allclose(r.push_path.poses[0], task.scene.obj.start, atol=1e-12)
-    assert push_end_matches(task, r.push_path.poses[-1], r.transport[0])[0]
+    assert task.push_end_matches(r.push_path.poses[-1], r.transport[0])[0]
     t = np.concatenate([s.times for s in r.segments])
     assert np.all(np.diff(t) > 0)
 
@@ -317,8 +317,8 @@ def test_a_successful_plan_survives_an_independent_replay(tmp_path, task, book01
 
 def test_restarts_of_pre_grasp_chomp_start_from_different_seeds():
     a, b = (
-        plan("book_01", "pregrasp", seed=0, follow_arm=False),
-        plan("book_01", "pregrasp", seed=1, follow_arm=False),
+        plan("book_01", "pregrasp", seed=0, follow_arm=False, cache=TASKS),
+        plan("book_01", "pregrasp", seed=1, follow_arm=False, cache=TASKS),
     )
     assert a.seed_digest and b.seed_digest and a.seed_digest != b.seed_digest
 

@@ -12,10 +12,11 @@ import time
 from collections import Counter
 from pathlib import Path
 
-from pregrasp.experiments.book_bench import book_scenes
+from pregrasp.experiments.book_bench import ALGORITHMS, book_scenes
 from pregrasp.io import dumps_json, write_text_atomic
-from pregrasp.planners import ALGORITHMS, book_task, plan
+from pregrasp.planners import plan
 from pregrasp.planners.files import write_plan
+from pregrasp.tasks import TaskCache
 from replay_check import replay
 
 
@@ -31,12 +32,13 @@ def main() -> None:
     scenes = a.scenes.split(",") if a.scenes else book_scenes()
     rows = []
     t0 = time.perf_counter()
+    tasks = TaskCache()
     for sc in scenes:
-        task = book_task(sc)
+        task = tasks.get(sc)
         for alg in ALGORITHMS:
             for seed in range(a.seeds):
                 t = time.perf_counter()
-                r = plan(sc, alg, seed=seed, seed_planner=a.seed_planner)
+                r = plan(task, alg, seed=seed, seed_planner=a.seed_planner)
                 dt = time.perf_counter() - t
                 f = out / f"{sc}_{alg}_{seed}.json"
                 write_plan(r, f, scene=task.scene)

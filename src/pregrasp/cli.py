@@ -99,14 +99,40 @@ def _cmd_scenes_generate(args) -> int:
 
 def _check_seed_planner(name: str) -> None:
     """PregraspInputError (exit 2) for a seed planner that is neither straight, auto nor OMPL's."""
-    from .planners.book import SEED_PLANNERS, ompl_planner
+    from .planners.algorithms import SEED_PLANNERS, ompl_planner
 
     if name not in SEED_PLANNERS:
         ompl_planner(name)
 
 
+def _task_or_failure(s, algorithm: str):
+    """The scene's task (an object type without one, or an algorithm the task does not offer, is
+    refused: exit 2, nothing written), or None when building it failed at a planning stage (the
+    plan then reports that stage)."""
+    from .planners.result import StageError
+    from .tasks import TASK_TYPES, task_for
+    from .tasks.facts import load_facts
+
+    if s.obj.kind not in TASK_TYPES:
+        raise PregraspInputError(
+            s.source, "object.type", f"is {s.obj.kind!r}", "one of " + ", ".join(TASK_TYPES)
+        )
+    facts = load_facts(s.obj.kind)
+    if algorithm not in facts.algorithms:
+        raise PregraspInputError(
+            facts.source,
+            "algorithms",
+            f"do not include {algorithm!r} (--algorithm)",
+            "one of " + ", ".join(facts.algorithms),
+        )
+    try:
+        return task_for(s)
+    except StageError:
+        return None
+
+
 def _cmd_plan(args) -> int:
-    from .planners import book_task, plan
+    from .planners import plan
     from .planners.files import write_plan
     from .scene.scene import load_scene
 
@@ -115,15 +141,17 @@ def _cmd_plan(args) -> int:
     if args.figure:
         check_output(args.figure, "--figure")
     s = load_scene(args.scene)
-    book_task(s)  # a scene the book planners cannot take is refused here (exit 2), nothing written
-    r = plan(s, algorithm=args.algorithm, alpha=args.alpha, seed=args.seed, seed_planner=args.seed_planner)
+    task = _task_or_failure(s, args.algorithm)
+    r = plan(
+        task or s, algorithm=args.algorithm, alpha=args.alpha, seed=args.seed, seed_planner=args.seed_planner
+    )
     _print_plan(r)
     for p in write_plan(r, args.out, scene=s):
         print(f"wrote {p}")
-    if args.figure:
+    if args.figure and task is not None:
         from .viz.plan import plan_figure
 
-        print(f"figure: {plan_figure(book_task(s), r, args.figure)}")
+        print(f"figure: {plan_figure(task, r, args.figure)}")
     return 0 if r.success else 1
 
 
@@ -132,7 +160,8 @@ def _print_plan(r) -> None:
         c = r.costs
         print(
             f"{r.algorithm}: success; total cost {c['total']:.3f} = transport {c['transport']:.3f} + "
-            f"alpha {r.alpha:g} x push {c['reconfiguration_m']:.3f} m; {r.iterations} CHOMP iterations; "
+            f"alpha {r.alpha:g} x reconfiguration {c['reconfiguration_m']:.3f} m; "
+            f"{r.iterations} CHOMP iterations; "
             f"{len(r.segments)} segments, every one checked ({r.segments[-1].times[-1]:.1f} s of motion)"
         )
     else:
@@ -175,7 +204,7 @@ def _cmd_bench_book(args) -> int:
 
 
 def _cmd_bench_drill(args) -> int:
-    from .drill.bench import run_drill_bench
+    from .experiments.drill_bench import run_drill_bench
 
     check_output(args.out, "--out", directory=True)
     stats = run_drill_bench(args.out, n_starts=args.starts, seed=args.seed, scene=args.scene)
@@ -201,9 +230,11 @@ def _fmt(costs: dict, key: str) -> str:
 def _cmd_demo(args) -> int:
     import time
 
-    from .planners import ALGORITHMS, book_task, plan
+    from .experiments.book_bench import ALGORITHMS
+    from .planners import plan
     from .planners.files import write_plan
     from .scene.scene import load_scene
+    from .tasks import task_for
     from .viz.plan import plan_figure
     from .viz.topview import scene_figure
 
@@ -212,14 +243,14 @@ def _cmd_demo(args) -> int:
     out = check_output(args.out, "--out", directory=True)
     console.print(f"[bold]pregrasp demo[/bold]: scene {s.name} ({s.description})")
     print(f"figure: {scene_figure(s, out / f'{s.name}_scene.png')}")
-    task = book_task(s)
+    task = task_for(s)
     t = Table(title=f"{s.name}: the three planners, alpha = {args.alpha:g}")
     for col in ("algorithm", "status", "total cost", "transport", "push (m)", "time (s)"):
         t.add_column(col)
     for alg in ALGORITHMS:
         best = None
         for seed in range(args.seeds):
-            r = plan(s, algorithm=alg, alpha=args.alpha, seed=seed)
+            r = plan(task, algorithm=alg, alpha=args.alpha, seed=seed)
             if best is None or (r.success and (not best.success or r.costs["total"] < best.costs["total"])):
                 best = r
             if alg == "pregrasp":  # its start is the optimum: one run
@@ -350,10 +381,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     push.set_defaults(func=_cmd_push)
 
-    pl = sub.add_parser("plan", help="plan a book task with one algorithm and write the plan")
+    from .planners.result import ALGORITHMS
+
+    pl = sub.add_parser(
+        "plan", help="plan a scene's task (book or drill) with one algorithm and write the plan"
+    )
     pl.add_argument("scene")
     pl.add_argument(
-        "--algorithm", default="reconfiguration", choices=("reconfiguration", "pregrasp", "startset")
+        "--algorithm",
+        default="reconfiguration",
+        choices=ALGORITHMS,
+        help="which the scene's task offers is a task fact (data/tasks/<type>.yaml)",
     )
     pl.add_argument(
         "--alpha", type=_weight, default=1.0, help="weight of the reconfiguration cost (per metre)"

@@ -347,3 +347,12 @@ def json_safe(v):
 def dumps_json(data, indent: int | None = None) -> str:
     """Strict JSON (RFC 8259): no NaN or Infinity tokens; see :func:`json_safe`."""
     return json.dumps(json_safe(data), indent=indent, allow_nan=False)
+
+
+def append_jsonl(path: str | Path, row: dict) -> None:
+    """Append one JSON object as a line, durably (flushed and synced before returning): a long run
+    keeps every row it finished, whatever interrupts it."""
+    with open(path, "a", encoding="utf-8") as f:
+        f.write(dumps_json(row) + "\n")
+        f.flush()
+        os.fsync(f.fileno())

@@ -19,23 +19,32 @@ it stopped), then ``report.md`` and figures.
 from __future__ import annotations
 
 import json
-import os
 import time
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import BenchmarkError, BenchmarkInterrupted, PregraspInputError
-from ..io import dumps_json, write_text_atomic
-from ..planners.book import ALGORITHMS, PlanResult, book_task, plan
+from ..io import append_jsonl, dumps_json, write_text_atomic
+from ..planners.algorithms import complete, plan
+from ..planners.result import PlanResult
 from ..scene.scene import load_scene, shipped_scenes
+from ..tasks import TaskCache
 
+ALGORITHMS = ("reconfiguration", "pregrasp", "startset")  # the paper's three (Sec. VI-A)
 N_SEEDS = 14
+TASKS = TaskCache()  # a worker's tasks: each scene built once per process (the pool's workers are processes)
 ALPHAS = tuple(float(a) for a in np.logspace(-1, 1.5, 8))  # 0.1 ... 31.6
 
 
 def book_scenes() -> list[str]:
-    return [p.stem for p in shipped_scenes() if load_scene(p).obj.kind == "book"]
+    """The shipped scenes of the paper's book experiment: a book to put into a shelf slot."""
+    out = []
+    for p in shipped_scenes():
+        s = load_scene(p)
+        if s.obj.kind == "book" and s.goal.kind == "shelf_slot":
+            out.append(p.stem)
+    return out
 
 
 def scene_id(scene: str) -> str:
@@ -91,7 +100,9 @@ def run_case(
     out = {"kind": "h1", "scene": scene_id(scene), "seed": seed, "alpha": alpha, "algorithms": {}}
     first = {}
     for alg in ALGORITHMS:
-        first[alg] = plan(scene, alg, alpha, seed=seed, follow_arm=False, seed_planner=seed_planner)
+        first[alg] = plan(
+            scene, alg, alpha, seed=seed, follow_arm=False, seed_planner=seed_planner, cache=TASKS
+        )
     single = {a: _summary(r)["time_s"] for a, r in first.items()}
     budget = max(single.values())
     for alg in ALGORITHMS:
@@ -101,7 +112,13 @@ def run_case(
         while restart_budget and used < budget and k < 20:
             k += 1
             r = plan(
-                scene, alg, alpha, seed=1000 + 37 * seed + k, follow_arm=False, seed_planner=seed_planner
+                scene,
+                alg,
+                alpha,
+                seed=1000 + 37 * seed + k,
+                follow_arm=False,
+                seed_planner=seed_planner,
+                cache=TASKS,
             )
             used += _summary(r)["time_s"]
             runs.append(r)
@@ -118,20 +135,18 @@ def run_case(
         )
         out["algorithms"][alg] = s
     out["budget_s"] = budget
-    out["s_reachable"] = book_task(scene).pregrasp_pose()[0] is not None
+    out["s_reachable"] = TASKS.get(scene).pregrasp_pose()[0] is not None
     return out
 
 
 def _best_verified(scene: str, runs: list[PlanResult], alpha: float) -> tuple[PlanResult, int]:
     """The cheapest candidate whose whole plan passes (or the first run's failure), and how many
     candidates were planned in full."""
-    from ..planners.book import finish
-
     cands = sorted((r for r in runs if r.status == "candidate"), key=lambda r: r.costs["total"])
-    task = book_task(scene)
+    task = TASKS.get(scene)
     last = None
     for i, r in enumerate(cands):
-        full = finish(task, r, r.transport, r.costs, alpha, True, time.perf_counter())
+        full = complete(task, r)
         if full.success:
             return full, i + 1
         last = full
@@ -143,7 +158,7 @@ def run_alpha_case(scene: str, alpha: float, seed_planner: str = "straight") -> 
     each plan fully planned and checked."""
     out = {"kind": "h2", "scene": scene_id(scene), "alpha": alpha, "algorithms": {}}
     for alg in ALGORITHMS:
-        r = plan(scene, alg, alpha, seed=0, start="optimum", seed_planner=seed_planner)
+        r = plan(scene, alg, alpha, seed=0, start="optimum", seed_planner=seed_planner, cache=TASKS)
         out["algorithms"][alg] = _summary(r)
     return out
 
@@ -173,13 +188,6 @@ def _read_done(path: Path) -> list[dict]:
         with open(path, "r+b") as f:
             f.truncate(keep)
     return rows
-
-
-def _append(path: Path, row: dict) -> None:
-    with open(path, "a", encoding="utf-8") as f:
-        f.write(dumps_json(row) + "\n")
-        f.flush()
-        os.fsync(f.fileno())
 
 
 def _job(args):
@@ -212,7 +220,7 @@ def _worker_init() -> None:
 def _take(row, results: Path, done: list) -> None:
     if isinstance(row, Exception):
         raise row
-    _append(results, row)
+    append_jsonl(results, row)
     done.append(row)
 
 

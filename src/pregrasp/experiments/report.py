@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from ..io import write_text_atomic
-from ..planners.book import ALGORITHMS
 from ..viz.figures import new_figure, save_figure
+from .book_bench import ALGORITHMS
 
 NAMES = {
     "reconfiguration": "Reconfiguration CHOMP",

@@ -2,7 +2,7 @@
 
 Sub-problems: on each book scene, the Pre-Grasp pose (argmin u_R* over S, reached by a push; where
 no push reaches S, the pose of S where the cost field's finite extension is least) and up to
-``per_scene`` distinct grasp IK branches there (:meth:`BookTask.grasp_branches`), each a
+``per_scene`` distinct grasp IK branches there (:meth:`Task.grasp_branches`), each a
 start; the common goal is the scene's pre-place configuration; the book is held throughout.
 
 Methods (every one judged by the same exact whole-robot check of its path, with the held book and
@@ -32,14 +32,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..chomp import straight_line
-from ..planners.book import book_task, lift, rrt_transport, transport
+from ..planners.algorithms import rrt_transport, transport
 from ..planners.motion import resample, rrt_connect
 from ..planners.segments import Segment, check_segment
 from ..planners.sphere_check import SphereChecker
+from ..tasks import TaskCache
 
 METHODS = ("chomp", "rrtconnect_1s", "rrtconnect_5s", "hybrid", "auto")
 N_WAYPOINTS = 101
 ITERATIONS = 300
+TASKS = TaskCache()  # a worker's tasks, each scene built once per process
 
 
 @dataclass
@@ -53,7 +55,7 @@ def subproblems(scenes: list[str], per_scene: int = 10) -> tuple[list[SubProblem
     """The sub-problems of ``scenes`` and, per scene, why it has fewer than ``per_scene``."""
     out, notes = [], {}
     for name in scenes:
-        task = book_task(name)
+        task = TASKS.get(name)
         pose, _ = task.pregrasp_pose()
         if pose is None:  # no push reaches S: the pose of S the cost field (its extension) ranks first
             S = task.start_set
@@ -87,7 +89,7 @@ def exact_check(task, q: np.ndarray):
 
 def run_method(sp: SubProblem, method: str, seed: int = 0) -> dict:
     """One run of ``method`` on ``sp``: a dict of the measures (module docstring)."""
-    task = book_task(sp.scene)
+    task = TASKS.get(sp.scene)
     xi0 = straight_line(sp.q_start, task.goal_q, N_WAYPOINTS)
     t = time.perf_counter()
     if method.startswith("rrtconnect_"):
@@ -121,7 +123,7 @@ def run_method(sp: SubProblem, method: str, seed: int = 0) -> dict:
 
 def diagnose(sp: SubProblem) -> str:
     """Why a sub-problem may be unsolvable: its start or goal in collision, the lift blocked."""
-    task = book_task(sp.scene)
+    task = TASKS.get(sp.scene)
     checker = task.rrt_checker()
     if not exact_check(task, sp.q_start[None]).ok:
         return "the grasp configuration itself is in collision (exact check)"
@@ -129,7 +131,7 @@ def diagnose(sp: SubProblem) -> str:
         return "the grasp configuration is in collision in the sphere model (not in the exact one)"
     if not checker.states_valid(task.goal_q[None])[0]:
         return "the goal is in collision in the sphere model"
-    up = lift(task, sp.q_start)
+    up = task.lift(sp.q_start)
     if up is None:
         return "the book cannot be lifted straight up clear of the table and the arm's surroundings"
     # the arm alone (no book) from the lifted configuration: does the book block the way?

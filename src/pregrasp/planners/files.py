@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io import dumps_json, write_texts_atomic
-from .book import PlanResult
+from .result import PlanResult
 
 SCHEMA_VERSION = 2
 

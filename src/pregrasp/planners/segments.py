@@ -19,7 +19,18 @@ import numpy as np
 
 from .validate import AllowedContact, MotionChecker, ValidationReport
 
-LABELS = ("approach", "engage", "push", "retreat", "transfer", "grasp", "transport", "insert", "release")
+LABELS = (
+    "approach",
+    "engage",
+    "push",
+    "retreat",
+    "transfer",
+    "grasp",
+    "slide",
+    "transport",
+    "insert",
+    "release",
+)
 PUSH_SPEED = 0.03  # m/s: the object's speed while pushed (slow enough for the quasi-static model)
 
 

@@ -385,7 +385,7 @@ def make_connector(lattice: PushLattice, scene, a, b, side: int) -> Connector | 
     model = lattice.model
     if tw[:2] @ SIDE_DIRECTIONS[side] <= 1e-9 or not model.twist_feasible(side, tw):
         return None
-    checks = _object_checks(lattice, scene)
+    checks = object_checks(lattice, scene)
     key = (a.tobytes(), b.tobytes(), side)
     if key in checks.connectors:  # the same connector is asked for by every re-plan
         return checks.connectors[key]
@@ -543,7 +543,7 @@ def validate_path(path: PushPath, scene, lattice: PushLattice) -> tuple[bool, st
     the object is stable and at least the lattice's clearance from every obstacle (exact
     distances, coal; the start pose itself may be closer, if it is). (ok, reason, index of the
     first failing path pose)."""
-    checks = _object_checks(lattice, scene)
+    checks = object_checks(lattice, scene)
     P = path.poses
     if not checks.stable(P):
         return False, "the object leaves the table's stable region", int(np.argmax(~_stable_each(checks, P)))
@@ -580,7 +580,7 @@ def classify_target(lattice: PushLattice, scene, pose) -> str:
     clearance of the object there: the paper's pose "occupied by an obstacle"), "no_hand_contact"
     (on no side can the hand touch the object there, clear and within reach) or "unreachable" (a
     free pose the push graph does not reach from the start)."""
-    checks = _object_checks(lattice, scene)
+    checks = object_checks(lattice, scene)
     P = np.asarray(pose, float)[None]
     if not checks.stable(P):
         return "unstable"
@@ -598,7 +598,7 @@ def _stable_each(checks, P):
 _CHECKS: dict = {}
 
 
-def _object_checks(lattice: PushLattice, scene) -> _ObjectChecks:
+def object_checks(lattice: PushLattice, scene) -> _ObjectChecks:
     key = id(lattice.free_object)  # shared by a lattice and its edge-removed copies
     hit = _CHECKS.get(key)
     if hit is None or hit[0] is not lattice.free_object:

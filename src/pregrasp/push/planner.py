@@ -248,9 +248,9 @@ class PushPlanner:
 
 
 def _start_free(L: PushLattice, scene: Scene, start) -> bool:
-    from .field import _object_checks
+    from .field import object_checks
 
-    checks = _object_checks(L, scene)
+    checks = object_checks(L, scene)
     return (
         checks.stable(np.asarray(start, float)[None])
         and checks.clearance(np.asarray(start, float)[None])[0] >= 0

@@ -137,7 +137,7 @@ def generate(
     """Write ``count`` random book scenes into directory ``out`` (``gen_<seed>_<k>.yaml``, each
     written whole or not at all); return their paths. ``reachable`` False skips the push check
     (faster; the scenes are then only valid, not necessarily solvable)."""
-    from ..planners.book import book_task
+    from ..tasks import task_for
 
     if count < 1:
         raise PregraspInputError(None, "--count", f"is {count}", "a whole number >= 1")
@@ -165,7 +165,7 @@ def generate(
                     scene = load_scene(trial)
                 except PregraspInputError:
                     continue
-                if reachable and book_task(scene).pregrasp_pose()[0] is None:
+                if reachable and task_for(scene).pregrasp_pose()[0] is None:
                     continue
             path = out / f"{name}.yaml"
             write_text_atomic(path, text)

@@ -551,6 +551,12 @@ def check_scene(scene: Scene) -> None:
             raise err(
                 f"box {b.name}.size", f"is {size.tolist()}", f"three sizes in (0, {POSITION_BOUND:g}] m"
             )
+    if scene.goal.kind == "shelf_slot" and scene.shelf is None:
+        raise err(
+            "task.goal",
+            "is 'shelf_slot' but the scene has no bookshelf",
+            "a bookshelf section, or goal: pose",
+        )
     o = scene.obj
     if not (np.isfinite(o.mass) and 0 < o.mass <= MASS_BOUND):
         raise err("object.mass", f"is {o.mass}", f"a mass in (0, {MASS_BOUND:g}] kg")

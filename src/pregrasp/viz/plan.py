@@ -13,8 +13,9 @@ def plan_figure(task, r, out: str | Path) -> Path:
     s = task.scene
     fig, ax = new_figure(figsize=(7, 6.5))
     draw_scene(ax, s, object_pose=r.object_pose)
-    mesh = draw_cost_field(ax, s, task.field)
-    fig.colorbar(mesh, ax=ax, shrink=0.7, label="u_R* (m)")
+    if hasattr(task, "field"):  # a push task's cost field u_R*
+        mesh = draw_cost_field(ax, s, task.field)
+        fig.colorbar(mesh, ax=ax, shrink=0.7, label="u_R* (m)")
     if r.push_path is not None:
         draw_push_path(ax, s, r.push_path)
     if r.transport is not None:

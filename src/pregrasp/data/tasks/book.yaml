@@ -1,0 +1,28 @@
+# The book task's facts (paper Sec. VI-A): how the book is held, lifted, placed and where it may be
+# grasped. Read by pregrasp.tasks.facts; every field is documented in docs/tasks.md.
+type: book
+held_object:
+  sphere_tolerance: 0.015    # m: the held book's spheres protrude at most this beyond it (48 spheres)
+liftoff:
+  fraction: 0.05             # of the transport: the book rests on (rises from) its support over this
+  contact_depth: 0.002       # m: its lowest points stay at most this deep in the support there
+  lifted_clearance: 0.001    # m: a sampled transport keeps the book this far above the table after
+  lifts: [0.06, 0.04, 0.025] # m: a sampled transport starts by lifting the book straight up this far
+grasp:
+  approach: [0.10, 0.08, 0.065]  # m: the hand slides onto the spine along its approach axis from this far
+  release: 0.10              # m: and leaves the placed book the same way
+start_set:                   # S: the spine parallel to a table edge, overhanging it (the graspable rule)
+  rule: table_edge
+  overhang: 0.08             # m: the graspable band is 6-10 cm
+  step: 0.01                 # m: S is discretized along each edge this finely
+  stability_margin: 0.02     # m: the centre of mass this far inside the top along the edge
+reconfiguration:
+  model: push                # realised by a planar push path (pregrasp.push) and the pushing arm
+  end_tolerance: {distance: 0.005, angle_deg: 1.0}  # the push ends at the grasp's object pose
+  snap_reach: 0.03           # m: where no push reaches o_tau, o_tau may move this far to a lattice pose
+optimizer:                   # ChompOptions fields (tuned on book_01; README "Settings"); the rest defaults
+  obstacle_weight: 30.0
+  obstacle_eps: 0.1          # m
+  self_weight: 30.0
+  s0: 1.0                    # speed floor: static parts of the arm count as much as moving ones
+algorithms: [reconfiguration, pregrasp, startset, fixed_start]

@@ -1,0 +1,415 @@
+"""The pregrasp algorithms of the paper (Sec. III, VI) as free functions over a task.
+
+- ``reconfiguration`` (Reconfiguration CHOMP): the free start lies on the start set's constraint
+  (13)-(15) and pays the start cost alpha * u_R* (12); transport and reconfiguration are optimized
+  jointly (5).
+- ``pregrasp`` (Pre-Grasp CHOMP): o_tau is fixed first as the cheapest graspable pose,
+  argmin u_R* over S; IK gives the start; CHOMP optimizes the transport with that fixed start.
+- ``startset`` (Start-Set CHOMP): the start constraint without a start cost (u_R* = 0): the best
+  transport from anywhere on S, whatever it costs to reconfigure the object there.
+- ``fixed_start``: no reconfiguration: the transport from the grasp of the object where it lies.
+- ``posture``: no reconfiguration, but the grasp posture free in the arm's null space (the object's
+  pose fixed) under the task's start cost (the drill's u_f).
+
+Which algorithms a task offers is a task fact (``algorithms`` in data/tasks/<type>.yaml); the
+task (:mod:`pregrasp.tasks`) supplies the start set, the start cost, the reconfiguration model
+and the goal. A plan is the whole motion, as labelled segments (:mod:`.segments`): the motion the
+task's reconfiguration model realises (approach, push or slide, transfers, grasp), the transport,
+and the goal's segments (insertion, release). ``status: success`` means every segment passed the
+exact whole-robot checker (:mod:`.validate`: URDF primitives and scene boxes, coal, 1 cm motion
+resolution), the segments join without a jump, and the reconfiguration ends where the grasp
+begins. Otherwise the result names the stage, the first failing segment, its waypoint and the pair.
+
+Total cost = transport cost (CHOMP smoothness + obstacle terms, unweighted by alpha) +
+alpha * u_R*(o_tau), u_R* in metres (of the push path or slide actually planned).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+import zlib
+
+import numpy as np
+
+from ..chomp import Chomp, straight_line
+from ..errors import PregraspInputError
+from ..tasks import Task, TaskCache, bend
+from .motion import resample, rrt_connect
+from .result import ALGORITHMS, PlanResult, PlanStatus, Stage, StageError
+from .segments import Segment, continuity_error, stitch_times
+from .segments import time_parametrize as time_parametrize
+
+# how a transport is seeded: the paper's straight line; an OMPL RRTConnect path in the optimizer's
+# sphere model (simplified, resampled); or "auto": the straight line, and if CHOMP ends in
+# collision in its own model, once more from an RRTConnect seed
+SEED_PLANNERS = ("straight", "rrtconnect", "auto")
+
+
+def optimize(task: Task, algorithm: str, alpha: float, xi0: np.ndarray, iterations: int = 150, **options):
+    """One CHOMP run of an algorithm from a seed trajectory (the task's start problem and CHOMP
+    settings; ``options`` override ChompOptions fields, e.g. a callback); returns the ChompResult."""
+    if algorithm not in task.facts.algorithms:
+        raise PregraspInputError(
+            None, "algorithm", f"is {algorithm!r}", "one of " + ", ".join(task.facts.algorithms)
+        )
+    free, constraints, start_cost = task.start_problem(algorithm, alpha, xi0)
+    prob = task.problem(free, constraints, start_cost)
+    return Chomp(prob, len(xi0), task.chomp_options(alpha, iterations, **options)).optimize(xi0)
+
+
+def seed_trajectory(task: Task, algorithm: str, seed: int, start: str, n_waypoints: int):
+    """The seed of one run: (xi0 (N, D) or None, reason). Restarts differ: Reconfiguration and
+    Start-Set CHOMP start from the seed's own sampled start on S; Pre-Grasp CHOMP (and the
+    "optimum" start) from the seed's grasp IK branch at the pregrasp pose, and once the branches
+    are used up, from that branch's straight line bent by a smooth random perturbation (the paper's
+    restarts); fixed start and posture from the grasp where the object lies (bent for seed > 0)."""
+    if algorithm in ("fixed_start", "posture"):
+        q0 = task.rest_grasp()
+        if q0 is None:
+            return None, "the object cannot be grasped where it lies (no collision-free grasp IK)"
+        xi0 = straight_line(q0, task.goal_q, n_waypoints)
+        return (bend(task, xi0, seed) if seed > 0 else xi0), ""
+    if algorithm == "pregrasp" or start == "optimum":
+        pose, q0 = task.pregrasp_pose()
+        if q0 is None:
+            return None, "no graspable pose is reachable by the reconfiguration (u_R* finite, IK, clear)"
+        branches = task.grasp_branches(pose) or [q0]
+        q0 = branches[seed % len(branches)]
+        xi0 = straight_line(q0, task.goal_q, n_waypoints)
+        if seed >= len(branches):
+            xi0 = bend(task, xi0, seed)
+        return xi0, ""
+    q0 = task.start(seed)
+    if q0 is None:
+        return None, "could not sample a start configuration on the constraint surface"
+    xi0 = straight_line(q0, task.goal_q, n_waypoints)
+    if seed >= task.start_count():  # every pose of S used once: bend the line too
+        xi0 = bend(task, xi0, seed)
+    return xi0, ""
+
+
+def ompl_planner(name: str) -> str:
+    """The OMPL geometric planner called ``name`` (any case: "rrtconnect" -> "RRTConnect");
+    PregraspInputError naming the known ones otherwise."""
+    try:
+        from ompl import geometric as og
+    except ImportError as e:  # pragma: no cover - ompl is a dependency
+        raise PregraspInputError(
+            None, "seed_planner", f"is {name!r} but OMPL is not installed", "straight"
+        ) from e
+    known = {
+        n.lower(): n for n in dir(og) if isinstance(getattr(og, n), type) and hasattr(getattr(og, n), "solve")
+    }
+    known = {k: v for k, v in known.items() if k not in ("simplesetup", "planner")}
+    if name.lower() not in known:
+        raise PregraspInputError(
+            None,
+            "seed_planner",
+            f"is {name!r}",
+            "straight, auto, or an OMPL geometric planner: " + ", ".join(sorted(known.values())),
+        )
+    return known[name.lower()]
+
+
+def rrt_transport(
+    task: Task, q_start: np.ndarray, seed: int, time_limit: float = 1.0, planner: str = "RRTConnect"
+) -> tuple[np.ndarray | None, str]:
+    """A transport by a sampling-based planner alone: the object lifted straight up from q_start
+    (:meth:`Task.lift`), then OMPL's ``planner`` to the task's goal, every state and motion clear
+    in the optimizer's sphere model with the held object (its spheres ignoring the table, its
+    lowest points never below the table top minus the contact depth), simplified by OMPL.
+    (path (M, D) or None, why not)."""
+    up = task.lift(q_start)
+    if up is None:
+        return None, "the object cannot be lifted straight up clear"
+    path = rrt_connect(
+        task.rrt_checker(lifted=True), up[-1], task.goal_q, time_limit=time_limit, seed=seed, planner=planner
+    )
+    if path is None:
+        return None, f"{planner} found no path in {time_limit:g} s"
+    return np.concatenate([up, path[1:]]), ""
+
+
+def transport(
+    task: Task,
+    algorithm: str,
+    alpha: float,
+    xi0: np.ndarray,
+    seed: int,
+    iterations: int = 300,
+    seed_planner: str = "auto",
+    time_limit: float = 1.0,
+):
+    """The transport of one run from its straight seed ``xi0`` (N, D), by ``seed_planner``:
+
+    - "straight": CHOMP from xi0 (the paper's protocol);
+    - an OMPL planner's name ("rrtconnect", ...): CHOMP from that planner's path from xi0's start
+      (:func:`rrt_transport`, resampled to N waypoints); where CHOMP ends in collision in its own
+      model, the sampled path itself, unoptimized, if it is clear;
+    - "auto": "straight", and "rrtconnect" where CHOMP from the straight seed ends in collision.
+
+    Returns (ChompResult or None, info): None when the sampling planner found no path (info
+    "reason" says why); info "seed_planner" says which seed the result is from, "seed" the seed
+    trajectory itself."""
+    if seed_planner == "straight":
+        return optimize(task, algorithm, alpha, xi0, iterations), {"seed_planner": "straight", "seed": xi0}
+    info: dict = {}
+    if seed_planner == "auto":
+        r = optimize(task, algorithm, alpha, xi0, iterations)
+        if r.status != "in_collision":
+            return r, {"seed_planner": "straight", "seed": xi0}
+        info["straight"] = r.reason
+        name = "RRTConnect"
+    else:
+        r, name = None, ompl_planner(seed_planner)
+    path, why = rrt_transport(task, xi0[0], seed, time_limit, name)
+    if path is None:
+        if r is not None:  # auto: the straight seed's result stands
+            return r, {**info, "seed_planner": "straight", "seed": xi0, name.lower(): why}
+        return None, {**info, "reason": why}
+    xi_r = resample(path, len(xi0))
+    after = " (after a straight seed ended in collision)" if seed_planner == "auto" else ""
+    r2 = optimize(task, algorithm, alpha, xi_r, iterations)
+    info.update(seed_planner=name.lower() + after, seed=xi_r)
+    if not r2.success:  # the sampled path itself, unoptimized, if it is clear
+        r3 = optimize(task, algorithm, alpha, xi_r, 0)
+        if r3.success:
+            info["seed_planner"] = f"{name.lower()}, unoptimized (CHOMP from it ended in collision)"
+            r2 = r3
+    return r2, info
+
+
+def plan(
+    scene,
+    algorithm: str = "reconfiguration",
+    alpha: float = 1.0,
+    seed: int = 0,
+    start: str = "sampled",
+    iterations: int = 300,
+    follow_arm: bool = True,
+    n_waypoints: int = 101,
+    seed_planner: str = "auto",
+    cache: TaskCache | None = None,
+) -> PlanResult:
+    """Plan a scene's task with one algorithm. ``scene``: a Scene, a shipped scene's name, a scene
+    file, or a Task already built. ``start`` chooses the seed trajectory's first configuration:
+    "sampled" (on the constraint surface, from ``seed``) or "optimum" (the grasp at argmin u_R*,
+    the reconfiguration-informed seed). With ``follow_arm`` False only the transport and the
+    reconfiguration are planned and checked: the status is then "candidate", never "success".
+    Given a scene, the task is built for this call, or taken from ``cache`` (a TaskCache the
+    caller holds) when given. Never raises for a planning failure."""
+    t0 = time.perf_counter()
+    name = getattr(scene, "name", None) or getattr(getattr(scene, "scene", None), "name", str(scene))
+    res = PlanResult(PlanStatus.FAILED, Stage.INPUT, "", name, algorithm, float(alpha), int(seed))
+    if seed_planner not in SEED_PLANNERS:
+        try:
+            ompl_planner(seed_planner)
+        except PregraspInputError as e:
+            res.reason = str(e)
+            return res
+    if not (np.isfinite(alpha) and alpha >= 0):
+        res.reason = f"alpha must be a finite number >= 0, got {alpha}"
+        return res
+    if algorithm not in ALGORITHMS:
+        res.reason = f"unknown algorithm {algorithm!r}; expected one of {', '.join(ALGORITHMS)}"
+        return res
+    try:
+        task = scene if isinstance(scene, Task) else (cache if cache is not None else TaskCache(1)).get(scene)
+    except StageError as e:
+        res.stage, res.reason = e.stage, e.reason
+        return res
+    except PregraspInputError as e:  # a scene that does not load, or a Scene that fails its checks
+        res.reason = str(e)
+        return res
+    if algorithm not in task.facts.algorithms:
+        res.reason = (
+            f"the {task.kind} task does not offer {algorithm!r}; it offers "
+            + ", ".join(task.facts.algorithms)
+            + f" ({task.facts.source})"
+        )
+        return res
+    res.scene = task.scene.name
+    res.joint_names = task.chain.joint_names
+    res.timings.update({k: v for k, v in task.timings.items() if k != "task_s"})
+    # -- seed trajectory -----------------------------------------------------------------------
+    t1 = time.perf_counter()
+    xi0, why = seed_trajectory(task, algorithm, seed, start, n_waypoints)
+    res.timings["seed_s"] = time.perf_counter() - t1
+    if xi0 is None:
+        res.stage, res.reason = Stage.GRASP, why
+        return res
+    t2 = time.perf_counter()
+    r, info = transport(task, algorithm, alpha, xi0, seed, iterations, seed_planner)
+    res.seed_digest = f"{zlib.crc32(np.round(info.pop('seed'), 9).tobytes()):08x}" if "seed" in info else ""
+    res.info = info
+    res.timings["optimize_s"] = time.perf_counter() - t2
+    if r is None:
+        res.stage, res.reason = Stage.TRANSPORT, info["reason"]
+        return res
+    res.chomp_status, res.iterations = r.status, r.iterations
+    res.transport = r.xi
+    res.transport_times = time_parametrize(r.xi, task.chain.velocity)
+    if not r.success:
+        res.stage, res.reason = Stage.TRANSPORT, f"CHOMP {r.status}: {r.reason}"
+        if r.penetration is not None:
+            res.failure = {"segment": "transport", **r.penetration.__dict__}
+        return res
+    return finish(task, res, r.xi, r.costs, alpha, follow_arm, t0)
+
+
+def _fail(res: PlanResult, stage: str, reason: str, t0: float, **failure) -> PlanResult:
+    res.status, res.stage, res.reason = PlanStatus.FAILED, Stage(stage), reason
+    res.failure = failure
+    res.timings["total_s"] = time.perf_counter() - t0
+    return res
+
+
+def _transport_costs(res: PlanResult, costs: dict) -> None:
+    """The transport's cost terms (CHOMP's breakdown) into the plan's costs."""
+    res.costs.update(
+        transport=float(costs["smoothness"] + costs["obstacle"] + costs["self_collision"]),
+        smoothness=float(costs["smoothness"]),
+        obstacle=float(costs["obstacle"]),
+        self_collision=float(costs["self_collision"]),
+    )
+
+
+def _grasp_at(task: Task, res: PlanResult, xi: np.ndarray) -> np.ndarray:
+    pose = task.object_pose_of(xi[0])
+    res.object_pose, res.transport = pose, xi
+    res.T_world_tool_grasp = task.chain.tool_pose(xi[0])[0]
+    return pose
+
+
+def finish(
+    task: Task,
+    res: PlanResult,
+    xi: np.ndarray,
+    chomp_costs: dict,
+    alpha: float,
+    follow_arm: bool,
+    t0: float,
+) -> PlanResult:
+    """Verification and the rest of the motion for an optimized transport ``xi`` whose CHOMP term
+    breakdown is ``chomp_costs`` (a ChompResult's ``costs``): the transport's exact check, the
+    reconfiguration to exactly o_tau, and with ``follow_arm`` every other segment (shared by plan
+    and the benchmark's final check)."""
+    pose = _grasp_at(task, res, xi)
+    res.costs = {"reconfiguration_m": float("inf"), "total": float("inf")}
+    _transport_costs(res, chomp_costs)
+    res.costs["constraint_violation"] = float(chomp_costs["constraint_violation"])
+    t3 = time.perf_counter()
+    transport = Segment("transport", xi, "held", None, task.transport_contacts)
+    rep = task.check(transport)
+    res.validation = rep
+    res.timings["validate_s"] = time.perf_counter() - t3
+    if not rep.ok:
+        v = rep.violation or rep.worst
+        return _fail(
+            res,
+            Stage.VALIDATION,
+            f"transport: {rep.reason}",
+            t0,
+            segment="transport",
+            **({} if v is None else v.to_dict()),
+        )
+    bad = task.verify_transport(xi)
+    if bad is not None:
+        return _fail(res, bad[0], bad[1], t0, segment="transport")
+    # the reconfiguration, to exactly the grasp's object pose; where it cannot reach it, o_tau moves
+    # to the nearest pose it reaches (the task's candidates) and the transport is re-optimized there
+    t4 = time.perf_counter()
+    u, path = task.reconfiguration(pose)
+    if not np.isfinite(u):
+        snapped = snap_transport(task, xi, alpha)
+        if snapped is None:
+            res.timings["reconfiguration_s"] = time.perf_counter() - t4
+            stage, reason, failure = task.unreachable(pose)
+            return _fail(res, stage, reason, t0, **failure)
+        xi, chomp_costs, transport, u, path = snapped
+        res.info["snapped"] = {
+            "from": np.round(pose, 4).tolist(),
+            "to": np.round(task.object_pose_of(xi[0]), 4).tolist(),
+        }
+        pose = _grasp_at(task, res, xi)
+        res.validation = transport.validation
+        _transport_costs(res, chomp_costs)
+    res.timings["reconfiguration_s"] = time.perf_counter() - t4
+    res.costs["reconfiguration_m"] = float(u)
+    res.costs["total"] = float(res.costs["transport"] + alpha * u)
+    res.push_path = path
+    if not follow_arm:
+        res.status, res.stage, res.reason = (
+            PlanStatus.CANDIDATE,
+            Stage.DONE,
+            "transport and reconfiguration checked; arm not planned",
+        )
+        res.timings["total_s"] = time.perf_counter() - t0
+        return res
+    # the motion before the transport (the pushing arm or the slide, the grasp) and the goal's after
+    t5 = time.perf_counter()
+    real = task.realise(pose, xi, res)
+    res.timings["arm_follow_s"] = time.perf_counter() - t5
+    if real.path is not None:
+        res.push_path = real.path
+    if not real.success:
+        return _fail(res, real.stage, real.reason, t0, **real.failure)
+    res.costs["reconfiguration_m"] = float(real.cost)
+    res.costs["total"] = float(res.costs["transport"] + alpha * real.cost)
+    if "arm_q" in real.extra:
+        res.push_arm = real.extra["arm_q"]
+        res.push_arm_times = (
+            time_parametrize(res.push_arm, task.free_chain.velocity) if len(res.push_arm) > 1 else None
+        )
+    # the goal's segments are shared by every plan of the task: each plan times its own copies
+    segments = [*real.segments, transport, *(dataclasses.replace(p) for p in task.goal.segments)]
+    jump, at = continuity_error(segments)
+    if jump > 1e-6:
+        return _fail(
+            res,
+            Stage.VALIDATION,
+            f"segments {segments[at - 1].label} and {segments[at].label} do not join: a {jump:.3f} rad jump",
+            t0,
+            segment=segments[at].label,
+        )
+    stitch_times(segments, task.free_chain.velocity)
+    res.segments = segments
+    res.transport_times = transport.times.copy()
+    res.status, res.stage, res.reason = PlanStatus.SUCCESS, Stage.DONE, ""
+    res.timings["total_s"] = time.perf_counter() - t0
+    return res
+
+
+def complete(task: Task, candidate: PlanResult) -> PlanResult:
+    """The whole plan of a candidate (a :func:`plan` run with ``follow_arm`` False, status
+    "candidate"): :func:`finish` with every segment, from the candidate's transport and its CHOMP
+    cost terms. Returns the candidate, completed (or failed at the stage that failed)."""
+    terms = {
+        k: candidate.costs[k] for k in ("smoothness", "obstacle", "self_collision", "constraint_violation")
+    }
+    return finish(task, candidate, candidate.transport, terms, candidate.alpha, True, time.perf_counter())
+
+
+def snap_transport(task: Task, xi: np.ndarray, alpha: float):
+    """When the reconfiguration cannot reach o_tau exactly: the task's nearest poses it reaches
+    (:meth:`Task.snap_candidates`), each with a grasp IK seeded at xi[0]; the transport
+    re-optimized from that exact start (fixed), checked in its own model and exactly. Returns
+    (xi, costs, transport segment, u_R*, path) of the first that works, or None."""
+    for p in task.snap_candidates(task.object_pose_of(xi[0])):
+        r = task.grasp_ik(p, seed=0, q_seed=xi[0])
+        if not r.success:
+            continue
+        s = np.linspace(1.0, 0.0, len(xi))[:, None]
+        xi0 = xi + s * (r.q - xi[0])  # the old transport, bent to start at the new grasp
+        xi0 = np.clip(xi0, task.chain.lower, task.chain.upper)
+        out = Chomp(task.problem(False), len(xi0), task.chomp_options(alpha, 120)).optimize(xi0)
+        if not out.success:
+            continue
+        seg = Segment("transport", out.xi, "held", None, task.transport_contacts)
+        if not task.check(seg).ok:
+            continue
+        u, path = task.reconfiguration(p)
+        if np.isfinite(u):
+            return out.xi, out.costs, seg, u, path
+    return None

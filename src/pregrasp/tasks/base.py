@@ -1,0 +1,312 @@
+"""A pregrasp task (the paper's (5)): everything the planners need about one scene, built once.
+
+A task holds the robot chain with the held object, the grasp T_g, the start set S and its
+constraint, the reconfiguration model (its start cost u_R*, which poses it can realise, and how:
+a push path and the pushing arm, or a slide of the grasped object), the goal (a shelf slot with
+its insertion, or a pose), and the verifiers (the optimizer's sphere model, the sampling planners'
+checker, the exact whole-robot checker). The algorithms of :mod:`pregrasp.planners.algorithms`
+are free functions over a task; a task type is a subclass that defines the reconfiguration model
+(:class:`~pregrasp.tasks.book.BookTask`: push; :class:`~pregrasp.tasks.drill.DrillTask`: slide).
+Its numbers are data (:mod:`.facts`).
+"""
+
+from __future__ import annotations
+
+import time
+import zlib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..chomp import TablePlaneConstraint, TransportProblem
+from ..chomp.costs import min_self_gap
+from ..chomp.optimizer import SupportContact, sphere_clearance
+from ..planners.motion import cartesian_path, free_motion
+from ..planners.result import Stage, StageError
+from ..planners.segments import Segment, check_segment
+from ..planners.sphere_check import PlaneRule, SphereChecker
+from ..planners.validate import AllowedContact, MotionChecker
+from ..robot.held import grasp_tool_pose, planar_object_pose
+from ..robot.ik import ik_branches, solve_ik
+from ..scene.arm_world import SupportWindow
+from ..scene.scene import Scene
+from .facts import TaskFacts, load_facts
+from .goals import make_goal
+
+
+@dataclass
+class Realisation:
+    """How the object gets from its start to o_tau, as the motion before the transport: the
+    segments from the robot's start to the grasp at o_tau (approach, push or slide, grasp), its
+    cost u_R (m) and, for a push, the path. ``stage``/``reason``/``failure`` when it fails."""
+
+    segments: list = field(default_factory=list)
+    cost: float = float("inf")
+    path: object | None = None
+    stage: Stage = Stage.DONE
+    reason: str = ""
+    failure: dict = field(default_factory=dict)
+    extra: dict = field(default_factory=dict)  # e.g. the pushing arm's joint path
+
+    @property
+    def success(self) -> bool:
+        return self.stage == Stage.DONE
+
+
+class Task:
+    """What every task type shares (module docstring). Subclasses define ``start_problem``,
+    ``start``, ``reconfiguration``, ``unreachable`` and ``realise`` (and may define
+    ``pregrasp_pose``, ``snap_candidates``, ``goal_preference``)."""
+
+    kind = "object"
+
+    def __init__(self, scene: Scene, facts: TaskFacts | None = None, goal_seed: int = 0):
+        t0 = time.perf_counter()
+        self.scene = scene
+        self.facts = facts if facts is not None else load_facts(scene.obj.kind)
+        f = self.facts
+        self.T_g = scene.obj.T_tool_object
+        base = scene.chain()
+        # the held object as spheres attached to the tool frame, containing the whole object (the
+        # rule of pregrasp.robot.spheres), for the transport's obstacle and self-collision costs
+        c_obj, r_obj = scene.obj.sphere_cover(f.sphere_tolerance)
+        P_tool = c_obj @ self.T_g[:3, :3].T + self.T_g[:3, 3]
+        self.chain = base.with_attached_spheres(
+            base.tool_frame, P_tool, r_obj, [f"{scene.obj.kind}_{i}" for i in range(len(r_obj))]
+        )
+        self.held = np.arange(len(base.sphere_names), len(self.chain.sphere_names))
+        self.grasp_spheres = np.array(
+            [i for i, lk in enumerate(base.sphere_links) if lk in base.fingers], np.int64
+        )
+        self.free_chain = base
+        self.windows = (SupportWindow(self.held, 0.0, f.liftoff_fraction, ("table",), f.contact_depth),)
+        self.world = scene.arm_world(self.chain).with_windows(self.windows)
+        pts_tool = scene.obj.extreme_points() @ self.T_g[:3, :3].T + self.T_g[:3, 3]
+        self.supports = [
+            SupportContact(pts_tool, scene.table.height, 0.0, f.liftoff_fraction, f.contact_depth)
+        ]
+        self.constraint = TablePlaneConstraint(scene.table.T_world_table, self.T_g)  # (14): flat on the table
+        self.checker = MotionChecker(scene.robot, base, scene.static_boxes(), scene.obj.parts, scene.q_other)
+        self.transport_contacts = (
+            AllowedContact(("object",), "table", f.contact_depth, 0.0, f.liftoff_fraction),
+        )
+        self.on_table = AllowedContact(("object",), "table", f.contact_depth)
+        self._checkers: dict = {}
+        self._branches: dict = {}
+        self.timings = {"task_s": 0.0}
+        self.build_reconfiguration()
+        # the goal: its configuration and the segments after the transport (the same for every seed)
+        self.goal = make_goal(self, goal_seed)
+        self.goal_q = self.goal.q
+        self.timings["task_s"] = time.perf_counter() - t0
+
+    # -- what a task type defines ---------------------------------------------------------------
+    def build_reconfiguration(self) -> None:
+        """Build the reconfiguration model (cost field, start set); raise StageError if none."""
+
+    def start_problem(self, algorithm: str, alpha: float, xi0: np.ndarray):
+        """(free start?, constraints, start cost or None) of ``algorithm``'s run from xi0."""
+        raise NotImplementedError
+
+    def start(self, seed: int) -> np.ndarray | None:
+        """The seed trajectory's first configuration for the free-start algorithms."""
+        raise NotImplementedError
+
+    def rest_grasp(self) -> np.ndarray | None:
+        """The grasp of the object where it lies (fixed start, posture), or None."""
+        r = self.grasp_ik(self.scene.obj.start)
+        return r.q if r.success else None
+
+    def pregrasp_pose(self):
+        """(o_tau, grasp) minimizing u_R* over S with a realisable reconfiguration, or (None, None)."""
+        return None, None
+
+    def reconfiguration(self, pose):
+        """(u_R* (m), path or None): the cost of moving the object from its start to ``pose`` by
+        the task's reconfiguration model; (inf, None) if it cannot be done."""
+        raise NotImplementedError
+
+    def unreachable(self, pose) -> tuple:
+        """(stage, reason, failure) when the reconfiguration cannot reach ``pose``."""
+        raise NotImplementedError
+
+    def start_count(self) -> int:
+        """How many distinct starts :meth:`start` gives before it repeats."""
+        return 1
+
+    def realise(self, pose, xi: np.ndarray, res, follow_arm: bool = True) -> Realisation:
+        """The motion from the robot's start to the grasp at xi[0], the object moved to ``pose``."""
+        raise NotImplementedError
+
+    def snap_candidates(self, pose) -> list:
+        """Poses near o_tau that the reconfiguration reaches, when it does not reach o_tau."""
+        return []
+
+    def verify_transport(self, xi: np.ndarray) -> tuple[Stage, str] | None:
+        """A task's own check of a transport beyond collisions (the drill's motor limits), or None
+        when it passes."""
+        return None
+
+    def goal_preference(self):
+        """A score over goal IK solutions (higher is better), or None: the first clear one."""
+        return None
+
+    # -- shared -----------------------------------------------------------------------------------
+    def chomp_options(self, alpha: float, iterations: int, **overrides):
+        return self.facts.chomp_options(alpha, iterations, **overrides)
+
+    def problem(self, free: bool, constraints=(), start_cost=None) -> TransportProblem:
+        """The transport as a CHOMP problem: the held object's spheres, the fingers' lift-off
+        weighting and the support contact; ``free``: the start moves under ``constraints``."""
+        return TransportProblem(
+            self.chain,
+            self.world,
+            self.goal_q,
+            free,
+            list(constraints),
+            start_cost,
+            held=self.held,
+            grasp_spheres=self.grasp_spheres,
+            supports=self.supports,
+        )
+
+    def object_pose_of(self, q: np.ndarray) -> np.ndarray:
+        """o_tau = proj(FK(q) T_g): the held object's table-frame pose at configuration q (12)."""
+        return planar_object_pose(self.chain, q, self.T_g, self.scene.table.T_world_table)
+
+    def grasp_pose(self, planar) -> np.ndarray:
+        """T_world_tool of the grasp of the object lying at table pose (x, y, theta)."""
+        return grasp_tool_pose(self.scene.T_world_object(planar), self.T_g)
+
+    def clear(self, q: np.ndarray, fraction: float, held: bool = True) -> bool:
+        """Whether configuration q is clear in the optimizer's model at time fraction ``fraction``
+        of the transport (support windows honoured); without ``held``, the object is ignored."""
+        c, _ = self.chain.spheres(q)
+        d = sphere_clearance(self.world, c, self.chain.sphere_radius, np.array([fraction]))[0]
+        chain = self.chain if held else self.free_chain
+        if not held:
+            d = np.delete(d, self.held)
+            c = c[:, : len(self.free_chain.sphere_names)]
+        if d.min() < 0:
+            return False
+        return bool(min_self_gap(chain, c)[0].min() >= 0)
+
+    def grasp_ik(self, planar, seed: int = 0, q_seed=None):
+        """IK for grasping the object at table pose (x, y, theta), the hand clear of the table."""
+        return solve_ik(
+            self.chain,
+            self.grasp_pose(planar),
+            seed_q=q_seed,
+            restarts=8,
+            rng=seed,
+            candidates=2,
+            accept=lambda q: self.clear(q, 0.0),
+        )
+
+    def grasp_branches(self, planar, count: int = 6) -> list[np.ndarray]:
+        """Distinct collision-free grasp configurations for the object at table pose (x, y, theta)
+        (:func:`~pregrasp.robot.ik.ik_branches`: 16 random IK starts per wanted branch, solutions
+        closer than 0.3 rad in every joint merged, the hand clear of the table), farthest from the
+        joint limits first. Remembered per pose (this task's own table, not a module's)."""
+        key = (tuple(np.round(planar, 6)), count)
+        if key not in self._branches:
+            rng = zlib.crc32(self.scene.name.encode())
+            self._branches[key] = ik_branches(
+                self.chain,
+                self.grasp_pose(planar),
+                count,
+                starts=16 * count,
+                rng=rng,
+                accept=lambda q: self.clear(q, 0.0),
+            )
+        return self._branches[key]
+
+    def rrt_checker(self, lifted: bool = False) -> SphereChecker:
+        """The sampling planners' checker for transports, with the held object: its spheres ignore
+        the table and its lowest points (its vertices) stay above the table top. At the grasp and
+        along the lift (``lifted`` False) they may sink by the contact depth (the object rests on
+        the table there); once lifted, never below the top plus the lifted clearance (the exact
+        check allows no contact after the lift-off)."""
+        if lifted not in self._checkers:
+            sup = self.supports[0]
+            world = self.world.with_windows(()).ignoring(self.held, ("table",))
+            z = sup.top + self.facts.lifted_clearance if lifted else sup.top - sup.depth
+            self._checkers[lifted] = SphereChecker(self.chain, world, PlaneRule(sup.points, z))
+        return self._checkers[lifted]
+
+    def lift(self, q_start: np.ndarray) -> np.ndarray | None:
+        """The object lifted straight up from q_start: a Cartesian line of the tool, the highest of
+        the facts' lifts that is clear in the sampling planners' checker; None if none is."""
+        checker = self.rrt_checker()
+        for h in self.facts.lifts:
+            T = self.chain.tool_pose(q_start)[0]
+            T[2, 3] += h
+            line = cartesian_path(self.chain, q_start, T)
+            if line.success and checker.path_valid(line.q):
+                return line.q
+        return None
+
+    def liftable(self, q: np.ndarray) -> bool:
+        """Whether the object grasped at q can be lifted straight up by the smallest lift, clear in
+        the sampling planners' model."""
+        checker = self.rrt_checker()
+        T = self.chain.tool_pose(q)[0]
+        T[2, 3] += self.facts.lifts[-1]
+        line = cartesian_path(self.chain, q, T)
+        return line.success and checker.path_valid(line.q)
+
+    def check(self, seg: Segment):
+        """The exact check of one segment (its validation is stored on it)."""
+        return check_segment(self.checker, seg, self.T_g, self.free_chain.fingers)
+
+    def grasp_segment(self, q_grasp: np.ndarray, planar) -> tuple[Segment | None, str, dict]:
+        """The grasp approach onto the object lying at ``planar``: along the tool's approach axis,
+        ending exactly at q_grasp, from the longest of the facts' approach lengths the arm can do;
+        checked exactly. (segment, "", {}) or (None, reason, failure)."""
+        chain = self.free_chain
+        T_grasp = chain.tool_pose(q_grasp)[0]
+        lengths = self.facts.grasp_approach
+        for length in lengths:
+            T_pre = T_grasp.copy()
+            T_pre[:3, 3] -= length * T_grasp[:3, 2]
+            back = cartesian_path(chain, q_grasp, T_pre)
+            if back.success:
+                break
+        if not back.success:
+            return None, f"grasp approach ({lengths[-1] * 100:g} cm): {back.reason}", {"segment": "grasp"}
+        T_obj = self.scene.T_world_object(planar)
+        grasp = Segment("grasp", back.q[::-1], "static", T_obj[None], (self.on_table,))
+        rep = self.check(grasp)
+        if not rep.ok:
+            return None, f"grasp approach: {rep.reason}", {"segment": "grasp", **rep.violation.to_dict()}
+        return grasp, "", {}
+
+    def approach_segment(self, q_to: np.ndarray, planar, seed: int = 0) -> tuple[Segment | None, str]:
+        """The free move from the robot's start to ``q_to``, the object lying at ``planar``: in the
+        sphere model (CHOMP, then an RRTConnect seed), then checked exactly."""
+        T_obj = self.scene.T_world_object(planar)
+        world = self.scene.arm_world(self.free_chain).with_shapes(
+            self.scene.obj.shapes(T_obj), self.scene.robot, self.free_chain
+        )
+        move = free_motion(self.free_chain, world, self.scene.start_q, q_to, seed=seed)
+        if not move.success:
+            return None, f"approach: {move.reason}"
+        seg = Segment(
+            "approach", move.q, "static", T_obj[None], (self.on_table,), info={"planner": move.planner}
+        )
+        rep = self.check(seg)
+        if not rep.ok:
+            return None, f"approach: {rep.reason}"
+        return seg, ""
+
+
+def bend(task: Task, xi0: np.ndarray, seed: int) -> np.ndarray:
+    """A straight seed bent by a smooth random perturbation, zero at both ends (the paper's
+    random restarts)."""
+    rng = np.random.default_rng([zlib.crc32(task.scene.name.encode()), seed])
+    s = np.linspace(0.0, 1.0, len(xi0))[:, None]
+    bump = np.sin(np.pi * s) * rng.normal(0.0, 0.4, task.chain.dof)
+    return np.clip(xi0 + bump, task.chain.lower, task.chain.upper)
+
+
+__all__ = ["Realisation", "StageError", "Task", "bend"]

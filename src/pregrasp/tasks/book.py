@@ -1,0 +1,318 @@
+"""The book task (paper Sec. VI-A): a book flat on the table, pushed to a pose where its spine
+overhangs a table edge, grasped there and carried to its goal (a shelf slot, or a pose).
+
+Reconfiguration model: planar pushing (:mod:`pregrasp.push`): u_R* is the length of the shortest
+push path on the lattice (the cost field), a pose is realised by that push and the pushing arm
+that follows it (:mod:`pregrasp.planners.push_arm`). The start set S is the paper's: the spine
+parallel to a table edge and overhanging it (:class:`StartSet`).
+"""
+
+from __future__ import annotations
+
+import time
+import zlib
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..chomp import PlanarFieldStartCost
+from ..chomp.constraints import TableEdgeConstraint, table_edges
+from ..chomp.start_costs import EdgeSlideWall
+from ..errors import PregraspInputError
+from ..geometry import rotation_log
+from ..planners.result import Stage, StageError
+from ..push.field import PushPath, classify_target, object_checks
+from ..push.lattice import WristReach
+from ..push.planner import ArmFollow, PushPlanner
+from ..robot.ik import solve_ik
+from .base import Realisation, Task
+
+
+@dataclass
+class StartSet:
+    """S of (5) as the paper's book experiment defines it (Sec. VI-A): the book flat on the table,
+    its spine parallel to a table edge and the facts' overhang beyond it, at the poses along the
+    edges (every start-set step, the centre of mass at least the stability margin inside the top)
+    where the book is clear of every obstacle and the arm has a collision-free grasp from which the
+    book can be lifted straight up. ``poses`` (M, 3) table frame, ``edge`` (M,) index into
+    ``edges``, ``q`` (M, D) the grasps; ``sampled`` counts the edge poses tried."""
+
+    edges: list
+    poses: np.ndarray
+    edge: np.ndarray
+    q: np.ndarray
+    sampled: int
+    overhang: float
+
+    @classmethod
+    def build(cls, task) -> StartSet:
+        scene, f = task.scene, task.facts
+        edges = table_edges(scene.table.size)
+        half_w = 0.5 * scene.obj.footprint[1]
+        checks = object_checks(task.push.lattice, scene)
+        reach = WristReach.of(task.chain)
+        poses, edge_of, qs, sampled = [], [], [], 0
+        for e_i, e in enumerate(edges):
+            q_prev = None
+            lo, hi = e.lo + f.stability_margin, e.hi - f.stability_margin
+            for s_ in np.arange(lo, hi + 1e-9, f.start_step):
+                p = e.pose_at(s_, f.overhang, half_w)
+                sampled += 1
+                if not checks.stable(p[None]) or checks.clearance(p[None])[0] < 0:
+                    q_prev = None
+                    continue
+                T = task.grasp_pose(p)
+                if reach is not None and not reach.necessary(T):
+                    q_prev = None
+                    continue
+                r = None
+                if q_prev is not None:  # continue along the edge from the neighbour's grasp
+                    r = solve_ik(
+                        task.chain, T, seed_q=q_prev, restarts=0, accept=lambda q: task.clear(q, 0.0)
+                    )
+                if r is None or not r.success:
+                    r = solve_ik(task.chain, T, restarts=12, rng=sampled, accept=lambda q: task.clear(q, 0.0))
+                if not r.success or not task.liftable(r.q):
+                    q_prev = None
+                    continue
+                poses.append(p)
+                edge_of.append(e_i)
+                qs.append(r.q)
+                q_prev = r.q
+        D = task.chain.dof
+        return cls(
+            edges,
+            np.array(poses).reshape(-1, 3),
+            np.array(edge_of, np.int64),
+            np.array(qs).reshape(-1, D),
+            sampled,
+            f.overhang,
+        )
+
+    def node_mask(self, L) -> np.ndarray:
+        """The lattice poses nearest to S's poses, (nx, ny, K)."""
+        mask = np.zeros(L.n_nodes, bool)
+        for p in self.poses:
+            n, ok = L.nearest_node(p)
+            mask[n] |= ok
+        return mask.reshape(L.nx, L.ny, L.K)
+
+    def edge_of_pose(self, planar, half_width: float) -> int:
+        """The edge a planar pose lies on in S: the one whose spine direction it has and whose
+        overhang line its spine is nearest to."""
+        x, y, th = planar
+        best, arg = np.inf, 0
+        for i, e in enumerate(self.edges):
+            n = np.asarray(e.normal)
+            ps = np.array([x + half_width * np.sin(th), y - half_width * np.cos(th)])
+            r = (1.0 - np.cos(th - e.theta)) + abs(n @ ps - e.offset + self.overhang)
+            if r < best:
+                best, arg = r, i
+        return arg
+
+    def stretch(self, edge: int) -> tuple[float, float]:
+        """The positions along edge ``edge`` S covers (its reachable poses' extreme slides)."""
+        e = self.edges[edge]
+        s = self.poses[self.edge == edge, :2] @ e.tangent
+        return (float(s.min()), float(s.max())) if len(s) else (e.lo, e.hi)
+
+
+class BookTask(Task):
+    """The book task of one scene (module docstring): the push planner and its cost field u_R*,
+    the start set S, and the shared parts of :class:`~pregrasp.tasks.base.Task`."""
+
+    kind = "book"
+
+    def __init__(self, scene, facts=None, goal_seed: int = 0):
+        if scene.obj.kind != "book":
+            raise PregraspInputError(
+                scene.source, "object.type", f"is {scene.obj.kind!r}", "a book for the book task"
+            )
+        self._pregrasp = None
+        self._push_arm = None
+        super().__init__(scene, facts, goal_seed)
+
+    def build_reconfiguration(self) -> None:
+        t0 = time.perf_counter()
+        self.push = PushPlanner(self.scene)
+        t1 = time.perf_counter()
+        self.field, status, reason = self.push.cost_field()
+        self.timings["lattice_s"] = t1 - t0
+        self.timings["cost_field_s"] = time.perf_counter() - t1
+        if status != "success":
+            raise StageError(Stage.PUSH_LATTICE, reason)
+        # S of (5), the paper's start set: edge poses with a clear, liftable grasp (StartSet)
+        self.start_set = StartSet.build(self)
+        self.graspable = self.start_set.node_mask(self.push.lattice)
+        # the start cost counts only the poses of S a push reaches; elsewhere its extension pulls
+        # the start back toward them (the full field still gives the push paths)
+        self.start_field = self.field.restricted(self.graspable)
+
+    # -- the start -------------------------------------------------------------------------------
+    def edge_constraint(self, planar) -> TableEdgeConstraint:
+        """The start-set constraint (TableEdgeConstraint) on the edge a start pose lies on."""
+        half_w = 0.5 * self.scene.obj.footprint[1]
+        e = self.start_set.edges[self.start_set.edge_of_pose(planar, half_w)]
+        return TableEdgeConstraint(
+            self.scene.table.T_world_table, self.T_g, edge=e, overhang=self.facts.overhang, half_width=half_w
+        )
+
+    def start_problem(self, algorithm: str, alpha: float, xi0: np.ndarray):
+        if algorithm in ("reconfiguration", "startset"):
+            # the start on S: the edge of the seed's start, its stretch held by a wall (the edge is
+            # fixed within a run: crossing a corner would turn the book a quarter turn at once)
+            con = self.edge_constraint(self.object_pose_of(xi0[0]))
+            lo, hi = self.start_set.stretch(self.start_set.edges.index(con.edge))
+            field = (
+                PlanarFieldStartCost(
+                    self.start_field.with_curvature, self.scene.table.T_world_table, self.T_g
+                )
+                if algorithm == "reconfiguration"
+                else None
+            )
+            return True, [con], EdgeSlideWall(con, lo, hi, base=field)
+        return False, [], None
+
+    def start(self, seed: int) -> np.ndarray | None:
+        """A start configuration sampled uniformly on S (in arc length over its reachable parts:
+        the poses along the table's edges with a clear, liftable grasp, every start-set step), with
+        that grasp: seeds take S's poses in one random order per scene, each pose once before any
+        repeats (a repeated pose's seed is bent: see the planners' seed_trajectory)."""
+        S = self.start_set
+        if not len(S.q):
+            return None
+        order = np.random.default_rng(zlib.crc32(self.scene.name.encode())).permutation(len(S.q))
+        return S.q[order[seed % len(S.q)]]
+
+    def start_count(self) -> int:
+        return len(self.start_set.q)
+
+    def pregrasp_pose(self):
+        """argmin u_R* over S (5): the poses of S in increasing u_R* (the field's value), the first
+        a push reaches exactly; its grasp. Remembered."""
+        if self._pregrasp is None:
+            S = self.start_set
+            self._pregrasp = (None, None)
+            u = np.array([self.field(*p)[0] if self.field.is_reachable(p) else np.inf for p in S.poses])
+            for i in np.argsort(u):
+                if not np.isfinite(u[i]):
+                    break
+                if self.push_to(S.poses[i]).success:
+                    self._pregrasp = (S.poses[i], S.q[i])
+                    break
+        return self._pregrasp
+
+    # -- the reconfiguration: a push ---------------------------------------------------------------
+    def push_to(self, pose, follow=None):
+        """The push from the book's start pose to exactly ``pose`` (a PushResult)."""
+        return self.push.plan(np.asarray(pose, float), follow=follow)
+
+    def reconfiguration(self, pose):
+        """(u_R* (m), push path): the push path that ends exactly at ``pose`` and its length;
+        (inf, None) if none does."""
+        r = self.push_to(pose)
+        return (r.path.cost, r.path) if r.success else (np.inf, None)
+
+    def unreachable(self, pose) -> tuple[Stage, str, dict]:
+        """Why no push reaches ``pose`` (stage, reason, failure)."""
+        pr = self.push_to(pose)
+        why = classify_target(self.push.lattice, self.scene, pose)
+        return (
+            Stage.PUSH_LATTICE,
+            f"no push reaches o_tau = {np.round(pose, 3).tolist()} ({why}): {pr.reason}; "
+            "and no nearby graspable lattice pose works",
+            {"segment": "push", "target": why},
+        )
+
+    def snap_candidates(self, pose) -> list:
+        """The graspable lattice poses a push reaches nearest to ``pose`` (at most the facts' snap
+        reach and one heading away), nearest first (at most 6)."""
+        L = self.push.lattice
+        res_, dth = L.options.resolution, 2 * np.pi / L.K
+        w = int(np.ceil(self.facts.snap_reach / res_))
+        ix0, iy0 = int(round((pose[0] - L.x0) / res_)), int(round((pose[1] - L.y0) / res_))
+        kf = pose[2] / dth
+        cands = []
+        for ix in range(max(0, ix0 - w), min(L.nx, ix0 + w + 1)):
+            for iy in range(max(0, iy0 - w), min(L.ny, iy0 + w + 1)):
+                for k in {int(np.floor(kf)) % L.K, int(np.ceil(kf)) % L.K}:
+                    if self.graspable[ix, iy, k] and np.isfinite(self.field.dist[ix, iy, k]):
+                        p = L.node_pose(int(L.node(ix, iy, k)))
+                        gap = np.hypot(*(p[:2] - pose[:2])) + 0.1 * abs(
+                            (p[2] - pose[2] + np.pi) % (2 * np.pi) - np.pi
+                        )
+                        cands.append((gap, tuple(p)))
+        return [np.array(p) for _, p in sorted(cands)[:6]]
+
+    def push_arm(self):
+        """The pushing arm's planning context (built on first use)."""
+        if self._push_arm is None:
+            from ..planners.push_arm import PushArmContext
+
+            self._push_arm = PushArmContext(self)
+        return self._push_arm
+
+    def push_end_matches(self, push_end, q_grasp: np.ndarray) -> tuple[bool, float, float]:
+        """Whether the push's last pose (table frame) is where the grasp at q_grasp holds the book
+        (forward kinematics: FK(q) T_g), within the facts' end tolerance; (ok, m, rad)."""
+        T_held = self.free_chain.tool_pose(q_grasp)[0] @ self.T_g
+        T_end = self.scene.T_world_object(push_end)
+        dp = float(np.linalg.norm(T_held[:3, 3] - T_end[:3, 3]))
+        da = float(np.linalg.norm(rotation_log(T_end[:3, :3].T @ T_held[:3, :3])))
+        tol = self.facts.end_tolerance
+        return dp <= tol[0] and da <= tol[1], dp, da
+
+    def realise(self, pose, xi: np.ndarray, res, follow_arm: bool = True) -> Realisation:
+        """The grasp approach onto the spine at o_tau (ending at xi[0]) and, before it, the pushing
+        arm following a push to exactly o_tau (re-planned where the arm cannot follow), every
+        segment checked exactly."""
+        from ..planners.push_arm import plan_push_arm
+
+        grasp, why, failure = self.grasp_segment(xi[0], pose)
+        if grasp is None:
+            return Realisation(stage=Stage.GRASP, reason=why, failure=failure)
+        ctx = self.push_arm()
+        box: dict = {}
+
+        def follow(path: PushPath) -> ArmFollow:
+            plan_ = plan_push_arm(ctx, path, self.scene.start_q, grasp.q[0], rng=res.seed)
+            if plan_.success:  # exact checks of every pushing-arm segment
+                for seg in plan_.segments:
+                    rep = self.check(seg)
+                    if not rep.ok:
+                        a = seg.info.get("path_poses", [len(path.poses) - 1])[0]
+                        plan_.status, plan_.reason = "in_collision", f"{seg.label}: {rep.reason}"
+                        plan_.failed_pose = int(a)
+                        box["failure"] = {
+                            "segment": seg.label,
+                            **(rep.violation.to_dict() if rep.violation else {}),
+                        }
+                        break
+            box["plan"] = plan_
+            if plan_.success:
+                return plan_.follow
+            return ArmFollow(plan_.status, None, (), max(plan_.failed_pose, 0), -1, plan_.reason)
+
+        pr = self.push_to(pose, follow=follow)
+        arm = box.get("plan")
+        if not pr.success or arm is None or not arm.success:
+            why = pr.reason if arm is None or arm.success else arm.reason
+            return Realisation(
+                path=pr.path,
+                stage=Stage.ARM_FOLLOW,
+                reason=f"pushing arm: {why}",
+                failure=box.get("failure", {"segment": "push"}),
+            )
+        ok, dp, da = self.push_end_matches(pr.path.poses[-1], xi[0])
+        if not ok:
+            return Realisation(
+                path=pr.path,
+                stage=Stage.VALIDATION,
+                reason=f"the push ends {dp * 1000:.1f} mm and {np.degrees(da):.2f} deg from the grasp's "
+                "object pose",
+                failure={"segment": "push"},
+            )
+        # the push the arm follows may differ from the first one found (re-plans): its length counts
+        return Realisation(
+            [*arm.segments, grasp], float(pr.path.cost), pr.path, extra={"arm_q": arm.follow.q}
+        )

@@ -1,0 +1,143 @@
+"""Task facts as data: how an object type is held, lifted, placed, reconfigured and optimized.
+
+One YAML file per object type (``data/tasks/<type>.yaml``, schema in docs/tasks.md), read once
+into a frozen :class:`TaskFacts`. A scene names its object's type; the task built for it reads
+these facts, never constants in code. Every field error names the file and the field.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ..chomp import ChompOptions
+from ..errors import PregraspInputError
+from ..io import Node, load_yaml
+from ..planners.result import ALGORITHMS
+
+START_RULES = ("table_edge", "table_plane")
+MODELS = ("push", "slide")
+# ChompOptions fields a facts file may set (the ones that are numbers); min_iterations may be "all"
+_OPTIMIZER_FIELDS = {
+    f.name for f in dataclasses.fields(ChompOptions) if f.type in ("float", "int") and f.name != "iterations"
+}
+
+
+@dataclass(frozen=True)
+class TaskFacts:
+    """One object type's task facts (docs/tasks.md). Units: m, rad (angles in the file: degrees)."""
+
+    type: str
+    source: Path
+    sphere_tolerance: float
+    liftoff_fraction: float
+    contact_depth: float
+    lifted_clearance: float
+    lifts: tuple[float, ...]
+    grasp_approach: tuple[float, ...]
+    release: float
+    start_rule: str
+    overhang: float
+    start_step: float
+    stability_margin: float
+    model: str
+    end_tolerance: tuple[float, float]  # (m, rad)
+    snap_reach: float
+    weights: dict  # the reconfiguration model's start-cost weights (slide: beta_f, beta_d, rho)
+    optimizer: dict  # ChompOptions fields; min_iterations None means every iteration
+    algorithms: tuple[str, ...]
+
+    def chomp_options(self, alpha: float, iterations: int, **overrides) -> ChompOptions:
+        """The task's CHOMP settings for a run of ``iterations`` with start-cost weight alpha."""
+        opts = dict(self.optimizer)
+        if opts.get("min_iterations", 0) is None:
+            opts["min_iterations"] = iterations
+        opts.update(overrides)
+        return ChompOptions(
+            iterations=iterations,
+            start_cost_weight=alpha,
+            liftoff_fraction=self.liftoff_fraction,
+            **opts,
+        )
+
+
+def facts_dir() -> Path:
+    return Path(str(resources.files("pregrasp") / "data" / "tasks"))
+
+
+def load_facts(kind_or_path: str | Path) -> TaskFacts:
+    """The facts of an object type (a shipped type's name, or a facts file's path)."""
+    p = Path(kind_or_path)
+    if p.suffix not in (".yaml", ".yml"):
+        p = facts_dir() / f"{kind_or_path}.yaml"
+        if not p.exists():
+            known = sorted(f.stem for f in facts_dir().glob("*.yaml"))
+            raise PregraspInputError(
+                None,
+                "object.type",
+                f"is {str(kind_or_path)!r}, which has no task facts",
+                "one of " + ", ".join(known),
+            )
+    return _parse(load_yaml(p), p)
+
+
+def _parse(doc: Node, path: Path) -> TaskFacts:
+    doc.unknown_keys(
+        {"type", "held_object", "liftoff", "grasp", "start_set", "reconfiguration", "optimizer", "algorithms"}
+    )
+    held = doc.mapping("held_object")
+    held.unknown_keys({"sphere_tolerance"})
+    lo = doc.mapping("liftoff")
+    lo.unknown_keys({"fraction", "contact_depth", "lifted_clearance", "lifts"})
+    fraction = lo.number("fraction", positive=True, bound=1.0)
+    gr = doc.mapping("grasp")
+    gr.unknown_keys({"approach", "release"})
+    ss = doc.mapping("start_set")
+    ss.unknown_keys({"rule", "overhang", "step", "stability_margin"})
+    rc = doc.mapping("reconfiguration")
+    rc.unknown_keys({"model", "weights", "end_tolerance", "snap_reach"})
+    et = rc.mapping("end_tolerance")
+    et.unknown_keys({"distance", "angle_deg"})
+    w = rc.mapping("weights", optional=True)
+    weights = {k: w.number(k, nonnegative=True) for k in w.data}
+    op = doc.mapping("optimizer")
+    op.unknown_keys(_OPTIMIZER_FIELDS)
+    optimizer = {}
+    for k in op.data:
+        if k == "min_iterations" and op.raw(k) == "all":
+            optimizer[k] = None
+        elif k in ("min_iterations", "window"):
+            optimizer[k] = int(op.number(k, nonnegative=True, bound=1e5))
+        else:
+            optimizer[k] = op.number(k, nonnegative=True)
+    algos = doc.raw("algorithms")
+    if not isinstance(algos, list) or not algos or any(a not in ALGORITHMS for a in algos):
+        raise doc.error("algorithms", f"is {algos!r}", "a list of: " + ", ".join(ALGORITHMS))
+    return TaskFacts(
+        type=doc.string("type"),
+        source=path,
+        sphere_tolerance=held.number("sphere_tolerance", positive=True, bound=0.1, unit="m"),
+        liftoff_fraction=fraction,
+        contact_depth=lo.number("contact_depth", nonnegative=True, bound=0.05, unit="m"),
+        lifted_clearance=lo.number("lifted_clearance", nonnegative=True, bound=0.1, unit="m"),
+        lifts=tuple(lo.vector("lifts", None, positive=True, bound=0.5, unit="m")),
+        grasp_approach=tuple(gr.vector("approach", None, positive=True, bound=0.5, unit="m")),
+        release=gr.number("release", positive=True, bound=0.5, unit="m"),
+        start_rule=ss.string("rule", choices=START_RULES),
+        overhang=ss.number("overhang", nonnegative=True, bound=0.5, unit="m"),
+        start_step=ss.number("step", positive=True, bound=0.5, unit="m"),
+        stability_margin=ss.number("stability_margin", nonnegative=True, bound=0.5, unit="m"),
+        model=rc.string("model", choices=MODELS),
+        end_tolerance=(
+            et.number("distance", positive=True, bound=0.1, unit="m"),
+            float(np.radians(et.number("angle_deg", positive=True, bound=90.0, unit="deg"))),
+        ),
+        snap_reach=rc.number("snap_reach", nonnegative=True, bound=0.5, unit="m"),
+        weights=weights,
+        optimizer=optimizer,
+        algorithms=tuple(algos),
+    )

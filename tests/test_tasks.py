@@ -1,0 +1,120 @@
+"""One task abstraction behind every planner: the drill and a goal-pose book scene plan through the
+same functions as the shelf scenes, write the same plan-file schema and survive the independent
+replay; task facts are data whose errors name the file and the field."""
+
+import json
+
+import numpy as np
+import pytest
+
+from pregrasp.errors import PregraspInputError
+from pregrasp.planners.algorithms import plan
+from pregrasp.planners.files import write_plan
+from pregrasp.tasks.facts import load_facts
+from replay_check import replay
+from shared_tasks import TASKS
+
+
+def _replayed(r, task, path):
+    write_plan(r, path, scene=task.scene)
+    return replay(str(path)), json.loads(path.read_text())
+
+
+def test_drill_plan_slides_then_lifts_within_the_motor_limits_and_replays(tmp_path):
+    task = TASKS.get("drill_01")
+    r = plan(task, "reconfiguration")
+    assert r.success, r.reason
+    labels = [s.label for s in r.segments]
+    assert labels == ["approach", "grasp", "slide", "transport"]
+    problems, doc = _replayed(r, task, tmp_path / "drill.json")
+    assert problems == []
+    assert doc["schema_version"] == 2 and doc["object"]["parts"][0]["name"] == "battery"
+    # the slide starts with the drill where it lies and ends where the lift begins (FK of the ends)
+    slide = r.segments[2]
+    np.testing.assert_allclose(task.object_pose_of(slide.q[0]), task.scene.obj.start, atol=2e-3)
+    np.testing.assert_allclose(task.object_pose_of(slide.q[-1]), r.object_pose, atol=1e-9)
+    assert r.costs["reconfiguration_m"] == pytest.approx(np.hypot(*(r.object_pose[:2] - task.rest_pose[:2])))
+    # every waypoint of the whole motion within the motors' continuous torques (the task's model)
+    assert task.worst_load(r.transport)[0]
+
+
+def test_drill_without_reconfiguration_has_no_slide():
+    task = TASKS.get("drill_01")
+    for alg in ("fixed_start", "posture"):
+        r = plan(task, alg)
+        assert r.success, (alg, r.reason)
+        assert [s.label for s in r.segments] == ["approach", "grasp", "transport"]
+        np.testing.assert_allclose(r.object_pose, task.rest_pose, atol=1e-3)
+
+
+def test_an_overloaded_lift_is_a_failed_plan_not_a_success():
+    """The drill's motor check is part of the plan: 6 kg fails at the transport, naming the motor."""
+    import dataclasses
+
+    from pregrasp.tasks import DrillTask
+
+    task = TASKS.get("drill_01")
+    heavy = dataclasses.replace(task.scene, obj=dataclasses.replace(task.scene.obj, mass=6.0))
+    r = plan(DrillTask(heavy), "fixed_start")
+    assert not r.success and r.stage == "transport" and "motor" in r.reason
+
+
+def test_a_goal_pose_book_scene_plans_and_replays(tmp_path):
+    task = TASKS.get("book_10")
+    assert task.goal.kind == "pose" and task.goal.segments == []
+    r = plan(task, "reconfiguration", seed=1)
+    assert r.success, r.reason
+    labels = [s.label for s in r.segments]
+    assert labels[0] == "approach" and "push" in labels and labels[-1] == "transport"
+    problems, _ = _replayed(r, task, tmp_path / "book.json")
+    assert problems == []
+    # the transport ends holding the book at the goal pose (FK)
+    T = task.free_chain.tool_pose(r.transport[-1])[0] @ task.T_g
+    np.testing.assert_allclose(T, task.scene.goal.T_world_object, atol=2e-3)
+
+
+def test_task_facts_come_from_their_files():
+    book, drill = load_facts("book"), load_facts("drill")
+    assert (book.model, drill.model) == ("push", "slide")
+    assert "pregrasp" in book.algorithms and "pregrasp" not in drill.algorithms
+    opts = book.chomp_options(2.0, 50)
+    assert (opts.obstacle_weight, opts.start_cost_weight, opts.iterations) == (30.0, 2.0, 50)
+    assert drill.chomp_options(1.0, 70).min_iterations == 70  # "all"
+    # the task built from a scene reads them
+    task = TASKS.get("book_01")
+    assert len(task.held) > 0 and task.facts is not None
+    assert task.supports[0].last == book.liftoff_fraction
+
+
+@pytest.mark.parametrize(
+    "edit, field",
+    [
+        (lambda d: d["optimizer"].update(obstacle_wieght=3.0), "optimizer.obstacle_wieght"),
+        (lambda d: d["liftoff"].update(fraction=1.5), "liftoff.fraction"),
+        (lambda d: d["start_set"].update(rule="anywhere"), "start_set.rule"),
+        (lambda d: d.update(algorithms=["teleport"]), "algorithms"),
+        (lambda d: d["grasp"].pop("approach"), "grasp.approach"),
+    ],
+)
+def test_a_bad_facts_file_names_its_field(tmp_path, edit, field):
+    import yaml
+
+    from pregrasp.tasks.facts import facts_dir
+
+    doc = yaml.safe_load((facts_dir() / "book.yaml").read_text())
+    edit(doc)
+    p = tmp_path / "book.yaml"
+    p.write_text(yaml.safe_dump(doc))
+    with pytest.raises(PregraspInputError) as e:
+        load_facts(p)
+    assert str(p) in str(e.value) and field in str(e.value)
+
+
+def test_a_task_cache_is_bounded_and_held_by_the_caller():
+    from pregrasp.tasks import TaskCache
+
+    c = TaskCache(size=1)
+    a = c.get("drill_01")
+    assert c.get("drill_01") is a and len(c) == 1
+    b = c.get("book_10")
+    assert len(c) == 1 and c.get("book_10") is b and c.get("drill_01") is not a
