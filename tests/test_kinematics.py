@@ -8,7 +8,13 @@ from pin_oracle import PinArm
 from pregrasp import load_robot
 from pregrasp.geometry import make_transform
 
-CASES = [("wam7", "right_arm"), ("herb", "right_arm"), ("herb", "left_arm"), ("arms", "right_arm")]
+CASES = [
+    ("ur5e", "arm"),
+    ("wam7", "right_arm"),
+    ("herb", "right_arm"),
+    ("herb", "left_arm"),
+    ("arms", "right_arm"),
+]
 
 
 @pytest.mark.parametrize("robot_name,group", CASES)
@@ -182,3 +188,27 @@ def test_plain_urdf_self_collision_exclusions_from_an_srdf_or_computed(tmp_path)
     srdf.write_text('<robot name="r"><disable_collisions link1="wam1" link2="nope"/></robot>')
     with pytest.raises(PregraspInputError, match="nope"):
         load_robot(urdf, srdf=srdf)
+
+
+def test_ur5e_flange_is_the_published_dh_chain(rng):
+    """The second arm's URDF against Universal Robots' published DH parameters (standard DH, the
+    UR5e's: d1 0.1625, a2 -0.425, a3 -0.3922, d4 0.1333, d5 0.0997, d6 0.0996) on its pedestal."""
+    robot = load_robot("ur5e")
+    chain = robot.chain("arm")
+    d = [0.1625, 0.0, 0.0, 0.1333, 0.0997, 0.0996]
+    a = [0.0, -0.425, -0.3922, 0.0, 0.0, 0.0]
+    alpha = [np.pi / 2, 0.0, 0.0, np.pi / 2, -np.pi / 2, 0.0]
+    flange = chain.frame_index("gripper")
+    for q in rng.uniform(chain.lower, chain.upper, size=(50, chain.dof)):
+        T = make_transform((0.0, 0.0, 0.74))  # the pedestal
+        for i in range(6):
+            ct, st, ca, sa = np.cos(q[i]), np.sin(q[i]), np.cos(alpha[i]), np.sin(alpha[i])
+            T = T @ np.array(
+                [
+                    [ct, -st * ca, st * sa, a[i] * ct],
+                    [st, ct * ca, -ct * sa, a[i] * st],
+                    [0, sa, ca, d[i]],
+                    [0, 0, 0, 1],
+                ]
+            )
+        np.testing.assert_allclose(chain.link_poses(q)[0, flange], T, atol=1e-9)

@@ -118,3 +118,16 @@ def test_a_task_cache_is_bounded_and_held_by_the_caller():
     assert c.get("drill_01") is a and len(c) == 1
     b = c.get("book_10")
     assert len(c) == 1 and c.get("book_10") is b and c.get("drill_01") is not a
+
+
+def test_the_second_arm_plans_its_book_scene_end_to_end(tmp_path):
+    """A UR5e (6 DOF, parallel gripper), loaded from its URDF and SRDF: the same planners push the
+    book, grasp it and lift it, and the plan survives the independent replay."""
+    task = TASKS.get("ur5e_book_01")
+    assert task.chain.dof == 6 and task.free_chain.fingers == ("left_finger", "right_finger")
+    r = plan(task, "reconfiguration", seed=0)
+    assert r.success, r.reason
+    labels = [s.label for s in r.segments]
+    assert labels[0] == "approach" and "push" in labels and labels[-2:] == ["grasp", "transport"]
+    problems, _ = _replayed(r, task, tmp_path / "ur.json")
+    assert problems == []

@@ -133,6 +133,12 @@ def track_reads():
         _TRACKING.remove(files)
 
 
+def note_read(path: str | Path) -> None:
+    """Record a file read by other means than :func:`load_yaml` (a URDF, an SRDF) for :func:`track_reads`."""
+    for files in _TRACKING:
+        files.append(Path(path))
+
+
 def file_digest(path: str | Path) -> str | None:
     """SHA-256 of a file's bytes (None when it cannot be read)."""
     try:
@@ -143,8 +149,7 @@ def file_digest(path: str | Path) -> str | None:
 
 def load_yaml(path: str | Path) -> Node:
     path = Path(path)
-    for files in _TRACKING:
-        files.append(path)
+    note_read(path)
     try:
         with open(path, "rb") as f:
             text = f.read(MAX_FILE_BYTES + 1)

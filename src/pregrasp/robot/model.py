@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import PregraspInputError
-from ..io import Node, file_digest, load_yaml, track_reads
+from ..io import Node, file_digest, load_yaml, note_read, track_reads
 from . import kinematics as K
 from .spheres import SPHERE_TOLERANCE, cover_in_frame, coverage_gaps
 
@@ -615,6 +615,7 @@ def srdf_exclusions(path: Path, links: set) -> set[frozenset]:
     """The ``<disable_collisions link1= link2=/>`` pairs of an SRDF (MoveIt's format)."""
     from lxml import etree
 
+    note_read(path)
     try:
         root = etree.parse(str(path), etree.XMLParser(recover=False, resolve_entities=False)).getroot()
     except (OSError, etree.XMLSyntaxError) as e:
@@ -686,7 +687,7 @@ def _topological_links(root: str, joints: dict[str, Joint]) -> list[str]:
 
 def _load_robot_yaml(path: Path) -> RobotModel:
     doc = load_yaml(path)
-    doc.unknown_keys({"name", "urdf", "spheres", "sphere_models", "groups", "self_collision_exclude"})
+    doc.unknown_keys({"name", "urdf", "srdf", "spheres", "sphere_models", "groups", "self_collision_exclude"})
     urdf_path = (path.parent / doc.string("urdf")).resolve()
     if not urdf_path.exists():
         raise doc.error(
@@ -720,6 +721,11 @@ def _load_robot_yaml(path: Path) -> RobotModel:
             overrides.append((sfile, sph))
         exclude |= _pairs(sdoc, "self_collision_exclude", prefix, link_set, urdf_path)
     exclude |= _pairs(doc, "self_collision_exclude", "", link_set, urdf_path)
+    if doc.has("srdf"):  # MoveIt's disable_collisions pairs
+        srdf_path = path.parent / doc.string("srdf")
+        if not srdf_path.exists():
+            raise doc.error("srdf", f"names {srdf_path}, which does not exist", "an SRDF path relative to the robot file")
+        exclude |= srdf_exclusions(srdf_path, link_set)
     sn = doc.mapping("spheres", optional=True)
     sn.unknown_keys({"tolerance"})
     tolerance = sn.number("tolerance", SPHERE_TOLERANCE, positive=True)
