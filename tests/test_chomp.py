@@ -464,3 +464,37 @@ def test_at_a_corner_the_start_keeps_its_edge_and_the_wall_stops_it_before_the_c
             s2 = float(e.tangent @ task.object_pose_of(q2)[:2])
             assert abs(s2 - np.clip(s2, lo, hi)) < abs(s_ - np.clip(s_, lo, hi))
     assert tried >= 2
+
+
+def test_an_extra_cost_term_is_summed_reported_and_optimized(book, rng):
+    """A cost added as one function (a quadratic pull of the elbow toward 2 rad at every waypoint):
+    the optimizer sums it under its name, its weighted gradient enters the total, and optimizing with
+    it moves the elbow toward the target."""
+    from pregrasp.chomp.optimizer import CostTerm
+
+    s, c, Tg, start, goal = book
+
+    def elbow(chomp, t):
+        e = t.xi[:, 3] - 2.0
+        G = np.zeros_like(t.xi)
+        G[:, 3] = e
+        return 0.5 * float(e @ e), G
+
+    world = s.arm_world(c)
+    plain = Chomp(TransportProblem(c, world, goal), 21, ChompOptions(iterations=40))
+    extra = Chomp(
+        TransportProblem(c, world, goal, extra_costs=[CostTerm("elbow", 0.5, elbow)]),
+        21,
+        ChompOptions(iterations=40),
+    )
+    xi = straight_line(start, goal, 21) + rng.normal(0, 0.01, (21, c.dof))
+    xi[0], xi[-1] = start, goal
+    cp, Gp = plain.evaluate(xi)[:2]
+    ce, Ge = extra.evaluate(xi)[:2]
+    e = xi[:, 3] - 2.0
+    assert ce["elbow"] == pytest.approx(0.25 * e @ e) and ce["total"] == pytest.approx(
+        cp["total"] + ce["elbow"]
+    )
+    np.testing.assert_allclose((Ge - Gp)[:, 3], 0.5 * e, atol=1e-12)
+    a, b = plain.optimize(xi), extra.optimize(xi)
+    assert np.abs(b.xi[1:-1, 3] - 2.0).mean() < np.abs(a.xi[1:-1, 3] - 2.0).mean()

@@ -40,6 +40,8 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Protocol
 
 import numpy as np
 from numba import njit
@@ -52,7 +54,63 @@ from .constraints import WaypointState
 from .costs import min_self_gap, obstacle_cost, pair_groups, self_collision_cost, support_cost
 from .prior import SmoothnessPrior
 
-STATUSES = ("converged", "iteration_limit", "time_limit", "in_collision", "invalid_input", "diverged")
+
+class ChompStatus(StrEnum):
+    """How a CHOMP run ended (equal to its string: result rows keep their schema)."""
+
+    CONVERGED = "converged"
+    ITERATION_LIMIT = "iteration_limit"
+    TIME_LIMIT = "time_limit"
+    IN_COLLISION = "in_collision"
+    INVALID_INPUT = "invalid_input"
+    DIVERGED = "diverged"
+
+
+STATUSES = tuple(s.value for s in ChompStatus)
+
+
+class Constraint(Protocol):
+    """A constraint h(q) = 0 at one waypoint (13)-(15): ``evaluate(state) -> (h (m,), C (m, D))``
+    for a :class:`WaypointState`."""
+
+    waypoint: int
+
+    def evaluate(self, state: WaypointState) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+class StartCost(Protocol):
+    """A cost on the start configuration (12): ``value_and_gradient(state) -> (value, gradient
+    (D,), Hessian (D, D) or None)``; ``psd`` (optional) declares the Hessian positive
+    semi-definite."""
+
+    def value_and_gradient(self, state: WaypointState) -> tuple: ...
+
+
+@dataclass
+class Trajectory:
+    """One iterate and what every cost term needs of it: chain frames (N, F, 4, 4), sphere centres
+    (N, S, 3) and their Jacobians, and each sphere's clearance from the world and its gradient."""
+
+    xi: np.ndarray
+    frames: np.ndarray
+    centers: np.ndarray
+    jac: np.ndarray
+    clearance: np.ndarray
+    sgrad: np.ndarray
+
+
+@dataclass(frozen=True)
+class CostTerm:
+    """One term of the trajectory's cost: ``fn(chomp, trajectory) -> (value, gradient (N, D))``.
+    The optimizer adds ``weight`` times it to the cost reported under ``name`` and to the gradient.
+    Adding a cost is one such function and one entry in :meth:`Chomp.cost_terms` (or in a
+    problem's ``extra_costs``)."""
+
+    name: str
+    weight: float
+    fn: Callable
+
+
 MOTION_RESOLUTION = 0.01  # m: no point moves more than this between the final check's configurations
 
 
@@ -140,13 +198,14 @@ class TransportProblem:
     world: CollisionWorld
     goal_q: np.ndarray
     start_free: bool = False
-    constraints: list = field(default_factory=list)
-    start_cost: object | None = None
+    constraints: list[Constraint] = field(default_factory=list)
+    start_cost: StartCost | None = None
     held: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     grasp_spheres: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     grasp_eps: float = 0.02  # m: the obstacle margin of the grasp spheres (they work close to the support)
     grasp_weight: float = 100.0  # their weight multiplier over the lift-off: a grasp may not hide a finger
     supports: list = field(default_factory=list)  # SupportContact terms
+    extra_costs: list[CostTerm] = field(default_factory=list)  # added after the standard terms
 
 
 @dataclass
@@ -224,35 +283,66 @@ class Chomp:
                 e[k] = 1.0
                 self._ainv_cols[k] = self.prior.solve(e)
 
+    # -- the cost terms -----------------------------------------------------------------------------
+    def cost_terms(self) -> list[CostTerm]:
+        """The weighted terms of U the optimizer sums (module docstring): the smoothness prior (8),
+        the obstacle cost (9)-(10), the self-collision cost, the held object's support contact
+        (reported with the obstacle cost), then the problem's extra terms."""
+        o = self.options
+        return [
+            CostTerm("smoothness", 1.0, Chomp.smoothness_term),
+            CostTerm("obstacle", o.obstacle_weight, Chomp.obstacle_term),
+            CostTerm("self_collision", o.self_weight, Chomp.self_collision_term),
+            CostTerm("obstacle", o.support_weight, Chomp.support_term),
+            *self.problem.extra_costs,
+        ]
+
+    def smoothness_term(self, t: Trajectory):
+        """f_prior (8): the trajectory's squared velocities (and accelerations) through A."""
+        return self.prior.value_and_gradient(t.xi)
+
+    def obstacle_term(self, t: Trajectory):
+        """f_obs (9)-(10): each sphere's clearance cost, weighted by its speed (floor s0)."""
+        o = self.options
+        return obstacle_cost(
+            t.centers, t.jac, t.clearance, t.sgrad, self.sphere_weight, self.sphere_eps, o.s0
+        )
+
+    def self_collision_term(self, t: Trajectory):
+        """The sphere pairs' self-collision cost (margin self_eps)."""
+        chain = self.problem.chain
+        return self_collision_cost(
+            t.centers, t.jac, chain.sphere_radius, chain.self_pairs, self.options.self_eps, pair_groups(chain)
+        )
+
+    def support_term(self, t: Trajectory):
+        """A held object's points above its support over the support windows."""
+        f, G = 0.0, np.zeros_like(t.xi)
+        for sc, wps in zip(self.problem.supports, self._support_wps, strict=True):
+            if len(wps):
+                pts, pj = self.attached_points(t.frames[wps], sc.points)
+                f_s, g_s = support_cost(pts, pj, sc.top - sc.depth, self.options.support_eps)
+                f += f_s
+                G[wps] += g_s
+        return f, G
+
     # ------------------------------------------------------------------------------------------
     def evaluate(self, xi: np.ndarray):
-        """Per-term costs (weighted) and the total gradient over all waypoints, (N, D)."""
+        """Per-term costs (weighted) and the total gradient over all waypoints, (N, D): the sum of
+        :meth:`cost_terms`, then the start cost and the constraints."""
         p, o = self.problem, self.options
         chain = p.chain
         frames = chain.link_poses(xi)
         centers, jac = chain.spheres(xi, frames)
         clearance, sgrad = p.world.sphere_distances(centers, chain.sphere_radius)
-        f_prior, g = self.prior.value_and_gradient(xi)
-        f_obs, g_obs = obstacle_cost(
-            centers, jac, clearance, sgrad, self.sphere_weight, self.sphere_eps, o.s0
-        )
-        f_self, g_self = self_collision_cost(
-            centers, jac, chain.sphere_radius, chain.self_pairs, o.self_eps, pair_groups(chain)
-        )
-        G = g + o.obstacle_weight * g_obs + o.self_weight * g_self
-        f_obs = o.obstacle_weight * f_obs
-        for sc, wps in zip(p.supports, self._support_wps, strict=True):
-            if len(wps):
-                pts, pj = self.attached_points(frames[wps], sc.points)
-                f_s, g_s = support_cost(pts, pj, sc.top - sc.depth, o.support_eps)
-                f_obs += o.support_weight * f_s
-                G[wps] += o.support_weight * g_s
-        costs = {
-            "smoothness": f_prior,
-            "obstacle": f_obs,
-            "self_collision": o.self_weight * f_self,
-            "start_cost": 0.0,
-        }
+        traj = Trajectory(xi, frames, centers, jac, clearance, sgrad)
+        costs = {"smoothness": 0.0, "obstacle": 0.0, "self_collision": 0.0}
+        G = None
+        for term in self.cost_terms():
+            f, g = term.fn(self, traj)
+            costs[term.name] = costs.get(term.name, 0.0) + term.weight * f
+            G = term.weight * g if G is None else G + term.weight * g
+        costs["start_cost"] = 0.0
         states = {}
 
         def state(w):
@@ -276,9 +366,7 @@ class Chomp:
             h, C = c.evaluate(state(c.waypoint))
             hs.append(h)
             Cs.append(C)
-        costs["total"] = (
-            costs["smoothness"] + costs["obstacle"] + costs["self_collision"] + costs["start_cost"]
-        )
+        costs["total"] = sum(v for k, v in costs.items())
         costs["constraint_violation"] = float(max((np.abs(h).max() for h in hs), default=0.0))
         active = self.sphere_weight > 0.5
         costs["min_clearance"] = float(clearance[active].min()) if active.any() else float("inf")

@@ -20,7 +20,7 @@ import numpy as np
 from ..chomp.costs import min_self_gap
 from ..push.contact import hand_bodies
 from ..push.field import PushPath
-from ..push.planner import ArmFollow
+from ..push.planner import ArmFollow, FollowStatus
 from ..robot.ik import solve_ik
 from ..scene.collision import Box, CollisionWorld
 from .motion import cartesian_path, free_motion, sphere_model_clear
@@ -35,7 +35,7 @@ MAX_JOINT_STEP = 0.25  # rad between consecutive push poses
 
 @dataclass
 class PushArmPlan:
-    status: str  # "success" or the failing step: "ik_failed", "joint_jump", "in_collision", "no_path"
+    status: str  # a FollowStatus: "success" or the failing step
     reason: str
     segments: list = field(default_factory=list)
     failed_pose: int = -1  # path pose where it failed (for the lattice's re-plan loop)
@@ -154,7 +154,7 @@ def follow_push(ctx: PushArmContext, path: PushPath, rng: int = 0) -> tuple[ArmF
             if not r.success:
                 return (
                     ArmFollow(
-                        "ik_failed",
+                        FollowStatus.IK_FAILED,
                         None,
                         tuple(starts),
                         i,
@@ -168,7 +168,7 @@ def follow_push(ctx: PushArmContext, path: PushPath, rng: int = 0) -> tuple[ArmF
                 starts.append(i)
         q = r.q
         qs.append(q)
-    return ArmFollow("success", np.array(qs), tuple(starts[1:])), starts
+    return ArmFollow(FollowStatus.SUCCESS, np.array(qs), tuple(starts[1:])), starts
 
 
 def plan_push_arm(
@@ -195,7 +195,10 @@ def plan_push_arm(
         line, why = _retreat(ctx, Q[a], path.hand_poses[a], d, T_obj[a])
         if line is None:
             return PushArmPlan(
-                "ik_failed", f"engaging contact at path pose {a}: {why}", failed_pose=a, follow=follow
+                FollowStatus.IK_FAILED,
+                f"engaging contact at path pose {a}: {why}",
+                failed_pose=a,
+                follow=follow,
             )
         engage = line.q[::-1]
         world = ctx.world_with_object(T_obj[a])
@@ -249,7 +252,10 @@ def plan_push_arm(
         out, why = _retreat(ctx, Q[last], path.hand_poses[last], d_last, T_obj[last])
         if out is None:
             return PushArmPlan(
-                "ik_failed", f"leaving contact at path pose {last}: {why}", failed_pose=last, follow=follow
+                FollowStatus.IK_FAILED,
+                f"leaving contact at path pose {last}: {why}",
+                failed_pose=last,
+                follow=follow,
             )
         segments.append(
             Segment(
@@ -274,7 +280,7 @@ def plan_push_arm(
     segments.append(
         Segment("transfer", move.q, "static", T_obj[-1][None], (on_table,), info={"planner": move.planner})
     )
-    return PushArmPlan("success", "", segments, follow=follow)
+    return PushArmPlan(FollowStatus.SUCCESS, "", segments, follow=follow)
 
 
 def _window(a: AllowedContact, first: float, last: float) -> AllowedContact:

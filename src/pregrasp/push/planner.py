@@ -5,6 +5,7 @@ the search runs again). Failures are answers: every call returns a status and a 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 
 import numpy as np
 
@@ -14,21 +15,36 @@ from ..scene.scene import Scene
 from .field import CostField, PushPath, validate_path
 from .lattice import PushLattice, PushOptions, build_lattice
 
-PUSH_STATUSES = (
-    "success",
-    "start_in_collision",
-    "enclosed",
-    "target_off_table",
-    "target_unreachable",
-    "arm_follow_failed",
-)
+
+class PushStatus(StrEnum):
+    """How a push request ended (equal to its string)."""
+
+    SUCCESS = "success"
+    TARGET_UNREACHABLE = "target_unreachable"
+    TARGET_OFF_TABLE = "target_off_table"
+    ARM_FOLLOW_FAILED = "arm_follow_failed"
+    START_IN_COLLISION = "start_in_collision"  # the cost field's: no push leaves the start
+    ENCLOSED = "enclosed"
+
+
+class FollowStatus(StrEnum):
+    """How the pushing arm's following of a path ended."""
+
+    SUCCESS = "success"
+    IK_FAILED = "ik_failed"
+    JOINT_JUMP = "joint_jump"
+    IN_COLLISION = "in_collision"
+    NO_PATH = "no_path"
+
+
+PUSH_STATUSES = tuple(s.value for s in PushStatus)
 
 
 @dataclass
 class ArmFollow:
     """The pushing arm along a path: one configuration per path pose, or the failing segment."""
 
-    status: str  # "success" | "ik_failed" | "joint_jump"
+    status: str  # a FollowStatus
     q: np.ndarray | None  # (M, D)
     replacements: tuple[int, ...] = ()  # poses where the hand leaves and is placed anew
     failed_pose: int = -1
@@ -38,7 +54,7 @@ class ArmFollow:
 
 @dataclass
 class PushResult:
-    status: str
+    status: str  # a PushStatus
     reason: str
     path: PushPath | None = None
     arm: ArmFollow | None = None
@@ -81,7 +97,7 @@ def follow_path(
         edge = int(path.edges[max(seg, 0)]) if len(path.edges) else -1
         if not r.success:
             return ArmFollow(
-                "ik_failed",
+                FollowStatus.IK_FAILED,
                 None,
                 tuple(replaced),
                 i,
@@ -99,7 +115,7 @@ def follow_path(
                 first = True
         if not first and np.abs(r.q - q).max() > max_joint_step:
             return ArmFollow(
-                "joint_jump",
+                FollowStatus.JOINT_JUMP,
                 None,
                 tuple(replaced),
                 i,
@@ -109,7 +125,7 @@ def follow_path(
             )
         q = r.q
         qs.append(q)
-    return ArmFollow("success", np.array(qs), tuple(replaced))
+    return ArmFollow(FollowStatus.SUCCESS, np.array(qs), tuple(replaced))
 
 
 def _track_between(chain, lattice, scene, path, i, q_prev, max_joint_step, rng, levels: int = 4):
@@ -163,13 +179,15 @@ class PushPlanner:
         if not f.connectors:
             return (
                 f,
-                "start_in_collision" if not _start_free(L, self.scene, start) else "enclosed",
+                PushStatus.START_IN_COLLISION
+                if not _start_free(L, self.scene, start)
+                else PushStatus.ENCLOSED,
                 f"no push leaves the start pose {np.round(start, 3).tolist()}: the object is against an "
                 "obstacle, off the table's stable region, or enclosed (within the lattice's clearance)",
             )
         if not f.reachable_any:
-            return f, "enclosed", "no push primitive leaves the start pose: the object is enclosed"
-        return f, "success", ""
+            return f, PushStatus.ENCLOSED, "no push primitive leaves the start pose: the object is enclosed"
+        return f, PushStatus.SUCCESS, ""
 
     def plan(
         self,
@@ -186,10 +204,12 @@ class PushPlanner:
         paper's loop)."""
         target = np.asarray(target, float)
         if not np.all(np.isfinite(target)) or target.shape != (3,):
-            return PushResult("target_unreachable", f"target {target.tolist()} is not a finite (x, y, theta)")
+            return PushResult(
+                PushStatus.TARGET_UNREACHABLE, f"target {target.tolist()} is not a finite (x, y, theta)"
+            )
         if not self.scene.table.contains_xy(target[:2]):
             return PushResult(
-                "target_off_table",
+                PushStatus.TARGET_OFF_TABLE,
                 f"target ({target[0]:.3f}, {target[1]:.3f}) m lies off the "
                 f"{self.scene.table.size[0]:g} x {self.scene.table.size[1]:g} m table top",
             )
@@ -219,9 +239,9 @@ class PushPlanner:
                 if arm.status != "success":
                     bad_pose, why = arm.failed_pose, arm.reason
             if ok and (arm is None or arm.status == "success"):
-                return PushResult("success", "", path, arm, field, replans)
+                return PushResult(PushStatus.SUCCESS, "", path, arm, field, replans)
             if replans >= max_replans:
-                status = "arm_follow_failed" if arm is not None else "target_unreachable"
+                status = PushStatus.ARM_FOLLOW_FAILED if arm is not None else PushStatus.TARGET_UNREACHABLE
                 return PushResult(
                     status, f"{why}; gave up after {replans} re-plans", path, arm, field, replans
                 )
@@ -240,7 +260,7 @@ class PushPlanner:
                         banned.add(int(L.nearest_node(path.poses[last])[0]))
                     replans += 1
                     continue
-                status = "arm_follow_failed" if arm is not None else "target_unreachable"
+                status = PushStatus.ARM_FOLLOW_FAILED if arm is not None else PushStatus.TARGET_UNREACHABLE
                 return PushResult(status, f"{why} (on the final connector)", path, arm, field, replans)
             bad = np.union1d(L.edges_through(path.poses[bad_pose], int(path.sides[bad_pose])), [edge])
             L = L.without_edges(bad)

@@ -3,15 +3,25 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 
 import numpy as np
 
 from .model import ArmChain
 
 
+class IKStatus(StrEnum):
+    """How an IK solve ended (equal to its string)."""
+
+    SUCCESS = "success"
+    NOT_CONVERGED = "not_converged"
+    INVALID_TARGET = "invalid_target"
+
+
 @dataclass(frozen=True)
 class IKResult:
-    """``status`` is "success", "not_converged" (best residual returned) or "invalid_target"."""
+    """``status`` is an IKStatus: "success", "not_converged" (best residual returned) or
+    "invalid_target"."""
 
     status: str
     q: np.ndarray
@@ -83,7 +93,7 @@ def solve_ik(
     (smallest margin over range, maximized), or the one with the largest ``prefer(q)``.
     """
     if not np.all(np.isfinite(T_world_target)):
-        return IKResult("invalid_target", np.full(chain.dof, np.nan), np.inf, np.inf, 0, 0)
+        return IKResult(IKStatus.INVALID_TARGET, np.full(chain.dof, np.nan), np.inf, np.inf, 0, 0)
     rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
     fa = None if free_axis is None else np.asarray(free_axis, float) / np.linalg.norm(free_axis)
     f = chain.tool_frame if frame is None else frame
@@ -120,9 +130,9 @@ def solve_ik(
         run(rng.uniform(lo, hi, size=(restarts, chain.dof)), 1)
     if found:
         _, q, pe, re, attempt = max(found, key=lambda x: x[0])
-        return IKResult("success", q, pe, re, total, attempt)
+        return IKResult(IKStatus.SUCCESS, q, pe, re, total, attempt)
     _, qb, pe, re = best
-    return IKResult("not_converged", qb, pe, re, total, restarts)
+    return IKResult(IKStatus.NOT_CONVERGED, qb, pe, re, total, restarts)
 
 
 def ik_branches(

@@ -724,7 +724,9 @@ def _load_robot_yaml(path: Path) -> RobotModel:
     if doc.has("srdf"):  # MoveIt's disable_collisions pairs
         srdf_path = path.parent / doc.string("srdf")
         if not srdf_path.exists():
-            raise doc.error("srdf", f"names {srdf_path}, which does not exist", "an SRDF path relative to the robot file")
+            raise doc.error(
+                "srdf", f"names {srdf_path}, which does not exist", "an SRDF path relative to the robot file"
+            )
         exclude |= srdf_exclusions(srdf_path, link_set)
     sn = doc.mapping("spheres", optional=True)
     sn.unknown_keys({"tolerance"})
