@@ -21,7 +21,7 @@ from hypothesis import strategies as st
 
 from pregrasp.errors import PregraspInputError
 from pregrasp.io import parse_yaml
-from pregrasp.robot.model import load_robot
+from pregrasp.robot.loading import load_robot
 from pregrasp.scene.scene import Table, load_scene, scenes_dir
 
 BOOK_01 = (scenes_dir() / "book_01.yaml").read_text()

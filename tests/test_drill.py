@@ -24,7 +24,7 @@ from pregrasp.drill.torque import (
 )
 from pregrasp.errors import PregraspInputError
 from pregrasp.geometry import inverse, make_transform
-from pregrasp.robot.model import robots_dir
+from pregrasp.robot.loading import robots_dir
 from pregrasp.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -111,14 +111,15 @@ def test_a_workers_exception_ends_the_run_with_that_error_not_a_hang(tmp_path, m
     assert all(_key(r) != ("h1", "book_01", 1) for r in rows)
 
 
-def test_sigint_during_plan_is_one_line_and_leaves_no_partial_file(tmp_path):
+@pytest.mark.parametrize("after", [0.7, 1.5])  # in the third-party imports; in loading or planning
+def test_sigint_during_plan_is_one_line_and_leaves_no_partial_file(tmp_path, after):
     p = subprocess.Popen(
         [sys.executable, "-m", "pregrasp", "plan", "book_03", "--out", str(tmp_path / "p.json")],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(1.5)  # inside start-up, loading or planning (book_03 alone takes longer to plan)
+    time.sleep(after)  # inside start-up, loading or planning (book_03 alone takes longer to plan)
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=60)
     assert p.returncode == 130, (out, err)

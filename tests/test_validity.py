@@ -51,7 +51,7 @@ def test_a_hand_written_sphere_file_must_cover_its_links(tmp_path):
     import shutil
 
     from pregrasp.errors import PregraspInputError
-    from pregrasp.robot.model import robots_dir
+    from pregrasp.robot.loading import robots_dir
 
     for f in ("wam7.urdf", "wam_collision.yaml", "wam_drives.yaml"):
         shutil.copy(robots_dir() / f, tmp_path / f)
@@ -325,7 +325,7 @@ def test_restarts_of_pre_grasp_chomp_start_from_different_seeds():
 
 def test_a_urdf_with_mesh_collision_geometry_is_refused_not_ignored(tmp_path):
     from pregrasp.errors import PregraspInputError
-    from pregrasp.robot.model import load_robot as load
+    from pregrasp.robot.loading import load_robot as load
 
     urdf = tmp_path / "m.urdf"
     urdf.write_text(

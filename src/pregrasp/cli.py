@@ -446,9 +446,31 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+# Third-party modules whose import swallows a KeyboardInterrupt (trimesh, imported by yourdfpy,
+# wraps any exception of its optional imports, the interrupt included, and then fails with a
+# TypeError): imported while a Ctrl-C is only recorded, and the interrupt raised once they are in.
+_GUARDED_IMPORTS = ("yourdfpy", "coal")
+
+
+def _import_guarded() -> None:
+    import importlib
+    import signal
+
+    hit: list = []
+    previous = signal.signal(signal.SIGINT, lambda *_: hit.append(True))
+    try:
+        for name in _GUARDED_IMPORTS:
+            importlib.import_module(name)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if hit:
+        raise KeyboardInterrupt
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
+        _import_guarded()
         return args.func(args)
     except PregraspInputError as e:
         print(f"pregrasp: error: {e}", file=sys.stderr)

@@ -212,18 +212,13 @@ class SelfPairGroups:
         self.bodies = np.ascontiguousarray(key[first]).reshape(-1, 2).astype(np.int64)
 
 
-_GROUPS: dict = {}
-
-
 def pair_groups(chain) -> SelfPairGroups:
-    """The grouping of a chain's pairs (cached by the chain's pair array)."""
-    key = id(chain.self_pairs)
-    hit = _GROUPS.get(key)
+    """The grouping of a chain's pairs, kept in the chain's memo (re-derived for a copy of the
+    chain whose pair array differs, e.g. one with attached spheres)."""
+    hit = chain.memo.get("pair_groups")
     if hit is None or hit[0] is not chain.self_pairs:
-        if len(_GROUPS) > 64:
-            _GROUPS.clear()
         hit = (chain.self_pairs, SelfPairGroups(chain))
-        _GROUPS[key] = hit
+        chain.memo["pair_groups"] = hit
     return hit[1]
 
 

@@ -595,16 +595,13 @@ def _stable_each(checks, P):
     return np.array([checks.stable(p[None]) for p in P])
 
 
-_CHECKS: dict = {}
-
-
 def object_checks(lattice: PushLattice, scene) -> _ObjectChecks:
-    key = id(lattice.free_object)  # shared by a lattice and its edge-removed copies
-    hit = _CHECKS.get(key)
+    """The object's stability and clearance checks at a lattice's poses, kept in the lattice's
+    memo (shared with its edge-removed copies, whose object maps are the same)."""
+    hit = lattice.memo.get("object_checks")
     if hit is None or hit[0] is not lattice.free_object:
         hit = (lattice.free_object, _ObjectChecks(lattice, scene))
-        _CHECKS.clear()
-        _CHECKS[key] = hit
+        lattice.memo["object_checks"] = hit
     return hit[1]
 
 

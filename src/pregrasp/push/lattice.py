@@ -331,6 +331,8 @@ class PushLattice:
     hand_clear: np.ndarray | None = None  # (nx + 2 pad, ny + 2 pad) top view: the hand fits here
     pad: int = 0
     removed: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    # derived data shared by the lattice and its edge-removed copies (the object checks)
+    memo: dict = field(default_factory=dict, compare=False, repr=False)
     _graph: sparse.csr_matrix | None = None
     _order: np.ndarray | None = None  # edges sorted by (u, v), for lookups
     _keys: np.ndarray | None = None

@@ -1,5 +1,6 @@
-"""Robots: models from URDF + YAML, kinematics kernels, inverse kinematics."""
+"""Robots: models from URDF + YAML (:mod:`.loading`), kinematics kernels, inverse kinematics."""
 
-from .model import ArmChain, RobotModel, load_robot, shipped_robots
+from .loading import load_robot, robots_dir, shipped_robots
+from .model import ArmChain, RobotModel
 
-__all__ = ["ArmChain", "RobotModel", "load_robot", "shipped_robots"]
+__all__ = ["ArmChain", "RobotModel", "load_robot", "robots_dir", "shipped_robots"]

@@ -22,7 +22,8 @@ import numpy as np
 from ..errors import PregraspInputError
 from ..geometry import make_transform, planar_to_transform
 from ..io import Node, load_yaml
-from ..robot.model import ArmChain, RobotModel, load_robot
+from ..robot.loading import load_robot
+from ..robot.model import ArmChain, RobotModel
 from .collision import Box, CollisionWorld, Cylinder
 
 STABILITY_MARGIN = 0.02  # m: the centre of mass must lie this far inside the table top
