@@ -21,7 +21,7 @@ from hypothesis import strategies as st
 
 from pregrasp.errors import PregraspInputError
 from pregrasp.io import parse_yaml
-from pregrasp.robot.loading import load_robot
+from pregrasp.robot.loading import RobotCache, load_robot
 from pregrasp.scene.scene import Table, load_scene, scenes_dir
 
 BOOK_01 = (scenes_dir() / "book_01.yaml").read_text()
@@ -228,6 +228,9 @@ def _mutated_scene(draw):
     return text
 
 
+_ROBOTS = RobotCache()
+
+
 @settings(
     max_examples=300,
     deadline=None,
@@ -241,7 +244,7 @@ def test_the_loader_returns_a_scene_or_an_input_error_never_anything_else(tmp_pa
     tracemalloc.start()
     try:
         try:
-            load_scene(p)
+            load_scene(p, _ROBOTS)  # the robot parsed once for all examples (it is not what is fuzzed)
         except PregraspInputError as e:
             assert str(e).startswith(str(p))
         peak = tracemalloc.get_traced_memory()[1]

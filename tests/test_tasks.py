@@ -131,3 +131,29 @@ def test_the_second_arm_plans_its_book_scene_end_to_end(tmp_path):
     assert labels[0] == "approach" and "push" in labels and labels[-2:] == ["grasp", "transport"]
     problems, _ = _replayed(r, task, tmp_path / "ur.json")
     assert problems == []
+
+
+def test_a_robot_cache_reparses_a_file_changed_in_any_way(tmp_path):
+    """RobotCache keys robots by the content of every file read: the URDF, the SRDF, the robot file."""
+    import shutil
+
+    from pregrasp.robot.loading import RobotCache, robots_dir
+
+    for f in ("ur5e.urdf", "ur5e.srdf", "ur5e.yaml"):
+        shutil.copy(robots_dir() / f, tmp_path / f)
+    cache = RobotCache()
+    path = tmp_path / "ur5e.yaml"
+    a = cache.get(path)
+    assert cache.get(path) is a
+    srdf = tmp_path / "ur5e.srdf"
+    srdf.write_text(
+        srdf.read_text().replace(
+            '<disable_collisions link1="forearm_link" link2="wrist_2_link" reason="Never"/>', ""
+        )
+    )
+    b = cache.get(path)
+    assert b is not a and frozenset(("forearm_link", "wrist_2_link")) not in b.self_collision_exclude
+    urdf = tmp_path / "ur5e.urdf"
+    urdf.write_text(urdf.read_text().replace('<box size="0.07 0.11 0.07"/>', '<box size="0.07 0.12 0.07"/>'))
+    c = cache.get(path)
+    assert c is not b and any(tuple(np.round(g.dims, 6)) == (0.07, 0.12, 0.07) for g in c.geometry)

@@ -11,6 +11,8 @@ YAML 1.2 reads them (``8e-1`` and ``1e3`` are numbers, not strings).
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
 import json
 import math
 import os
@@ -117,8 +119,38 @@ def parse_yaml(text: bytes | str, path: str | Path) -> Any:
         ) from None
 
 
+_TRACKING: list[list] = []
+
+
+@contextlib.contextmanager
+def track_reads():
+    """Collect the paths of the data files read inside the block (:func:`load_yaml`, and others
+    through :func:`note_read`), for caches keyed by the content of what they were built from."""
+    files: list = []
+    _TRACKING.append(files)
+    try:
+        yield files
+    finally:
+        _TRACKING.remove(files)
+
+
+def note_read(path: str | Path) -> None:
+    """Record a file read by other means than :func:`load_yaml` (a URDF, an SRDF)."""
+    for files in _TRACKING:
+        files.append(Path(path))
+
+
+def file_digest(path: str | Path) -> str | None:
+    """SHA-256 of a file's bytes (None when it cannot be read)."""
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except OSError:
+        return None
+
+
 def load_yaml(path: str | Path) -> Node:
     path = Path(path)
+    note_read(path)
     try:
         with open(path, "rb") as f:
             text = f.read(MAX_FILE_BYTES + 1)

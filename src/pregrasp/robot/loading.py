@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import PregraspInputError
-from ..io import Node, load_yaml
+from ..io import Node, file_digest, load_yaml, note_read, track_reads
 from .drives import parse_drives
 from .model import (
     JOINT_TYPES,
@@ -67,10 +67,31 @@ def load_robot(
     )
 
 
+class RobotCache:
+    """Robots by the content of every file their loading read (robot YAML, URDF, SRDF, sphere and
+    drive files), held by the caller (e.g. a TaskCache, or a test that loads many scenes of one
+    robot): an unchanged robot is not parsed again, a file changed in any way is."""
+
+    def __init__(self):
+        self._robots: dict = {}  # (resolved path, options) -> (((file, sha256), ...), RobotModel)
+
+    def get(self, name_or_path, tool=None, base=None, srdf=None) -> RobotModel:
+        key = (str(name_or_path), tool, base, None if srdf is None else str(Path(srdf).resolve()))
+        hit = self._robots.get(key)
+        if hit is not None and all(file_digest(f) == d for f, d in hit[0]):
+            return hit[1]
+        with track_reads() as files:
+            model = load_robot(name_or_path, tool, base, srdf)
+            files.append(model.urdf_path)
+        self._robots[key] = (tuple((str(f), file_digest(f)) for f in dict.fromkeys(files)), model)
+        return model
+
+
 def _parse_urdf(path: Path):
     import yourdfpy
     from lxml import etree
 
+    note_read(path)
     try:  # yourdfpy silently recovers from broken XML: insist on well-formed input first
         etree.parse(str(path), etree.XMLParser(recover=False))
     except (OSError, etree.XMLSyntaxError) as e:
@@ -278,6 +299,7 @@ def srdf_exclusions(path: Path, links: set) -> set[frozenset]:
     """The ``<disable_collisions link1= link2=/>`` pairs of an SRDF (MoveIt's format)."""
     from lxml import etree
 
+    note_read(path)
     try:
         root = etree.parse(str(path), etree.XMLParser(recover=False, resolve_entities=False)).getroot()
     except (OSError, etree.XMLSyntaxError) as e:

@@ -332,8 +332,10 @@ def resolve_scene_path(name_or_path: str | Path) -> Path:
     )
 
 
-def load_scene(name_or_path: str | Path) -> Scene:
-    """Load and validate a scene by shipped name (``book_01``) or by path."""
+def load_scene(name_or_path: str | Path, robots=None) -> Scene:
+    """Load and validate a scene by shipped name (``book_01``) or by path. ``robots``: a
+    :class:`~pregrasp.robot.loading.RobotCache` to take the scene's robot from (else it is loaded
+    anew)."""
     path = resolve_scene_path(name_or_path)
     doc = load_yaml(path)
     doc.unknown_keys({"name", "description", "robot", "table", "obstacles", "bookshelf", "object", "task"})
@@ -345,7 +347,7 @@ def load_scene(name_or_path: str | Path) -> Scene:
     if rpath.suffix in (".yaml", ".yml", ".urdf") and not rpath.is_absolute():
         rname = str(path.parent / rpath)
     try:
-        robot = load_robot(rname)
+        robot = load_robot(rname) if robots is None else robots.get(rname)
     except PregraspInputError as e:
         if e.source == rname and e.field == "robot":  # no such robot
             raise rn.error("name", e.problem, e.expected) from None

@@ -35,8 +35,11 @@ class TaskCache:
     dropped first."""
 
     def __init__(self, size: int = 32):
+        from ..robot.loading import RobotCache
+
         self.size = size
         self._tasks: dict = {}
+        self.robots = RobotCache()  # the scenes' robots, parsed once per content
 
     def __len__(self) -> int:
         return len(set(map(id, self._tasks.values())))
@@ -62,7 +65,7 @@ class TaskCache:
         if key not in self._tasks:
             skey = key
             if s is None:
-                s = load_scene(path)
+                s = load_scene(path, self.robots)
                 skey = ("scene", s.fingerprint())
             task = self._tasks.get(skey)  # the same scene met before under its other key
             if task is None:
