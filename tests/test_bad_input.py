@@ -306,8 +306,8 @@ def test_bench_with_a_missing_scene_exits_2_within_seconds(tmp_path):
 def test_a_modified_scene_plans_as_modified_and_as_in_a_fresh_process():
     from pregrasp.planners import plan
     from pregrasp.tasks import TaskCache
+    from shared_tasks import TASKS as cache
 
-    cache = TaskCache()
     s = load_scene("book_01")
     base = plan(s, "pregrasp", follow_arm=False, cache=cache)
     assert base.status == "candidate", base.reason

@@ -271,10 +271,13 @@ def test_insertion_is_a_straight_line_into_the_slot_that_the_checker_accepts():
 @pytest.mark.parametrize("algorithm", ["reconfiguration", "pregrasp"])
 def test_the_same_seed_gives_an_identical_plan(algorithm):
     """Planning is deterministic: the same scene, algorithm and seed give the same plan file (all
-    but its timings), to the last digit."""
+    but its timings), to the last digit, from a task built earlier and from one built anew."""
     from pregrasp.planners.files import plan_to_dict
 
-    a, b = (plan_to_dict(pregrasp.plan("book_03", algorithm, seed=2, follow_arm=False)) for _ in range(2))
+    a, b = (
+        plan_to_dict(pregrasp.plan("book_03", algorithm, seed=2, follow_arm=False, cache=c))
+        for c in (TASKS, None)
+    )
     for d in (a, b):
         d.pop("timings_s")
         d["info"].pop("seed_s", None)

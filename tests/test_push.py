@@ -18,7 +18,7 @@ from pregrasp.push.mechanics import (
     wrench_cone,
 )
 from pregrasp.push.planner import PushPlanner
-from pregrasp.scene import load_scene
+from shared_tasks import scene as shared_scene
 
 
 # -- mechanics --------------------------------------------------------------------------------
@@ -92,13 +92,13 @@ def test_se2_log_inverts_exp(rng):
 # -- lattice, field, paths ------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def book01():
-    s = load_scene("book_01")
+    s = shared_scene("book_01")
     return s, PushPlanner(s)
 
 
 @pytest.fixture(scope="module")
 def book03():
-    s = load_scene("book_03")
+    s = shared_scene("book_03")
     return s, PushPlanner(s)
 
 
@@ -315,7 +315,7 @@ def test_start_in_collision(tmp_path):
     doc["object"]["start"] = [0.1, 0.0295, 0.0]  # touching box_a: the nearest lattice pose overlaps it
     p = tmp_path / "s.yaml"
     p.write_text(yaml.safe_dump(doc))
-    s = load_scene(p)
+    s = shared_scene(p)
     r = PushPlanner(s, arm_aware=False).plan((0.0, 0.0, 0.0))
     assert r.status == "start_in_collision"
 
@@ -339,7 +339,7 @@ def test_enclosed_object(tmp_path):
     ]
     p = tmp_path / "s.yaml"
     p.write_text(yaml.safe_dump(doc))
-    r = PushPlanner(load_scene(p), arm_aware=False).plan((0.0, -0.3, 0.0))
+    r = PushPlanner(shared_scene(p), arm_aware=False).plan((0.0, -0.3, 0.0))
     assert r.status == "enclosed"
 
 
@@ -347,7 +347,7 @@ def test_every_shipped_book_scene_gets_a_field():
     from pregrasp.scene.scene import shipped_scenes
 
     for p in shipped_scenes():
-        s = load_scene(p)
+        s = shared_scene(p)
         if s.obj.kind != "book":
             continue
         f, status, reason = PushPlanner(s).cost_field()
@@ -358,7 +358,7 @@ def test_every_shipped_book_scene_gets_a_field():
 def test_lattice_options_validate():
     with pytest.raises(ValueError):
         PushOptions(headings=10)
-    s = load_scene("book_01")
+    s = shared_scene("book_01")
     L = build_lattice(s, PushOptions(headings=8))
     assert L.K == 8 and len(L.edge_u) > 0
 
@@ -369,7 +369,7 @@ def test_wrist_reach_never_rejects_a_pose_the_arm_reaches():
     lattice's reachable() is a stricter preference and does reject some of them."""
     from pregrasp.push.lattice import WristReach
 
-    chain = load_scene("book_01").chain()
+    chain = shared_scene("book_01").chain()
     reach = WristReach.of(chain)
     rng = np.random.default_rng(7)
     q = rng.uniform(chain.lower, chain.upper, (20000, chain.dof))

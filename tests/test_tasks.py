@@ -110,14 +110,21 @@ def test_a_bad_facts_file_names_its_field(tmp_path, edit, field):
     assert str(p) in str(e.value) and field in str(e.value)
 
 
-def test_a_task_cache_is_bounded_and_held_by_the_caller():
+def test_a_task_cache_is_bounded_and_held_by_the_caller(tmp_path):
+    import shutil
+
+    from pregrasp.scene.scene import resolve_scene_path
     from pregrasp.tasks import TaskCache
 
+    other = tmp_path / "drill_02.yaml"
+    shutil.copy(resolve_scene_path("drill_01"), other)
     c = TaskCache(size=1)
     a = c.get("drill_01")
     assert c.get("drill_01") is a and len(c) == 1
-    b = c.get("book_10")
-    assert len(c) == 1 and c.get("book_10") is b and c.get("drill_01") is not a
+    b = c.get(other)
+    assert len(c) == 1 and c.get(other) is b and c.get("drill_01") is not a
+    other.write_text(other.read_text().replace("mass: 2.0 ", "mass: 2.5 "))  # rewritten in place
+    assert c.get(other) is not b and c.get(other).mass == 2.5
 
 
 def test_the_second_arm_plans_its_book_scene_end_to_end(tmp_path):

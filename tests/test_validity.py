@@ -17,6 +17,7 @@ from pregrasp.robot.ik import solve_ik
 from pregrasp.robot.model import Sphere
 from pregrasp.robot.spheres import coverage_gaps
 from shared_tasks import TASKS
+from shared_tasks import scene as shared_scene
 
 
 # -- one geometric truth ------------------------------------------------------------------------
@@ -221,9 +222,8 @@ def test_book_06_path_through_box_a_is_refused():
     """A path whose sweep cuts into box_a between lattice headings fails the continuous check."""
     from pregrasp.push.field import PushPath, validate_path
     from pregrasp.push.planner import PushPlanner
-    from pregrasp.scene import load_scene
 
-    s = load_scene("book_06")
+    s = shared_scene("book_06")
     P = PushPlanner(s)
     box = [o for o in s.obstacles if o.name == "box_a"][0]
     c = (inverse(s.table.T_world_table) @ box.T_world_box)[:2, 3]
@@ -246,9 +246,8 @@ def test_book_06_path_through_box_a_is_refused():
 def test_the_optimizer_refuses_its_own_collision_and_names_it():
     """A transport CHOMP cannot clear ends as a failure naming its deepest penetration."""
     from pregrasp.chomp import Chomp, ChompOptions, TransportProblem, straight_line
-    from pregrasp.scene import load_scene
 
-    s = load_scene("book_01")
+    s = shared_scene("book_01")
     chain = s.chain()
     world = s.arm_world(chain)
     T = s.T_world_object((0.0, 0.0, 0.0)) @ inverse(s.obj.T_tool_object)

@@ -235,7 +235,7 @@ class ChompResult:
     @property
     def success(self) -> bool:
         """Optimized and clear in the optimizer's own model (at the motion resolution)."""
-        return self.status in ("converged", "iteration_limit", "time_limit")
+        return self.status in (ChompStatus.CONVERGED, ChompStatus.ITERATION_LIMIT, ChompStatus.TIME_LIMIT)
 
     @property
     def times(self) -> np.ndarray:
@@ -521,7 +521,7 @@ class Chomp:
         xi = np.array(xi0, float)
         if xi.shape != (self.N, p.chain.dof) or not np.all(np.isfinite(xi)):
             return ChompResult(
-                "invalid_input",
+                ChompStatus.INVALID_INPUT,
                 f"initial trajectory must be a finite ({self.N}, {p.chain.dof}) array",
                 xi,
                 {},
@@ -533,11 +533,11 @@ class Chomp:
         free = self.prior.free
         xi[free] = self._project_limits(xi[free])
         log = []
-        status, reason = "iteration_limit", f"reached {o.iterations} iterations"
+        status, reason = ChompStatus.ITERATION_LIMIT, f"reached {o.iterations} iterations"
         for it in range(o.iterations):
             costs, G, hs, Cs, H0 = self.evaluate(xi)
             if not np.isfinite(costs["total"]) or not np.all(np.isfinite(G)):
-                status, reason = "diverged", f"non-finite cost or gradient at iteration {it}"
+                status, reason = ChompStatus.DIVERGED, f"non-finite cost or gradient at iteration {it}"
                 break
             step, offset = self._step(G[free], hs, Cs, H0)
             big = np.abs(step).max()
@@ -558,24 +558,31 @@ class Chomp:
                     and costs["min_clearance"] >= 0.0  # never "converged" while in collision
                 ):
                     status, reason = (
-                        "converged",
+                        ChompStatus.CONVERGED,
                         f"cost changed by < {o.tolerance:g} over {o.window} iterations",
                     )
                     break
             if o.time_budget is not None and time.perf_counter() - t0 > o.time_budget:
-                status, reason = "time_limit", f"time budget {o.time_budget:g} s used"
+                status, reason = ChompStatus.TIME_LIMIT, f"time budget {o.time_budget:g} s used"
                 break
-        if status != "diverged" and p.constraints:
+        if status != ChompStatus.DIVERGED and p.constraints:
             xi = self._reproject(xi, 0.1 * o.constraint_tolerance, 30)
         costs = self.evaluate(xi)[0]
-        if p.constraints and costs["constraint_violation"] > o.constraint_tolerance and status != "diverged":
-            status = "diverged"
+        if (
+            p.constraints
+            and costs["constraint_violation"] > o.constraint_tolerance
+            and status != ChompStatus.DIVERGED
+        ):
+            status = ChompStatus.DIVERGED
             reason = f"constraint violation {costs['constraint_violation']:.2e} after the final projection"
         pen = None
-        if status not in ("diverged", "invalid_input"):
+        if status not in (ChompStatus.DIVERGED, ChompStatus.INVALID_INPUT):
             pen = self.deepest_penetration(xi)
             if pen is not None:
-                status, reason = "in_collision", f"ends in collision in its own model: {pen.describe()}"
+                status, reason = (
+                    ChompStatus.IN_COLLISION,
+                    f"ends in collision in its own model: {pen.describe()}",
+                )
         return ChompResult(status, reason, xi, costs, log, len(log), time.perf_counter() - t0, pen)
 
     def _reproject(self, xi: np.ndarray, tolerance: float, newton_steps: int) -> np.ndarray:

@@ -93,13 +93,10 @@ def _orientation(pitch: float, roll: float, yaw: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ R
 
 
-_CONTACTS: dict = {}
-
-
 def push_contact(robot, chain, obj) -> PushContact:
-    """:func:`derive_push_contact` for a scene's arm and object, remembered by content: the hand's
-    collision geometry in the tool frame, the fingers and the object's parts (not by name or path,
-    so an edited robot or object is derived anew)."""
+    """:func:`derive_push_contact` for a scene's arm and object, remembered in the robot model's
+    memo by content: the hand's collision geometry in the tool frame, the fingers and the object's
+    parts (an edited object is derived anew; an edited robot is a new model)."""
     links = {link for link, _, _ in hand_bodies(robot, chain)}
     F = chain.link_poses(chain.home)[0]
     T_tool_world = inverse(F[chain.tool_frame])
@@ -119,11 +116,10 @@ def push_contact(robot, chain, obj) -> PushContact:
             (p.kind, tuple(np.round(p.dims, 9)), np.round(p.T_object_part, 9).tobytes()) for p in obj.parts
         ),
     )
-    if key not in _CONTACTS:
-        if len(_CONTACTS) > 32:
-            _CONTACTS.clear()
-        _CONTACTS[key] = derive_push_contact(robot, chain, obj, chain.fingers)
-    return _CONTACTS[key]
+    contacts = robot.memo.setdefault("push_contact", {})
+    if key not in contacts:
+        contacts[key] = derive_push_contact(robot, chain, obj, chain.fingers)
+    return contacts[key]
 
 
 def derive_push_contact(

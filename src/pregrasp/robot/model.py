@@ -87,6 +87,8 @@ class RobotModel:
     self_collision_exclude: frozenset
     inertials: dict = field(default_factory=dict)  # link -> (mass kg, centre of mass in the link frame)
     _chains: dict = field(default_factory=dict, compare=False, repr=False)
+    # what is derived from the model and an input once (the pushing contact per hand and object)
+    memo: dict = field(default_factory=dict, compare=False, repr=False)
 
     @property
     def movable_joints(self) -> list[str]:
