@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/pregrasp demo --out demo_out
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/pregrasp demo --out demo_out
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

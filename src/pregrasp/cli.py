@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -140,6 +141,8 @@ def _cmd_plan(args) -> int:
     check_output(args.out, "--out")
     if args.figure:
         check_output(args.figure, "--figure")
+    if args.video:
+        check_output(args.video, "--video")
     s = load_scene(args.scene)
     task = _task_or_failure(s, args.algorithm)
     r = plan(
@@ -148,11 +151,56 @@ def _cmd_plan(args) -> int:
     _print_plan(r)
     for p in write_plan(r, args.out, scene=s):
         print(f"wrote {p}")
+    if args.video and r.success:
+        from .sim.run import simulate, video_environment
+
+        video_environment()
+        print(f"{_physics_summary(simulate(args.out, video=args.video))}; wrote {args.video}")
+    elif args.video:
+        print("no video: the plan failed (only a whole motion can be simulated)")
     if args.figure and task is not None:
         from .viz.plan import plan_figure
 
         print(f"figure: {plan_figure(task, r, args.figure)}")
     return 0 if r.success else 1
+
+
+def _physics_summary(rep: dict) -> str:
+    f = rep["final"]
+    return (
+        f"physics (MuJoCo): the object ends {f['object_error_cm']:.2f} cm, {f['object_error_deg']:.2f} deg "
+        f"from the goal ({rep['goal']}): {'reached' if f['in_goal'] else 'NOT reached'}"
+    )
+
+
+def _cmd_simulate(args) -> int:
+    from .sim.run import simulate, video_environment
+
+    check_output(args.report, "--report") if args.report else None
+    check_output(args.video, "--video") if args.video else None
+    video_environment()
+    r = simulate(args.plan, video=args.video)
+    for s in r["segments"]:
+        bad = "; ".join(
+            f"{c['a']}-{c['b']} {c['depth_mm']:.1f} mm at {c['t']:.1f} s" for c in s["unexpected_contacts"]
+        )
+        print(
+            f"{s['label']:>9} ends at {s['t_end_s']:7.2f} s: object {s['object_error_cm']:.2f} cm, "
+            f"{s['object_error_deg']:.2f} deg from the plan"
+            + (f"; unexpected contacts: {bad}" if bad else "")
+        )
+    print(
+        f"{_physics_summary(r)}; {r['simulated_s']:.1f} s simulated in {r['wall_s']:.1f} s "
+        f"({r['real_time_factor']}x real time)"
+    )
+    if args.report:
+        from .io import write_text_atomic
+
+        write_text_atomic(args.report, dumps_json(r, indent=1) + "\n")
+        print(f"wrote {args.report}")
+    if args.video:
+        print(f"wrote {args.video}")
+    return 0 if r["success"] else 1
 
 
 def _print_plan(r) -> None:
@@ -270,6 +318,13 @@ def _cmd_demo(args) -> int:
         if not r.success:
             print(f"  {alg}: {r.reason}")
     console.print(t)
+    if not args.no_video:  # the Reconfiguration CHOMP plan, run in physics
+        from .sim.run import simulate, video_environment
+
+        video_environment()
+        plan_file, video = out / f"{s.name}_reconfiguration.json", out / f"{s.name}_reconfiguration.mp4"
+        if json.loads(plan_file.read_text()).get("status") == "success":
+            print(f"{_physics_summary(simulate(plan_file, video=video))}; video: {video}")
     print(f"plans and figures in {out}/ ({time.perf_counter() - t0:.1f} s)")
     return 0
 
@@ -406,7 +461,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     pl.add_argument("--out", required=True, help="plan JSON file (CSV trajectories are written next to it)")
     pl.add_argument("--figure", help="draw the plan to this PNG file")
+    pl.add_argument("--video", help="run the plan in physics (MuJoCo) and write an MP4 of it")
     pl.set_defaults(func=_cmd_plan)
+
+    sm = sub.add_parser(
+        "simulate", help="run a plan file in physics (MuJoCo) and report where the object ends"
+    )
+    sm.add_argument("plan", help="a plan JSON written by pregrasp plan (status success)")
+    sm.add_argument("--video", help="write an MP4 of the whole run (offscreen, headless)")
+    sm.add_argument("--report", help="write the report (per segment and final) as JSON")
+    sm.set_defaults(func=_cmd_simulate)
 
     bench = sub.add_parser("bench", help="run a benchmark").add_subparsers(dest="bench_cmd", required=True)
     bb = bench.add_parser("book", help="the book-to-shelf benchmark (H1 and H2)")
@@ -442,6 +506,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=4,
         help="sampled starts tried per algorithm (the cheapest success is shown)",
     )
+    demo.add_argument("--no-video", action="store_true", help="skip the physics run and its video")
     demo.set_defaults(func=_cmd_demo)
     return p
 

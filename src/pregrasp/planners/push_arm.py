@@ -225,7 +225,7 @@ def plan_push_arm(
                 "static",
                 T_obj[a][None],
                 (on_table, _window(touch, 0.5, 1.0)),
-                info={"side": side},
+                info={"side": side, "tool_m": _tool_length(chain, engage)},
             )
         )
         idx = np.arange(a, b)
@@ -281,6 +281,12 @@ def plan_push_arm(
         Segment("transfer", move.q, "static", T_obj[-1][None], (on_table,), info={"planner": move.planner})
     )
     return PushArmPlan(FollowStatus.SUCCESS, "", segments, follow=follow)
+
+
+def _tool_length(chain, q: np.ndarray) -> float:
+    """How far the tool moves along a motion (m, the sum of its waypoints' steps)."""
+    p = chain.tool_pose(q)[:, :3, 3]
+    return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum())
 
 
 def _window(a: AllowedContact, first: float, last: float) -> AllowedContact:

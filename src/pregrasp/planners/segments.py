@@ -32,6 +32,8 @@ LABELS = (
     "release",
 )
 PUSH_SPEED = 0.03  # m/s: the object's speed while pushed (slow enough for the quasi-static model)
+ENGAGE_SPEED = 0.03  # m/s: the hand's speed coming into contact, as the push's (a faster hand kicks the
+# object wherever it is not exactly where the plan has it: seen in physics, pregrasp simulate)
 
 
 @dataclass
@@ -98,6 +100,8 @@ def stitch_times(segments: list[Segment], velocity: np.ndarray, pause: float = 0
     for seg in segments:
         if seg.label == "push" and "table_poses" in seg.info:
             rel = push_times(seg.q, velocity, np.asarray(seg.info["table_poses"]))
+        elif seg.label == "engage" and "tool_m" in seg.info:
+            rel = time_parametrize(seg.q, velocity, min_duration=max(0.3, seg.info["tool_m"] / ENGAGE_SPEED))
         else:
             rel = time_parametrize(seg.q, velocity, min_duration=0.3)
         seg.times = t0 + rel

@@ -1,0 +1,238 @@
+"""A MuJoCo model (MJCF) of a scene: the robot from its URDF's collision primitives, the scene's
+boxes, and the object as a free body on a support of many contacts.
+
+- The robot: one body per URDF link, nested as the URDF's joints; the planning group's joints are
+  hinges (or slides), every other joint is frozen at the scene's value for it (the other arm
+  stowed). Its geoms are the URDF's collision primitives. It is driven kinematically (the
+  simulator writes the planned joint positions and velocities every step: an ideal stiff servo),
+  so its link inertias matter only through contact within a step. (A large joint armature, which
+  makes the links heavy within the step, made the engaging hand kick the book on two scenes.)
+- The object: a free body with the scene's mass (spread over its parts by volume) and friction
+  with the hand (``mu_finger``); under its footprint a grid of small spheres (the support) carries
+  its contact with the table and the shelf (``mu_table``). The object's hull does not touch the
+  table (an ``exclude``): the support grid is its one contact with the table, evenly spread, as the
+  quasi-static pushing model assumes.
+- Contact filtering (contype / conaffinity bits): static world 1, robot 2, object hull 4, object
+  support 8; the robot touches the world and the hull, the hull the robot and the world (but the
+  table), the support the world. The robot does not touch itself (the plan's exact check did that).
+- The grasp: a weld between the tool's body and the object, inactive until the simulator switches
+  it on at the grasp (with the relative pose the object then has: no jump).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ..robot.model import RobotModel
+from .params import PhysicsParams
+
+WORLD, ROBOT, HULL, SUPPORT = 1, 2, 4, 8
+
+
+def body_name(name: str, scene: bool = False) -> str:
+    """The MJCF body of a robot link or a scene box ("world" is MuJoCo's own; scene boxes other
+    than the table are prefixed "scene.", so that no box shares a robot link's name)."""
+    if scene:
+        return "table" if name == "table" else f"scene.{name}"
+    return "robot.world" if name == "world" else name
+
+
+def _pose_attrs(T: np.ndarray) -> str:
+    q = Rotation.from_matrix(T[:3, :3]).as_quat()  # x, y, z, w
+    p = T[:3, 3]
+    return f'pos="{p[0]:.9g} {p[1]:.9g} {p[2]:.9g}" quat="{q[3]:.12g} {q[0]:.12g} {q[1]:.12g} {q[2]:.12g}"'
+
+
+def _shape(kind: str, dims) -> str:
+    if kind == "box":
+        h = np.asarray(dims, float) / 2
+        return f'type="box" size="{h[0]:.9g} {h[1]:.9g} {h[2]:.9g}"'
+    if kind == "cylinder":
+        return f'type="cylinder" size="{dims[0]:.9g} {dims[1] / 2:.9g}"'
+    return f'type="sphere" size="{dims[0]:.9g}"'
+
+
+def _friction(mu: float) -> str:
+    return f'friction="{mu:.6g} 0.005 0.0001"'
+
+
+def soft(params: PhysicsParams) -> str:
+    """The hand's and the object hull's contact softness (physics.yaml: hand_solref)."""
+    return f'solref="{params.hand_solref[0]:.9g} {params.hand_solref[1]:.9g}"'
+
+
+def _volume(kind: str, dims) -> float:
+    if kind == "box":
+        return float(np.prod(dims))
+    if kind == "cylinder":
+        return float(np.pi * dims[0] ** 2 * dims[1])
+    return float(4 / 3 * np.pi * dims[0] ** 3)
+
+
+def _joint_motion(kind: str, axis: np.ndarray, value: float) -> np.ndarray:
+    T = np.eye(4)
+    if kind in ("revolute", "continuous"):
+        T[:3, :3] = Rotation.from_rotvec(np.asarray(axis) * value).as_matrix()
+    elif kind == "prismatic":
+        T[:3, 3] = np.asarray(axis) * value
+    return T
+
+
+def robot_bodies(
+    robot: RobotModel, group_joints, frozen: dict, T_world_root: np.ndarray, mu: float, solref: str = ""
+) -> str:
+    """The robot's body tree (MJCF), the group's joints movable, every other joint frozen."""
+    children: dict = {}
+    for j in robot.joints.values():
+        children.setdefault(j.parent, []).append(j)
+    geoms: dict = {}
+    for g in robot.geometry:
+        geoms.setdefault(g.link, []).append(g)
+
+    def body(link: str, T_parent_link: np.ndarray, joint=None, indent="    ") -> str:
+        lines = [f'{indent}<body name="{body_name(link)}" {_pose_attrs(T_parent_link)} gravcomp="1">']
+        if joint is not None:
+            kind = "hinge" if joint.type in ("revolute", "continuous") else "slide"
+            ax = joint.axis
+            lines.append(
+                f'{indent}  <joint name="{joint.name}" type="{kind}"'
+                f' axis="{ax[0]:.9g} {ax[1]:.9g} {ax[2]:.9g}" limited="false"/>'
+            )
+        m, com = robot.inertials.get(link, (0.05, np.zeros(3)))
+        m = max(float(m), 0.01)
+        c = np.asarray(com, float)
+        lines.append(
+            f'{indent}  <inertial pos="{c[0]:.9g} {c[1]:.9g} {c[2]:.9g}" mass="{m:.9g}"'
+            f' diaginertia="{1e-3 * m:.9g} {1e-3 * m:.9g} {1e-3 * m:.9g}"/>'
+        )
+        for k, g in enumerate(geoms.get(link, [])):
+            lines.append(
+                f'{indent}  <geom name="{link}#{k}" {_shape(g.kind, g.dims)} {_pose_attrs(g.T_link_geom)}'
+                f' contype="{ROBOT}" conaffinity="{WORLD | HULL}" {_friction(mu)} {solref}'
+                f' rgba="0.55 0.6 0.7 1"/>'
+            )
+        for j in children.get(link, []):
+            if j.name in group_joints:
+                lines.append(body(j.child, j.origin, j, indent + "  "))
+            else:
+                T = j.origin @ _joint_motion(j.type, j.axis, frozen.get(j.name, 0.0))
+                lines.append(body(j.child, T, None, indent + "  "))
+        lines.append(f"{indent}</body>")
+        return "\n".join(lines)
+
+    return body(robot.root, T_world_root)
+
+
+def _table_edges(scene, mu: float, r: float = 0.002) -> str:
+    """Thin capsules along the table top's four edges (their tops level with it), touching the
+    object's hull: where the object overhangs the edge, the table supports it along the edge line
+    (the support grid is discrete and would miss that line)."""
+    T = scene.table.T_world_table
+    lx, ly = np.asarray(scene.table.size, float) / 2
+    lines = [f'    <body name="table_edges" {_pose_attrs(T)}>']
+    ex, ey = lx - r, ly - r  # the capsules' axes r inside the edges
+    corners = ((-ex, -ey), (ex, -ey), (ex, ey), (-ex, ey))
+    for k in range(4):
+        a, b = corners[k], corners[(k + 1) % 4]
+        lines.append(
+            f'      <geom name="table_edge_{k}" type="capsule" size="{r:.6g}"'
+            f' fromto="{a[0]:.9g} {a[1]:.9g} {-r:.6g} {b[0]:.9g} {b[1]:.9g} {-r:.6g}"'
+            f' contype="{WORLD}" conaffinity="{HULL}" {_friction(mu)} group="3"/>'
+        )
+    lines.append("    </body>")
+    return "\n".join(lines)
+
+
+def static_box(name: str, T_world_box: np.ndarray, size, mu: float, rgba: str = "0.6 0.5 0.4 1") -> str:
+    """A static box body of the world (the table, an obstacle, a shelf board)."""
+    h = np.asarray(size, float) / 2
+    return (
+        f'    <body name="{name}" {_pose_attrs(np.asarray(T_world_box))}>\n'
+        f'      <geom name="{name}" type="box" size="{h[0]:.9g} {h[1]:.9g} {h[2]:.9g}"'
+        f' contype="{WORLD}" conaffinity="{ROBOT | HULL | SUPPORT}" {_friction(mu)} rgba="{rgba}"/>\n'
+        "    </body>"
+    )
+
+
+def object_body(
+    obj, params: PhysicsParams, T_world_object: np.ndarray, mu_hand: float, mu_table: float
+) -> str:
+    """The object: a free body, its parts (mass spread by volume) and its support grid."""
+    vols = [_volume(p.kind, p.dims) for p in obj.parts]
+    parts = [
+        f'      <geom name="object.{p.name}" {_shape(p.kind, p.dims)} {_pose_attrs(p.T_object_part)}'
+        f' mass="{obj.mass * v / sum(vols):.9g}" contype="{HULL}" conaffinity="{ROBOT | WORLD}"'
+        f' {_friction(mu_hand)} {soft(params)} rgba="0.75 0.2 0.15 1"/>'
+        for p, v in zip(obj.parts, vols, strict=True)
+    ]
+    nx, ny = params.support_grid
+    r = params.support_radius
+    fx, fy = np.asarray(obj.footprint, float) / 2 - r
+    support = [
+        f'        <geom name="support_{i}_{j}" type="sphere" size="{r:.9g}" pos="{x:.9g} {y:.9g} {r:.9g}"'
+        f' mass="1e-6" contype="{SUPPORT}" conaffinity="{WORLD}" {_friction(mu_table)} group="3"/>'
+        for i, x in enumerate(np.linspace(-fx, fx, nx))
+        for j, y in enumerate(np.linspace(-fy, fy, ny))
+    ]
+    return "\n".join(
+        [
+            f'    <body name="object" {_pose_attrs(T_world_object)}>',
+            '      <freejoint name="object"/>',
+            *parts,
+            '      <body name="object_support">',
+            *support,
+            "      </body>",
+            "    </body>",
+        ]
+    )
+
+
+def header(name: str, params: PhysicsParams) -> str:
+    """The model's options (the physics parameters), defaults and the headless render buffer."""
+    return f"""<mujoco model="{name}">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="{params.timestep:.9g}" integrator="{params.integrator}" cone="{params.cone}"
+          solver="{params.solver}" iterations="{params.iterations}" impratio="{params.impratio:.9g}"/>
+  <default><geom margin="{params.contact_margin:.9g}" condim="3"
+                 solref="{params.contact_solref[0]:.9g} {params.contact_solref[1]:.9g}"/></default>
+  <visual>
+    <global offwidth="1280" offheight="720"/>
+    <quality shadowsize="0" offsamples="0"/>  <!-- no shadow maps, no MSAA: 9 ms a frame on a CPU -->
+  </visual>"""
+
+
+def scene_mjcf(scene, params: PhysicsParams, object_pose: np.ndarray | None = None) -> str:
+    """The MJCF of a scene (module docstring); the object at ``object_pose`` (T_world_object,
+    default its start)."""
+    obj = scene.obj
+    mu_table = params.table_friction or obj.mu_table
+    mu_hand = params.hand_friction or obj.mu_finger
+    chain = scene.chain()
+    T_obj = scene.T_world_object_start if object_pose is None else object_pose
+    world = [
+        static_box(body_name(b.name, scene=True), b.T_world_box, b.size, mu_table, rgba)
+        for b in scene.static_boxes()
+        for rgba in ["0.8 0.7 0.55 1" if b.name == "table" else "0.6 0.5 0.4 1"]
+    ]
+    world.append(_table_edges(scene, mu_table))
+    robot = robot_bodies(
+        scene.robot, set(chain.joint_names), scene.q_other, scene.T_world_robot, mu_hand, soft(params)
+    )
+    tool = body_name(chain.frame_names[chain.tool_frame])
+    sr = params.weld_solref
+    return f"""{header(scene.name, params)}
+  <worldbody>
+    <light pos="0.5 0 3" dir="0 0 -1" diffuse="0.8 0.8 0.8"/>
+    <geom name="floor" type="plane" size="4 4 0.1" rgba="0.92 0.92 0.9 1"
+          contype="{WORLD}" conaffinity="{HULL | SUPPORT}"/>
+{chr(10).join(world)}
+{robot}
+{object_body(obj, params, T_obj, mu_hand, mu_table)}
+  </worldbody>
+  <contact><exclude body1="table" body2="object"/></contact>
+  <equality>
+    <weld name="grasp" body1="{tool}" body2="object" active="false" solref="{sr[0]:.9g} {sr[1]:.9g}"/>
+  </equality>
+</mujoco>
+"""

@@ -1,0 +1,326 @@
+"""`pregrasp simulate`: a plan file replayed in MuJoCo physics.
+
+The robot's joints follow the plan's timed segments (linear between waypoints, held during the
+pauses between segments), written every step as an ideal stiff servo; the object moves only
+through physics: pushed through real contact with the hand, resting on its support of many
+contacts, welded to the tool from the first ``held`` segment (the grasp closes there, with the
+object's pose relative to the tool at that instant, no snap to the planned grasp) until the next
+segment that is not held (the release). Per segment the report gives the object's pose error at
+its end against the plan (cm, deg) and the contacts the plan does not allow (bodies, depth,
+first time); at the end, the object's pose against the goal (the slot, or the goal pose).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ..errors import PregraspInputError
+from .mjcf import body_name, scene_mjcf
+from .params import PhysicsParams, load_physics
+
+
+def video_environment() -> None:
+    """Headless rendering: MuJoCo's EGL backend unless the user chose one (MUJOCO_GL)."""
+    import os
+
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
+
+
+@dataclass
+class SegmentReport:
+    label: str
+    t_end: float
+    error_cm: float
+    error_deg: float
+    unexpected: list = field(default_factory=list)  # {"a", "b", "depth_mm", "t"}
+
+    def to_dict(self) -> dict:
+        return {
+            "label": self.label,
+            "t_end_s": round(self.t_end, 4),
+            "object_error_cm": round(self.error_cm, 3),
+            "object_error_deg": round(self.error_deg, 3),
+            "unexpected_contacts": self.unexpected,
+        }
+
+
+def pose_error(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
+    """(distance cm, angle deg) between two poses."""
+    d = 100.0 * float(np.linalg.norm(T_a[:3, 3] - T_b[:3, 3]))
+    a = float(np.degrees(Rotation.from_matrix(T_a[:3, :3].T @ T_b[:3, :3]).magnitude()))
+    return d, a
+
+
+def read_plan(path: str | Path) -> dict:
+    """A plan file that can be simulated (a success, with its scene file); PregraspInputError."""
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, ValueError) as e:
+        raise PregraspInputError(
+            path, "<file>", f"is not a readable plan file ({e})", "a plan JSON"
+        ) from None
+    if not isinstance(doc, dict) or doc.get("status") != "success":
+        got = doc.get("status") if isinstance(doc, dict) else type(doc).__name__
+        raise PregraspInputError(
+            path, "status", f"is {got!r}", "a successful plan (only a whole motion can be run)"
+        )
+    for key in ("scene_file", "segments", "joint_names", "object"):
+        if key not in doc:
+            raise PregraspInputError(path, key, "is missing", "a plan file written by pregrasp plan")
+    return doc
+
+
+class Simulation:
+    """A scene's MuJoCo model and data with the robot driven along a plan's segments."""
+
+    def __init__(self, scene, joint_names, params: PhysicsParams, object_pose=None):
+        import mujoco
+
+        self.mj = mujoco
+        self.scene = scene
+        self.params = params
+        self.model = mujoco.MjModel.from_xml_string(scene_mjcf(scene, params, object_pose))
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self.qadr = np.array([m.joint(n).qposadr[0] for n in joint_names])
+        self.vadr = np.array([m.joint(n).dofadr[0] for n in joint_names])
+        self.obj = m.body("object").id
+        chain = scene.chain()
+        self.tool = m.body(body_name(chain.frame_names[chain.tool_frame])).id
+        self.weld = m.equality("grasp").id
+        self._names = [self._geom_owner(g) for g in range(m.ngeom)]
+
+    def _geom_owner(self, g: int) -> str:
+        """What a geom belongs to, as the plan names it: "object", a robot link, a scene box."""
+        b = self.model.geom_bodyid[g]
+        name = self.model.body(b).name
+        if name in ("object", "object_support"):
+            return "object"
+        if name.startswith("scene."):
+            return name[len("scene.") :]
+        return "world" if name == "robot.world" else name
+
+    def set_arm(self, q, dq) -> None:
+        self.data.qpos[self.qadr] = q
+        self.data.qvel[self.vadr] = dq
+
+    def object_pose(self) -> np.ndarray:
+        T = np.eye(4)
+        T[:3, :3] = self.data.xmat[self.obj].reshape(3, 3)
+        T[:3, 3] = self.data.xpos[self.obj]
+        return T
+
+    def tool_pose(self) -> np.ndarray:
+        T = np.eye(4)
+        T[:3, :3] = self.data.xmat[self.tool].reshape(3, 3)
+        T[:3, 3] = self.data.xpos[self.tool]
+        return T
+
+    def grasp(self, on: bool) -> None:
+        """Close the weld with the object's current pose relative to the tool, or open it."""
+        if on:
+            rel = np.linalg.inv(self.tool_pose()) @ self.object_pose()
+            q = Rotation.from_matrix(rel[:3, :3]).as_quat()
+            self.model.eq_data[self.weld, 3:6] = rel[:3, 3]
+            self.model.eq_data[self.weld, 6:10] = [q[3], q[0], q[1], q[2]]
+        self.data.eq_active[self.weld] = 1 if on else 0
+
+    def contacts(self):
+        """(a, b, depth m) of every contact with positive depth."""
+        d = self.data
+        for c in d.contact[: d.ncon]:
+            if c.dist < 0:
+                yield self._names[c.geom1], self._names[c.geom2], -float(c.dist)
+
+    def step(self) -> None:
+        self.mj.mj_step(self.model, self.data)
+
+    def diverged(self) -> bool:
+        """MuJoCo flagged a non-finite or huge acceleration (it then resets the state)."""
+        return self.data.warning[self.mj.mjtWarning.mjWARN_BADQACC].number > 0
+
+
+def _allowed(seg: dict, fingers, frac: float, a: str, b: str) -> bool:
+    """Whether the plan's segment allows a contact between a and b at its time fraction ``frac``:
+    its allowed contacts, the object on the table or its support (at rest), the grasping fingers
+    on a held object."""
+    pair = {a, b}
+    if "object" in pair:
+        other = b if a == "object" else a
+        if seg["object"] == "held" and other in fingers:
+            return True
+    for ac in seg.get("allowed_contacts", []):
+        if ac["first"] - 1e-9 <= frac <= ac["last"] + 1e-9:
+            names = set(ac["a"])
+            if (a in names and b == ac["b"]) or (b in names and a == ac["b"]):
+                return True
+    return False
+
+
+def simulate(
+    plan_path: str | Path,
+    params: PhysicsParams | None = None,
+    video: str | Path | None = None,
+    progress=None,
+) -> dict:
+    """Run a plan file in physics; the report (module docstring) as a dict. ``video``: an MP4 of
+    the whole run (MuJoCo's offscreen renderer)."""
+    from ..scene.scene import load_scene
+
+    t_wall = time.perf_counter()
+    doc = read_plan(plan_path)
+    params = params or load_physics()
+    scene = load_scene(doc["scene_file"])
+    sim = Simulation(scene, doc["joint_names"], params)
+    segs = doc["segments"]
+    fingers = set(doc["object"].get("grasping_fingers", []))
+    T_g = np.asarray(doc["object"]["T_tool_object"], float)
+    Q = [np.asarray(s["q"], float) for s in segs]
+    Ts = [np.asarray(s["times"], float) for s in segs]
+    dt = params.timestep
+    t0, t_end = float(Ts[0][0]), float(Ts[-1][-1])
+    recorder = _Recorder(sim, video) if video else None
+    sim.set_arm(Q[0][0], np.zeros(len(sim.qadr)))
+    sim.mj.mj_forward(sim.model, sim.data)
+    # let the object settle on its support with the arm at rest (0.2 s)
+    for _ in range(int(0.2 / dt)):
+        sim.set_arm(Q[0][0], np.zeros(len(sim.qadr)))
+        sim.step()
+    reports: list[SegmentReport] = []
+    held = False
+    k = 0
+    diverged_at = None
+    for i, seg in enumerate(segs):
+        if diverged_at is not None:
+            break
+        if seg["object"] == "held" and not held:
+            sim.grasp(True)
+            held = True
+        elif seg["object"] != "held" and held:
+            sim.grasp(False)
+            held = False
+        t_a, t_b = float(Ts[i][0]), float(Ts[i][-1])
+        t_next = float(Ts[i + 1][0]) if i + 1 < len(segs) else t_b + 0.5  # the pause after it
+        rep = SegmentReport(seg["label"], t_b, 0.0, 0.0)
+        seen: dict = {}
+        while t0 + k * dt < t_next:
+            t = t0 + k * dt
+            if t <= t_b and t_b > t_a:
+                j = int(np.clip(np.searchsorted(Ts[i], t, side="right") - 1, 0, len(Ts[i]) - 2))
+                h = Ts[i][j + 1] - Ts[i][j]
+                s = (t - Ts[i][j]) / h
+                q = (1 - s) * Q[i][j] + s * Q[i][j + 1]
+                dq = (Q[i][j + 1] - Q[i][j]) / h
+            else:
+                q, dq = Q[i][-1], np.zeros(len(sim.qadr))
+            sim.set_arm(q, dq)
+            sim.step()
+            if sim.diverged():
+                diverged_at = t
+                break
+            if k % params.check_every == 0:
+                frac = min(1.0, max(0.0, (t - t_a) / (t_b - t_a))) if t_b > t_a else 1.0
+                for a, b, depth in sim.contacts():
+                    if depth > params.unexpected_depth and not _allowed(seg, fingers, frac, a, b):
+                        key = tuple(sorted((a, b)))
+                        if key not in seen:
+                            seen[key] = {"a": key[0], "b": key[1], "depth_mm": 0.0, "t": round(t, 3)}
+                        seen[key]["depth_mm"] = round(max(seen[key]["depth_mm"], 1000 * depth), 2)
+            if recorder is not None:
+                recorder.maybe_frame(t)
+            k += 1
+        expected = _expected_pose(seg, sim, T_g)
+        rep.error_cm, rep.error_deg = pose_error(sim.object_pose(), expected)
+        rep.unexpected = list(seen.values())
+        reports.append(rep)
+        if progress:
+            progress(rep)
+    final = sim.object_pose()
+    goal = scene.goal.T_world_object
+    d_cm, a_deg = pose_error(final, goal)
+    tol = params.goal_tolerance
+    in_goal = diverged_at is None and d_cm / 100 <= tol[0] and np.radians(a_deg) <= tol[1]
+    if recorder is not None:
+        recorder.close()
+    wall = time.perf_counter() - t_wall
+    return {
+        "plan": str(plan_path),
+        "scene": scene.name,
+        "goal": scene.goal.kind,
+        "success": bool(in_goal),
+        "final": {
+            "object_error_cm": round(d_cm, 3),
+            "object_error_deg": round(a_deg, 3),
+            "in_goal": bool(in_goal),
+            "tolerance": {"distance_m": tol[0], "angle_deg": float(np.degrees(tol[1]))},
+        },
+        "segments": [r.to_dict() for r in reports],
+        "unexpected_contacts": sum(len(r.unexpected) for r in reports),
+        # the physics diverged here (MuJoCo's bad-acceleration warning): the run stopped, no goal
+        "diverged_at_s": diverged_at,
+        "simulated_s": round(t_end - t0, 3),
+        "wall_s": round(wall, 3),
+        "real_time_factor": round((t_end - t0) / wall, 2) if wall > 0 else None,
+        "physics": params.to_dict(),
+        "video": None if video is None else str(video),
+    }
+
+
+def _expected_pose(seg: dict, sim: Simulation, T_g: np.ndarray) -> np.ndarray:
+    """Where the plan has the object at the end of a segment."""
+    if seg["object"] == "held":
+        return sim.tool_pose() @ T_g  # the arm is at the segment's last configuration
+    return np.asarray(seg["T_world_object"], float)[-1]
+
+
+class _Recorder:
+    """Frames of the run into an MP4 (H.264): FPS frames per second of video, each SPEEDUP / FPS s
+    of simulated time apart (the software renderer takes tens of ms per frame on a CPU)."""
+
+    FPS = 30
+    SPEEDUP = 2.0
+    SIZE = (384, 512)  # height, width: multiples of 16 (H.264 macro blocks)
+
+    def __init__(self, sim: Simulation, path: str | Path):
+        import imageio_ffmpeg
+
+        self.sim = sim
+        self.path = Path(path)
+        self.renderer = sim.mj.Renderer(sim.model, *self.SIZE)
+        self.camera = sim.mj.MjvCamera()
+        c = sim.scene.table.T_world_table[:3, 3]
+        g = sim.scene.goal.T_world_object[:3, 3]
+        look = 0.6 * c + 0.4 * g  # between the table and the goal
+        self.camera.lookat[:] = [look[0], look[1], max(c[2], look[2]) + 0.05]
+        # from the robot's left-behind, above: the table, the arm and the shelf's opening in view
+        self.camera.distance, self.camera.azimuth, self.camera.elevation = 2.6, -50.0, -32.0
+        self.tmp = self.path.with_name(f".{self.path.name}.part.mp4")
+        self.writer = imageio_ffmpeg.write_frames(
+            str(self.tmp), (self.SIZE[1], self.SIZE[0]), fps=self.FPS, quality=6, macro_block_size=16
+        )
+        self.writer.send(None)
+        self.next_t = None
+        self.frames = 0
+
+    def maybe_frame(self, t: float) -> None:
+        if self.next_t is None:
+            self.next_t = t
+        if t + 1e-12 < self.next_t:
+            return
+        self.renderer.update_scene(self.sim.data, self.camera)
+        self.writer.send(np.ascontiguousarray(self.renderer.render()))
+        self.frames += 1
+        self.next_t += self.SPEEDUP / self.FPS
+
+    def close(self) -> None:
+        self.writer.close()
+        self.renderer.close()
+        self.tmp.replace(self.path)

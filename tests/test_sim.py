@@ -1,0 +1,143 @@
+"""The physics replay (MuJoCo) against quasi-static pushing theory, and plans run in it.
+
+Theory (paper Sec. V; pregrasp.push.mechanics): the ellipsoidal limit surface of a uniformly
+supported rectangle, twist ~ (f_x, f_y, m / c^2), c its mean distance from the centroid; a point
+push that sticks has its centre of rotation on the line through the contact along the push; two
+contacts spread +-h follow an arc of the book's centre down to R_min (the motion cone).
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from pregrasp.push.mechanics import PushModel, c_rectangle
+from pregrasp.sim.pusher import PusherSim
+from shared_tasks import TASKS
+from shared_tasks import scene as shared_scene
+
+R = 0.006  # m: the fingers' radius
+
+
+@pytest.fixture(scope="module")
+def book():
+    return shared_scene("book_01")
+
+
+def _face_x(book):
+    return -book.obj.footprint[0] / 2 - R - 0.0005  # the carriage's x with its fingers 0.5 mm off the -x face
+
+
+def test_a_centred_two_finger_push_moves_the_book_straight(book):
+    x0 = _face_x(book)
+    sim = PusherSim(book, [[0, 0.04], [0, -0.04]], radius=R, object_pose=(0, 0, 0))
+    out, _ = sim.run(np.array([[x0, 0, 0], [x0 + 0.05, 0, 0]]), np.array([0.0, 0.05 / 0.03]))
+    x, y, th = out[-1]
+    assert abs(np.degrees(th)) < 0.05 and abs(y) < 1e-4
+    assert x == pytest.approx(0.05 - 0.0005, abs=0.002)  # moved with the fingers, after the gap
+
+
+def test_an_off_centre_push_turns_about_the_quasi_static_centre_of_rotation(book):
+    """One finger 6 cm off the centre line, pushing along +x: the measured centre of rotation
+    (from the book's motion once in contact) within 25 % of the theory's (sticking contact:
+    f_y = x_c d f_x / (c^2 + x_c^2), COR = (-f_y, f_x) / omega, omega = (x_c f_y - d f_x) / c^2)."""
+    L, W = book.obj.footprint
+    d, x0 = 0.06, _face_x(book)
+    sim = PusherSim(book, [[0, d]], radius=R, object_pose=(0, 0, 0))
+    out, _ = sim.run(np.array([[x0, 0, 0], [x0 + 0.03, 0, 0]]), np.array([0.0, 1.0]))
+    i, j = len(out) // 3, len(out) - 1
+    dp, dth = out[j, :2] - out[i, :2], out[j, 2] - out[i, 2]
+    cor = np.array([-dp[1], dp[0]]) / dth  # relative to the centre of mass
+    c, xc = c_rectangle(L, W), -L / 2
+    fy = xc * d / (c * c + xc * xc)
+    omega = (xc * fy - d) / (c * c)
+    theory = np.array([-fy, 1.0]) / omega
+    assert np.linalg.norm(cor - theory) <= 0.25 * np.linalg.norm(theory), (cor, theory)
+    assert np.sign(dth) == np.sign(omega) and cor[1] < 0  # turns away from the finger's side
+
+
+def _arc(book, k: float, h: float = 0.04, length: float = 0.15):
+    """The book's centre on an arc of radius k R_min (turning left, heading tangent), the two
+    fingers rigidly behind its -x face: (final pose, planned final pose)."""
+    L, W = book.obj.footprint
+    r_min = PushModel.for_rectangle((L, W), book.obj.mu_finger, h).r_min[0]
+    radius = k * r_min
+    th = np.linspace(0.0, length / radius, 80)
+    cx, cy = radius * np.sin(th), radius * (1 - np.cos(th))
+    xo = _face_x(book)
+    path = np.stack([cx + np.cos(th) * xo, cy + np.sin(th) * xo, th], 1)
+    sim = PusherSim(book, [[0, h], [0, -h]], radius=R, object_pose=(0, 0, 0))
+    out, _ = sim.run(path, radius * th / 0.03)
+    return out[-1], np.array([cx[-1], cy[-1], th[-1]])
+
+
+@pytest.mark.parametrize("k", [1.5, 2.5])
+def test_a_two_finger_arc_at_or_above_r_min_is_followed(book, k):
+    got, planned = _arc(book, k)
+    assert np.hypot(*(got[:2] - planned[:2])) < 0.01 and abs(np.degrees(got[2] - planned[2])) < 3.0
+
+
+def test_a_two_finger_arc_below_r_min_is_not_followed(book):
+    got, planned = _arc(book, 0.5)
+    assert np.degrees(planned[2] - got[2]) > 10.0  # the book lags the turn: the fingers slip
+
+
+@pytest.fixture(scope="module")
+def plan_file(tmp_path_factory):
+    from pregrasp.planners.algorithms import plan
+    from pregrasp.planners.files import write_plan
+
+    task = TASKS.get("book_01")
+    r = plan(task, "pregrasp", seed=0)
+    assert r.success, r.reason
+    path = tmp_path_factory.mktemp("sim") / "p.json"
+    write_plan(r, path, scene=task.scene)
+    return path
+
+
+def test_a_successful_plan_puts_the_book_in_the_slot_in_physics(plan_file):
+    from pregrasp.sim.run import simulate
+
+    rep = simulate(plan_file)
+    assert rep["success"] and rep["final"]["in_goal"], rep["final"]
+    assert rep["final"]["object_error_cm"] < 2.0
+    labels = [s["label"] for s in rep["segments"]]
+    assert labels[0] == "approach" and labels[-1] == "release" and "push" in labels
+    assert rep["unexpected_contacts"] == 0, [s["unexpected_contacts"] for s in rep["segments"]]
+    assert rep["real_time_factor"] > 1.0  # faster than real time
+    push = [s for s in rep["segments"] if s["label"] == "push"][-1]
+    assert push["object_error_cm"] < 3.0  # open loop: the push ends within 3 cm of its plan
+
+
+def test_simulate_refuses_a_failed_plan_and_writes_a_video_of_the_right_size(plan_file, tmp_path):
+    """The CLI: a failed plan is refused (exit 2, one line); a short plan (the first two segments
+    of a real one) gives a video of the stated size, frame rate and length, and a report."""
+    import imageio_ffmpeg
+
+    from test_bad_input import assert_refused, cli
+
+    doc = json.loads(plan_file.read_text())
+    bad = dict(doc, status="failed")
+    (tmp_path / "bad.json").write_text(json.dumps(bad))
+    code, so, se = cli("simulate", str(tmp_path / "bad.json"))
+    assert_refused(code, so, se, "bad.json", "status")
+    short = dict(doc, segments=doc["segments"][:2])
+    (tmp_path / "short.json").write_text(json.dumps(short))
+    code, so, se = cli(
+        "simulate",
+        str(tmp_path / "short.json"),
+        "--video",
+        str(tmp_path / "v.mp4"),
+        "--report",
+        str(tmp_path / "r.json"),
+        timeout=120,
+    )
+    assert code == 1, se  # two segments do not reach the slot: exit 1, and it says so
+    assert "NOT reached" in so
+    rep = json.loads((tmp_path / "r.json").read_text())
+    frames = imageio_ffmpeg.read_frames(str(tmp_path / "v.mp4"))
+    meta = next(frames)
+    n = sum(1 for _ in frames)
+    assert tuple(meta["size"]) == (512, 384) and meta["fps"] == 30
+    expected = (rep["simulated_s"] + 0.5) * 30 / 2.0  # 2x speed, the last segment's pause included
+    assert abs(n - expected) <= 3, (n, expected)
