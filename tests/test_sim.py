@@ -109,6 +109,18 @@ def test_a_successful_plan_puts_the_book_in_the_slot_in_physics(plan_file):
     assert push["object_error_cm"] < 3.0  # open loop: the push ends within 3 cm of its plan
 
 
+def _can_render() -> bool:
+    """Whether MuJoCo's headless (EGL) renderer starts here: a machine without EGL cannot make videos."""
+    import subprocess
+    import sys
+
+    code = (
+        "import os; os.environ['MUJOCO_GL'] = 'egl'; import mujoco; "
+        "mujoco.Renderer(mujoco.MjModel.from_xml_string('<mujoco/>'), 16, 16)"
+    )
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, timeout=60).returncode == 0
+
+
 def test_simulate_refuses_a_failed_plan_and_writes_a_video_of_the_right_size(plan_file, tmp_path):
     """The CLI: a failed plan is refused (exit 2, one line); a short plan (the first two segments
     of a real one) gives a video of the stated size, frame rate and length, and a report."""
@@ -121,6 +133,8 @@ def test_simulate_refuses_a_failed_plan_and_writes_a_video_of_the_right_size(pla
     (tmp_path / "bad.json").write_text(json.dumps(bad))
     code, so, se = cli("simulate", str(tmp_path / "bad.json"))
     assert_refused(code, so, se, "bad.json", "status")
+    if not _can_render():
+        pytest.skip("MuJoCo's EGL renderer does not start on this machine (no libEGL): no video to check")
     short = dict(doc, segments=doc["segments"][:2])
     (tmp_path / "short.json").write_text(json.dumps(short))
     code, so, se = cli(
