@@ -155,3 +155,36 @@ def test_simulate_refuses_a_failed_plan_and_writes_a_video_of_the_right_size(pla
     assert tuple(meta["size"]) == (512, 384) and meta["fps"] == 30
     expected = (rep["simulated_s"] + 0.5) * 30 / 2.0  # 2x speed, the last segment's pause included
     assert abs(n - expected) <= 3, (n, expected)
+
+
+def test_the_cost_to_go_field_is_the_forward_field_read_backward():
+    """One search from the target on the reversed graph gives, at the start node, the same push
+    distance as a forward search from the start node gives at the target (and 0 at the target)."""
+    from pregrasp.sim.pushing import cost_to_go
+
+    task = TASKS.get("book_03")
+    target = task.pregrasp_pose()[0]
+    L = task.push.lattice
+    dist, t_node = cost_to_go(L, target)
+    from scipy.sparse import csgraph
+
+    s_node, _ = L.nearest_node(task.scene.obj.start)
+    forward = csgraph.dijkstra(
+        L.graph(), directed=True, indices=s_node
+    )  # the forward search from the start node
+    assert dist[t_node] == 0.0 and np.isfinite(dist[s_node])
+    assert dist[s_node] == pytest.approx(forward[t_node], rel=1e-9)
+    assert np.isinf(dist).any() and (dist >= 0).all()
+
+
+def test_closed_loop_pushing_reaches_the_target_from_the_observed_pose():
+    """book_03's push, four runs and side changes: closed loop ends within 1 cm and 5 deg of the
+    target (open loop, nominally, ends 1.3 cm off: benchmarks/push_physics.py)."""
+    from pregrasp.sim.pushing import Pusher, closed_loop, pose_error
+
+    task = TASKS.get("book_03")
+    target = task.pregrasp_pose()[0]
+    L = task.push.lattice
+    final = closed_loop(Pusher(task.scene, L.contact.halfwidth), L, target)
+    d, a = pose_error(final, target)
+    assert d <= 0.01 and a <= np.radians(5.0), (d, np.degrees(a))
