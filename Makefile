@@ -15,7 +15,11 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/pregrasp demo --out demo_out
 
+# the browser test needs Debian's Chromium: installed here when missing and apt can (else it skips, saying why)
 test: $(STAMP)
+	@command -v chromium >/dev/null || (apt-get install -y -q chromium >/dev/null 2>&1 || \
+	  (apt-get update -q >/dev/null 2>&1 && apt-get install -y -q chromium >/dev/null 2>&1) || \
+	  echo "chromium could not be installed: the browser test will be skipped")
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)

@@ -165,6 +165,13 @@ def _cmd_plan(args) -> int:
     return 0 if r.success else 1
 
 
+def _cmd_view(args) -> int:
+    from .viz.viewer import serve
+
+    serve(args.plan, host=args.host, port=args.port)
+    return 0
+
+
 def _physics_summary(rep: dict) -> str:
     f = rep["final"]
     return (
@@ -471,6 +478,12 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--video", help="write an MP4 of the whole run (offscreen, headless)")
     sm.add_argument("--report", help="write the report (per segment and final) as JSON")
     sm.set_defaults(func=_cmd_simulate)
+
+    vw = sub.add_parser("view", help="view a plan in the browser (viser, localhost): robot, scene, timeline")
+    vw.add_argument("plan", help="a plan JSON written by pregrasp plan")
+    vw.add_argument("--host", default="127.0.0.1")
+    vw.add_argument("--port", type=int, default=8080)
+    vw.set_defaults(func=_cmd_view)
 
     bench = sub.add_parser("bench", help="run a benchmark").add_subparsers(dest="bench_cmd", required=True)
     bb = bench.add_parser("book", help="the book-to-shelf benchmark (H1 and H2)")

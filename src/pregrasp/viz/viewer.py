@@ -1,0 +1,177 @@
+"""`pregrasp view PLAN.json`: a plan in the browser (viser, on localhost).
+
+The scene's boxes, the robot's URDF collision primitives at the plan's configurations, the object
+at its pose (resting, pushed or held), the push path on the table, and the push cost field u_R*
+as coloured points on the table (book plans); a timeline slider runs over every segment of the
+whole motion, and a label names the segment at that time.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ..errors import PregraspInputError
+
+
+def _wxyz(R: np.ndarray) -> tuple:
+    q = Rotation.from_matrix(R).as_quat()
+    return (q[3], q[0], q[1], q[2])
+
+
+class PlanTimeline:
+    """The whole motion of a plan file as one function of time: joint values and object pose."""
+
+    def __init__(self, doc: dict):
+        self.segs = doc["segments"]
+        self.T_g = np.asarray(doc["object"]["T_tool_object"], float)
+        self.times = [np.asarray(s["times"], float) for s in self.segs]
+        self.q = [np.asarray(s["q"], float) for s in self.segs]
+        self.t0, self.t1 = float(self.times[0][0]), float(self.times[-1][-1])
+
+    def at(self, t: float):
+        """(segment index, joint values, T_world_object or None when held) at time t."""
+        i = next((k for k, ts in enumerate(self.times) if t <= ts[-1]), len(self.segs) - 1)
+        ts, q = self.times[i], self.q[i]
+        if t <= ts[0]:
+            j, s = 0, 0.0
+        else:
+            j = int(np.clip(np.searchsorted(ts, t, side="right") - 1, 0, len(ts) - 2))
+            s = float(np.clip((t - ts[j]) / (ts[j + 1] - ts[j]), 0.0, 1.0))
+        qt = q[j] if len(q) == 1 else (1 - s) * q[j] + s * q[min(j + 1, len(q) - 1)]
+        seg = self.segs[i]
+        if seg["object"] == "held":
+            return i, qt, None
+        T = np.asarray(seg["T_world_object"], float)
+        if len(T) == 1:
+            return i, qt, T[0]
+        return i, qt, T[j] if s < 0.5 else T[min(j + 1, len(T) - 1)]
+
+
+def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, block: bool = True):
+    """Serve the plan's view; with ``block`` until interrupted, else return the server."""
+    import viser
+
+    from ..scene.scene import load_scene
+
+    plan_path = Path(plan_path)
+    try:
+        doc = json.loads(plan_path.read_text())
+    except (OSError, ValueError) as e:
+        raise PregraspInputError(
+            plan_path, "<file>", f"is not a readable plan file ({e})", "a plan JSON"
+        ) from None
+    if not doc.get("segments"):
+        raise PregraspInputError(
+            plan_path, "segments", "is empty", "a successful plan (a whole motion to show)"
+        )
+    scene = load_scene(doc["scene_file"])
+    chain = scene.chain()
+    timeline = PlanTimeline(doc)
+    server = viser.ViserServer(host=host, port=port, verbose=False)
+    sc = server.scene
+    sc.set_up_direction("+z")
+    for b in scene.static_boxes():
+        T = np.asarray(b.T_world_box)
+        color = (205, 180, 140) if b.name == "table" else (150, 120, 95)
+        sc.add_box(
+            f"/scene/{b.name}",
+            color=color,
+            dimensions=tuple(b.size),
+            wxyz=_wxyz(T[:3, :3]),
+            position=T[:3, 3],
+        )
+    # the robot: one node per collision primitive, placed by forward kinematics; links the planning
+    # arm does not move (the torso, the other arm at its stowed values) once, where they stay
+    robot = scene.robot
+    moving = set(chain.frame_names[f] for f in range(len(chain.frame_names)) if chain.frame_moved_by[f].any())
+    static = robot.link_poses({**robot.home_positions(), **scene.q_other}, scene.T_world_robot)
+    for k, g in enumerate(robot.geometry):
+        if g.link in moving:
+            continue
+        T = static[g.link] @ g.T_link_geom
+        _primitive(sc, f"/robot/static/{g.link}_{k}", g, wxyz=_wxyz(T[:3, :3]), position=T[:3, 3])
+    nodes = [
+        (_primitive(sc, f"/robot/{g.link}_{k}", g), chain.frame_index(g.link), g.T_link_geom)
+        for k, g in enumerate(robot.geometry)
+        if g.link in moving
+    ]
+    obj_nodes = [
+        (sc.add_box(f"/object/{p.name}", color=(190, 50, 40), dimensions=tuple(p.dims)), p.T_object_part)
+        for p in scene.obj.parts
+        if p.kind == "box"
+    ]
+    T_tab = scene.table.T_world_table
+    push = doc.get("push_path")
+    if push and len(push.get("poses", [])) > 1:
+        P = np.asarray(push["poses"], float)
+        pts = np.column_stack([P[:, :2], np.full(len(P), 0.002)]) @ T_tab[:3, :3].T + T_tab[:3, 3]
+        segs = np.stack([pts[:-1], pts[1:]], 1)
+        sc.add_line_segments("/push_path", segs, colors=(255, 140, 0), thickness=0.006)
+    _cost_field(sc, scene)
+    label = server.gui.add_markdown("")
+    slider = server.gui.add_slider(
+        "time (s)", min=timeline.t0, max=timeline.t1, step=0.05, initial_value=timeline.t0
+    )
+
+    def show(t: float) -> None:
+        i, q, T_obj = timeline.at(t)
+        F = chain.link_poses(q)[0]
+        for h, f, T_lg in nodes:
+            T = F[f] @ T_lg
+            h.position, h.wxyz = T[:3, 3], _wxyz(T[:3, :3])
+        if T_obj is None:
+            T_obj = F[chain.tool_frame] @ timeline.T_g
+        for h, T_op in obj_nodes:
+            T = T_obj @ T_op
+            h.position, h.wxyz = T[:3, 3], _wxyz(T[:3, :3])
+        label.content = (
+            f"**{timeline.segs[i]['label']}** (segment {i + 1} of {len(timeline.segs)}), t = {t:.2f} s"
+        )
+
+    slider.on_update(lambda _: show(float(slider.value)))
+    show(timeline.t0)
+    if block:
+        print(f"viewing {plan_path} at http://{host}:{server.get_port()} (Ctrl-C to stop)", flush=True)
+        try:
+            server.sleep_forever()
+        finally:
+            server.stop()
+    return server
+
+
+def _primitive(sc, name: str, g, **pose):
+    """A URDF collision primitive as a viser node."""
+    color = (140, 150, 175)
+    if g.kind == "box":
+        return sc.add_box(name, color=color, dimensions=tuple(g.dims), **pose)
+    if g.kind == "cylinder":
+        return sc.add_cylinder(name, radius=float(g.dims[0]), height=float(g.dims[1]), color=color, **pose)
+    return sc.add_icosphere(name, radius=float(g.dims[0]), color=color, **pose)
+
+
+def _cost_field(sc, scene) -> None:
+    """u_R* (the push distance from the book's start) as points on the table, dark to bright."""
+    if scene.obj.kind != "book":
+        return
+    from ..push.planner import PushPlanner
+
+    field, status, _ = PushPlanner(scene).cost_field()
+    if status != "success":
+        return
+    L = field.lattice
+    d = np.min(field.dist, axis=2)  # (nx, ny): the cheapest heading per cell
+    ok = np.isfinite(d)
+    if not ok.any():
+        return
+    ix, iy = np.nonzero(ok)
+    res = L.options.resolution
+    xy = np.column_stack([L.x0 + ix * res, L.y0 + iy * res])
+    T = scene.table.T_world_table
+    pts = np.column_stack([xy, np.full(len(xy), 0.001)]) @ T[:3, :3].T + T[:3, 3]
+    v = d[ok] / max(float(d[ok].max()), 1e-9)
+    colors = (np.column_stack([v, 0.3 + 0.5 * v, 1.0 - v]) * 255).astype(np.uint8)
+    sc.add_point_cloud("/cost_field", points=pts.astype(np.float32), colors=colors, point_size=0.008)

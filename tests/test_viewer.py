@@ -1,0 +1,108 @@
+"""`pregrasp view` in a real headless browser: Debian's Chromium loads the page the viewer serves on
+localhost and its screenshot shows the scene drawn (the table, the red book, the robot)."""
+
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+
+import numpy as np
+import pytest
+
+from shared_tasks import TASKS
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def plan_file(tmp_path_factory):
+    from pregrasp.planners.algorithms import plan
+    from pregrasp.planners.files import write_plan
+
+    task = TASKS.get("book_01")
+    r = plan(task, "pregrasp", seed=0)
+    assert r.success, r.reason
+    path = tmp_path_factory.mktemp("view") / "p.json"
+    write_plan(r, path, scene=task.scene)
+    return path
+
+
+def test_the_viewer_timeline_follows_the_plan(plan_file):
+    """The timeline's joint values are the plan's at every waypoint time, and a held segment
+    carries the object (no pose of its own)."""
+    import json
+
+    from pregrasp.viz.viewer import PlanTimeline
+
+    doc = json.loads(plan_file.read_text())
+    tl = PlanTimeline(doc)
+    for seg in doc["segments"]:
+        every = max(1, len(seg["times"]) // 5)
+        for t, q in zip(seg["times"][::every], seg["q"][::every], strict=True):
+            i, qt, T = tl.at(t)
+            np.testing.assert_allclose(qt, q, atol=1e-9)
+            assert doc["segments"][i]["label"] == seg["label"]
+            assert (T is None) == (seg["object"] == "held")
+
+
+@pytest.mark.skipif(
+    CHROMIUM is None, reason="Chromium is not installed (make test installs Debian's chromium)"
+)
+def test_pregrasp_view_serves_a_page_a_browser_draws(plan_file, tmp_path):
+    import matplotlib.image
+
+    port = _free_port()
+    server = subprocess.Popen(
+        [sys.executable, "-m", "pregrasp", "view", str(plan_file), "--port", str(port)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        deadline = time.time() + 60
+        while True:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2) as r:
+                    assert r.status == 200
+                    break
+            except OSError:
+                assert server.poll() is None, server.communicate()[1]
+                assert time.time() < deadline, "the viewer did not come up in 60 s"
+                time.sleep(0.5)
+        shot = tmp_path / "view.png"
+        flags = [
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--enable-unsafe-swiftshader",
+            "--use-angle=swiftshader",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            f"--user-data-dir={tmp_path / 'profile'}",
+            "--window-size=900,650",
+            "--virtual-time-budget=15000",
+            f"--screenshot={shot}",
+        ]
+        subprocess.run([CHROMIUM, *flags, f"http://127.0.0.1:{port}/"], capture_output=True, timeout=120)
+        img = matplotlib.image.imread(str(shot))[..., :3]
+    finally:
+        server.terminate()
+        server.wait(timeout=20)
+    h, w, _ = img.shape
+    assert (h, w) == (650, 900)
+    middle = img[h // 5 : 4 * h // 5, w // 5 : 4 * w // 5]
+    drawn = (np.abs(middle - 1.0).sum(axis=2) > 0.1).mean()  # not the white background
+    red = ((middle[..., 0] > 0.6) & (middle[..., 1] < 0.45) & (middle[..., 2] < 0.45)).sum()  # the book
+    assert drawn > 0.05, drawn
+    assert red > 50, red
