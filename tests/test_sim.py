@@ -177,14 +177,17 @@ def test_the_cost_to_go_field_is_the_forward_field_read_backward():
     assert np.isinf(dist).any() and (dist >= 0).all()
 
 
-def test_closed_loop_pushing_reaches_the_target_from_the_observed_pose():
-    """book_03's push, four runs and side changes: closed loop ends within 1 cm and 5 deg of the
-    target (open loop, nominally, ends 1.3 cm off: benchmarks/push_physics.py)."""
+@pytest.mark.parametrize("offset", [(0.0, 0.0, 0.0), (0.01, 0.0, np.radians(10.0))])
+def test_closed_loop_pushing_reaches_the_target_from_the_observed_pose(offset):
+    """book_03's push, four runs and side changes, from its start and from 1 cm / 10 deg off it (a
+    heading between the lattice's): closed loop ends within 1 cm and 5 deg of the target (open
+    loop ends 1.3 and 1.8 cm off: benchmarks/push_physics.py)."""
     from pregrasp.sim.pushing import Pusher, closed_loop, pose_error
 
     task = TASKS.get("book_03")
     target = task.pregrasp_pose()[0]
     L = task.push.lattice
-    final = closed_loop(Pusher(task.scene, L.contact.halfwidth), L, target)
+    start = np.asarray(task.scene.obj.start, float) + offset
+    final = closed_loop(Pusher(task.scene, L.contact.halfwidth, object_pose=start), L, target)
     d, a = pose_error(final, target)
     assert d <= 0.01 and a <= np.radians(5.0), (d, np.degrees(a))

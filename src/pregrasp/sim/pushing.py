@@ -214,12 +214,25 @@ def closed_loop(pusher: Pusher, lattice, target, tol=TOLERANCE, max_steps: int =
         if u == t_node or dist[u] < 0.03:  # near: one connector to exactly the target
             twist = se2_log(*err)
             side = next((s for s in range(4) if model.twist_feasible(s, twist)), None)
-            if side is None:
-                if log is not None:
-                    log.append(f"no side pushes the connector {np.round(twist, 3).tolist()}")
-                break
+            if side is None:  # turn first: the part of an arc primitive that cancels the heading error
+                arc = _heading_fix(lattice, p, target)
+                if arc is None:
+                    if log is not None:
+                        log.append(f"no side pushes the connector {np.round(twist, 3).tolist()}")
+                    break
+                prim, f = arc
+                pusher.push(_compose(p, se2_exp(prim.twist * f, np.linspace(0, 1, 12))), prim.side)
+                continue
             pusher.push(_compose(p, se2_exp(twist, np.linspace(0, 1, 20))), side)
             continue
+        node = lattice.node_pose(u)
+        if abs((node[2] - p[2] + np.pi) % (2 * np.pi) - np.pi) > np.radians(3.0):
+            # between lattice headings: first turn onto the node's heading (part of an arc)
+            arc = _heading_fix(lattice, p, node)
+            if arc is not None:
+                prim, f = arc
+                pusher.push(_compose(p, se2_exp(prim.twist * f, np.linspace(0, 1, 12))), prim.side)
+                continue
         row = slice(G.indptr[u], G.indptr[u + 1])
         vs, cs = G.indices[row], G.data[row]
         if not len(vs):
@@ -232,6 +245,25 @@ def closed_loop(pusher: Pusher, lattice, target, tol=TOLERANCE, max_steps: int =
         steps = max(4, int(np.ceil(prim.length / 0.005)))
         pusher.push(_compose(p, se2_exp(prim.twist, np.linspace(0, 1, steps + 1))), prim.side)
     return pusher.object_pose()
+
+
+def _heading_fix(lattice, p, target):
+    """(primitive, fraction) of the arc primitive whose part turning the object by its heading
+    error leaves it nearest the target, or None."""
+    err = _rel(p, target)[2]
+    best, arg = np.inf, None
+    for prim in lattice.primitives:
+        w = prim.twist[2]
+        if prim.k != lattice.primitives[0].k or abs(w) < 1e-9:
+            continue  # one heading's primitives: the twists are in the object's frame, the same for all
+        f = err / w
+        if not 0.05 <= f <= 1.0:
+            continue
+        end = _compose(p, se2_exp(prim.twist * f, np.array([1.0])))[0]
+        gap = np.hypot(*(end[:2] - np.asarray(target)[:2]))
+        if gap < best:
+            best, arg = gap, (prim, f)
+    return arg
 
 
 def _policy_node(lattice, dist: np.ndarray, p) -> int:
