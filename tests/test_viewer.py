@@ -5,7 +5,6 @@ import shutil
 import socket
 import subprocess
 import sys
-import time
 import urllib.request
 
 import numpy as np
@@ -67,42 +66,65 @@ def test_pregrasp_view_serves_a_page_a_browser_draws(plan_file, tmp_path):
         text=True,
     )
     try:
-        deadline = time.time() + 60
-        while True:
-            try:
-                with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2) as r:
-                    assert r.status == 200
-                    break
-            except OSError:
-                assert server.poll() is None, server.communicate()[1]
-                assert time.time() < deadline, "the viewer did not come up in 60 s"
-                time.sleep(0.5)
-        shot = tmp_path / "view.png"
-        flags = [
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--enable-unsafe-swiftshader",
-            "--use-angle=swiftshader",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-            f"--user-data-dir={tmp_path / 'profile'}",
-            "--window-size=900,650",
-            "--virtual-time-budget=15000",
-            f"--screenshot={shot}",
-        ]
-        subprocess.run([CHROMIUM, *flags, f"http://127.0.0.1:{port}/"], capture_output=True, timeout=120)
-        img = matplotlib.image.imread(str(shot))[..., :3]
+        _wait_for_line(server, "viewing", 180)  # printed once the scene is built and served
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=10) as r:
+            assert r.status == 200
+        # the page builds the scene from the viewer's messages after it loads: on a busy machine a
+        # first screenshot can come before the book; up to three, each given more (virtual) time
+        for attempt, budget in enumerate((15000, 30000, 60000)):
+            shot = tmp_path / f"view_{attempt}.png"
+            flags = [
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--enable-unsafe-swiftshader",
+                "--use-angle=swiftshader",
+                "--disable-quic",
+                "--no-first-run",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+                f"--user-data-dir={tmp_path / f'profile{attempt}'}",
+                "--window-size=900,650",
+                f"--virtual-time-budget={budget}",
+                f"--screenshot={shot}",
+            ]
+            subprocess.run([CHROMIUM, *flags, f"http://127.0.0.1:{port}/"], capture_output=True, timeout=180)
+            img = matplotlib.image.imread(str(shot))[..., :3]
+            drawn, red = _drawn(img)
+            if drawn > 0.05 and red > 50:
+                break
     finally:
         server.terminate()
         server.wait(timeout=20)
+    assert img.shape[:2] == (650, 900)
+    assert drawn > 0.05, (drawn, shot)
+    assert red > 50, (red, shot)
+
+
+def _wait_for_line(proc, prefix: str, timeout: float) -> None:
+    """Read the process's stdout until a line starts with ``prefix`` (fail after ``timeout`` s)."""
+    import selectors
+    import time
+
+    sel = selectors.DefaultSelector()
+    sel.register(proc.stdout, selectors.EVENT_READ)
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if sel.select(timeout=1.0):
+            line = proc.stdout.readline()
+            if line.startswith(prefix):
+                return
+            if not line and proc.poll() is not None:
+                break
+    proc.kill()
+    raise AssertionError(f"the viewer did not print {prefix!r}: {proc.communicate()[1][-500:]}")
+
+
+def _drawn(img):
+    """(fraction of the middle not background, red pixels there: the book)."""
     h, w, _ = img.shape
-    assert (h, w) == (650, 900)
     middle = img[h // 5 : 4 * h // 5, w // 5 : 4 * w // 5]
-    drawn = (np.abs(middle - 1.0).sum(axis=2) > 0.1).mean()  # not the white background
-    red = ((middle[..., 0] > 0.6) & (middle[..., 1] < 0.45) & (middle[..., 2] < 0.45)).sum()  # the book
-    assert drawn > 0.05, drawn
-    assert red > 50, red
+    drawn = float((np.abs(middle - 1.0).sum(axis=2) > 0.1).mean())
+    red = int(((middle[..., 0] > 0.6) & (middle[..., 1] < 0.45) & (middle[..., 2] < 0.45)).sum())
+    return drawn, red

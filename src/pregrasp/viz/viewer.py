@@ -71,6 +71,7 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
     scene = load_scene(doc["scene_file"])
     chain = scene.chain()
     timeline = PlanTimeline(doc)
+    field = _cost_field_points(scene)  # before the server listens: a page never sees a half-built scene
     server = viser.ViserServer(host=host, port=port, verbose=False)
     sc = server.scene
     sc.set_up_direction("+z")
@@ -111,7 +112,8 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
         pts = np.column_stack([P[:, :2], np.full(len(P), 0.002)]) @ T_tab[:3, :3].T + T_tab[:3, 3]
         segs = np.stack([pts[:-1], pts[1:]], 1)
         sc.add_line_segments("/push_path", segs, colors=(255, 140, 0), thickness=0.006)
-    _cost_field(sc, scene)
+    if field is not None:
+        sc.add_point_cloud("/cost_field", points=field[0], colors=field[1], point_size=0.008)
     label = server.gui.add_markdown("")
     slider = server.gui.add_slider(
         "time (s)", min=timeline.t0, max=timeline.t1, step=0.05, initial_value=timeline.t0
@@ -153,20 +155,21 @@ def _primitive(sc, name: str, g, **pose):
     return sc.add_icosphere(name, radius=float(g.dims[0]), color=color, **pose)
 
 
-def _cost_field(sc, scene) -> None:
-    """u_R* (the push distance from the book's start) as points on the table, dark to bright."""
+def _cost_field_points(scene):
+    """u_R* (the push distance from the book's start) as points on the table, blue (near) to yellow
+    (far): (points (P, 3), colours (P, 3) uint8), or None (no push field for this object)."""
     if scene.obj.kind != "book":
-        return
+        return None
     from ..push.planner import PushPlanner
 
     field, status, _ = PushPlanner(scene).cost_field()
     if status != "success":
-        return
+        return None
     L = field.lattice
     d = np.min(field.dist, axis=2)  # (nx, ny): the cheapest heading per cell
     ok = np.isfinite(d)
     if not ok.any():
-        return
+        return None
     ix, iy = np.nonzero(ok)
     res = L.options.resolution
     xy = np.column_stack([L.x0 + ix * res, L.y0 + iy * res])
@@ -174,4 +177,4 @@ def _cost_field(sc, scene) -> None:
     pts = np.column_stack([xy, np.full(len(xy), 0.001)]) @ T[:3, :3].T + T[:3, 3]
     v = d[ok] / max(float(d[ok].max()), 1e-9)
     colors = (np.column_stack([v, 0.3 + 0.5 * v, 1.0 - v]) * 255).astype(np.uint8)
-    sc.add_point_cloud("/cost_field", points=pts.astype(np.float32), colors=colors, point_size=0.008)
+    return pts.astype(np.float32), colors
