@@ -88,7 +88,7 @@ def plan_file(tmp_path_factory):
     from pregrasp.planners.files import write_plan
 
     task = TASKS.get("book_01")
-    r = plan(task, "pregrasp", seed=0)
+    r = plan(task, "reconfiguration", seed=0)  # 56 s of motion (Pre-Grasp CHOMP's takes 103 s)
     assert r.success, r.reason
     path = tmp_path_factory.mktemp("sim") / "p.json"
     write_plan(r, path, scene=task.scene)

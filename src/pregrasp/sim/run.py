@@ -133,12 +133,15 @@ class Simulation:
             self.model.eq_data[self.weld, 6:10] = [q[3], q[0], q[1], q[2]]
         self.data.eq_active[self.weld] = 1 if on else 0
 
-    def contacts(self):
-        """(a, b, depth m) of every contact with positive depth."""
+    def contacts(self, min_depth: float = 0.0):
+        """(a, b, depth m) of every contact deeper than ``min_depth``."""
         d = self.data
-        for c in d.contact[: d.ncon]:
-            if c.dist < 0:
-                yield self._names[c.geom1], self._names[c.geom2], -float(c.dist)
+        if d.ncon == 0:
+            return
+        c = d.contact
+        dist = np.asarray(c.dist)
+        for i in np.flatnonzero(dist < -min_depth):
+            yield self._names[int(c.geom1[i])], self._names[int(c.geom2[i])], -float(dist[i])
 
     def step(self) -> None:
         self.mj.mj_step(self.model, self.data)
@@ -228,8 +231,8 @@ def simulate(
                 break
             if k % params.check_every == 0:
                 frac = min(1.0, max(0.0, (t - t_a) / (t_b - t_a))) if t_b > t_a else 1.0
-                for a, b, depth in sim.contacts():
-                    if depth > params.unexpected_depth and not _allowed(seg, fingers, frac, a, b):
+                for a, b, depth in sim.contacts(params.unexpected_depth):
+                    if not _allowed(seg, fingers, frac, a, b):
                         key = tuple(sorted((a, b)))
                         if key not in seen:
                             seen[key] = {"a": key[0], "b": key[1], "depth_mm": 0.0, "t": round(t, 3)}
