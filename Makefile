@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	MUJOCO_GL=$${MUJOCO_GL:-egl} $(BIN)/pregrasp demo --out demo_out
+	$(BIN)/pregrasp demo --out demo_out
 
 # the browser test needs Debian's Chromium: installed here when missing and apt can (else it skips, saying why)
 test: $(STAMP)

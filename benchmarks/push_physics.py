@@ -22,7 +22,8 @@ import numpy as np  # noqa: E402
 
 from pregrasp.io import dumps_json  # noqa: E402
 from pregrasp.scene.scene import shipped_scenes  # noqa: E402
-from pregrasp.sim.pushing import Pusher, closed_loop, open_loop, pose_error  # noqa: E402
+from pregrasp.sim.pusher import two_finger  # noqa: E402
+from pregrasp.sim.pushing import closed_loop, open_loop, pose_error  # noqa: E402
 from pregrasp.tasks import TaskCache  # noqa: E402
 
 TOL = (0.01, np.radians(5.0))
@@ -60,7 +61,7 @@ def main() -> None:
         for name, kw in perturbations(task.scene).items():
             row = {"scene": path.stem, "perturbation": name}
             for mode in ("open", "closed"):
-                pusher = Pusher(task.scene, lattice.contact.halfwidth, **kw)
+                pusher = two_finger(task.scene, lattice.contact.halfwidth, **kw)
                 final = open_loop(pusher, pr.path) if mode == "open" else closed_loop(pusher, lattice, target)
                 d, a = pose_error(final, target)
                 row[mode] = {

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from pregrasp.push.mechanics import PushModel, c_rectangle
-from pregrasp.sim.pusher import PusherSim
+from pregrasp.sim.pusher import Pusher, two_finger
 from shared_tasks import TASKS
 from shared_tasks import scene as shared_scene
 
@@ -30,7 +30,7 @@ def _face_x(book):
 
 def test_a_centred_two_finger_push_moves_the_book_straight(book):
     x0 = _face_x(book)
-    sim = PusherSim(book, [[0, 0.04], [0, -0.04]], radius=R, object_pose=(0, 0, 0))
+    sim = Pusher(book, [[0, 0.04], [0, -0.04]], radius=R, object_pose=(0, 0, 0))
     out, _ = sim.run(np.array([[x0, 0, 0], [x0 + 0.05, 0, 0]]), np.array([0.0, 0.05 / 0.03]))
     x, y, th = out[-1]
     assert abs(np.degrees(th)) < 0.05 and abs(y) < 1e-4
@@ -43,7 +43,7 @@ def test_an_off_centre_push_turns_about_the_quasi_static_centre_of_rotation(book
     f_y = x_c d f_x / (c^2 + x_c^2), COR = (-f_y, f_x) / omega, omega = (x_c f_y - d f_x) / c^2)."""
     L, W = book.obj.footprint
     d, x0 = 0.06, _face_x(book)
-    sim = PusherSim(book, [[0, d]], radius=R, object_pose=(0, 0, 0))
+    sim = Pusher(book, [[0, d]], radius=R, object_pose=(0, 0, 0))
     out, _ = sim.run(np.array([[x0, 0, 0], [x0 + 0.03, 0, 0]]), np.array([0.0, 1.0]))
     i, j = len(out) // 3, len(out) - 1
     dp, dth = out[j, :2] - out[i, :2], out[j, 2] - out[i, 2]
@@ -66,7 +66,7 @@ def _arc(book, k: float, h: float = 0.04, length: float = 0.15):
     cx, cy = radius * np.sin(th), radius * (1 - np.cos(th))
     xo = _face_x(book)
     path = np.stack([cx + np.cos(th) * xo, cy + np.sin(th) * xo, th], 1)
-    sim = PusherSim(book, [[0, h], [0, -h]], radius=R, object_pose=(0, 0, 0))
+    sim = Pusher(book, [[0, h], [0, -h]], radius=R, object_pose=(0, 0, 0))
     out, _ = sim.run(path, radius * th / 0.03)
     return out[-1], np.array([cx[-1], cy[-1], th[-1]])
 
@@ -182,12 +182,12 @@ def test_closed_loop_pushing_reaches_the_target_from_the_observed_pose(offset):
     """book_03's push, four runs and side changes, from its start and from 1 cm / 10 deg off it (a
     heading between the lattice's): closed loop ends within 1 cm and 5 deg of the target (open
     loop ends 1.3 and 1.8 cm off: benchmarks/push_physics.py)."""
-    from pregrasp.sim.pushing import Pusher, closed_loop, pose_error
+    from pregrasp.sim.pushing import closed_loop, pose_error
 
     task = TASKS.get("book_03")
     target = task.pregrasp_pose()[0]
     L = task.push.lattice
     start = np.asarray(task.scene.obj.start, float) + offset
-    final = closed_loop(Pusher(task.scene, L.contact.halfwidth, object_pose=start), L, target)
+    final = closed_loop(two_finger(task.scene, L.contact.halfwidth, object_pose=start), L, target)
     d, a = pose_error(final, target)
     assert d <= 0.01 and a <= np.radians(5.0), (d, np.degrees(a))

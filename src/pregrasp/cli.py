@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -183,8 +182,9 @@ def _physics_summary(rep: dict) -> str:
 def _cmd_simulate(args) -> int:
     from .sim.run import simulate, video_environment
 
-    check_output(args.report, "--report") if args.report else None
-    check_output(args.video, "--video") if args.video else None
+    for path, option in ((args.report, "--report"), (args.video, "--video")):
+        if path:
+            check_output(path, option)
     video_environment()
     r = simulate(args.plan, video=args.video)
     for s in r["segments"]:
@@ -302,6 +302,7 @@ def _cmd_demo(args) -> int:
     t = Table(title=f"{s.name}: the three planners, alpha = {args.alpha:g}")
     for col in ("algorithm", "status", "total cost", "transport", "push (m)", "time (s)"):
         t.add_column(col)
+    bests = {}
     for alg in ALGORITHMS:
         best = None
         for seed in range(args.seeds):
@@ -310,7 +311,7 @@ def _cmd_demo(args) -> int:
                 best = r
             if alg == "pregrasp":  # its start is the optimum: one run
                 break
-        r = best
+        r = bests[alg] = best
         write_plan(r, out / f"{s.name}_{alg}.json", scene=s)
         plan_figure(task, r, out / f"{s.name}_{alg}.png")
         c = r.costs
@@ -330,7 +331,7 @@ def _cmd_demo(args) -> int:
 
         video_environment()
         plan_file, video = out / f"{s.name}_reconfiguration.json", out / f"{s.name}_reconfiguration.mp4"
-        if json.loads(plan_file.read_text()).get("status") == "success":
+        if bests["reconfiguration"].success:
             print(f"{_physics_summary(simulate(plan_file, video=video))}; video: {video}")
     print(f"plans and figures in {out}/ ({time.perf_counter() - t0:.1f} s)")
     return 0

@@ -11,10 +11,12 @@ from __future__ import annotations
 import csv
 import hashlib
 import io
+import json
 from pathlib import Path
 
 import numpy as np
 
+from ..errors import PregraspInputError
 from ..io import dumps_json, write_texts_atomic
 from .result import PlanResult
 
@@ -128,3 +130,23 @@ def write_plan(r: PlanResult, out: str | Path, scene=None) -> list[Path]:
     for p in stale:
         p.unlink(missing_ok=True)
     return [p for p, _ in files][::-1]
+
+
+def read_plan(path: str | Path) -> dict:
+    """A plan file that can be simulated (a success, with its scene file); PregraspInputError."""
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, ValueError) as e:
+        raise PregraspInputError(
+            path, "<file>", f"is not a readable plan file ({e})", "a plan JSON"
+        ) from None
+    if not isinstance(doc, dict) or doc.get("status") != "success":
+        got = doc.get("status") if isinstance(doc, dict) else type(doc).__name__
+        raise PregraspInputError(
+            path, "status", f"is {got!r}", "a successful plan (only a whole motion can be run)"
+        )
+    for key in ("scene_file", "segments", "joint_names", "object"):
+        if key not in doc:
+            raise PregraspInputError(path, key, "is missing", "a plan file written by pregrasp plan")
+    return doc

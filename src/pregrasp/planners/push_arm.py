@@ -24,7 +24,7 @@ from ..push.planner import ArmFollow, FollowStatus
 from ..robot.ik import solve_ik
 from ..scene.collision import Box, CollisionWorld
 from .motion import cartesian_path, free_motion, sphere_model_clear
-from .segments import Segment
+from .segments import ENGAGE_SPEED, Segment
 from .validate import AllowedContact
 
 # (back along the push direction, up) m: the ways a hand leaves a face (and comes to it), tried in
@@ -225,7 +225,8 @@ def plan_push_arm(
                 "static",
                 T_obj[a][None],
                 (on_table, _window(touch, 0.5, 1.0)),
-                info={"side": side, "tool_m": _tool_length(chain, engage)},
+                info={"side": side},
+                min_duration=max(0.3, _tool_length(chain, engage) / ENGAGE_SPEED),
             )
         )
         idx = np.arange(a, b)

@@ -46,6 +46,7 @@ class Segment:
     times: np.ndarray | None = None  # (M,) s, absolute, strictly increasing
     validation: ValidationReport | None = None
     info: dict = field(default_factory=dict)  # e.g. the pushed side, the planner used
+    min_duration: float = 0.3  # s: the segment takes at least this long (a motion into contact: slow)
 
     def to_dict(self, T_tool_object: np.ndarray | None = None) -> dict:
         out = {
@@ -94,16 +95,27 @@ def push_times(q: np.ndarray, velocity: np.ndarray, poses: np.ndarray) -> np.nda
     return np.concatenate([[0.0], np.cumsum(dt)])
 
 
+def sample(times: np.ndarray, values: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """Waypoints ``values`` (M, D) at ``times`` (M,), linearly interpolated at time t, and the
+    velocity there; before the first and after the last time: the end's value, zero velocity."""
+    if len(times) < 2 or t <= times[0]:
+        return values[0], np.zeros_like(values[0])
+    if t >= times[-1]:
+        return values[-1], np.zeros_like(values[-1])
+    j = int(np.searchsorted(times, t, side="right")) - 1
+    h = times[j + 1] - times[j]
+    s = (t - times[j]) / h
+    return (1 - s) * values[j] + s * values[j + 1], (values[j + 1] - values[j]) / h
+
+
 def stitch_times(segments: list[Segment], velocity: np.ndarray, pause: float = 0.2) -> None:
     """Give every segment absolute times: one sequence, a short pause between segments."""
     t0 = 0.0
     for seg in segments:
         if seg.label == "push" and "table_poses" in seg.info:
             rel = push_times(seg.q, velocity, np.asarray(seg.info["table_poses"]))
-        elif seg.label == "engage" and "tool_m" in seg.info:
-            rel = time_parametrize(seg.q, velocity, min_duration=max(0.3, seg.info["tool_m"] / ENGAGE_SPEED))
         else:
-            rel = time_parametrize(seg.q, velocity, min_duration=0.3)
+            rel = time_parametrize(seg.q, velocity, min_duration=seg.min_duration)
         seg.times = t0 + rel
         t0 = float(seg.times[-1]) + pause
 

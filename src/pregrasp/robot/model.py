@@ -113,7 +113,7 @@ class RobotModel:
         out = {self.root: T_root}
         for lk in topological_links(self.root, self.joints)[1:]:
             j = self.joints[self.parent_joint[lk]]
-            out[lk] = out[j.parent] @ j.origin @ _joint_motion(j, values.get(j.name, 0.0))
+            out[lk] = out[j.parent] @ j.origin @ joint_motion(j, values.get(j.name, 0.0))
         return out
 
     def moved_links(self, joints) -> set[str]:
@@ -397,7 +397,7 @@ def _build_chain(model: RobotModel, g: GroupSpec) -> ArmChain:
             d = g.joints.index(j.name)
             fjoint[f], ftype[f], jframe[d] = d, JOINT_TYPES[j.type], f
         elif j.type != "fixed":  # frozen at home: fold its motion into the origin
-            origin[f] = origin[f] @ _joint_motion(j, home[j.name])
+            origin[f] = origin[f] @ joint_motion(j, home[j.name])
     moved_by = np.zeros((F, D), bool)
     for f in range(F):
         a = f
@@ -450,7 +450,8 @@ def _build_chain(model: RobotModel, g: GroupSpec) -> ArmChain:
     )
 
 
-def _joint_motion(j: Joint, value: float) -> np.ndarray:
+def joint_motion(j: Joint, value: float) -> np.ndarray:
+    """T_parent_child's motion part: joint j moved by ``value`` (rad or m) about (along) its axis."""
     T = np.eye(4)
     if JOINT_TYPES[j.type] == 1:
         u = j.axis

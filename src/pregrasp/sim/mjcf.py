@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..robot.model import RobotModel
+from ..robot.model import RobotModel, joint_motion
 from .params import PhysicsParams
 
 WORLD, ROBOT, HULL, SUPPORT = 1, 2, 4, 8
@@ -70,12 +70,11 @@ def _volume(kind: str, dims) -> float:
     return float(4 / 3 * np.pi * dims[0] ** 3)
 
 
-def _joint_motion(kind: str, axis: np.ndarray, value: float) -> np.ndarray:
+def body_pose(data, body: int) -> np.ndarray:
+    """T_world_body of a body of a MuJoCo model's data."""
     T = np.eye(4)
-    if kind in ("revolute", "continuous"):
-        T[:3, :3] = Rotation.from_rotvec(np.asarray(axis) * value).as_matrix()
-    elif kind == "prismatic":
-        T[:3, 3] = np.asarray(axis) * value
+    T[:3, :3] = data.xmat[body].reshape(3, 3)
+    T[:3, 3] = data.xpos[body]
     return T
 
 
@@ -116,7 +115,7 @@ def robot_bodies(
             if j.name in group_joints:
                 lines.append(body(j.child, j.origin, j, indent + "  "))
             else:
-                T = j.origin @ _joint_motion(j.type, j.axis, frozen.get(j.name, 0.0))
+                T = j.origin @ joint_motion(j, frozen.get(j.name, 0.0))
                 lines.append(body(j.child, T, None, indent + "  "))
         lines.append(f"{indent}</body>")
         return "\n".join(lines)

@@ -12,7 +12,6 @@ first time); at the end, the object's pose against the goal (the slot, or the go
 
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,8 +19,9 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..errors import PregraspInputError
-from .mjcf import body_name, scene_mjcf
+from ..planners.files import read_plan
+from ..planners.segments import sample
+from .mjcf import body_name, body_pose, scene_mjcf
 from .params import PhysicsParams, load_physics
 
 
@@ -56,26 +56,6 @@ def pose_error(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
     d = 100.0 * float(np.linalg.norm(T_a[:3, 3] - T_b[:3, 3]))
     a = float(np.degrees(Rotation.from_matrix(T_a[:3, :3].T @ T_b[:3, :3]).magnitude()))
     return d, a
-
-
-def read_plan(path: str | Path) -> dict:
-    """A plan file that can be simulated (a success, with its scene file); PregraspInputError."""
-    path = Path(path)
-    try:
-        doc = json.loads(path.read_text())
-    except (OSError, ValueError) as e:
-        raise PregraspInputError(
-            path, "<file>", f"is not a readable plan file ({e})", "a plan JSON"
-        ) from None
-    if not isinstance(doc, dict) or doc.get("status") != "success":
-        got = doc.get("status") if isinstance(doc, dict) else type(doc).__name__
-        raise PregraspInputError(
-            path, "status", f"is {got!r}", "a successful plan (only a whole motion can be run)"
-        )
-    for key in ("scene_file", "segments", "joint_names", "object"):
-        if key not in doc:
-            raise PregraspInputError(path, key, "is missing", "a plan file written by pregrasp plan")
-    return doc
 
 
 class Simulation:
@@ -113,16 +93,10 @@ class Simulation:
         self.data.qvel[self.vadr] = dq
 
     def object_pose(self) -> np.ndarray:
-        T = np.eye(4)
-        T[:3, :3] = self.data.xmat[self.obj].reshape(3, 3)
-        T[:3, 3] = self.data.xpos[self.obj]
-        return T
+        return body_pose(self.data, self.obj)
 
     def tool_pose(self) -> np.ndarray:
-        T = np.eye(4)
-        T[:3, :3] = self.data.xmat[self.tool].reshape(3, 3)
-        T[:3, 3] = self.data.xpos[self.tool]
-        return T
+        return body_pose(self.data, self.tool)
 
     def grasp(self, on: bool) -> None:
         """Close the weld with the object's current pose relative to the tool, or open it."""
@@ -216,15 +190,7 @@ def simulate(
         seen: dict = {}
         while t0 + k * dt < t_next:
             t = t0 + k * dt
-            if t <= t_b and t_b > t_a:
-                j = int(np.clip(np.searchsorted(Ts[i], t, side="right") - 1, 0, len(Ts[i]) - 2))
-                h = Ts[i][j + 1] - Ts[i][j]
-                s = (t - Ts[i][j]) / h
-                q = (1 - s) * Q[i][j] + s * Q[i][j + 1]
-                dq = (Q[i][j + 1] - Q[i][j]) / h
-            else:
-                q, dq = Q[i][-1], np.zeros(len(sim.qadr))
-            sim.set_arm(q, dq)
+            sim.set_arm(*sample(Ts[i], Q[i], t))  # held at the segment's end in the pause after it
             sim.step()
             if sim.diverged():
                 diverged_at = t

@@ -8,13 +8,13 @@ whole motion, and a label names the segment at that time.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..errors import PregraspInputError
+from ..planners.files import read_plan
+from ..planners.segments import sample
 
 
 def _wxyz(R: np.ndarray) -> tuple:
@@ -35,20 +35,13 @@ class PlanTimeline:
     def at(self, t: float):
         """(segment index, joint values, T_world_object or None when held) at time t."""
         i = next((k for k, ts in enumerate(self.times) if t <= ts[-1]), len(self.segs) - 1)
-        ts, q = self.times[i], self.q[i]
-        if t <= ts[0]:
-            j, s = 0, 0.0
-        else:
-            j = int(np.clip(np.searchsorted(ts, t, side="right") - 1, 0, len(ts) - 2))
-            s = float(np.clip((t - ts[j]) / (ts[j + 1] - ts[j]), 0.0, 1.0))
-        qt = q[j] if len(q) == 1 else (1 - s) * q[j] + s * q[min(j + 1, len(q) - 1)]
+        ts = self.times[i]
+        qt = sample(ts, self.q[i], t)[0]
         seg = self.segs[i]
         if seg["object"] == "held":
             return i, qt, None
         T = np.asarray(seg["T_world_object"], float)
-        if len(T) == 1:
-            return i, qt, T[0]
-        return i, qt, T[j] if s < 0.5 else T[min(j + 1, len(T) - 1)]
+        return i, qt, T[0] if len(T) == 1 else T[int(np.argmin(np.abs(ts - t)))]  # the nearest waypoint's
 
 
 def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, block: bool = True):
@@ -58,16 +51,7 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
     from ..scene.scene import load_scene
 
     plan_path = Path(plan_path)
-    try:
-        doc = json.loads(plan_path.read_text())
-    except (OSError, ValueError) as e:
-        raise PregraspInputError(
-            plan_path, "<file>", f"is not a readable plan file ({e})", "a plan JSON"
-        ) from None
-    if not doc.get("segments"):
-        raise PregraspInputError(
-            plan_path, "segments", "is empty", "a successful plan (a whole motion to show)"
-        )
+    doc = read_plan(plan_path)  # a successful plan: only it has a whole motion to show
     scene = load_scene(doc["scene_file"])
     chain = scene.chain()
     timeline = PlanTimeline(doc)
