@@ -1,9 +1,12 @@
 """Plans in physics: a successful plan of every shipped scene run in MuJoCo (`pregrasp simulate`).
 
 Per scene the first successful plan of Reconfiguration CHOMP over seeds 0-3 (the drill: fixed
-start too), simulated without video: where the object ends against its goal, the push's error at
-its end (open loop), unexpected contacts, and the time to simulate the whole plan. Target: every
-simulated plan reaches its goal; simulation faster than real time (real_time_factor > 1).
+start too), simulated without video twice: open loop (the pushes exactly as planned) and closed
+loop (the default of `pregrasp simulate`: the rest of the push re-planned from the observed book
+after each push run, sim.replan). Per scene: where the object ends against its goal, the push's
+error at its end, the re-plans, unexpected contacts, and the time to simulate the whole plan.
+Target: every simulated plan reaches its goal (closed loop); simulation faster than real time
+(real_time_factor > 1).
 """
 
 from __future__ import annotations
@@ -46,15 +49,20 @@ def main() -> None:
                 continue
             f = os.path.join(d, f"{name}.json")
             write_plan(r, f, scene=task.scene)
+            ol = simulate(f, closed_loop=False)
             rep = simulate(f)
-            push = [s["object_error_cm"] for s in rep["segments"] if s["label"] in ("push", "slide")]
+            push = [s["object_error_cm"] for s in ol["segments"] if s["label"] in ("push", "slide")]
             rows[name] = {
                 "planned": True,
                 "seed": seed,
+                "in_goal_open_loop": ol["final"]["in_goal"],
+                "final_error_cm_open_loop": ol["final"]["object_error_cm"],
                 "in_goal": rep["final"]["in_goal"],
+                "replans": len(rep["replans"]),
+                "replans_failed": sum(r["status"] == "failed" for r in rep["replans"]),
                 "final_error_cm": rep["final"]["object_error_cm"],
                 "final_error_deg": rep["final"]["object_error_deg"],
-                "last_push_error_cm": push[-1] if push else None,
+                "last_push_error_cm_open_loop": push[-1] if push else None,
                 "unexpected_contacts": rep["unexpected_contacts"],
                 "simulated_s": rep["simulated_s"],
                 "wall_s": rep["wall_s"],
@@ -65,6 +73,8 @@ def main() -> None:
         "scenes": rows,
         "simulated": len(sim),
         "in_goal": sum(v["in_goal"] for v in sim),
+        "in_goal_open_loop": sum(v["in_goal_open_loop"] for v in sim),
+        # closed loop, the wall time of its re-plans included
         "median_real_time_factor": float(np.median([v["real_time_factor"] for v in sim])) if sim else None,
         "bench_simulate_s": round(time.perf_counter() - t0, 1),
         "targets": {"in_goal": "every simulated plan", "real_time_factor": "> 1"},

@@ -106,7 +106,26 @@ def test_a_successful_plan_puts_the_book_in_the_slot_in_physics(plan_file):
     assert rep["unexpected_contacts"] == 0, [s["unexpected_contacts"] for s in rep["segments"]]
     assert rep["real_time_factor"] > 1.0  # faster than real time
     push = [s for s in rep["segments"] if s["label"] == "push"][-1]
-    assert push["object_error_cm"] < 3.0  # open loop: the push ends within 3 cm of its plan
+    assert push["object_error_cm"] < 3.0  # the plan's own push ends within 3 cm of its plan
+    assert rep["closed_loop"] and all(r["status"] != "failed" for r in rep["replans"])
+
+
+def test_closed_loop_execution_corrects_a_start_the_plan_did_not_expect(plan_file):
+    """The book starts 1.2 cm and 6 deg from where the plan has it: executed as planned, the grasp
+    closes on a book 1.5 cm off o_tau (measured; the slot's insertion happens to forgive it here);
+    re-planned from the observed book after the push run (pregrasp simulate's default), it is
+    pushed back to o_tau before the grasp (measured 0.2 cm) and ends in the slot."""
+    from pregrasp.sim.run import simulate
+
+    off = (0.008, -0.009, np.radians(6.0))
+    ol = simulate(plan_file, closed_loop=False, start_offset=off)
+    cl = simulate(plan_file, start_offset=off)
+    pre = [s for s in ol["segments"] if s["label"] == "grasp"][0]
+    assert pre["object_error_cm"] > 0.5 or pre["object_error_deg"] > 2.5  # open loop: off at the grasp
+    assert cl["replans"] and cl["replans"][0]["status"] != "failed", cl["replans"]
+    grasp = [s for s in cl["segments"] if s["label"] == "grasp"][0]
+    assert grasp["object_error_cm"] < 0.5 and grasp["object_error_deg"] < 2.5
+    assert cl["success"], cl["final"]
 
 
 def _can_render() -> bool:

@@ -312,6 +312,40 @@ def test_a_successful_plan_survives_an_independent_replay(tmp_path, task, book01
     seg["q"] = q.tolist()
     (tmp_path / "bad.json").write_text(json.dumps(doc))
     assert any("transport" in p for p in replay(str(tmp_path / "bad.json")))
+    # nor blind to an object that moves between motions: a transfer that has the book 8 mm from
+    # where the push before left it (what the pushing arm once planned at every side switch)
+    doc = json.loads((tmp_path / "p.json").read_text())
+    i = next(k for k, s in enumerate(doc["segments"]) if s["label"] == "transfer" and k > 0)
+    T = np.array(doc["segments"][i]["T_world_object"])
+    T[:, 0, 3] += 0.008
+    doc["segments"][i]["T_world_object"] = T.tolist()
+    (tmp_path / "moved.json").write_text(json.dumps(doc))
+    found = replay(str(tmp_path / "moved.json"))
+    assert any(f"segment {i} (transfer) has the object 8.0 mm" in p for p in found), found
+
+
+def test_every_push_run_starts_where_the_last_one_left_the_book(task):
+    """The object poses of consecutive pushing-arm segments join: each run of one side begins with
+    the step across the side switch, from the pose the run before ended at (the pushing arm once
+    skipped that step: in physics its engage then shoved the book, 9 mm and 3 deg, by surprise)."""
+    _, q_pregrasp = task.pregrasp_pose()
+    pr, arm, _ = task.push_with_arm(np.array([0.1, -0.1, 0.0]), task.scene.start_q, q_pregrasp)
+    assert pr.success and arm.success, pr.reason
+    assert len(pr.path.switches) >= 1 and [s.label for s in arm.segments].count("push") >= 2
+    segs = arm.segments
+    for a, b in zip(segs[:-1], segs[1:], strict=True):
+        np.testing.assert_allclose(a.object_poses[-1], b.object_poses[0], atol=1e-9, err_msg=b.label)
+        np.testing.assert_allclose(a.q[-1], b.q[0], atol=1e-9)
+    np.testing.assert_allclose(segs[-1].object_poses[-1], task.scene.T_world_object(pr.path.poses[-1]))
+    # each run's first contact is the hand on that run's side of the book where it rests
+    from pregrasp.push.field import hand_poses
+
+    for s in segs:
+        if s.label == "push":
+            p0 = np.asarray(s.info["table_poses"][0])
+            want = hand_poses(task.push.lattice, p0[None], [s.info["side"]], task.scene)[0]
+            got = task.free_chain.tool_pose(s.q[0])[0]
+            assert np.linalg.norm(got[:3, 3] - want[:3, 3]) < 1e-3
 
 
 def test_restarts_of_pre_grasp_chomp_start_from_different_seeds():

@@ -209,6 +209,7 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
                     worst_by_pair[key] = min(worst_by_pair.get(key, 0.0), d)
         for (a, b), d in worst_by_pair.items():
             problems.append(f"segment {si} ({seg['label']}): {a} into {b} by {-d * 1000:.1f} mm")
+    problems += _object_continuity(doc, segs, _tool_pose(model, data, q_base, cols, tool, T_root))
     # the push ends where the grasp begins
     push = doc.get("push_path")
     grasp = [s for s in segs if s["label"] == "transport"]
@@ -231,6 +232,56 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
         if np.abs(np.array([x0, y0, th0]) - np.asarray(obj["start_pose_table"])).max() > 1e-9:
             problems.append("the push does not start at the object's start pose")
     return problems
+
+
+def _tool_pose(model, data, q_base, cols, tool, T_root):
+    def f(q):
+        qf = q_base.copy()
+        qf[cols] = q
+        pin.framesForwardKinematics(model, data, qf)
+        return T_root @ data.oMf[tool].homogeneous
+
+    return f
+
+
+def _pose_gap(A, B):
+    dp = float(np.linalg.norm(A[:3, 3] - B[:3, 3]))
+    ang = float(np.arccos(np.clip((np.trace(A[:3, :3].T @ B[:3, :3]) - 1) / 2, -1, 1)))
+    return dp, ang
+
+
+REST_GAP = (5e-4, float(np.radians(0.1)))  # m, rad: an object at rest or pushed, between motions
+GRASP_GAP = (0.005, float(np.radians(1.0)))  # where the grasp closes or opens (the push's end tolerance)
+
+
+def _object_continuity(doc, segs, tool_pose, rest=REST_GAP, grasp=GRASP_GAP):
+    """The object where each motion assumes it is: at its start pose first, then where the last
+    motion left it (at rest or pushed: within ``rest``; where the grasp closes or opens, the held
+    pose against the resting one: within ``grasp``, the tolerance of the push's end)."""
+    obj = doc["object"]
+    T_g = np.asarray(obj["T_tool_object"])
+    x, y, th = obj["start_pose_table"]
+    T_prev = np.asarray(obj["T_world_table"]) @ np.array(
+        [[np.cos(th), -np.sin(th), 0, x], [np.sin(th), np.cos(th), 0, y], [0, 0, 1, 0], [0, 0, 0, 1]]
+    )
+    held_prev = False
+    out = []
+    for si, seg in enumerate(segs):
+        held = seg["object"] == "held"
+        if held:
+            first, last = (tool_pose(np.asarray(seg["q"][k], float)) @ T_g for k in (0, -1))
+        else:
+            T = np.asarray(seg["T_world_object"], float)
+            first, last = T[0], T[-1]
+        tol = grasp if held != held_prev else rest
+        dp, ang = _pose_gap(T_prev, first)
+        if dp > tol[0] or ang > tol[1]:
+            out.append(
+                f"segment {si} ({seg['label']}) has the object {dp * 1000:.1f} mm / "
+                f"{np.degrees(ang):.2f} deg from where the motion before left it"
+            )
+        T_prev, held_prev = last, held
+    return out
 
 
 def _match(a, b, c):

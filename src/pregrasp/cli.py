@@ -186,7 +186,13 @@ def _cmd_simulate(args) -> int:
         if path:
             check_output(path, option)
     video_environment()
-    r = simulate(args.plan, video=args.video)
+    r = simulate(args.plan, video=args.video, closed_loop=not args.open_loop)
+    for rp in r["replans"]:
+        print(
+            f"re-plan at {rp['t_s']:.1f} s: the book {rp['error_cm']:.2f} cm, {rp['error_deg']:.2f} deg "
+            f"off the plan; {rp['status']}"
+            + (f" ({rp['pushes']} push runs)" if rp["status"] != "failed" else f": {rp['reason']}")
+        )
     for s in r["segments"]:
         bad = "; ".join(
             f"{c['a']}-{c['b']} {c['depth_mm']:.1f} mm at {c['t']:.1f} s" for c in s["unexpected_contacts"]
@@ -478,6 +484,12 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("plan", help="a plan JSON written by pregrasp plan (status success)")
     sm.add_argument("--video", help="write an MP4 of the whole run (offscreen, headless)")
     sm.add_argument("--report", help="write the report (per segment and final) as JSON")
+    sm.add_argument(
+        "--open-loop",
+        action="store_true",
+        help="execute the pushes exactly as planned (default: re-plan the rest of the push from the "
+        "observed book after each push run)",
+    )
     sm.set_defaults(func=_cmd_simulate)
 
     vw = sub.add_parser("view", help="view a plan in the browser (viser, localhost): robot, scene, timeline")

@@ -67,6 +67,11 @@ def planar_to_transform(x: float, y: float, theta: float, z: float = 0.0) -> np.
     return T
 
 
+def transform_to_planar(T: np.ndarray) -> np.ndarray:
+    """(x, y, theta) of a table-frame pose: its translation in the plane and its yaw."""
+    return np.array([T[0, 3], T[1, 3], np.arctan2(T[1, 0], T[0, 0])])
+
+
 def rotation_log(R: np.ndarray) -> np.ndarray:
     """Axis-angle vector w with exp([w]x) = R (angle in [0, pi]): scipy's rotation vector, which
     goes through the quaternion and so stays accurate near pi (where the trace formula loses

@@ -20,6 +20,7 @@ import numpy as np
 from ..chomp.costs import min_self_gap
 from ..push.contact import hand_bodies
 from ..push.field import PushPath
+from ..push.field import hand_poses as contact_hand_poses
 from ..push.planner import ArmFollow, FollowStatus
 from ..robot.ik import solve_ik
 from ..scene.collision import Box, CollisionWorld
@@ -102,32 +103,47 @@ class PushArmContext:
         return rep.ok
 
 
+STANDOFF = 0.015  # m: the hand leaves (and meets) a face horizontally over this distance
+
+
 def _retreat(ctx: PushArmContext, q_contact: np.ndarray, T_tool: np.ndarray, push_dir: np.ndarray, T_obj):
-    """The straight line from a contact configuration out to a clear pre/post-contact pose (the
-    first of RETREATS that works), or the reason none does."""
+    """The tool's path from a contact configuration out to a clear pre/post-contact pose: first
+    straight back from the face by STANDOFF at the contact's height (a hand that slid along the
+    face on its way in or out would drag the object with it: in physics, a book overhanging the
+    table's edge tips), then straight to the first of RETREATS that works. The path, or the reason
+    none does."""
     world = ctx.world_with_object(T_obj)
+    T1 = T_tool.copy()
+    T1[:3, 3] -= STANDOFF * push_dir
+    off = cartesian_path(ctx.chain, q_contact, T1)
+    if not off.success:
+        return None, f"backing off the face: {off.reason}"
     why = ""
     for back, up in RETREATS:
         T = T_tool.copy()
-        T[:3, 3] += -back * push_dir + np.array([0.0, 0.0, up])
-        line = cartesian_path(ctx.chain, q_contact, T)
+        T[:3, 3] += -max(back, STANDOFF) * push_dir + np.array([0.0, 0.0, up])
+        line = cartesian_path(ctx.chain, off.q[-1], T)
         if not line.success:
             why = line.reason
             continue
         ok, why = sphere_model_clear(ctx.chain, world, line.q[-1:])
         if ok:
+            line.q = np.vstack([off.q, line.q[1:]])
             return line, ""
     return None, why
 
 
-def follow_push(ctx: PushArmContext, path: PushPath, rng: int = 0) -> tuple[ArmFollow, list[int]]:
-    """IK for the hand at every path pose (module docstring). Returns the follow result and the
-    path indices where a new contact starts (0, side switches, re-placements)."""
+def follow_push(ctx: PushArmContext, path: PushPath, rng: int = 0) -> tuple[ArmFollow, list[int], dict]:
+    """IK for the hand at every path pose (module docstring). Returns the follow result, the path
+    indices where a new contact starts (0, side switches, re-placements) and, for every new contact
+    at i > 0, the configuration it starts from: the hand on side ``sides[i]`` at pose i - 1, where
+    the previous run left the object (the step from pose i - 1 to i is this run's first)."""
     chain, scene = ctx.chain, ctx.task.scene
     T_obj = scene.T_world_object_batch(path.poses)
     q = None
     qs = []
     starts = [0]
+    entries: dict[int, np.ndarray] = {}
     switches = set(path.switches.tolist())
     for i, T in enumerate(path.hand_poses):
         seg = int(path.segment[i])
@@ -136,6 +152,9 @@ def follow_push(ctx: PushArmContext, path: PushPath, rng: int = 0) -> tuple[ArmF
         def accept(qq, i=i):
             return ctx.push_clear(qq, T_obj[i])
 
+        def failed(status, why, i=i, edge=edge):
+            return ArmFollow(status, None, tuple(starts), i, edge, why), starts, entries
+
         fresh = i == 0 or i in switches
         r = None
         if not fresh:
@@ -143,32 +162,42 @@ def follow_push(ctx: PushArmContext, path: PushPath, rng: int = 0) -> tuple[ArmF
             if not r.success or np.abs(r.q - q).max() > MAX_JOINT_STEP or not accept(r.q):
                 r, fresh = None, True
         if fresh:  # a new contact: its posture must also let the hand come in along a straight line
-            d = _push_dir(path.poses[i], int(path.sides[i]), scene.table.T_world_table[:3, :3])
+            e = max(i - 1, 0)  # where the contact starts: the object's pose before this step
+            side = int(path.sides[i])
+            T_e = T if i == 0 else contact_hand_poses(ctx.lattice, path.poses[e][None], [side], scene)[0]
+            d = _push_dir(path.poses[e], side, scene.table.T_world_table[:3, :3])
 
-            def accept_fresh(qq, i=i, T=T, d=d):
-                return accept(qq) and _retreat(ctx, qq, T, d, T_obj[i])[0] is not None
+            def accept_fresh(qq, e=e, T_e=T_e, d=d):
+                return ctx.push_clear(qq, T_obj[e]) and _retreat(ctx, qq, T_e, d, T_obj[e])[0] is not None
 
             r = solve_ik(
-                chain, T, seed_q=q, restarts=30, rng=rng + i, max_iters=100, candidates=4, accept=accept_fresh
+                chain,
+                T_e,
+                seed_q=q,
+                restarts=30,
+                rng=rng + i,
+                max_iters=100,
+                candidates=4,
+                accept=accept_fresh,
             )
             if not r.success:
-                return (
-                    ArmFollow(
-                        FollowStatus.IK_FAILED,
-                        None,
-                        tuple(starts),
-                        i,
-                        edge,
-                        f"no collision-free IK for the pushing hand at path pose {i} "
-                        f"(residual {r.position_error * 100:.1f} cm)",
-                    ),
-                    starts,
+                return failed(
+                    FollowStatus.IK_FAILED,
+                    f"no collision-free IK for the pushing hand at path pose {e} "
+                    f"(residual {r.position_error * 100:.1f} cm)",
                 )
-            if i > 0:
+            if i > 0:  # from the entry, the hand tracks the step to pose i
+                entries[i] = r.q
+                r = solve_ik(chain, T, seed_q=r.q, restarts=0, rng=rng, max_iters=60)
+                if not r.success or np.abs(r.q - entries[i]).max() > MAX_JOINT_STEP or not accept(r.q):
+                    return failed(
+                        FollowStatus.IK_FAILED,
+                        f"the hand cannot push from path pose {e} to {i} from a fresh contact",
+                    )
                 starts.append(i)
         q = r.q
         qs.append(q)
-    return ArmFollow(FollowStatus.SUCCESS, np.array(qs), tuple(starts[1:])), starts
+    return ArmFollow(FollowStatus.SUCCESS, np.array(qs), tuple(starts[1:])), starts, entries
 
 
 def plan_push_arm(
@@ -178,7 +207,7 @@ def plan_push_arm(
     configuration), as segments; or the first step that fails."""
     scene = ctx.task.scene
     chain = ctx.chain
-    follow, starts = follow_push(ctx, path, rng)
+    follow, starts, entries = follow_push(ctx, path, rng)
     if follow.status != "success":
         return PushArmPlan(follow.status, follow.reason, failed_pose=follow.failed_pose, follow=follow)
     Q = follow.q
@@ -190,30 +219,41 @@ def plan_push_arm(
     touch = AllowedContact(ctx.contact_allowed, "object", 0.002)
     for r, (a, b) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
         side = int(path.sides[a if a < len(path.sides) else -1])
-        d = _push_dir(path.poses[a], side, scene.table.T_world_table[:3, :3])
+        # the run's contact poses: from where the object is (pose a - 1 after a previous run) to b - 1
+        idx = np.arange(max(a - 1, 0), b)
+        q_run = np.vstack([entries[a][None], Q[a:b]]) if a > 0 else Q[idx]
+        if len(idx) == 1:  # a lone contact: nothing is pushed from here
+            idx, q_run = np.repeat(idx, 2), np.repeat(q_run, 2, axis=0)
+        e = int(idx[0])
+        T_e = (
+            path.hand_poses[0]
+            if a == 0
+            else contact_hand_poses(ctx.lattice, path.poses[e][None], [side], scene)[0]
+        )
+        d = _push_dir(path.poses[e], side, scene.table.T_world_table[:3, :3])
         # pre-contact: back and up from the first contact of the run, reached by a straight line
-        line, why = _retreat(ctx, Q[a], path.hand_poses[a], d, T_obj[a])
+        line, why = _retreat(ctx, q_run[0], T_e, d, T_obj[e])
         if line is None:
             return PushArmPlan(
                 FollowStatus.IK_FAILED,
-                f"engaging contact at path pose {a}: {why}",
+                f"engaging contact at path pose {e}: {why}",
                 failed_pose=a,
                 follow=follow,
             )
         engage = line.q[::-1]
-        world = ctx.world_with_object(T_obj[a])
+        world = ctx.world_with_object(T_obj[e])
         move = free_motion(chain, world, q_prev, engage[0], seed=rng + r)
         if not move.success:
             what = "approach" if r == 0 else "transfer"
             return PushArmPlan(
-                move.status, f"{what} to path pose {a}: {move.reason}", failed_pose=a, follow=follow
+                move.status, f"{what} to path pose {e}: {move.reason}", failed_pose=a, follow=follow
             )
         segments.append(
             Segment(
                 "approach" if r == 0 else "transfer",
                 move.q,
                 "static",
-                T_obj[a][None],
+                T_obj[e][None],
                 (on_table,),
                 info={"planner": move.planner},
             )
@@ -223,16 +263,12 @@ def plan_push_arm(
                 "engage",
                 engage,
                 "static",
-                T_obj[a][None],
+                T_obj[e][None],
                 (on_table, _window(touch, 0.5, 1.0)),
                 info={"side": side},
                 min_duration=max(0.3, _tool_length(chain, engage) / ENGAGE_SPEED),
             )
         )
-        idx = np.arange(a, b)
-        if len(idx) == 1:  # a lone contact: nothing is pushed from here
-            idx = np.repeat(idx, 2)
-        q_run = Q[idx]
         poses = T_obj[idx]
         segments.append(
             Segment(
@@ -243,14 +279,14 @@ def plan_push_arm(
                 (on_table, touch),
                 info={
                     "side": side,
-                    "path_poses": [int(a), int(b - 1)],
+                    "path_poses": [e, int(b - 1)],
                     "table_poses": path.poses[idx].tolist(),
                 },
             )
         )
         last = b - 1
         d_last = _push_dir(path.poses[last], side, scene.table.T_world_table[:3, :3])
-        out, why = _retreat(ctx, Q[last], path.hand_poses[last], d_last, T_obj[last])
+        out, why = _retreat(ctx, q_run[-1], path.hand_poses[last], d_last, T_obj[last])
         if out is None:
             return PushArmPlan(
                 FollowStatus.IK_FAILED,

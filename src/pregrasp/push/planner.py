@@ -196,8 +196,9 @@ class PushPlanner:
         q_seed=None,
         max_replans: int = 20,
         follow=None,
+        start=None,
     ) -> PushResult:
-        """A push path from the object's start to exactly ``target`` (table frame), right in
+        """A push path from the object's start (or ``start``, table frame) to exactly ``target``, right in
         continuous terms (:func:`~pregrasp.push.field.validate_path`), and, given a chain, the arm
         that follows it. ``follow(path) -> ArmFollow`` replaces the plain IK follow. Edges the
         continuous check or the arm cannot take are removed and the search runs again (the
@@ -220,7 +221,7 @@ class PushPlanner:
 
         L, banned, replans = self.lattice, set(), 0
         while True:
-            field, status, reason = self.cost_field(lattice=L, banned=banned)
+            field, status, reason = self.cost_field(start, lattice=L, banned=banned)
             if status != "success":
                 return PushResult(status, reason, field=field, replans=replans)
             path = field.path_to(target, self.scene)

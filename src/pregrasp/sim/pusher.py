@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..geometry import transform_to_planar
 from ..planners.segments import sample
 from ..push.contact import face_frames
 from .mjcf import (
@@ -116,8 +117,7 @@ class Pusher:
 
     def object_pose(self) -> np.ndarray:
         """The object's planar pose (x, y, theta), table frame."""
-        L = self.T_tw @ body_pose(self.data, self.obj)
-        return np.array([L[0, 3], L[1, 3], np.arctan2(L[1, 0], L[0, 0])])
+        return transform_to_planar(self.T_tw @ body_pose(self.data, self.obj))
 
     def move(self, waypoints: np.ndarray, speed: float = SPEED) -> None:
         """The carriage through ``waypoints`` (M, 4), each leg at ``speed`` (m/s; 1 rad counts

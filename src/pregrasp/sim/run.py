@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ..geometry import transform_to_planar
 from ..planners.files import read_plan
 from ..planners.segments import sample
 from .mjcf import body_name, body_pose, scene_mjcf
@@ -77,6 +78,7 @@ class Simulation:
         self.tool = m.body(body_name(chain.frame_names[chain.tool_frame])).id
         self.weld = m.equality("grasp").id
         self._names = [self._geom_owner(g) for g in range(m.ngeom)]
+        self.T_table_world = np.linalg.inv(scene.table.T_world_table)
 
     def _geom_owner(self, g: int) -> str:
         """What a geom belongs to, as the plan names it: "object", a robot link, a scene box."""
@@ -94,6 +96,10 @@ class Simulation:
 
     def object_pose(self) -> np.ndarray:
         return body_pose(self.data, self.obj)
+
+    def planar(self, T_world_object: np.ndarray) -> np.ndarray:
+        """A world pose of the object as its table-frame (x, y, theta)."""
+        return transform_to_planar(self.T_table_world @ T_world_object)
 
     def tool_pose(self) -> np.ndarray:
         return body_pose(self.data, self.tool)
@@ -147,50 +153,71 @@ def simulate(
     params: PhysicsParams | None = None,
     video: str | Path | None = None,
     progress=None,
+    closed_loop: bool = True,
+    start_offset=None,
 ) -> dict:
     """Run a plan file in physics; the report (module docstring) as a dict. ``video``: an MP4 of
-    the whole run (MuJoCo's offscreen renderer)."""
+    the whole run (MuJoCo's offscreen renderer). ``closed_loop``: a book plan's pushes re-planned
+    from the observed pose after each push run (:mod:`pregrasp.sim.replan`); else the plan as it is.
+    ``start_offset``: (dx, dy, dtheta) added to the object's start pose (table frame), a
+    perturbation the plan does not know of."""
     from ..scene.scene import load_scene
+    from .replan import PushCorrector
 
     t_wall = time.perf_counter()
     doc = read_plan(plan_path)
     params = params or load_physics()
     scene = load_scene(doc["scene_file"])
-    sim = Simulation(scene, doc["joint_names"], params)
-    segs = doc["segments"]
+    start = None if start_offset is None else scene.T_world_object(scene.obj.start + np.asarray(start_offset))
+    sim = Simulation(scene, doc["joint_names"], params, object_pose=start)
+    segs = [dict(s) for s in doc["segments"]]  # the re-plans replace some: the file is not touched
     fingers = set(doc["object"].get("grasping_fingers", []))
     T_g = np.asarray(doc["object"]["T_tool_object"], float)
-    Q = [np.asarray(s["q"], float) for s in segs]
-    Ts = [np.asarray(s["times"], float) for s in segs]
+    corrector = (
+        PushCorrector(scene, doc)
+        if closed_loop
+        and scene.obj.kind == "book"
+        and doc.get("grasp")
+        and any(s["label"] == "push" for s in segs)
+        else None
+    )
     dt = params.timestep
-    t0, t_end = float(Ts[0][0]), float(Ts[-1][-1])
+    t0 = float(segs[0]["times"][0])
     recorder = _Recorder(sim, video) if video else None
-    sim.set_arm(Q[0][0], np.zeros(len(sim.qadr)))
+    q0 = np.asarray(segs[0]["q"][0], float)
+    sim.set_arm(q0, np.zeros(len(sim.qadr)))
     sim.mj.mj_forward(sim.model, sim.data)
     # let the object settle on its support with the arm at rest (0.2 s)
     for _ in range(int(0.2 / dt)):
-        sim.set_arm(Q[0][0], np.zeros(len(sim.qadr)))
+        sim.set_arm(q0, np.zeros(len(sim.qadr)))
         sim.step()
     reports: list[SegmentReport] = []
     held = False
     k = 0
     diverged_at = None
-    for i, seg in enumerate(segs):
-        if diverged_at is not None:
-            break
+    i = 0
+    while i < len(segs) and diverged_at is None:
+        if corrector is not None and corrector.due(segs, i):
+            planned = sim.planar(np.asarray(segs[i]["T_world_object"], float)[0])
+            fix = corrector.correct(segs, i, sim.planar(sim.object_pose()), planned, t0 + k * dt)
+            if fix is not None:
+                new, j = fix
+                segs[i:j] = new
+        seg = segs[i]
         if seg["object"] == "held" and not held:
             sim.grasp(True)
             held = True
         elif seg["object"] != "held" and held:
             sim.grasp(False)
             held = False
-        t_a, t_b = float(Ts[i][0]), float(Ts[i][-1])
-        t_next = float(Ts[i + 1][0]) if i + 1 < len(segs) else t_b + 0.5  # the pause after it
+        Ti, Qi = np.asarray(seg["times"], float), np.asarray(seg["q"], float)
+        t_a, t_b = float(Ti[0]), float(Ti[-1])
+        t_next = float(segs[i + 1]["times"][0]) if i + 1 < len(segs) else t_b + 0.5  # the pause after
         rep = SegmentReport(seg["label"], t_b, 0.0, 0.0)
         seen: dict = {}
         while t0 + k * dt < t_next:
             t = t0 + k * dt
-            sim.set_arm(*sample(Ts[i], Q[i], t))  # held at the segment's end in the pause after it
+            sim.set_arm(*sample(Ti, Qi, t))  # held at the segment's end in the pause after it
             sim.step()
             if sim.diverged():
                 diverged_at = t
@@ -212,6 +239,8 @@ def simulate(
         reports.append(rep)
         if progress:
             progress(rep)
+        i += 1
+    t_end = float(segs[-1]["times"][-1])
     final = sim.object_pose()
     goal = scene.goal.T_world_object
     d_cm, a_deg = pose_error(final, goal)
@@ -220,6 +249,7 @@ def simulate(
     if recorder is not None:
         recorder.close()
     wall = time.perf_counter() - t_wall
+    replans = [] if corrector is None else [r.to_dict() for r in corrector.replans]
     return {
         "plan": str(plan_path),
         "scene": scene.name,
@@ -235,6 +265,9 @@ def simulate(
         "unexpected_contacts": sum(len(r.unexpected) for r in reports),
         # the physics diverged here (MuJoCo's bad-acceleration warning): the run stopped, no goal
         "diverged_at_s": diverged_at,
+        # closed loop: the pushes re-planned from the observed book (sim.replan); null: open loop
+        "closed_loop": corrector is not None,
+        "replans": replans,
         "simulated_s": round(t_end - t0, 3),
         "wall_s": round(wall, 3),
         "real_time_factor": round((t_end - t0) / wall, 2) if wall > 0 else None,

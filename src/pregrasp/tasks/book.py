@@ -262,20 +262,18 @@ class BookTask(Task):
         tol = self.facts.end_tolerance
         return dp <= tol[0] and da <= tol[1], dp, da
 
-    def realise(self, pose, xi: np.ndarray, res, follow_arm: bool = True) -> Realisation:
-        """The grasp approach onto the spine at o_tau (ending at xi[0]) and, before it, the pushing
-        arm following a push to exactly o_tau (re-planned where the arm cannot follow), every
-        segment checked exactly."""
+    def push_with_arm(self, pose, q_start, q_pregrasp, rng: int = 0, start=None):
+        """The push from the book's start pose (or ``start``, table frame) to exactly ``pose`` and
+        the pushing arm that follows it from ``q_start`` to ``q_pregrasp``, every arm segment
+        checked exactly (the push re-planned where the arm cannot follow): (PushResult,
+        PushArmPlan or None, failure dict)."""
         from ..planners.push_arm import plan_push_arm
 
-        grasp, why, failure = self.grasp_segment(xi[0], pose)
-        if grasp is None:
-            return Realisation(stage=Stage.GRASP, reason=why, failure=failure)
         ctx = self.push_arm()
         box: dict = {}
 
         def follow(path: PushPath) -> ArmFollow:
-            plan_ = plan_push_arm(ctx, path, self.scene.start_q, grasp.q[0], rng=res.seed)
+            plan_ = plan_push_arm(ctx, path, q_start, q_pregrasp, rng=rng)
             if plan_.success:  # exact checks of every pushing-arm segment
                 for seg in plan_.segments:
                     rep = self.check(seg)
@@ -293,15 +291,24 @@ class BookTask(Task):
                 return plan_.follow
             return ArmFollow(plan_.status, None, (), max(plan_.failed_pose, 0), -1, plan_.reason)
 
-        pr = self.push_to(pose, follow=follow)
-        arm = box.get("plan")
+        pr = self.push.plan(np.asarray(pose, float), follow=follow, start=start)
+        return pr, box.get("plan"), box.get("failure", {"segment": "push"})
+
+    def realise(self, pose, xi: np.ndarray, res, follow_arm: bool = True) -> Realisation:
+        """The grasp approach onto the spine at o_tau (ending at xi[0]) and, before it, the pushing
+        arm following a push to exactly o_tau (re-planned where the arm cannot follow), every
+        segment checked exactly."""
+        grasp, why, failure = self.grasp_segment(xi[0], pose)
+        if grasp is None:
+            return Realisation(stage=Stage.GRASP, reason=why, failure=failure)
+        pr, arm, failure = self.push_with_arm(pose, self.scene.start_q, grasp.q[0], rng=res.seed)
         if not pr.success or arm is None or not arm.success:
             why = pr.reason if arm is None or arm.success else arm.reason
             return Realisation(
                 path=pr.path,
                 stage=Stage.ARM_FOLLOW,
                 reason=f"pushing arm: {why}",
-                failure=box.get("failure", {"segment": "push"}),
+                failure=failure,
             )
         ok, dp, da = self.push_end_matches(pr.path.poses[-1], xi[0])
         if not ok:
