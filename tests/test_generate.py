@@ -71,7 +71,7 @@ def test_a_benchmark_over_scene_files_writes_its_report_and_figures(scenes, tmp_
     from pregrasp.experiments.book_bench import ALGORITHMS
 
     def fake_job(args):
-        kind, scene, x, _ = args
+        kind, scene, x = args[:3]
         alg = {"success": True, "stage": "done", "reason": "", "total": 1.0, "transport": 1.0,
                "reconfiguration_m": 0.1, "object_pose": None, "time_s": 0.1, "arm_follow_s": 0.0,
                "single_run_s": 0.1, "equal_time_s": 0.1, "runs": 1}  # fmt: skip
@@ -86,7 +86,7 @@ def test_a_benchmark_over_scene_files_writes_its_report_and_figures(scenes, tmp_
     monkeypatch.setattr(book_bench, "_job", fake_job)
     out = tmp_path / "b"
     book_bench.run_benchmark(
-        out, jobs=1, scenes=[str(p) for p in scenes], seeds=1, alphas=(1.0,), progress=False
+        out, jobs=1, scenes=[str(p) for p in scenes], seeds=1, alphas=(1.0,), progress=False, cache=False
     )
     assert (out / "fig4_scenes.png").stat().st_size > 10_000
     assert scenes[0].stem in (out / "report.md").read_text()

@@ -178,7 +178,7 @@ def test_benchmark_resumes_where_it_stopped(tmp_path, monkeypatch):
     calls = []
 
     def fake_job(args):
-        kind, scene, x, _ = args
+        kind, scene, x = args[:3]
         calls.append(args)
         alg = {
             "success": x != 1,
@@ -205,14 +205,16 @@ def test_benchmark_resumes_where_it_stopped(tmp_path, monkeypatch):
     monkeypatch.setattr(book_bench, "_job", fake_job)
     monkeypatch.setattr(report_module, "_figures", lambda *a, **k: [])  # figures: test_generate.py
     out = tmp_path / "b"
-    book_bench.run_benchmark(out, jobs=1, scenes=["book_01"], seeds=4, alphas=(0.1, 1.0), progress=False)
+    book_bench.run_benchmark(
+        out, jobs=1, scenes=["book_01"], seeds=4, alphas=(0.1, 1.0), progress=False, cache=False
+    )
     assert len(calls) == 6
     lines = (out / "results.jsonl").read_text().splitlines()
     # an interruption: the last case lost and a half-written line left behind
     (out / "results.jsonl").write_text("\n".join(lines[:-1]) + "\n" + lines[-1][: len(lines[-1]) // 2])
     calls.clear()
     stats = book_bench.run_benchmark(
-        out, jobs=1, resume=True, scenes=["book_01"], seeds=4, alphas=(0.1, 1.0), progress=False
+        out, jobs=1, resume=True, scenes=["book_01"], seeds=4, alphas=(0.1, 1.0), progress=False, cache=False
     )
     assert len(calls) == 1  # only the lost case ran again
     assert stats["cases"] == 4

@@ -241,6 +241,11 @@ def _cmd_bench_book(args) -> int:
         scenes=scene_list(args.scenes),
         seeds=args.seeds,
         seed_planner=args.seed_planner,
+        executor=args.executor,
+        address=args.address,
+        cache=False if args.no_cache else args.cache,
+        budget=args.budget,
+        ompl_log=args.ompl_log,
     )
     t = Table(title="book benchmark (H1)")
     t.add_column("algorithm")
@@ -259,8 +264,26 @@ def _cmd_bench_book(args) -> int:
         "h1_verdict": stats["h1_verdict"],
         "h2_verdict": stats["h2_verdict"],
         "bench_book_s": round(stats["wall_s"], 1),
+        "executor": stats["executor"],
+        "cache": stats["cache"],
     }
     print(dumps_json(summary))
+    return 0
+
+
+def _cmd_bench_ompl_log(args) -> int:
+    from .experiments.ompl_log import convert_jsonl
+
+    src = Path(args.results)
+    if not src.is_file():
+        raise PregraspInputError(src, "<file>", "does not exist", "a results.jsonl of pregrasp bench book")
+    check_output(args.out, "--out", directory=True)
+    paths = convert_jsonl(src, args.out)
+    if not paths:
+        raise PregraspInputError(src, "<file>", "holds no finished cases", "a results.jsonl with cases")
+    for p in paths:
+        print(f"wrote {p}")
+    print(f"load them with: ompl_benchmark_statistics {' '.join(str(p) for p in paths)} -d benchmark.db")
     return 0
 
 
@@ -514,7 +537,43 @@ def build_parser() -> argparse.ArgumentParser:
         default="straight",
         help="transport seeds (as for plan); the paper's protocol is straight lines (default)",
     )
+    bb.add_argument(
+        "--executor",
+        choices=("local", "ray"),
+        default="local",
+        help="local: a process pool of --jobs workers (default); ray: one Ray task per case "
+        "(pip install 'pregrasp[cluster]')",
+    )
+    bb.add_argument(
+        "--address",
+        help="with --executor ray: an existing Ray cluster (e.g. ray://head:10001 or auto); default: "
+        "a local Ray of --jobs CPUs started for the run",
+    )
+    bb.add_argument(
+        "--cache",
+        help="directory of the scenes' cached push lattices and cost fields (default: "
+        "$PREGRASP_CACHE or ~/.cache/pregrasp)",
+    )
+    bb.add_argument("--no-cache", action="store_true", help="build every lattice in every worker")
+    bb.add_argument(
+        "--budget",
+        choices=("time", "iterations"),
+        default="time",
+        help="the equal budget of the restarts: time (the paper's; depends on the machine) or "
+        "iterations (equal CHOMP iterations: the same rows on any machine or executor)",
+    )
+    bb.add_argument(
+        "--ompl-log",
+        help="also write the results in OMPL's benchmark log format into this directory (one log "
+        "per scene; `ompl_benchmark_statistics` and Planner Arena read them)",
+    )
     bb.set_defaults(func=_cmd_bench_book)
+    bo = bench.add_parser(
+        "ompl-log", help="convert a book benchmark's results.jsonl to OMPL's benchmark log format"
+    )
+    bo.add_argument("results", help="a results.jsonl written by `pregrasp bench book`")
+    bo.add_argument("--out", required=True, help="directory for the logs (one <scene>.log per scene)")
+    bo.set_defaults(func=_cmd_bench_ompl_log)
     bd = bench.add_parser("drill", help="the drill lift with torque-aware reconfiguration")
     bd.add_argument("--out", required=True)
     bd.add_argument("--starts", type=_count, default=20, help="random start poses")

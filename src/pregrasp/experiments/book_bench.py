@@ -19,11 +19,14 @@ it stopped), then ``report.md`` and figures.
 from __future__ import annotations
 
 import json
+import os
 import time
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
 
+from ..cache import ArtifactCache
 from ..errors import BenchmarkError, BenchmarkInterrupted, PregraspInputError
 from ..io import append_jsonl, dumps_json, write_text_atomic
 from ..planners.algorithms import complete, plan
@@ -83,6 +86,10 @@ def _summary(r: PlanResult) -> dict:
         "arm_follow_s": r.timings.get("arm_follow_s", 0.0),
         "failure": r.failure,
         "seed_planner": r.info.get("seed_planner", ""),
+        # the transport's length in joint space (rad): OMPL's "solution length"
+        "transport_length_rad": None
+        if r.transport is None or len(r.transport) < 2
+        else float(np.linalg.norm(np.diff(np.asarray(r.transport, float), axis=0), axis=1).sum()),
     }
 
 
@@ -90,26 +97,45 @@ def _finite(x) -> float:
     return float(x) if x is not None and np.isfinite(x) else np.inf
 
 
+BUDGETS = ("time", "iterations")
+
+
+def _spent(r: PlanResult, budget: str) -> float:
+    """What one run costs against the equal budget: its planning time (s), or its CHOMP
+    iterations (at least 1: a run that fails before optimizing still counts)."""
+    return _summary(r)["time_s"] if budget == "time" else float(max(1, r.iterations))
+
+
 def run_case(
-    scene: str, seed: int, alpha: float = 1.0, restart_budget: bool = True, seed_planner: str = "straight"
+    scene: str,
+    seed: int,
+    alpha: float = 1.0,
+    restart_budget: bool = True,
+    seed_planner: str = "straight",
+    budget: str = "time",
 ) -> dict:
-    """One H1 case: every algorithm once, then equal-time restarts (each from its own seed); the
+    """One H1 case: every algorithm once, then equal-budget restarts (each from its own seed); the
     candidates (transport and push checked) are then fully planned and checked in increasing total
     cost, and the first whose every segment passes counts (the arm's planning is not timed: it is
-    the same for every algorithm)."""
+    the same for every algorithm). ``budget``: "time" (the paper's equal time: the restarts depend
+    on this machine's speed) or "iterations" (equal CHOMP iterations: deterministic, the same rows
+    on any machine and executor)."""
     out = {"kind": "h1", "scene": scene_id(scene), "seed": seed, "alpha": alpha, "algorithms": {}}
+    if budget != "time":
+        out["budget"] = budget
     first = {}
     for alg in ALGORITHMS:
         first[alg] = plan(
             scene, alg, alpha, seed=seed, follow_arm=False, seed_planner=seed_planner, cache=TASKS
         )
-    single = {a: _summary(r)["time_s"] for a, r in first.items()}
-    budget = max(single.values())
+    single_s = {a: _summary(r)["time_s"] for a, r in first.items()}
+    single = {a: _spent(r, budget) for a, r in first.items()}
+    limit = max(single.values())
     for alg in ALGORITHMS:
         runs = [first[alg]]
         used = single[alg]
         k = 0
-        while restart_budget and used < budget and k < 20:
+        while restart_budget and used < limit and k < 20:
             k += 1
             r = plan(
                 scene,
@@ -120,21 +146,23 @@ def run_case(
                 seed_planner=seed_planner,
                 cache=TASKS,
             )
-            used += _summary(r)["time_s"]
+            used += _spent(r, budget)
             runs.append(r)
         n_candidates = sum(r.status == "candidate" for r in runs)  # before verification promotes them
         final, tried = _best_verified(scene, runs, alpha)
         s = _summary(final)
         s.update(
-            single_run_s=single[alg],
-            equal_time_s=used,
+            single_run_s=single_s[alg],
+            equal_time_s=sum(_summary(r)["time_s"] for r in runs),
             runs=len(runs),
             distinct_seeds=len({r.seed_digest for r in runs if r.seed_digest}),
             candidates=n_candidates,
             verified=tried,
         )
         out["algorithms"][alg] = s
-    out["budget_s"] = budget
+    out["budget_s"] = max(single_s.values()) if budget == "time" else None
+    if budget != "time":
+        out["budget_iterations"] = limit
     out["s_reachable"] = TASKS.get(scene).pregrasp_pose()[0] is not None
     return out
 
@@ -164,7 +192,7 @@ def run_alpha_case(scene: str, alpha: float, seed_planner: str = "straight") -> 
 
 
 # ------------------------------------------------------------------------------------------------
-def _read_done(path: Path) -> list[dict]:
+def _read_done(path: Path, repair: bool = True) -> list[dict]:
     """The kept cases of a results file. A last line cut by an interruption (no newline, or not
     JSON) is truncated away, so the file again ends at its last complete case and that case runs
     again once; a damaged line before the last is an error (the file is not ours to repair)."""
@@ -184,7 +212,7 @@ def _read_done(path: Path) -> list[dict]:
             raise PregraspInputError(
                 path, f"line {i + 1}", "is not a JSON object", "a results file this benchmark wrote"
             ) from None
-    if keep != len(data):
+    if keep != len(data) and repair:
         with open(path, "r+b") as f:
             f.truncate(keep)
     return rows
@@ -195,11 +223,18 @@ def _job(args):
     parent, which ends the run): an input error as it is (it pickles), anything else as a
     BenchmarkError naming the case, with the worker's traceback -- an arbitrary exception might
     not pickle, and one that fails to cross the process boundary hangs the pool."""
-    kind, scene, x, seed_planner = args
+    kind, scene, x, seed_planner, budget, cache_dir, shipped = args
     try:
+        _use_cache(cache_dir, shipped)
+        before = Counter(TASKS.artifacts.events) if TASKS.artifacts is not None else Counter()
         if kind == "h1":
-            return run_case(scene, int(x), seed_planner=seed_planner)
-        return run_alpha_case(scene, float(x), seed_planner=seed_planner)
+            row = run_case(scene, int(x), seed_planner=seed_planner, budget=budget)
+        else:
+            row = run_alpha_case(scene, float(x), seed_planner=seed_planner)
+        # how the case ran (not what it found): the worker and what it took from the cache
+        events = Counter(TASKS.artifacts.events) - before if TASKS.artifacts is not None else {}
+        row["run"] = {"worker": os.getpid(), "cache": dict(events)}
+        return row
     except PregraspInputError as e:
         return e
     except Exception as e:  # noqa: BLE001 -- reported by the parent with the case named
@@ -215,6 +250,105 @@ def _worker_init() -> None:
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _use_cache(cache_dir, shipped=None) -> None:
+    """The worker's tasks build through the artefact cache in ``cache_dir`` (None: no cache);
+    ``shipped``: {file name: bytes} of artefacts the driver built (a remote worker's disk does not
+    have them: they came through Ray's object store), written where absent."""
+    if cache_dir is None:
+        TASKS.artifacts = None
+        return
+    if TASKS.artifacts is None or str(TASKS.artifacts.root) != str(cache_dir):
+        TASKS.clear()
+        TASKS.artifacts = ArtifactCache(cache_dir)
+    for name, data in (shipped or {}).items():
+        path = TASKS.artifacts.root / name
+        if not path.exists():
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_name(f".{name}.{os.getpid()}.part")
+            tmp.write_bytes(data)
+            os.replace(tmp, path)
+
+
+def prebuild(scenes, cache: ArtifactCache) -> dict:
+    """Each book scene's lattice and cost field built once into ``cache`` before any case runs (by
+    the driver: every worker then hits); {scene id: [artefact file names]}."""
+    from ..push.planner import PushPlanner
+
+    out = {}
+    for s in scenes:
+        sc = load_scene(s)
+        if sc.obj.kind != "book":
+            continue
+        planner = PushPlanner(sc, cache=cache)
+        planner.cost_field()
+        start = tuple(np.round(np.asarray(sc.obj.start, float), 12))
+        out[scene_id(s)] = [f"{planner._key}.pkl", f"{cache.key('cost_field', planner._key, start)}.pkl"]
+    return out
+
+
+def _execute(todo: list, jobs: int, executor: str, address: str | None, shipped_by_scene=None):
+    """Each job's row as it finishes (any order), by the executor: "local" (this process, or a
+    fork pool of ``jobs`` workers) or "ray" (one Ray task per case: a local Ray of ``jobs`` CPUs
+    started for the run, or the cluster at ``address``). Rows come back to the caller (the driver),
+    which alone writes the results file."""
+    if executor == "ray":
+        yield from _execute_ray(todo, jobs, address, shipped_by_scene or {})
+    elif jobs > 1:
+        import multiprocessing as mp
+
+        pool = mp.get_context("fork").Pool(min(jobs, len(todo)), initializer=_worker_init)
+        try:
+            yield from pool.imap_unordered(_job, todo)
+        finally:
+            pool.terminate()
+            pool.join()
+    else:
+        for job in todo:
+            yield _job(job)
+
+
+def _ray_job(job: tuple, shipped: dict | None):
+    """A case as a Ray task: ``shipped`` (the scene's artefacts from the object store) in place."""
+    return _job((*job[:6], shipped))
+
+
+def _execute_ray(todo: list, jobs: int, address: str | None, shipped_by_scene: dict):
+    try:
+        import ray
+    except ImportError:
+        raise PregraspInputError(
+            None, "--executor", "is ray, but Ray is not installed", "pip install 'pregrasp[cluster]'"
+        ) from None
+    started = not ray.is_initialized()
+    if started:
+        env = {"env_vars": {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}}
+        if address is None:  # a local Ray for this run, as many CPUs as jobs
+            ray.init(num_cpus=jobs, include_dashboard=False, log_to_driver=False, runtime_env=env)
+        else:
+            ray.init(address=address, log_to_driver=False, runtime_env=env)
+    try:
+        remote = ray.remote(num_cpus=1, max_retries=0)(_ray_job)
+        # each scene's artefacts once into the object store, shared by every task of that scene
+        refs = {}
+        for sid, files in shipped_by_scene.items():
+            cache_dir = todo[0][5]
+            refs[sid] = ray.put({f: (Path(cache_dir) / f).read_bytes() for f in files})
+        pending = []
+        for job in todo:
+            # the reference a top-level argument: Ray hands the task its value
+            pending.append(remote.remote(job, refs.get(scene_id(job[1]))))
+        try:
+            while pending:
+                ready, pending = ray.wait(pending, num_returns=1)
+                yield ray.get(ready[0])
+        finally:
+            for p in pending:
+                ray.cancel(p, force=True)
+    finally:
+        if started:
+            ray.shutdown()
 
 
 def _take(row, results: Path, done: list) -> None:
@@ -240,14 +374,27 @@ def run_benchmark(
     alphas=ALPHAS,
     progress: bool = True,
     seed_planner: str = "straight",
+    executor: str = "local",
+    address: str | None = None,
+    cache: str | Path | None | bool = None,
+    budget: str = "time",
+    ompl_log: str | Path | None = None,
 ) -> dict:
     """Run (or resume) the whole benchmark into ``out``; returns the aggregated statistics.
-    Raises BenchmarkInterrupted on SIGINT (the finished cases kept), BenchmarkError or
-    PregraspInputError when a case fails to run (the run stops, the finished cases kept)."""
+    ``executor``/``address``: who runs the cases (:func:`_execute`); ``cache``: the artefact
+    cache's directory (None: the default, ``~/.cache/pregrasp``; False: none); ``budget``: the
+    equal-budget rule (:func:`run_case`); ``ompl_log``: a directory for the results in OMPL's
+    benchmark log format as well (:mod:`pregrasp.experiments.ompl_log`). Raises
+    BenchmarkInterrupted on SIGINT (the finished cases kept), BenchmarkError or PregraspInputError
+    when a case fails to run (the run stops, the finished cases kept)."""
     from rich.progress import Progress
 
     if seeds < 1 or jobs < 1:
         raise PregraspInputError(None, "seeds" if seeds < 1 else "jobs", "is below 1", "a whole number >= 1")
+    if executor not in ("local", "ray"):
+        raise PregraspInputError(None, "--executor", f"is {executor!r}", "local or ray")
+    if budget not in BUDGETS:
+        raise PregraspInputError(None, "--budget", f"is {budget!r}", " or ".join(BUDGETS))
     scenes = scenes or book_scenes()
     check_scenes(scenes)
     out = Path(out)
@@ -257,42 +404,85 @@ def run_benchmark(
         results.unlink()
     done = _read_done(results)
     have = {(r["kind"], r["scene"], r.get("seed", r.get("alpha"))) for r in done}
+    store = None if cache is False else ArtifactCache(None if cache is None else cache)
+    cdir = None if store is None else str(store.root)
     todo = [
-        ("h1", s, k, seed_planner) for s in scenes for k in range(seeds) if ("h1", scene_id(s), k) not in have
+        ("h1", s, k, seed_planner, budget, cdir, None)
+        for s in scenes
+        for k in range(seeds)
+        if ("h1", scene_id(s), k) not in have
     ]
-    todo += [("h2", s, a, seed_planner) for s in scenes for a in alphas if ("h2", scene_id(s), a) not in have]
+    todo += [
+        ("h2", s, a, seed_planner, budget, cdir, None)
+        for s in scenes
+        for a in alphas
+        if ("h2", scene_id(s), a) not in have
+    ]
     total = len(done) + len(todo)
     t0 = time.perf_counter()
+    built = {}
     if todo:
         try:
+            t_pre = time.perf_counter()
+            files = prebuild(sorted({j[1] for j in todo}), store) if store is not None else {}
+            built = {"prebuild_s": time.perf_counter() - t_pre, **dict(store.events if store else {})}
+            _use_cache(cdir)  # the in-process and forked workers' tasks use it too
             with Progress(disable=not progress) as bar:
                 task = bar.add_task("book benchmark", total=len(todo))
-                if jobs > 1:
-                    import multiprocessing as mp
-
-                    pool = mp.get_context("fork").Pool(min(jobs, len(todo)), initializer=_worker_init)
-                    try:
-                        for row in pool.imap_unordered(_job, todo):
-                            _take(row, results, done)
-                            bar.advance(task)
-                    finally:
-                        pool.terminate()
-                        pool.join()
-                else:
-                    for job in todo:
-                        _take(_job(job), results, done)
-                        bar.advance(task)
+                for row in _execute(todo, jobs, executor, address, files):
+                    _take(row, results, done)
+                    bar.advance(task)
         except KeyboardInterrupt:  # what the file holds is what is kept (a row may be mid-append)
             raise BenchmarkInterrupted(len(_read_done(results)), total, results) from None
     stats = aggregate(done)
     stats["wall_s"] = time.perf_counter() - t0
     stats["ran_now"] = len(todo)
     stats["seed_planner"] = seed_planner
+    stats["executor"] = executor if address is None else f"{executor} at {address}"
+    stats["budget"] = budget
+    stats["cache"] = cache_summary(done, built, cdir)
     from .report import write_report
 
     write_report(out, done, stats, sources={scene_id(x): x for x in scenes})
     write_text_atomic(out / "stats.json", dumps_json(stats, indent=1) + "\n")
+    if ompl_log is not None:
+        from .ompl_log import write_ompl_logs
+
+        stats["ompl_logs"] = [str(p) for p in write_ompl_logs(done, ompl_log)]
     return stats
+
+
+TIMING_KEYS = ("time_s", "arm_follow_s", "single_run_s", "equal_time_s", "budget_s")
+
+
+def comparable(row: dict) -> dict:
+    """A results row without what depends on the run rather than the case (its timings, the
+    worker and the cache it used): two runs of the same cases agree on this exactly."""
+    out = {k: v for k, v in row.items() if k not in ("run", *TIMING_KEYS)}
+    out["algorithms"] = {
+        a: {k: v for k, v in s.items() if k not in TIMING_KEYS} for a, s in row["algorithms"].items()
+    }
+    return out
+
+
+def cache_summary(rows: list[dict], built: dict, cache_dir) -> dict:
+    """What the artefact cache did in a run: the driver's builds (and the time they took), and per
+    worker the cases that read a lattice and cost field from disk against those that built one."""
+    workers: dict = {}
+    for r in rows:
+        run = r.get("run") or {}
+        c = run.get("cache") or {}
+        w = workers.setdefault(str(run.get("worker", "?")), {"lattice_hit": 0, "lattice_build": 0})
+        for k in w:
+            w[k] += int(c.get(k, 0))
+    return {
+        "dir": cache_dir,
+        "driver": built,
+        "workers": len(workers),
+        "worker_lattice_hits": sum(w["lattice_hit"] for w in workers.values()),
+        "worker_lattice_builds": sum(w["lattice_build"] for w in workers.values()),
+        "every_worker_hit": bool(workers) and all(w["lattice_build"] == 0 for w in workers.values()),
+    }
 
 
 def _paired_t(name: str, a: np.ndarray, b: np.ndarray) -> dict:

@@ -161,6 +161,15 @@ class CostField:
         d, pred = csgraph.dijkstra(G, directed=True, indices=n, return_predecessors=True)
         return cls(lattice, n, d, pred, start, conns, scene)
 
+    def __getstate__(self) -> dict:
+        """Pickled without its lattice and scene (the artefact cache stores those by their own
+        keys): :meth:`attach` gives them back."""
+        return {k: v for k, v in self.__dict__.items() if k not in ("lattice", "scene")}
+
+    def attach(self, lattice: PushLattice, scene) -> CostField:
+        self.lattice, self.scene = lattice, scene
+        return self
+
     def _extend(self, D: np.ndarray) -> np.ndarray:
         finite = np.isfinite(D)
         if finite.all() or not finite.any():

@@ -337,6 +337,13 @@ class PushLattice:
     _order: np.ndarray | None = None  # edges sorted by (u, v), for lookups
     _keys: np.ndarray | None = None
 
+    def __getstate__(self) -> dict:
+        """Pickled without its derived data (the memo's object checks, the graph and lookups: each
+        rebuilt on first use), as the artefact cache stores it."""
+        st = dict(self.__dict__)
+        st.update(memo={}, _graph=None, _order=None, _keys=None)
+        return st
+
     @property
     def K(self) -> int:
         return self.options.headings

@@ -156,10 +156,20 @@ class PushPlanner:
         options: PushOptions | None = None,
         lattice: PushLattice | None = None,
         arm_aware: bool = True,
+        cache=None,
     ):
+        """``cache``: an :class:`~pregrasp.cache.ArtifactCache` holding the lattice and the cost
+        field from the object's start by their content (built once per scene and options)."""
         self.scene = scene
         self.options = options or PushOptions()
+        self.cache = cache
         chain = scene.chain() if arm_aware else None
+        self._key = None
+        if lattice is None and cache is not None:
+            self._key = _lattice_key(cache, scene, self.options, arm_aware)
+            lattice = cache.get_or_build(
+                "lattice", self._key, lambda: build_lattice(scene, self.options, chain)
+            )
         self.lattice = lattice if lattice is not None else build_lattice(scene, self.options, chain)
         self._fields: dict = {}
 
@@ -174,7 +184,14 @@ class PushPlanner:
         if key not in self._fields:
             if L is not self.lattice:  # a re-plan's lattice: no need to keep its fields
                 self._fields = {k: v for k, v in self._fields.items() if k[1] == id(self.lattice)}
-            self._fields[key] = (L, CostField.from_start(L, start, self.scene, banned))
+            if self._key is not None and L is self.lattice and not banned:  # the cached field
+                fkey = self.cache.key("cost_field", self._key, key[0])
+                f = self.cache.get_or_build(
+                    "cost_field", fkey, lambda: CostField.from_start(L, start, self.scene, banned)
+                ).attach(L, self.scene)
+            else:
+                f = CostField.from_start(L, start, self.scene, banned)
+            self._fields[key] = (L, f)
         f = self._fields[key][1]
         if not f.connectors:
             return (
@@ -266,6 +283,16 @@ class PushPlanner:
             bad = np.union1d(L.edges_through(path.poses[bad_pose], int(path.sides[bad_pose])), [edge])
             L = L.without_edges(bad)
             replans += 1
+
+
+def _lattice_key(cache, scene: Scene, options: PushOptions, arm_aware: bool) -> str:
+    """The lattice's content address: the scene (robot included), the options, whether the arm's
+    reach shapes it, and the source of the modules that build lattices and fields."""
+    from ..cache import source_digest
+    from . import contact, field, lattice, mechanics
+
+    code = source_digest(lattice, field, contact, mechanics)
+    return cache.key("lattice", scene.fingerprint(), options, arm_aware, code)
 
 
 def _start_free(L: PushLattice, scene: Scene, start) -> bool:

@@ -288,7 +288,7 @@ def _digest(v, h) -> None:
         h.update(b">")
     elif isinstance(v, dict):
         h.update(b"{")
-        for k in sorted(v, key=repr):
+        for k in sorted(v, key=_canonical):
             _digest(k, h)
             _digest(v[k], h)
         h.update(b"}")
@@ -299,7 +299,7 @@ def _digest(v, h) -> None:
         h.update(b"]")
     elif isinstance(v, frozenset | set):
         h.update(b"(")
-        for x in sorted(v, key=repr):
+        for x in sorted(v, key=_canonical):
             _digest(x, h)
         h.update(b")")
     elif isinstance(v, np.ndarray):
@@ -308,6 +308,15 @@ def _digest(v, h) -> None:
         h.update(a.tobytes())
     else:
         h.update(f"{type(v).__name__}:{v!r};".encode())
+
+
+def _canonical(v) -> bytes:
+    """An order key for the members of a set or the keys of a mapping that does not depend on the
+    process: their own digest (a repr would not do: a set's repr, e.g. of a frozenset pair in the
+    robot's disabled collision pairs, follows string hashing, which differs per process)."""
+    h = hashlib.sha256()
+    _digest(v, h)
+    return h.digest()
 
 
 # ----------------------------------------------------------------------------------------------

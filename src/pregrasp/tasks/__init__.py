@@ -32,12 +32,14 @@ class TaskCache:
     rewritten in place, gets its own task, never a stale one. A name or path is looked up by the
     file's bytes before the file is loaded. A Scene built or modified through the API is checked
     as a loaded one is (PregraspInputError otherwise). Holds at most ``size`` tasks, the oldest
-    dropped first."""
+    dropped first. ``artifacts``: an :class:`~pregrasp.cache.ArtifactCache` the tasks build their
+    work-done-once through (None: nothing on disk)."""
 
-    def __init__(self, size: int = 32):
+    def __init__(self, size: int = 32, artifacts=None):
         from ..robot.loading import RobotCache
 
         self.size = size
+        self.artifacts = artifacts
         self._tasks: dict = {}
         self.robots = RobotCache()  # the scenes' robots, parsed once per content
 
@@ -72,7 +74,7 @@ class TaskCache:
                 while len(self) >= self.size:
                     oldest = next(iter(self._tasks.values()))
                     self._tasks = {k: v for k, v in self._tasks.items() if v is not oldest}
-                task = task_for(s)
+                task = task_for(s, artifacts=self.artifacts)
             self._tasks[key] = self._tasks[skey] = task
         return self._tasks[key]
 

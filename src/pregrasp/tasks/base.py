@@ -60,9 +60,12 @@ class Task:
 
     kind = "object"
 
-    def __init__(self, scene: Scene, facts: TaskFacts | None = None, goal_seed: int = 0):
+    def __init__(self, scene: Scene, facts: TaskFacts | None = None, goal_seed: int = 0, artifacts=None):
+        """``artifacts``: an :class:`~pregrasp.cache.ArtifactCache` for the reconfiguration model's
+        work done once (a book's push lattice and cost field)."""
         t0 = time.perf_counter()
         self.scene = scene
+        self.artifacts = artifacts
         self.facts = facts if facts is not None else load_facts(scene.obj.kind)
         f = self.facts
         self.T_g = scene.obj.T_tool_object

@@ -123,18 +123,18 @@ class BookTask(Task):
 
     kind = "book"
 
-    def __init__(self, scene, facts=None, goal_seed: int = 0):
+    def __init__(self, scene, facts=None, goal_seed: int = 0, artifacts=None):
         if scene.obj.kind != "book":
             raise PregraspInputError(
                 scene.source, "object.type", f"is {scene.obj.kind!r}", "a book for the book task"
             )
         self._pregrasp = None
         self._push_arm = None
-        super().__init__(scene, facts, goal_seed)
+        super().__init__(scene, facts, goal_seed, artifacts)
 
     def build_reconfiguration(self) -> None:
         t0 = time.perf_counter()
-        self.push = PushPlanner(self.scene)
+        self.push = PushPlanner(self.scene, cache=self.artifacts)
         t1 = time.perf_counter()
         self.field, status, reason = self.push.cost_field()
         self.timings["lattice_s"] = t1 - t0

@@ -35,7 +35,14 @@ class DrillTask(Task):
     kind = "drill"
 
     def __init__(
-        self, scene, facts=None, goal_seed: int = 0, paper_cost: bool = False, weights=None, mass=None
+        self,
+        scene,
+        facts=None,
+        goal_seed: int = 0,
+        paper_cost: bool = False,
+        weights=None,
+        mass=None,
+        artifacts=None,
     ):
         if scene.obj.kind != "drill":
             raise PregraspInputError(
@@ -45,7 +52,7 @@ class DrillTask(Task):
         self.mass = scene.obj.mass if mass is None else float(mass)
         self.paper_cost = paper_cost
         self._weights = weights
-        super().__init__(scene, facts, goal_seed)
+        super().__init__(scene, facts, goal_seed, artifacts)
         self.q_rest = self.least_loaded_grasp(scene.obj.start, seed=0)
         self.rest_pose = np.asarray(scene.obj.start, float)
 
