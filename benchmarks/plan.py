@@ -7,6 +7,11 @@
   checks).
 - validate_ms_per_plan: the exact whole-robot check of every segment of one successful plan
   (median over repeats of the same plan).
+- cost_field_cache_hit_s / cost_field_build_s: a scene's push lattice and cost field (book_03)
+  read from the artefact cache (pregrasp.cache) against built (median of 3 each).
+- ray_speedup_2_workers: one scene (book_01) x 14 seeds through --executor ray with 1 and with 2
+  Ray workers (equal CHOMP iterations as the budget, so both do the same work), the ratio of the
+  wall times, in one run. Target >= 1.7.
 - bench_book_s: the full 126 x 3 equal-time benchmark plus the alpha sweep with 2 workers, from
   scratch. Set PREGRASP_BENCH_SKIP_FULL=1 to skip it (it takes minutes).
 """
@@ -23,6 +28,55 @@ from pregrasp.io import dumps_json
 from pregrasp.planners.algorithms import plan
 from pregrasp.planners.segments import check_segment
 from pregrasp.tasks import TaskCache
+
+
+def _cache_times() -> dict:
+    from pregrasp.cache import ArtifactCache
+    from pregrasp.push.planner import PushPlanner
+    from pregrasp.scene import load_scene
+
+    scene = load_scene("book_03")
+    built, hit = [], []
+    with tempfile.TemporaryDirectory() as d:
+        for i in range(3):
+            t = time.perf_counter()
+            PushPlanner(scene).cost_field()
+            built.append(time.perf_counter() - t)
+            cache = ArtifactCache(os.path.join(d, str(i)))
+            PushPlanner(scene, cache=cache).cost_field()  # build and store
+            t = time.perf_counter()
+            PushPlanner(scene, cache=ArtifactCache(cache.root)).cost_field()
+            hit.append(time.perf_counter() - t)
+    return {
+        "cost_field_build_s": round(float(np.median(built)), 3),
+        "cost_field_cache_hit_s": round(float(np.median(hit)), 4),
+    }
+
+
+def _ray_speedup() -> dict:
+    from pregrasp.experiments.book_bench import run_benchmark
+
+    wall = {}
+    with tempfile.TemporaryDirectory() as d:
+        for workers in (1, 2):
+            t = time.perf_counter()
+            run_benchmark(
+                os.path.join(d, str(workers)),
+                jobs=workers,
+                scenes=["book_01"],
+                seeds=14,
+                alphas=(),
+                progress=False,
+                executor="ray",
+                cache=os.path.join(d, "cache"),
+                budget="iterations",
+            )
+            wall[workers] = time.perf_counter() - t
+    return {
+        "ray_1_worker_s": round(wall[1], 1),
+        "ray_2_workers_s": round(wall[2], 1),
+        "ray_speedup_2_workers": round(wall[1] / wall[2], 2),
+    }
 
 
 def main() -> None:
@@ -48,6 +102,8 @@ def main() -> None:
             vs.append(time.perf_counter() - t)
         out["validate_ms_per_plan"] = round(1e3 * float(np.median(vs)), 1)
         out["validate_checkpoints_per_plan"] = int(sum(s.validation.checkpoints for s in last.segments))
+    out.update(_cache_times())
+    out.update(_ray_speedup())
     if not os.environ.get("PREGRASP_BENCH_SKIP_FULL"):
         from pregrasp.experiments.book_bench import run_benchmark
 
@@ -55,7 +111,12 @@ def main() -> None:
             t = time.perf_counter()
             run_benchmark(d, jobs=2, progress=False)
             out["bench_book_s"] = round(time.perf_counter() - t, 1)
-    out["targets"] = {"plan_reconfiguration_s": 1.5, "bench_book_s": 360}
+    out["targets"] = {
+        "plan_reconfiguration_s": 0.5,
+        "validate_ms_per_plan": 20,
+        "ray_speedup_2_workers": 1.7,
+        "bench_book_s": 180,
+    }
     print(dumps_json(out))
 
 

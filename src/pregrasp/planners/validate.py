@@ -279,22 +279,34 @@ class MotionChecker:
                 lb = np.linalg.norm(c_obj[:, I] - c_mov[:, J], axis=-1) - r_obj[I] - r_mov[J]
                 cand.append(("om", I, J, lb))
 
+        # each body's coal transform built once per check point (a pair's narrow phase used to
+        # build both of its transforms anew: as much time as coal's distance itself)
+        tfs: dict = {}
+        static_tf = [coal_tf(T) for _, T in self.static]
+
         def body(kind, side, idx, m):
+            if kind[side] == "s":
+                b, _ = self.static[idx]
+                return b.name, b.geom, static_tf[idx]
+            key = (kind[side], idx, m)
+            tf = tfs.get(key)
             if kind[side] == "m":
                 b = self.moving[idx]
-                return b.name, b.geom, T_mov[m, idx]
-            if kind[side] == "s":
-                b, T = self.static[idx]
-                return b.name, b.geom, T
+                if tf is None:
+                    tf = tfs[key] = coal_tf(T_mov[m, idx])
+                return b.name, b.geom, tf
             b = self.parts[idx]
-            return b.name, b.geom, T_obj[m, idx]
+            if tf is None:
+                tf = tfs[key] = coal_tf(T_obj[m, idx])
+            return b.name, b.geom, tf
 
+        req = self._req
         worst, first_bad, n_pairs, failing = None, None, 0, {}
         for kind, I, J, lb in cand:
             for m, k in zip(*np.nonzero(lb < self.broad_margin), strict=True):
                 na, ga, Ta = body(kind, 0, I[k], m)
                 nb, gb, Tb = body(kind, 1, J[k], m)
-                d = self._distance(ga, Ta, gb, Tb)
+                d = coal.distance(ga, Ta, gb, Tb, req, coal.DistanceResult())
                 n_pairs += 1
                 c = Contact(float(wps[m]), na, nb, float(d))
                 if worst is None or d < worst.distance:
