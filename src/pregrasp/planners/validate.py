@@ -198,8 +198,27 @@ class MotionChecker:
         ]
         self.bounds = point_motion_bounds(chain)
         self._req = coal.DistanceRequest()
+        # the static boxes' half extents (inf for another shape: only its bounding sphere bounds it)
+        self.static_half = np.array(
+            [
+                np.asarray(b.geom.halfSide, float) if isinstance(b.geom, coal.Box) else np.full(3, np.inf)
+                for b, _ in self.static
+            ]
+        ).reshape(-1, 3)
 
     # ------------------------------------------------------------------------------------------
+    def _static_bound(self, c: np.ndarray, r: np.ndarray, T_sta: np.ndarray, J: np.ndarray) -> np.ndarray:
+        """Lower bounds (M, P) on the distance between bodies of bounding radius r (P,) centred at c
+        (M, P, 3) and static bodies J (P,): the larger of the two spheres' gap and, for a static
+        box, the gap between the sphere and the box itself (its centre's distance to the box: a
+        table or a shelf board is far from its own bounding sphere's surface)."""
+        R, t = T_sta[J, :3, :3], T_sta[J, :3, 3]
+        local = np.einsum("pji,mpj->mpi", R, c - t)
+        h = self.static_half[J]
+        out = np.linalg.norm(local - np.clip(local, -h, h), axis=-1) - r
+        r_sta = np.array([b.radius for b, _ in self.static])[J]
+        return np.maximum(out, np.linalg.norm(c - t, axis=-1) - r - r_sta)
+
     def _distance(self, g1, T1, g2, T2) -> float:
         res = coal.DistanceResult()
         return coal.distance(g1, coal_tf(T1), g2, coal_tf(T2), self._req, res)
@@ -252,11 +271,10 @@ class MotionChecker:
         # candidate pairs (kind, I, J, lower bounds): "ms" moving-static, "mm" moving-moving,
         # "os" object-static, "om" object-moving
         c_mov, r_mov = T_mov[..., :3, 3], np.array([b.radius for b in self.moving])
-        c_sta, r_sta = T_sta[:, :3, 3], np.array([b.radius for b, _ in self.static])
         cand = []
         if self.static_pairs:
             I, J = np.array(self.static_pairs).T
-            lb = np.linalg.norm(c_mov[:, I] - c_sta[J], axis=-1) - r_mov[I] - r_sta[J]
+            lb = self._static_bound(c_mov[:, I], r_mov[I], T_sta, J)
             cand.append(("ms", I, J, lb))
         if self.self_pairs:
             I, J = np.array(self.self_pairs).T
@@ -266,7 +284,9 @@ class MotionChecker:
             c_obj, r_obj = T_obj[..., :3, 3], np.array([p.radius for p in self.parts])
             I, J = np.meshgrid(np.arange(len(self.parts)), np.arange(len(self.static)), indexing="ij")
             I, J = I.ravel(), J.ravel()
-            lb = np.linalg.norm(c_obj[:, I] - c_sta[J], axis=-1) - r_obj[I] - r_sta[J]
+            lb = self._static_bound(c_obj[:, I], r_obj[I], T_sta, J)
+            if attached is None and len(np.asarray(object_poses).reshape(-1, 4, 4)) == 1:
+                lb[1:] = np.inf  # an object at rest keeps its distance to the static world: once
             cand.append(("os", I, J, lb))
             om = [
                 (i, j)
@@ -277,6 +297,11 @@ class MotionChecker:
             if om:
                 I, J = np.array(om).T
                 lb = np.linalg.norm(c_obj[:, I] - c_mov[:, J], axis=-1) - r_obj[I] - r_mov[J]
+                if attached is not None:  # a held object and the links rigid with the tool: once
+                    mb = self.chain.frame_moved_by
+                    tool = mb[self.chain.tool_frame]
+                    rigid = np.array([(mb[self.moving_frame[j]] == tool).all() for j in J])
+                    lb[1:, rigid] = np.inf
                 cand.append(("om", I, J, lb))
 
         # each body's coal transform built once per check point (a pair's narrow phase used to
