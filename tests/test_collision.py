@@ -186,3 +186,36 @@ def test_world_without_drops_named_shapes():
     assert abs(w.distance(p)[0][0] - 0.1) < 1e-12
     assert abs(w.without(["b"]).distance(p)[0][0] - 1.7) < 1e-12
     assert w.without(["nope"]) is w
+
+
+def test_the_exact_checker_s_box_bound_never_exceeds_coal_s_distance(rng):
+    """The broad phase's bound of a body (a sphere of radius r about its centre) against a static
+    box: where it is positive, a lower bound on their distance (coal's sphere-box distance; equal
+    apart); where they touch or penetrate, not positive (so the pair is always computed), for
+    random boxes, poses and spheres."""
+    import coal
+    from scipy.spatial.transform import Rotation
+    from shared_tasks import TASKS
+
+    from pregrasp.exact import coal_tf
+
+    checker = TASKS.get("book_01").checker
+    boxes = [j for j, (b, _) in enumerate(checker.static) if isinstance(b.geom, coal.Box)]
+    T_sta = np.array([T for _, T in checker.static])
+    req = coal.DistanceRequest()
+    for _ in range(200):
+        j = int(rng.choice(boxes))
+        c = T_sta[j, :3, 3] + rng.uniform(-0.8, 0.8, 3)
+        r = float(rng.uniform(0.005, 0.2))
+        lb = checker._static_bound(c[None, None], np.array([r]), T_sta, np.array([j]))[0, 0]
+        T = np.eye(4)
+        T[:3, :3] = Rotation.random(random_state=int(rng.integers(1 << 30))).as_matrix()
+        T[:3, 3] = c
+        d = coal.distance(coal.Sphere(r), coal_tf(T), checker.static[j][0].geom, coal_tf(T_sta[j]), req,
+                          coal.DistanceResult())  # fmt: skip
+        if lb > 0:
+            assert lb <= d + 1e-9
+        if d <= 0:
+            assert lb <= 1e-12
+        if d > 1e-3:
+            assert lb >= d - 1e-6  # and tight where they are apart
