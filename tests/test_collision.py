@@ -195,9 +195,9 @@ def test_the_exact_checker_s_box_bound_never_exceeds_coal_s_distance(rng):
     random boxes, poses and spheres."""
     import coal
     from scipy.spatial.transform import Rotation
-    from shared_tasks import TASKS
 
     from pregrasp.exact import coal_tf
+    from shared_tasks import TASKS
 
     checker = TASKS.get("book_01").checker
     boxes = [j for j, (b, _) in enumerate(checker.static) if isinstance(b.geom, coal.Box)]
