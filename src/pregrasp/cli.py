@@ -240,6 +240,7 @@ def _cmd_bench_book(args) -> int:
         resume=args.resume,
         scenes=scene_list(args.scenes),
         seeds=args.seeds,
+        **({} if args.alphas is None else {"alphas": args.alphas}),
         seed_planner=args.seed_planner,
         executor=args.executor,
         address=args.address,
@@ -404,6 +405,16 @@ def _weight(text: str) -> float:
     return v
 
 
+def _weights(text: str) -> tuple[float, ...]:
+    """argparse type: a comma-separated list of alphas (each a finite number >= 0); empty: none."""
+    try:
+        return tuple(_weight(t) for t in text.split(",") if t.strip())
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(
+            f"is {text!r}; expected comma-separated finite numbers >= 0, e.g. 0.1,1,10"
+        ) from None
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse that refuses in one line (no usage block), exit status 2."""
 
@@ -532,6 +543,12 @@ def build_parser() -> argparse.ArgumentParser:
         "scene names and paths (default: the shipped book scenes)",
     )
     bb.add_argument("--seeds", type=_count, default=14, help="cases per scene (the paper: 14)")
+    bb.add_argument(
+        "--alphas",
+        type=_weights,
+        help="the H2 sweep's alphas, comma-separated (default: 8 on a log grid from 0.1 to 31.6; "
+        "an empty string: no H2 cases)",
+    )
     bb.add_argument(
         "--seed-planner",
         default="straight",

@@ -309,6 +309,26 @@ def _execute(todo: list, jobs: int, executor: str, address: str | None, shipped_
             yield _job(job)
 
 
+def _reachable(address: str, timeout: float = 5.0) -> None:
+    """A host:port (or ray://host:port) cluster address must accept a connection (Ray itself
+    retries for minutes before it gives up): PregraspInputError naming --address otherwise."""
+    import socket
+
+    hostport = address.removeprefix("ray://")
+    if ":" not in hostport:
+        return  # "auto", "local": Ray finds (or refuses) those itself, at once
+    host, _, port = hostport.rpartition(":")
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout).close()
+    except (OSError, ValueError) as e:
+        raise PregraspInputError(
+            None,
+            "--address",
+            f"is {address!r}: nothing answers there ({e})",
+            "the address of a running Ray cluster (ray start --head), e.g. auto or ray://host:10001",
+        ) from None
+
+
 def _ray_job(job: tuple, shipped: dict | None):
     """A case as a Ray task: ``shipped`` (the scene's artefacts from the object store) in place."""
     return _job((*job[:6], shipped))
@@ -327,7 +347,16 @@ def _execute_ray(todo: list, jobs: int, address: str | None, shipped_by_scene: d
         if address is None:  # a local Ray for this run, as many CPUs as jobs
             ray.init(num_cpus=jobs, include_dashboard=False, log_to_driver=False, runtime_env=env)
         else:
-            ray.init(address=address, log_to_driver=False, runtime_env=env)
+            _reachable(address)
+            try:
+                ray.init(address=address, log_to_driver=False, runtime_env=env)
+            except (ConnectionError, RuntimeError, ValueError) as e:
+                raise PregraspInputError(
+                    None,
+                    "--address",
+                    f"is {address!r}: no Ray cluster answers there ({type(e).__name__}: {e})",
+                    "the address of a running cluster (ray start --head; e.g. auto or ray://host:10001)",
+                ) from None
     try:
         remote = ray.remote(num_cpus=1, max_retries=0)(_ray_job)
         # each scene's artefacts once into the object store, shared by every task of that scene

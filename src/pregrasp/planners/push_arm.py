@@ -110,26 +110,32 @@ def _retreat(ctx: PushArmContext, q_contact: np.ndarray, T_tool: np.ndarray, pus
     """The tool's path from a contact configuration out to a clear pre/post-contact pose: first
     straight back from the face by STANDOFF at the contact's height (a hand that slid along the
     face on its way in or out would drag the object with it: in physics, a book overhanging the
-    table's edge tips), then straight to the first of RETREATS that works. The path, or the reason
-    none does."""
+    table's edge tips), then straight to the first of RETREATS that works; where no such path
+    exists (the arm cannot back off horizontally there), the straight lines of RETREATS from the
+    contact itself. The path, or the reason none works."""
     world = ctx.world_with_object(T_obj)
-    T1 = T_tool.copy()
-    T1[:3, 3] -= STANDOFF * push_dir
-    off = cartesian_path(ctx.chain, q_contact, T1)
-    if not off.success:
-        return None, f"backing off the face: {off.reason}"
     why = ""
-    for back, up in RETREATS:
-        T = T_tool.copy()
-        T[:3, 3] += -max(back, STANDOFF) * push_dir + np.array([0.0, 0.0, up])
-        line = cartesian_path(ctx.chain, off.q[-1], T)
-        if not line.success:
-            why = line.reason
-            continue
-        ok, why = sphere_model_clear(ctx.chain, world, line.q[-1:])
-        if ok:
-            line.q = np.vstack([off.q, line.q[1:]])
-            return line, ""
+    for standoff in (STANDOFF, 0.0):
+        q0 = np.asarray(q_contact, float)[None]
+        if standoff > 0:
+            T1 = T_tool.copy()
+            T1[:3, 3] -= standoff * push_dir
+            off = cartesian_path(ctx.chain, q_contact, T1)
+            if not off.success:
+                why = f"backing off the face: {off.reason}"
+                continue
+            q0 = off.q
+        for back, up in RETREATS:
+            T = T_tool.copy()
+            T[:3, 3] += -max(back, standoff) * push_dir + np.array([0.0, 0.0, up])
+            line = cartesian_path(ctx.chain, q0[-1], T)
+            if not line.success:
+                why = line.reason
+                continue
+            ok, why = sphere_model_clear(ctx.chain, world, line.q[-1:])
+            if ok:
+                line.q = np.vstack([q0, line.q[1:]])
+                return line, ""
     return None, why
 
 
