@@ -288,6 +288,37 @@ def _cmd_bench_ompl_log(args) -> int:
     return 0
 
 
+def _cmd_bench_diff(args) -> int:
+    """Exit 0 when both files hold the same cases with identical rows (timings, workers and cache
+    events aside), 1 otherwise, naming the cases that differ."""
+    from .experiments.book_bench import _read_done, comparable
+
+    rows = []
+    for f in (args.a, args.b):
+        if not Path(f).is_file():
+            raise PregraspInputError(f, "<file>", "does not exist", "a results.jsonl of pregrasp bench book")
+        rows.append({_case_key(r): comparable(r) for r in _read_done(Path(f), repair=False)})
+    a, b = rows
+    only = sorted(set(a) ^ set(b), key=str)
+    differ = sorted((k for k in set(a) & set(b) if a[k] != b[k]), key=str)
+    print(f"{len(set(a) & set(b))} cases in both; {len(differ)} differ; {len(only)} in one file only")
+    for k in differ[:20]:
+        fields = sorted(
+            f"{alg}.{f}"
+            for alg in a[k]["algorithms"]
+            for f in a[k]["algorithms"][alg]
+            if a[k]["algorithms"][alg][f] != b[k]["algorithms"].get(alg, {}).get(f)
+        )
+        print(f"  differs: {k}: {', '.join(fields) or 'case fields'}")
+    for k in only[:20]:
+        print(f"  in {'the first' if k in a else 'the second'} only: {k}")
+    return 0 if not differ and not only else 1
+
+
+def _case_key(r: dict) -> tuple:
+    return (r["kind"], r["scene"], r.get("seed", r.get("alpha")))
+
+
 def _cmd_bench_drill(args) -> int:
     from .experiments.drill_bench import run_drill_bench
 
@@ -591,6 +622,12 @@ def build_parser() -> argparse.ArgumentParser:
     bo.add_argument("results", help="a results.jsonl written by `pregrasp bench book`")
     bo.add_argument("--out", required=True, help="directory for the logs (one <scene>.log per scene)")
     bo.set_defaults(func=_cmd_bench_ompl_log)
+    bdf = bench.add_parser(
+        "diff", help="compare two book benchmark results.jsonl case by case, timings and workers aside"
+    )
+    bdf.add_argument("a", help="a results.jsonl")
+    bdf.add_argument("b", help="another results.jsonl (e.g. the same sweep by another executor)")
+    bdf.set_defaults(func=_cmd_bench_diff)
     bd = bench.add_parser("drill", help="the drill lift with torque-aware reconfiguration")
     bd.add_argument("--out", required=True)
     bd.add_argument("--starts", type=_count, default=20, help="random start poses")

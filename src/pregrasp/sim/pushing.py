@@ -8,7 +8,9 @@
   than 3 deg off; then the node's primitive that minimizes its cost plus the cost-to-go of where it
   ends, executed from the observed pose (the primitive's twist applied to it); near the target, one
   connector (a constant twist inside a side's motion cone) to exactly the target, or a partial arc
-  first where no side can push the connector.
+  first where no side can push the connector; where the book is beside the target (no side pushes
+  it there, no arc turns it there), a back-off: the policy to a pose 4 cm before the target along
+  one side's push direction (the one it reaches most cheaply), then that side's straight push.
 """
 
 from __future__ import annotations
@@ -43,7 +45,14 @@ def open_loop(pusher: Pusher, path) -> np.ndarray:
 TOLERANCE = (0.01, float(np.radians(5.0)))  # m, rad: closed loop stops this close to the target
 
 
-def closed_loop(pusher: Pusher, lattice, target, tol=TOLERANCE, max_steps: int = 60, log=None):
+APPROACH_TOLERANCE = (0.004, float(np.radians(2.0)))  # m, rad: how close a back-off pose is reached
+MAX_BACKOFFS = 2
+BACKOFF = 0.04  # m: how far before the target a straight push on one side starts
+
+
+def closed_loop(
+    pusher: Pusher, lattice, target, tol=TOLERANCE, max_steps: int = 60, log=None, backoffs: int = 0
+):
     """The push executed from the observed pose (module docstring): the object's final pose.
     ``log``: a list that gets one line per step (what was observed and done)."""
     dist, t_node = cost_to_go(lattice, target)
@@ -61,14 +70,30 @@ def closed_loop(pusher: Pusher, lattice, target, tol=TOLERANCE, max_steps: int =
         if u == t_node or dist[u] < 0.03:  # near: one connector to exactly the target
             twist = se2_log(*err)
             side = next((s for s in range(4) if model.twist_feasible(s, twist)), None)
-            if side is None:  # turn first: the part of an arc primitive that cancels the heading error
+            if side is None and abs(err[2]) > np.radians(1.0):
+                # turn first: the part of an arc primitive that cancels the heading error
                 arc = _heading_fix(lattice, p, target)
-                if arc is None:
+                if arc is not None:
+                    prim, f = arc
+                    pusher.push(_compose(p, se2_exp(prim.twist * f, np.linspace(0, 1, 12))), prim.side)
+                    continue
+            if side is None:
+                # no side pushes the book straight onto the target from here (e.g. it lies beside
+                # it): back off to a pose from which one side's straight push ends on the target
+                if backoffs >= MAX_BACKOFFS:
                     if log is not None:
                         log.append(f"no side pushes the connector {np.round(twist, 3).tolist()}")
                     break
-                prim, f = arc
-                pusher.push(_compose(p, se2_exp(prim.twist * f, np.linspace(0, 1, 12))), prim.side)
+                backoffs += 1
+                approach, s_ = _approach(lattice, p, target)
+                if log is not None:
+                    log.append(f"backing off to {np.round(approach, 3).tolist()} for side {s_}")
+                closed_loop(pusher, lattice, approach, tol=APPROACH_TOLERANCE, max_steps=20, log=log,
+                            backoffs=MAX_BACKOFFS)  # fmt: skip
+                q = pusher.object_pose()
+                d = se2_log(*_rel(q, target))
+                if model.twist_feasible(s_, d):
+                    pusher.push(_compose(q, se2_exp(d, np.linspace(0, 1, 20))), s_)
                 continue
             pusher.push(_compose(p, se2_exp(twist, np.linspace(0, 1, 20))), side)
             continue
@@ -92,6 +117,30 @@ def closed_loop(pusher: Pusher, lattice, target, tol=TOLERANCE, max_steps: int =
         steps = max(4, int(np.ceil(prim.length / 0.005)))
         pusher.push(_compose(p, se2_exp(prim.twist, np.linspace(0, 1, steps + 1))), prim.side)
     return pusher.object_pose()
+
+
+def _approach(lattice, p, target):
+    """(pose, side): of the poses BACKOFF before the target along each side's push direction (a
+    straight push on that side then ends on the target), the one the policy reaches most cheaply
+    from p (its cost-to-go field read at p, plus the distance from p)."""
+    from ..push.mechanics import SIDE_DIRECTIONS
+
+    best, arg = np.inf, None
+    for s_ in range(4):
+        d = -BACKOFF * SIDE_DIRECTIONS[s_]
+        a = _compose(np.asarray(target, float), np.array([[d[0], d[1], 0.0]]))[0]
+        if not (0 <= (a[0] - lattice.x0) / lattice.options.resolution < lattice.nx) or not (
+            0 <= (a[1] - lattice.y0) / lattice.options.resolution < lattice.ny
+        ):
+            continue
+        dist, _ = cost_to_go(lattice, a)
+        c = dist[_policy_node(lattice, dist, p)] + float(np.hypot(*(a[:2] - p[:2])))
+        if c < best:
+            best, arg = c, (a, s_)
+    if arg is None:  # every back-off pose is off the lattice: the one behind the target's pushing side
+        d = -BACKOFF * SIDE_DIRECTIONS[0]
+        arg = (_compose(np.asarray(target, float), np.array([[d[0], d[1], 0.0]]))[0], 0)
+    return arg
 
 
 def _heading_fix(lattice, p, target):
