@@ -47,6 +47,8 @@ TOLERANCE = (0.01, float(np.radians(5.0)))  # m, rad: closed loop stops this clo
 
 APPROACH_TOLERANCE = (0.004, float(np.radians(2.0)))  # m, rad: how close a back-off pose is reached
 MAX_BACKOFFS = 2
+NEAR = 0.03  # m of cost-to-go: from here, one connector to exactly the target
+MAX_LATTICE_STEPS = 6  # lattice steps taken near the target where no connector works
 BACKOFF = 0.04  # m: how far before the target a straight push on one side starts
 
 
@@ -59,6 +61,7 @@ def closed_loop(
     G = lattice.graph()
     target = np.asarray(target, float)
     model = lattice.model
+    lattice_steps = 0
     for _ in range(max_steps):
         p = pusher.object_pose()
         err = _rel(p, target)
@@ -67,23 +70,15 @@ def closed_loop(
         u = _policy_node(lattice, dist, p)
         if log is not None:
             log.append(f"observed {np.round(p, 3).tolist()}, node cost-to-go {dist[u]:.3f} m")
-        if u == t_node or dist[u] < 0.03:  # near: one connector to exactly the target
-            twist = se2_log(*err)
-            side = next((s for s in range(4) if model.twist_feasible(s, twist)), None)
-            if side is None and abs(err[2]) > np.radians(1.0):
-                # turn first: the part of an arc primitive that cancels the heading error
-                arc = _heading_fix(lattice, p, target)
-                if arc is not None:
-                    prim, f = arc
-                    pusher.push(_compose(p, se2_exp(prim.twist * f, np.linspace(0, 1, 12))), prim.side)
-                    continue
-            if side is None:
-                # no side pushes the book straight onto the target from here (e.g. it lies beside
-                # it): back off to a pose from which one side's straight push ends on the target
-                if backoffs >= MAX_BACKOFFS:
-                    if log is not None:
-                        log.append(f"no side pushes the connector {np.round(twist, 3).tolist()}")
-                    break
+        if u == t_node or dist[u] < NEAR:  # near: one connector to exactly the target
+            if _near_step(pusher, lattice, p, target, err):
+                continue
+            if lattice_steps < MAX_LATTICE_STEPS:
+                # no side pushes the book onto the target from here (e.g. it lies beside it): a step
+                # along the lattice instead (below), after which a connector may work
+                lattice_steps += 1
+            elif backoffs < MAX_BACKOFFS:
+                # still none: back off to a pose from which one side's straight push ends on it
                 backoffs += 1
                 approach, s_ = _approach(lattice, p, target)
                 if log is not None:
@@ -95,8 +90,10 @@ def closed_loop(
                 if model.twist_feasible(s_, d):
                     pusher.push(_compose(q, se2_exp(d, np.linspace(0, 1, 20))), s_)
                 continue
-            pusher.push(_compose(p, se2_exp(twist, np.linspace(0, 1, 20))), side)
-            continue
+            else:
+                if log is not None:
+                    log.append(f"no side pushes the connector {np.round(se2_log(*err), 3).tolist()}")
+                break
         node = lattice.node_pose(u)
         if abs((node[2] - p[2] + np.pi) % (2 * np.pi) - np.pi) > np.radians(3.0):
             # between lattice headings: first turn onto the node's heading (part of an arc)
@@ -117,6 +114,23 @@ def closed_loop(
         steps = max(4, int(np.ceil(prim.length / 0.005)))
         pusher.push(_compose(p, se2_exp(prim.twist, np.linspace(0, 1, steps + 1))), prim.side)
     return pusher.object_pose()
+
+
+def _near_step(pusher: Pusher, lattice, p, target, err) -> bool:
+    """Near the target: the connector to exactly the target where a side can push it, else the part
+    of an arc that cancels the heading error; whether it pushed."""
+    twist = se2_log(*err)
+    side = next((s for s in range(4) if lattice.model.twist_feasible(s, twist)), None)
+    if side is not None:
+        pusher.push(_compose(p, se2_exp(twist, np.linspace(0, 1, 20))), side)
+        return True
+    if abs(err[2]) > np.radians(1.0):
+        arc = _heading_fix(lattice, p, target)
+        if arc is not None:
+            prim, f = arc
+            pusher.push(_compose(p, se2_exp(prim.twist * f, np.linspace(0, 1, 12))), prim.side)
+            return True
+    return False
 
 
 def _approach(lattice, p, target):
