@@ -191,8 +191,8 @@ def test_world_without_drops_named_shapes():
 def test_the_exact_checker_s_box_bound_never_exceeds_coal_s_distance(rng):
     """The broad phase's bound of a body (a sphere of radius r about its centre) against a static
     box: where it is positive, a lower bound on their distance (coal's sphere-box distance; equal
-    apart); where they touch or penetrate, not positive (so the pair is always computed), for
-    random boxes, poses and spheres."""
+    apart, within the broad margin); where they touch or penetrate, not positive (so the pair is
+    always computed), for random boxes, poses and spheres."""
     import coal
     from scipy.spatial.transform import Rotation
 
@@ -217,5 +217,5 @@ def test_the_exact_checker_s_box_bound_never_exceeds_coal_s_distance(rng):
             assert lb <= d + 1e-9
         if d <= 0:
             assert lb <= 1e-12
-        if d > 1e-3:
-            assert lb >= d - 1e-6  # and tight where they are apart
+        if 1e-3 < d and lb < checker.broad_margin:
+            assert lb >= d - 1e-6  # and tight where they are apart and the pair is not skipped

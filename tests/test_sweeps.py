@@ -89,6 +89,14 @@ def test_the_cache_is_built_once_and_every_worker_reads_it(sweeps):
     assert status == "success"
     np.testing.assert_array_equal(task.field.dist, f1.dist)
     assert cached.cache.events["lattice_hit"] == 1 and cached.cache.events["cost_field_hit"] == 1
+    # and so is the start set (IK on every edge pose: the rest of a book task's work done once)
+    from pregrasp.tasks import TaskCache
+
+    store = ArtifactCache(root / "cache")
+    again = TaskCache(artifacts=store).get("book_01")
+    assert store.events["start_set_hit"] == 1 and not store.events["start_set_build"]
+    np.testing.assert_array_equal(again.start_set.poses, task.start_set.poses)
+    np.testing.assert_array_equal(again.start_set.q, task.start_set.q)
 
 
 def test_a_changed_scene_gets_a_new_key(sweeps):

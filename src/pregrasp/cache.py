@@ -1,9 +1,10 @@
-"""Work done once: content-addressed artefacts on disk (a scene's push lattice and cost field).
+"""Work done once: content-addressed artefacts on disk (a scene's push lattice, its cost field from
+the object's start, a book task's start set).
 
 An artefact's key is a SHA-256 of what shapes it: its kind, the scene's content
-(:meth:`Scene.fingerprint`, the robot included), the options it was built with, and the source of
-the modules that build it (a change to the code that shapes a lattice makes a new key: no stale
-artefact is ever read). Entries are pickles written atomically (a temporary file renamed), so any
+(:meth:`Scene.fingerprint`, the robot included), the options it was built with, and the package's
+source (:func:`code_digest`: a change to the code makes new keys, so no stale artefact is ever
+read). Entries are pickles written atomically (a temporary file renamed), so any
 number of processes of one machine share one directory; a builder holds an exclusive lock on the
 key while it builds, so a second process asking for the same key waits and reads the first one's
 result instead of building it again. The directory is ``~/.cache/pregrasp`` (or $PREGRASP_CACHE,
@@ -29,12 +30,20 @@ def default_root() -> Path:
     return Path(base) / "pregrasp"
 
 
-def source_digest(*modules) -> str:
-    """A digest of the given modules' source files (the code that shapes an artefact)."""
-    h = hashlib.sha256()
-    for m in modules:
-        h.update(Path(m.__file__).read_bytes())
-    return h.hexdigest()[:16]
+_CODE: list = []
+
+
+def code_digest() -> str:
+    """A digest of the package's source (every module of pregrasp, computed once per process): an
+    artefact is keyed by the code that built it, so a change anywhere in the package makes new keys
+    (safe: no module that shapes a lattice, a field or a start set can be missed)."""
+    if not _CODE:
+        h = hashlib.sha256()
+        root = Path(__file__).resolve().parent
+        for f in sorted(root.rglob("*.py")):
+            h.update(str(f.relative_to(root)).encode() + b"\0" + f.read_bytes())
+        _CODE.append(h.hexdigest()[:16])
+    return _CODE[0]
 
 
 class ArtifactCache:

@@ -272,19 +272,19 @@ def _use_cache(cache_dir, shipped=None) -> None:
 
 
 def prebuild(scenes, cache: ArtifactCache) -> dict:
-    """Each book scene's lattice and cost field built once into ``cache`` before any case runs (by
-    the driver: every worker then hits); {scene id: [artefact file names]}."""
-    from ..push.planner import PushPlanner
+    """Each scene's work done once (a book's lattice, cost field and start set) built into
+    ``cache`` by the driver before any case runs, so that every worker reads it; {scene id:
+    [artefact file names]} (what Ray ships to remote workers)."""
+    from ..planners.result import StageError
 
+    tasks = TaskCache(size=1, artifacts=cache)
     out = {}
     for s in scenes:
-        sc = load_scene(s)
-        if sc.obj.kind != "book":
+        try:
+            task = tasks.get(s)
+        except StageError:  # no task (e.g. no push leaves the start): the cases say so, one by one
             continue
-        planner = PushPlanner(sc, cache=cache)
-        planner.cost_field()
-        start = tuple(np.round(np.asarray(sc.obj.start, float), 12))
-        out[scene_id(s)] = [f"{planner._key}.pkl", f"{cache.key('cost_field', planner._key, start)}.pkl"]
+        out[scene_id(s)] = [f"{k}.pkl" for k in task.artifact_keys if cache.path(k).exists()]
     return out
 
 

@@ -211,13 +211,19 @@ class MotionChecker:
         """Lower bounds (M, P) on the distance between bodies of bounding radius r (P,) centred at c
         (M, P, 3) and static bodies J (P,): the larger of the two spheres' gap and, for a static
         box, the gap between the sphere and the box itself (its centre's distance to the box: a
-        table or a shelf board is far from its own bounding sphere's surface)."""
-        R, t = T_sta[J, :3, :3], T_sta[J, :3, 3]
-        local = np.einsum("pji,mpj->mpi", R, c - t)
-        h = self.static_half[J]
-        out = np.linalg.norm(local - np.clip(local, -h, h), axis=-1) - r
+        table or a shelf board is far from its own bounding sphere's surface). The box's bound is
+        computed only where the spheres' gap does not already clear the broad margin."""
+        t = T_sta[J, :3, 3]
         r_sta = np.array([b.radius for b, _ in self.static])[J]
-        return np.maximum(out, np.linalg.norm(c - t, axis=-1) - r - r_sta)
+        out = np.linalg.norm(c - t, axis=-1) - r - r_sta
+        m, k = np.nonzero(out < self.broad_margin)
+        if len(m):
+            R = T_sta[J[k], :3, :3]
+            local = np.einsum("nji,nj->ni", R, c[m, k] - t[k])
+            h = self.static_half[J[k]]
+            box = np.linalg.norm(local - np.clip(local, -h, h), axis=-1) - r[k]
+            out[m, k] = np.maximum(out[m, k], box)
+        return out
 
     def _distance(self, g1, T1, g2, T2) -> float:
         res = coal.DistanceResult()

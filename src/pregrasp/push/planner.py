@@ -165,11 +165,13 @@ class PushPlanner:
         self.cache = cache
         chain = scene.chain() if arm_aware else None
         self._key = None
+        self.artifact_keys: list[str] = []  # the cache keys this planner's artefacts are stored by
         if lattice is None and cache is not None:
             self._key = _lattice_key(cache, scene, self.options, arm_aware)
             lattice = cache.get_or_build(
                 "lattice", self._key, lambda: build_lattice(scene, self.options, chain)
             )
+            self.artifact_keys.append(self._key)
         self.lattice = lattice if lattice is not None else build_lattice(scene, self.options, chain)
         self._fields: dict = {}
 
@@ -186,6 +188,8 @@ class PushPlanner:
                 self._fields = {k: v for k, v in self._fields.items() if k[1] == id(self.lattice)}
             if self._key is not None and L is self.lattice and not banned:  # the cached field
                 fkey = self.cache.key("cost_field", self._key, key[0])
+                if fkey not in self.artifact_keys:
+                    self.artifact_keys.append(fkey)
                 f = self.cache.get_or_build(
                     "cost_field", fkey, lambda: CostField.from_start(L, start, self.scene, banned)
                 ).attach(L, self.scene)
@@ -287,12 +291,10 @@ class PushPlanner:
 
 def _lattice_key(cache, scene: Scene, options: PushOptions, arm_aware: bool) -> str:
     """The lattice's content address: the scene (robot included), the options, whether the arm's
-    reach shapes it, and the source of the modules that build lattices and fields."""
-    from ..cache import source_digest
-    from . import contact, field, lattice, mechanics
+    reach shapes it, and the package's source."""
+    from ..cache import code_digest
 
-    code = source_digest(lattice, field, contact, mechanics)
-    return cache.key("lattice", scene.fingerprint(), options, arm_aware, code)
+    return cache.key("lattice", scene.fingerprint(), options, arm_aware, code_digest())
 
 
 def _start_free(L: PushLattice, scene: Scene, start) -> bool:

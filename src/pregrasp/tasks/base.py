@@ -66,6 +66,7 @@ class Task:
         t0 = time.perf_counter()
         self.scene = scene
         self.artifacts = artifacts
+        self.artifact_keys: list[str] = []  # the artefact cache's keys of this task's work done once
         self.facts = facts if facts is not None else load_facts(scene.obj.kind)
         f = self.facts
         self.T_g = scene.obj.T_tool_object

@@ -141,8 +141,14 @@ class BookTask(Task):
         self.timings["cost_field_s"] = time.perf_counter() - t1
         if status != "success":
             raise StageError(Stage.PUSH_LATTICE, reason)
-        # S of (5), the paper's start set: edge poses with a clear, liftable grasp (StartSet)
-        self.start_set = StartSet.build(self)
+        # S of (5), the paper's start set: edge poses with a clear, liftable grasp (StartSet); work
+        # done once per scene, facts and code where the task has an artefact cache
+        if self.artifacts is not None and self.push._key is not None:
+            key = self.artifacts.key("start_set", self.push._key, self.facts)
+            self.start_set = self.artifacts.get_or_build("start_set", key, lambda: StartSet.build(self))
+            self.artifact_keys = [*self.push.artifact_keys, key]
+        else:
+            self.start_set = StartSet.build(self)
         self.graspable = self.start_set.node_mask(self.push.lattice)
         # the start cost counts only the poses of S a push reaches; elsewhere its extension pulls
         # the start back toward them (the full field still gives the push paths)
