@@ -8,6 +8,11 @@ object's pose relative to the tool at that instant, no snap to the planned grasp
 segment that is not held (the release). Per segment the report gives the object's pose error at
 its end against the plan (cm, deg) and the contacts the plan does not allow (bodies, depth,
 first time); at the end, the object's pose against the goal (the slot, or the goal pose).
+
+A book plan's pushes run closed loop by default: after each push run the observed book is
+compared with the plan and, where it is off, the rest of the push is re-planned from where it is
+(:mod:`pregrasp.sim.replan`; the report's ``replans`` says when, how far off, and what came of
+it); ``closed_loop=False`` (``--open-loop``) replays the plan exactly.
 """
 
 from __future__ import annotations
