@@ -149,11 +149,12 @@ def run_case(
             used += _spent(r, budget)
             runs.append(r)
         n_candidates = sum(r.status == "candidate" for r in runs)  # before verification promotes them
+        spent_s = sum(_summary(r)["time_s"] for r in runs)  # before verification adds to their times
         final, tried = _best_verified(scene, runs, alpha)
         s = _summary(final)
         s.update(
             single_run_s=single_s[alg],
-            equal_time_s=sum(_summary(r)["time_s"] for r in runs),
+            equal_time_s=spent_s,
             runs=len(runs),
             distinct_seeds=len({r.seed_digest for r in runs if r.seed_digest}),
             candidates=n_candidates,

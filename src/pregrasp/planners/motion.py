@@ -39,6 +39,12 @@ class MotionResult:
         return self.status == "success"
 
 
+# state and motion checks of the sphere model per second of RRTConnect on this machine (measured:
+# about 330 state and 530 motion checks a second on book_03's transports): a free move's RRT runs
+# on this many checks per second of its budget, the same on any machine and any load
+CHECKS_PER_SECOND = 800
+
+
 def free_motion_options() -> ChompOptions:
     """CHOMP settings for free moves: the book task's obstacle terms, fixed ends."""
     return ChompOptions(iterations=120, obstacle_weight=30.0, obstacle_eps=0.08, s0=1.0, lam=20.0)
@@ -90,9 +96,16 @@ def free_motion(
     r.xi[0] = q_a
     if r.success:
         return MotionResult("success", r.xi, planner="chomp")
-    seed_path = rrt_connect(SphereChecker(chain, world), q_a, q_b, time_limit=rrt_time, seed=seed)
+    budget = int(CHECKS_PER_SECOND * rrt_time)
+    seed_path = rrt_connect(
+        SphereChecker(chain, world), q_a, q_b, time_limit=rrt_time, seed=seed, max_checks=budget
+    )
     if seed_path is None:
-        return MotionResult("no_path", None, f"CHOMP {r.reason}; RRTConnect found no path in {rrt_time:g} s")
+        return MotionResult(
+            "no_path",
+            None,
+            f"CHOMP {r.reason}; RRTConnect found no path in {budget} checks (~{rrt_time:g} s)",
+        )
     xi0 = resample(seed_path, n_waypoints)
     r2 = opt.optimize(xi0)
     r2.xi[0] = q_a
@@ -122,11 +135,14 @@ def rrt_connect(
     seed: int = 0,
     planner: str = "RRTConnect",
     step: float = 0.3,
+    max_checks: int | None = None,
 ) -> np.ndarray | None:
     """A path (M, D) from q_a to q_b by an OMPL geometric planner (RRTConnect by default) over the
     chain's joint limits; states and motions judged by ``checker`` (a
     :class:`~pregrasp.planners.sphere_check.SphereChecker`: each motion in one batched call at the
-    motion resolution); simplified by OMPL. None if none is found within ``time_limit`` s."""
+    motion resolution); simplified by OMPL. None if none is found within ``time_limit`` s, or,
+    given ``max_checks``, within that many state and motion checks (a deterministic budget: the
+    same answer however loaded the machine is; ``time_limit`` is then only a safety net, 5x)."""
     try:
         from ompl import base as ob
         from ompl import geometric as og
@@ -148,10 +164,17 @@ def rrt_connect(
     def vec(state) -> np.ndarray:
         return np.array([state[i] for i in range(D)])
 
-    si.setStateValidityChecker(lambda state: bool(checker.states_valid(vec(state)[None])[0]))
+    checks = [0]
+
+    def state_valid(state) -> bool:
+        checks[0] += 1
+        return bool(checker.states_valid(vec(state)[None])[0])
+
+    si.setStateValidityChecker(state_valid)
 
     class Motions(ob.MotionValidator):
         def checkMotion(self, s1, s2, *last):
+            checks[0] += 1
             return checker.motion_valid(vec(s1), vec(s2))
 
     motions = Motions(si)
@@ -166,7 +189,15 @@ def rrt_connect(
     if hasattr(algo, "setRange"):
         algo.setRange(step)
     ss.setPlanner(algo)
-    ss.solve(float(time_limit))
+    if max_checks is None:
+        ss.solve(float(time_limit))
+    else:
+        ss.solve(
+            ob.plannerOrTerminationCondition(
+                ob.PlannerTerminationCondition(lambda: checks[0] >= max_checks),
+                ob.timedPlannerTerminationCondition(5.0 * float(time_limit)),
+            )
+        )
     if not ss.haveExactSolutionPath():
         return None
     ss.simplifySolution()
