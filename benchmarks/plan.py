@@ -13,8 +13,8 @@
 - cost_field_cache_hit_s / cost_field_build_s: a scene's push lattice and cost field (book_03)
   read from the artefact cache (pregrasp.cache) against built (median of 3 each).
 - ray_speedup_2_workers: one scene (book_01) x 14 seeds through --executor ray with 1 and with 2
-  Ray workers (equal CHOMP iterations as the budget, so both do the same work), the ratio of the
-  wall times, in one run. Target >= 1.7.
+  Ray workers busy (one local Ray of 2 CPUs, started once and not timed; equal CHOMP iterations as
+  the budget, so both do the same work), the ratio of the wall times, in one run. Target >= 1.7.
 - bench_book_s: the full 126 x 3 equal-time benchmark plus the alpha sweep with 2 workers, from
   scratch. Set PREGRASP_BENCH_SKIP_FULL=1 to skip it (it takes minutes).
 """
@@ -57,24 +57,34 @@ def _cache_times() -> dict:
 
 
 def _ray_speedup() -> dict:
+    """One local Ray of 2 CPUs for both sweeps (its start-up not timed): the cases submitted one
+    at a time (1 worker busy), then two at a time."""
+    import ray
+
     from pregrasp.experiments.book_bench import run_benchmark
 
     wall = {}
-    with tempfile.TemporaryDirectory() as d:
-        for workers in (1, 2):
-            t = time.perf_counter()
-            run_benchmark(
-                os.path.join(d, str(workers)),
-                jobs=workers,
-                scenes=["book_01"],
-                seeds=14,
-                alphas=(),
-                progress=False,
-                executor="ray",
-                cache=os.path.join(d, "cache"),
-                budget="iterations",
-            )
-            wall[workers] = time.perf_counter() - t
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
+             runtime_env={"env_vars": {"NUMBA_NUM_THREADS": "1"}})  # fmt: skip
+    try:
+        with tempfile.TemporaryDirectory() as d:
+            for workers in (1, 2):
+                t = time.perf_counter()
+                run_benchmark(
+                    os.path.join(d, str(workers)),
+                    jobs=workers,
+                    scenes=["book_01"],
+                    seeds=14,
+                    alphas=(),
+                    progress=False,
+                    executor="ray",
+                    cache=os.path.join(d, "cache"),
+                    budget="iterations",
+                    max_in_flight=workers,
+                )
+                wall[workers] = time.perf_counter() - t
+    finally:
+        ray.shutdown()
     return {
         "ray_1_worker_s": round(wall[1], 1),
         "ray_2_workers_s": round(wall[2], 1),

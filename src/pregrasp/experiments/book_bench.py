@@ -289,13 +289,15 @@ def prebuild(scenes, cache: ArtifactCache) -> dict:
     return out
 
 
-def _execute(todo: list, jobs: int, executor: str, address: str | None, shipped_by_scene=None):
+def _execute(
+    todo: list, jobs: int, executor: str, address: str | None, shipped_by_scene=None, max_in_flight=None
+):
     """Each job's row as it finishes (any order), by the executor: "local" (this process, or a
     fork pool of ``jobs`` workers) or "ray" (one Ray task per case: a local Ray of ``jobs`` CPUs
     started for the run, or the cluster at ``address``). Rows come back to the caller (the driver),
     which alone writes the results file."""
     if executor == "ray":
-        yield from _execute_ray(todo, jobs, address, shipped_by_scene or {})
+        yield from _execute_ray(todo, jobs, address, shipped_by_scene or {}, max_in_flight)
     elif jobs > 1:
         import multiprocessing as mp
 
@@ -335,7 +337,11 @@ def _ray_job(job: tuple, shipped: dict | None):
     return _job((*job[:6], shipped))
 
 
-def _execute_ray(todo: list, jobs: int, address: str | None, shipped_by_scene: dict):
+def _execute_ray(
+    todo: list, jobs: int, address: str | None, shipped_by_scene: dict, max_in_flight: int | None = None
+):
+    """Ray's executor (:func:`_execute`); ``max_in_flight``: at most this many cases submitted at
+    once (None: all, Ray schedules them by their CPUs)."""
     try:
         import ray
     except ImportError:
@@ -365,13 +371,20 @@ def _execute_ray(todo: list, jobs: int, address: str | None, shipped_by_scene: d
         for sid, files in shipped_by_scene.items():
             cache_dir = todo[0][5]
             refs[sid] = ray.put({f: (Path(cache_dir) / f).read_bytes() for f in files})
+        waiting = list(todo)
         pending = []
-        for job in todo:
-            # the reference a top-level argument: Ray hands the task its value
-            pending.append(remote.remote(job, refs.get(scene_id(job[1]))))
+
+        def submit():
+            while waiting and (max_in_flight is None or len(pending) < max_in_flight):
+                job = waiting.pop(0)
+                # the reference a top-level argument: Ray hands the task its value
+                pending.append(remote.remote(job, refs.get(scene_id(job[1]))))
+
         try:
+            submit()
             while pending:
                 ready, pending = ray.wait(pending, num_returns=1)
+                submit()
                 yield ray.get(ready[0])
         finally:
             for p in pending:
@@ -409,6 +422,7 @@ def run_benchmark(
     cache: str | Path | None | bool = None,
     budget: str = "time",
     ompl_log: str | Path | None = None,
+    max_in_flight: int | None = None,
 ) -> dict:
     """Run (or resume) the whole benchmark into ``out``; returns the aggregated statistics.
     ``executor``/``address``: who runs the cases (:func:`_execute`); ``cache``: the artefact
@@ -459,7 +473,7 @@ def run_benchmark(
             _use_cache(cdir)  # the in-process and forked workers' tasks use it too
             with Progress(disable=not progress) as bar:
                 task = bar.add_task("book benchmark", total=len(todo))
-                for row in _execute(todo, jobs, executor, address, files):
+                for row in _execute(todo, jobs, executor, address, files, max_in_flight):
                     _take(row, results, done)
                     bar.advance(task)
         except KeyboardInterrupt:  # what the file holds is what is kept (a row may be mid-append)
