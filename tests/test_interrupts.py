@@ -21,7 +21,7 @@ from pregrasp.experiments import book_bench as bb
 from pregrasp.errors import PregraspInputError
 MODE = sys.argv[1]
 
-def fake_case(scene, seed, alpha=1.0, restart_budget=True, seed_planner="straight"):
+def fake_case(scene, seed, alpha=1.0, restart_budget=True, seed_planner="straight", budget="time"):
     if MODE == "raise" and seed == 1:
         raise RuntimeError("boom in a worker")
     if MODE == "input" and seed == 1:
@@ -42,8 +42,9 @@ sys.exit(main(sys.argv[2:]))
 
 def _start(tmp_path: Path, mode: str, *args) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-c", FAKE, mode, "bench", "book", "--jobs", "2", "--out", str(tmp_path / "b")]
-        + list(args),
+        # no artefact cache: the runner is under test, not the scenes' lattices
+        [sys.executable, "-c", FAKE, mode, "bench", "book", "--jobs", "2", "--no-cache"]
+        + ["--out", str(tmp_path / "b"), *args],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
