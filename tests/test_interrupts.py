@@ -127,3 +127,34 @@ def test_sigint_during_plan_is_one_line_and_leaves_no_partial_file(tmp_path, aft
     assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
     assert "interrupted" in err
     assert os.listdir(tmp_path) == []
+
+
+def test_a_ctrl_c_swallowed_on_the_way_still_interrupts_and_writes_nothing(tmp_path, monkeypatch):
+    """A KeyboardInterrupt raised inside a callback from C is printed as "ignored" and the work goes
+    on (seen: numba's object cache while it compiles, in a fresh clone's `make test`); the CLI's
+    handler records it, so the command still ends interrupted (130) and writes nothing."""
+    from pregrasp import cli
+    from pregrasp.errors import on_sigint
+    from pregrasp.io import write_text_atomic
+
+    out = tmp_path / "p.json"
+
+    def command(args):
+        try:
+            on_sigint()  # what the handler does when the Ctrl-C lands inside such a callback
+        except KeyboardInterrupt:
+            pass  # ... and the callback's caller swallows it
+        write_text_atomic(out, "{}\n")  # the work goes on and tries to write its result
+        return 0
+
+    parser = cli.build_parser
+
+    def build():  # the CLI with `plan` running the command above
+        p = parser()
+        p._subparsers._group_actions[0].choices["plan"].set_defaults(func=command)
+        return p
+
+    monkeypatch.setattr(cli, "build_parser", build)
+    assert cli.main(["plan", "book_01", "--out", str(out)]) == 130
+    assert list(tmp_path.iterdir()) == []
+    assert cli.main(["scenes", "list"]) == 0  # the next command in this process is not interrupted

@@ -9,7 +9,15 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
-from .errors import BenchmarkError, BenchmarkInterrupted, PregraspInputError
+from .errors import (
+    BenchmarkError,
+    BenchmarkInterrupted,
+    PregraspInputError,
+    check_interrupt,
+    clear_sigint,
+    note_sigint,
+    on_sigint,
+)
 from .io import dumps_json
 
 console = Console()
@@ -668,14 +676,24 @@ def _import_guarded() -> None:
     finally:
         signal.signal(signal.SIGINT, previous)
     if hit:
+        note_sigint()
         raise KeyboardInterrupt
 
 
 def main(argv: list[str] | None = None) -> int:
+    import signal
+    import threading
+
     args = build_parser().parse_args(argv)
+    clear_sigint()
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGINT, on_sigint)  # records a Ctrl-C a callback swallows
     try:
         _import_guarded()
-        return args.func(args)
+        code = args.func(args)
+        check_interrupt()  # one swallowed on the way: the command was interrupted all the same
+        return code
     except PregraspInputError as e:
         print(f"pregrasp: error: {e}", file=sys.stderr)
         return 2
@@ -698,6 +716,9 @@ def main(argv: list[str] | None = None) -> int:
             file=sys.stderr,
         )
         return 2
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
 
 
 if __name__ == "__main__":

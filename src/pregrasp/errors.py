@@ -36,3 +36,34 @@ class BenchmarkInterrupted(Exception):
 
 class BenchmarkError(RuntimeError):
     """A case raised: the run stops with that case's error (the finished cases are kept)."""
+
+
+# A Ctrl-C is not always delivered: Python raises KeyboardInterrupt at the next bytecode, and where
+# that is inside a callback from C (numba's object cache while it compiles, trimesh's optional
+# imports) the exception is printed as "ignored" and the work goes on. The CLI's handler therefore
+# also records it, and nothing is written once it has been seen (check_interrupt before a rename).
+_SIGINT: list = []
+
+
+def on_sigint(signum=None, frame=None) -> None:
+    """SIGINT handler: record the interrupt, then raise it."""
+    _SIGINT.append(True)
+    raise KeyboardInterrupt
+
+
+def note_sigint() -> None:
+    _SIGINT.append(True)
+
+
+def clear_sigint() -> None:
+    _SIGINT.clear()
+
+
+def sigint_seen() -> bool:
+    return bool(_SIGINT)
+
+
+def check_interrupt() -> None:
+    """Raise KeyboardInterrupt if a Ctrl-C was seen (even one a C callback swallowed)."""
+    if _SIGINT:
+        raise KeyboardInterrupt

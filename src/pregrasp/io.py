@@ -23,7 +23,7 @@ from typing import Any
 
 import yaml
 
-from .errors import PregraspInputError
+from .errors import PregraspInputError, check_interrupt
 
 _MISSING = object()
 MAX_FILE_BYTES = 4 * 1024 * 1024  # far beyond any scene, robot or settings file
@@ -319,6 +319,7 @@ def write_texts_atomic(files: list[tuple[str | Path, str]]) -> None:
                     os.fsync(f.fileno())
             except OSError as e:
                 raise _output_error(path, f"cannot be written ({e.strerror or e})") from None
+        check_interrupt()  # a Ctrl-C seen (even one swallowed on the way): the old set stays
         for tmp, path in temps:
             try:
                 os.replace(tmp, path)

@@ -222,11 +222,13 @@ def cartesian_path(
     dist = float(np.linalg.norm(T_goal[:3, 3] - T0[:3, 3]))
     ang = float(Rotation.from_matrix(T0[:3, :3].T @ T_goal[:3, :3]).magnitude())
     n = max(2, int(np.ceil(max(dist / step, ang / 0.05))) + 1)
-    slerp = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([T0[:3, :3], T_goal[:3, :3]])))
+    ts = np.linspace(0.0, 1.0, n)[1:]
+    # every step's orientation at once (one scipy call, not one per step)
+    Rs = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([T0[:3, :3], T_goal[:3, :3]])))(ts).as_matrix()
     qs = [q]
-    for t in np.linspace(0.0, 1.0, n)[1:]:
+    for t, R in zip(ts, Rs, strict=True):
         T = np.eye(4)
-        T[:3, :3] = slerp(t).as_matrix()
+        T[:3, :3] = R
         T[:3, 3] = (1 - t) * T0[:3, 3] + t * T_goal[:3, 3]
         r = solve_ik(chain, T, seed_q=q, restarts=0, max_iters=300)
         if not r.success or np.abs(r.q - q).max() > max_joint_step:

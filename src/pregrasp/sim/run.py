@@ -330,4 +330,7 @@ class _Recorder:
     def close(self) -> None:
         self.writer.close()
         self.renderer.close()
+        from ..errors import check_interrupt
+
+        check_interrupt()
         self.tmp.replace(self.path)

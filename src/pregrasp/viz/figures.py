@@ -8,6 +8,7 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
+from ..errors import check_interrupt
 from ..io import temp_beside
 
 
@@ -25,6 +26,7 @@ def save_figure(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
     os.close(fd)
     try:
         fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", dpi=dpi, bbox_inches="tight")
+        check_interrupt()
         os.replace(tmp, path)
     finally:
         Path(tmp).unlink(missing_ok=True)
