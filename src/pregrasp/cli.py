@@ -17,6 +17,7 @@ from .errors import (
     clear_sigint,
     note_sigint,
     on_sigint,
+    sigint_seen,
 )
 from .io import dumps_json
 
@@ -689,6 +690,13 @@ def main(argv: list[str] | None = None) -> int:
     previous = None
     if threading.current_thread() is threading.main_thread():
         previous = signal.signal(signal.SIGINT, on_sigint)  # records a Ctrl-C a callback swallows
+    hook = sys.unraisablehook
+
+    def unraisable(u):  # a recorded Ctrl-C that a __del__ or a C callback swallowed: no traceback
+        if not (isinstance(u.exc_value, KeyboardInterrupt) and sigint_seen()):
+            hook(u)
+
+    sys.unraisablehook = unraisable
     try:
         _import_guarded()
         code = args.func(args)
@@ -717,6 +725,7 @@ def main(argv: list[str] | None = None) -> int:
         )
         return 2
     finally:
+        sys.unraisablehook = hook
         if previous is not None:
             signal.signal(signal.SIGINT, previous)
 
