@@ -5,6 +5,7 @@ import shutil
 import socket
 import subprocess
 import sys
+import time
 import urllib.request
 
 import numpy as np
@@ -70,8 +71,12 @@ def test_pregrasp_view_serves_a_page_a_browser_draws(plan_file, tmp_path):
         with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=10) as r:
             assert r.status == 200
         # the page builds the scene from the viewer's messages after it loads: on a busy machine a
-        # first screenshot can come before the book; up to three, each given more (virtual) time
-        for attempt, budget in enumerate((15000, 30000, 60000)):
+        # screenshot can come before the book (virtual time runs ahead of the real websocket); up to
+        # five, each given more virtual time and a real pause before it
+        seen = []
+        for attempt, budget in enumerate((15000, 30000, 60000, 60000, 90000)):
+            if attempt:
+                time.sleep(2.0 * attempt)
             shot = tmp_path / f"view_{attempt}.png"
             flags = [
                 "--headless",
@@ -92,14 +97,15 @@ def test_pregrasp_view_serves_a_page_a_browser_draws(plan_file, tmp_path):
             subprocess.run([CHROMIUM, *flags, f"http://127.0.0.1:{port}/"], capture_output=True, timeout=180)
             img = matplotlib.image.imread(str(shot))[..., :3]
             drawn, red = _drawn(img)
+            seen.append((round(drawn, 3), red))
             if drawn > 0.05 and red > 50:
                 break
     finally:
         server.terminate()
         server.wait(timeout=20)
     assert img.shape[:2] == (650, 900)
-    assert drawn > 0.05, (drawn, shot)
-    assert red > 50, (red, shot)
+    assert drawn > 0.05, (seen, shot)
+    assert red > 50, (seen, shot)
 
 
 def _wait_for_line(proc, prefix: str, timeout: float) -> None:
