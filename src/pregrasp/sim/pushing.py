@@ -9,8 +9,9 @@
   ends, executed from the observed pose (the primitive's twist applied to it); near the target, one
   connector (a constant twist inside a side's motion cone) to exactly the target, or a partial arc
   first where no side can push the connector; where the book is beside the target (no side pushes
-  it there, no arc turns it there), a back-off: the policy to a pose 4 cm before the target along
-  one side's push direction (the one it reaches most cheaply), then that side's straight push.
+  it there, no arc turns it there), lattice steps from the node the book is at, and after six of
+  them a back-off: the policy to a pose 4 cm before the target along one side's push direction
+  (the one it reaches most cheaply), then that side's straight push.
 """
 
 from __future__ import annotations
@@ -75,8 +76,12 @@ def closed_loop(
                 continue
             if lattice_steps < MAX_LATTICE_STEPS:
                 # no side pushes the book onto the target from here (e.g. it lies beside it): a step
-                # along the lattice instead (below), after which a connector may work
+                # along the lattice instead (below), after which a connector may work -- from the
+                # node the book is at (the policy's node may be a neighbour nearer the target)
                 lattice_steps += 1
+                n = lattice.nearest_node(p)[0]
+                if G.indptr[n + 1] > G.indptr[n]:  # (a node at the lattice's edge may have none)
+                    u = n
             elif backoffs < MAX_BACKOFFS:
                 # still none: back off to a pose from which one side's straight push ends on it
                 backoffs += 1
