@@ -94,7 +94,7 @@ def run_method(sp: SubProblem, method: str, seed: int = 0) -> dict:
     t = time.perf_counter()
     if method.startswith("rrtconnect_"):
         limit = float(method.split("_")[1].rstrip("s"))
-        path, why = rrt_transport(task, sp.q_start, seed, time_limit=limit)
+        path, why = rrt_transport(task, sp.q_start, seed, time_limit=limit, wall_clock=True)  # a time race
         used = "rrtconnect"
     else:
         planner = {"chomp": "straight", "hybrid": "rrtconnect", "auto": "auto"}[method]
@@ -136,7 +136,7 @@ def diagnose(sp: SubProblem) -> str:
         return "the book cannot be lifted straight up clear of the table and the arm's surroundings"
     # the arm alone (no book) from the lifted configuration: does the book block the way?
     free = SphereChecker(task.free_chain, task.scene.arm_world(task.free_chain))
-    if rrt_connect(free, up[-1], task.goal_q, time_limit=2.0, seed=0) is not None:
+    if rrt_connect(free, up[-1], task.goal_q, time_limit=2.0, seed=0, wall_clock=True) is not None:
         return "start, lift and goal clear; without the held book RRTConnect finds a way: the book blocks it"
     return "start, lift and goal clear; even the arm alone finds no way in 2 s from this branch"
 

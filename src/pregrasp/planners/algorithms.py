@@ -113,18 +113,29 @@ def ompl_planner(name: str) -> str:
 
 
 def rrt_transport(
-    task: Task, q_start: np.ndarray, seed: int, time_limit: float = 1.0, planner: str = "RRTConnect"
+    task: Task,
+    q_start: np.ndarray,
+    seed: int,
+    time_limit: float = 1.0,
+    planner: str = "RRTConnect",
+    wall_clock: bool = False,
 ) -> tuple[np.ndarray | None, str]:
     """A transport by a sampling-based planner alone: the object lifted straight up from q_start
     (:meth:`Task.lift`), then OMPL's ``planner`` to the task's goal, every state and motion clear
     in the optimizer's sphere model with the held object (its spheres ignoring the table, its
-    lowest points never below the table top minus the contact depth), simplified by OMPL.
-    (path (M, D) or None, why not)."""
+    lowest points never below the table top minus the contact depth), simplified by OMPL; its
+    budget as :func:`~pregrasp.planners.motion.rrt_connect`'s. (path (M, D) or None, why not)."""
     up = task.lift(q_start)
     if up is None:
         return None, "the object cannot be lifted straight up clear"
     path = rrt_connect(
-        task.rrt_checker(lifted=True), up[-1], task.goal_q, time_limit=time_limit, seed=seed, planner=planner
+        task.rrt_checker(lifted=True),
+        up[-1],
+        task.goal_q,
+        time_limit=time_limit,
+        seed=seed,
+        planner=planner,
+        wall_clock=wall_clock,
     )
     if path is None:
         return None, f"{planner} found no path in {time_limit:g} s"

@@ -39,10 +39,12 @@ class MotionResult:
         return self.status == "success"
 
 
-# state and motion checks of the sphere model per second of RRTConnect on this machine (measured:
-# about 330 state and 530 motion checks a second on book_03's transports): a free move's RRT runs
-# on this many checks per second of its budget, the same on any machine and any load
-CHECKS_PER_SECOND = 800
+# An RRT's time budget counted in its work, not the clock (the same answer on any machine and any
+# load): a check (a state or a motion, one callback from OMPL) costs CHECK_S, each state the sphere
+# model evaluates in it STATE_S. Fitted on this machine to 12 RRTConnect runs on book_03 and book_05
+# (0.05-1.0 s each, predicted within 10 %).
+CHECK_S = 9.3e-6
+STATE_S = 3.2e-6
 
 
 def free_motion_options() -> ChompOptions:
@@ -96,15 +98,12 @@ def free_motion(
     r.xi[0] = q_a
     if r.success:
         return MotionResult("success", r.xi, planner="chomp")
-    budget = int(CHECKS_PER_SECOND * rrt_time)
-    seed_path = rrt_connect(
-        SphereChecker(chain, world), q_a, q_b, time_limit=rrt_time, seed=seed, max_checks=budget
-    )
+    seed_path = rrt_connect(SphereChecker(chain, world), q_a, q_b, time_limit=rrt_time, seed=seed)
     if seed_path is None:
         return MotionResult(
             "no_path",
             None,
-            f"CHOMP {r.reason}; RRTConnect found no path in {budget} checks (~{rrt_time:g} s)",
+            f"CHOMP {r.reason}; RRTConnect found no path in its budget (~{rrt_time:g} s of checks)",
         )
     xi0 = resample(seed_path, n_waypoints)
     r2 = opt.optimize(xi0)
@@ -135,14 +134,16 @@ def rrt_connect(
     seed: int = 0,
     planner: str = "RRTConnect",
     step: float = 0.3,
-    max_checks: int | None = None,
+    wall_clock: bool = False,
 ) -> np.ndarray | None:
     """A path (M, D) from q_a to q_b by an OMPL geometric planner (RRTConnect by default) over the
     chain's joint limits; states and motions judged by ``checker`` (a
     :class:`~pregrasp.planners.sphere_check.SphereChecker`: each motion in one batched call at the
-    motion resolution); simplified by OMPL. None if none is found within ``time_limit`` s, or,
-    given ``max_checks``, within that many state and motion checks (a deterministic budget: the
-    same answer however loaded the machine is; ``time_limit`` is then only a safety net, 5x)."""
+    motion resolution); simplified by OMPL. None if the start or goal is invalid, or if none is
+    found within the budget: ``time_limit`` s of this machine's work, counted from the checks and
+    the states evaluated (CHECK_S, STATE_S: a deterministic budget, the same answer however loaded
+    the machine is; the time limit only a 5x safety net), or, with ``wall_clock``, ``time_limit`` s
+    of wall time (a planner benchmark's)."""
     try:
         from ompl import base as ob
         from ompl import geometric as og
@@ -189,12 +190,19 @@ def rrt_connect(
     if hasattr(algo, "setRange"):
         algo.setRange(step)
     ss.setPlanner(algo)
-    if max_checks is None:
+    if not (checker.states_valid(np.stack([q_a, q_b]))).all():
+        return None  # OMPL would spend its whole budget finding that out
+    states0 = checker.states_checked
+
+    def spent() -> bool:
+        return CHECK_S * checks[0] + STATE_S * (checker.states_checked - states0) >= time_limit
+
+    if wall_clock:
         ss.solve(float(time_limit))
     else:
         ss.solve(
             ob.plannerOrTerminationCondition(
-                ob.PlannerTerminationCondition(lambda: checks[0] >= max_checks),
+                ob.PlannerTerminationCondition(spent),
                 ob.timedPlannerTerminationCondition(5.0 * float(time_limit)),
             )
         )
