@@ -147,14 +147,7 @@ def test_a_ctrl_c_swallowed_on_the_way_still_interrupts_and_writes_nothing(tmp_p
         write_text_atomic(out, "{}\n")  # the work goes on and tries to write its result
         return 0
 
-    parser = cli.build_parser
-
-    def build():  # the CLI with `plan` running the command above
-        p = parser()
-        p._subparsers._group_actions[0].choices["plan"].set_defaults(func=command)
-        return p
-
-    monkeypatch.setattr(cli, "build_parser", build)
+    monkeypatch.setattr(cli, "_cmd_plan", command)  # `plan` runs the command above
     assert cli.main(["plan", "book_01", "--out", str(out)]) == 130
     assert list(tmp_path.iterdir()) == []
     assert cli.main(["scenes", "list"]) == 0  # the next command in this process is not interrupted

@@ -20,10 +20,6 @@ from pregrasp.experiments import book_bench
 from shared_tasks import TASKS
 
 
-def _key(r):
-    return r["kind"], r["scene"], r.get("seed", r.get("alpha"))
-
-
 @pytest.fixture(scope="module")
 def sweeps(tmp_path_factory):
     """One scene, two seeds and one alpha, with equal CHOMP iterations as the budget (the
@@ -49,7 +45,7 @@ def sweeps(tmp_path_factory):
                 ompl_log=root / executor / "ompl",
             )
             rows = [json.loads(x) for x in (root / executor / "results.jsonl").read_text().splitlines()]
-            runs[executor] = (stats, sorted(rows, key=_key))
+            runs[executor] = (stats, sorted(rows, key=book_bench.case_key))
     finally:
         report_module._figures = figures
     return root, runs

@@ -73,12 +73,20 @@ class ArtifactCache:
             return None
 
     def store(self, key: str, obj) -> None:
+        self.install(self.path(key).name, pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL))
+
+    def install(self, name: str, data: bytes) -> None:
+        """An entry's file ``name`` written atomically (a stored artefact, or one shipped from
+        another machine's cache); one already there is left as it is."""
+        path = self.root / name
+        if path.exists():
+            return
         self.root.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=self.root, prefix=f".{key}.", suffix=".part")
+        fd, tmp = tempfile.mkstemp(dir=self.root, prefix=f".{name}.", suffix=".part")
         try:
             with os.fdopen(fd, "wb") as f:
-                pickle.dump(obj, f, protocol=pickle.HIGHEST_PROTOCOL)
-            os.replace(tmp, self.path(key))
+                f.write(data)
+            os.replace(tmp, path)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
             raise

@@ -300,13 +300,13 @@ def _cmd_bench_ompl_log(args) -> int:
 def _cmd_bench_diff(args) -> int:
     """Exit 0 when both files hold the same cases with identical rows (timings, workers and cache
     events aside), 1 otherwise, naming the cases that differ."""
-    from .experiments.book_bench import _read_done, comparable
+    from .experiments.book_bench import _read_done, case_key, comparable
 
     rows = []
     for f in (args.a, args.b):
         if not Path(f).is_file():
             raise PregraspInputError(f, "<file>", "does not exist", "a results.jsonl of pregrasp bench book")
-        rows.append({_case_key(r): comparable(r) for r in _read_done(Path(f), repair=False)})
+        rows.append({case_key(r): comparable(r) for r in _read_done(Path(f), repair=False)})
     a, b = rows
     only = sorted(set(a) ^ set(b), key=str)
     differ = sorted((k for k in set(a) & set(b) if a[k] != b[k]), key=str)
@@ -322,10 +322,6 @@ def _cmd_bench_diff(args) -> int:
     for k in only[:20]:
         print(f"  in {'the first' if k in a else 'the second'} only: {k}")
     return 0 if not differ and not only else 1
-
-
-def _case_key(r: dict) -> tuple:
-    return (r["kind"], r["scene"], r.get("seed", r.get("alpha")))
 
 
 def _cmd_bench_drill(args) -> int:

@@ -219,6 +219,11 @@ def _read_done(path: Path, repair: bool = True) -> list[dict]:
     return rows
 
 
+def case_key(row: dict) -> tuple:
+    """What names a case in a results file: (kind, scene, seed or alpha)."""
+    return row["kind"], row["scene"], row.get("seed", row.get("alpha"))
+
+
 def _job(args):
     """One case in a worker: its row, or the exception it raised as a value (raised again by the
     parent, which ends the run): an input error as it is (it pickles), anything else as a
@@ -264,12 +269,7 @@ def _use_cache(cache_dir, shipped=None) -> None:
         TASKS.clear()
         TASKS.artifacts = ArtifactCache(cache_dir)
     for name, data in (shipped or {}).items():
-        path = TASKS.artifacts.root / name
-        if not path.exists():
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_name(f".{name}.{os.getpid()}.part")
-            tmp.write_bytes(data)
-            os.replace(tmp, path)
+        TASKS.artifacts.install(name, data)
 
 
 def prebuild(scenes, cache: ArtifactCache) -> dict:
@@ -367,10 +367,12 @@ def _execute_ray(
     try:
         remote = ray.remote(num_cpus=1, max_retries=0)(_ray_job)
         # each scene's artefacts once into the object store, shared by every task of that scene
-        refs = {}
-        for sid, files in shipped_by_scene.items():
-            cache_dir = todo[0][5]
-            refs[sid] = ray.put({f: (Path(cache_dir) / f).read_bytes() for f in files})
+        root = Path(todo[0][5]) if todo and todo[0][5] else None
+        refs = {
+            sid: ray.put({f: (root / f).read_bytes() for f in files})
+            for sid, files in shipped_by_scene.items()
+            if root is not None
+        }
         waiting = list(todo)
         pending = []
 
@@ -447,7 +449,7 @@ def run_benchmark(
     if not resume and results.exists():
         results.unlink()
     done = _read_done(results)
-    have = {(r["kind"], r["scene"], r.get("seed", r.get("alpha"))) for r in done}
+    have = {case_key(r) for r in done}
     store = None if cache is False else ArtifactCache(None if cache is None else cache)
     cdir = None if store is None else str(store.root)
     todo = [

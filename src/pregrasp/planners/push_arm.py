@@ -106,6 +106,18 @@ class PushArmContext:
 STANDOFF = 0.015  # m: the hand leaves (and meets) a face horizontally over this distance
 
 
+@dataclass
+class Entry:
+    """Where a run of one side begins: the path pose the object is at, the hand's configuration
+    and tool pose in contact there, the push direction, and the tool's line in to it."""
+
+    pose: int
+    q: np.ndarray
+    T_tool: np.ndarray
+    push_dir: np.ndarray
+    line: object  # a MotionResult (its q: out from the contact), or None: not yet computed
+
+
 def _retreat(ctx: PushArmContext, q_contact: np.ndarray, T_tool: np.ndarray, push_dir: np.ndarray, T_obj):
     """The tool's path from a contact configuration out to a clear pre/post-contact pose: first
     straight back from the face by STANDOFF at the contact's height (a hand that slid along the
@@ -142,14 +154,14 @@ def _retreat(ctx: PushArmContext, q_contact: np.ndarray, T_tool: np.ndarray, pus
 def follow_push(ctx: PushArmContext, path: PushPath, rng: int = 0) -> tuple[ArmFollow, list[int], dict]:
     """IK for the hand at every path pose (module docstring). Returns the follow result, the path
     indices where a new contact starts (0, side switches, re-placements) and, for every new contact
-    at i > 0, the configuration it starts from: the hand on side ``sides[i]`` at pose i - 1, where
+    i, its :class:`Entry`: the hand on side ``sides[i]`` at pose i - 1 (0 for the first), where
     the previous run left the object (the step from pose i - 1 to i is this run's first)."""
     chain, scene = ctx.chain, ctx.task.scene
     T_obj = scene.T_world_object_batch(path.poses)
     q = None
     qs = []
     starts = [0]
-    entries: dict[int, np.ndarray] = {}
+    entries: dict[int, Entry] = {}
     switches = set(path.switches.tolist())
     for i, T in enumerate(path.hand_poses):
         seg = int(path.segment[i])
@@ -173,8 +185,14 @@ def follow_push(ctx: PushArmContext, path: PushPath, rng: int = 0) -> tuple[ArmF
             T_e = T if i == 0 else contact_hand_poses(ctx.lattice, path.poses[e][None], [side], scene)[0]
             d = _push_dir(path.poses[e], side, scene.table.T_world_table[:3, :3])
 
-            def accept_fresh(qq, e=e, T_e=T_e, d=d):
-                return ctx.push_clear(qq, T_obj[e]) and _retreat(ctx, qq, T_e, d, T_obj[e])[0] is not None
+            lines: dict = {}  # each accepted posture's line in (kept for the engage)
+
+            def accept_fresh(qq, e=e, T_e=T_e, d=d, lines=lines):
+                if not ctx.push_clear(qq, T_obj[e]):
+                    return False
+                line = _retreat(ctx, qq, T_e, d, T_obj[e])[0]
+                lines[qq.tobytes()] = line
+                return line is not None
 
             r = solve_ik(
                 chain,
@@ -192,10 +210,10 @@ def follow_push(ctx: PushArmContext, path: PushPath, rng: int = 0) -> tuple[ArmF
                     f"no collision-free IK for the pushing hand at path pose {e} "
                     f"(residual {r.position_error * 100:.1f} cm)",
                 )
+            entries[i] = Entry(e, r.q, T_e, d, lines.get(r.q.tobytes()))
             if i > 0:  # from the entry, the hand tracks the step to pose i
-                entries[i] = r.q
                 r = solve_ik(chain, T, seed_q=r.q, restarts=0, rng=rng, max_iters=60)
-                if not r.success or np.abs(r.q - entries[i]).max() > MAX_JOINT_STEP or not accept(r.q):
+                if not r.success or np.abs(r.q - entries[i].q).max() > MAX_JOINT_STEP or not accept(r.q):
                     return failed(
                         FollowStatus.IK_FAILED,
                         f"the hand cannot push from path pose {e} to {i} from a fresh contact",
@@ -225,20 +243,18 @@ def plan_push_arm(
     touch = AllowedContact(ctx.contact_allowed, "object", 0.002)
     for r, (a, b) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
         side = int(path.sides[a if a < len(path.sides) else -1])
+        en = entries[a]
+        e = en.pose
         # the run's contact poses: from where the object is (pose a - 1 after a previous run) to b - 1
-        idx = np.arange(max(a - 1, 0), b)
-        q_run = np.vstack([entries[a][None], Q[a:b]]) if a > 0 else Q[idx]
+        idx = np.arange(e, b)
+        q_run = np.vstack([en.q[None], Q[a:b]]) if a > 0 else Q[idx]
         if len(idx) == 1:  # a lone contact: nothing is pushed from here
             idx, q_run = np.repeat(idx, 2), np.repeat(q_run, 2, axis=0)
-        e = int(idx[0])
-        T_e = (
-            path.hand_poses[0]
-            if a == 0
-            else contact_hand_poses(ctx.lattice, path.poses[e][None], [side], scene)[0]
-        )
-        d = _push_dir(path.poses[e], side, scene.table.T_world_table[:3, :3])
         # pre-contact: back and up from the first contact of the run, reached by a straight line
-        line, why = _retreat(ctx, q_run[0], T_e, d, T_obj[e])
+        # (the one its posture was accepted with)
+        line, why = (
+            (en.line, "") if en.line is not None else _retreat(ctx, en.q, en.T_tool, en.push_dir, T_obj[e])
+        )
         if line is None:
             return PushArmPlan(
                 FollowStatus.IK_FAILED,

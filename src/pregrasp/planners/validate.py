@@ -205,6 +205,14 @@ class MotionChecker:
                 for b, _ in self.static
             ]
         ).reshape(-1, 3)
+        self.static_T = np.array([T for _, T in self.static]).reshape(-1, 4, 4)
+        self.static_radius = np.array([b.radius for b, _ in self.static])
+        self.static_tf = [coal_tf(T) for _, T in self.static]  # they never move: built once
+        # the moving bodies rigid with the tool (the hand's): a held object keeps its distance to them
+        mb = chain.frame_moved_by
+        self.rigid_with_tool = np.array(
+            [(mb[f] == mb[chain.tool_frame]).all() for f in self.moving_frame], bool
+        )
 
     # ------------------------------------------------------------------------------------------
     def _static_bound(self, c: np.ndarray, r: np.ndarray, T_sta: np.ndarray, J: np.ndarray) -> np.ndarray:
@@ -214,7 +222,7 @@ class MotionChecker:
         table or a shelf board is far from its own bounding sphere's surface). The box's bound is
         computed only where the spheres' gap does not already clear the broad margin."""
         t = T_sta[J, :3, 3]
-        r_sta = np.array([b.radius for b, _ in self.static])[J]
+        r_sta = self.static_radius[J]
         out = np.linalg.norm(c - t, axis=-1) - r - r_sta
         m, k = np.nonzero(out < self.broad_margin)
         if len(m):
@@ -272,7 +280,7 @@ class MotionChecker:
             else:
                 T_wo = _interpolate_poses(np.asarray(object_poses, float).reshape(-1, 4, 4), wps)
             T_obj = np.stack([T_wo @ p.T_local for p in self.parts], 1)  # (M, P, 4, 4)
-        T_sta = np.array([T for _, T in self.static]).reshape(-1, 4, 4)
+        T_sta = self.static_T
 
         # candidate pairs (kind, I, J, lower bounds): "ms" moving-static, "mm" moving-moving,
         # "os" object-static, "om" object-moving
@@ -304,16 +312,13 @@ class MotionChecker:
                 I, J = np.array(om).T
                 lb = np.linalg.norm(c_obj[:, I] - c_mov[:, J], axis=-1) - r_obj[I] - r_mov[J]
                 if attached is not None:  # a held object and the links rigid with the tool: once
-                    mb = self.chain.frame_moved_by
-                    tool = mb[self.chain.tool_frame]
-                    rigid = np.array([(mb[self.moving_frame[j]] == tool).all() for j in J])
-                    lb[1:, rigid] = np.inf
+                    lb[1:, self.rigid_with_tool[J]] = np.inf
                 cand.append(("om", I, J, lb))
 
         # each body's coal transform built once per check point (a pair's narrow phase used to
         # build both of its transforms anew: as much time as coal's distance itself)
         tfs: dict = {}
-        static_tf = [coal_tf(T) for _, T in self.static]
+        static_tf = self.static_tf
 
         def body(kind, side, idx, m):
             if kind[side] == "s":

@@ -164,14 +164,14 @@ class PushPlanner:
         self.options = options or PushOptions()
         self.cache = cache
         chain = scene.chain() if arm_aware else None
-        self._key = None
+        self.lattice_key = None
         self.artifact_keys: list[str] = []  # the cache keys this planner's artefacts are stored by
         if lattice is None and cache is not None:
-            self._key = _lattice_key(cache, scene, self.options, arm_aware)
+            self.lattice_key = _lattice_key(cache, scene, self.options, arm_aware)
             lattice = cache.get_or_build(
-                "lattice", self._key, lambda: build_lattice(scene, self.options, chain)
+                "lattice", self.lattice_key, lambda: build_lattice(scene, self.options, chain)
             )
-            self.artifact_keys.append(self._key)
+            self.artifact_keys.append(self.lattice_key)
         self.lattice = lattice if lattice is not None else build_lattice(scene, self.options, chain)
         self._fields: dict = {}
 
@@ -186,8 +186,8 @@ class PushPlanner:
         if key not in self._fields:
             if L is not self.lattice:  # a re-plan's lattice: no need to keep its fields
                 self._fields = {k: v for k, v in self._fields.items() if k[1] == id(self.lattice)}
-            if self._key is not None and L is self.lattice and not banned:  # the cached field
-                fkey = self.cache.key("cost_field", self._key, key[0])
+            if self.lattice_key is not None and L is self.lattice and not banned:  # the cached field
+                fkey = self.cache.key("cost_field", self.lattice_key, key[0])
                 if fkey not in self.artifact_keys:
                     self.artifact_keys.append(fkey)
                 f = self.cache.get_or_build(

@@ -2,12 +2,13 @@
 
 Each time the hand has left the book after a push run (a ``retreat`` followed by a ``transfer``),
 the simulator observes the book. Where it lies more than ``TRIGGER`` from where the plan has it
-then, the rest of the push is planned anew from the observed pose to the plan's o_tau (the same
-push planner and pushing arm that made the plan: :meth:`BookTask.push_with_arm`, every new segment
-checked exactly), from the arm's current configuration to the plan's pre-grasp configuration; the
-new segments replace the plan's remaining push segments, and everything after them (grasp,
-transport, insertion) runs later by the time the new pushes take. The grasp, transport and
-insertion are the plan's own: the loop brings the book back to the o_tau they were planned for.
+then, a corrective push is planned by the same push planner and pushing arm that made the plan
+(:meth:`BookTask.push_with_arm`, every new segment checked exactly): from the observed pose back
+to the planned one, the arm from its current configuration to where the plan's next motion
+starts, and the plan resumes; where none is found, the whole remaining push to the plan's o_tau,
+the arm ending at the plan's pre-grasp configuration. Everything after the new segments runs later
+by the time they take. The grasp, transport and insertion are the plan's own: the loop brings the
+book back to where they were planned for.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..planners.segments import stitch_times
+from .pushing import pose_error
 
 TRIGGER = (0.005, float(np.radians(2.5)))  # m, rad: a re-plan when the book is farther than this off
 MAX_REPLANS = 16
@@ -55,21 +57,20 @@ class PushCorrector:
     """The re-planning of a book plan's pushes from the observed pose (module docstring)."""
 
     def __init__(self, scene, doc: dict, trigger=TRIGGER, max_replans: int = MAX_REPLANS):
-        from ..tasks import task_for
-
         self.scene = scene
         self.target = np.asarray(doc["grasp"]["object_pose_table"], float)
         self.seed = int(doc.get("seed") or 0)
         self.trigger = trigger
         self.max_replans = max_replans
         self._task = None
-        self._task_for = task_for
         self.replans: list[Replan] = []
 
     @property
     def task(self):
         if self._task is None:  # built on the first re-plan only: a plan that needs none pays nothing
-            self._task = self._task_for(self.scene)
+            from ..tasks import task_for
+
+            self._task = task_for(self.scene)
         return self._task
 
     @staticmethod
@@ -83,8 +84,7 @@ class PushCorrector:
         pose back to the planned one, the arm returning to where the plan's next motion starts (the
         plan then resumes); where none is found, the whole remaining push to o_tau (up to the plan's
         grasp)."""
-        d = float(np.hypot(*(observed[:2] - planned[:2])))
-        a = float(abs((observed[2] - planned[2] + np.pi) % (2 * np.pi) - np.pi))
+        d, a = pose_error(observed, planned)
         if (d <= self.trigger[0] and a <= self.trigger[1]) or len(self.replans) >= self.max_replans:
             return None
         rec = Replan(t, i, observed.tolist(), 100 * d, float(np.degrees(a)), "failed")

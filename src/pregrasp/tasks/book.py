@@ -143,8 +143,8 @@ class BookTask(Task):
             raise StageError(Stage.PUSH_LATTICE, reason)
         # S of (5), the paper's start set: edge poses with a clear, liftable grasp (StartSet); work
         # done once per scene, facts and code where the task has an artefact cache
-        if self.artifacts is not None and self.push._key is not None:
-            key = self.artifacts.key("start_set", self.push._key, self.facts)
+        if self.artifacts is not None and self.push.lattice_key is not None:
+            key = self.artifacts.key("start_set", self.push.lattice_key, self.facts)
             self.start_set = self.artifacts.get_or_build("start_set", key, lambda: StartSet.build(self))
             self.artifact_keys = [*self.push.artifact_keys, key]
         else:
