@@ -1,6 +1,7 @@
 """Distance queries: exact boxes, the voxel field, and sphere / self-collision clearances."""
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -188,34 +189,73 @@ def test_world_without_drops_named_shapes():
     assert w.without(["nope"]) is w
 
 
-def test_the_exact_checker_s_box_bound_never_exceeds_coal_s_distance(rng):
-    """The broad phase's bound of a body (a sphere of radius r about its centre) against a static
-    box: where it is positive, a lower bound on their distance (coal's sphere-box distance; equal
-    apart, within the broad margin); where they touch or penetrate, not positive (so the pair is
-    always computed), for random boxes, poses and spheres."""
+@pytest.mark.parametrize("kinds", [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)])
+def test_the_broad_phase_bound_never_exceeds_coal_s_signed_distance(kinds, rng):
+    """The exact checker's pair bound (pregrasp.broad_phase) against coal's signed distance, for
+    random boxes, cylinders and spheres at random poses, apart and overlapping: never above it
+    (1e-9: coal's own rounding), equal to it for sphere-sphere and sphere-box pairs and for two
+    overlapping boxes (the separating axis theorem's penetration depth), and -inf where a pair with
+    a cylinder may overlap (coal decides those)."""
     import coal
     from scipy.spatial.transform import Rotation
 
+    from pregrasp.broad_phase import pair_bound, shape_arrays
     from pregrasp.exact import coal_tf
-    from shared_tasks import TASKS
 
-    checker = TASKS.get("book_01").checker
-    boxes = [j for j, (b, _) in enumerate(checker.static) if isinstance(b.geom, coal.Box)]
-    T_sta = np.array([T for _, T in checker.static])
-    req = coal.DistanceRequest()
-    for _ in range(200):
-        j = int(rng.choice(boxes))
-        c = T_sta[j, :3, 3] + rng.uniform(-0.8, 0.8, 3)
-        r = float(rng.uniform(0.005, 0.2))
-        lb = checker._static_bound(c[None, None], np.array([r]), T_sta, np.array([j]))[0, 0]
-        T = np.eye(4)
-        T[:3, :3] = Rotation.random(random_state=int(rng.integers(1 << 30))).as_matrix()
-        T[:3, 3] = c
-        d = coal.distance(coal.Sphere(r), coal_tf(T), checker.static[j][0].geom, coal_tf(T_sta[j]), req,
-                          coal.DistanceResult())  # fmt: skip
-        if lb > 0:
-            assert lb <= d + 1e-9
-        if d <= 0:
-            assert lb <= 1e-12
-        if 1e-3 < d and lb < checker.broad_margin:
-            assert lb >= d - 1e-6  # and tight where they are apart and the pair is not skipped
+    def geom(k, d):
+        return coal.Box(*d) if k == 0 else coal.Cylinder(d[0], d[1]) if k == 1 else coal.Sphere(d[0])
+
+    exact = set(kinds) <= {0, 2} and kinds != (0, 0)
+    overlapping = 0
+    for _ in range(300):
+        ga, gb = (geom(k, rng.uniform(0.01, 0.3, 3)) for k in kinds)
+        kind, half, rad = shape_arrays([ga, gb])
+        Ta, Tb = np.eye(4), np.eye(4)
+        for T in (Ta, Tb):
+            T[:3, :3] = Rotation.random(random_state=int(rng.integers(1 << 30))).as_matrix()
+        Tb[:3, 3] = rng.uniform(-0.3, 0.3, 3)
+        lb = pair_bound(Ta, kind[0], half[0], rad[0], Tb, kind[1], half[1], rad[1], np.inf)
+        d = coal.distance(ga, coal_tf(Ta), gb, coal_tf(Tb), coal.DistanceRequest(), coal.DistanceResult())
+        assert lb <= d + 1e-9
+        overlapping += d < 0
+        if exact or (kinds == (0, 0) and d < 0):
+            assert lb == pytest.approx(d, abs=1e-9)
+        if 1 in kinds and d < 0:
+            assert lb == -np.inf
+    assert 30 < overlapping < 270  # both regimes were tried
+
+
+def test_the_broad_phase_skips_a_pair_only_as_far_as_its_bound_allows(rng):
+    """pair_bounds_kernel along a motion: a pair evaluated at one check point is skipped for the next
+    j only while bound - j * delta stays above the margin; every value it fills is a lower bound on
+    the true distance at that point when no body moves more than delta per step."""
+    import coal
+
+    from pregrasp.broad_phase import pair_bounds_kernel, shape_arrays
+    from pregrasp.exact import coal_tf
+
+    geoms = [coal.Box(0.1, 0.2, 0.05), coal.Cylinder(0.04, 0.3), coal.Box(0.5, 0.5, 0.02)]
+    kind, half, rad = shape_arrays(geoms)
+    M, delta, margin = 200, 0.01, 0.02
+    T_dyn = np.tile(np.eye(4), (M, 2, 1, 1))
+    # two bodies on random walks of at most delta / 2 per step each (relative motion <= delta)
+    for b in range(2):
+        step = rng.normal(size=(M, 3))
+        step *= (0.5 * delta * rng.uniform(0.2, 1.0, M) / np.linalg.norm(step, axis=1))[:, None]
+        T_dyn[:, b, :3, 3] = np.cumsum(step, axis=0) + [0.3 * b, 0.0, 0.25]
+    T_sta = np.eye(4)[None].copy()
+    pa, pb = np.array([0, 1, 0]), np.array([2, 2, 1])
+    out = np.empty((M, 3))
+    deltas = np.array([delta / 2, delta / 2, delta])
+    pair_bounds_kernel(T_dyn, T_sta, pa, pb, kind, half, rad, deltas, margin, out)
+    skipped = 0
+    for m in range(M):
+        for p in range(3):
+            T = [T_dyn[m, i] if i < 2 else T_sta[0] for i in (pa[p], pb[p])]
+            d = coal.distance(
+                geoms[pa[p]], coal_tf(T[0]), geoms[pb[p]], coal_tf(T[1]), coal.DistanceRequest(),
+                coal.DistanceResult(),
+            )  # fmt: skip
+            assert out[m, p] <= d + 1e-9
+            skipped += m > 0 and out[m, p] >= margin and abs(out[m - 1, p] - deltas[p] - out[m, p]) < 1e-12
+    assert skipped > 50  # the bodies were far enough apart for a bound to cover later points

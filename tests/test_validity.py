@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from pregrasp import load_robot
+from pregrasp.exact import coal_tf
 from pregrasp.geometry import inverse
 from pregrasp.planners.algorithms import plan
 from pregrasp.planners.files import write_plan
@@ -243,6 +244,39 @@ def test_book_06_path_through_box_a_is_refused():
     assert not ok and "box_a" in why and i > 0
 
 
+def test_the_object_s_clearance_is_coal_s_minimum_over_every_pose_and_box():
+    """The push checks' clearance (broad-phase bounds, coal best first) against coal for every
+    pose, part and box: the same minimum, pose and box; with a cut, the same where the minimum is
+    below it and nothing where it is not."""
+    from pregrasp.push.field import object_checks
+    from pregrasp.push.planner import PushPlanner
+
+    s = shared_scene("book_06")
+    checks = object_checks(PushPlanner(s).lattice, s)
+    rng = np.random.default_rng(4)
+    signs = set()
+    for _ in range(6):  # random walks over the table, past box_a and box_b or into them
+        walk = np.cumsum(rng.normal(0, [0.01, 0.01, 0.03], (40, 3)), axis=0)
+        poses = walk + [*(rng.uniform(-0.5, 0.5, 2) * s.table.size[:2]), 0.0]
+        Tw = s.T_world_object_batch(poses)
+        ref = (np.inf, -1, "")
+        for i, T in enumerate(Tw):
+            for g, Tp in checks.parts:
+                for name, bg, tb in checks._coal_boxes:
+                    d = coal.distance(
+                        g, coal_tf(T @ Tp), bg, tb, coal.DistanceRequest(), coal.DistanceResult()
+                    )
+                    ref = min(ref, (d, i, name), key=lambda x: x[0])
+        got = checks.clearance(poses)
+        assert got[1:] == ref[1:] and got[0] == pytest.approx(ref[0], abs=1e-12)
+        for cut in (ref[0] + 1e-3, ref[0] - 1e-3):
+            got = checks.clearance(poses, below=cut)
+            want = (pytest.approx(ref[0], abs=1e-12), *ref[1:]) if ref[0] < cut else (np.inf, -1, "")
+            assert got == want
+        signs.add(bool(ref[0] < 0))
+    assert signs == {True, False}  # overlapping and apart
+
+
 def test_the_optimizer_refuses_its_own_collision_and_names_it():
     """A transport CHOMP cannot clear ends as a failure naming its deepest penetration."""
     from pregrasp.chomp import Chomp, ChompOptions, TransportProblem, straight_line
@@ -297,6 +331,47 @@ def test_a_successful_plan_is_whole_and_its_push_ends_at_the_grasp(task, book01_
     assert task.push_end_matches(r.push_path.poses[-1], r.transport[0])[0]
     t = np.concatenate([s.times for s in r.segments])
     assert np.all(np.diff(t) > 0)
+
+
+def _same_verdict(rep, ref):
+    """The broad-phase checker's report equals the one from every pair at every check point."""
+    assert rep.ok == ref.ok and rep.checkpoints == ref.checkpoints
+    assert rep.min_distance == pytest.approx(ref.min_distance, abs=1e-7)
+    if ref.violation is not None:
+        assert (rep.violation.a, rep.violation.b, rep.violation.waypoint) == (
+            ref.violation.a,
+            ref.violation.b,
+            ref.violation.waypoint,
+        )
+        deepest = lambda r: {(c.a, c.b): round(c.distance, 7) for c in r.violations}  # noqa: E731
+        assert deepest(rep) == deepest(ref)
+    assert rep.pairs_checked < ref.pairs_checked / 20  # and coal did a small part of the work
+
+
+def test_the_broad_phase_changes_no_verdict_of_every_pair_at_every_check_point(task, book01_plan):
+    """The exact checker's broad phase (bounds, pairs skipped along a motion) against the
+    exhaustive check (coal for every pair at every check point): the same verdict, the same first
+    violation, the same deepest failing pairs and the same closest distance, for a plan's motions
+    with the object at rest, pushed and held, and for the same motions pushed into collision."""
+    chain = task.free_chain
+    segs = {s.label: s for s in book01_plan.segments}
+
+    def both(seg, q=None, **kw):
+        q = seg.q if q is None else q
+        if seg.object_mode == "held":
+            kw.update(attached=task.T_g, excepted=tuple(chain.fingers))
+        else:
+            kw.update(object_poses=seg.object_poses)
+        return [task.checker.check(q, allowed=seg.allowed, exhaustive=e, **kw) for e in (False, True)]
+
+    _same_verdict(*both(segs["push"]))  # allowed contacts all along
+    for label in ("approach", "push", "transport"):
+        seg = segs[label]
+        low = seg.q.copy()  # the same motion with the shoulder pitched down into the table
+        low[len(low) // 3 :, 1] += 0.35
+        rep, ref = both(seg, low)
+        assert not ref.ok
+        _same_verdict(rep, ref)
 
 
 def test_a_successful_plan_survives_an_independent_replay(tmp_path, task, book01_plan):

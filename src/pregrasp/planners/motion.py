@@ -17,11 +17,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation, Slerp
+from scipy.spatial.transform import Rotation
 
 from ..chomp import Chomp, ChompOptions, TransportProblem, straight_line
 from ..chomp.costs import min_self_gap
-from ..robot.ik import solve_ik
+from ..robot.ik import ik_path
 from ..robot.model import ArmChain
 from ..robot.motion import checkpoints, point_motion_bounds
 from .sphere_check import SphereChecker
@@ -228,23 +228,21 @@ def cartesian_path(
     q = np.asarray(q_start, float)
     T0 = chain.tool_pose(q)[0] if T_start is None else T_start
     dist = float(np.linalg.norm(T_goal[:3, 3] - T0[:3, 3]))
-    ang = float(Rotation.from_matrix(T0[:3, :3].T @ T_goal[:3, :3]).magnitude())
-    n = max(2, int(np.ceil(max(dist / step, ang / 0.05))) + 1)
+    rel = Rotation.from_matrix(T0[:3, :3].T @ T_goal[:3, :3]).as_rotvec()
+    n = max(2, int(np.ceil(max(dist / step, np.linalg.norm(rel) / 0.05))) + 1)
     ts = np.linspace(0.0, 1.0, n)[1:]
-    # every step's orientation at once (one scipy call, not one per step)
-    Rs = Slerp([0.0, 1.0], Rotation.from_matrix(np.stack([T0[:3, :3], T_goal[:3, :3]])))(ts).as_matrix()
-    qs = [q]
-    for t, R in zip(ts, Rs, strict=True):
-        T = np.eye(4)
-        T[:3, :3] = R
-        T[:3, 3] = (1 - t) * T0[:3, 3] + t * T_goal[:3, 3]
-        r = solve_ik(chain, T, seed_q=q, restarts=0, max_iters=300)
-        if not r.success or np.abs(r.q - q).max() > max_joint_step:
-            why = "no IK" if not r.success else f"a joint step of {np.abs(r.q - q).max():.2f} rad"
-            return MotionResult("ik_failed", None, f"the straight tool line breaks at {t:.0%}: {why}")
-        q = r.q
-        qs.append(q)
-    return MotionResult("success", np.array(qs), planner="line")
+    # every step's orientation at once, slerp from T0's: R0 exp(t log(R0^T R1))
+    T = np.tile(np.eye(4), (len(ts), 1, 1))
+    T[:, :3, :3] = T0[:3, :3] @ Rotation.from_rotvec(ts[:, None] * rel).as_matrix()
+    T[:, :3, 3] = (1 - ts)[:, None] * T0[:3, 3] + ts[:, None] * T_goal[:3, 3]
+    qs, done, err = ik_path(chain, q, T, max_joint_step)
+    if done < len(ts):
+        ok = err[done, 0] < 1e-4 and err[done, 1] < 1e-3
+        prev = qs[done - 1] if done else np.clip(q, chain.lower, chain.upper)
+        why = "no IK" if not ok else f"a joint step of {np.abs(qs[done] - prev).max():.2f} rad"
+        return MotionResult("ik_failed", None, f"the straight tool line breaks at {ts[done]:.0%}: {why}")
+    qs = np.vstack([q[None], qs])
+    return MotionResult("success", qs, planner="line")
 
 
 def pose_offset(T: np.ndarray, d_world: np.ndarray) -> np.ndarray:

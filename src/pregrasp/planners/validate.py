@@ -16,8 +16,13 @@ signed distance of every pair that can touch:
 A pair fails when it penetrates deeper than ``tolerance`` (0.1 mm, numerical), unless an allowed
 contact covers it: named bodies that may press into each other by at most a stated depth over a
 stated part of the motion (the object on its support at lift-off and placement, the pushing fingers
-on the pushed face). A broad phase (bounding spheres, vectorized over all check points) leaves coal
-only the pairs that come within ``broad_margin`` of touching.
+on the pushed face). A broad phase (:mod:`pregrasp.broad_phase`: a lower bound on every pair's
+signed distance in one numba kernel, a pair far from touching skipped for as many check points as
+its bound allows) leaves coal only the pairs whose bound is below their allowed depth, and, closest
+bound first, those that may be the motion's closest pair (its report's ``worst``, exact within
+``broad_margin``). ``check(..., exhaustive=True)`` computes every pair at every check point
+instead: the reference the broad phase is tested against (same verdicts, violations and closest
+distance).
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ from dataclasses import dataclass, field
 import coal
 import numpy as np
 
+from ..broad_phase import pair_bounds_kernel, shape_arrays
 from ..exact import coal_shape, coal_tf
 from ..robot.model import ArmChain, RobotModel
 from ..robot.motion import checkpoints, frame_motion_bounds, point_motion_bounds
@@ -198,16 +204,25 @@ class MotionChecker:
         ]
         self.bounds = point_motion_bounds(chain)
         self._req = coal.DistanceRequest()
-        # the static boxes' half extents (inf for another shape: only its bounding sphere bounds it)
-        self.static_half = np.array(
-            [
-                np.asarray(b.geom.halfSide, float) if isinstance(b.geom, coal.Box) else np.full(3, np.inf)
-                for b, _ in self.static
-            ]
-        ).reshape(-1, 3)
-        self.static_T = np.array([T for _, T in self.static]).reshape(-1, 4, 4)
-        self.static_radius = np.array([b.radius for b, _ in self.static])
+        self._res = coal.DistanceResult()  # reused, cleared before each call (coal keeps its minimum)
         self.static_tf = [coal_tf(T) for _, T in self.static]  # they never move: built once
+        self.static_T = np.ascontiguousarray(np.array([T for _, T in self.static]).reshape(-1, 4, 4))
+        # every body in the broad phase's order: the moving links', the object's parts (dynamic),
+        # then the static ones'
+        self.n_dyn = len(self.moving) + len(self.parts)
+        bodies = self.moving + self.parts + [b for b, _ in self.static]
+        self.body_names = [b.name for b in bodies]
+        self.body_geom = [b.geom for b in bodies]
+        self.body_kind, self.body_half, self.body_radius = shape_arrays(self.body_geom)
+        nm, nd = len(self.moving), self.n_dyn
+        self.arm_pairs = np.array(
+            [(i, nd + j) for i, j in self.static_pairs] + [(i, j) for i, j in self.self_pairs], np.int64
+        ).reshape(-1, 2)
+        self.arm_moving_both = np.array([False] * len(self.static_pairs) + [True] * len(self.self_pairs))
+        self.part_static = np.array(
+            [(nm + i, nd + j) for i in range(len(self.parts)) for j in range(len(self.static))], np.int64
+        ).reshape(-1, 2)
+        self._matches: dict = {}
         # the moving bodies rigid with the tool (the hand's): a held object keeps its distance to them
         mb = chain.frame_moved_by
         self.rigid_with_tool = np.array(
@@ -215,27 +230,42 @@ class MotionChecker:
         )
 
     # ------------------------------------------------------------------------------------------
-    def _static_bound(self, c: np.ndarray, r: np.ndarray, T_sta: np.ndarray, J: np.ndarray) -> np.ndarray:
-        """Lower bounds (M, P) on the distance between bodies of bounding radius r (P,) centred at c
-        (M, P, 3) and static bodies J (P,): the larger of the two spheres' gap and, for a static
-        box, the gap between the sphere and the box itself (its centre's distance to the box: a
-        table or a shelf board is far from its own bounding sphere's surface). The box's bound is
-        computed only where the spheres' gap does not already clear the broad margin."""
-        t = T_sta[J, :3, 3]
-        r_sta = self.static_radius[J]
-        out = np.linalg.norm(c - t, axis=-1) - r - r_sta
-        m, k = np.nonzero(out < self.broad_margin)
-        if len(m):
-            R = T_sta[J[k], :3, :3]
-            local = np.einsum("nji,nj->ni", R, c[m, k] - t[k])
-            h = self.static_half[J[k]]
-            box = np.linalg.norm(local - np.clip(local, -h, h), axis=-1) - r[k]
-            out[m, k] = np.maximum(out[m, k], box)
-        return out
+    def _match(self, pattern: str) -> np.ndarray:
+        """Which bodies a contact's name pattern names (a body, or "object": every object part)."""
+        m = self._matches.get(pattern)
+        if m is None:
+            m = self._matches[pattern] = np.array(
+                [n == pattern or (pattern == OBJECT and n.startswith(OBJECT + ".")) for n in self.body_names]
+            )
+        return m
+
+    def _pairs(self, attached, at_rest: bool, excepted) -> tuple[np.ndarray, np.ndarray]:
+        """The pairs (P, 2) of body indices to check and each pair's bound on how much its distance
+        changes per check step (0: not at all)."""
+        res = self.resolution
+        pairs = [self.arm_pairs]
+        delta = [np.where(self.arm_moving_both, 2 * res, res)]
+        if at_rest is not None:
+            pairs.append(self.part_static)
+            delta.append(np.full(len(self.part_static), 0.0 if at_rest else res))
+            nm = len(self.moving)
+            om = [
+                (nm + i, j)
+                for i in range(len(self.parts))
+                for j, b in enumerate(self.moving)
+                if not (attached is not None and b.link in excepted)
+            ]
+            om = np.array(om, np.int64).reshape(-1, 2)
+            d = np.full(len(om), res if at_rest else 2 * res)
+            if attached is not None:  # a held object and the links rigid with the tool
+                d[self.rigid_with_tool[om[:, 1]]] = 0.0
+            pairs.append(om)
+            delta.append(d)
+        return np.concatenate(pairs), np.concatenate(delta)
 
     def _distance(self, g1, T1, g2, T2) -> float:
-        res = coal.DistanceResult()
-        return coal.distance(g1, coal_tf(T1), g2, coal_tf(T2), self._req, res)
+        self._res.clear()
+        return coal.distance(g1, coal_tf(T1), g2, coal_tf(T2), self._req, self._res)
 
     def check(
         self,
@@ -245,13 +275,20 @@ class MotionChecker:
         object_poses: np.ndarray | None = None,
         excepted: tuple[str, ...] = (),
         allowed: tuple[AllowedContact, ...] = (),
+        exhaustive: bool = False,
     ) -> ValidationReport:
         """Validate a motion of the planning arm, ``xi`` (N, D) waypoints linearly interpolated.
 
         The object, if any: held with ``attached`` = T_tool_object (its parts then never touch the
         links in ``excepted``, the grasping fingers), or at ``object_poses`` (N, 4, 4) world poses
         per waypoint (interpolated between them; one pose for an object at rest). ``allowed``
-        contacts may press in by their depth."""
+        contacts may press in by their depth.
+
+        coal computes a pair's distance at a check point only where the broad phase
+        (:mod:`pregrasp.broad_phase`) cannot clear it: where its bound is below the pair's allowed depth
+        (the verdict), and, closest bound first, until no bound left is below the closest distance
+        found (the report's ``worst``, exact within ``broad_margin``). ``exhaustive``: every pair at
+        every check point (the reference the broad phase is tested against)."""
         xi = np.atleast_2d(np.asarray(xi, float))
         N = len(xi)
         within = bool(self.chain.within_limits(xi).all())
@@ -268,101 +305,83 @@ class MotionChecker:
         qs, wps = checkpoints(xi, L, self.resolution, extra)
         frac = wps / max(N - 1, 1)
         frames = self.chain.link_poses(qs)  # (M, F, 4, 4)
-        M = len(qs)
+        M, nm = len(qs), len(self.moving)
         # world poses of the moving links' bodies and of the object's parts, per check point
-        T_mov = np.stack(
-            [frames[:, f] @ b.T_local for b, f in zip(self.moving, self.moving_frame, strict=True)], 1
-        )
-        T_obj = None
+        T_dyn = np.empty((M, self.n_dyn, 4, 4))
+        for i, (b, f) in enumerate(zip(self.moving, self.moving_frame, strict=True)):
+            np.matmul(frames[:, f], b.T_local, out=T_dyn[:, i])
+        at_rest = None  # no object in this motion
         if self.parts and (attached is not None or object_poses is not None):
             if attached is not None:
-                T_wo = frames[:, self.chain.tool_frame] @ attached
+                T_wo, at_rest = frames[:, self.chain.tool_frame] @ attached, False
             else:
-                T_wo = _interpolate_poses(np.asarray(object_poses, float).reshape(-1, 4, 4), wps)
-            T_obj = np.stack([T_wo @ p.T_local for p in self.parts], 1)  # (M, P, 4, 4)
-        T_sta = self.static_T
+                poses = np.asarray(object_poses, float).reshape(-1, 4, 4)
+                T_wo, at_rest = _interpolate_poses(poses, wps), len(poses) == 1
+            for i, p in enumerate(self.parts):
+                np.matmul(T_wo, p.T_local, out=T_dyn[:, nm + i])
+        else:
+            T_dyn[:, nm:] = np.eye(4)
+        pairs, delta = self._pairs(attached, at_rest, excepted)
+        lb = np.empty((M, len(pairs)))
+        if exhaustive:
+            lb.fill(-np.inf)
+        else:
+            pair_bounds_kernel(
+                T_dyn, self.static_T, pairs[:, 0], pairs[:, 1], self.body_kind, self.body_half,
+                self.body_radius, delta, float(self.broad_margin), lb,
+            )  # fmt: skip
+        ms, ps = np.nonzero(lb < self.broad_margin)
+        lbv = lb[ms, ps]
+        # each candidate's allowed depth: the tolerance, or the deepest allowed contact covering it
+        limit = np.full(len(ms), self.tolerance)
+        pa, pb = pairs[ps, 0], pairs[ps, 1]
+        for a in allowed:
+            ma = np.logical_or.reduce([self._match(n) for n in a.a])
+            mb = self._match(a.b)
+            covers = (ma[pa] & mb[pb]) | (ma[pb] & mb[pa])
+            covers &= (frac[ms] >= a.first - 1e-12) & (frac[ms] <= a.last + 1e-12)
+            limit[covers] = np.maximum(limit[covers], a.depth)
 
-        # candidate pairs (kind, I, J, lower bounds): "ms" moving-static, "mm" moving-moving,
-        # "os" object-static, "om" object-moving
-        c_mov, r_mov = T_mov[..., :3, 3], np.array([b.radius for b in self.moving])
-        cand = []
-        if self.static_pairs:
-            I, J = np.array(self.static_pairs).T
-            lb = self._static_bound(c_mov[:, I], r_mov[I], T_sta, J)
-            cand.append(("ms", I, J, lb))
-        if self.self_pairs:
-            I, J = np.array(self.self_pairs).T
-            lb = np.linalg.norm(c_mov[:, I] - c_mov[:, J], axis=-1) - r_mov[I] - r_mov[J]
-            cand.append(("mm", I, J, lb))
-        if T_obj is not None:
-            c_obj, r_obj = T_obj[..., :3, 3], np.array([p.radius for p in self.parts])
-            I, J = np.meshgrid(np.arange(len(self.parts)), np.arange(len(self.static)), indexing="ij")
-            I, J = I.ravel(), J.ravel()
-            lb = self._static_bound(c_obj[:, I], r_obj[I], T_sta, J)
-            if attached is None and len(np.asarray(object_poses).reshape(-1, 4, 4)) == 1:
-                lb[1:] = np.inf  # an object at rest keeps its distance to the static world: once
-            cand.append(("os", I, J, lb))
-            om = [
-                (i, j)
-                for i in range(len(self.parts))
-                for j, b in enumerate(self.moving)
-                if not (attached is not None and b.link in excepted)
-            ]
-            if om:
-                I, J = np.array(om).T
-                lb = np.linalg.norm(c_obj[:, I] - c_mov[:, J], axis=-1) - r_obj[I] - r_mov[J]
-                if attached is not None:  # a held object and the links rigid with the tool: once
-                    lb[1:, self.rigid_with_tool[J]] = np.inf
-                cand.append(("om", I, J, lb))
+        names, geoms, static_tf, nd = self.body_names, self.body_geom, self.static_tf, self.n_dyn
+        req, res = self._req, self._res
 
-        # each body's coal transform built once per check point (a pair's narrow phase used to
-        # build both of its transforms anew: as much time as coal's distance itself)
-        tfs: dict = {}
-        static_tf = self.static_tf
+        def distance(i: int) -> float:
+            m, a, b = ms[i], pa[i], pb[i]
+            ta = coal_tf(T_dyn[m, a]) if a < nd else static_tf[a - nd]
+            tb = coal_tf(T_dyn[m, b]) if b < nd else static_tf[b - nd]
+            res.clear()
+            return coal.distance(geoms[a], ta, geoms[b], tb, req, res)
 
-        def body(kind, side, idx, m):
-            if kind[side] == "s":
-                b, _ = self.static[idx]
-                return b.name, b.geom, static_tf[idx]
-            key = (kind[side], idx, m)
-            tf = tfs.get(key)
-            if kind[side] == "m":
-                b = self.moving[idx]
-                if tf is None:
-                    tf = tfs[key] = coal_tf(T_mov[m, idx])
-                return b.name, b.geom, tf
-            b = self.parts[idx]
-            if tf is None:
-                tf = tfs[key] = coal_tf(T_obj[m, idx])
-            return b.name, b.geom, tf
+        # the verdict: every candidate whose bound is below its allowed depth
+        d = np.full(len(ms), np.inf)
+        for i in np.flatnonzero(lbv < -limit + 1e-9):
+            d[i] = distance(i)
+        # the closest pair: closest bound first, until no bound left is below the closest distance
+        best = float(d.min()) if len(d) else np.inf
+        for i in np.argsort(lbv, kind="stable"):
+            if lbv[i] >= best - 1e-7:
+                break
+            if d[i] == np.inf:
+                d[i] = distance(i)
+                best = min(best, float(d[i]))
+        done = np.isfinite(d)
+        n_pairs = int(done.sum())
 
-        req = self._req
-        worst, first_bad, n_pairs, failing = None, None, 0, {}
-        for kind, I, J, lb in cand:
-            for m, k in zip(*np.nonzero(lb < self.broad_margin), strict=True):
-                na, ga, Ta = body(kind, 0, I[k], m)
-                nb, gb, Tb = body(kind, 1, J[k], m)
-                d = coal.distance(ga, Ta, gb, Tb, req, coal.DistanceResult())
-                n_pairs += 1
-                c = Contact(float(wps[m]), na, nb, float(d))
-                if worst is None or d < worst.distance:
-                    worst = c
-                if d < -self.tolerance:
-                    limit = max(
-                        (a.depth for a in allowed if a.covers(na, nb, frac[m])), default=self.tolerance
-                    )
-                    if d < -limit - 1e-12:
-                        if first_bad is None or wps[m] < first_bad.waypoint:
-                            first_bad = c
-                        key = (na, nb)
-                        if key not in failing or d < failing[key].distance:
-                            failing[key] = c
+        def contact(i) -> Contact:
+            return Contact(float(wps[ms[i]]), names[pa[i]], names[pb[i]], float(d[i]))
+
+        worst = contact(int(np.argmin(d))) if n_pairs else None
+        bad = np.flatnonzero(done & (d < -self.tolerance) & (d < -limit - 1e-12))
         min_d = worst.distance if worst is not None else self.broad_margin
         if not within:
             return ValidationReport(
                 False, "a waypoint exceeds the joint limits", worst, min_d, within, None, M, n_pairs
             )
-        if first_bad is not None:
+        if len(bad):
+            first_bad = contact(bad[np.argmin(wps[ms[bad]])])
+            failing: dict = {}
+            for i in bad[np.argsort(d[bad], kind="stable")]:  # each failing pair at its deepest
+                failing.setdefault((names[pa[i]], names[pb[i]]), contact(i))
             return ValidationReport(
                 False,
                 f"{first_bad.a} penetrates {first_bad.b} by {-first_bad.distance * 1000:.1f} mm at waypoint "

@@ -28,6 +28,7 @@ from numba import njit
 from scipy import ndimage
 from scipy.sparse import csgraph
 
+from ..broad_phase import pair_bounds_kernel, shape_arrays
 from ..interp import trilerp
 from .contact import push_hand_frames
 from .lattice import PushLattice, se2_exp, se2_log, swept_samples
@@ -139,7 +140,15 @@ class CostField:
         self.dist = dist[: lattice.n_nodes].reshape(lattice.nx, lattice.ny, lattice.K)
         self.pred = pred
         self.reachable_any = bool(np.isfinite(self.dist).sum() > 1)
-        self.grid = self._extend(self.dist)
+        self._grid = None
+
+    @property
+    def grid(self) -> np.ndarray:
+        """The field over the whole lattice, finitely extended (built on first evaluation: a
+        re-plan's field is only searched for a path)."""
+        if self._grid is None:
+            self._grid = self._extend(self.dist)
+        return self._grid
 
     @classmethod
     def from_start(cls, lattice: PushLattice, start, scene=None, banned=()) -> CostField:
@@ -404,7 +413,7 @@ def make_connector(lattice: PushLattice, scene, a, b, side: int) -> Connector | 
     if (
         checks.stable(samples)
         and checks.hand_ok(samples, side)
-        and checks.clearance(samples)[0] >= lattice.options.clearance
+        and checks.clearance(samples, below=lattice.options.clearance)[0] >= lattice.options.clearance
     ):
         out = Connector(side, tw, float(np.hypot(tw[0], tw[1])), samples)
     checks.connectors[key] = out
@@ -414,6 +423,14 @@ def make_connector(lattice: PushLattice, scene, a, b, side: int) -> Connector | 
 def start_connectors(lattice: PushLattice, scene, start: np.ndarray, banned=()) -> dict:
     """Connectors from the start pose to nearby lattice poses: per side and neighbouring heading,
     the shortest feasible one, keyed by the lattice node they reach."""
+    checks = object_checks(lattice, scene)
+    key = (np.asarray(start, float).tobytes(), frozenset(banned))
+    if key not in checks.start_connectors:  # every re-plan from the same start asks again
+        checks.start_connectors[key] = _start_connectors(lattice, scene, start, banned)
+    return checks.start_connectors[key]
+
+
+def _start_connectors(lattice: PushLattice, scene, start: np.ndarray, banned) -> dict:
     L = lattice
     res = L.options.resolution
     w = int(np.ceil(START_REACH / res))
@@ -481,12 +498,15 @@ class _ObjectChecks:
         self._hand_T = np.array([T for _, T in self.hand]).reshape(-1, 4, 4)
         self._part_T = np.array([T for _, T in self.parts]).reshape(-1, 4, 4)
         self._box_c = np.array([Tb[:3, 3] for _, _, Tb in self.boxes]).reshape(-1, 3)
+        self._box_T = np.ascontiguousarray(np.array([Tb for _, _, Tb in self.boxes]).reshape(-1, 4, 4))
+        self._shapes = shape_arrays([g for g, _ in self.parts] + [bg for _, bg, _ in self.boxes])
         self._box_r = np.array([np.linalg.norm(bg.halfSide) for _, bg, _ in self.boxes])
         self._coal_boxes = [
             (name, bg, coal.Transform3s(np.ascontiguousarray(Tb[:3, :3]), np.ascontiguousarray(Tb[:3, 3])))
             for name, bg, Tb in self.boxes
         ]
         self.connectors: dict = {}  # make_connector's results, by (a, b, side)
+        self.start_connectors: dict = {}  # start_connectors' results, by (start, banned)
 
     def stable(self, poses: np.ndarray) -> bool:
         obj, table = self.scene.obj, self.scene.table
@@ -521,30 +541,42 @@ class _ObjectChecks:
                 return False
         return True
 
-    def clearance(self, poses: np.ndarray) -> tuple[float, int, str]:
+    def clearance(self, poses: np.ndarray, below: float = np.inf) -> tuple[float, int, str]:
         """Smallest distance of the object, at table-frame poses (M, 3), to any obstacle or shelf
-        box (the table excluded: the object rests on it), the pose index and the box's name."""
+        box (the table excluded: the object rests on it), the pose index and the box's name;
+        with ``below``, only where it is below that (else (inf, -1, "")): coal computes only the
+        pairs the broad phase (:mod:`pregrasp.broad_phase`) cannot put at least that far,
+        closest bound first."""
         coal = self._coal
         best = (np.inf, -1, "")
-        if not self.boxes:
+        if not self.boxes or not len(poses):
             return best
+        poses = np.asarray(poses, float)
         Tw = self.scene.T_world_object_batch(poses)
-        Tg = np.einsum("mij,pjk->mpik", Tw, self._part_T)  # (M, P, 4, 4)
-        lb = np.linalg.norm(Tg[:, :, None, :3, 3] - self._box_c[None, None], axis=-1)
-        lb = lb - self.reach - self._box_r[None, None]  # a lower bound of each part-box distance
-        order = np.argsort(lb, axis=None)
+        Tg = np.ascontiguousarray(np.einsum("mij,pjk->mpik", Tw, self._part_T))  # (M, P, 4, 4)
+        # the most any point of the object moves between consecutive poses (about z only)
+        step = np.hypot(*np.diff(poses[:, :2], axis=0).T) + np.abs(np.diff(poses[:, 2])) * self.reach
+        delta = float(step.max()) if len(step) else 1.0
+        P, B = len(self.parts), len(self.boxes)
+        pa, pb = (a.ravel() for a in np.meshgrid(np.arange(P), P + np.arange(B), indexing="ij"))
+        lb = np.empty((len(poses), P * B))
+        pair_bounds_kernel(
+            Tg, self._box_T, pa, pb, *self._shapes, np.full(P * B, max(delta, 1e-9)), float(below), lb
+        )
         flat = lb.reshape(-1)
-        for idx in order:
-            if flat[idx] > best[0]:
+        cand = np.flatnonzero(flat < below)
+        for idx in cand[np.argsort(flat[cand], kind="stable")]:
+            if flat[idx] >= best[0]:
                 break  # every remaining pair is at least this far
-            i, p, b = np.unravel_index(idx, lb.shape)
+            i, k = divmod(int(idx), P * B)
+            p, b = divmod(k, B)
             T = Tg[i, p]
             tf = coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
             name, bg, tb = self._coal_boxes[b]
             d = coal.distance(self.parts[p][0], tf, bg, tb, self.req, coal.DistanceResult())
             if d < best[0]:
-                best = (float(d), int(i), name)
-        return best
+                best = (float(d), i, name)
+        return best if best[0] < below else (np.inf, -1, "")
 
 
 def validate_path(path: PushPath, scene, lattice: PushLattice) -> tuple[bool, str, int]:
@@ -567,9 +599,9 @@ def validate_path(path: PushPath, scene, lattice: PushLattice) -> tuple[bool, st
     dense.append(P[-1:])
     owner.append(len(P) - 1)
     dense = np.concatenate(dense)
-    start_c = checks.clearance(P[:1])[0]
+    start_c = checks.clearance(P[:1], below=lattice.options.clearance)[0]
     need = min(lattice.options.clearance, start_c) - 1e-6
-    d, i, name = checks.clearance(dense)
+    d, i, name = checks.clearance(dense, below=need)
     if d < need:
         return (
             False,
@@ -593,7 +625,7 @@ def classify_target(lattice: PushLattice, scene, pose) -> str:
     P = np.asarray(pose, float)[None]
     if not checks.stable(P):
         return "unstable"
-    if checks.clearance(P)[0] < lattice.options.clearance:
+    if checks.clearance(P, below=lattice.options.clearance)[0] < lattice.options.clearance:
         return "occupied"
     if not any(checks.hand_ok(P, side) for side in range(4)):
         return "no_hand_contact"

@@ -379,15 +379,19 @@ class PushLattice:
         """The lattice as a sparse matrix of edge costs (the cheapest edge per node pair), with one
         more node (index n_nodes, no edges yet) for a virtual source."""
         if self._graph is None:
+            # the edges sorted by (u, v, cost) once, shared with the edge-removed copies
+            order = self.memo.get("edge_order")
+            if order is None:
+                order = self.memo["edge_order"] = np.lexsort((self.edge_cost, self.edge_v, self.edge_u))
             keep = np.ones(len(self.edge_u), bool)
             keep[self.removed] = False
-            u, v, c = self.edge_u[keep], self.edge_v[keep], self.edge_cost[keep]
-            order = np.lexsort((c, v, u))
-            u, v, c = u[order], v[order], c[order]
+            order = order[keep[order]]
+            u, v, c = self.edge_u[order], self.edge_v[order], self.edge_cost[order]
             first = np.ones(len(u), bool)
             first[1:] = (u[1:] != u[:-1]) | (v[1:] != v[:-1])
             n = self.n_nodes + 1
-            self._graph = sparse.csr_matrix((c[first], (u[first], v[first])), shape=(n, n))
+            indptr = np.concatenate([[0], np.cumsum(np.bincount(u[first], minlength=n))])
+            self._graph = sparse.csr_matrix((c[first], v[first], indptr), shape=(n, n))
         return self._graph
 
     def edge_index(self, u: int, v: int) -> int:

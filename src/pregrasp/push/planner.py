@@ -191,7 +191,7 @@ class PushPlanner:
                 if fkey not in self.artifact_keys:
                     self.artifact_keys.append(fkey)
                 f = self.cache.get_or_build(
-                    "cost_field", fkey, lambda: CostField.from_start(L, start, self.scene, banned)
+                    "cost_field", fkey, lambda: _evaluable(CostField.from_start(L, start, self.scene, banned))
                 ).attach(L, self.scene)
             else:
                 f = CostField.from_start(L, start, self.scene, banned)
@@ -289,6 +289,12 @@ class PushPlanner:
             replans += 1
 
 
+def _evaluable(f: CostField) -> CostField:
+    """The field with its extension built (stored so: every plan that reads it evaluates it)."""
+    f.grid  # noqa: B018 -- builds it
+    return f
+
+
 def _lattice_key(cache, scene: Scene, options: PushOptions, arm_aware: bool) -> str:
     """The lattice's content address: the scene (robot included), the options, whether the arm's
     reach shapes it, and the package's source."""
@@ -303,5 +309,5 @@ def _start_free(L: PushLattice, scene: Scene, start) -> bool:
     checks = object_checks(L, scene)
     return (
         checks.stable(np.asarray(start, float)[None])
-        and checks.clearance(np.asarray(start, float)[None])[0] >= 0
+        and checks.clearance(np.asarray(start, float)[None], below=0.0)[0] >= 0
     )

@@ -135,6 +135,36 @@ def solve_ik(
     return IKResult(IKStatus.NOT_CONVERGED, qb, pe, re, total, restarts)
 
 
+def ik_path(
+    chain: ArmChain,
+    q_start: np.ndarray,
+    T_targets: np.ndarray,
+    max_joint_step: float,
+    *,
+    max_iters: int = 300,
+    pos_tol: float = 1e-4,
+    rot_tol: float = 1e-3,
+    damping: float = 0.05,
+) -> tuple[np.ndarray, int, np.ndarray]:
+    """The tool through targets (S, 4, 4) in order, each IK (as :func:`solve_ik` from one seed, no
+    restarts) seeded with the previous solution, from ``q_start``; in one kernel. Returns the
+    solutions (S, D), how many steps converged with no joint moving more than ``max_joint_step``
+    (the rest are not computed), and the errors (S, 2: position m, rotation rad)."""
+    from . import kinematics as K
+
+    T_targets = np.ascontiguousarray(np.asarray(T_targets, float).reshape(-1, 4, 4))
+    S = len(T_targets)
+    out, err = np.zeros((S, chain.dof)), np.full((S, 2), np.inf)
+    f = chain.tool_frame
+    n = K.ik_path_kernel(
+        np.asarray(q_start, float), T_targets, chain.lower, chain.upper, *chain.fk_arrays, f,
+        np.eye(4), np.ascontiguousarray(chain.frame_moved_by[f]), chain.joint_frame, chain.joint_axis,
+        chain.joint_type, float(damping), int(max_iters), float(pos_tol), float(rot_tol),
+        float(max_joint_step), out, err,
+    )  # fmt: skip
+    return out, int(n), err
+
+
 def ik_branches(
     chain: ArmChain,
     T_world_target: np.ndarray,

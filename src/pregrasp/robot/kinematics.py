@@ -418,3 +418,60 @@ def ik_batch_kernel(
             q[m, d] = qm[0, d]
         err[m, 0] = pe
         err[m, 1] = re
+
+
+@njit(cache=True)
+def ik_path_kernel(
+    q0,
+    T_targets,
+    lo,
+    hi,
+    T_base,
+    parent,
+    origin,
+    joint,
+    axis,
+    jtype,
+    f,
+    T_fp,
+    moved_by_f,
+    joint_frame,
+    joint_axis,
+    joint_type,
+    damping,
+    max_iters,
+    pos_tol,
+    rot_tol,
+    max_joint_step,
+    out,
+    err,
+) -> int:
+    """IK along a sequence of targets T_targets (S, 4, 4), each solve (:func:`ik_batch_kernel`'s,
+    one start) seeded with the previous solution, from q0 (D,). out (S, D) and err (S, 2) get each
+    step's solution and errors. Returns how many steps converged with every joint moving at most
+    ``max_joint_step`` from the previous solution (S: all of them); it stops at the first that
+    does not."""
+    S = T_targets.shape[0]
+    D = q0.shape[0]
+    qm = np.empty((1, D))
+    e = np.empty((1, 2))
+    fa = np.zeros(3)
+    for d in range(D):
+        qm[0, d] = min(max(q0[d], lo[d]), hi[d])
+    prev = qm[0].copy()
+    for s in range(S):
+        ik_batch_kernel(
+            qm, lo, hi, T_base, parent, origin, joint, axis, jtype, f, T_fp, T_targets[s], fa, False,
+            moved_by_f, joint_frame, joint_axis, joint_type, damping, max_iters, pos_tol, rot_tol, e,
+        )  # fmt: skip
+        err[s, 0] = e[0, 0]
+        err[s, 1] = e[0, 1]
+        step = 0.0
+        for d in range(D):
+            out[s, d] = qm[0, d]
+            step = max(step, abs(qm[0, d] - prev[d]))
+        if not (e[0, 0] < pos_tol and e[0, 1] < rot_tol) or step > max_joint_step:
+            return s
+        for d in range(D):
+            prev[d] = qm[0, d]
+    return S

@@ -35,7 +35,16 @@ def frame_motion_bounds(chain: ArmChain, frame: int, reach: float) -> np.ndarray
 
 
 def point_motion_bounds(chain: ArmChain) -> np.ndarray:
-    """L (D,): m of motion per rad of joint d, for any point of any sphere of ``chain``."""
+    """L (D,): m of motion per rad of joint d, for any point of any sphere of ``chain`` (kept in the
+    chain's memo, re-derived for a copy with other spheres or frames)."""
+    key = (chain.sphere_local, chain.sphere_radius, chain.frame_origin)
+    hit = chain.memo.get("point_motion_bounds")
+    if hit is None or any(a is not b for a, b in zip(hit[0], key, strict=True)):
+        hit = chain.memo["point_motion_bounds"] = (key, _point_motion_bounds(chain))
+    return hit[1].copy()
+
+
+def _point_motion_bounds(chain: ArmChain) -> np.ndarray:
     L = np.zeros(chain.dof)
     for s in range(len(chain.sphere_names)):
         reach = np.linalg.norm(chain.sphere_local[s]) + chain.sphere_radius[s]

@@ -93,15 +93,19 @@ class ArmWorld:
     def _ignore(world: CollisionWorld, robot: RobotModel, chain: ArmChain) -> np.ndarray:
         """(S, shapes): a sphere ignores the robot shapes of links its own link is never checked
         against (the robot file's exclusions and joint neighbours)."""
-        order = world.shape_order
-        owner = [link_of(n) if link_of(n) in robot.links else None for n in order]
-        out = np.zeros((len(chain.sphere_names), len(order)), bool)
-        for i, link in enumerate(chain.sphere_links):
-            if link not in robot.links:
-                continue
-            for j, o in enumerate(owner):
-                out[i, j] = o is not None and robot.excluded(link, o)
-        return out
+        links = chain.sphere_links
+        # a shape's column, kept per chain and exclusion list (a copy of the robot shares its memo)
+        known = robot.memo.setdefault(("sphere_ignore", tuple(links), robot.self_collision_exclude), {})
+        cols = []
+        for name in world.shape_order:
+            col = known.get(name)
+            if col is None:
+                o = link_of(name)
+                col = known[name] = np.array(
+                    [o in robot.links and lk in robot.links and robot.excluded(lk, o) for lk in links], bool
+                ).reshape(-1)
+            cols.append(col)
+        return np.stack(cols, 1) if cols else np.zeros((len(links), 0), bool)
 
     def for_chain(self, robot: RobotModel, chain: ArmChain) -> ArmWorld:
         """The same obstacles for another chain (e.g. with a held object's spheres attached)."""

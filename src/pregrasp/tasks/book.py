@@ -58,7 +58,7 @@ class StartSet:
             for s_ in np.arange(lo, hi + 1e-9, f.start_step):
                 p = e.pose_at(s_, f.overhang, half_w)
                 sampled += 1
-                if not checks.stable(p[None]) or checks.clearance(p[None])[0] < 0:
+                if not checks.stable(p[None]) or checks.clearance(p[None], below=0.0)[0] < 0:
                     q_prev = None
                     continue
                 T = task.grasp_pose(p)
