@@ -272,6 +272,33 @@ def rotvec_of(R, out):
 
 
 @njit(cache=True)
+def _spd_solve_in_place(A, b, y):
+    """y = A^-1 b for a small symmetric positive definite A (J J^T + damping^2 I), by Cholesky;
+    A is overwritten by its factor."""
+    n = A.shape[0]
+    for j in range(n):
+        s = A[j, j]
+        for k in range(j):
+            s -= A[j, k] * A[j, k]
+        A[j, j] = np.sqrt(s)
+        for i in range(j + 1, n):
+            s = A[i, j]
+            for k in range(j):
+                s -= A[i, k] * A[j, k]
+            A[i, j] = s / A[j, j]
+    for i in range(n):  # L z = b
+        s = b[i]
+        for k in range(i):
+            s -= A[i, k] * y[k]
+        y[i] = s / A[i, i]
+    for i in range(n - 1, -1, -1):  # L^T y = z
+        s = y[i]
+        for k in range(i + 1, n):
+            s -= A[k, i] * y[k]
+        y[i] = s / A[i, i]
+
+
+@njit(cache=True)
 def ik_step_kernel(
     frames, f, T_fp, T_target, fa, use_fa, moved_by_f, joint_frame, joint_axis, joint_type, damping, err, dq
 ):
@@ -285,6 +312,7 @@ def ik_step_kernel(
     Rerr = np.empty((3, 3))
     w = np.empty(3)
     A = np.empty((6, 6))
+    y = np.empty(6)
     for m in range(M):
         Tf = frames[m, f]
         T = Tf @ T_fp
@@ -336,7 +364,7 @@ def ik_step_kernel(
                 for d in range(D):
                     s += Jf[i, d] * Jf[j, d]
                 A[i, j] = s + (damping * damping if i == j else 0.0)
-        y = np.linalg.solve(A, err[m])
+        _spd_solve_in_place(A, err[m], y)
         n2 = 0.0
         for d in range(D):
             s = 0.0
