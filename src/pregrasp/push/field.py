@@ -287,21 +287,23 @@ class CostField:
         res = L.options.resolution
         dist = self.dist.reshape(-1)
         best = None
-        cands = []
         w = int(np.ceil(END_REACH / res))
         ix0 = int(round((pose[0] - L.x0) / res))
         iy0 = int(round((pose[1] - L.y0) / res))
         kf = (pose[2] - 0.0) / (2 * np.pi / L.K)
-        ks = {int(np.floor(kf)) % L.K, int(np.ceil(kf)) % L.K}
-        for ix in range(max(0, ix0 - w), min(L.nx, ix0 + w + 1)):
-            for iy in range(max(0, iy0 - w), min(L.ny, iy0 + w + 1)):
-                for k in ks:
-                    n = int(L.node(ix, iy, k))
-                    if np.isfinite(dist[n]):
-                        lb = dist[n] + np.hypot(*(L.node_pose(n)[:2] - pose[:2]))
-                        cands.append((lb, n))
-        cands.sort()
-        for lb, n in cands:
+        ks = sorted({int(np.floor(kf)) % L.K, int(np.ceil(kf)) % L.K})
+        grid = np.meshgrid(
+            np.arange(max(0, ix0 - w), min(L.nx, ix0 + w + 1)),
+            np.arange(max(0, iy0 - w), min(L.ny, iy0 + w + 1)),
+            ks,
+            indexing="ij",
+        )
+        nodes = L.node(*grid).ravel()
+        nodes = nodes[np.isfinite(dist[nodes])]
+        xy = L.node_pose(nodes)[:, :2]
+        lbs = dist[nodes] + np.hypot(xy[:, 0] - pose[0], xy[:, 1] - pose[1])
+        order = np.lexsort((nodes, lbs))  # by bound, then node
+        for lb, n in zip(lbs[order].tolist(), nodes[order].tolist(), strict=True):
             if best is not None and lb >= best[0]:
                 break
             for side in range(4):
