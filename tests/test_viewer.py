@@ -128,9 +128,13 @@ def _wait_for_line(proc, prefix: str, timeout: float) -> None:
 
 
 def _drawn(img):
-    """(fraction of the middle not background, red pixels there: the book)."""
+    """(fraction of the middle not background, red pixels there: the book). Red is red's dominance
+    over green and blue, not their absolute level: software WebGL sometimes draws the scene's first
+    frames lit paler (the book at (0.99, 0.66, 0.62) instead of its dark red; the shelf, the
+    table and the cost field's colours stay within 0.11 of dominance)."""
     h, w, _ = img.shape
     middle = img[h // 5 : 4 * h // 5, w // 5 : 4 * w // 5]
     drawn = float((np.abs(middle - 1.0).sum(axis=2) > 0.1).mean())
-    red = int(((middle[..., 0] > 0.6) & (middle[..., 1] < 0.45) & (middle[..., 2] < 0.45)).sum())
+    r, gb = middle[..., 0], middle[..., 1:].max(axis=2)
+    red = int(((r > 0.6) & (r - gb > 0.25)).sum())
     return drawn, red
