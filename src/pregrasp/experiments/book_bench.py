@@ -23,6 +23,7 @@ import os
 import time
 from collections import Counter
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -224,14 +225,26 @@ def case_key(row: dict) -> tuple:
     return row["kind"], row["scene"], row.get("seed", row.get("alpha"))
 
 
-def _job(args):
+class Job(NamedTuple):
+    """One case as a worker gets it."""
+
+    kind: str  # "h1" or "h2"
+    scene: str  # a shipped scene's name or a scene file
+    x: float  # the seed (h1) or alpha (h2)
+    seed_planner: str
+    budget: str
+    cache_dir: str | None  # the artefact cache's directory (None: no cache)
+    shipped: dict | None = None  # {file name: bytes}: artefacts that came through Ray's object store
+
+
+def _job(job: Job):
     """One case in a worker: its row, or the exception it raised as a value (raised again by the
     parent, which ends the run): an input error as it is (it pickles), anything else as a
     BenchmarkError naming the case, with the worker's traceback -- an arbitrary exception might
     not pickle, and one that fails to cross the process boundary hangs the pool."""
-    kind, scene, x, seed_planner, budget, cache_dir, shipped = args
+    kind, scene, x, seed_planner, budget = job[:5]
     try:
-        _use_cache(cache_dir, shipped)
+        _use_cache(job.cache_dir, job.shipped)
         before = Counter(TASKS.artifacts.events) if TASKS.artifacts is not None else Counter()
         if kind == "h1":
             row = run_case(scene, int(x), seed_planner=seed_planner, budget=budget)
@@ -332,9 +345,9 @@ def _reachable(address: str, timeout: float = 5.0) -> None:
         ) from None
 
 
-def _ray_job(job: tuple, shipped: dict | None):
+def _ray_job(job: Job, shipped: dict | None):
     """A case as a Ray task: ``shipped`` (the scene's artefacts from the object store) in place."""
-    return _job((*job[:6], shipped))
+    return _job(job._replace(shipped=shipped))
 
 
 def _execute_ray(
@@ -367,7 +380,7 @@ def _execute_ray(
     try:
         remote = ray.remote(num_cpus=1, max_retries=0)(_ray_job)
         # each scene's artefacts once into the object store, shared by every task of that scene
-        root = Path(todo[0][5]) if todo and todo[0][5] else None
+        root = Path(todo[0].cache_dir) if todo and todo[0].cache_dir else None
         refs = {
             sid: ray.put({f: (root / f).read_bytes() for f in files})
             for sid, files in shipped_by_scene.items()
@@ -380,7 +393,7 @@ def _execute_ray(
             while waiting and (max_in_flight is None or len(pending) < max_in_flight):
                 job = waiting.pop(0)
                 # the reference a top-level argument: Ray hands the task its value
-                pending.append(remote.remote(job, refs.get(scene_id(job[1]))))
+                pending.append(remote.remote(job, refs.get(scene_id(job.scene))))
 
         try:
             submit()
@@ -453,13 +466,13 @@ def run_benchmark(
     store = None if cache is False else ArtifactCache(None if cache is None else cache)
     cdir = None if store is None else str(store.root)
     todo = [
-        ("h1", s, k, seed_planner, budget, cdir, None)
+        Job("h1", s, k, seed_planner, budget, cdir)
         for s in scenes
         for k in range(seeds)
         if ("h1", scene_id(s), k) not in have
     ]
     todo += [
-        ("h2", s, a, seed_planner, budget, cdir, None)
+        Job("h2", s, a, seed_planner, budget, cdir)
         for s in scenes
         for a in alphas
         if ("h2", scene_id(s), a) not in have
@@ -470,7 +483,7 @@ def run_benchmark(
     if todo:
         try:
             t_pre = time.perf_counter()
-            files = prebuild(sorted({j[1] for j in todo}), store) if store is not None else {}
+            files = prebuild(sorted({j.scene for j in todo}), store) if store is not None else {}
             built = {"prebuild_s": time.perf_counter() - t_pre, **dict(store.events if store else {})}
             _use_cache(cdir)  # the in-process and forked workers' tasks use it too
             with Progress(disable=not progress) as bar:
@@ -498,15 +511,18 @@ def run_benchmark(
     return stats
 
 
-TIMING_KEYS = ("time_s", "arm_follow_s", "single_run_s", "equal_time_s", "budget_s")
+def _timing(key: str) -> bool:
+    """Whether a row's field is a time: every one is named in seconds, ``*_s`` (time_s,
+    arm_follow_s, single_run_s, equal_time_s, budget_s), and nothing else is."""
+    return key.endswith("_s")
 
 
 def comparable(row: dict) -> dict:
     """A results row without what depends on the run rather than the case (its timings, the
     worker and the cache it used): two runs of the same cases agree on this exactly."""
-    out = {k: v for k, v in row.items() if k not in ("run", *TIMING_KEYS)}
+    out = {k: v for k, v in row.items() if k != "run" and not _timing(k)}
     out["algorithms"] = {
-        a: {k: v for k, v in s.items() if k not in TIMING_KEYS} for a, s in row["algorithms"].items()
+        a: {k: v for k, v in s.items() if not _timing(k)} for a, s in row["algorithms"].items()
     }
     return out
 
