@@ -16,8 +16,8 @@ half length along z) or a sphere. For a pair at one check point the bound is the
 
 A cylinder is bounded by its box: a body's bound against a superset is a bound against the body.
 Where a pair with a cylinder may overlap (a bound below 0) the bound is -inf: coal, the judge,
-reports a cylinder's penetration deeper than it is (a sphere inside a cylinder: up to 9 cm deeper
-in the tests), so no bound can stand in for coal's value there.
+reports a cylinder's penetration deeper than it is (a sphere inside a cylinder: up to 23 cm deeper
+in 3000 random trials), so no bound can stand in for coal's value there.
 
 Along a motion no point of a body moves more than ``delta`` (the pair's, per check step: the
 motion resolution for a moving body against a static one, twice it for two moving bodies) between
