@@ -407,3 +407,21 @@ def test_a_failed_arm_follow_removes_the_edges_through_that_hand_placement_and_r
     assert int(first.edges[first.segment[i]]) in banned  # the failing edge is among them
     assert not np.isin(second.edges[second.edges >= 0], banned).any()
     np.testing.assert_allclose(second.poses[-1], target, atol=1e-9)
+
+
+def test_the_lattice_s_fft_correlation_counts_shared_cells_as_a_direct_correlation_does(rng):
+    """The lattice's occupancy test (an FFT correlation in single precision, thresholded at 0.5)
+    against scipy's direct correlation, for random occupancy grids and footprint kernels, sparse
+    and dense: the same cells hit."""
+    from scipy.signal import correlate2d
+
+    from pregrasp.push.lattice import _correlator
+
+    nx, ny, P = 60, 70, 20
+    for density in (0.01, 0.3, 0.9):
+        occ = rng.random((nx + 2 * P, ny + 2 * P)) < density
+        hits = _correlator(occ, P, nx, ny)
+        for kd in (0.02, 0.5, 1.0):
+            ker = rng.random((2 * P + 1, 2 * P + 1)) < kd
+            want = correlate2d(occ.astype(int), ker.astype(int), mode="valid") > 0
+            np.testing.assert_array_equal(hits(ker), want)

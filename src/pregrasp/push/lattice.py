@@ -516,11 +516,14 @@ def _correlator(occ: np.ndarray, P: int, nx: int, ny: int):
 
     shape = (occ.shape[0] + 2 * P, occ.shape[1] + 2 * P)
     shape = (fft.next_fast_len(shape[0], real=True), fft.next_fast_len(shape[1], real=True))
-    F = fft.rfft2(occ.astype(float), shape)
+    # single precision: the correlation counts shared cells (integers), and float32's FFT error,
+    # about eps * log2(n) * |occ| |ker| < 1e-2 for these grids (2e-4 seen on the shipped scenes),
+    # cannot move a count across 0.5
+    F = fft.rfft2(occ.astype(np.float32), shape)
 
     def hits(ker: np.ndarray) -> np.ndarray:
         # correlation = convolution with the flipped kernel; node (i, j) sits at padded (P+i, P+j)
-        full = fft.irfft2(F * fft.rfft2(ker[::-1, ::-1].astype(float), shape), shape)
+        full = fft.irfft2(F * fft.rfft2(ker[::-1, ::-1].astype(np.float32), shape), shape)
         return full[2 * P : 2 * P + nx, 2 * P : 2 * P + ny] > 0.5
 
     return hits
