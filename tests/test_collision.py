@@ -259,3 +259,30 @@ def test_the_broad_phase_skips_a_pair_only_as_far_as_its_bound_allows(rng):
             assert out[m, p] <= d + 1e-9
             skipped += m > 0 and out[m, p] >= margin and abs(out[m - 1, p] - deltas[p] - out[m, p]) < 1e-12
     assert skipped > 50  # the bodies were far enough apart for a bound to cover later points
+
+
+def test_a_box_world_s_distance_is_the_culling_kernel_s_and_held_at_its_cap(rng):
+    """A world of boxes only answers through the box-major kernel: the same distances and
+    gradients as the general kernel (which culls shapes by chunks of points), exact below the cap
+    and the cap itself (gradient +z) beyond it, for random worlds, points and caps."""
+    from pregrasp.scene.collision import shapes_sdf_kernel
+
+    for _ in range(20):
+        boxes = [
+            Box(
+                f"b{i}",
+                make_transform(rng.uniform(-1, 1, 3), rng.uniform(-3, 3, 3)),
+                rng.uniform(0.05, 0.5, 3),
+            )
+            for i in range(int(rng.integers(1, 12)))
+        ]
+        world = CollisionWorld(boxes)
+        pts = rng.uniform(-1.5, 1.5, (500, 3))
+        cap = float(np.quantile(world.distance(pts)[0], rng.uniform(0.2, 0.8)))  # points on both sides
+        d, g = world.distance(pts, cap)
+        d_ref, g_ref = np.empty(len(pts)), np.empty((len(pts), 3))
+        shapes_sdf_kernel(pts, 8, cap, world._kind, world._aR, world._at, world._ah, d_ref, g_ref)
+        np.testing.assert_allclose(d, d_ref, atol=1e-12)
+        np.testing.assert_allclose(g, g_ref, atol=1e-12)
+        assert (d <= cap).all() and (d == cap).any() and (d < cap).any()
+        np.testing.assert_array_equal(g[d == cap], np.tile([0.0, 0.0, 1.0], ((d == cap).sum(), 1)))

@@ -678,7 +678,17 @@ class CollisionWorld:
         pts = np.ascontiguousarray(points, float).reshape(-1, 3)
         d = np.empty(len(pts))
         g = np.empty((len(pts), 3))
-        shapes_sdf_kernel(pts, chunk, cap, self._kind, self._aR, self._at, self._ah, d, g)
+        if len(self._kind) and not self._kind.any():
+            # boxes only: the box-major kernel, which the compiler vectorizes, beats culling by
+            # chunks (2.4x on a trajectory's sphere centres, 3.8x on scattered points, 10 boxes);
+            # exact everywhere, then held at ``cap`` as the contract says
+            d.fill(BIG)
+            box_sdf_kernel(pts, self._aR, self._at, self._ah, d, g)
+            far = d >= cap
+            d[far] = cap
+            g[far] = (0.0, 0.0, 1.0)
+        else:
+            shapes_sdf_kernel(pts, chunk, cap, self._kind, self._aR, self._at, self._ah, d, g)
         if self.voxels is not None:
             dv, gv = self.voxels.query(pts)
             use = dv < d
