@@ -262,9 +262,9 @@ def test_the_object_s_clearance_is_coal_s_minimum_over_every_pose_and_box():
         ref = (np.inf, -1, "")
         for i, T in enumerate(Tw):
             for g, Tp in checks.parts:
-                for name, bg, tb in checks._coal_boxes:
+                for name, bg, Tb in checks.boxes:
                     d = coal.distance(
-                        g, coal_tf(T @ Tp), bg, tb, coal.DistanceRequest(), coal.DistanceResult()
+                        g, coal_tf(T @ Tp), bg, coal_tf(Tb), coal.DistanceRequest(), coal.DistanceResult()
                     )
                     ref = min(ref, (d, i, name), key=lambda x: x[0])
         got = checks.clearance(poses)

@@ -170,3 +170,52 @@ def pair_bounds_kernel(T_dyn, T_sta, pa, pb, kind, half, radius, delta, margin, 
                     if m + j < M:
                         out[m + j, p] = lb - j * dp
             m += k + 1
+
+
+def step_bound(T: np.ndarray, radius: np.ndarray) -> float:
+    """The most any point of bodies at poses T (M, D, 4, 4) -- D bodies over M samples, bounding
+    radii (D,) -- moves between consecutive samples: centre displacement plus rotation angle times
+    radius (1.0 for a single sample: nothing follows it)."""
+    if len(T) < 2:
+        return 1.0
+    dc = np.linalg.norm(np.diff(T[:, :, :3, 3], axis=0), axis=-1)
+    tr = np.einsum("mdji,mdji->md", T[:-1, :, :3, :3], T[1:, :, :3, :3])  # trace(R_a^T R_b)
+    ang = np.arccos(np.clip((tr - 1.0) / 2.0, -1.0, 1.0))
+    return max(float((dc + ang * radius).max()), 1e-9)
+
+
+def closest_to_static(dyn_geoms, T_dyn, static_geoms, static_T, static_tf, shapes, below=np.inf):
+    """The closest pair of moving and static bodies: coal geometries ``dyn_geoms`` at poses T_dyn
+    (M, D, 4, 4) and ``static_geoms`` at static_T (S, 4, 4) (their coal transforms ``static_tf``);
+    ``shapes``: :func:`shape_arrays` of both lists, dynamic first. Returns (distance, sample,
+    dynamic body, static body), where the distance is below ``below`` ((inf, -1, -1, -1)
+    elsewhere): the kernel bounds every pair at every sample, carried between samples by
+    :func:`step_bound`; coal computes the pairs whose bound is below ``below``, closest bound first,
+    until no bound left is below the closest distance found."""
+    import coal
+
+    from .exact import coal_tf
+
+    M, D = T_dyn.shape[:2]
+    S = len(static_geoms)
+    best = (np.inf, -1, -1, -1)
+    if not S or not M or not D:
+        return best
+    T_dyn = np.ascontiguousarray(T_dyn, float)
+    pa, pb = (a.ravel() for a in np.meshgrid(np.arange(D), D + np.arange(S), indexing="ij"))
+    delta = np.full(D * S, step_bound(T_dyn, shapes[2][:D]))
+    lb = np.empty((M, D * S))
+    pair_bounds_kernel(T_dyn, static_T, pa, pb, *shapes, delta, float(below), lb)
+    flat = lb.reshape(-1)
+    cand = np.flatnonzero(flat < below)
+    req, res = coal.DistanceRequest(), coal.DistanceResult()
+    for idx in cand[np.argsort(flat[cand], kind="stable")]:
+        if flat[idx] >= best[0]:
+            break  # every remaining pair is at least this far
+        m, k = divmod(int(idx), D * S)
+        i, j = divmod(k, S)
+        res.clear()
+        d = coal.distance(dyn_geoms[i], coal_tf(T_dyn[m, i]), static_geoms[j], static_tf[j], req, res)
+        if d < best[0]:
+            best = (float(d), m, i, j)
+    return best if best[0] < below else (np.inf, -1, -1, -1)

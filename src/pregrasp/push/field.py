@@ -28,7 +28,7 @@ from numba import njit
 from scipy import ndimage
 from scipy.sparse import csgraph
 
-from ..broad_phase import pair_bounds_kernel, shape_arrays
+from ..broad_phase import closest_to_static, shape_arrays
 from ..interp import trilerp
 from .contact import push_hand_frames
 from .lattice import PushLattice, se2_exp, se2_log, swept_samples
@@ -477,6 +477,8 @@ class _ObjectChecks:
     def __init__(self, lattice: PushLattice, scene):
         import coal
 
+        from ..exact import coal_tf
+
         self.lattice, self.scene = lattice, scene
         obj = scene.obj
         self.parts = [
@@ -488,25 +490,20 @@ class _ObjectChecks:
         self.reach = max(
             np.linalg.norm(p.T_object_part[:2, 3]) + 0.5 * np.linalg.norm(p.dims[:2]) for p in obj.parts
         )
-        self.req = coal.DistanceRequest()
-        self._coal = coal
         from .contact import hand_bodies
         from .lattice import WristReach
 
         arm = scene.chain()
         self.hand = [(g, T) for _, g, T in hand_bodies(scene.robot, arm)]
         self.reach_test = WristReach.of(arm)
-        # arrays for the vectorized broad phases, and the boxes' coal transforms
-        self._hand_T = np.array([T for _, T in self.hand]).reshape(-1, 4, 4)
+        # the boxes as closest_to_static takes them, and the parts' and the hand's frames
+        self._box_geoms = [g for _, g, _ in self.boxes]
+        self._box_T = np.ascontiguousarray(np.array([T for _, _, T in self.boxes]).reshape(-1, 4, 4))
+        self._box_tf = [coal_tf(T) for _, _, T in self.boxes]
         self._part_T = np.array([T for _, T in self.parts]).reshape(-1, 4, 4)
-        self._box_c = np.array([Tb[:3, 3] for _, _, Tb in self.boxes]).reshape(-1, 3)
-        self._box_T = np.ascontiguousarray(np.array([Tb for _, _, Tb in self.boxes]).reshape(-1, 4, 4))
-        self._shapes = shape_arrays([g for g, _ in self.parts] + [bg for _, bg, _ in self.boxes])
-        self._box_r = np.array([np.linalg.norm(bg.halfSide) for _, bg, _ in self.boxes])
-        self._coal_boxes = [
-            (name, bg, coal.Transform3s(np.ascontiguousarray(Tb[:3, :3]), np.ascontiguousarray(Tb[:3, 3])))
-            for name, bg, Tb in self.boxes
-        ]
+        self._hand_T = np.array([T for _, T in self.hand]).reshape(-1, 4, 4)
+        self._part_shapes = shape_arrays([g for g, _ in self.parts] + self._box_geoms)
+        self._hand_shapes = shape_arrays([g for g, _ in self.hand] + self._box_geoms)
         self.connectors: dict = {}  # make_connector's results, by (a, b, side)
         self.start_connectors: dict = {}  # start_connectors' results, by (start, banned)
 
@@ -520,7 +517,6 @@ class _ObjectChecks:
         """The pushing hand at its contact on ``side`` at every pose: within the arm's reach (the
         necessary wrist test) and at least the lattice's clearance from every obstacle and shelf box
         (exact, coal; the table excepted: the contact keeps the hand above it)."""
-        coal = self._coal
         L = self.lattice
         T_tools = self.scene.table.T_world_table @ push_hand_frames(
             L.contact, poses, np.full(len(poses), side), self.scene.obj
@@ -528,57 +524,24 @@ class _ObjectChecks:
         if self.reach_test is not None and not self.reach_test.reachable(T_tools).all():
             return False
         need = L.options.clearance
-        if not self.boxes:
-            return True
-        # broad phase for every (sample, hand body, box) at once: centre distance minus bounding
-        # radii (0.3 m bounds a hand body's extent from its frame); coal only where that can be near
         Tg = np.einsum("mij,hjk->mhik", T_tools, self._hand_T)  # (M, H, 4, 4)
-        d = np.linalg.norm(Tg[:, :, None, :3, 3] - self._box_c[None, None], axis=-1)
-        near = np.argwhere(d - 0.3 - self._box_r[None, None] <= need)
-        for m, h, b in near:
-            T = Tg[m, h]
-            tf = coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
-            _, bg, tb = self._coal_boxes[b]
-            if coal.distance(self.hand[h][0], tf, bg, tb, self.req, coal.DistanceResult()) < need:
-                return False
-        return True
+        return self._closest([g for g, _ in self.hand], Tg, self._hand_shapes, need)[0] >= need
 
     def clearance(self, poses: np.ndarray, below: float = np.inf) -> tuple[float, int, str]:
         """Smallest distance of the object, at table-frame poses (M, 3), to any obstacle or shelf
         box (the table excluded: the object rests on it), the pose index and the box's name;
         with ``below``, only where it is below that (else (inf, -1, "")): coal computes only the
-        pairs the broad phase (:mod:`pregrasp.broad_phase`) cannot put at least that far,
-        closest bound first."""
-        coal = self._coal
-        best = (np.inf, -1, "")
-        if not self.boxes or not len(poses):
-            return best
-        poses = np.asarray(poses, float)
-        Tw = self.scene.T_world_object_batch(poses)
-        Tg = np.ascontiguousarray(np.einsum("mij,pjk->mpik", Tw, self._part_T))  # (M, P, 4, 4)
-        # the most any point of the object moves between consecutive poses (about z only)
-        step = np.hypot(*np.diff(poses[:, :2], axis=0).T) + np.abs(np.diff(poses[:, 2])) * self.reach
-        delta = float(step.max()) if len(step) else 1.0
-        P, B = len(self.parts), len(self.boxes)
-        pa, pb = (a.ravel() for a in np.meshgrid(np.arange(P), P + np.arange(B), indexing="ij"))
-        lb = np.empty((len(poses), P * B))
-        pair_bounds_kernel(
-            Tg, self._box_T, pa, pb, *self._shapes, np.full(P * B, max(delta, 1e-9)), float(below), lb
-        )
-        flat = lb.reshape(-1)
-        cand = np.flatnonzero(flat < below)
-        for idx in cand[np.argsort(flat[cand], kind="stable")]:
-            if flat[idx] >= best[0]:
-                break  # every remaining pair is at least this far
-            i, k = divmod(int(idx), P * B)
-            p, b = divmod(k, B)
-            T = Tg[i, p]
-            tf = coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
-            name, bg, tb = self._coal_boxes[b]
-            d = coal.distance(self.parts[p][0], tf, bg, tb, self.req, coal.DistanceResult())
-            if d < best[0]:
-                best = (float(d), i, name)
-        return best if best[0] < below else (np.inf, -1, "")
+        pairs the broad phase (:func:`pregrasp.broad_phase.closest_to_static`) cannot put at
+        least that far."""
+        if not len(poses):
+            return np.inf, -1, ""
+        Tw = self.scene.T_world_object_batch(np.asarray(poses, float))
+        Tg = np.einsum("mij,pjk->mpik", Tw, self._part_T)  # (M, P, 4, 4)
+        d, i, _, b = self._closest([g for g, _ in self.parts], Tg, self._part_shapes, below)
+        return d, i, self.boxes[b][0] if b >= 0 else ""
+
+    def _closest(self, geoms, T, shapes, below):
+        return closest_to_static(geoms, T, self._box_geoms, self._box_T, self._box_tf, shapes, below)
 
 
 def validate_path(path: PushPath, scene, lattice: PushLattice) -> tuple[bool, str, int]:
