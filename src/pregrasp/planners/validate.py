@@ -43,14 +43,6 @@ RESOLUTION = 0.01  # m: the most any point moves between check points
 OBJECT = "object"  # the body name prefix of the object's parts
 
 
-def _bound_radius(kind: str, dims) -> float:
-    if kind == "box":
-        return 0.5 * float(np.linalg.norm(dims))
-    if kind == "cylinder":
-        return float(np.hypot(dims[0], dims[1] / 2))
-    return float(dims[0])
-
-
 @dataclass(frozen=True)
 class AllowedContact:
     """Bodies ``a`` (names, or "object" for every object part) may press into body ``b`` by at
@@ -128,7 +120,6 @@ class _Body:
     link: str  # robot link ("" for scene boxes and the object)
     geom: coal.CollisionGeometry
     T_local: np.ndarray  # pose in its link / tool / object frame
-    radius: float  # bounding sphere radius about T_local's origin
 
 
 @dataclass
@@ -144,7 +135,6 @@ class MotionChecker:
     tolerance: float = TOLERANCE
     resolution: float = RESOLUTION
     broad_margin: float = 0.02
-    _built: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self):
         robot, chain = self.robot, self.chain
@@ -162,7 +152,6 @@ class MotionChecker:
                 g.link,
                 coal_shape(g.kind, g.dims),
                 g.T_link_geom,
-                _bound_radius(g.kind, g.dims),
             )
             if g.link in moved:
                 self.moving.append(body)
@@ -172,23 +161,17 @@ class MotionChecker:
         for b in self.boxes:
             self.static.append(
                 (
-                    _Body(b.name, "", coal.Box(*b.size), np.eye(4), 0.5 * float(np.linalg.norm(b.size))),
+                    _Body(b.name, "", coal.Box(*b.size), np.eye(4)),
                     b.T_world_box,
                 )
             )
         self.parts = [
-            _Body(
-                f"{OBJECT}.{p.name}",
-                "",
-                coal_shape(p.kind, p.dims),
-                p.T_object_part,
-                _bound_radius(p.kind, p.dims),
-            )
+            _Body(f"{OBJECT}.{p.name}", "", coal_shape(p.kind, p.dims), p.T_object_part)
             for p in self.object_parts
         ]
         # moving-moving pairs that can move relative to each other and are not excluded
         mb = chain.frame_moved_by
-        self.self_pairs = [
+        self_pairs = [
             (i, j)
             for i in range(len(self.moving))
             for j in range(i + 1, len(self.moving))
@@ -196,7 +179,7 @@ class MotionChecker:
             and (mb[self.moving_frame[i]] != mb[self.moving_frame[j]]).any()
         ]
         # moving-static pairs (scene boxes and the rest of the robot), minus excluded links
-        self.static_pairs = [
+        static_pairs = [
             (i, j)
             for i in range(len(self.moving))
             for j, (sb, _) in enumerate(self.static)
@@ -216,12 +199,18 @@ class MotionChecker:
         self.body_kind, self.body_half, self.body_radius = shape_arrays(self.body_geom)
         nm, nd = len(self.moving), self.n_dyn
         self.arm_pairs = np.array(
-            [(i, nd + j) for i, j in self.static_pairs] + [(i, j) for i, j in self.self_pairs], np.int64
+            [(i, nd + j) for i, j in static_pairs] + [(i, j) for i, j in self_pairs], np.int64
         ).reshape(-1, 2)
-        self.arm_moving_both = np.array([False] * len(self.static_pairs) + [True] * len(self.self_pairs))
+        self.arm_moving_both = np.array([False] * len(static_pairs) + [True] * len(self_pairs))
         self.part_static = np.array(
             [(nm + i, nd + j) for i in range(len(self.parts)) for j in range(len(self.static))], np.int64
         ).reshape(-1, 2)
+        self.part_radius = self.body_radius[nm:nd]
+        self.part_centre = np.array([p.T_local[:3, 3] for p in self.parts]).reshape(-1, 3)
+        self.part_moving = np.array(
+            [(nm + i, j) for i in range(len(self.parts)) for j in range(nm)], np.int64
+        ).reshape(-1, 2)
+        self.moving_links = np.array([b.link for b in self.moving])
         self._matches: dict = {}
         # the moving bodies rigid with the tool (the hand's): a held object keeps its distance to them
         mb = chain.frame_moved_by
@@ -239,6 +228,12 @@ class MotionChecker:
             )
         return m
 
+    def _reach(self, T: np.ndarray) -> float:
+        """How far the object's parts reach from the origin of a frame in which the object's frame
+        is at T (the tool's, with T the grasp; the object's own, with T the identity)."""
+        c = self.part_centre @ T[:3, :3].T + T[:3, 3]
+        return float((np.linalg.norm(c, axis=1) + self.part_radius).max())
+
     def _pairs(self, attached, at_rest: bool, excepted) -> tuple[np.ndarray, np.ndarray]:
         """The pairs (P, 2) of body indices to check and each pair's bound on how much its distance
         changes per check step (0: not at all)."""
@@ -248,14 +243,9 @@ class MotionChecker:
         if at_rest is not None:
             pairs.append(self.part_static)
             delta.append(np.full(len(self.part_static), 0.0 if at_rest else res))
-            nm = len(self.moving)
-            om = [
-                (nm + i, j)
-                for i in range(len(self.parts))
-                for j, b in enumerate(self.moving)
-                if not (attached is not None and b.link in excepted)
-            ]
-            om = np.array(om, np.int64).reshape(-1, 2)
+            om = self.part_moving
+            if attached is not None:  # a held object never touches the grasping fingers
+                om = om[~np.isin(self.moving_links[om[:, 1]], list(excepted))]
             d = np.full(len(om), res if at_rest else 2 * res)
             if attached is not None:  # a held object and the links rigid with the tool
                 d[self.rigid_with_tool[om[:, 1]]] = 0.0
@@ -294,11 +284,11 @@ class MotionChecker:
         within = bool(self.chain.within_limits(xi).all())
         L, extra = self.bounds, None
         if attached is not None and self.parts:
-            reach = max(np.linalg.norm((attached @ p.T_local)[:3, 3]) + p.radius for p in self.parts)
+            reach = self._reach(attached)
             L = np.maximum(L, frame_motion_bounds(self.chain, self.chain.tool_frame, reach))
         elif object_poses is not None and self.parts and len(object_poses) > 1:
             T = np.asarray(object_poses, float).reshape(-1, 4, 4)
-            reach = max(np.linalg.norm(p.T_local[:3, 3]) + p.radius for p in self.parts)
+            reach = self._reach(np.eye(4))
             dR = np.einsum("nji,njk->nik", T[:-1, :3, :3], T[1:, :3, :3])
             ang = np.arccos(np.clip((np.trace(dR, axis1=1, axis2=2) - 1) / 2, -1, 1))
             extra = np.linalg.norm(np.diff(T[:, :3, 3], axis=0), axis=1) + ang * reach
