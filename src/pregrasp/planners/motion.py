@@ -235,11 +235,10 @@ def cartesian_path(
     T = np.tile(np.eye(4), (len(ts), 1, 1))
     T[:, :3, :3] = T0[:3, :3] @ Rotation.from_rotvec(ts[:, None] * rel).as_matrix()
     T[:, :3, 3] = (1 - ts)[:, None] * T0[:3, 3] + ts[:, None] * T_goal[:3, 3]
-    qs, done, err = ik_path(chain, q, T, max_joint_step)
+    qs, done, converged = ik_path(chain, q, T, max_joint_step)
     if done < len(ts):
-        ok = err[done, 0] < 1e-4 and err[done, 1] < 1e-3
         prev = qs[done - 1] if done else np.clip(q, chain.lower, chain.upper)
-        why = "no IK" if not ok else f"a joint step of {np.abs(qs[done] - prev).max():.2f} rad"
+        why = f"a joint step of {np.abs(qs[done] - prev).max():.2f} rad" if converged else "no IK"
         return MotionResult("ik_failed", None, f"the straight tool line breaks at {ts[done]:.0%}: {why}")
     qs = np.vstack([q[None], qs])
     return MotionResult("success", qs, planner="line")

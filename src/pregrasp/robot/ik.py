@@ -145,11 +145,12 @@ def ik_path(
     pos_tol: float = 1e-4,
     rot_tol: float = 1e-3,
     damping: float = 0.05,
-) -> tuple[np.ndarray, int, np.ndarray]:
+) -> tuple[np.ndarray, int, bool]:
     """The tool through targets (S, 4, 4) in order, each IK (as :func:`solve_ik` from one seed, no
     restarts) seeded with the previous solution, from ``q_start``; in one kernel. Returns the
     solutions (S, D), how many steps converged with no joint moving more than ``max_joint_step``
-    (the rest are not computed), and the errors (S, 2: position m, rotation rad)."""
+    (the rest are not computed), and whether the step after them converged (it then failed by its
+    joint step; True when all did)."""
     from . import kinematics as K
 
     T_targets = np.ascontiguousarray(np.asarray(T_targets, float).reshape(-1, 4, 4))
@@ -162,7 +163,8 @@ def ik_path(
         chain.joint_type, float(damping), int(max_iters), float(pos_tol), float(rot_tol),
         float(max_joint_step), out, err,
     )  # fmt: skip
-    return out, int(n), err
+    n = int(n)
+    return out, n, n == S or bool(err[n, 0] < pos_tol and err[n, 1] < rot_tol)
 
 
 def ik_branches(
