@@ -236,6 +236,11 @@ class Job(NamedTuple):
     cache_dir: str | None  # the artefact cache's directory (None: no cache)
     shipped: dict | None = None  # {file name: bytes}: artefacts that came through Ray's object store
 
+    @property
+    def key(self) -> tuple:
+        """The case's key in a results file (:func:`case_key` of its row)."""
+        return self.kind, scene_id(self.scene), self.x
+
 
 def _job(job: Job):
     """One case in a worker: its row, or the exception it raised as a value (raised again by the
@@ -465,18 +470,9 @@ def run_benchmark(
     have = {case_key(r) for r in done}
     store = None if cache is False else ArtifactCache(None if cache is None else cache)
     cdir = None if store is None else str(store.root)
-    todo = [
-        Job("h1", s, k, seed_planner, budget, cdir)
-        for s in scenes
-        for k in range(seeds)
-        if ("h1", scene_id(s), k) not in have
-    ]
-    todo += [
-        Job("h2", s, a, seed_planner, budget, cdir)
-        for s in scenes
-        for a in alphas
-        if ("h2", scene_id(s), a) not in have
-    ]
+    jobs_all = [Job("h1", s, k, seed_planner, budget, cdir) for s in scenes for k in range(seeds)]
+    jobs_all += [Job("h2", s, a, seed_planner, budget, cdir) for s in scenes for a in alphas]
+    todo = [j for j in jobs_all if j.key not in have]
     total = len(done) + len(todo)
     t0 = time.perf_counter()
     built = {}

@@ -146,9 +146,14 @@ class CostField:
     def grid(self) -> np.ndarray:
         """The field over the whole lattice, finitely extended (built on first evaluation: a
         re-plan's field is only searched for a path)."""
+        return self.extended()._grid
+
+    def extended(self) -> CostField:
+        """The field with its extension built now (as stored in the artefact cache: every plan
+        that reads it evaluates it)."""
         if self._grid is None:
             self._grid = self._extend(self.dist)
-        return self._grid
+        return self
 
     @classmethod
     def from_start(cls, lattice: PushLattice, start, scene=None, banned=()) -> CostField:

@@ -191,7 +191,7 @@ class PushPlanner:
                 if fkey not in self.artifact_keys:
                     self.artifact_keys.append(fkey)
                 f = self.cache.get_or_build(
-                    "cost_field", fkey, lambda: _evaluable(CostField.from_start(L, start, self.scene, banned))
+                    "cost_field", fkey, lambda: CostField.from_start(L, start, self.scene, banned).extended()
                 ).attach(L, self.scene)
             else:
                 f = CostField.from_start(L, start, self.scene, banned)
@@ -287,12 +287,6 @@ class PushPlanner:
             bad = np.union1d(L.edges_through(path.poses[bad_pose], int(path.sides[bad_pose])), [edge])
             L = L.without_edges(bad)
             replans += 1
-
-
-def _evaluable(f: CostField) -> CostField:
-    """The field with its extension built (stored so: every plan that reads it evaluates it)."""
-    f.grid  # noqa: B018 -- builds it
-    return f
 
 
 def _lattice_key(cache, scene: Scene, options: PushOptions, arm_aware: bool) -> str:

@@ -144,21 +144,16 @@ def _approach(lattice, p, target):
     from p (its cost-to-go field read at p, plus the distance from p)."""
     from ..push.mechanics import SIDE_DIRECTIONS
 
-    best, arg = np.inf, None
-    for s_ in range(4):
-        d = -BACKOFF * SIDE_DIRECTIONS[s_]
-        a = _compose(np.asarray(target, float), np.array([[d[0], d[1], 0.0]]))[0]
-        if not (0 <= (a[0] - lattice.x0) / lattice.options.resolution < lattice.nx) or not (
-            0 <= (a[1] - lattice.y0) / lattice.options.resolution < lattice.ny
-        ):
+    back = np.column_stack([-BACKOFF * SIDE_DIRECTIONS, np.zeros(len(SIDE_DIRECTIONS))])
+    poses = _compose(np.asarray(target, float), back)  # side s's back-off pose, s = 0..3
+    best, arg = np.inf, (poses[0], 0)  # every one off the lattice: side 0's
+    for s_, a in enumerate(poses):
+        if not lattice.nearest_node(a)[1]:
             continue
         dist, _ = cost_to_go(lattice, a)
         c = dist[_policy_node(lattice, dist, p)] + float(np.hypot(*(a[:2] - p[:2])))
         if c < best:
             best, arg = c, (a, s_)
-    if arg is None:  # every back-off pose is off the lattice: the one behind the target's pushing side
-        d = -BACKOFF * SIDE_DIRECTIONS[0]
-        arg = (_compose(np.asarray(target, float), np.array([[d[0], d[1], 0.0]]))[0], 0)
     return arg
 
 

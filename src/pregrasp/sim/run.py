@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ..errors import check_interrupt
 from ..geometry import transform_to_planar
 from ..planners.files import read_plan
 from ..planners.segments import sample
@@ -330,7 +331,5 @@ class _Recorder:
     def close(self) -> None:
         self.writer.close()
         self.renderer.close()
-        from ..errors import check_interrupt
-
         check_interrupt()
         self.tmp.replace(self.path)
