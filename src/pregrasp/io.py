@@ -283,6 +283,13 @@ def _output_error(path: Path, problem: str) -> PregraspInputError:
     return PregraspInputError(path, "<output>", problem, "a file path in a writable directory")
 
 
+def move_into_place(tmp: str | Path, path: str | Path) -> None:
+    """Rename a finished temporary file onto ``path``, unless a Ctrl-C was seen on the way (even
+    one a C callback swallowed): then nothing is put in place and KeyboardInterrupt is raised."""
+    check_interrupt()
+    os.replace(tmp, path)
+
+
 def temp_beside(path: Path) -> tuple[int, str]:
     """A temporary file next to ``path`` with the permissions a new file would get (the umask),
     not mkstemp's 0600; PregraspInputError naming ``path`` when it cannot be created."""

@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..errors import check_interrupt
 from ..geometry import transform_to_planar
+from ..io import move_into_place
 from ..planners.files import read_plan
 from ..planners.segments import sample
 from .mjcf import body_name, body_pose, scene_mjcf
@@ -331,5 +331,4 @@ class _Recorder:
     def close(self) -> None:
         self.writer.close()
         self.renderer.close()
-        check_interrupt()
-        self.tmp.replace(self.path)
+        move_into_place(self.tmp, self.path)

@@ -8,8 +8,7 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
-from ..errors import check_interrupt
-from ..io import temp_beside
+from ..io import move_into_place, temp_beside
 
 
 def new_figure(rows: int = 1, cols: int = 1, figsize=(6.5, 5.0)):
@@ -26,8 +25,7 @@ def save_figure(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
     os.close(fd)
     try:
         fig.savefig(tmp, format=path.suffix.lstrip(".") or "png", dpi=dpi, bbox_inches="tight")
-        check_interrupt()
-        os.replace(tmp, path)
+        move_into_place(tmp, path)
     finally:
         Path(tmp).unlink(missing_ok=True)
     return path
