@@ -507,8 +507,10 @@ class _ObjectChecks:
         self._box_tf = [coal_tf(T) for _, _, T in self.boxes]
         self._part_T = np.array([T for _, T in self.parts]).reshape(-1, 4, 4)
         self._hand_T = np.array([T for _, T in self.hand]).reshape(-1, 4, 4)
-        self._part_shapes = shape_arrays([g for g, _ in self.parts] + self._box_geoms)
-        self._hand_shapes = shape_arrays([g for g, _ in self.hand] + self._box_geoms)
+        self._part_geoms = [g for g, _ in self.parts]
+        self._hand_geoms = [g for g, _ in self.hand]
+        self._part_shapes = shape_arrays(self._part_geoms + self._box_geoms)
+        self._hand_shapes = shape_arrays(self._hand_geoms + self._box_geoms)
         self.connectors: dict = {}  # make_connector's results, by (a, b, side)
         self.start_connectors: dict = {}  # start_connectors' results, by (start, banned)
 
@@ -530,7 +532,7 @@ class _ObjectChecks:
             return False
         need = L.options.clearance
         Tg = np.einsum("mij,hjk->mhik", T_tools, self._hand_T)  # (M, H, 4, 4)
-        return self._closest([g for g, _ in self.hand], Tg, self._hand_shapes, need)[0] >= need
+        return self._closest(self._hand_geoms, Tg, self._hand_shapes, need)[0] >= need
 
     def clearance(self, poses: np.ndarray, below: float = np.inf) -> tuple[float, int, str]:
         """Smallest distance of the object, at table-frame poses (M, 3), to any obstacle or shelf
@@ -542,7 +544,7 @@ class _ObjectChecks:
             return np.inf, -1, ""
         Tw = self.scene.T_world_object_batch(np.asarray(poses, float))
         Tg = np.einsum("mij,pjk->mpik", Tw, self._part_T)  # (M, P, 4, 4)
-        d, i, _, b = self._closest([g for g, _ in self.parts], Tg, self._part_shapes, below)
+        d, i, _, b = self._closest(self._part_geoms, Tg, self._part_shapes, below)
         return d, i, self.boxes[b][0] if b >= 0 else ""
 
     def _closest(self, geoms, T, shapes, below):
