@@ -300,13 +300,13 @@ def _cmd_bench_ompl_log(args) -> int:
 def _cmd_bench_diff(args) -> int:
     """Exit 0 when both files hold the same cases with identical rows (timings, workers and cache
     events aside), 1 otherwise, naming the cases that differ."""
-    from .experiments.book_bench import _read_done, case_key, comparable
+    from .experiments.book_bench import case_key, comparable, read_done
 
     rows = []
     for f in (args.a, args.b):
         if not Path(f).is_file():
             raise PregraspInputError(f, "<file>", "does not exist", "a results.jsonl of pregrasp bench book")
-        rows.append({case_key(r): comparable(r) for r in _read_done(Path(f), repair=False)})
+        rows.append({case_key(r): comparable(r) for r in read_done(Path(f), repair=False)})
     a, b = rows
     only = sorted(set(a) ^ set(b), key=str)
     differ = sorted((k for k in set(a) & set(b) if a[k] != b[k]), key=str)

@@ -194,7 +194,7 @@ def run_alpha_case(scene: str, alpha: float, seed_planner: str = "straight") -> 
 
 
 # ------------------------------------------------------------------------------------------------
-def _read_done(path: Path, repair: bool = True) -> list[dict]:
+def read_done(path: Path, repair: bool = True) -> list[dict]:
     """The kept cases of a results file. A last line cut by an interruption (no newline, or not
     JSON) is truncated away, so the file again ends at its last complete case and that case runs
     again once; a damaged line before the last is an error (the file is not ours to repair)."""
@@ -466,7 +466,7 @@ def run_benchmark(
     results = out / "results.jsonl"
     if not resume and results.exists():
         results.unlink()
-    done = _read_done(results)
+    done = read_done(results)
     have = {case_key(r) for r in done}
     store = None if cache is False else ArtifactCache(None if cache is None else cache)
     cdir = None if store is None else str(store.root)
@@ -488,7 +488,7 @@ def run_benchmark(
                     _take(row, results, done)
                     bar.advance(task)
         except KeyboardInterrupt:  # what the file holds is what is kept (a row may be mid-append)
-            raise BenchmarkInterrupted(len(_read_done(results)), total, results) from None
+            raise BenchmarkInterrupted(len(read_done(results)), total, results) from None
     stats = aggregate(done)
     stats["wall_s"] = time.perf_counter() - t0
     stats["ran_now"] = len(todo)

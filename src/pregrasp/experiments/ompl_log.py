@@ -24,7 +24,7 @@ from collections import defaultdict
 from pathlib import Path
 
 from ..io import write_text_atomic
-from .book_bench import ALGORITHMS, _read_done
+from .book_bench import ALGORITHMS, read_done
 
 # (log property, its SQL type, the row's key in an algorithm's summary or a function of it)
 PROPERTIES = (
@@ -115,4 +115,4 @@ def write_ompl_logs(rows: list[dict], directory: str | Path) -> list[Path]:
 
 def convert_jsonl(results: str | Path, directory: str | Path) -> list[Path]:
     """The converter: an existing results.jsonl (``pregrasp bench book``'s) to OMPL logs."""
-    return write_ompl_logs(_read_done(Path(results), repair=False), directory)
+    return write_ompl_logs(read_done(Path(results), repair=False), directory)
