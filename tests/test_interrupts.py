@@ -151,3 +151,35 @@ def test_a_ctrl_c_swallowed_on_the_way_still_interrupts_and_writes_nothing(tmp_p
     assert cli.main(["plan", "book_01", "--out", str(out)]) == 130
     assert list(tmp_path.iterdir()) == []
     assert cli.main(["scenes", "list"]) == 0  # the next command in this process is not interrupted
+
+
+def test_an_interrupted_command_exits_130_even_where_python_would_exit_by_sigint(tmp_path):
+    """A KeyboardInterrupt that escaped code the interpreter ran through its C API leaves a flag
+    that makes `python -m` end by SIGINT (status -2) even after the CLI handled the interrupt and
+    exited 130 (seen once in `make test`, the Ctrl-C 0.7 s into `python -m pregrasp plan`). The
+    command's entry point exits 130 all the same; main() returned through sys.exit does not."""
+    (tmp_path / "interrupted_cmd.py").write_text(
+        "import ctypes, os, sys\n"
+        "from pregrasp import cli\n"
+        "def command(args):\n"
+        "    ctypes.pythonapi.PyRun_SimpleString(b'raise KeyboardInterrupt')  # sets the flag\n"
+        "    raise KeyboardInterrupt\n"
+        "cli._cmd_plan = command\n"
+        "sys.argv = ['pregrasp', 'plan', 'book_01', '--out', os.environ['OUT']]\n"
+        "cli.run() if os.environ['ENTRY'] == 'run' else sys.exit(cli.main())\n"
+    )
+    out = tmp_path / "out" / "p.json"
+    codes = {}
+    for entry in ("run", "main"):
+        p = subprocess.run(
+            [sys.executable, "-m", "interrupted_cmd"],
+            capture_output=True,
+            text=True,
+            cwd=tmp_path,
+            env={**os.environ, "ENTRY": entry, "OUT": str(out)},
+            timeout=120,
+        )
+        codes[entry] = p.returncode
+        assert "interrupted" in p.stderr
+    assert codes == {"run": 130, "main": -signal.SIGINT}
+    assert not out.exists()

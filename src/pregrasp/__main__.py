@@ -3,9 +3,9 @@
 import sys
 
 try:
-    from .cli import main
+    from .cli import run
 except KeyboardInterrupt:  # interrupted while starting up: one line, as everywhere else
     print("pregrasp: interrupted; nothing was written", file=sys.stderr)
     sys.exit(130)
 
-sys.exit(main())
+run()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -726,5 +727,19 @@ def main(argv: list[str] | None = None) -> int:
             signal.signal(signal.SIGINT, previous)
 
 
+def run() -> None:
+    """The ``pregrasp`` command (and ``python -m pregrasp``): :func:`main`, exiting with its code.
+    An interrupted command exits 130 at once: a Ctrl-C that escaped code the interpreter ran
+    through its C API (one of the swallowed ones, :mod:`pregrasp.errors`) leaves a flag that makes
+    ``python -m`` end by SIGINT (status -2, not 130) however it was handled; everything is written
+    or cleaned up by then, only the streams are flushed."""
+    code = main()
+    if code == 130:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()
