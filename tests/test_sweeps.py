@@ -20,18 +20,47 @@ from pregrasp.experiments import book_bench
 from shared_tasks import TASKS
 
 
+def _kill_first_ray_case(killed: list) -> None:
+    """SIGKILL the first Ray worker seen running a case (its process title is ray::_ray_job), half
+    a second into it; its pid goes into ``killed``."""
+    import glob
+    import os
+    import signal
+
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 120:
+        for f in glob.glob("/proc/[0-9]*/cmdline"):
+            try:
+                if Path(f).read_bytes().startswith(b"ray::_ray_job"):
+                    time.sleep(0.5)
+                    pid = int(f.split("/")[2])
+                    os.kill(pid, signal.SIGKILL)
+                    killed.append(pid)
+                    return
+            except (OSError, ValueError):
+                continue
+        time.sleep(0.05)
+
+
 @pytest.fixture(scope="module")
 def sweeps(tmp_path_factory):
     """One scene, two seeds and one alpha, with equal CHOMP iterations as the budget (the
-    deterministic rule), run by the local pool and by a local 2-CPU Ray, one cache shared."""
+    deterministic rule), run by the local pool and by a local 2-CPU Ray, one cache shared. Under
+    Ray, the first worker to run a case is killed (SIGKILL) half a second into it."""
+    import threading
+
     from pregrasp.experiments import report as report_module
 
     root = tmp_path_factory.mktemp("sweeps")
     figures = report_module._figures
     report_module._figures = lambda *a, **k: []  # the figures are test_generate.py's
+    killed: list = []
     try:
         runs = {}
         for executor in ("local", "ray"):
+            killer = threading.Thread(target=_kill_first_ray_case, args=(killed,), daemon=True)
+            if executor == "ray":
+                killer.start()
             stats = book_bench.run_benchmark(
                 root / executor,
                 jobs=2,
@@ -48,21 +77,27 @@ def sweeps(tmp_path_factory):
             runs[executor] = (stats, sorted(rows, key=book_bench.case_key))
     finally:
         report_module._figures = figures
+    runs["killed"] = killed
     return root, runs
 
 
 def test_ray_and_the_local_pool_give_identical_rows(sweeps):
+    """... although Ray lost a worker mid-case: the driver ran that case again and counted it."""
     _, runs = sweeps
     local, ray = runs["local"][1], runs["ray"][1]
     assert len(local) == len(ray) == 3  # two H1 seeds, one H2 alpha
     assert [book_bench.comparable(r) for r in local] == [book_bench.comparable(r) for r in ray]
+    assert len(runs["killed"]) == 1
+    assert runs["ray"][0]["reruns"]["cases"] == 1 and runs["local"][0]["reruns"]["cases"] == 0
+    assert sorted(r["run"]["attempts"] for r in ray) == [1, 1, 2]
     # and the rows are real plans, not empty ones: Reconfiguration CHOMP solves book_01
     assert all(r["algorithms"]["reconfiguration"]["success"] for r in local)
     assert runs["ray"][0]["executor"] == "ray"
-    # the rows came from two worker processes under each executor, none of them the driver
-    for _, rows in runs.values():
-        assert len({r["run"]["worker"] for r in rows}) >= 1
-        assert all(r["run"]["worker"] != __import__("os").getpid() for r in rows)
+    # the rows came from worker processes, none of them the driver: the local pool's two (it
+    # gives each of its workers a case at once)
+    for executor in ("local", "ray"):
+        assert all(r["run"]["worker"] != __import__("os").getpid() for r in runs[executor][1])
+    assert len({r["run"]["worker"] for r in local}) == 2
 
 
 def test_the_cache_is_built_once_and_every_worker_reads_it(sweeps):
@@ -93,6 +128,29 @@ def test_the_cache_is_built_once_and_every_worker_reads_it(sweeps):
     assert store.events["start_set_hit"] == 1 and not store.events["start_set_build"]
     np.testing.assert_array_equal(again.start_set.poses, task.start_set.poses)
     np.testing.assert_array_equal(again.start_set.q, task.start_set.q)
+
+
+def test_an_entry_of_the_wrong_type_under_a_key_is_set_aside_and_rebuilt(sweeps, tmp_path, capsys):
+    """A valid entry (its hash right) that holds another artefact than its key names: the start
+    set written under the cost field's key is set aside with one warning and the field rebuilt."""
+    from pregrasp.cache import encode_entry
+    from pregrasp.tasks import TaskCache
+
+    root, _ = sweeps
+    cache = tmp_path / "cache"
+    shutil.copytree(root / "cache", cache)
+    cache.chmod(0o700)
+    task = TASKS.get("book_01")
+    (fpath,) = cache.glob("cost_field-*.entry")
+    fpath.write_bytes(encode_entry(fpath.name.removesuffix(".entry"), task.start_set))
+    capsys.readouterr()
+    store = ArtifactCache(cache)
+    again = TaskCache(artifacts=store).get("book_01")
+    assert store.events["cost_field_bad"] == 1 and store.events["cost_field_build"] == 1
+    assert store.events["lattice_hit"] == 1 and store.events["start_set_hit"] == 1
+    np.testing.assert_array_equal(again.field.dist, task.field.dist)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and fpath.name in err[0] and "does not hold what this run needs" in err[0]
 
 
 def test_a_changed_scene_gets_a_new_key(sweeps):

@@ -20,7 +20,7 @@ from .errors import (
     on_sigint,
     sigint_seen,
 )
-from .io import dumps_json
+from .io import FULL, dumps_json
 
 console = Console()
 
@@ -257,6 +257,7 @@ def _cmd_bench_book(args) -> int:
         cache=False if args.no_cache else args.cache,
         budget=args.budget,
         ompl_log=args.ompl_log,
+        trust_cache=args.trust_cache,
     )
     t = Table(title="book benchmark (H1)")
     t.add_column("algorithm")
@@ -453,9 +454,14 @@ def _weights(text: str) -> tuple[float, ...]:
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse that refuses in one line (no usage block), exit status 2."""
+    """argparse that refuses in one line (no usage block), exit status 2; a command given without
+    its subcommand prints its usage and the list of subcommands instead (to stderr, exit 2)."""
 
     def error(self, message: str):
+        commands = [a for a in self._actions if isinstance(a, argparse._SubParsersAction)]
+        if any(a.dest in message.split(": ", 1)[-1].split(", ") for a in commands if a.required):
+            self.print_help(sys.stderr)
+            self.exit(2, f"{self.prog}: error: a command is required: one of the above\n")
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
@@ -610,6 +616,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     bb.add_argument("--no-cache", action="store_true", help="build every lattice in every worker")
     bb.add_argument(
+        "--trust-cache",
+        action="store_true",
+        help="use a cache directory that other users can write to (refused otherwise; its entries "
+        "are still verified, and every plan is still checked exactly)",
+    )
+    bb.add_argument(
         "--budget",
         choices=("time", "iterations"),
         default="time",
@@ -716,6 +728,13 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     except OSError as e:  # an input path that cannot be used: say which, no traceback
         where = f" {e.filename}:" if e.filename else ""
+        if e.errno in FULL:
+            print(
+                f"pregrasp: error:{where} the disk is full ({e.strerror}); every file written before "
+                "is intact (a benchmark keeps its complete rows: --resume continues it)",
+                file=sys.stderr,
+            )
+            return 1
         print(
             f"pregrasp: error:{where} {e.strerror or e}; expected a path that can be read or written",
             file=sys.stderr,

@@ -12,6 +12,7 @@ YAML 1.2 reads them (``8e-1`` and ``1e3`` are numbers, not strings).
 from __future__ import annotations
 
 import contextlib
+import errno
 import hashlib
 import json
 import math
@@ -273,6 +274,9 @@ def _check_number(
     return v
 
 
+FULL = (errno.ENOSPC, errno.EDQUOT)  # the disk (or the user's quota) is full
+
+
 def _umask() -> int:
     m = os.umask(0)
     os.umask(m)
@@ -325,6 +329,8 @@ def write_texts_atomic(files: list[tuple[str | Path, str]]) -> None:
                     f.flush()
                     os.fsync(f.fileno())
             except OSError as e:
+                if e.errno in FULL:  # not the path's fault: the CLI says the disk is full
+                    raise OSError(e.errno, e.strerror, str(path)) from None
                 raise _output_error(path, f"cannot be written ({e.strerror or e})") from None
         check_interrupt()  # a Ctrl-C seen (even one swallowed on the way): the old set stays
         for tmp, path in temps:
@@ -365,8 +371,19 @@ def dumps_json(data, indent: int | None = None) -> str:
 
 def append_jsonl(path: str | Path, row: dict) -> None:
     """Append one JSON object as a line, durably (flushed and synced before returning): a long run
-    keeps every row it finished, whatever interrupts it."""
-    with open(path, "a", encoding="utf-8") as f:
-        f.write(dumps_json(row) + "\n")
-        f.flush()
-        os.fsync(f.fileno())
+    keeps every row it finished, whatever interrupts it. A row that cannot be written whole (the
+    disk full) is cut off again before the OSError is raised: the file keeps its complete rows."""
+    data = memoryview((dumps_json(row) + "\n").encode())
+    fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT | os.O_CLOEXEC, 0o666)
+    try:
+        end = os.lseek(fd, 0, os.SEEK_END)
+        try:
+            while data:
+                data = data[os.write(fd, data) :]
+            os.fsync(fd)
+        except OSError as e:  # the disk full, say: the file again ends at its last complete row
+            with contextlib.suppress(OSError):
+                os.ftruncate(fd, end)
+            raise OSError(e.errno, e.strerror, str(path)) from None
+    finally:
+        os.close(fd)

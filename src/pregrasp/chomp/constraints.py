@@ -14,6 +14,7 @@ from functools import cached_property
 import numpy as np
 from numba import njit
 
+from ..cache import storable
 from ..geometry import inverse, wrap_angle
 from ..robot.held import held_object_pose_and_jacobian, planar_pose_and_jacobian
 from ..robot.model import ArmChain
@@ -108,6 +109,7 @@ class TablePoseConstraint(TablePlaneConstraint):
         return h, C
 
 
+@storable
 @dataclass(frozen=True)
 class TableEdge:
     """One edge of the table top, in the table frame: the points p with n . p = offset, n the unit

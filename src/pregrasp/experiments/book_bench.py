@@ -18,6 +18,8 @@ it stopped), then ``report.md`` and figures.
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import json
 import os
 import time
@@ -234,6 +236,7 @@ class Job(NamedTuple):
     seed_planner: str
     budget: str
     cache_dir: str | None  # the artefact cache's directory (None: no cache)
+    trust_cache: bool = False  # the user's --trust-cache (a directory others can write to)
     shipped: dict | None = None  # {file name: bytes}: artefacts that came through Ray's object store
 
     @property
@@ -249,7 +252,7 @@ def _job(job: Job):
     not pickle, and one that fails to cross the process boundary hangs the pool."""
     kind, scene, x, seed_planner, budget = job[:5]
     try:
-        _use_cache(job.cache_dir, job.shipped)
+        _use_cache(job.cache_dir, job.shipped, job.trust_cache)
         before = Counter(TASKS.artifacts.events) if TASKS.artifacts is not None else Counter()
         if kind == "h1":
             row = run_case(scene, int(x), seed_planner=seed_planner, budget=budget)
@@ -269,23 +272,34 @@ def _job(job: Job):
         )
 
 
+MAX_ATTEMPTS = 3  # a case whose worker dies this many times stops the run (it kills its worker)
+
+
 def _worker_init() -> None:
-    """Workers leave SIGINT to the parent, which stops them and keeps what finished."""
+    """Workers leave SIGINT to the parent, which stops them and keeps what finished, and die with
+    it (Linux: a driver killed by SIGKILL leaves no orphan computing a case nobody will record)."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
 
 
-def _use_cache(cache_dir, shipped=None) -> None:
+def _use_cache(cache_dir, shipped=None, trust: bool = False) -> None:
     """The worker's tasks build through the artefact cache in ``cache_dir`` (None: no cache);
     ``shipped``: {file name: bytes} of artefacts the driver built (a remote worker's disk does not
-    have them: they came through Ray's object store), written where absent."""
+    have them: they came through Ray's object store), written where absent (and verified when
+    read, like every entry). ``trust``: the user's --trust-cache."""
     if cache_dir is None:
         TASKS.artifacts = None
         return
     if TASKS.artifacts is None or str(TASKS.artifacts.root) != str(cache_dir):
         TASKS.clear()
-        TASKS.artifacts = ArtifactCache(cache_dir)
+        TASKS.artifacts = ArtifactCache(cache_dir, trust=trust)
     for name, data in (shipped or {}).items():
         TASKS.artifacts.install(name, data)
 
@@ -303,7 +317,7 @@ def prebuild(scenes, cache: ArtifactCache) -> dict:
             task = tasks.get(s)
         except StageError:  # no task (e.g. no push leaves the start): the cases say so, one by one
             continue
-        out[scene_id(s)] = [f"{k}.pkl" for k in task.artifact_keys if cache.path(k).exists()]
+        out[scene_id(s)] = [cache.path(k).name for k in task.artifact_keys if cache.path(k).exists()]
     return out
 
 
@@ -311,23 +325,124 @@ def _execute(
     todo: list, jobs: int, executor: str, address: str | None, shipped_by_scene=None, max_in_flight=None
 ):
     """Each job's row as it finishes (any order), by the executor: "local" (this process, or a
-    fork pool of ``jobs`` workers) or "ray" (one Ray task per case: a local Ray of ``jobs`` CPUs
+    pool of ``jobs`` forked workers) or "ray" (one Ray task per case: a local Ray of ``jobs`` CPUs
     started for the run, or the cluster at ``address``). Rows come back to the caller (the driver),
-    which alone writes the results file."""
+    which alone writes the results file. A case whose worker died (killed, out of memory) runs
+    again, up to :data:`MAX_ATTEMPTS` times; its row's ``run.attempts`` counts the runs."""
     if executor == "ray":
         yield from _execute_ray(todo, jobs, address, shipped_by_scene or {}, max_in_flight)
-    elif jobs > 1:
-        import multiprocessing as mp
-
-        pool = mp.get_context("fork").Pool(min(jobs, len(todo)), initializer=_worker_init)
-        try:
-            yield from pool.imap_unordered(_job, todo)
-        finally:
-            pool.terminate()
-            pool.join()
+    elif jobs > 1 and len(todo) > 1:
+        yield from _execute_pool(todo, jobs)
     else:
         for job in todo:
-            yield _job(job)
+            yield _attempted(_job(job), 1)
+
+
+def _attempted(row, attempts: int):
+    if isinstance(row, dict):
+        row["run"]["attempts"] = attempts
+    return row
+
+
+def _worker_died(job: Job, attempts: int, how: str):
+    """The case again (None), or the error that stops the run once it has killed its worker
+    :data:`MAX_ATTEMPTS` times."""
+    if attempts < MAX_ATTEMPTS:
+        return None
+    return BenchmarkError(
+        f"{job.kind} case {scene_id(job.scene)} {job.x}: its worker died {attempts} times ({how})"
+    )
+
+
+def _pool_worker(conn) -> None:
+    """A local pool's worker: cases from the driver, rows back, each as JSON (no pickles: nothing a
+    worker sends is executed by the driver), until the driver closes the pipe."""
+    _worker_init()
+    while True:
+        try:
+            job = Job(*json.loads(conn.recv_bytes()))
+        except (EOFError, OSError):
+            return
+        row = _job(job)
+        if isinstance(row, PregraspInputError):
+            msg = {"input_error": [row.source, row.field, row.problem, row.expected]}
+        elif isinstance(row, Exception):
+            msg = {"error": str(row)}
+        else:
+            msg = {"row": row}
+        try:
+            conn.send_bytes(dumps_json(msg).encode())
+        except (BrokenPipeError, OSError):
+            return
+
+
+def _from_worker(data: bytes):
+    msg = json.loads(data)
+    if "row" in msg:
+        return msg["row"]
+    if "input_error" in msg:
+        return PregraspInputError(*msg["input_error"])
+    return BenchmarkError(msg["error"])
+
+
+def _execute_pool(todo: list, jobs: int):
+    """The local executor's pool (:func:`_execute`): ``jobs`` forked workers, each given one case
+    at a time, so that the driver knows which case a worker that dies was running. A dead worker's
+    case is queued again and a new worker started; a worker keeps its tasks between cases."""
+    import multiprocessing as mp
+    from multiprocessing.connection import wait
+
+    ctx = mp.get_context("fork")
+    waiting = list(todo)
+    attempts: Counter = Counter()
+    workers: dict = {}  # connection -> [process, the job it runs or None]
+    try:
+        while waiting or any(w[1] is not None for w in workers.values()):
+            idle = [c for c, w in workers.items() if w[1] is None]
+            while waiting and (idle or len(workers) < jobs):
+                if idle:
+                    conn = idle.pop()
+                else:
+                    conn, child = ctx.Pipe()
+                    proc = ctx.Process(target=_pool_worker, args=(child,), daemon=True)
+                    proc.start()
+                    child.close()
+                    workers[conn] = [proc, None]
+                job = waiting.pop(0)
+                attempts[job.key] += 1
+                workers[conn][1] = job
+                conn.send_bytes(dumps_json(list(job)).encode())
+            busy = {c: w for c, w in workers.items() if w[1] is not None}
+            for ready in wait([*busy, *(w[0].sentinel for w in busy.values())]):
+                conn = (
+                    ready
+                    if ready in busy
+                    else next((c for c, w in busy.items() if w[0].sentinel == ready), None)
+                )
+                if conn is None or conn not in workers or workers[conn][1] is None:
+                    continue
+                proc, job = workers[conn]
+                try:
+                    data = conn.recv_bytes() if conn.poll() else None
+                except (EOFError, OSError):
+                    data = None
+                if data is not None:
+                    workers[conn][1] = None
+                    yield _attempted(_from_worker(data), attempts[job.key])
+                    continue
+                proc.join()  # the worker died with its case: start another, run the case again
+                del workers[conn]
+                conn.close()
+                err = _worker_died(job, attempts[job.key], f"exit code {proc.exitcode}")
+                if err is not None:
+                    yield err
+                    return
+                waiting.insert(0, job)
+    finally:
+        for conn, (proc, _) in workers.items():
+            conn.close()
+            proc.kill()
+            proc.join()
 
 
 def _reachable(address: str, timeout: float = 5.0) -> None:
@@ -392,20 +507,43 @@ def _execute_ray(
             if root is not None
         }
         waiting = list(todo)
-        pending = []
+        pending: list = []
+        job_of: dict = {}
+        attempts: Counter = Counter()
+        # a worker process (or its node) that died mid-case: Ray's own retries are off, the driver
+        # runs the case again and counts it, as the local pool does
+        died = tuple(
+            getattr(ray.exceptions, n)
+            for n in ("WorkerCrashedError", "NodeDiedError", "LocalRayletDiedError")
+            if hasattr(ray.exceptions, n)
+        )
 
         def submit():
             while waiting and (max_in_flight is None or len(pending) < max_in_flight):
                 job = waiting.pop(0)
+                attempts[job.key] += 1
                 # the reference a top-level argument: Ray hands the task its value
-                pending.append(remote.remote(job, refs.get(scene_id(job.scene))))
+                ref = remote.remote(job, refs.get(scene_id(job.scene)))
+                job_of[ref] = job
+                pending.append(ref)
 
         try:
             submit()
             while pending:
                 ready, pending = ray.wait(pending, num_returns=1)
+                job = job_of.pop(ready[0])
+                try:
+                    row = ray.get(ready[0])
+                except died as e:
+                    err = _worker_died(job, attempts[job.key], type(e).__name__)
+                    if err is not None:
+                        yield err
+                        return
+                    waiting.insert(0, job)
+                    submit()
+                    continue
                 submit()
-                yield ray.get(ready[0])
+                yield _attempted(row, attempts[job.key])
         finally:
             for p in pending:
                 ray.cancel(p, force=True)
@@ -443,12 +581,15 @@ def run_benchmark(
     budget: str = "time",
     ompl_log: str | Path | None = None,
     max_in_flight: int | None = None,
+    trust_cache: bool = False,
 ) -> dict:
     """Run (or resume) the whole benchmark into ``out``; returns the aggregated statistics.
     ``executor``/``address``: who runs the cases (:func:`_execute`); ``cache``: the artefact
     cache's directory (None: the default, ``~/.cache/pregrasp``; False: none); ``budget``: the
     equal-budget rule (:func:`run_case`); ``ompl_log``: a directory for the results in OMPL's
-    benchmark log format as well (:mod:`pregrasp.experiments.ompl_log`). Raises
+    benchmark log format as well (:mod:`pregrasp.experiments.ompl_log`); ``trust_cache``: use a
+    cache directory that other users can write to (:func:`pregrasp.cache.check_private`). ``out``
+    is locked for the run (:func:`lock_out`): a second run into it is refused. Raises
     BenchmarkInterrupted on SIGINT (the finished cases kept), BenchmarkError or PregraspInputError
     when a case fails to run (the run stops, the finished cases kept)."""
     from rich.progress import Progress
@@ -461,50 +602,78 @@ def run_benchmark(
         raise PregraspInputError(None, "--budget", f"is {budget!r}", " or ".join(BUDGETS))
     scenes = scenes or book_scenes()
     check_scenes(scenes)
+    store = None if cache is False else ArtifactCache(None if cache is None else cache, trust=trust_cache)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    results = out / "results.jsonl"
-    if not resume and results.exists():
-        results.unlink()
-    done = read_done(results)
-    have = {case_key(r) for r in done}
-    store = None if cache is False else ArtifactCache(None if cache is None else cache)
-    cdir = None if store is None else str(store.root)
-    jobs_all = [Job("h1", s, k, seed_planner, budget, cdir) for s in scenes for k in range(seeds)]
-    jobs_all += [Job("h2", s, a, seed_planner, budget, cdir) for s in scenes for a in alphas]
-    todo = [j for j in jobs_all if j.key not in have]
-    total = len(done) + len(todo)
-    t0 = time.perf_counter()
-    built = {}
-    if todo:
+    with lock_out(out):  # before any work: a second run into out is refused
+        results = out / "results.jsonl"
+        if not resume and results.exists():
+            results.unlink()
+        done = read_done(results)
+        have = {case_key(r) for r in done}
+        cdir = None if store is None else str(store.root)
+        jobs_all = [
+            Job("h1", s, k, seed_planner, budget, cdir, trust_cache) for s in scenes for k in range(seeds)
+        ]
+        jobs_all += [Job("h2", s, a, seed_planner, budget, cdir, trust_cache) for s in scenes for a in alphas]
+        todo = [j for j in jobs_all if j.key not in have]
+        total = len(done) + len(todo)
+        t0 = time.perf_counter()
+        built = {}
+        if todo:
+            try:
+                t_pre = time.perf_counter()
+                files = prebuild(sorted({j.scene for j in todo}), store) if store is not None else {}
+                built = {"prebuild_s": time.perf_counter() - t_pre, **dict(store.events if store else {})}
+                _use_cache(cdir, trust=trust_cache)  # the in-process and forked workers' tasks use it too
+                with Progress(disable=not progress) as bar:
+                    task = bar.add_task("book benchmark", total=len(todo))
+                    for row in _execute(todo, jobs, executor, address, files, max_in_flight):
+                        _take(row, results, done)
+                        bar.advance(task)
+            except KeyboardInterrupt:  # what the file holds is what is kept (a row may be mid-append)
+                raise BenchmarkInterrupted(len(read_done(results)), total, results) from None
+        stats = aggregate(done)
+        stats["wall_s"] = time.perf_counter() - t0
+        stats["ran_now"] = len(todo)
+        stats["seed_planner"] = seed_planner
+        stats["executor"] = executor if address is None else f"{executor} at {address}"
+        stats["budget"] = budget
+        stats["cache"] = cache_summary(done, built, cdir)
+        stats["reruns"] = rerun_summary(done[len(done) - len(todo) :] if todo else [])
+        from .report import write_report
+
+        write_report(out, done, stats, sources={scene_id(x): x for x in scenes})
+        write_text_atomic(out / "stats.json", dumps_json(stats, indent=1) + "\n")
+        if ompl_log is not None:
+            from .ompl_log import write_ompl_logs
+
+            stats["ompl_logs"] = [str(p) for p in write_ompl_logs(done, ompl_log)]
+        return stats
+
+
+@contextlib.contextmanager
+def lock_out(out: Path):
+    """An exclusive lock on ``out`` for one run, taken before any work (PregraspInputError, the
+    CLI's exit 2, when another run holds it). A POSIX record lock: it dies with the process that
+    holds it (a killed run never blocks --resume), and forked workers do not inherit it."""
+    fd = os.open(out / ".lock", os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+    try:
         try:
-            t_pre = time.perf_counter()
-            files = prebuild(sorted({j.scene for j in todo}), store) if store is not None else {}
-            built = {"prebuild_s": time.perf_counter() - t_pre, **dict(store.events if store else {})}
-            _use_cache(cdir)  # the in-process and forked workers' tasks use it too
-            with Progress(disable=not progress) as bar:
-                task = bar.add_task("book benchmark", total=len(todo))
-                for row in _execute(todo, jobs, executor, address, files, max_in_flight):
-                    _take(row, results, done)
-                    bar.advance(task)
-        except KeyboardInterrupt:  # what the file holds is what is kept (a row may be mid-append)
-            raise BenchmarkInterrupted(len(read_done(results)), total, results) from None
-    stats = aggregate(done)
-    stats["wall_s"] = time.perf_counter() - t0
-    stats["ran_now"] = len(todo)
-    stats["seed_planner"] = seed_planner
-    stats["executor"] = executor if address is None else f"{executor} at {address}"
-    stats["budget"] = budget
-    stats["cache"] = cache_summary(done, built, cdir)
-    from .report import write_report
-
-    write_report(out, done, stats, sources={scene_id(x): x for x in scenes})
-    write_text_atomic(out / "stats.json", dumps_json(stats, indent=1) + "\n")
-    if ompl_log is not None:
-        from .ompl_log import write_ompl_logs
-
-        stats["ompl_logs"] = [str(p) for p in write_ompl_logs(done, ompl_log)]
-    return stats
+            fcntl.lockf(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            other = os.pread(fd, 32, 0).decode(errors="replace").strip() or "?"
+            raise PregraspInputError(
+                out,
+                "--out",
+                f"is in use by another run of this benchmark (pid {other})",
+                "another --out, or that run's end (then --resume continues it)",
+            ) from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
 
 
 def _timing(key: str) -> bool:
@@ -521,6 +690,16 @@ def comparable(row: dict) -> dict:
         a: {k: v for k, v in s.items() if not _timing(k)} for a, s in row["algorithms"].items()
     }
     return out
+
+
+def rerun_summary(rows: list[dict]) -> dict:
+    """The cases of a run that ran again because their worker died (``run.attempts`` > 1)."""
+    again = [r for r in rows if (r.get("run") or {}).get("attempts", 1) > 1]
+    return {
+        "cases": len(again),
+        "runs_lost": sum(r["run"]["attempts"] - 1 for r in again),
+        "keys": [list(case_key(r)) for r in again],
+    }
 
 
 def cache_summary(rows: list[dict], built: dict, cache_dir) -> dict:

@@ -212,7 +212,13 @@ def plan(
     caller holds) when given. Never raises for a planning failure."""
     t0 = time.perf_counter()
     name = getattr(scene, "name", None) or getattr(getattr(scene, "scene", None), "name", str(scene))
-    res = PlanResult(PlanStatus.FAILED, Stage.INPUT, "", name, algorithm, float(alpha), int(seed))
+    whole = isinstance(seed, int | np.integer) and not isinstance(seed, bool)
+    res = PlanResult(
+        PlanStatus.FAILED, Stage.INPUT, "", name, algorithm, float(alpha), int(seed) if whole else -1
+    )
+    if not whole or seed < 0:
+        res.reason = f"seed must be a whole number >= 0 (it numbers the sampled starts), got {seed!r}"
+        return res
     if seed_planner not in SEED_PLANNERS:
         try:
             ompl_planner(seed_planner)

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import coal
 import numpy as np
 
+from ..cache import storable
 from ..errors import PregraspInputError
 from ..exact import coal_shape, coal_tf
 from ..geometry import inverse
@@ -35,6 +36,7 @@ TABLE_CLEARANCE = 0.004  # m: the hand's lowest point above the table while push
 CLEARANCE = 0.003  # m: every non-contact hand link from the object
 
 
+@storable
 @dataclass(frozen=True)
 class PushContact:
     """Where the tool frame sits relative to a pushed face (see the module docstring)."""

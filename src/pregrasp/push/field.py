@@ -29,6 +29,7 @@ from scipy import ndimage
 from scipy.sparse import csgraph
 
 from ..broad_phase import closest_to_static, shape_arrays
+from ..cache import storable
 from ..interp import trilerp
 from .contact import push_hand_frames
 from .lattice import PushLattice, se2_exp, se2_log, swept_samples
@@ -109,6 +110,7 @@ class PushPath:
         }
 
 
+@storable
 @dataclass(frozen=True)
 class Connector:
     """One constant-twist push between a continuous pose and a lattice pose (or the reverse)."""
@@ -119,6 +121,7 @@ class Connector:
     poses: np.ndarray  # (M, 3) table frame, start and end included
 
 
+@storable(fields=("start_node", "start_pose", "connectors", "dist", "pred", "reachable_any", "_grid"))
 class CostField:
     """u_R* from one start pose over a push lattice, with continuous evaluation and paths."""
 
@@ -179,6 +182,18 @@ class CostField:
         """Pickled without its lattice and scene (the artefact cache stores those by their own
         keys): :meth:`attach` gives them back."""
         return {k: v for k, v in self.__dict__.items() if k not in ("lattice", "scene")}
+
+    def fits(self, lattice: PushLattice) -> bool:
+        """Whether a stored field has the shapes of ``lattice`` (:mod:`pregrasp.cache`)."""
+        shape = (lattice.nx, lattice.ny, lattice.K)
+        return (
+            isinstance(self.dist, np.ndarray)
+            and self.dist.shape == shape
+            and (self._grid is None or np.shape(self._grid) == shape)
+            and np.ndim(self.pred) == 1
+            and len(self.pred) >= lattice.n_nodes
+            and all(isinstance(c, Connector) for c in self.connectors.values())
+        )
 
     def attach(self, lattice: PushLattice, scene) -> CostField:
         self.lattice, self.scene = lattice, scene

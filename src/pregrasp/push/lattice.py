@@ -36,11 +36,13 @@ from numba import njit
 from scipy import ndimage, sparse
 from scipy.spatial import ConvexHull
 
+from ..cache import storable
 from ..geometry import inverse
 from ..scene.scene import Scene
 from .mechanics import SIDE_DIRECTIONS, PushModel
 
 
+@storable
 @dataclass(frozen=True)
 class PushOptions:
     """Lattice and hand settings. Units: m, rad."""
@@ -105,6 +107,7 @@ def se2_exp(twist: np.ndarray, t: np.ndarray) -> np.ndarray:
     return np.stack([x, y, th], 1)
 
 
+@storable
 @dataclass(frozen=True)
 class Primitive:
     """One motion primitive from heading k pushed on ``side``: cell step, heading step, the cells
@@ -308,6 +311,7 @@ def _inside_convex(poly: np.ndarray, pts: np.ndarray, inflate: float) -> np.ndar
     return inside
 
 
+@storable
 @dataclass
 class PushLattice:
     """The scene's push graph: nodes (ix, iy, k), edges with side and primitive, the maps used."""
@@ -343,6 +347,30 @@ class PushLattice:
         st = dict(self.__dict__)
         st.update(memo={}, _graph=None, _order=None, _keys=None)
         return st
+
+    def consistent(self) -> bool:
+        """Whether the arrays have the shapes the lattice's own sizes give (a stored lattice is
+        tested so before it is used: :mod:`pregrasp.cache`)."""
+        K, nx, ny = self.K, self.nx, self.ny
+        E = len(self.edge_u)
+        return (
+            isinstance(self.options, PushOptions)
+            and isinstance(self.model, PushModel)
+            and all(isinstance(p, Primitive) for p in self.primitives)
+            and all(len(a) == E and a.ndim == 1 for a in (self.edge_v, self.edge_cost, self.edge_prim))
+            and self.free_object.shape == (K, nx, ny)
+            and self.hand_free.shape == (K, 4, nx, ny)
+            and np.shape(self.T_world_table) == (4, 4)
+            and (
+                E == 0
+                or (
+                    0 <= min(self.edge_u.min(), self.edge_v.min())
+                    and max(self.edge_u.max(), self.edge_v.max()) < self.n_nodes
+                    and 0 <= self.edge_prim.min()
+                    and self.edge_prim.max() < len(self.primitives)
+                )
+            )
+        )
 
     @property
     def K(self) -> int:

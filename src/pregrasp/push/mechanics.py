@@ -22,6 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..cache import storable
+
 G = 9.81
 SIDE_DIRECTIONS = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])  # push direction d_s
 
@@ -135,6 +137,7 @@ def forward_curvature_bound(cone: np.ndarray, side: int) -> float:
     return float(np.max(np.abs(cone[ok, 2]) / fwd[ok])) if ok.any() else 0.0
 
 
+@storable
 @dataclass(frozen=True)
 class PushModel:
     """Per-side pushing limits of one object: its motion cones and minimum turning radii."""

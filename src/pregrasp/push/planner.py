@@ -169,7 +169,10 @@ class PushPlanner:
         if lattice is None and cache is not None:
             self.lattice_key = _lattice_key(cache, scene, self.options, arm_aware)
             lattice = cache.get_or_build(
-                "lattice", self.lattice_key, lambda: build_lattice(scene, self.options, chain)
+                "lattice",
+                self.lattice_key,
+                lambda: build_lattice(scene, self.options, chain),
+                fits=lambda L: isinstance(L, PushLattice) and L.consistent(),
             )
             self.artifact_keys.append(self.lattice_key)
         self.lattice = lattice if lattice is not None else build_lattice(scene, self.options, chain)
@@ -191,7 +194,10 @@ class PushPlanner:
                 if fkey not in self.artifact_keys:
                     self.artifact_keys.append(fkey)
                 f = self.cache.get_or_build(
-                    "cost_field", fkey, lambda: CostField.from_start(L, start, self.scene, banned).extended()
+                    "cost_field",
+                    fkey,
+                    lambda: CostField.from_start(L, start, self.scene, banned).extended(),
+                    fits=lambda f: isinstance(f, CostField) and f.fits(L),
                 ).attach(L, self.scene)
             else:
                 f = CostField.from_start(L, start, self.scene, banned)

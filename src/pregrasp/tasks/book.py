@@ -15,8 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..cache import storable
 from ..chomp import PlanarFieldStartCost
-from ..chomp.constraints import TableEdgeConstraint, table_edges
+from ..chomp.constraints import TableEdge, TableEdgeConstraint, table_edges
 from ..chomp.start_costs import EdgeSlideWall
 from ..errors import PregraspInputError
 from ..geometry import rotation_log
@@ -28,6 +29,7 @@ from ..robot.ik import solve_ik
 from .base import Realisation, Task
 
 
+@storable
 @dataclass
 class StartSet:
     """S of (5) as the paper's book experiment defines it (Sec. VI-A): the book flat on the table,
@@ -89,6 +91,18 @@ class StartSet:
             f.overhang,
         )
 
+    def fits(self, task) -> bool:
+        """Whether a stored start set has the shapes ``task`` needs (:mod:`pregrasp.cache`)."""
+        M = len(self.poses) if isinstance(self.poses, np.ndarray) else -1
+        return (
+            isinstance(self, StartSet)
+            and np.shape(self.poses) == (M, 3)
+            and np.shape(self.edge) == (M,)
+            and np.shape(self.q) == (M, task.chain.dof)
+            and all(isinstance(e, TableEdge) for e in self.edges)
+            and (M == 0 or 0 <= self.edge.min() and self.edge.max() < len(self.edges))
+        )
+
     def node_mask(self, L) -> np.ndarray:
         """The lattice poses nearest to S's poses, (nx, ny, K)."""
         mask = np.zeros(L.n_nodes, bool)
@@ -145,7 +159,9 @@ class BookTask(Task):
         # done once per scene, facts and code where the task has an artefact cache
         if self.artifacts is not None and self.push.lattice_key is not None:
             key = self.artifacts.key("start_set", self.push.lattice_key, self.facts)
-            self.start_set = self.artifacts.get_or_build("start_set", key, lambda: StartSet.build(self))
+            self.start_set = self.artifacts.get_or_build(
+                "start_set", key, lambda: StartSet.build(self), fits=lambda s: StartSet.fits(s, self)
+            )
             self.artifact_keys = [*self.push.artifact_keys, key]
         else:
             self.start_set = StartSet.build(self)
