@@ -31,8 +31,7 @@ def fake_case(scene, seed, alpha=1.0, restart_budget=True, seed_planner="straigh
     }
 
 
-book_bench.run_case = fake_case
-report._figures = lambda *a, **k: []
-
-if __name__ == "__main__":
+if __name__ == "__main__":  # imported (by tests/test_faults.py), it changes nothing
+    book_bench.run_case = fake_case
+    report._figures = lambda *a, **k: []
     sys.exit(cli.main(sys.argv[1:]))

@@ -380,8 +380,9 @@ def test_an_interrupted_set_write_keeps_the_old_set_and_no_temp_files(tmp_path, 
 
     failing_fdopen.calls = 0
     monkeypatch.setattr(io.os, "fdopen", failing_fdopen)
-    with pytest.raises(PregraspInputError, match="a.json"):
+    with pytest.raises(OSError, match="No space left") as e:  # the CLI says the disk is full
         io.write_texts_atomic([(a, "new csv"), (b, "new json")])
+    assert e.value.filename == str(b)
     assert (a.read_text(), b.read_text()) == ("old csv", "old json")
     assert sorted(os.listdir(tmp_path)) == ["a.csv", "a.json"]
 

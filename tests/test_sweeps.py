@@ -20,9 +20,18 @@ from pregrasp.experiments import book_bench
 from shared_tasks import TASKS
 
 
+def _descends_from(pid: int, ancestor: int) -> bool:
+    while pid > 1:
+        if pid == ancestor:
+            return True
+        pid = int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+    return False
+
+
 def _kill_first_ray_case(killed: list) -> None:
-    """SIGKILL the first Ray worker seen running a case (its process title is ray::_ray_job), half
-    a second into it; its pid goes into ``killed``."""
+    """SIGKILL the first worker of this process's Ray seen running a case (its process title is
+    ray::_ray_job; another test process's Ray is not ours), half a second into it; its pid goes
+    into ``killed``."""
     import glob
     import os
     import signal
@@ -31,9 +40,9 @@ def _kill_first_ray_case(killed: list) -> None:
     while time.monotonic() - t0 < 120:
         for f in glob.glob("/proc/[0-9]*/cmdline"):
             try:
-                if Path(f).read_bytes().startswith(b"ray::_ray_job"):
+                pid = int(f.split("/")[2])
+                if Path(f).read_bytes().startswith(b"ray::_ray_job") and _descends_from(pid, os.getpid()):
                     time.sleep(0.5)
-                    pid = int(f.split("/")[2])
                     os.kill(pid, signal.SIGKILL)
                     killed.append(pid)
                     return

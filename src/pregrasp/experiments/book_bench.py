@@ -340,7 +340,7 @@ def _execute(
 
 def _attempted(row, attempts: int):
     if isinstance(row, dict):
-        row["run"]["attempts"] = attempts
+        row.setdefault("run", {})["attempts"] = attempts
     return row
 
 
@@ -409,9 +409,15 @@ def _execute_pool(todo: list, jobs: int):
                     child.close()
                     workers[conn] = [proc, None]
                 job = waiting.pop(0)
+                try:
+                    conn.send_bytes(dumps_json(list(job)).encode())
+                except OSError:  # an idle worker that died: the case goes to another
+                    workers.pop(conn)[0].join()
+                    conn.close()
+                    waiting.insert(0, job)
+                    continue
                 attempts[job.key] += 1
                 workers[conn][1] = job
-                conn.send_bytes(dumps_json(list(job)).encode())
             busy = {c: w for c, w in workers.items() if w[1] is not None}
             for ready in wait([*busy, *(w[0].sentinel for w in busy.values())]):
                 conn = (
