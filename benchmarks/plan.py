@@ -28,7 +28,7 @@ import time
 import numpy as np
 
 from pregrasp.io import dumps_json
-from pregrasp.planners.algorithms import plan
+from pregrasp.pipeline import plan
 from pregrasp.planners.segments import check_segment
 from pregrasp.tasks import TaskCache
 

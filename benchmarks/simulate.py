@@ -20,7 +20,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from pregrasp.io import dumps_json  # noqa: E402
-from pregrasp.planners.algorithms import plan  # noqa: E402
+from pregrasp.pipeline import plan  # noqa: E402
 from pregrasp.planners.files import write_plan  # noqa: E402
 from pregrasp.scene.scene import shipped_scenes  # noqa: E402
 from pregrasp.sim.run import simulate  # noqa: E402

@@ -10,6 +10,7 @@ import sys
 import time
 
 from pregrasp import cli
+from pregrasp.algorithms import PAPER
 from pregrasp.experiments import book_bench, report
 from pregrasp.planners.result import PlanResult
 
@@ -20,7 +21,7 @@ def fake_case(scene, seed, alpha=1.0, restart_budget=True, seed_planner="straigh
     r = PlanResult("failed", "transport", "a fake case (tests/fault_harness.py)", sid, "x", alpha, seed)
     s = book_bench._summary(r)
     s.update(single_run_s=0.0, equal_time_s=0.0, runs=1, distinct_seeds=0, candidates=0, verified=0)
-    algorithms = {a: dict(s) for a in book_bench.ALGORITHMS}
+    algorithms = {a: dict(s) for a in PAPER}
     return {
         "kind": "h1",
         "scene": sid,

@@ -304,7 +304,7 @@ def test_bench_with_a_missing_scene_exits_2_within_seconds(tmp_path):
 
 
 def test_a_modified_scene_plans_as_modified_and_as_in_a_fresh_process():
-    from pregrasp.planners import plan
+    from pregrasp.pipeline import plan
     from pregrasp.tasks import TaskCache
     from shared_tasks import TASKS as cache
 
@@ -335,7 +335,7 @@ def test_a_modified_scene_plans_as_modified_and_as_in_a_fresh_process():
 def test_plan_files_are_a_set_follow_the_umask_and_leave_no_stale_csv(tmp_path):
     import hashlib
 
-    from pregrasp.planners import plan
+    from pregrasp.pipeline import plan
     from pregrasp.planners.files import write_plan
 
     out = tmp_path / "a.json"

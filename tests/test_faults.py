@@ -241,6 +241,28 @@ def test_a_worker_killed_mid_case_has_its_case_run_again(tmp_path, fake_cases):
     assert sorted(r["run"]["attempts"] for r in rows) == [1, 1, 1, 2]
 
 
+def test_a_case_that_kills_every_worker_it_gets_stops_the_run_after_three(
+    tmp_path, fake_cases, monkeypatch, capsys
+):
+    fake_cases(0.0)
+
+    def deadly(scene, seed, *a, **k):
+        if seed == 1:
+            os.kill(os.getpid(), signal.SIGKILL)
+        return fault_cases_row(scene, seed)
+
+    import fault_harness
+
+    fault_cases_row = fault_harness.fake_case
+    monkeypatch.setattr(book_bench, "run_case", deadly)
+    out = tmp_path / "o"
+    with _deadline(60):
+        assert _in_process(out, "--jobs", "2") == 1
+    err = capsys.readouterr().err
+    assert "h1 case book_01 1: its worker died 3 times (exit code -9)" in err
+    assert ("h1", "book_01", 1) not in _keys(_rows(out))  # the others that finished are kept
+
+
 def test_a_killed_driver_s_run_is_completed_by_resume_with_no_case_lost_or_run_twice(tmp_path, fake_cases):
     out = tmp_path / "o"
     p = subprocess.Popen(_bench(out, "--jobs", "2", seeds=6), env={**os.environ, "FAKE_CASE_S": "0.8"})
@@ -325,7 +347,7 @@ def test_a_full_disk_while_results_are_written_keeps_every_complete_row(small_di
 
 
 def test_a_full_disk_while_a_plan_is_written_leaves_the_old_plan(small_disk):
-    from pregrasp.planners import plan
+    from pregrasp.pipeline import plan
     from pregrasp.planners.files import write_plan
 
     r = plan("book_01", seed=-1)  # a failed plan: written all the same, as the CLI does
@@ -363,7 +385,7 @@ def test_a_command_without_its_subcommand_prints_its_usage_and_commands(argv, ca
 
 @pytest.mark.parametrize("seed", [-1, 1.5, "3", True])
 def test_a_bad_seed_is_an_input_failure_before_any_work(seed):
-    from pregrasp.planners import plan
+    from pregrasp.pipeline import plan
 
     t = time.perf_counter()
     r = plan("book_01", seed=seed)

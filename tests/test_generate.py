@@ -5,8 +5,8 @@ import pytest
 
 from pregrasp.cli import main
 from pregrasp.errors import PregraspInputError
+from pregrasp.experiments.generate import SETTINGS, generate, load_settings
 from pregrasp.geometry import inverse
-from pregrasp.scene.generate import SETTINGS, generate, load_settings
 from pregrasp.scene.scene import load_scene
 from shared_tasks import TASKS
 
@@ -67,8 +67,8 @@ def test_bad_settings_and_counts_are_refused_by_field(tmp_path, capsys):
 def test_a_benchmark_over_scene_files_writes_its_report_and_figures(scenes, tmp_path, monkeypatch):
     """Rows name a scene file by its stem; the report's figures must still load it (they once
     looked the stem up among the shipped scenes and failed after the whole run)."""
+    from pregrasp.algorithms import PAPER
     from pregrasp.experiments import book_bench
-    from pregrasp.experiments.book_bench import ALGORITHMS
 
     def fake_job(args):
         kind, scene, x = args[:3]
@@ -78,7 +78,7 @@ def test_a_benchmark_over_scene_files_writes_its_report_and_figures(scenes, tmp_
         row = {
             "kind": kind,
             "scene": book_bench.scene_id(scene),
-            "algorithms": {a: dict(alg) for a in ALGORITHMS},
+            "algorithms": {a: dict(alg) for a in PAPER},
         }
         row["seed" if kind == "h1" else "alpha"] = x
         return row

@@ -1,13 +1,14 @@
 """Planners: one interface, verified success, failures as answers, validation, plan files, resume."""
 
+import dataclasses
 import json
 
 import numpy as np
 import pytest
 
 import pregrasp
-from pregrasp.experiments.book_bench import ALGORITHMS
-from pregrasp.planners import plan
+from pregrasp.algorithms import PAPER
+from pregrasp.pipeline import plan
 from pregrasp.planners.files import write_plan
 from pregrasp.planners.result import STAGES
 from shared_tasks import TASKS
@@ -46,15 +47,17 @@ def test_pregrasp_chomp_succeeds_with_every_stage_verified(pregrasp_plan):
 
 
 @pytest.mark.parametrize("algorithm", ["reconfiguration", "startset"])
-def test_every_planner_returns_an_answer(algorithm):
+def test_both_free_start_planners_solve_book_01_with_every_segment_checked_again(algorithm):
+    """book_01 is solvable from seed 0 by both (a failure here is a regression, not an answer);
+    every segment passes the exact check again, run now on the stored motion."""
+    task = TASKS.get("book_01")
     r = pregrasp.plan("book_01", algorithm=algorithm, alpha=1.0, seed=0, cache=TASKS)
     assert r.algorithm == algorithm and r.stage in STAGES
-    if r.success:
-        assert r.validation.ok and r.push_arm is not None
-        assert all(seg.validation.ok for seg in r.segments)
-    else:
-        assert r.reason and r.status == "failed"
-        assert r.transport is None or r.transport.shape == (101, 7)
+    assert r.success, f"{r.stage}: {r.reason}"
+    assert r.validation.ok and r.push_arm is not None and r.transport.shape == (101, 7)
+    assert [s.label for s in r.segments][-3:] == ["transport", "insert", "release"]
+    for seg in r.segments:
+        assert task.check(dataclasses.replace(seg, validation=None)).ok, seg.label
 
 
 def test_free_start_planners_end_on_the_start_set():
@@ -142,7 +145,9 @@ def test_plan_file_follows_the_schema(tmp_path, pregrasp_plan):
         "timings_s",
     ):
         assert key in doc
-    assert doc["schema_version"] == 2 and doc["robot"] == "herb" and len(doc["joint_names"]) == 7
+    assert doc["schema_version"] == 3 and doc["robot"] == "herb" and len(doc["joint_names"]) == 7
+    checker = TASKS.get("book_01").checker
+    assert doc["checks"] == {"motion_resolution_m": checker.resolution, "tolerance_m": checker.tolerance}
     labels = [s["label"] for s in doc["segments"]]
     assert labels[0] == "approach" and labels[-1] == "release" and "push" in labels
     t = np.concatenate([s["times"] for s in doc["segments"]])
@@ -194,7 +199,7 @@ def test_benchmark_resumes_where_it_stopped(tmp_path, monkeypatch):
             "equal_time_s": 0.1,
             "runs": 1,
         }
-        row = {"kind": kind, "scene": scene, "algorithms": {a: dict(alg) for a in ALGORITHMS}}
+        row = {"kind": kind, "scene": scene, "algorithms": {a: dict(alg) for a in PAPER}}
         row["seed" if kind == "h1" else "alpha"] = x
         if kind == "h1":
             row["algorithms"]["reconfiguration"]["total"] = 0.5
@@ -226,7 +231,7 @@ def test_one_real_benchmark_case_runs_all_three_with_equal_time():
     from pregrasp.experiments.book_bench import run_case
 
     row = run_case("book_01", 0)
-    assert set(row["algorithms"]) == set(ALGORITHMS)
+    assert set(row["algorithms"]) == set(PAPER)
     for s in row["algorithms"].values():
         assert s["equal_time_s"] >= min(s["single_run_s"], row["budget_s"]) - 1e-9
         assert s["stage"] in STAGES and (s["success"] == (s["stage"] == "done" and s["reason"] == ""))
@@ -285,3 +290,21 @@ def test_the_same_seed_gives_an_identical_plan(algorithm):
         d["info"].pop("seed_s", None)
     assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
     assert a["seed_digest"]
+
+
+def test_the_plan_file_says_what_the_checker_that_ran_used(pregrasp_plan, tmp_path):
+    """`checks` comes from the checks' reports, not from literals: every segment checked again at
+    5 mm is written as 5 mm."""
+    from pregrasp.planners.segments import check_segment
+
+    task, r = TASKS.get("book_01"), pregrasp_plan
+    assert r.success, r.reason
+    fine = dataclasses.replace(task.checker, resolution=0.005)
+    segs = [dataclasses.replace(s, validation=None) for s in r.segments]
+    for s in segs:
+        assert check_segment(fine, s, task.T_g, task.free_chain.fingers).ok, s.label
+    transport = next(s for s in segs if s.label == "transport")
+    again = dataclasses.replace(r, segments=segs, validation=transport.validation)
+    write_plan(again, tmp_path / "p.json", scene=task.scene)
+    doc = json.loads((tmp_path / "p.json").read_text())
+    assert doc["checks"] == {"motion_resolution_m": 0.005, "tolerance_m": task.checker.tolerance}

@@ -18,6 +18,7 @@ from pregrasp.push.mechanics import (
     wrench_cone,
 )
 from pregrasp.push.planner import PushPlanner
+from shared_tasks import TASKS
 from shared_tasks import scene as shared_scene
 
 
@@ -274,9 +275,14 @@ def test_push_contact_touches_only_the_face_and_clears_the_table(book01):
 
 
 def test_arm_follows_a_reachable_push(book01):
+    """The pushing arm plans use (every posture clear of the scene and the book), as `pregrasp push
+    --follow` runs it."""
     s, P = book01
-    r = PushPlanner(s, lattice=P.lattice).plan((-0.05, -0.315, 0.0), chain=s.chain(), q_seed=s.start_q)
+    task = TASKS.get("book_01")
+    r = PushPlanner(s, lattice=P.lattice).plan((-0.05, -0.315, 0.0), follow=task.follow_push)
     assert r.success, r.reason
+    T_obj = s.T_world_object_batch(r.path.poses)
+    assert all(task.push_arm().push_clear(q, T) for q, T in zip(r.arm.q, T_obj, strict=True))
     q = r.arm.q
     assert q.shape == (len(r.path.poses), 7)
     assert s.chain().within_limits(q).all()

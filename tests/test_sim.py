@@ -84,7 +84,7 @@ def test_a_two_finger_arc_below_r_min_is_not_followed(book):
 
 @pytest.fixture(scope="module")
 def plan_file(tmp_path_factory):
-    from pregrasp.planners.algorithms import plan
+    from pregrasp.pipeline import plan
     from pregrasp.planners.files import write_plan
 
     task = TASKS.get("book_01")

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pregrasp.algorithms import PAPER
 from pregrasp.cache import ArtifactCache
 from pregrasp.experiments import book_bench
 from shared_tasks import TASKS
@@ -218,7 +219,7 @@ def test_ompl_s_statistics_script_reads_our_logs(sweeps, tmp_path):
     }
     (exp,) = con.execute("SELECT name FROM experiments").fetchall()
     assert exp[0] == "book_01"
-    for alg in book_bench.ALGORITHMS:
+    for alg in PAPER:
         want = sum(r["algorithms"][alg]["success"] for r in rows)
         n, solved = got[(alg, "alpha = 1\n;")]
         assert (n, solved) == (len(rows), want), (alg, got)

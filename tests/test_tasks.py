@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from pregrasp.errors import PregraspInputError
-from pregrasp.planners.algorithms import plan
+from pregrasp.pipeline import plan
 from pregrasp.planners.files import write_plan
 from pregrasp.tasks.facts import load_facts
 from replay_check import replay
@@ -28,7 +28,7 @@ def test_drill_plan_slides_then_lifts_within_the_motor_limits_and_replays(tmp_pa
     assert labels == ["approach", "grasp", "slide", "transport"]
     problems, doc = _replayed(r, task, tmp_path / "drill.json")
     assert problems == []
-    assert doc["schema_version"] == 2 and doc["object"]["parts"][0]["name"] == "battery"
+    assert doc["schema_version"] == 3 and doc["object"]["parts"][0]["name"] == "battery"
     # the slide starts with the drill where it lies and ends where the lift begins (FK of the ends)
     slide = r.segments[2]
     np.testing.assert_allclose(task.object_pose_of(slide.q[0]), task.scene.obj.start, atol=2e-3)
@@ -164,3 +164,29 @@ def test_a_robot_cache_reparses_a_file_changed_in_any_way(tmp_path):
     urdf.write_text(urdf.read_text().replace('<box size="0.07 0.11 0.07"/>', '<box size="0.07 0.12 0.07"/>'))
     c = cache.get(path)
     assert c is not b and any(tuple(np.round(g.dims, 6)) == (0.07, 0.12, 0.07) for g in c.geometry)
+
+
+@pytest.mark.parametrize(
+    "edit, field",
+    [
+        (lambda d: d["start_set"].update(rule="table_plane"), "start_set.rule"),
+        (lambda d: d["reconfiguration"].update(model="slide"), "reconfiguration.model"),
+    ],
+)
+def test_facts_that_describe_another_task_type_are_refused_by_the_task(tmp_path, edit, field):
+    """Every fact is read: a book task's facts saying "slide" or "table_plane" (valid for the
+    drill) are refused where the task is built, naming the file and the field."""
+    import yaml
+
+    from pregrasp.tasks import BookTask
+    from pregrasp.tasks.facts import facts_dir
+
+    doc = yaml.safe_load((facts_dir() / "book.yaml").read_text())
+    edit(doc)
+    p = tmp_path / "book.yaml"
+    p.write_text(yaml.safe_dump(doc))
+    facts = load_facts(p)  # valid facts of some task type
+    with pytest.raises(PregraspInputError) as e:
+        BookTask(TASKS.get("book_01").scene, facts=facts)
+    assert str(p) in str(e.value) and field in str(e.value)
+    assert load_facts("book").stability_margin == 0.02  # the default: pregrasp.constants' one margin

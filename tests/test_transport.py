@@ -13,7 +13,7 @@ from pregrasp.chomp import straight_line
 from pregrasp.cli import main
 from pregrasp.experiments.transport_bench import exact_check
 from pregrasp.geometry import inverse, rotation_log
-from pregrasp.planners.algorithms import rrt_transport, transport
+from pregrasp.pipeline import rrt_transport, transport
 from pregrasp.planners.validate import AllowedContact
 from pregrasp.robot.ik import ik_branches
 from shared_tasks import TASKS

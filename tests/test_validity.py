@@ -11,7 +11,7 @@ import pytest
 from pregrasp import load_robot
 from pregrasp.exact import coal_tf
 from pregrasp.geometry import inverse
-from pregrasp.planners.algorithms import plan
+from pregrasp.pipeline import plan
 from pregrasp.planners.files import write_plan
 from pregrasp.planners.validate import AllowedContact
 from pregrasp.robot.ik import solve_ik

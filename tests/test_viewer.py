@@ -24,7 +24,7 @@ def _free_port() -> int:
 
 @pytest.fixture(scope="module")
 def plan_file(tmp_path_factory):
-    from pregrasp.planners.algorithms import plan
+    from pregrasp.pipeline import plan
     from pregrasp.planners.files import write_plan
 
     task = TASKS.get("book_01")

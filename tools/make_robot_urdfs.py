@@ -1,4 +1,4 @@
-"""Write the shipped robot URDFs (wam7, herb, arms) from the facts in DESIGN.md section 6.
+"""Write the shipped robot URDFs (wam7, herb, arms) from the facts in docs/design.md §6.
 
 The URDFs are the data the package reads; this script only exists so that the three files stay
 consistent with each other (one WAM description, placed three ways). Run it after changing a fact:
@@ -22,7 +22,7 @@ from pregrasp.geometry import make_transform
 OUT = Path(__file__).resolve().parents[1] / "src" / "pregrasp" / "data" / "robots"
 PI = math.pi
 
-# (name, xyz, rpy, lower, upper, velocity) -- DESIGN.md section 6. The URDF's effort values come
+# (name, xyz, rpy, lower, upper, velocity) -- docs/design.md §6. The URDF's effort values come
 # from the drives (joint_effort_limits); kinematics does not use them.
 WAM_JOINTS = [
     ("j1", (0.22, 0.14, 0.346), (0, 0, 0), -2.6, 2.6, 0.75),
@@ -34,7 +34,7 @@ WAM_JOINTS = [
     ("j7", (0, 0, 0), (PI / 2, 0, 0), -3.0, 3.0, 2.5),
 ]
 
-# Hand: flange -> F/T sensor 0.06 m -> hand base 0.012 m more, yawed pi/2 (DESIGN.md section 6).
+# Hand: flange -> F/T sensor 0.06 m -> hand base 0.012 m more, yawed pi/2 (docs/design.md §6).
 HAND_BASE_Z = 0.06 + 0.012
 PALM_HEIGHT = 0.08  # hand base to the palm's finger knuckles
 TOOL_Z = 0.16  # grasp point, measured from the hand base along its z axis
@@ -312,7 +312,7 @@ def main() -> None:
     body += _fixed("base_joint", "base_footprint", "herb_base")
     body += _link("herb_base", [_geom("box", (0.6, 0.6, 0.35), (-0.1, 0.15, 0.175))], 60.0)
     mount_rpy = (0, -PI / 2, -PI / 2)
-    herb_j1 = (0.5416, 5.7416)  # HERB's arms: j1 range shifted by pi (DESIGN.md section 6)
+    herb_j1 = (0.5416, 5.7416)  # HERB's arms: j1 range shifted by pi (docs/design.md §6)
     body += wam("right_", "herb_frame", (0.050805, 0.005376, -0.357421), mount_rpy, herb_j1)
     body += wam("left_", "herb_frame", (-0.355924, 0.005376, -0.357421), mount_rpy, herb_j1)
     (OUT / "herb.urdf").write_text(robot("herb", body))

@@ -12,9 +12,10 @@ import time
 from collections import Counter
 from pathlib import Path
 
-from pregrasp.experiments.book_bench import ALGORITHMS, book_scenes
+from pregrasp.algorithms import PAPER
+from pregrasp.experiments.book_bench import book_scenes
 from pregrasp.io import dumps_json, write_text_atomic
-from pregrasp.planners import plan
+from pregrasp.pipeline import plan
 from pregrasp.planners.files import write_plan
 from pregrasp.tasks import TaskCache
 from replay_check import replay
@@ -35,7 +36,7 @@ def main() -> None:
     tasks = TaskCache()
     for sc in scenes:
         task = tasks.get(sc)
-        for alg in ALGORITHMS:
+        for alg in PAPER:
             for seed in range(a.seeds):
                 t = time.perf_counter()
                 r = plan(task, alg, seed=seed, seed_planner=a.seed_planner)
@@ -65,7 +66,7 @@ def main() -> None:
     summary = {
         "plans": len(rows),
         "successes": len(succ),
-        "successes_by_algorithm": {alg: sum(r["algorithm"] == alg for r in succ) for alg in ALGORITHMS},
+        "successes_by_algorithm": {alg: sum(r["algorithm"] == alg for r in succ) for alg in PAPER},
         "successes_by_scene": {sc: sum(r["scene"] == sc for r in succ) for sc in scenes},
         "successes_failing_the_independent_replay": sum(bool(r["replay_problems"]) for r in succ),
         "failures_by_stage": dict(Counter(r["stage"] for r in rows if r["status"] != "success")),

@@ -81,9 +81,16 @@ def _radius(g):
     return float(g.radius)
 
 
+SCHEMA_VERSIONS = (2, 3)  # docs/plan_schema.md: 3 differs from 2 only in how `checks` is filled
+
+
 def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list[str]:
     """Every violation found in a plan file (an empty list: the plan works)."""
     doc = json.loads(Path(plan_file).read_text())
+    if doc.get("schema_version") not in SCHEMA_VERSIONS:
+        return [
+            f"schema_version {doc.get('schema_version')!r}: this checker reads versions {SCHEMA_VERSIONS}"
+        ]
     problems = []
     model = pin.buildModelFromUrdf(doc["urdf"])
     gmodel = pin.buildGeomFromUrdf(model, doc["urdf"], pin.GeometryType.COLLISION)

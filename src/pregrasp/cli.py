@@ -76,9 +76,21 @@ def _cmd_push(args) -> int:
     s = load_scene(args.scene)
     if args.figure:
         check_output(args.figure, "--figure")
-    planner = PushPlanner(s, arm_aware=not args.no_arm)
     target = np.array(args.to, float)
-    r = planner.plan(target, chain=s.chain() if args.follow else None, q_seed=s.start_q)
+    if args.follow:  # the pushing arm plans use: every posture checked against the scene and book
+        from .tasks import BookTask
+
+        if args.no_arm:
+            expected = "one of them (the arm follows the arm-aware lattice)"
+            raise PregraspInputError(None, "--no-arm", "is given with --follow", expected)
+        if s.obj.kind != "book":
+            raise PregraspInputError(
+                s.source, "object.type", f"is {s.obj.kind!r}", "a book (pushes are a book's)"
+            )
+        task = BookTask(s)
+        r = task.push.plan(target, follow=task.follow_push)
+    else:
+        r = PushPlanner(s, arm_aware=not args.no_arm).plan(target)
     if r.success:
         p = r.path
         print(
@@ -99,7 +111,7 @@ def _cmd_push(args) -> int:
 
 
 def _cmd_scenes_generate(args) -> int:
-    from .scene.generate import SETTINGS, generate
+    from .experiments.generate import SETTINGS, generate
 
     check_output(args.out, "--out", directory=True)
     for p in generate(args.out, args.count, args.seed, args.settings or SETTINGS):
@@ -109,7 +121,7 @@ def _cmd_scenes_generate(args) -> int:
 
 def _check_seed_planner(name: str) -> None:
     """PregraspInputError (exit 2) for a seed planner that is neither straight, auto nor OMPL's."""
-    from .planners.algorithms import SEED_PLANNERS, ompl_planner
+    from .pipeline import SEED_PLANNERS, ompl_planner
 
     if name not in SEED_PLANNERS:
         ompl_planner(name)
@@ -142,7 +154,7 @@ def _task_or_failure(s, algorithm: str):
 
 
 def _cmd_plan(args) -> int:
-    from .planners import plan
+    from .pipeline import plan
     from .planners.files import write_plan
     from .scene.scene import load_scene
 
@@ -353,8 +365,8 @@ def _fmt(costs: dict, key: str) -> str:
 def _cmd_demo(args) -> int:
     import time
 
-    from .experiments.book_bench import ALGORITHMS
-    from .planners import plan
+    from . import algorithms
+    from .pipeline import plan
     from .planners.files import write_plan
     from .scene.scene import load_scene
     from .tasks import task_for
@@ -371,13 +383,13 @@ def _cmd_demo(args) -> int:
     for col in ("algorithm", "status", "total cost", "transport", "push (m)", "time (s)"):
         t.add_column(col)
     bests = {}
-    for alg in ALGORITHMS:
+    for alg in algorithms.PAPER:
         best = None
         for seed in range(args.seeds):
             r = plan(task, algorithm=alg, alpha=args.alpha, seed=seed)
             if best is None or (r.success and (not best.success or r.costs["total"] < best.costs["total"])):
                 best = r
-            if alg == "pregrasp":  # its start is the optimum: one run
+            if algorithms.get(alg).one_start:  # e.g. Pre-Grasp CHOMP: its start is the optimum
                 break
         r = bests[alg] = best
         write_plan(r, out / f"{s.name}_{alg}.json", scene=s)
@@ -495,6 +507,15 @@ def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="pregrasp", description="Pregrasp manipulation as trajectory optimization.")
     sub = p.add_subparsers(dest="command", required=True)
 
+    _scenes_commands(sub)
+    _planning_commands(sub)
+    _bench_commands(sub)
+    _demo_command(sub)
+    return p
+
+
+def _scenes_commands(sub) -> None:
+    """The parsers of scenes: list, show, generate."""
     sc = sub.add_parser("scenes", help="list or inspect scenes").add_subparsers(
         dest="scenes_cmd", required=True
     )
@@ -510,6 +531,9 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("--settings", help="generator settings YAML (default: the shipped book_scenes.yaml)")
     gen.set_defaults(func=_cmd_scenes_generate)
 
+
+def _planning_commands(sub) -> None:
+    """The parsers of push, plan, simulate, view."""
     push = sub.add_parser("push", help="plan a push from the object's start to a table pose")
     push.add_argument("scene", help="a shipped scene's name or a path to a scene YAML file")
     push.add_argument(
@@ -527,7 +551,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     push.set_defaults(func=_cmd_push)
 
-    from .planners.result import ALGORITHMS
+    from . import algorithms
 
     pl = sub.add_parser(
         "plan", help="plan a scene's task (book or drill) with one algorithm and write the plan"
@@ -536,7 +560,7 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument(
         "--algorithm",
         default="reconfiguration",
-        choices=ALGORITHMS,
+        choices=algorithms.names(),
         help="which the scene's task offers is a task fact (data/tasks/<type>.yaml)",
     )
     pl.add_argument(
@@ -575,6 +599,9 @@ def build_parser() -> argparse.ArgumentParser:
     vw.add_argument("--port", type=int, default=8080)
     vw.set_defaults(func=_cmd_view)
 
+
+def _bench_commands(sub) -> None:
+    """The parsers of bench: book, ompl-log, diff, drill."""
     bench = sub.add_parser("bench", help="run a benchmark").add_subparsers(dest="bench_cmd", required=True)
     bb = bench.add_parser("book", help="the book-to-shelf benchmark (H1 and H2)")
     bb.add_argument("--out", required=True)
@@ -653,6 +680,9 @@ def build_parser() -> argparse.ArgumentParser:
     bd.add_argument("--scene", default="drill_01", help="a drill scene: shipped name or YAML path")
     bd.set_defaults(func=_cmd_bench_drill)
 
+
+def _demo_command(sub) -> None:
+    """The parsers of demo."""
     demo = sub.add_parser("demo", help="run the main job on the default scene")
     demo.add_argument("--scene", default="book_01")
     demo.add_argument("--out", default="demo_out")
@@ -665,7 +695,6 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("--no-video", action="store_true", help="skip the physics run and its video")
     demo.set_defaults(func=_cmd_demo)
-    return p
 
 
 # Third-party modules whose import swallows a KeyboardInterrupt (trimesh, imported by yourdfpy,

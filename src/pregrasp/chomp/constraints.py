@@ -154,7 +154,7 @@ def table_edges(size) -> list[TableEdge]:
 
 @dataclass(frozen=True)
 class TableEdgeConstraint(TablePlaneConstraint):
-    """The start set S of the book experiment (paper Sec. VI-A; DESIGN.md section 3): the held
+    """The start set S of the book experiment (paper Sec. VI-A; docs/design.md §3): the held
     object flat on the table (14), its spine parallel to the table edge ``edge`` and ``overhang``
     beyond it. h = (z, -n_y, n_x) of (14), then
 

@@ -46,6 +46,7 @@ from typing import Protocol
 import numpy as np
 from numba import njit
 
+from ..constants import MOTION_RESOLUTION
 from ..robot import kinematics as K
 from ..robot.model import ArmChain
 from ..robot.motion import checkpoints, point_motion_bounds
@@ -109,9 +110,6 @@ class CostTerm:
     name: str
     weight: float
     fn: Callable
-
-
-MOTION_RESOLUTION = 0.01  # m: no point moves more than this between the final check's configurations
 
 
 @dataclass(frozen=True)

@@ -28,7 +28,7 @@ from numba import njit
 
 from ..geometry import wrap_angle
 from ..robot.held import held_object_pose_and_jacobian, planar_pose_and_jacobian
-from ..robot.kinematics import _joint_axes
+from ..robot.kinematics import joint_axes
 from ..robot.model import ArmChain
 
 G = 9.81
@@ -63,7 +63,7 @@ def _points_kernel(frames, joint_frame, joint_axis, point_frame, local, moved, P
     D = joint_frame.shape[0]
     z = np.empty((D, 3))
     o = np.empty((D, 3))
-    _joint_axes(frames, 0, joint_frame, joint_axis, z, o)
+    joint_axes(frames, 0, joint_frame, joint_axis, z, o)
     for n in range(point_frame.shape[0]):
         T = frames[0, point_frame[n]]
         for a in range(3):

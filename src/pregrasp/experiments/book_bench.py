@@ -29,15 +29,15 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..algorithms import PAPER
 from ..cache import ArtifactCache
 from ..errors import BenchmarkError, BenchmarkInterrupted, PregraspInputError
 from ..io import append_jsonl, dumps_json, write_text_atomic
-from ..planners.algorithms import complete, plan
+from ..pipeline import complete, plan
 from ..planners.result import PlanResult
 from ..scene.scene import load_scene, shipped_scenes
 from ..tasks import TaskCache
 
-ALGORITHMS = ("reconfiguration", "pregrasp", "startset")  # the paper's three (Sec. VI-A)
 N_SEEDS = 14
 TASKS = TaskCache()  # a worker's tasks: each scene built once per process (the pool's workers are processes)
 ALPHAS = tuple(float(a) for a in np.logspace(-1, 1.5, 8))  # 0.1 ... 31.6
@@ -127,14 +127,14 @@ def run_case(
     if budget != "time":
         out["budget"] = budget
     first = {}
-    for alg in ALGORITHMS:
+    for alg in PAPER:
         first[alg] = plan(
             scene, alg, alpha, seed=seed, follow_arm=False, seed_planner=seed_planner, cache=TASKS
         )
     single_s = {a: _summary(r)["time_s"] for a, r in first.items()}
     single = {a: _spent(r, budget) for a, r in first.items()}
     limit = max(single.values())
-    for alg in ALGORITHMS:
+    for alg in PAPER:
         runs = [first[alg]]
         used = single[alg]
         k = 0
@@ -189,7 +189,7 @@ def run_alpha_case(scene: str, alpha: float, seed_planner: str = "straight") -> 
     """One H2 case: the three algorithms seeded at the optimal reconfiguration pose, at one alpha,
     each plan fully planned and checked."""
     out = {"kind": "h2", "scene": scene_id(scene), "alpha": alpha, "algorithms": {}}
-    for alg in ALGORITHMS:
+    for alg in PAPER:
         r = plan(scene, alg, alpha, seed=0, start="optimum", seed_planner=seed_planner, cache=TASKS)
         out["algorithms"][alg] = _summary(r)
     return out
@@ -749,7 +749,7 @@ def aggregate(rows: list[dict]) -> dict:
     """Success rates, paired costs and times with t-tests, and the H1 / H2 verdicts."""
     h1 = [r for r in rows if r["kind"] == "h1"]
     out = {"cases": len(h1), "success": {}, "single_run_s": {}, "pairs": {}}
-    for a in ALGORITHMS:
+    for a in PAPER:
         ok = [r["algorithms"][a]["success"] for r in h1]
         out["success"][a] = float(np.mean(ok)) if ok else float("nan")
         out["single_run_s"][a] = (
@@ -776,7 +776,7 @@ def aggregate(rows: list[dict]) -> dict:
     )
     # failures per stage, and for pushes that could not reach the optimizer's pose, why
     out["failures"] = {}
-    for a in ALGORITHMS:
+    for a in PAPER:
         fails = [r["algorithms"][a] for r in h1 if not r["algorithms"][a]["success"]]
         stages: dict = {}
         for f in fails:
@@ -830,8 +830,8 @@ def aggregate(rows: list[dict]) -> dict:
             },
         )
         al = r["algorithms"]
-        tot = {k: (_finite(al[k]["total"]) if al[k]["success"] else np.inf) for k in ALGORITHMS}
-        for k in ALGORITHMS:
+        tot = {k: (_finite(al[k]["total"]) if al[k]["success"] else np.inf) for k in PAPER}
+        for k in PAPER:
             c[k].append(tot[k])
         c["best_other"].append(min(tot["pregrasp"], tot["startset"]))
         c["best_other_time"].append(al["pregrasp"]["time_s"] + al["startset"]["time_s"])

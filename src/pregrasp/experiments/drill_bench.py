@@ -6,7 +6,7 @@ grasp, and ``posture``, the grasp posture optimized in the arm's null space) is 
 lift after reconfiguration (``reconfiguration``: CHOMP frees the start on the table plane under
 the start cost beta_f u_f + beta_d u_d (16)) with our u_f (motor loads, the arm's weight
 included), with beta_f = 0 (an ablation) and with the paper's (17). Every run goes through the
-same planner functions as ``pregrasp plan`` (:mod:`pregrasp.planners.algorithms`) on the drill
+same planner functions as ``pregrasp plan`` (:mod:`pregrasp.pipeline`) on the drill
 task (:class:`~pregrasp.tasks.drill.DrillTask`), and every lift is checked at every waypoint
 against the motors' continuous torques through the WAM's transmissions (data/robots/
 wam_drives.yaml) and for collisions (coal). The figure is :mod:`pregrasp.viz.drill`'s, the report
@@ -25,7 +25,7 @@ from ..drill.torque import torque_cost, torque_cost_fd
 from ..errors import PregraspInputError
 from ..geometry import wrap_angle
 from ..io import append_jsonl, dumps_json, write_text_atomic
-from ..planners.algorithms import optimize
+from ..pipeline import optimize
 from ..planners.result import StageError
 from ..planners.segments import Segment
 from ..robot.held import grasp_tool_pose
@@ -179,8 +179,8 @@ def chomp_timing(task: DrillTask, q0, repeats: int = 15) -> dict:
     t = task.with_rest(q0)
     opts = ChompOptions(iterations=ITERATIONS, min_iterations=ITERATIONS, tolerance=0.0)
     plain = Chomp(t.problem(False), N_WAYPOINTS, opts)
-    free, cons, sc = t.start_problem("reconfiguration", 1.0, None)
-    constrained = Chomp(t.problem(free, cons, sc), N_WAYPOINTS, opts)
+    cons, sc = t.start_set_problem(None, reconfigure=True)
+    constrained = Chomp(t.problem(True, cons, sc), N_WAYPOINTS, opts)
     return paired_timing(plain, constrained, straight_line(q0, t.goal_q, N_WAYPOINTS), repeats)
 
 

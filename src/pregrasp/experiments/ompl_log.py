@@ -23,8 +23,9 @@ import time
 from collections import defaultdict
 from pathlib import Path
 
+from ..algorithms import PAPER
 from ..io import write_text_atomic
-from .book_bench import ALGORITHMS, read_done
+from .book_bench import read_done
 
 # (log property, its SQL type, the row's key in an algorithm's summary or a function of it)
 PROPERTIES = (
@@ -54,7 +55,7 @@ def ompl_log_text(scene: str, rows: list[dict], total_s: float | None = None) ->
 
     runs = defaultdict(list)  # (algorithm, alpha) -> [algorithm summary]
     for r in sorted(rows, key=lambda r: (r["kind"], r.get("seed", 0), r.get("alpha", 0.0))):
-        for alg in ALGORITHMS:
+        for alg in PAPER:
             if alg in r["algorithms"]:
                 runs[(alg, float(r.get("alpha", 1.0)))].append(r["algorithms"][alg])
     n_h1 = sum(r["kind"] == "h1" for r in rows)

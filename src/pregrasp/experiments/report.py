@@ -6,9 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..algorithms import PAPER
 from ..io import write_text_atomic
 from ..viz.figures import new_figure, save_figure
-from .book_bench import ALGORITHMS
 
 NAMES = {
     "reconfiguration": "Reconfiguration CHOMP",
@@ -38,7 +38,7 @@ def write_report(
         "| algorithm | success rate | median single-run time (s) |",
         "|---|---|---|",
     ]
-    for a in ALGORITHMS:
+    for a in PAPER:
         lines.append(f"| {NAMES[a]} | {stats['success'][a]:.1%} | {stats['single_run_s'][a]:.3f} |")
     lines += [
         "",
@@ -73,7 +73,7 @@ def write_report(
         "and lower total cost than planners that ignore or fix the reconfiguration.)",
         "",
     ]
-    # beside the paper (its Sec. VI-A; Fig. 6 itself is not recoverable: DESIGN.md section 3)
+    # beside the paper (its Sec. VI-A; Fig. 6 itself is not recoverable: docs/design.md §3)
     vp = stats.get("vs_paper", {}).get("startset", {})
     ps = stats["pairs"].get("startset", {})
 
@@ -115,7 +115,7 @@ def write_report(
         "|---" * 7 + "|",
     ]
     h1 = [r for r in rows if r["kind"] == "h1"]
-    for a in ALGORITHMS:
+    for a in PAPER:
         fl = stats.get("failures", {}).get(a, {"stages": {}, "push_targets": {}})
         tg = ", ".join(f"{k} {v}" for k, v in sorted(fl["push_targets"].items())) or "-"
         lines.append(
@@ -126,7 +126,7 @@ def write_report(
         rs = [r for r in h1 if r["scene"] == scene]
         lines.append(
             f"- {scene}: "
-            + " / ".join(f"{np.mean([r['algorithms'][a]['success'] for r in rs]):.0%}" for a in ALGORITHMS)
+            + " / ".join(f"{np.mean([r['algorithms'][a]['success'] for r in rs]):.0%}" for a in PAPER)
         )
     lines += [
         "",
@@ -217,9 +217,9 @@ def _figures(out: Path, rows: list[dict], stats: dict, sources: dict) -> list[Pa
     # Fig. 6: success, cost, time
     fig, axes = new_figure(1, 3, figsize=(13, 4))
     axes[0].bar(
-        [NAMES[a] for a in ALGORITHMS],
-        [stats["success"][a] for a in ALGORITHMS],
-        color=[COLORS[a] for a in ALGORITHMS],
+        [NAMES[a] for a in PAPER],
+        [stats["success"][a] for a in PAPER],
+        color=[COLORS[a] for a in PAPER],
     )
     axes[0].set_ylabel("success rate")
     for i, o in enumerate(("pregrasp", "startset")):
@@ -234,9 +234,9 @@ def _figures(out: Path, rows: list[dict], stats: dict, sources: dict) -> list[Pa
     axes[1].set_xticks([0.4, 2.4], ["R vs Pre-Grasp", "R vs Start-Set"])
     axes[1].set_ylabel("mean total cost (both succeed)")
     axes[2].bar(
-        [NAMES[a] for a in ALGORITHMS],
-        [stats["single_run_s"][a] for a in ALGORITHMS],
-        color=[COLORS[a] for a in ALGORITHMS],
+        [NAMES[a] for a in PAPER],
+        [stats["single_run_s"][a] for a in PAPER],
+        color=[COLORS[a] for a in PAPER],
     )
     axes[2].set_ylabel("median single-run time (s)")
     for ax in axes:
@@ -253,7 +253,7 @@ def _figures(out: Path, rows: list[dict], stats: dict, sources: dict) -> list[Pa
             for ax, a in zip(axes, (al[0], al[-1]), strict=True):
                 draw_scene(ax, s)
                 r = next(r for r in h2 if r["scene"] == name and r["alpha"] == a)
-                for alg in ALGORITHMS:
+                for alg in PAPER:
                     o = r["algorithms"][alg]["object_pose"]
                     if o is None:
                         continue

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..chomp import straight_line
-from ..planners.algorithms import rrt_transport, transport
+from ..pipeline import rrt_transport, transport
 from ..planners.motion import resample, rrt_connect
 from ..planners.segments import Segment, check_segment
 from ..planners.sphere_check import SphereChecker

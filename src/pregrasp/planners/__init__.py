@@ -1,20 +1,8 @@
-"""The pregrasp algorithms (Reconfiguration, Pre-Grasp, Start-Set CHOMP, fixed start, posture)
-over a task (:mod:`pregrasp.tasks`), the whole motion as checked segments, and its validation."""
+"""What the pipeline (:mod:`pregrasp.pipeline`) is built from, below the tasks: the result and its
+stages (:mod:`.result`), the whole motion as checked segments (:mod:`.segments`), the exact
+whole-robot checker (:mod:`.validate`), the sampled planners' fast checker (:mod:`.sphere_check`),
+free motions and tool lines (:mod:`.motion`), and plan files (:mod:`.files`)."""
 
-_LAZY = {
-    "ALGORITHMS": ".algorithms",
-    "PlanResult": ".result",
-    "Stage": ".result",
-    "plan": ".algorithms",
-}
+from .result import PlanResult, Stage
 
-
-def __getattr__(name: str):  # lazy: the tasks import this package's modules, and it theirs
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name], __name__), name)
-    raise AttributeError(f"module 'pregrasp.planners' has no attribute {name!r}")
-
-
-__all__ = ["ALGORITHMS", "PlanResult", "Stage", "plan"]
+__all__ = ["PlanResult", "Stage"]

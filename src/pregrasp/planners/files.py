@@ -20,11 +20,24 @@ from ..errors import PregraspInputError
 from ..io import dumps_json, write_texts_atomic
 from .result import PlanResult
 
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3  # 3: `checks` from the checker that ran (null where none did)
 
 
 def _arr(a):
     return None if a is None else np.asarray(a, float).tolist()
+
+
+def _checks(r: PlanResult) -> dict | None:
+    """What the exact checks that ran on this plan used (the coarsest where segments differ),
+    from their reports; None where nothing was checked exactly."""
+    reports = [s.validation for s in r.segments] + [r.validation]
+    ran = [v for v in reports if v is not None and v.resolution is not None]
+    if not ran:
+        return None
+    return {
+        "motion_resolution_m": max(v.resolution for v in ran),
+        "tolerance_m": max(v.tolerance for v in ran),
+    }
 
 
 def plan_to_dict(r: PlanResult, scene=None) -> dict:
@@ -84,7 +97,7 @@ def plan_to_dict(r: PlanResult, scene=None) -> dict:
                 "grasping_fingers": list(chain.fingers),
                 "T_world_table": _arr(scene.table.T_world_table),
             },
-            checks={"motion_resolution_m": 0.01, "tolerance_m": 1e-4},
+            checks=_checks(r),
         )
     return out
 

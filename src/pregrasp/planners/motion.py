@@ -21,6 +21,7 @@ from scipy.spatial.transform import Rotation
 
 from ..chomp import Chomp, ChompOptions, TransportProblem, straight_line
 from ..chomp.costs import min_self_gap
+from ..constants import MOTION_RESOLUTION
 from ..robot.ik import ik_path
 from ..robot.model import ArmChain
 from ..robot.motion import checkpoints, point_motion_bounds
@@ -52,7 +53,9 @@ def free_motion_options() -> ChompOptions:
     return ChompOptions(iterations=120, obstacle_weight=30.0, obstacle_eps=0.08, s0=1.0, lam=20.0)
 
 
-def sphere_model_clear(chain: ArmChain, world, q: np.ndarray, resolution: float = 0.01) -> tuple[bool, str]:
+def sphere_model_clear(
+    chain: ArmChain, world, q: np.ndarray, resolution: float = MOTION_RESOLUTION
+) -> tuple[bool, str]:
     """Whether the motion through configurations ``q`` (M, D) is clear in the sphere model at the
     motion resolution (spheres against ``world``, the chain's self-collision pairs)."""
     qs, wps = checkpoints(np.atleast_2d(q), point_motion_bounds(chain), resolution)
@@ -144,12 +147,10 @@ def rrt_connect(
     the states evaluated (CHECK_S, STATE_S: a deterministic budget, the same answer however loaded
     the machine is; the time limit only a 5x safety net), or, with ``wall_clock``, ``time_limit`` s
     of wall time (a planner benchmark's)."""
-    try:
-        from ompl import base as ob
-        from ompl import geometric as og
-        from ompl import util as ou
-    except ImportError:  # OMPL is an optional dependency of free moves
-        return None
+    from ompl import base as ob  # a required dependency: a broken install is an error, not "no path"
+    from ompl import geometric as og
+    from ompl import util as ou
+
     chain = checker.chain
     ou.setLogLevel(ou.LogLevel.LOG_NONE)
     ou.RNG.setSeed(int(seed) + 1)

@@ -33,8 +33,6 @@ class PlanStatus(StrEnum):
 
 
 STAGES = tuple(s.value for s in Stage)
-# every algorithm (pregrasp.planners.algorithms); which a task offers is a task fact
-ALGORITHMS = ("reconfiguration", "pregrasp", "startset", "fixed_start", "posture")
 
 
 class StageError(Exception):

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..constants import PUSH_SPEED
 from .validate import AllowedContact, MotionChecker, ValidationReport
 
 LABELS = (
@@ -31,9 +32,8 @@ LABELS = (
     "insert",
     "release",
 )
-PUSH_SPEED = 0.03  # m/s: the object's speed while pushed (slow enough for the quasi-static model)
-ENGAGE_SPEED = 0.03  # m/s: the hand's speed coming into contact, as the push's (a faster hand kicks the
-# object wherever it is not exactly where the plan has it: seen in physics, pregrasp simulate)
+# the hand comes into contact at the push speed: a faster hand kicks the object wherever it is not
+# exactly where the plan has it (seen in physics, pregrasp simulate)
 
 
 @dataclass
@@ -48,7 +48,7 @@ class Segment:
     info: dict = field(default_factory=dict)  # e.g. the pushed side, the planner used
     min_duration: float = 0.3  # s: the segment takes at least this long (a motion into contact: slow)
 
-    def to_dict(self, T_tool_object: np.ndarray | None = None) -> dict:
+    def to_dict(self) -> dict:
         out = {
             "label": self.label,
             "object": self.object_mode,

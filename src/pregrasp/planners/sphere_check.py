@@ -21,6 +21,7 @@ import numpy as np
 from numba import njit
 
 from ..chomp.costs import grouped_min_self_kernel, pair_groups
+from ..constants import MOTION_RESOLUTION
 from ..robot.kinematics import fk_kernel, sphere_centers_kernel
 from ..robot.model import ArmChain
 from ..robot.motion import point_motion_bounds
@@ -148,7 +149,9 @@ def path_valid_kernel(xi, bounds, resolution, coarse, C, W, G, R, B, count):
 class SphereChecker:
     """States and motions of ``chain`` against ``world`` (see the module docstring)."""
 
-    def __init__(self, chain: ArmChain, world, rule: PlaneRule | None = None, resolution: float = 0.01):
+    def __init__(
+        self, chain: ArmChain, world, rule: PlaneRule | None = None, resolution: float = MOTION_RESOLUTION
+    ):
         self.chain = chain
         self.world = world
         self.rule = rule

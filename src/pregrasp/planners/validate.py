@@ -33,13 +33,12 @@ import coal
 import numpy as np
 
 from ..broad_phase import pair_bounds_kernel, shape_arrays
+from ..constants import CONTACT_TOLERANCE, MOTION_RESOLUTION
 from ..exact import coal_shape, coal_tf
 from ..robot.model import ArmChain, RobotModel
 from ..robot.motion import checkpoints, frame_motion_bounds, point_motion_bounds
 from ..scene.collision import Box
 
-TOLERANCE = 1e-4  # m: penetration below this is numerical noise, not contact
-RESOLUTION = 0.01  # m: the most any point moves between check points
 OBJECT = "object"  # the body name prefix of the object's parts
 
 
@@ -53,17 +52,6 @@ class AllowedContact:
     depth: float
     first: float = 0.0
     last: float = 1.0
-
-    def covers(self, x: str, y: str, frac: float) -> bool:
-        if not (self.first - 1e-12 <= frac <= self.last + 1e-12):
-            return False
-
-        def match(name, pattern):
-            return name == pattern or (pattern == OBJECT and name.startswith(OBJECT + "."))
-
-        return (any(match(x, a) for a in self.a) and match(y, self.b)) or (
-            any(match(y, a) for a in self.a) and match(x, self.b)
-        )
 
     def to_dict(self) -> dict:
         return {
@@ -100,6 +88,8 @@ class ValidationReport:
     checkpoints: int = 0
     pairs_checked: int = 0
     violations: list = field(default_factory=list)  # every failing pair, at its deepest
+    resolution: float | None = None  # m: the checker's motion resolution (MotionChecker)
+    tolerance: float | None = None  # m: and its contact tolerance
 
     def to_dict(self) -> dict:
         return {
@@ -132,8 +122,8 @@ class MotionChecker:
     boxes: list[Box]  # the scene's static boxes
     object_parts: tuple = ()
     q_other: dict | None = None
-    tolerance: float = TOLERANCE
-    resolution: float = RESOLUTION
+    tolerance: float = CONTACT_TOLERANCE
+    resolution: float = MOTION_RESOLUTION
     broad_margin: float = 0.02
 
     def __post_init__(self):
@@ -364,7 +354,7 @@ class MotionChecker:
         bad = np.flatnonzero(done & (d < -self.tolerance) & (d < -limit - 1e-12))
         min_d = worst.distance if worst is not None else self.broad_margin
         if not within:
-            return ValidationReport(
+            return self._report(
                 False, "a waypoint exceeds the joint limits", worst, min_d, within, None, M, n_pairs
             )
         if len(bad):
@@ -372,7 +362,7 @@ class MotionChecker:
             failing: dict = {}
             for i in bad[np.argsort(d[bad], kind="stable")]:  # each failing pair at its deepest
                 failing.setdefault((names[pa[i]], names[pb[i]]), contact(i))
-            return ValidationReport(
+            return self._report(
                 False,
                 f"{first_bad.a} penetrates {first_bad.b} by {-first_bad.distance * 1000:.1f} mm at waypoint "
                 f"{first_bad.waypoint:.1f}",
@@ -384,7 +374,11 @@ class MotionChecker:
                 n_pairs,
                 sorted(failing.values(), key=lambda c: c.distance),
             )
-        return ValidationReport(True, "", worst, min_d, within, None, M, n_pairs)
+        return self._report(True, "", worst, min_d, within, None, M, n_pairs)
+
+    def _report(self, *fields) -> ValidationReport:
+        """A verdict of this checker, with the resolution and tolerance it checked at."""
+        return ValidationReport(*fields, resolution=self.resolution, tolerance=self.tolerance)
 
     def object_clearance(self, T_world_object: np.ndarray, ignore: tuple[str, ...] = ()) -> Contact | None:
         """The closest (or deepest) pair of the object at rest at ``T_world_object`` and the scene's

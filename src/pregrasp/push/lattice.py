@@ -37,6 +37,7 @@ from scipy import ndimage, sparse
 from scipy.spatial import ConvexHull
 
 from ..cache import storable
+from ..constants import STABILITY_MARGIN
 from ..geometry import inverse
 from ..scene.scene import Scene
 from .mechanics import SIDE_DIRECTIONS, PushModel
@@ -56,7 +57,7 @@ class PushOptions:
     contact_halfwidth: float | None = None
     hand_radius: float = 0.06  # a quick top-view clearance radius at a contact point (connectors)
     hand_height: float = 0.12  # ... against obstacles lower than this above the table
-    stability_margin: float = 0.02  # the centre of mass stays this far inside the table top
+    stability_margin: float = STABILITY_MARGIN  # the centre of mass stays this far inside the table top
     clearance: float = 0.005  # the object stays this far from obstacles: the pushing model's error budget
     sweep_step: float = 0.002  # m: footprint samples along a motion are at most this far apart
 

@@ -1,4 +1,4 @@
-"""Quasi-static pushing mechanics (paper Sec. V, Fig. 3; DESIGN.md section 4).
+"""Quasi-static pushing mechanics (paper Sec. V, Fig. 3; docs/design.md §4).
 
 Model and assumptions:
 - quasi-static: inertia is negligible (the coasting distance v^2 / (2 mu g) is far below a cell);
@@ -29,7 +29,7 @@ SIDE_DIRECTIONS = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])  
 
 
 def c_rectangle(a: float, b: float) -> float:
-    """c = (1/A) integral |r| dA for an a x b rectangle, closed form (DESIGN.md section 4)."""
+    """c = (1/A) integral |r| dA for an a x b rectangle, closed form (docs/design.md §4)."""
     p, q = a / 2.0, b / 2.0
     d = np.hypot(p, q)
     return float(

@@ -9,8 +9,6 @@ from enum import StrEnum
 
 import numpy as np
 
-from ..robot.ik import solve_ik
-from ..robot.model import ArmChain
 from ..scene.scene import Scene
 from .field import CostField, PushPath, validate_path
 from .lattice import PushLattice, PushOptions, build_lattice
@@ -64,86 +62,6 @@ class PushResult:
     @property
     def success(self) -> bool:
         return self.status == "success"
-
-
-def follow_path(
-    chain: ArmChain,
-    path: PushPath,
-    lattice: PushLattice,
-    scene: Scene,
-    q_seed: np.ndarray | None = None,
-    max_joint_step: float = 0.25,
-    rng: int = 0,
-) -> ArmFollow:
-    """IK for the pushing hand at every path pose, each seeded with the previous solution; while
-    pushing, consecutive configurations may differ by at most ``max_joint_step`` rad in any joint.
-    Where the pushed side switches, the hand leaves the object and is placed anew (a transfer
-    motion, free in the paper's model): IK restarts there and no step bound applies. Where tracking
-    stalls at a joint limit mid-push, the hand is likewise re-placed on the same face (the object
-    does not move meanwhile); these poses are listed in ``replacements``."""
-    qs = []
-    q = q_seed
-    switch = set(path.switches.tolist())
-    replaced = []
-    for i, T in enumerate(path.hand_poses):
-        first = i == 0 or i in switch
-        if first:  # a fresh hand placement: take the solution farthest from the joint limits
-            r = solve_ik(chain, T, seed_q=q, restarts=30, rng=rng, max_iters=100, candidates=6)
-        else:
-            r = solve_ik(chain, T, seed_q=q, restarts=0, rng=rng, max_iters=60)
-        if not r.success and not first:  # the seed got stuck (a joint limit): search wider
-            r = solve_ik(chain, T, seed_q=q, restarts=30, rng=rng + i, max_iters=100)
-        seg = int(path.segment[i])
-        edge = int(path.edges[max(seg, 0)]) if len(path.edges) else -1
-        if not r.success:
-            return ArmFollow(
-                FollowStatus.IK_FAILED,
-                None,
-                tuple(replaced),
-                i,
-                edge,
-                f"no IK solution for the hand at path pose {i} "
-                f"(segment {max(seg, 0)}, residual {r.position_error * 100:.1f} cm)",
-            )
-        if not first and np.abs(r.q - q).max() > max_joint_step:
-            r = _track_between(chain, lattice, scene, path, i, q, max_joint_step, rng) or r
-        if not first and (not r.success or np.abs(r.q - q).max() > max_joint_step):
-            fresh = solve_ik(chain, T, seed_q=q, restarts=30, rng=rng + i, max_iters=100, candidates=6)
-            if fresh.success:
-                r = fresh
-                replaced.append(i)
-                first = True
-        if not first and np.abs(r.q - q).max() > max_joint_step:
-            return ArmFollow(
-                FollowStatus.JOINT_JUMP,
-                None,
-                tuple(replaced),
-                i,
-                edge,
-                f"joint jump {np.abs(r.q - q).max():.2f} rad > "
-                f"{max_joint_step} rad at path pose {i} (segment {max(seg, 0)})",
-            )
-        q = r.q
-        qs.append(q)
-    return ArmFollow(FollowStatus.SUCCESS, np.array(qs), tuple(replaced))
-
-
-def _track_between(chain, lattice, scene, path, i, q_prev, max_joint_step, rng, levels: int = 4):
-    """Track the hand through finer steps between path poses i-1 and i (object poses interpolated);
-    the IK result at pose i if every sub-step stays within the bound, else None."""
-    from .field import hand_poses
-
-    n = 2**levels
-    a, b = path.poses[i - 1], path.poses[i]
-    q = q_prev
-    r = None
-    for t in np.linspace(0, 1, n + 1)[1:]:
-        T = hand_poses(lattice, (1 - t) * a + t * b, np.array([path.sides[i]]), scene)[0]
-        r = solve_ik(chain, T, seed_q=q, restarts=0, rng=rng, max_iters=60)
-        if not r.success or np.abs(r.q - q).max() > max_joint_step:
-            return None
-        q = r.q
-    return r
 
 
 class PushPlanner:
@@ -216,20 +134,12 @@ class PushPlanner:
             return f, PushStatus.ENCLOSED, "no push primitive leaves the start pose: the object is enclosed"
         return f, PushStatus.SUCCESS, ""
 
-    def plan(
-        self,
-        target,
-        chain: ArmChain | None = None,
-        q_seed=None,
-        max_replans: int = 20,
-        follow=None,
-        start=None,
-    ) -> PushResult:
+    def plan(self, target, max_replans: int = 20, follow=None, start=None) -> PushResult:
         """A push path from the object's start (or ``start``, table frame) to exactly ``target``, right in
-        continuous terms (:func:`~pregrasp.push.field.validate_path`), and, given a chain, the arm
-        that follows it. ``follow(path) -> ArmFollow`` replaces the plain IK follow. Edges the
-        continuous check or the arm cannot take are removed and the search runs again (the
-        paper's loop)."""
+        continuous terms (:func:`~pregrasp.push.field.validate_path`), and, given ``follow(path)
+        -> ArmFollow`` (a task's pushing arm: :meth:`pregrasp.tasks.BookTask.follow_push`), the
+        arm that follows it. Edges the continuous check or the arm cannot take are removed and the
+        search runs again (the paper's loop)."""
         target = np.asarray(target, float)
         if not np.all(np.isfinite(target)) or target.shape != (3,):
             return PushResult(
@@ -241,11 +151,6 @@ class PushPlanner:
                 f"target ({target[0]:.3f}, {target[1]:.3f}) m lies off the "
                 f"{self.scene.table.size[0]:g} x {self.scene.table.size[1]:g} m table top",
             )
-        if follow is None and chain is not None:
-
-            def follow(path):
-                return follow_path(chain, path, L, self.scene, q_seed)
-
         L, banned, replans = self.lattice, set(), 0
         while True:
             field, status, reason = self.cost_field(start, lattice=L, banned=banned)

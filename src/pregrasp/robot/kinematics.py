@@ -68,7 +68,7 @@ def fk_kernel(q, T_base, parent, origin, joint, axis, jtype, out):
 
 
 @njit(cache=True)
-def _joint_axes(frames, n, joint_frame, joint_axis, z, p):
+def joint_axes(frames, n, joint_frame, joint_axis, z, p):
     """World axis z[d] and origin p[d] of every group joint d at configuration n."""
     D = joint_frame.shape[0]
     for d in range(D):
@@ -89,7 +89,7 @@ def spheres_kernel(
     z = np.empty((D, 3))
     p = np.empty((D, 3))
     for n in range(N):
-        _joint_axes(frames, n, joint_frame, joint_axis, z, p)
+        joint_axes(frames, n, joint_frame, joint_axis, z, p)
         for s in range(S):
             T = frames[n, sphere_frame[s]]
             lx = sphere_local[s, 0]
@@ -127,7 +127,7 @@ def frame_jacobian_kernel(frames, frame, moved_by_frame, joint_frame, joint_axis
     z = np.empty((D, 3))
     p = np.empty((D, 3))
     for n in range(N):
-        _joint_axes(frames, n, joint_frame, joint_axis, z, p)
+        joint_axes(frames, n, joint_frame, joint_axis, z, p)
         T = frames[n, frame]
         for d in range(D):
             for i in range(6):

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..constants import MOTION_RESOLUTION
 from .model import ArmChain
 
 
@@ -55,7 +56,7 @@ def _point_motion_bounds(chain: ArmChain) -> np.ndarray:
 
 
 def checkpoints(
-    xi: np.ndarray, L: np.ndarray, resolution: float = 0.01, extra: np.ndarray | None = None
+    xi: np.ndarray, L: np.ndarray, resolution: float = MOTION_RESOLUTION, extra: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """Configurations (M, D) along the piecewise-linear trajectory ``xi`` (N, D), every waypoint
     included, with no point moving more than ``resolution`` between consecutive ones; and their

@@ -1,6 +1,6 @@
 """Collision spheres derived from collision primitives, conservatively, and the check that they cover.
 
-One geometric truth (DESIGN.md section 8): the URDF's collision primitives are the robot's shape.
+One geometric truth (docs/design.md §8): the URDF's collision primitives are the robot's shape.
 The optimizer works with spheres, so every link's spheres are generated from its primitives such
 that every point of the primitive lies inside the union of the spheres, with as few spheres as a
 protrusion tolerance ``delta`` allows. The rules (each exact: a cell is inside its sphere because

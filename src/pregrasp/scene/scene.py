@@ -19,14 +19,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..constants import STABILITY_MARGIN
 from ..errors import PregraspInputError
 from ..geometry import make_transform, planar_to_transform
 from ..io import Node, load_yaml
 from ..robot.loading import load_robot
 from ..robot.model import ArmChain, RobotModel
 from .collision import Box, CollisionWorld, Cylinder
-
-STABILITY_MARGIN = 0.02  # m: the centre of mass must lie this far inside the table top
 
 # Physical bounds, checked at load before anything is sized by the input (docs/scenes.md):
 POSITION_BOUND = 100.0  # m: every position, and every obstacle or shelf box dimension

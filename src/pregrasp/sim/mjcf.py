@@ -38,7 +38,7 @@ def body_name(name: str, scene: bool = False) -> str:
     return "robot.world" if name == "world" else name
 
 
-def _pose_attrs(T: np.ndarray) -> str:
+def pose_attrs(T: np.ndarray) -> str:
     q = Rotation.from_matrix(T[:3, :3]).as_quat()  # x, y, z, w
     p = T[:3, 3]
     return f'pos="{p[0]:.9g} {p[1]:.9g} {p[2]:.9g}" quat="{q[3]:.12g} {q[0]:.12g} {q[1]:.12g} {q[2]:.12g}"'
@@ -53,7 +53,7 @@ def _shape(kind: str, dims) -> str:
     return f'type="sphere" size="{dims[0]:.9g}"'
 
 
-def _friction(mu: float) -> str:
+def friction_attr(mu: float) -> str:
     return f'friction="{mu:.6g} 0.005 0.0001"'
 
 
@@ -90,7 +90,7 @@ def robot_bodies(
         geoms.setdefault(g.link, []).append(g)
 
     def body(link: str, T_parent_link: np.ndarray, joint=None, indent="    ") -> str:
-        lines = [f'{indent}<body name="{body_name(link)}" {_pose_attrs(T_parent_link)} gravcomp="1">']
+        lines = [f'{indent}<body name="{body_name(link)}" {pose_attrs(T_parent_link)} gravcomp="1">']
         if joint is not None:
             kind = "hinge" if joint.type in ("revolute", "continuous") else "slide"
             ax = joint.axis
@@ -107,8 +107,8 @@ def robot_bodies(
         )
         for k, g in enumerate(geoms.get(link, [])):
             lines.append(
-                f'{indent}  <geom name="{link}#{k}" {_shape(g.kind, g.dims)} {_pose_attrs(g.T_link_geom)}'
-                f' contype="{ROBOT}" conaffinity="{WORLD | HULL}" {_friction(mu)} {solref}'
+                f'{indent}  <geom name="{link}#{k}" {_shape(g.kind, g.dims)} {pose_attrs(g.T_link_geom)}'
+                f' contype="{ROBOT}" conaffinity="{WORLD | HULL}" {friction_attr(mu)} {solref}'
                 f' rgba="0.55 0.6 0.7 1"/>'
             )
         for j in children.get(link, []):
@@ -123,13 +123,13 @@ def robot_bodies(
     return body(robot.root, T_world_root)
 
 
-def _table_edges(scene, mu: float, r: float = 0.002) -> str:
+def table_edges_body(scene, mu: float, r: float = 0.002) -> str:
     """Thin capsules along the table top's four edges (their tops level with it), touching the
     object's hull: where the object overhangs the edge, the table supports it along the edge line
     (the support grid is discrete and would miss that line)."""
     T = scene.table.T_world_table
     lx, ly = np.asarray(scene.table.size, float) / 2
-    lines = [f'    <body name="table_edges" {_pose_attrs(T)}>']
+    lines = [f'    <body name="table_edges" {pose_attrs(T)}>']
     ex, ey = lx - r, ly - r  # the capsules' axes r inside the edges
     corners = ((-ex, -ey), (ex, -ey), (ex, ey), (-ex, ey))
     for k in range(4):
@@ -137,7 +137,7 @@ def _table_edges(scene, mu: float, r: float = 0.002) -> str:
         lines.append(
             f'      <geom name="table_edge_{k}" type="capsule" size="{r:.6g}"'
             f' fromto="{a[0]:.9g} {a[1]:.9g} {-r:.6g} {b[0]:.9g} {b[1]:.9g} {-r:.6g}"'
-            f' contype="{WORLD}" conaffinity="{HULL}" {_friction(mu)} group="3"/>'
+            f' contype="{WORLD}" conaffinity="{HULL}" {friction_attr(mu)} group="3"/>'
         )
     lines.append("    </body>")
     return "\n".join(lines)
@@ -147,9 +147,9 @@ def static_box(name: str, T_world_box: np.ndarray, size, mu: float, rgba: str = 
     """A static box body of the world (the table, an obstacle, a shelf board)."""
     h = np.asarray(size, float) / 2
     return (
-        f'    <body name="{name}" {_pose_attrs(np.asarray(T_world_box))}>\n'
+        f'    <body name="{name}" {pose_attrs(np.asarray(T_world_box))}>\n'
         f'      <geom name="{name}" type="box" size="{h[0]:.9g} {h[1]:.9g} {h[2]:.9g}"'
-        f' contype="{WORLD}" conaffinity="{ROBOT | HULL | SUPPORT}" {_friction(mu)} rgba="{rgba}"/>\n'
+        f' contype="{WORLD}" conaffinity="{ROBOT | HULL | SUPPORT}" {friction_attr(mu)} rgba="{rgba}"/>\n'
         "    </body>"
     )
 
@@ -160,9 +160,9 @@ def object_body(
     """The object: a free body, its parts (mass spread by volume) and its support grid."""
     vols = [_volume(p.kind, p.dims) for p in obj.parts]
     parts = [
-        f'      <geom name="object.{p.name}" {_shape(p.kind, p.dims)} {_pose_attrs(p.T_object_part)}'
+        f'      <geom name="object.{p.name}" {_shape(p.kind, p.dims)} {pose_attrs(p.T_object_part)}'
         f' mass="{obj.mass * v / sum(vols):.9g}" contype="{HULL}" conaffinity="{ROBOT | WORLD}"'
-        f' {_friction(mu_hand)} {soft(params)} rgba="0.75 0.2 0.15 1"/>'
+        f' {friction_attr(mu_hand)} {soft(params)} rgba="0.75 0.2 0.15 1"/>'
         for p, v in zip(obj.parts, vols, strict=True)
     ]
     nx, ny = params.support_grid
@@ -170,13 +170,13 @@ def object_body(
     fx, fy = np.asarray(obj.footprint, float) / 2 - r
     support = [
         f'        <geom name="support_{i}_{j}" type="sphere" size="{r:.9g}" pos="{x:.9g} {y:.9g} {r:.9g}"'
-        f' mass="1e-6" contype="{SUPPORT}" conaffinity="{WORLD}" {_friction(mu_table)} group="3"/>'
+        f' mass="1e-6" contype="{SUPPORT}" conaffinity="{WORLD}" {friction_attr(mu_table)} group="3"/>'
         for i, x in enumerate(np.linspace(-fx, fx, nx))
         for j, y in enumerate(np.linspace(-fy, fy, ny))
     ]
     return "\n".join(
         [
-            f'    <body name="object" {_pose_attrs(T_world_object)}>',
+            f'    <body name="object" {pose_attrs(T_world_object)}>',
             '      <freejoint name="object"/>',
             *parts,
             '      <body name="object_support">',
@@ -214,7 +214,7 @@ def scene_mjcf(scene, params: PhysicsParams, object_pose: np.ndarray | None = No
         for b in scene.static_boxes()
         for rgba in ["0.8 0.7 0.55 1" if b.name == "table" else "0.6 0.5 0.4 1"]
     ]
-    world.append(_table_edges(scene, mu_table))
+    world.append(table_edges_body(scene, mu_table))
     robot = robot_bodies(
         scene.robot, set(chain.joint_names), scene.q_other, scene.T_world_robot, mu_hand, soft(params)
     )

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..constants import PUSH_SPEED
 from ..geometry import transform_to_planar
 from ..planners.segments import sample
 from ..push.contact import face_frames
@@ -24,18 +25,18 @@ from .mjcf import (
     HULL,
     ROBOT,
     WORLD,
-    _friction,
-    _pose_attrs,
-    _table_edges,
     body_pose,
+    friction_attr,
     header,
     object_body,
+    pose_attrs,
     soft,
     static_box,
+    table_edges_body,
 )
 from .params import PhysicsParams, load_physics
 
-SPEED = 0.03  # m/s: pushes and engages
+SPEED = PUSH_SPEED  # m/s: pushes and engages
 BACK, LIFT = 0.03, 0.06  # m: how far the fingers back off a face and rise to change sides
 GAP = 0.0005  # m: the fingers' distance from the face at a contact pose (they press once moving)
 
@@ -78,15 +79,15 @@ class Pusher:
         fingers = [
             f'        <geom name="finger_{k}" type="cylinder" size="{radius:.6g} {length / 2:.6g}"'
             f' pos="{f[0]:.9g} {f[1]:.9g} {0.004 + length / 2:.9g}" contype="{ROBOT}"'
-            f' conaffinity="{WORLD | HULL}" {_friction(mu_h)} {soft(params)} rgba="0.3 0.3 0.35 1"/>'
+            f' conaffinity="{WORLD | HULL}" {friction_attr(mu_h)} {soft(params)} rgba="0.3 0.3 0.35 1"/>'
             for k, f in enumerate(np.atleast_2d(fingers))
         ]
         table = scene.table.box()
         xml = f"""{header("pusher", params)}
   <worldbody>
 {static_box("table", table.T_world_box, table.size, mu_t, "0.8 0.7 0.55 1")}
-{_table_edges(scene, mu_t)}
-    <body name="carriage" {_pose_attrs(T_tab)} gravcomp="1">
+{table_edges_body(scene, mu_t)}
+    <body name="carriage" {pose_attrs(T_tab)} gravcomp="1">
       <joint name="cx" type="slide" axis="1 0 0"/>
       <joint name="cy" type="slide" axis="0 1 0"/>
       <joint name="cth" type="hinge" axis="0 0 1"/>

@@ -10,7 +10,7 @@ import hashlib
 
 from ..errors import PregraspInputError
 from ..scene.scene import Scene, check_scene, load_scene, resolve_scene_path
-from .base import Realisation, Task, bend
+from .base import Realisation, Task
 from .book import BookTask, StartSet
 from .drill import DrillTask
 
@@ -87,6 +87,5 @@ __all__ = [
     "StartSet",
     "Task",
     "TaskCache",
-    "bend",
     "task_for",
 ]

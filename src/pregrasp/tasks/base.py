@@ -4,8 +4,10 @@ A task holds the robot chain with the held object, the grasp T_g, the start set 
 constraint, the reconfiguration model (its start cost u_R*, which poses it can realise, and how:
 a push path and the pushing arm, or a slide of the grasped object), the goal (a shelf slot with
 its insertion, or a pose), and the verifiers (the optimizer's sphere model, the sampling planners'
-checker, the exact whole-robot checker). The algorithms of :mod:`pregrasp.planners.algorithms`
-are free functions over a task; a task type is a subclass that defines the reconfiguration model
+checker, the exact whole-robot checker). An algorithm (:mod:`pregrasp.algorithms`) composes the
+pieces a task supplies (its seeds, its start problem on S, its posture problem); the pipeline
+(:mod:`pregrasp.pipeline`) runs it over the task. A task type is a subclass that defines the
+reconfiguration model
 (:class:`~pregrasp.tasks.book.BookTask`: push; :class:`~pregrasp.tasks.drill.DrillTask`: slide).
 Its numbers are data (:mod:`.facts`).
 """
@@ -21,6 +23,7 @@ import numpy as np
 from ..chomp import TablePlaneConstraint, TransportProblem
 from ..chomp.costs import min_self_gap
 from ..chomp.optimizer import SupportContact, sphere_clearance
+from ..errors import PregraspInputError
 from ..planners.motion import cartesian_path, free_motion
 from ..planners.result import Stage, StageError
 from ..planners.segments import Segment, check_segment
@@ -54,11 +57,13 @@ class Realisation:
 
 
 class Task:
-    """What every task type shares (module docstring). Subclasses define ``start_problem``,
+    """What every task type shares (module docstring). Subclasses define ``start_set_problem``,
     ``start``, ``reconfiguration``, ``unreachable`` and ``realise`` (and may define
-    ``pregrasp_pose``, ``snap_candidates``, ``goal_preference``)."""
+    ``posture_problem``, ``pregrasp_pose``, ``snap_candidates``, ``goal_preference``)."""
 
     kind = "object"
+    start_rule = ""  # the facts' start_set.rule this task type implements
+    model = ""  # and their reconfiguration.model
 
     def __init__(self, scene: Scene, facts: TaskFacts | None = None, goal_seed: int = 0, artifacts=None):
         """``artifacts``: an :class:`~pregrasp.cache.ArtifactCache` for the reconfiguration model's
@@ -68,6 +73,7 @@ class Task:
         self.artifacts = artifacts
         self.artifact_keys: list[str] = []  # the artefact cache's keys of this task's work done once
         self.facts = facts if facts is not None else load_facts(scene.obj.kind)
+        self._check_facts()
         f = self.facts
         self.T_g = scene.obj.T_tool_object
         base = scene.chain()
@@ -108,9 +114,39 @@ class Task:
     def build_reconfiguration(self) -> None:
         """Build the reconfiguration model (cost field, start set); raise StageError if none."""
 
-    def start_problem(self, algorithm: str, alpha: float, xi0: np.ndarray):
-        """(free start?, constraints, start cost or None) of ``algorithm``'s run from xi0."""
+    def _check_facts(self) -> None:
+        """The facts must describe this task type's start rule and reconfiguration model (the
+        ones its code implements): PregraspInputError naming the field otherwise."""
+        for name, value, own in (
+            ("start_set.rule", self.facts.start_rule, self.start_rule),
+            ("reconfiguration.model", self.facts.model, self.model),
+        ):
+            if value != own:
+                raise PregraspInputError(
+                    self.facts.source,
+                    name,
+                    f"is {value!r}, but the {self.kind} task implements {own!r}",
+                    repr(own),
+                )
+
+    # -- the pieces algorithms compose (pregrasp.algorithms) -------------------------------------
+    def start_set_problem(self, xi0: np.ndarray, reconfigure: bool):
+        """(constraints, start cost or None) of a start free on S from the seed ``xi0``: the start
+        set's constraint, and with ``reconfigure`` the reconfiguration's start cost u_R*."""
         raise NotImplementedError
+
+    def posture_problem(self):
+        """(constraints, start cost) of a start whose object stays where it lies and whose grasp
+        posture is free under the task's posture cost."""
+        raise NotImplementedError(f"the {self.kind} task has no posture cost")
+
+    def bend(self, xi0: np.ndarray, seed: int) -> np.ndarray:
+        """A straight seed bent by a smooth random perturbation, zero at both ends (the paper's
+        random restarts), the same for the same scene and seed."""
+        rng = np.random.default_rng([zlib.crc32(self.scene.name.encode()), seed])
+        s = np.linspace(0.0, 1.0, len(xi0))[:, None]
+        bump = np.sin(np.pi * s) * rng.normal(0.0, 0.4, self.chain.dof)
+        return np.clip(xi0 + bump, self.chain.lower, self.chain.upper)
 
     def start(self, seed: int) -> np.ndarray | None:
         """The seed trajectory's first configuration for the free-start algorithms."""
@@ -138,7 +174,7 @@ class Task:
         """How many distinct starts :meth:`start` gives before it repeats."""
         return 1
 
-    def realise(self, pose, xi: np.ndarray, res, follow_arm: bool = True) -> Realisation:
+    def realise(self, pose, xi: np.ndarray, res) -> Realisation:
         """The motion from the robot's start to the grasp at xi[0], the object moved to ``pose``."""
         raise NotImplementedError
 
@@ -304,13 +340,4 @@ class Task:
         return seg, ""
 
 
-def bend(task: Task, xi0: np.ndarray, seed: int) -> np.ndarray:
-    """A straight seed bent by a smooth random perturbation, zero at both ends (the paper's
-    random restarts)."""
-    rng = np.random.default_rng([zlib.crc32(task.scene.name.encode()), seed])
-    s = np.linspace(0.0, 1.0, len(xi0))[:, None]
-    bump = np.sin(np.pi * s) * rng.normal(0.0, 0.4, task.chain.dof)
-    return np.clip(xi0 + bump, task.chain.lower, task.chain.upper)
-
-
-__all__ = ["Realisation", "StageError", "Task", "bend"]
+__all__ = ["Realisation", "StageError", "Task"]

@@ -3,7 +3,7 @@ overhangs a table edge, grasped there and carried to its goal (a shelf slot, or 
 
 Reconfiguration model: planar pushing (:mod:`pregrasp.push`): u_R* is the length of the shortest
 push path on the lattice (the cost field), a pose is realised by that push and the pushing arm
-that follows it (:mod:`pregrasp.planners.push_arm`). The start set S is the paper's: the spine
+that follows it (:mod:`pregrasp.tasks.push_arm`). The start set S is the paper's: the spine
 parallel to a table edge and overhanging it (:class:`StartSet`).
 """
 
@@ -136,6 +136,8 @@ class BookTask(Task):
     the start set S, and the shared parts of :class:`~pregrasp.tasks.base.Task`."""
 
     kind = "book"
+    start_rule = "table_edge"
+    model = "push"
 
     def __init__(self, scene, facts=None, goal_seed: int = 0, artifacts=None):
         if scene.obj.kind != "book":
@@ -179,27 +181,23 @@ class BookTask(Task):
             self.scene.table.T_world_table, self.T_g, edge=e, overhang=self.facts.overhang, half_width=half_w
         )
 
-    def start_problem(self, algorithm: str, alpha: float, xi0: np.ndarray):
-        if algorithm in ("reconfiguration", "startset"):
-            # the start on S: the edge of the seed's start, its stretch held by a wall (the edge is
-            # fixed within a run: crossing a corner would turn the book a quarter turn at once)
-            con = self.edge_constraint(self.object_pose_of(xi0[0]))
-            lo, hi = self.start_set.stretch(self.start_set.edges.index(con.edge))
-            field = (
-                PlanarFieldStartCost(
-                    self.start_field.with_curvature, self.scene.table.T_world_table, self.T_g
-                )
-                if algorithm == "reconfiguration"
-                else None
-            )
-            return True, [con], EdgeSlideWall(con, lo, hi, base=field)
-        return False, [], None
+    def start_set_problem(self, xi0: np.ndarray, reconfigure: bool):
+        # the start on S: the edge of the seed's start, its stretch held by a wall (the edge is
+        # fixed within a run: crossing a corner would turn the book a quarter turn at once)
+        con = self.edge_constraint(self.object_pose_of(xi0[0]))
+        lo, hi = self.start_set.stretch(self.start_set.edges.index(con.edge))
+        field = (
+            PlanarFieldStartCost(self.start_field.with_curvature, self.scene.table.T_world_table, self.T_g)
+            if reconfigure
+            else None
+        )
+        return [con], EdgeSlideWall(con, lo, hi, base=field)
 
     def start(self, seed: int) -> np.ndarray | None:
         """A start configuration sampled uniformly on S (in arc length over its reachable parts:
         the poses along the table's edges with a clear, liftable grasp, every start-set step), with
         that grasp: seeds take S's poses in one random order per scene, each pose once before any
-        repeats (a repeated pose's seed is bent: see the planners' seed_trajectory)."""
+        repeats (a repeated pose's seed is bent: :func:`pregrasp.algorithms.sampled_seed`)."""
         S = self.start_set
         if not len(S.q):
             return None
@@ -269,7 +267,7 @@ class BookTask(Task):
     def push_arm(self):
         """The pushing arm's planning context (built on first use)."""
         if self._push_arm is None:
-            from ..planners.push_arm import PushArmContext
+            from .push_arm import PushArmContext
 
             self._push_arm = PushArmContext(self)
         return self._push_arm
@@ -284,12 +282,20 @@ class BookTask(Task):
         tol = self.facts.end_tolerance
         return dp <= tol[0] and da <= tol[1], dp, da
 
+    def follow_push(self, path: PushPath, rng: int = 0) -> ArmFollow:
+        """The pushing arm's IK along a push path, every posture clear of the scene and the book
+        (:func:`pregrasp.tasks.push_arm.follow_push`: the follow plans use, without the transfers
+        between runs)."""
+        from .push_arm import follow_push
+
+        return follow_push(self.push_arm(), path, rng)[0]
+
     def push_with_arm(self, pose, q_start, q_pregrasp, rng: int = 0, start=None):
         """The push from the book's start pose (or ``start``, table frame) to exactly ``pose`` and
         the pushing arm that follows it from ``q_start`` to ``q_pregrasp``, every arm segment
         checked exactly (the push re-planned where the arm cannot follow): (PushResult,
         PushArmPlan or None, failure dict)."""
-        from ..planners.push_arm import plan_push_arm
+        from .push_arm import plan_push_arm
 
         ctx = self.push_arm()
         box: dict = {}
@@ -316,7 +322,7 @@ class BookTask(Task):
         pr = self.push.plan(np.asarray(pose, float), follow=follow, start=start)
         return pr, box.get("plan"), box.get("failure", {"segment": "push"})
 
-    def realise(self, pose, xi: np.ndarray, res, follow_arm: bool = True) -> Realisation:
+    def realise(self, pose, xi: np.ndarray, res) -> Realisation:
         """The grasp approach onto the spine at o_tau (ending at xi[0]) and, before it, the pushing
         arm following a push to exactly o_tau (re-planned where the arm cannot follow), every
         segment checked exactly."""

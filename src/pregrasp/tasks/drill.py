@@ -33,6 +33,8 @@ class DrillTask(Task):
     ``weights``: (beta_f, beta_d, rho) instead of the facts'; ``mass``: instead of the scene's."""
 
     kind = "drill"
+    start_rule = "table_plane"
+    model = "slide"
 
     def __init__(
         self,
@@ -136,17 +138,13 @@ class DrillTask(Task):
     def start(self, seed: int):
         return self.q_rest
 
-    def start_problem(self, algorithm: str, alpha: float, xi0: np.ndarray):
-        if algorithm == "reconfiguration":
-            return True, [self.constraint], self.start_cost(*self.weights)
-        if algorithm == "startset":
-            return True, [self.constraint], None
-        if algorithm == "posture":  # the drill stays; the grasp posture settles where u_f is least
-            fixed = TablePoseConstraint(
-                self.scene.table.T_world_table, self.T_g, planar=tuple(self.rest_pose)
-            )
-            return True, [fixed], self.start_cost(1.0, 0.0, 0.0)
-        return False, [], None
+    def start_set_problem(self, xi0, reconfigure: bool):
+        return [self.constraint], (self.start_cost(*self.weights) if reconfigure else None)
+
+    def posture_problem(self):
+        # the drill stays; the grasp posture settles where u_f is least
+        fixed = TablePoseConstraint(self.scene.table.T_world_table, self.T_g, planar=tuple(self.rest_pose))
+        return [fixed], self.start_cost(1.0, 0.0, 0.0)
 
     def slide_length(self, pose) -> float:
         """u_R (m): how far the footprint centre slides from the rest pose to ``pose``, plus rho
@@ -168,7 +166,7 @@ class DrillTask(Task):
             {"segment": "slide"},
         )
 
-    def realise(self, pose, xi: np.ndarray, res, follow_arm: bool = True) -> Realisation:
+    def realise(self, pose, xi: np.ndarray, res) -> Realisation:
         """The approach from the robot's start, the grasp where the drill lies, and the slide to
         o_tau (a straight tool line with the drill held on the table), every segment checked."""
         moved = np.hypot(*(np.asarray(pose[:2]) - self.rest_pose[:2]))

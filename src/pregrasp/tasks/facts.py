@@ -14,10 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import algorithms
 from ..chomp import ChompOptions
+from ..constants import STABILITY_MARGIN
 from ..errors import PregraspInputError
 from ..io import Node, load_yaml
-from ..planners.result import ALGORITHMS
 
 START_RULES = ("table_edge", "table_plane")
 MODELS = ("push", "slide")
@@ -115,8 +116,8 @@ def _parse(doc: Node, path: Path) -> TaskFacts:
         else:
             optimizer[k] = op.number(k, nonnegative=True)
     algos = doc.raw("algorithms")
-    if not isinstance(algos, list) or not algos or any(a not in ALGORITHMS for a in algos):
-        raise doc.error("algorithms", f"is {algos!r}", "a list of: " + ", ".join(ALGORITHMS))
+    if not isinstance(algos, list) or not algos or any(a not in algorithms.REGISTRY for a in algos):
+        raise doc.error("algorithms", f"is {algos!r}", "a list of: " + ", ".join(algorithms.names()))
     return TaskFacts(
         type=doc.string("type"),
         source=path,
@@ -130,7 +131,9 @@ def _parse(doc: Node, path: Path) -> TaskFacts:
         start_rule=ss.string("rule", choices=START_RULES),
         overhang=ss.number("overhang", nonnegative=True, bound=0.5, unit="m"),
         start_step=ss.number("step", positive=True, bound=0.5, unit="m"),
-        stability_margin=ss.number("stability_margin", nonnegative=True, bound=0.5, unit="m"),
+        stability_margin=ss.number(
+            "stability_margin", STABILITY_MARGIN, nonnegative=True, bound=0.5, unit="m"
+        ),
         model=rc.string("model", choices=MODELS),
         end_tolerance=(
             et.number("distance", positive=True, bound=0.1, unit="m"),

@@ -1,4 +1,4 @@
-# HERB: two Barrett WAMs hanging from a frame 1.05 m above the base footprint (DESIGN.md section 6).
+# HERB: two Barrett WAMs hanging from a frame 1.05 m above the base footprint (docs/design.md §6).
 name: herb
 urdf: herb.urdf
 spheres: {tolerance: 0.01}     # generated from the URDF collision primitives: protrusion <= 1 cm

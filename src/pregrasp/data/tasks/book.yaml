@@ -15,7 +15,6 @@ start_set:                   # S: the spine parallel to a table edge, overhangin
   rule: table_edge
   overhang: 0.08             # m: the graspable band is 6-10 cm
   step: 0.01                 # m: S is discretized along each edge this finely
-  stability_margin: 0.02     # m: the centre of mass this far inside the top along the edge
 reconfiguration:
   model: push                # realised by a planar push path (pregrasp.push) and the pushing arm
   end_tolerance: {distance: 0.005, angle_deg: 1.0}  # the push ends at the grasp's object pose

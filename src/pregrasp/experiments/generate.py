@@ -29,7 +29,8 @@ from ..errors import PregraspInputError
 from ..exact import coal_shape, distance
 from ..geometry import inverse, make_transform
 from ..io import load_yaml, write_text_atomic
-from .scene import load_scene, resolve_scene_path
+from ..scene.scene import load_scene, resolve_scene_path
+from ..tasks import task_for
 
 SETTINGS = Path(__file__).resolve().parents[1] / "data" / "generator" / "book_scenes.yaml"
 
@@ -137,7 +138,6 @@ def generate(
     """Write ``count`` random book scenes into directory ``out`` (``gen_<seed>_<k>.yaml``, each
     written whole or not at all); return their paths. ``reachable`` False skips the push check
     (faster; the scenes are then only valid, not necessarily solvable)."""
-    from ..tasks import task_for
 
     if count < 1:
         raise PregraspInputError(None, "--count", f"is {count}", "a whole number >= 1")

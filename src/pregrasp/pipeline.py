@@ -1,24 +1,15 @@
-"""The pregrasp algorithms of the paper (Sec. III, VI) as free functions over a task.
+"""The planning pipeline: any algorithm (:mod:`pregrasp.algorithms`) over any task
+(:mod:`pregrasp.tasks`), as MoveIt's pipeline runs a planner between request adapters: the
+algorithm's seed, the transport (CHOMP, optionally from an OMPL seed), its exact check, the
+reconfiguration to the grasp's object pose, and the rest of the motion.
 
-- ``reconfiguration`` (Reconfiguration CHOMP): the free start lies on the start set's constraint
-  (13)-(15) and pays the start cost alpha * u_R* (12); transport and reconfiguration are optimized
-  jointly (5).
-- ``pregrasp`` (Pre-Grasp CHOMP): o_tau is fixed first as the cheapest graspable pose,
-  argmin u_R* over S; IK gives the start; CHOMP optimizes the transport with that fixed start.
-- ``startset`` (Start-Set CHOMP): the start constraint without a start cost (u_R* = 0): the best
-  transport from anywhere on S, whatever it costs to reconfigure the object there.
-- ``fixed_start``: no reconfiguration: the transport from the grasp of the object where it lies.
-- ``posture``: no reconfiguration, but the grasp posture free in the arm's null space (the object's
-  pose fixed) under the task's start cost (the drill's u_f).
-
-Which algorithms a task offers is a task fact (``algorithms`` in data/tasks/<type>.yaml); the
-task (:mod:`pregrasp.tasks`) supplies the start set, the start cost, the reconfiguration model
-and the goal. A plan is the whole motion, as labelled segments (:mod:`.segments`): the motion the
-task's reconfiguration model realises (approach, push or slide, transfers, grasp), the transport,
-and the goal's segments (insertion, release). ``status: success`` means every segment passed the
-exact whole-robot checker (:mod:`.validate`: URDF primitives and scene boxes, coal, 1 cm motion
-resolution), the segments join without a jump, and the reconfiguration ends where the grasp
-begins. Otherwise the result names the stage, the first failing segment, its waypoint and the pair.
+A plan is the whole motion, as labelled segments (:mod:`pregrasp.planners.segments`): the motion
+the task's reconfiguration model realises (approach, push or slide, transfers, grasp), the
+transport, and the goal's segments (insertion, release). ``status: success`` means every segment
+passed the exact whole-robot checker (:mod:`pregrasp.planners.validate`: URDF primitives and scene
+boxes, coal, at the checker's motion resolution), the segments join without a jump, and the
+reconfiguration ends where the grasp begins. Otherwise the result names the stage, the first
+failing segment, its waypoint and the pair.
 
 Total cost = transport cost (CHOMP smoothness + obstacle terms, unweighted by alpha) +
 alpha * u_R*(o_tau), u_R* in metres (of the push path or slide actually planned).
@@ -32,13 +23,13 @@ import zlib
 
 import numpy as np
 
-from ..chomp import Chomp, straight_line
-from ..errors import PregraspInputError
-from ..tasks import Task, TaskCache, bend
-from .motion import resample, rrt_connect
-from .result import ALGORITHMS, PlanResult, PlanStatus, Stage, StageError
-from .segments import Segment, continuity_error, stitch_times
-from .segments import time_parametrize as time_parametrize
+from . import algorithms
+from .chomp import Chomp
+from .errors import PregraspInputError
+from .planners.motion import resample, rrt_connect
+from .planners.result import PlanResult, PlanStatus, Stage, StageError
+from .planners.segments import Segment, continuity_error, stitch_times, time_parametrize
+from .tasks import Task, TaskCache
 
 # how a transport is seeded: the paper's straight line; an OMPL RRTConnect path in the optimizer's
 # sphere model (simplified, resampled); or "auto": the straight line, and if CHOMP ends in
@@ -53,51 +44,16 @@ def optimize(task: Task, algorithm: str, alpha: float, xi0: np.ndarray, iteratio
         raise PregraspInputError(
             None, "algorithm", f"is {algorithm!r}", "one of " + ", ".join(task.facts.algorithms)
         )
-    free, constraints, start_cost = task.start_problem(algorithm, alpha, xi0)
+    free, constraints, start_cost = algorithms.get(algorithm).start_problem(task, xi0)
     prob = task.problem(free, constraints, start_cost)
     return Chomp(prob, len(xi0), task.chomp_options(alpha, iterations, **options)).optimize(xi0)
-
-
-def seed_trajectory(task: Task, algorithm: str, seed: int, start: str, n_waypoints: int):
-    """The seed of one run: (xi0 (N, D) or None, reason). Restarts differ: Reconfiguration and
-    Start-Set CHOMP start from the seed's own sampled start on S; Pre-Grasp CHOMP (and the
-    "optimum" start) from the seed's grasp IK branch at the pregrasp pose, and once the branches
-    are used up, from that branch's straight line bent by a smooth random perturbation (the paper's
-    restarts); fixed start and posture from the grasp where the object lies (bent for seed > 0)."""
-    if algorithm in ("fixed_start", "posture"):
-        q0 = task.rest_grasp()
-        if q0 is None:
-            return None, "the object cannot be grasped where it lies (no collision-free grasp IK)"
-        xi0 = straight_line(q0, task.goal_q, n_waypoints)
-        return (bend(task, xi0, seed) if seed > 0 else xi0), ""
-    if algorithm == "pregrasp" or start == "optimum":
-        pose, q0 = task.pregrasp_pose()
-        if q0 is None:
-            return None, "no graspable pose is reachable by the reconfiguration (u_R* finite, IK, clear)"
-        branches = task.grasp_branches(pose) or [q0]
-        q0 = branches[seed % len(branches)]
-        xi0 = straight_line(q0, task.goal_q, n_waypoints)
-        if seed >= len(branches):
-            xi0 = bend(task, xi0, seed)
-        return xi0, ""
-    q0 = task.start(seed)
-    if q0 is None:
-        return None, "could not sample a start configuration on the constraint surface"
-    xi0 = straight_line(q0, task.goal_q, n_waypoints)
-    if seed >= task.start_count():  # every pose of S used once: bend the line too
-        xi0 = bend(task, xi0, seed)
-    return xi0, ""
 
 
 def ompl_planner(name: str) -> str:
     """The OMPL geometric planner called ``name`` (any case: "rrtconnect" -> "RRTConnect");
     PregraspInputError naming the known ones otherwise."""
-    try:
-        from ompl import geometric as og
-    except ImportError as e:  # pragma: no cover - ompl is a dependency
-        raise PregraspInputError(
-            None, "seed_planner", f"is {name!r} but OMPL is not installed", "straight"
-        ) from e
+    from ompl import geometric as og  # a required dependency
+
     known = {
         n.lower(): n for n in dir(og) if isinstance(getattr(og, n), type) and hasattr(getattr(og, n), "solve")
     }
@@ -228,8 +184,8 @@ def plan(
     if not (np.isfinite(alpha) and alpha >= 0):
         res.reason = f"alpha must be a finite number >= 0, got {alpha}"
         return res
-    if algorithm not in ALGORITHMS:
-        res.reason = f"unknown algorithm {algorithm!r}; expected one of {', '.join(ALGORITHMS)}"
+    if algorithm not in algorithms.REGISTRY:
+        res.reason = f"unknown algorithm {algorithm!r}; expected one of {', '.join(algorithms.names())}"
         return res
     try:
         task = scene if isinstance(scene, Task) else (cache if cache is not None else TaskCache(1)).get(scene)
@@ -251,7 +207,7 @@ def plan(
     res.timings.update({k: v for k, v in task.timings.items() if k != "task_s"})
     # -- seed trajectory -----------------------------------------------------------------------
     t1 = time.perf_counter()
-    xi0, why = seed_trajectory(task, algorithm, seed, start, n_waypoints)
+    xi0, why = algorithms.get(algorithm).seed(task, seed, start, n_waypoints)
     res.timings["seed_s"] = time.perf_counter() - t1
     if xi0 is None:
         res.stage, res.reason = Stage.GRASP, why

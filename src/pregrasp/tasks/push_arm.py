@@ -18,20 +18,20 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..chomp.costs import min_self_gap
+from ..constants import MAX_JOINT_STEP, PUSH_SPEED
+from ..planners.motion import cartesian_path, free_motion, sphere_model_clear
+from ..planners.segments import Segment
+from ..planners.validate import AllowedContact
 from ..push.contact import hand_bodies
 from ..push.field import PushPath
 from ..push.field import hand_poses as contact_hand_poses
 from ..push.planner import ArmFollow, FollowStatus
 from ..robot.ik import solve_ik
 from ..scene.collision import Box, CollisionWorld
-from .motion import cartesian_path, free_motion, sphere_model_clear
-from .segments import ENGAGE_SPEED, Segment
-from .validate import AllowedContact
 
 # (back along the push direction, up) m: the ways a hand leaves a face (and comes to it), tried in
 # order until the straight line is kinematically feasible and its far end is clear
 RETREATS = ((0.04, 0.05), (0.0, 0.08), (0.07, 0.03), (0.02, 0.11), (0.10, 0.06))
-MAX_JOINT_STEP = 0.25  # rad between consecutive push poses
 
 
 @dataclass
@@ -288,7 +288,7 @@ def plan_push_arm(
                 T_obj[e][None],
                 (on_table, _window(touch, 0.5, 1.0)),
                 info={"side": side},
-                min_duration=max(0.3, _tool_length(chain, engage) / ENGAGE_SPEED),
+                min_duration=max(0.3, _tool_length(chain, engage) / PUSH_SPEED),
             )
         )
         poses = T_obj[idx]
