@@ -20,7 +20,7 @@ test: $(STAMP)
 	@command -v chromium >/dev/null || (apt-get install -y -q chromium >/dev/null 2>&1 || \
 	  (apt-get update -q >/dev/null 2>&1 && apt-get install -y -q chromium >/dev/null 2>&1) || \
 	  echo "chromium could not be installed: the browser test will be skipped")
-	$(BIN)/python -m pytest -n auto  # one test process per core (pytest-xdist)
+	$(BIN)/python -m pytest -n auto --dist loadgroup  # one test process per core (pytest-xdist); a module marked xdist_group runs in one
 
 bench: $(STAMP)
 	@for b in benchmarks/[!_]*.py; do echo "# $$b"; $(BIN)/python $$b || exit 1; done

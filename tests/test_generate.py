@@ -10,6 +10,9 @@ from pregrasp.geometry import inverse
 from pregrasp.scene.scene import load_scene
 from shared_tasks import TASKS
 
+# one test process runs this module: its module fixture is built once, not once per process
+pytestmark = pytest.mark.xdist_group("generate")
+
 
 @pytest.fixture(scope="module")
 def scenes(tmp_path_factory):

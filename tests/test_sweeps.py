@@ -52,6 +52,10 @@ def _kill_first_ray_case(killed: list) -> None:
         time.sleep(0.05)
 
 
+# one test process runs this module: its module fixture is built once, not once per process
+pytestmark = pytest.mark.xdist_group("sweeps")
+
+
 @pytest.fixture(scope="module")
 def sweeps(tmp_path_factory):
     """One scene, two seeds and one alpha, with equal CHOMP iterations as the budget (the

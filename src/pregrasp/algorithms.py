@@ -35,10 +35,12 @@ Seed = tuple[np.ndarray | None, str]  # (xi0 (N, D), "") or (None, why there is 
 class Algorithm:
     """The protocol: a ``name``, how a run is seeded, and the start problem of a run.
     ``one_start``: every seed gives the same start (a caller that wants distinct runs runs it
-    once)."""
+    once). ``uses_start_set``: the run grasps the object on S."""
 
     name: str = ""
     one_start: bool = False
+    uses_start_set = False  # its start is a grasp on S: a task whose S is certainly empty, or that
+    # no push reaches, is infeasible for it (Task.infeasibility)
 
     def seed(self, task, seed: int, start: str, n_waypoints: int) -> Seed:
         """The seed trajectory of run ``seed``: (xi0 (N, D), "") or (None, why there is none).
@@ -99,6 +101,7 @@ class _OnStartSet(Algorithm):
     ``reconfigure`` the start cost u_R*."""
 
     reconfigure = True
+    uses_start_set = True
 
     def seed(self, task, seed, start, n_waypoints):
         return (optimum_seed if start == "optimum" else sampled_seed)(task, seed, n_waypoints)
@@ -138,6 +141,7 @@ class PreGrasp(_FixedStart):
 
     name = "pregrasp"
     one_start = True
+    uses_start_set = True
     seeds = staticmethod(optimum_seed)
 
 

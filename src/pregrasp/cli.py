@@ -42,6 +42,12 @@ def _cmd_scenes_show(args) -> int:
     s = load_scene(args.scene)
     if args.figure:
         check_output(args.figure, "--figure")
+    if args.reach:
+        check_output(args.reach, "--reach")
+        if s.obj.kind != "book":
+            raise PregraspInputError(
+                s.source, "object.type", f"is {s.obj.kind!r}", "a book (--reach draws S)"
+            )
     t = Table(title=f"scene {s.name}  ({s.source})", show_header=False)
     t.add_row("description", s.description)
     t.add_row(
@@ -63,7 +69,32 @@ def _cmd_scenes_show(args) -> int:
         from .viz.topview import scene_figure
 
         print(f"figure: {scene_figure(s, args.figure)}")
+    if args.reach:
+        return _show_reach(s, args.reach)
     return 0
+
+
+def _show_reach(s, out) -> int:
+    """``scenes show --reach``: S and the push-reachable region drawn, the claim printed; exit 1
+    when the scene is infeasible (or its task cannot be built)."""
+    from .planners.result import StageError
+    from .tasks import BookTask
+    from .viz.push import reach_figure
+
+    try:
+        task = BookTask(s)
+    except StageError as e:
+        claim = "infeasible" if e.evidence is not None else "no task"
+        print(f"{claim}: {e.reason} (nothing to draw: the push field has no pose but the start)")
+        return 1
+    S = task.start_set
+    ev = S.evidence(s.obj.start)
+    why = ", ".join(f"{n} by {w}" for w, n in ev["refused"].items() if n) or "none"
+    print(f"S: {len(S.poses)} of {S.sampled} edge poses (refused: {why})")
+    claim = task.infeasibility()
+    print(f"infeasible: {claim['reason']}" if claim else "no infeasibility claim: a plan may exist")
+    print(f"reach figure: {reach_figure(task, out)}")
+    return 1 if claim else 0
 
 
 def _cmd_push(args) -> int:
@@ -248,7 +279,7 @@ def _print_plan(r) -> None:
             f"{len(r.segments)} segments, every one checked ({r.segments[-1].times[-1]:.1f} s of motion)"
         )
     else:
-        print(f"{r.algorithm}: failed at stage {r.stage}: {r.reason}")
+        print(f"{r.algorithm}: {r.status} at stage {r.stage}: {r.reason}")
 
 
 def _cmd_bench_book(args) -> int:
@@ -523,6 +554,11 @@ def _scenes_commands(sub) -> None:
     show = sc.add_parser("show", help="validate a scene and draw its top view")
     show.add_argument("scene", help="a shipped scene's name or a path to a scene YAML file")
     show.add_argument("--figure", help="write the top view to this PNG file")
+    show.add_argument(
+        "--reach",
+        help="write S (by arm and grasp) over the push-reachable region to this PNG file, every edge "
+        "pose left out of S marked with what refused it, and say whether the scene is infeasible",
+    )
     show.set_defaults(func=_cmd_scenes_show)
     gen = sc.add_parser("generate", help="write random book scenes (validated, the book start reachable)")
     gen.add_argument("--count", type=_count, required=True, help="how many scenes")

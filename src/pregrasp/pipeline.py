@@ -191,6 +191,8 @@ def plan(
         task = scene if isinstance(scene, Task) else (cache if cache is not None else TaskCache(1)).get(scene)
     except StageError as e:
         res.stage, res.reason = e.stage, e.reason
+        if e.evidence is not None and algorithms.get(algorithm).uses_start_set:
+            res.status, res.info["evidence"] = PlanStatus.INFEASIBLE, e.evidence
         return res
     except PregraspInputError as e:  # a scene that does not load, or a Scene that fails its checks
         res.reason = str(e)
@@ -205,6 +207,16 @@ def plan(
     res.scene = task.scene.name
     res.joint_names = task.chain.joint_names
     res.timings.update({k: v for k, v in task.timings.items() if k != "task_s"})
+    if algorithms.get(algorithm).uses_start_set:  # no plan can exist: say so, with the evidence
+        evidence = task.infeasibility()
+        if evidence is not None:
+            res.status, res.stage, res.reason = (
+                PlanStatus.INFEASIBLE,
+                Stage(evidence["stage"]),
+                evidence["reason"],
+            )
+            res.info["evidence"] = evidence
+            return res
     # -- seed trajectory -----------------------------------------------------------------------
     t1 = time.perf_counter()
     xi0, why = algorithms.get(algorithm).seed(task, seed, start, n_waypoints)

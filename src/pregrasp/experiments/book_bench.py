@@ -79,6 +79,7 @@ def _summary(r: PlanResult) -> dict:
 
     return {
         "success": r.success,
+        "infeasible": r.status == "infeasible",  # no plan exists in the model (the evidence: the plan's)
         "stage": r.stage,
         "reason": r.reason,
         "total": num(r.costs.get("total")),
@@ -786,6 +787,9 @@ def aggregate(rows: list[dict]) -> dict:
             if f["stage"] == "push_lattice" and (f.get("failure") or {}).get("target"):
                 targets[f["failure"]["target"]] = targets.get(f["failure"]["target"], 0) + 1
         out["failures"][a] = {"stages": stages, "push_targets": targets}
+    # cases with a certified claim that no plan exists, apart from those where none was found
+    out["infeasible"] = {a: sum(bool(r["algorithms"][a].get("infeasible")) for r in h1) for a in PAPER}
+    out["infeasible_cases"] = sum(all(r["algorithms"][a].get("infeasible") for a in PAPER) for r in h1)
     # beside the paper: success difference, relative cost difference where both succeed, time ratio
     out["vs_paper"] = {}
     for o in ("pregrasp", "startset"):

@@ -121,6 +121,15 @@ def write_report(
         lines.append(
             f"| {NAMES[a]} | " + " | ".join(str(fl["stages"].get(s, 0)) for s in stage_names) + f" | {tg} |"
         )
+    inf = stats.get("infeasible", {})
+    lines += [
+        "",
+        "Of those, certified infeasible (no plan exists in the model: S empty by the model's own "
+        "refusals, or no push reaches S, at S's step and the lattice's resolution; the evidence is "
+        "the plan's): "
+        + ", ".join(f"{NAMES[a]} {inf.get(a, 0)}" for a in PAPER)
+        + f"; cases infeasible for all three: {stats.get('infeasible_cases', 0)}.",
+    ]
     lines += ["", "Per scene success (reconfiguration / pre-grasp / start-set):", ""]
     for scene in sorted({r["scene"] for r in h1}):
         rs = [r for r in h1 if r["scene"] == scene]

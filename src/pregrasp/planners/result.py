@@ -28,7 +28,8 @@ class Stage(StrEnum):
 
 class PlanStatus(StrEnum):
     SUCCESS = "success"
-    FAILED = "failed"
+    FAILED = "failed"  # no plan was found; one may exist
+    INFEASIBLE = "infeasible"  # no plan exists in the task's model, with the evidence (info["evidence"])
     CANDIDATE = "candidate"  # transport and reconfiguration checked, arm motion not planned
 
 
@@ -39,10 +40,11 @@ class StageError(Exception):
     """Raised while building a task when a stage cannot succeed for any run (caught by the planners,
     which return it as a failed PlanResult)."""
 
-    def __init__(self, stage: Stage | str, reason: str):
+    def __init__(self, stage: Stage | str, reason: str, evidence: dict | None = None):
         super().__init__(reason)
         self.stage = Stage(stage)
         self.reason = reason
+        self.evidence = evidence  # a certified claim that no plan exists (Task.infeasibility), or None
 
 
 @dataclass

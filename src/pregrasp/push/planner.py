@@ -122,13 +122,19 @@ class PushPlanner:
             self._fields[key] = (L, f)
         f = self._fields[key][1]
         if not f.connectors:
+            where = np.round(start, 3).tolist()
+            if not _start_free(L, self.scene, start):
+                return (
+                    f,
+                    PushStatus.START_IN_COLLISION,
+                    f"no push leaves the start pose {where}: the object there is against an obstacle "
+                    "or off the table's stable region (within the lattice's clearance)",
+                )
             return (
                 f,
-                PushStatus.START_IN_COLLISION
-                if not _start_free(L, self.scene, start)
-                else PushStatus.ENCLOSED,
-                f"no push leaves the start pose {np.round(start, 3).tolist()}: the object is against an "
-                "obstacle, off the table's stable region, or enclosed (within the lattice's clearance)",
+                PushStatus.ENCLOSED,
+                f"no push leaves the start pose {where}: the object is clear there, but no push of any "
+                "side leaves it (enclosed, within the lattice's and the hand's clearance)",
             )
         if not f.reachable_any:
             return f, PushStatus.ENCLOSED, "no push primitive leaves the start pose: the object is enclosed"

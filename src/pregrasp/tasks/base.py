@@ -161,6 +161,11 @@ class Task:
         """(o_tau, grasp) minimizing u_R* over S with a realisable reconfiguration, or (None, None)."""
         return None, None
 
+    def infeasibility(self) -> dict | None:
+        """Evidence that no plan grasping on S exists in this task's model (``claim``, ``stage``,
+        ``reason``, ``resolution`` and what proves it), or None: no such claim can be made."""
+        return None
+
     def reconfiguration(self, pose):
         """(u_R* (m), path or None): the cost of moving the object from its start to ``pose`` by
         the task's reconfiguration model; (inf, None) if it cannot be done."""

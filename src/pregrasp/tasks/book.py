@@ -22,9 +22,9 @@ from ..chomp.start_costs import EdgeSlideWall
 from ..errors import PregraspInputError
 from ..geometry import rotation_log
 from ..planners.result import Stage, StageError
-from ..push.field import PushPath, classify_target, object_checks
+from ..push.field import START_REACH, PushPath, classify_target, object_checks
 from ..push.lattice import WristReach
-from ..push.planner import ArmFollow, PushPlanner
+from ..push.planner import ArmFollow, PushPlanner, PushStatus
 from ..robot.ik import solve_ik
 from .base import Realisation, Task
 
@@ -37,7 +37,9 @@ class StartSet:
     edges (every start-set step, the centre of mass at least the stability margin inside the top)
     where the book is clear of every obstacle and the arm has a collision-free grasp from which the
     book can be lifted straight up. ``poses`` (M, 3) table frame, ``edge`` (M,) index into
-    ``edges``, ``q`` (M, D) the grasps; ``sampled`` counts the edge poses tried."""
+    ``edges``, ``q`` (M, D) the grasps; ``sampled`` counts the edge poses tried; ``refused`` (K, 3)
+    the edge poses left out, ``refused_edge`` (K,) their edges and ``refused_by`` (K,) why, an
+    index into :data:`REFUSALS`."""
 
     edges: list
     poses: np.ndarray
@@ -45,6 +47,14 @@ class StartSet:
     q: np.ndarray
     sampled: int
     overhang: float
+    refused: np.ndarray
+    refused_edge: np.ndarray
+    refused_by: np.ndarray
+
+    # why an edge pose is not in S; the first three are properties of the model (the pose cannot
+    # be in S at all), the last two the outcome of a search (a grasp may exist that it missed)
+    REFUSALS = ("stability", "obstacle", "reach", "grasp_ik", "lift")
+    CERTIFIED = 3  # REFUSALS[:CERTIFIED] prove a pose is not in S
 
     @classmethod
     def build(cls, task) -> StartSet:
@@ -54,6 +64,13 @@ class StartSet:
         checks = object_checks(task.push.lattice, scene)
         reach = WristReach.of(task.chain)
         poses, edge_of, qs, sampled = [], [], [], 0
+        refused, refused_edge, refused_by = [], [], []
+
+        def refuse(p, e_i, why):
+            refused.append(p)
+            refused_edge.append(e_i)
+            refused_by.append(cls.REFUSALS.index(why))
+
         for e_i, e in enumerate(edges):
             q_prev = None
             lo, hi = e.lo + f.stability_margin, e.hi - f.stability_margin
@@ -61,10 +78,12 @@ class StartSet:
                 p = e.pose_at(s_, f.overhang, half_w)
                 sampled += 1
                 if not checks.stable(p[None]) or checks.clearance(p[None], below=0.0)[0] < 0:
+                    refuse(p, e_i, "stability" if not checks.stable(p[None]) else "obstacle")
                     q_prev = None
                     continue
                 T = task.grasp_pose(p)
                 if reach is not None and not reach.necessary(T):
+                    refuse(p, e_i, "reach")
                     q_prev = None
                     continue
                 r = None
@@ -75,6 +94,7 @@ class StartSet:
                 if r is None or not r.success:
                     r = solve_ik(task.chain, T, restarts=12, rng=sampled, accept=lambda q: task.clear(q, 0.0))
                 if not r.success or not task.liftable(r.q):
+                    refuse(p, e_i, "grasp_ik" if not r.success else "lift")
                     q_prev = None
                     continue
                 poses.append(p)
@@ -89,6 +109,9 @@ class StartSet:
             np.array(qs).reshape(-1, D),
             sampled,
             f.overhang,
+            np.array(refused).reshape(-1, 3),
+            np.array(refused_edge, np.int64),
+            np.array(refused_by, np.int64),
         )
 
     def fits(self, task) -> bool:
@@ -101,7 +124,31 @@ class StartSet:
             and np.shape(self.q) == (M, task.chain.dof)
             and all(isinstance(e, TableEdge) for e in self.edges)
             and (M == 0 or 0 <= self.edge.min() and self.edge.max() < len(self.edges))
+            and np.shape(self.refused) == (len(self.refused_by), 3)
+            and np.shape(self.refused_edge) == (len(self.refused_by),)
+            and (not len(self.refused_by) or self.refused_by.max() < len(self.REFUSALS))
         )
+
+    def evidence(self, start, nearest: int = 5) -> dict:
+        """Why S is what it is: the edge poses tried, how many each reason refused, and the
+        ``nearest`` refused poses to ``start`` (table frame) with their reasons."""
+        counts = {w: int((self.refused_by == i).sum()) for i, w in enumerate(self.REFUSALS)}
+        d = np.hypot(*(self.refused[:, :2] - np.asarray(start)[:2]).T) if len(self.refused) else np.zeros(0)
+        near = [
+            {
+                "pose": np.round(self.refused[i], 4).tolist(),
+                "edge": self.edges[int(self.refused_edge[i])].name,
+                "refused_by": self.REFUSALS[int(self.refused_by[i])],
+            }
+            for i in np.argsort(d, kind="stable")[:nearest]
+        ]
+        return {"sampled": self.sampled, "in_S": len(self.poses), "refused": counts, "nearest_refused": near}
+
+    @property
+    def certainly_empty(self) -> bool:
+        """S is empty, and every edge pose was refused by a property of the model (not by a
+        search that may have missed a grasp)."""
+        return not len(self.poses) and bool(np.all(self.refused_by < self.CERTIFIED))
 
     def node_mask(self, L) -> np.ndarray:
         """The lattice poses nearest to S's poses, (nx, ny, K)."""
@@ -156,7 +203,25 @@ class BookTask(Task):
         self.timings["lattice_s"] = t1 - t0
         self.timings["cost_field_s"] = time.perf_counter() - t1
         if status != "success":
-            raise StageError(Stage.PUSH_LATTICE, reason)
+            evidence = None
+            if status == PushStatus.ENCLOSED:  # a claim about the model: no push leaves the start
+                L = self.push.lattice
+                evidence = {
+                    "claim": "no push leaves the start",
+                    "stage": str(Stage.PUSH_LATTICE),
+                    "reason": reason,
+                    "resolution": {
+                        "lattice_cell_m": L.options.resolution,
+                        "lattice_heading_rad": 2 * np.pi / L.K,
+                        "lattice_clearance_m": L.options.clearance,
+                        "connector_reach_m": START_REACH,
+                    },
+                    "start": np.round(self.scene.obj.start, 4).tolist(),
+                    "tried": "on each of the 4 sides, a constant-twist push to every free lattice pose "
+                    "ahead within connector_reach_m: none is in the side's motion cone with the book and "
+                    "the hand clear",
+                }
+            raise StageError(Stage.PUSH_LATTICE, reason, evidence)
         # S of (5), the paper's start set: edge poses with a clear, liftable grasp (StartSet); work
         # done once per scene, facts and code where the task has an artefact cache
         if self.artifacts is not None and self.push.lattice_key is not None:
@@ -221,6 +286,55 @@ class BookTask(Task):
                     self._pregrasp = (S.poses[i], S.q[i])
                     break
         return self._pregrasp
+
+    def infeasibility(self) -> dict | None:
+        """The evidence that no plan grasping the book on S exists in this task's model, at the
+        resolution it holds at (S's step along the edges, the lattice's cell and heading steps), or
+        None where there is none (a plan may then exist even when none is found):
+
+        - "S is empty": every edge pose was refused by a property of the model (stability, an
+          obstacle or the shelf, the arm's reach: :attr:`StartSet.certainly_empty`); a pose that
+          only the grasp's IK search or its lift refused is no proof, and then there is no claim.
+        - "no push reaches S": no pose of S has a push-reachable lattice pose (the single-source
+          search over the whole lattice is exhaustive at its resolution); the push-reachable
+          region is given."""
+        S, L = self.start_set, self.push.lattice
+        resolution = {
+            "start_step_m": self.facts.start_step,
+            "lattice_cell_m": L.options.resolution,
+            "lattice_heading_rad": 2 * np.pi / L.K,
+            "lattice_clearance_m": L.options.clearance,  # the pushed book keeps this far from obstacles
+        }
+        if not len(S.poses):
+            if not S.certainly_empty:
+                return None
+            ev = S.evidence(self.scene.obj.start)
+            why = ", ".join(f"{n} by {w}" for w, n in ev["refused"].items() if n)
+            return {
+                "claim": "S is empty",
+                "stage": str(Stage.GRASP),
+                "reason": f"S is empty: every one of the {S.sampled} edge poses (every "
+                f"{self.facts.start_step * 100:g} cm along the table's edges) was refused ({why})",
+                "resolution": resolution,
+                **ev,
+            }
+        reach = np.isfinite(self.field.dist)
+        if (reach & self.graspable).any():
+            return None
+        xy = L.node_pose(np.flatnonzero(reach.reshape(-1)))[:, :2]
+        gap = float(np.min(np.linalg.norm(S.poses[:, None, :2] - xy[None], axis=2))) if len(xy) else None
+        return {
+            "claim": "no push reaches S",
+            "stage": str(Stage.PUSH_LATTICE),
+            "reason": f"no push reaches S: none of its {len(S.poses)} poses has a push-reachable lattice "
+            f"pose ({len(xy)} lattice poses are push-reachable from the start"
+            + (f", the nearest {gap * 100:.1f} cm from S)" if gap is not None else ")"),
+            "resolution": resolution,
+            "S_poses": len(S.poses),
+            "push_reachable_poses": int(reach.sum()),
+            "push_reachable_xy_bounds": np.round([*xy.min(0), *xy.max(0)], 4).tolist() if len(xy) else None,
+            "nearest_gap_m": gap,
+        }
 
     # -- the reconfiguration: a push ---------------------------------------------------------------
     def push_to(self, pose, follow=None):

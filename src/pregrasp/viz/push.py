@@ -61,3 +61,47 @@ def push_figure(
     ax.legend(loc="upper left", fontsize=6)
     ax.set_title(title or f"{scene.name}: push cost field and path", fontsize=9)
     return save_figure(fig, out, dpi=120)
+
+
+REFUSAL_COLORS = {
+    "stability": "#7f7f7f",
+    "obstacle": "#d62728",
+    "reach": "#ff7f0e",
+    "grasp_ik": "#9467bd",
+    "lift": "#8c564b",
+}
+
+
+def reach_figure(task, out: str | Path) -> Path:
+    """Why a book scene can or cannot work: the start set S (its poses, by arm and grasp) over the
+    push-reachable region (min over heading of u_R*), and every edge pose left out of S in the
+    colour of what refused it (:data:`pregrasp.tasks.StartSet.REFUSALS`); the title gives the
+    task's infeasibility claim, if it makes one."""
+    scene, S = task.scene, task.start_set
+    fig, ax = new_figure(figsize=(7, 6.5))
+    draw_scene(ax, scene)
+    mesh = draw_cost_field(ax, scene, task.field)
+    fig.colorbar(mesh, ax=ax, shrink=0.7, label="push-reachable: u_R* (m), min over heading")
+    T = scene.table.T_world_table
+
+    def world(poses):
+        return poses[:, :2] @ T[:2, :2].T + T[:2, 3]
+
+    for i, why in enumerate(S.REFUSALS):
+        m = S.refused_by == i
+        if m.any():
+            w = world(S.refused[m])
+            label = f"refused: {why} ({int(m.sum())})"
+            ax.plot(w[:, 0], w[:, 1], "x", color=REFUSAL_COLORS[why], ms=4, zorder=8, label=label)
+    if len(S.poses):
+        w = world(S.poses)
+        label = f"S: {scene.arm}, the scene's grasp ({len(S.poses)})"
+        ax.plot(w[:, 0], w[:, 1], "o", color="#2ca02c", mec="k", ms=5, zorder=9, label=label)
+    claim = task.infeasibility()
+    title = f"{scene.name}: S over the push-reachable region"
+    if claim is not None:
+        title += f"\ninfeasible: {claim['claim']}"
+    ax.autoscale()
+    ax.legend(loc="upper left", fontsize=6)
+    ax.set_title(title, fontsize=9)
+    return save_figure(fig, out, dpi=120)
