@@ -29,8 +29,16 @@ def _variant(tmp_path, name: str, edit) -> str:
     return str(p)
 
 
-def _narrow(doc):
-    doc["object"]["size"] = [0.28, 0.17, 0.03]  # a paperback on book_01's table
+def _book_of_width(w: float):
+    """book_01 with a book ``w`` wide: the scene's grasp holds its spine 2 cm deep, and its slot
+    puts the spine 1 cm inside the shelf's opening (both as book_01's do for its 21 cm book)."""
+
+    def edit(doc):
+        doc["object"]["size"] = [0.28, w, 0.03]
+        doc["object"]["grasp"]["xyz"] = [0.0, -0.015, round(w / 2 - 0.02, 4)]
+        doc["bookshelf"]["slot"]["pose"]["xyz"] = [0.015, round(-0.14 + w / 2, 4), 1.10]
+
+    return edit
 
 
 def _boxed(doc):
@@ -49,29 +57,66 @@ def _boxed(doc):
     ]
 
 
-def test_a_paperback_whose_centre_of_mass_cannot_stay_on_the_table_is_infeasible_with_its_evidence(tmp_path):
-    """A 17 cm wide book with the facts' 8 cm overhang has its centre of mass 0.5 cm inside the
-    edge, under the 2 cm margin, at every edge pose: S is certainly empty."""
-    scene = _variant(tmp_path, "narrow", _narrow)
+def test_a_book_too_narrow_for_any_overhang_is_infeasible_with_its_evidence(tmp_path):
+    """A 12 cm wide book: its centre of mass stays 2 cm inside the edge only with at most 4 cm of
+    overhang, and the hand holding its spine clears the table only from 4.5 cm on: no overhang
+    does both, so S is certainly empty."""
+    import coal
+
+    from pregrasp.chomp.constraints import table_edges
+    from pregrasp.exact import coal_tf
+    from pregrasp.push.contact import hand_bodies
+    from pregrasp.robot.held import grasp_tool_pose
+    from pregrasp.robot.spheres import SPHERE_TOLERANCE
+
+    scene = _variant(tmp_path, "narrow", _book_of_width(0.12))
     tasks = TaskCache()
     for alg in ("reconfiguration", "pregrasp", "startset"):
         r = plan(scene, alg, cache=tasks)
         assert r.status == "infeasible" and r.stage == "grasp", (alg, r.status, r.reason)
         ev = r.info["evidence"]
         assert ev["claim"] == "S is empty" and ev["in_S"] == 0
-        assert ev["refused"]["stability"] == ev["sampled"] > 0
+        assert ev["refused"]["overhang_band"] == ev["sampled"] > 0
         assert ev["resolution"]["start_step_m"] == load_facts("book").start_step
-        assert len(ev["nearest_refused"]) == 5 and all(
-            n["refused_by"] == "stability" for n in ev["nearest_refused"]
-        )
-    # the reason, independently: the centre of mass's distance inside the edge, half the width
-    # less the overhang, is below the stability margin
-    facts = load_facts("book")
-    assert 0.17 / 2 - facts.overhang < facts.stability_margin
-    assert 0.21 / 2 - facts.overhang >= facts.stability_margin  # book_01's own book is not refused so
+        assert len(ev["nearest_refused"]) == 5
+    lo, hi = ev["overhang_band_m"]
+    assert hi == pytest.approx(0.12 / 2 - load_facts("book").stability_margin) and lo > hi
+    # the band's lower end, again by coal here: the hand at the grasp clears the table top by the
+    # sphere tolerance at lo, and not 1 mm before it
+    task = tasks.get(scene)
+    s = task.scene
+    table = s.table.box()
+    edge = table_edges(s.table.size)[0]
+
+    def hand_table(o):
+        T = grasp_tool_pose(s.T_world_object(edge.pose_at(0.0, o, 0.06)), task.T_g)
+        return min(
+            coal.distance(g, coal_tf(T @ Tg), coal.Box(*table.size), coal_tf(table.T_world_box),
+                          coal.DistanceRequest(), coal.DistanceResult())
+            for _, g, Tg in hand_bodies(s.robot, task.free_chain)
+        )  # fmt: skip
+
+    assert hand_table(lo) >= SPHERE_TOLERANCE > hand_table(lo - 0.001)
     # an algorithm that does not grasp on S makes no such claim
-    r = plan(scene, "fixed_start", cache=tasks)
-    assert r.status == "failed"
+    assert plan(scene, "fixed_start", cache=tasks).status == "failed"
+
+
+def test_an_overhang_band_that_fits_moves_the_overhang_into_it_and_a_search_failure_is_no_claim(tmp_path):
+    """A 17 cm paperback: the facts' 8 cm overhang would put its centre of mass 0.5 cm inside the
+    edge; the band [4.5, 6.5] cm moves it to 6.5 cm, where the stability rule passes. Its S is
+    still empty here, refused by the grasp's IK search and the straight lift in the optimizer's
+    conservative model (README): no proof, so the plan fails without an infeasibility claim."""
+    scene = _variant(tmp_path, "paperback", _book_of_width(0.17))
+    task = TaskCache().get(scene)
+    lo, hi = task.overhang_band()
+    assert hi == pytest.approx(0.17 / 2 - load_facts("book").stability_margin) and lo < hi
+    assert task.overhang == pytest.approx(hi)  # the facts' 8 cm, moved into the band
+    S = task.start_set
+    refused = {w: int((S.refused_by == i).sum()) for i, w in enumerate(S.REFUSALS)}
+    assert refused["overhang_band"] == 0 and refused["stability"] < S.sampled
+    if not len(S.poses):
+        assert not S.certainly_empty and task.infeasibility() is None
+        assert plan(task, "reconfiguration").status == "failed"
 
 
 def test_a_book_boxed_in_by_four_walls_is_infeasible_with_its_evidence(tmp_path):
@@ -121,11 +166,11 @@ def test_a_feasible_task_makes_no_claim(scene):
 def test_scenes_show_reach_draws_s_over_the_push_reachable_region_and_says_infeasible(tmp_path, capsys):
     from pregrasp import cli
 
-    scene = _variant(tmp_path, "narrow", _narrow)
+    scene = _variant(tmp_path, "narrow", _book_of_width(0.12))
     png = tmp_path / "reach.png"
     assert cli.main(["scenes", "show", scene, "--reach", str(png)]) == 1  # infeasible
     out = capsys.readouterr().out
-    assert "S: 0 of" in out and "by stability" in out and "infeasible: S is empty" in out
+    assert "S: 0 of" in out and "by overhang_band" in out and "infeasible: S is empty" in out
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 

@@ -33,7 +33,7 @@ from .base import Realisation, Task
 @dataclass
 class StartSet:
     """S of (5) as the paper's book experiment defines it (Sec. VI-A): the book flat on the table,
-    its spine parallel to a table edge and the facts' overhang beyond it, at the poses along the
+    its spine parallel to a table edge and the task's overhang beyond it, at the poses along the
     edges (every start-set step, the centre of mass at least the stability margin inside the top)
     where the book is clear of every obstacle and the arm has a collision-free grasp from which the
     book can be lifted straight up. ``poses`` (M, 3) table frame, ``edge`` (M,) index into
@@ -53,14 +53,15 @@ class StartSet:
 
     # why an edge pose is not in S; the first three are properties of the model (the pose cannot
     # be in S at all), the last two the outcome of a search (a grasp may exist that it missed)
-    REFUSALS = ("stability", "obstacle", "reach", "grasp_ik", "lift")
-    CERTIFIED = 3  # REFUSALS[:CERTIFIED] prove a pose is not in S
+    REFUSALS = ("stability", "obstacle", "reach", "overhang_band", "grasp_ik", "lift")
+    CERTIFIED = 4  # REFUSALS[:CERTIFIED] prove a pose is not in S
 
     @classmethod
     def build(cls, task) -> StartSet:
         scene, f = task.scene, task.facts
         edges = table_edges(scene.table.size)
         half_w = 0.5 * scene.obj.footprint[1]
+        lo_band, hi_band = task.overhang_band()
         checks = object_checks(task.push.lattice, scene)
         reach = WristReach.of(task.chain)
         poses, edge_of, qs, sampled = [], [], [], 0
@@ -75,8 +76,11 @@ class StartSet:
             q_prev = None
             lo, hi = e.lo + f.stability_margin, e.hi - f.stability_margin
             for s_ in np.arange(lo, hi + 1e-9, f.start_step):
-                p = e.pose_at(s_, f.overhang, half_w)
+                p = e.pose_at(s_, task.overhang, half_w)
                 sampled += 1
+                if lo_band > hi_band:  # no overhang lets the hand close and the book stay
+                    refuse(p, e_i, "overhang_band")
+                    continue
                 if not checks.stable(p[None]) or checks.clearance(p[None], below=0.0)[0] < 0:
                     refuse(p, e_i, "stability" if not checks.stable(p[None]) else "obstacle")
                     q_prev = None
@@ -108,7 +112,7 @@ class StartSet:
             np.array(edge_of, np.int64),
             np.array(qs).reshape(-1, D),
             sampled,
-            f.overhang,
+            task.overhang,
             np.array(refused).reshape(-1, 3),
             np.array(refused_edge, np.int64),
             np.array(refused_by, np.int64),
@@ -243,7 +247,7 @@ class BookTask(Task):
         half_w = 0.5 * self.scene.obj.footprint[1]
         e = self.start_set.edges[self.start_set.edge_of_pose(planar, half_w)]
         return TableEdgeConstraint(
-            self.scene.table.T_world_table, self.T_g, edge=e, overhang=self.facts.overhang, half_width=half_w
+            self.scene.table.T_world_table, self.T_g, edge=e, overhang=self.overhang, half_width=half_w
         )
 
     def start_set_problem(self, xi0: np.ndarray, reconfigure: bool):
@@ -287,6 +291,54 @@ class BookTask(Task):
                     break
         return self._pregrasp
 
+    @property
+    def overhang(self) -> float:
+        """How far the spine overhangs the edge in S: the facts' overhang, moved into the band
+        (:meth:`overhang_band`) where it lies outside it (a narrow book holds less overhang)."""
+        lo, hi = self.overhang_band()
+        return float(np.clip(self.facts.overhang, lo, hi)) if lo <= hi else float(self.facts.overhang)
+
+    def overhang_band(self) -> tuple[float, float]:
+        """(lo, hi): the overhangs at which the book can be in S. ``lo`` from the hand: the least
+        overhang from which on the hand holding the spine by the scene's grasp clears the table top
+        by the optimizer's sphere tolerance (its spheres then clear it too), by coal on the URDF's
+        hand geometry every millimetre; ``hi`` from the book: its centre of mass the stability
+        margin inside the edge. Empty (lo > hi) where no overhang does both. Remembered."""
+        if getattr(self, "_band", None) is None:
+            import coal
+
+            from ..exact import coal_tf
+            from ..push.contact import hand_bodies
+            from ..robot.held import grasp_tool_pose
+            from ..robot.spheres import SPHERE_TOLERANCE
+
+            scene = self.scene
+            half_w = 0.5 * scene.obj.footprint[1]
+            hi = half_w - self.facts.stability_margin
+            edge = table_edges(scene.table.size)[0]
+            table = scene.table.box()
+            g_table, tf_table = coal.Box(*table.size), coal_tf(table.T_world_box)
+            hand = hand_bodies(scene.robot, self.free_chain)
+            req = coal.DistanceRequest()
+            grid = np.arange(0.0, 2 * half_w + 1e-9, 0.001)
+            clear = np.empty(len(grid), bool)
+            for i, o in enumerate(grid):
+                T = grasp_tool_pose(scene.T_world_object(edge.pose_at(0.0, o, half_w)), self.T_g)
+                d = min(
+                    coal.distance(g, coal_tf(T @ T_tool_g), g_table, tf_table, req, coal.DistanceResult())
+                    for _, g, T_tool_g in hand
+                )
+                clear[i] = d >= SPHERE_TOLERANCE
+            blocked = np.flatnonzero(~clear)  # the hand clears from just past the last that does not
+            if not len(blocked):
+                lo = 0.0
+            elif blocked[-1] + 1 < len(grid):
+                lo = float(grid[blocked[-1] + 1])
+            else:
+                lo = np.inf
+            self._band = (round(lo, 4), round(float(hi), 4))
+        return self._band
+
     def infeasibility(self) -> dict | None:
         """The evidence that no plan grasping the book on S exists in this task's model, at the
         resolution it holds at (S's step along the edges, the lattice's cell and heading steps), or
@@ -309,6 +361,7 @@ class BookTask(Task):
             if not S.certainly_empty:
                 return None
             ev = S.evidence(self.scene.obj.start)
+            ev["overhang_band_m"] = list(self.overhang_band())
             why = ", ".join(f"{n} by {w}" for w, n in ev["refused"].items() if n)
             return {
                 "claim": "S is empty",

@@ -67,6 +67,7 @@ REFUSAL_COLORS = {
     "stability": "#7f7f7f",
     "obstacle": "#d62728",
     "reach": "#ff7f0e",
+    "overhang_band": "#17becf",
     "grasp_ik": "#9467bd",
     "lift": "#8c564b",
 }

@@ -13,7 +13,7 @@ grasp:
   release: 0.10              # m: and leaves the placed book the same way
 start_set:                   # S: the spine parallel to a table edge, overhanging it (the graspable rule)
   rule: table_edge
-  overhang: 0.08             # m: the graspable band is 6-10 cm
+  overhang: 0.08             # m: preferred; moved into the book's band (BookTask.overhang_band)
   step: 0.01                 # m: S is discretized along each edge this finely
 reconfiguration:
   model: push                # realised by a planar push path (pregrasp.push) and the pushing arm
