@@ -277,15 +277,37 @@ def finish(
     t0: float,
 ) -> PlanResult:
     """Verification and the rest of the motion for an optimized transport ``xi`` whose CHOMP term
-    breakdown is ``chomp_costs`` (a ChompResult's ``costs``): the transport's exact check, the
-    reconfiguration to exactly o_tau, and with ``follow_arm`` every other segment (shared by plan
-    and the benchmark's final check)."""
+    breakdown is ``chomp_costs`` (a ChompResult's ``costs``), in three stages, each of which may
+    end the plan: the transport's exact check (:func:`_check_transport`), the reconfiguration to
+    exactly o_tau (:func:`_reconfigure`), and with ``follow_arm`` every other segment
+    (:func:`_whole_motion`). Shared by plan and the benchmark's final check."""
     pose = _grasp_at(task, res, xi)
     res.costs = {"reconfiguration_m": float("inf"), "total": float("inf")}
     _transport_costs(res, chomp_costs)
     res.costs["constraint_violation"] = float(chomp_costs["constraint_violation"])
-    t3 = time.perf_counter()
     transport = Segment("transport", xi, "held", None, task.transport_contacts)
+    failed = _check_transport(task, res, transport, t0)
+    if failed is not None:
+        return failed
+    reached = _reconfigure(task, res, xi, pose, alpha, transport, t0)
+    if isinstance(reached, PlanResult):
+        return reached
+    xi, pose, transport = reached
+    if not follow_arm:
+        res.status, res.stage, res.reason = (
+            PlanStatus.CANDIDATE,
+            Stage.DONE,
+            "transport and reconfiguration checked; arm not planned",
+        )
+        res.timings["total_s"] = time.perf_counter() - t0
+        return res
+    return _whole_motion(task, res, xi, pose, transport, alpha, t0)
+
+
+def _check_transport(task: Task, res: PlanResult, transport: Segment, t0: float) -> PlanResult | None:
+    """The transport's exact check and the task's own (the drill's motor limits): the failed plan,
+    or None when both pass."""
+    t3 = time.perf_counter()
     rep = task.check(transport)
     res.validation = rep
     res.timings["validate_s"] = time.perf_counter() - t3
@@ -299,11 +321,16 @@ def finish(
             segment="transport",
             **({} if v is None else v.to_dict()),
         )
-    bad = task.verify_transport(xi)
+    bad = task.verify_transport(transport.q)
     if bad is not None:
         return _fail(res, bad[0], bad[1], t0, segment="transport")
-    # the reconfiguration, to exactly the grasp's object pose; where it cannot reach it, o_tau moves
-    # to the nearest pose it reaches (the task's candidates) and the transport is re-optimized there
+    return None
+
+
+def _reconfigure(task: Task, res: PlanResult, xi, pose, alpha: float, transport: Segment, t0: float):
+    """The reconfiguration, to exactly the grasp's object pose; where it cannot reach it, o_tau
+    moves to the nearest pose it reaches (the task's candidates) and the transport is re-optimized
+    there. (xi, pose, transport segment) as they then are, or the failed plan."""
     t4 = time.perf_counter()
     u, path = task.reconfiguration(pose)
     if not np.isfinite(u):
@@ -324,15 +351,12 @@ def finish(
     res.costs["reconfiguration_m"] = float(u)
     res.costs["total"] = float(res.costs["transport"] + alpha * u)
     res.push_path = path
-    if not follow_arm:
-        res.status, res.stage, res.reason = (
-            PlanStatus.CANDIDATE,
-            Stage.DONE,
-            "transport and reconfiguration checked; arm not planned",
-        )
-        res.timings["total_s"] = time.perf_counter() - t0
-        return res
-    # the motion before the transport (the pushing arm or the slide, the grasp) and the goal's after
+    return xi, pose, transport
+
+
+def _whole_motion(task: Task, res: PlanResult, xi, pose, transport: Segment, alpha: float, t0: float):
+    """The motion before the transport (the pushing arm or the slide, the grasp), the transport
+    and the goal's segments, joined and timed: the successful plan, or the failed one."""
     t5 = time.perf_counter()
     real = task.realise(pose, xi, res)
     res.timings["arm_follow_s"] = time.perf_counter() - t5

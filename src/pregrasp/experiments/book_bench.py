@@ -817,7 +817,14 @@ def aggregate(rows: list[dict]) -> dict:
         if higher
         else "not supported"
     )
-    # H2
+    out.update(aggregate_h2(rows))
+    return out
+
+
+def aggregate_h2(rows: list[dict]) -> dict:
+    """H2 (the alpha trade-off) of the rows: per alpha the success rates, costs and times of
+    Reconfiguration CHOMP and of the best of the other two, and the verdict."""
+    out: dict = {}
     h2 = [r for r in rows if r["kind"] == "h2"]
     curve = {}
     for r in h2:
