@@ -142,11 +142,19 @@ def _cmd_push(args) -> int:
 
 
 def _cmd_scenes_generate(args) -> int:
-    from .experiments.generate import SETTINGS, generate
+    from .experiments.generate import SETTINGS, claims, generate
 
     check_output(args.out, "--out", directory=True)
-    for p in generate(args.out, args.count, args.seed, args.settings or SETTINGS):
-        print(p)
+    paths = generate(args.out, args.count, args.seed, args.settings or SETTINGS)
+    if args.no_claims:
+        for p in paths:
+            print(p)
+        return 0
+    said = claims(paths)
+    for p in paths:
+        print(f"{p}: {said[str(p)]}")
+    n = sum(v.startswith("infeasible") for v in said.values())
+    print(f"{len(paths)} scenes, {n} infeasible (their evidence: pregrasp scenes show SCENE --reach fig.png)")
     return 0
 
 
@@ -560,7 +568,12 @@ def _scenes_commands(sub) -> None:
         "pose left out of S marked with what refused it, and say whether the scene is infeasible",
     )
     show.set_defaults(func=_cmd_scenes_show)
-    gen = sc.add_parser("generate", help="write random book scenes (validated, the book start reachable)")
+    gen = sc.add_parser(
+        "generate", help="write random book scenes (every valid one; the infeasible ones reported as such)"
+    )
+    gen.add_argument(
+        "--no-claims", action="store_true", help="do not build each scene's task to report its claim"
+    )
     gen.add_argument("--count", type=_count, required=True, help="how many scenes")
     gen.add_argument("--seed", type=_index, default=0, help="the same seed writes the same scenes")
     gen.add_argument("--out", required=True, help="directory for the scene files (gen_<seed>_<k>.yaml)")
