@@ -113,7 +113,12 @@ def test_an_ompl_seeded_transport_succeeds_where_the_straight_seed_fails():
     whole-robot check accepts the transport."""
     t = TASKS.get("book_05")
     pose, _ = t.pregrasp_pose()
-    q = t.grasp_branches(pose, 10)[5]
+    lo, hi = t.chain.lower, t.chain.upper
+
+    def margin(q):  # the branch's distance from the joint limits (ik_branches's own order)
+        return float(np.min(np.minimum(q - lo, hi - q) / (hi - lo)))
+
+    q = sorted(t.grasp_branches(pose, 10), key=margin, reverse=True)[5]
     xi0 = straight_line(q, t.goal_q, 101)
     r, _ = transport(t, "pregrasp", 0.0, xi0, 0, 300, "straight")
     assert r.status == "in_collision" and "box_a" in r.reason
@@ -147,3 +152,14 @@ def test_cli_refuses_an_unknown_seed_planner_naming_the_known_ones(tmp_path, cap
     err = capsys.readouterr().err
     assert "seed_planner" in err and "RRTConnect" in err and "Traceback" not in err
     assert not out.exists()
+
+
+def test_grasp_branches_come_goal_s_branch_first():
+    """The same branches, ordered by their joint-space distance from the placement's configuration
+    (the seeds of Pre-Grasp CHOMP's restarts take them in this order)."""
+    t = TASKS.get("book_01")
+    pose, _ = t.pregrasp_pose()
+    qs = t.grasp_branches(pose)
+    d = [float(np.linalg.norm(q - t.goal_q)) for q in qs]
+    assert d == sorted(d) and len(qs) >= 5
+    assert np.sign(qs[0][1]) == np.sign(t.goal_q[1])  # the first on the goal's shoulder branch

@@ -251,12 +251,14 @@ class Task:
     def grasp_branches(self, planar, count: int = 6) -> list[np.ndarray]:
         """Distinct collision-free grasp configurations for the object at table pose (x, y, theta)
         (:func:`~pregrasp.robot.ik.ik_branches`: 16 random IK starts per wanted branch, solutions
-        closer than 0.3 rad in every joint merged, the hand clear of the table), farthest from the
-        joint limits first. Remembered per pose (this task's own table, not a module's)."""
+        closer than 0.3 rad in every joint merged, the hand clear of the table: the ``count``
+        farthest from the joint limits), the goal's branch first: nearest the placement's
+        configuration (goal_q) in joint space, so that a seed's transport need not cross the
+        shoulder or the elbow to reach it. Remembered per pose (this task's own table)."""
         key = (tuple(np.round(planar, 6)), count)
         if key not in self._branches:
             rng = zlib.crc32(self.scene.name.encode())
-            self._branches[key] = ik_branches(
+            found = ik_branches(
                 self.chain,
                 self.grasp_pose(planar),
                 count,
@@ -264,6 +266,7 @@ class Task:
                 rng=rng,
                 accept=lambda q: self.clear(q, 0.0),
             )
+            self._branches[key] = sorted(found, key=lambda q: float(np.linalg.norm(q - self.goal_q)))
         return self._branches[key]
 
     def rrt_checker(self, lifted: bool = False) -> SphereChecker:
