@@ -315,7 +315,10 @@ def main(argv=None) -> int:
     bad = 0
     for f in files:
         problems = replay(f)
-        print(f"{f}: {'ok' if not problems else f'{len(problems)} problem(s)'}")
+        status = json.loads(Path(f).read_text()).get("status")
+        # a plan that claims no success has no whole motion to replay: say what "ok" covers
+        note = "" if status == "success" else f" (status {status}: it claims no motion: nothing to replay)"
+        print(f"{f}: {'ok' + note if not problems else f'{len(problems)} problem(s)'}")
         for p in problems:
             print(f"  {p}")
         bad += bool(problems)
