@@ -244,16 +244,15 @@ def test_a_worker_killed_mid_case_has_its_case_run_again(tmp_path, fake_cases):
 def test_a_case_that_kills_every_worker_it_gets_stops_the_run_after_three(
     tmp_path, fake_cases, monkeypatch, capsys
 ):
+    import fault_harness
+
     fake_cases(0.0)
 
     def deadly(scene, seed, *a, **k):
         if seed == 1:
             os.kill(os.getpid(), signal.SIGKILL)
-        return fault_cases_row(scene, seed)
+        return fault_harness.fake_case(scene, seed)
 
-    import fault_harness
-
-    fault_cases_row = fault_harness.fake_case
     monkeypatch.setattr(book_bench, "run_case", deadly)
     out = tmp_path / "o"
     with _deadline(60):

@@ -187,11 +187,12 @@ def plan(
     if algorithm not in algorithms.REGISTRY:
         res.reason = f"unknown algorithm {algorithm!r}; expected one of {', '.join(algorithms.names())}"
         return res
+    alg = algorithms.get(algorithm)
     try:
         task = scene if isinstance(scene, Task) else (cache if cache is not None else TaskCache(1)).get(scene)
     except StageError as e:
         res.stage, res.reason = e.stage, e.reason
-        if e.evidence is not None and algorithms.get(algorithm).uses_start_set:
+        if e.evidence is not None and alg.uses_start_set:
             res.status, res.info["evidence"] = PlanStatus.INFEASIBLE, e.evidence
         return res
     except PregraspInputError as e:  # a scene that does not load, or a Scene that fails its checks
@@ -207,7 +208,7 @@ def plan(
     res.scene = task.scene.name
     res.joint_names = task.chain.joint_names
     res.timings.update({k: v for k, v in task.timings.items() if k != "task_s"})
-    if algorithms.get(algorithm).uses_start_set:  # no plan can exist: say so, with the evidence
+    if alg.uses_start_set:  # no plan can exist: say so, with the evidence
         evidence = task.infeasibility()
         if evidence is not None:
             res.status, res.stage, res.reason = (
@@ -219,7 +220,7 @@ def plan(
             return res
     # -- seed trajectory -----------------------------------------------------------------------
     t1 = time.perf_counter()
-    xi0, why = algorithms.get(algorithm).seed(task, seed, start, n_waypoints)
+    xi0, why = alg.seed(task, seed, start, n_waypoints)
     res.timings["seed_s"] = time.perf_counter() - t1
     if xi0 is None:
         res.stage, res.reason = Stage.GRASP, why

@@ -419,14 +419,12 @@ def _execute_pool(todo: list, jobs: int):
                     continue
                 attempts[job.key] += 1
                 workers[conn][1] = job
-            busy = {c: w for c, w in workers.items() if w[1] is not None}
-            for ready in wait([*busy, *(w[0].sentinel for w in busy.values())]):
-                conn = (
-                    ready
-                    if ready in busy
-                    else next((c for c, w in busy.items() if w[0].sentinel == ready), None)
-                )
-                if conn is None or conn not in workers or workers[conn][1] is None:
+            # a worker's pipe and its process's sentinel both name it: whichever is ready first
+            of = {c: c for c, w in workers.items() if w[1] is not None}
+            of.update({w[0].sentinel: c for c, w in workers.items() if w[1] is not None})
+            for ready in wait(list(of)):
+                conn = of[ready]
+                if conn not in workers or workers[conn][1] is None:  # handled by its other handle
                     continue
                 proc, job = workers[conn]
                 try:

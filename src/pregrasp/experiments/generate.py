@@ -116,11 +116,12 @@ def _draw(rng: np.random.Generator, st: dict, base, setting: dict):
     PLACEMENT_TRIES draws."""
     table_size = base.table.size
     start = [float(rng.uniform(*st[k])) for k in ("x", "y", "theta")]
-    placed = _object_boxes(base, start)
     if "book_size" in setting:  # the drawn book's footprint, not the template's
         b = setting["book_size"]
         size = np.array([b["length"], b["width"], b["thickness"]])
         placed = [(size, make_transform((start[0], start[1], 0.5 * size[2]), (0.0, 0.0, start[2])))]
+    else:
+        placed = _object_boxes(base, start)
     boxes = []
     n = int(rng.integers(st["count"][0], st["count"][1] + 1))
     for _ in range(n):

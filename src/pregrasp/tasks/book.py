@@ -51,8 +51,8 @@ class StartSet:
     refused_edge: np.ndarray
     refused_by: np.ndarray
 
-    # why an edge pose is not in S; the first three are properties of the model (the pose cannot
-    # be in S at all), the last two the outcome of a search (a grasp may exist that it missed)
+    # why an edge pose is not in S; the first CERTIFIED are properties of the model (the pose
+    # cannot be in S at all), the rest the outcome of a search (a grasp may exist that it missed)
     REFUSALS = ("stability", "obstacle", "reach", "overhang_band", "grasp_ik", "lift")
     CERTIFIED = 4  # REFUSALS[:CERTIFIED] prove a pose is not in S
 
@@ -197,6 +197,8 @@ class BookTask(Task):
             )
         self._pregrasp = None
         self._push_arm = None
+        self._band = None  # overhang_band, computed on first use (S's build uses it)
+        self._claim: list = []  # infeasibility, once computed: [evidence or None]
         super().__init__(scene, facts, goal_seed, artifacts)
 
     def build_reconfiguration(self) -> None:
@@ -209,17 +211,11 @@ class BookTask(Task):
         if status != "success":
             evidence = None
             if status == PushStatus.ENCLOSED:  # a claim about the model: no push leaves the start
-                L = self.push.lattice
                 evidence = {
                     "claim": "no push leaves the start",
                     "stage": str(Stage.PUSH_LATTICE),
                     "reason": reason,
-                    "resolution": {
-                        "lattice_cell_m": L.options.resolution,
-                        "lattice_heading_rad": 2 * np.pi / L.K,
-                        "lattice_clearance_m": L.options.clearance,
-                        "connector_reach_m": START_REACH,
-                    },
+                    "resolution": {**self._lattice_resolution(), "connector_reach_m": START_REACH},
                     "start": np.round(self.scene.obj.start, 4).tolist(),
                     "tried": "on each of the 4 sides, a constant-twist push to every free lattice pose "
                     "ahead within connector_reach_m: none is in the side's motion cone with the book and "
@@ -304,7 +300,7 @@ class BookTask(Task):
         by the optimizer's sphere tolerance (its spheres then clear it too), by coal on the URDF's
         hand geometry every millimetre; ``hi`` from the book: its centre of mass the stability
         margin inside the edge. Empty (lo > hi) where no overhang does both. Remembered."""
-        if getattr(self, "_band", None) is None:
+        if self._band is None:
             import coal
 
             from ..exact import coal_tf
@@ -339,6 +335,15 @@ class BookTask(Task):
             self._band = (round(lo, 4), round(float(hi), 4))
         return self._band
 
+    def _lattice_resolution(self) -> dict:
+        """The resolution a claim about the push lattice holds at."""
+        opts = self.push.lattice.options
+        return {
+            "lattice_cell_m": opts.resolution,
+            "lattice_heading_rad": 2 * np.pi / opts.headings,
+            "lattice_clearance_m": opts.clearance,  # the pushed book keeps this far from obstacles
+        }
+
     def infeasibility(self) -> dict | None:
         """The evidence that no plan grasping the book on S exists in this task's model, at the
         resolution it holds at (S's step along the edges, the lattice's cell and heading steps), or
@@ -349,14 +354,16 @@ class BookTask(Task):
           only the grasp's IK search or its lift refused is no proof, and then there is no claim.
         - "no push reaches S": no pose of S has a push-reachable lattice pose (the single-source
           search over the whole lattice is exhaustive at its resolution); the push-reachable
-          region is given."""
+          region is given.
+
+        Computed once per task (every plan of it asks)."""
+        if not self._claim:
+            self._claim.append(self._infeasibility())
+        return self._claim[0]
+
+    def _infeasibility(self) -> dict | None:
         S, L = self.start_set, self.push.lattice
-        resolution = {
-            "start_step_m": self.facts.start_step,
-            "lattice_cell_m": L.options.resolution,
-            "lattice_heading_rad": 2 * np.pi / L.K,
-            "lattice_clearance_m": L.options.clearance,  # the pushed book keeps this far from obstacles
-        }
+        resolution = {"start_step_m": self.facts.start_step, **self._lattice_resolution()}
         if not len(S.poses):
             if not S.certainly_empty:
                 return None
