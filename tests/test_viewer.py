@@ -73,7 +73,7 @@ def test_pregrasp_view_serves_a_page_a_browser_draws(plan_file, tmp_path):
         # the page builds the scene from the viewer's messages after it loads: on a busy machine a
         # screenshot can come before the book (virtual time runs ahead of the real websocket); up to
         # five, each given more virtual time and a real pause before it
-        seen = []
+        seen, img = [], np.zeros((0, 0, 3))  # img: the last screenshot (none if every browser hung)
         for attempt, budget in enumerate((15000, 30000, 60000, 60000, 90000)):
             if attempt:
                 time.sleep(2.0 * attempt)
@@ -94,7 +94,14 @@ def test_pregrasp_view_serves_a_page_a_browser_draws(plan_file, tmp_path):
                 f"--virtual-time-budget={budget}",
                 f"--screenshot={shot}",
             ]
-            subprocess.run([CHROMIUM, *flags, f"http://127.0.0.1:{port}/"], capture_output=True, timeout=180)
+            try:
+                subprocess.run(
+                    [CHROMIUM, *flags, f"http://127.0.0.1:{port}/"], capture_output=True, timeout=120
+                )
+            except subprocess.TimeoutExpired:  # the browser hung (seen once, loaded): try the next
+                seen.append(("browser timed out", attempt))
+                drawn = red = 0
+                continue
             img = matplotlib.image.imread(str(shot))[..., :3]
             drawn, red = _drawn(img)
             seen.append((round(drawn, 3), red))
