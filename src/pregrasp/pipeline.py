@@ -28,7 +28,7 @@ from .chomp import Chomp
 from .errors import PregraspInputError
 from .planners.motion import resample, rrt_connect
 from .planners.result import PlanResult, PlanStatus, Stage, StageError
-from .planners.segments import Segment, continuity_error, stitch_times, time_parametrize
+from .planners.segments import Segment, continuity_error, idle_error, stitch_times, time_parametrize
 from .tasks import Task, TaskCache
 
 # how a transport is seeded: the paper's straight line; an OMPL RRTConnect path in the optimizer's
@@ -369,21 +369,33 @@ def _whole_motion(task: Task, res: PlanResult, xi, pose, transport: Segment, alp
     res.costs["total"] = float(res.costs["transport"] + alpha * real.cost)
     if "arm_q" in real.extra:
         res.push_arm = real.extra["arm_q"]
-        res.push_arm_times = (
-            time_parametrize(res.push_arm, task.free_chain.velocity) if len(res.push_arm) > 1 else None
-        )
     # the goal's segments are shared by every plan of the task: each plan times its own copies
     segments = [*real.segments, transport, *(dataclasses.replace(p) for p in task.goal.segments)]
-    jump, at = continuity_error(segments)
+    groups = task.groups()
+    starts = {g: q for g, (_, q) in groups.items()}
+    jump, at = continuity_error(segments, starts)
     if jump > 1e-6:
+        before = next(
+            (s.label for s in reversed(segments[:at]) if s.group == segments[at].group), "the start"
+        )
         return _fail(
             res,
             Stage.VALIDATION,
-            f"segments {segments[at - 1].label} and {segments[at].label} do not join: a {jump:.3f} rad jump",
+            f"segments {before} and {segments[at].label} do not join: a {jump:.3f} rad jump",
             t0,
             segment=segments[at].label,
         )
-    stitch_times(segments, task.free_chain.velocity)
+    away, at, who = idle_error(segments, starts)
+    if away > 1e-6:  # the exact checks held every other group at its start
+        return _fail(
+            res,
+            Stage.VALIDATION,
+            f"{who or task.scene.arm} is {away:.3f} rad from its start while {segments[at].label} moves "
+            f"{segments[at].group or task.scene.arm}",
+            t0,
+            segment=segments[at].label,
+        )
+    stitch_times(segments, {g: chain.velocity for g, (chain, _) in groups.items()})
     res.segments = segments
     res.transport_times = transport.times.copy()
     res.status, res.stage, res.reason = PlanStatus.SUCCESS, Stage.DONE, ""

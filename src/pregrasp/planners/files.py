@@ -20,7 +20,8 @@ from ..errors import PregraspInputError
 from ..io import dumps_json, write_texts_atomic
 from .result import PlanResult
 
-SCHEMA_VERSION = 3  # 3: `checks` from the checker that ran (null where none did)
+SCHEMA_VERSION = 4  # 4: each segment's `group`, the plan's `groups`, the CSV's every moving joint
+# 3: `checks` from the checker that ran (null where none did)
 
 
 def _arr(a):
@@ -61,7 +62,7 @@ def plan_to_dict(r: PlanResult, scene=None) -> dict:
         "grasp": None
         if r.object_pose is None
         else {"object_pose_table": _arr(r.object_pose), "T_world_tool": _arr(r.T_world_tool_grasp)},
-        "segments": [s.to_dict() for s in r.segments],
+        "segments": [s.to_dict() for s in r.segments],  # groups named below, with the scene
         "transport": None
         if r.transport is None
         else {"times": _arr(r.transport_times), "q": _arr(r.transport)},
@@ -98,18 +99,40 @@ def plan_to_dict(r: PlanResult, scene=None) -> dict:
                 "T_world_table": _arr(scene.table.T_world_table),
             },
             checks=_checks(r),
+            groups=plan_groups(r, scene),
         )
+        for seg in out["segments"]:
+            seg["group"] = seg["group"] or scene.arm
     return out
 
 
-def motion_csv(r: PlanResult) -> str:
-    """The whole motion, one row per waypoint: time, segment label, joint values."""
+def plan_groups(r: PlanResult, scene) -> dict:
+    """The robot groups the plan's segments move, the planning group first: for each, its joint
+    names (the columns of its segments' ``q``) and its configuration at the plan's start."""
+    names = [scene.arm, *dict.fromkeys(s.group for s in r.segments if s.group and s.group != scene.arm)]
+    out = {}
+    for g in names:
+        joints = list(scene.robot.groups[g].joints)
+        start = scene.start_q if g == scene.arm else [scene.q_other[j] for j in joints]
+        out[g] = {"joint_names": joints, "start": _arr(start)}
+    return out
+
+
+def motion_csv(r: PlanResult, scene) -> str:
+    """The whole motion, one row per waypoint: time, segment label, the group that moves, and the
+    configuration of every group the plan moves (the planning arm's joints first, then each other
+    group's, :func:`plan_groups`' order): a group that does not move in a segment holds where its
+    last segment left it (its start before its first)."""
+    groups = plan_groups(r, scene)
+    now = {g: np.asarray(v["start"], float) for g, v in groups.items()}
     buf = io.StringIO()
     w = csv.writer(buf)
-    w.writerow(["time_s", "segment", *r.joint_names])
+    w.writerow(["time_s", "segment", "group", *(j for v in groups.values() for j in v["joint_names"])])
     for seg in r.segments:
+        g = seg.group or scene.arm
         for t, row in zip(seg.times, seg.q, strict=True):
-            w.writerow([f"{t:.6f}", seg.label, *(f"{v:.9f}" for v in row)])
+            now[g] = row
+            w.writerow([f"{t:.6f}", seg.label, g, *(f"{v:.9f}" for k in groups for v in now[k])])
     return buf.getvalue()
 
 
@@ -127,7 +150,9 @@ def write_plan(r: PlanResult, out: str | Path, scene=None) -> list[Path]:
     data = plan_to_dict(r, scene)
     files = []
     if r.segments:
-        text = motion_csv(r)
+        if scene is None:
+            raise ValueError("write_plan needs the plan's scene to write its motion (its groups' joints)")
+        text = motion_csv(r, scene)
         data["motion_csv"] = {
             "file": csv_path.name,
             "sha256": hashlib.sha256(text.encode("utf-8")).hexdigest(),

@@ -65,7 +65,6 @@ class PlanResult:
     T_world_tool_grasp: np.ndarray | None = None
     push_path: object | None = None  # the PushPath of a push reconfiguration
     push_arm: np.ndarray | None = None  # (M, D)
-    push_arm_times: np.ndarray | None = None
     costs: dict = field(default_factory=dict)
     validation: object | None = None  # the transport's exact check (ValidationReport)
     chomp_status: str = ""

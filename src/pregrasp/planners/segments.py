@@ -2,9 +2,13 @@
 
 Labels (docs/plan_schema.md): ``approach`` (free move from the robot's start), ``engage`` (the tool
 along a straight line into contact with a face), ``push``, ``retreat`` (straight out of contact),
-``transfer`` (free move between contacts, or to the grasp), ``grasp`` (straight approach onto the
+``transfer`` (free move between contacts, or to the grasp), ``return`` (an arm that pushed, back to
+its start before another arm moves), ``grasp`` (straight approach onto the
 spine), ``transport``, ``insert`` (straight into the slot), ``release`` (straight out of the slot,
 the object left there).
+
+Each segment moves one group of the robot (``group``; "" is the planning arm); every other group
+is where it started then (:func:`idle_error`).
 
 The object in a segment is ``static`` (at rest at one pose), ``pushed`` (one pose per waypoint,
 moving with the hand) or ``held`` (attached to the tool with the grasp transform). Each segment
@@ -26,6 +30,7 @@ LABELS = (
     "push",
     "retreat",
     "transfer",
+    "return",
     "grasp",
     "slide",
     "transport",
@@ -47,10 +52,12 @@ class Segment:
     validation: ValidationReport | None = None
     info: dict = field(default_factory=dict)  # e.g. the pushed side, the planner used
     min_duration: float = 0.3  # s: the segment takes at least this long (a motion into contact: slow)
+    group: str = ""  # the robot group that moves (its joints are q's columns); "": the planning arm
 
     def to_dict(self) -> dict:
         out = {
             "label": self.label,
+            "group": self.group,
             "object": self.object_mode,
             "times": None if self.times is None else np.asarray(self.times, float).tolist(),
             "q": np.asarray(self.q, float).tolist(),
@@ -108,23 +115,46 @@ def sample(times: np.ndarray, values: np.ndarray, t: float) -> tuple[np.ndarray,
     return (1 - s) * values[j] + s * values[j + 1], (values[j + 1] - values[j]) / h
 
 
-def stitch_times(segments: list[Segment], velocity: np.ndarray, pause: float = 0.2) -> None:
-    """Give every segment absolute times: one sequence, a short pause between segments."""
+def stitch_times(segments: list[Segment], velocity, pause: float = 0.2) -> None:
+    """Give every segment absolute times: one sequence, a short pause between segments.
+    ``velocity``: the joint velocity limits (D,), or a dict of them by segment group."""
     t0 = 0.0
     for seg in segments:
+        v = velocity[seg.group] if isinstance(velocity, dict) else velocity
         if seg.label == "push" and "table_poses" in seg.info:
-            rel = push_times(seg.q, velocity, np.asarray(seg.info["table_poses"]))
+            rel = push_times(seg.q, v, np.asarray(seg.info["table_poses"]))
         else:
-            rel = time_parametrize(seg.q, velocity, min_duration=seg.min_duration)
+            rel = time_parametrize(seg.q, v, min_duration=seg.min_duration)
         seg.times = t0 + rel
         t0 = float(seg.times[-1]) + pause
 
 
-def continuity_error(segments: list[Segment]) -> tuple[float, int]:
-    """The largest joint jump between consecutive segments (rad) and where (segment index)."""
+def continuity_error(segments: list[Segment], starts: dict | None = None) -> tuple[float, int]:
+    """The largest joint jump (rad) between consecutive segments of the same group, and where
+    (segment index): each group's segment starts where that group's previous one ended, and with
+    ``starts`` (configurations by group) a group's first segment where the group starts."""
     worst, at = 0.0, -1
-    for i in range(1, len(segments)):
-        j = float(np.abs(segments[i].q[0] - segments[i - 1].q[-1]).max())
-        if j > worst:
-            worst, at = j, i
+    last = {g: np.asarray(q, float) for g, q in (starts or {}).items()}
+    for i, seg in enumerate(segments):
+        if seg.group in last:
+            j = float(np.abs(seg.q[0] - last[seg.group]).max())
+            if j > worst:
+                worst, at = j, i
+        last[seg.group] = seg.q[-1]
     return worst, at
+
+
+def idle_error(segments: list[Segment], starts: dict) -> tuple[float, int, str]:
+    """One group moves at a time and every other is where it started (``starts``: configurations
+    by group): the largest distance (rad) of a group from its start while another group's segment
+    runs, that segment's index and the group; (0, -1, "") when it holds. Then each segment's exact
+    check, made with the other groups at their starts, is the whole robot's."""
+    worst, at, who = 0.0, -1, ""
+    now = {g: np.asarray(q, float) for g, q in starts.items()}
+    for i, seg in enumerate(segments):
+        for g, q in now.items():
+            d = float(np.abs(q - starts[g]).max()) if g != seg.group else 0.0
+            if d > worst:
+                worst, at, who = d, i, g
+        now[seg.group] = np.asarray(seg.q[-1], float)
+    return worst, at, who

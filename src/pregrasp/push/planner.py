@@ -48,6 +48,7 @@ class ArmFollow:
     failed_pose: int = -1
     failed_edge: int = -1
     reason: str = ""
+    arms: np.ndarray | None = None  # (M,) which pushing arm holds each pose (an index), when several
 
 
 @dataclass

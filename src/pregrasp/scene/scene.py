@@ -217,6 +217,18 @@ class Scene:
             self._cache["chain"] = self.robot.chain(self.arm).placed(self.T_world_robot)
         return self._cache["chain"]
 
+    def for_arm(self, arm: str) -> Scene:
+        """The same scene seen from another arm group of the robot: ``arm`` moves, starting from
+        where the scene holds it (its value in ``q_other``), and every other group is static, the
+        planning arm at its start configuration. The pushing arm of a bimanual push plans in it."""
+        if arm == self.arm:
+            return self
+        g = self.robot.groups[arm]
+        start = np.array([self.q_other[j] for j in g.joints])
+        others = {j: v for j, v in self.q_other.items() if j not in set(g.joints)}
+        others.update(zip(self.chain().joint_names, self.start_q, strict=True))
+        return dataclasses.replace(self, arm=arm, start_q=start, q_other=others, _cache={})
+
     def static_boxes(self) -> list[Box]:
         boxes = [self.table.box(), *self.obstacles]
         if self.shelf is not None:

@@ -196,6 +196,11 @@ class Task:
         """A score over goal IK solutions (higher is better), or None: the first clear one."""
         return None
 
+    def groups(self) -> dict:
+        """The robot groups a plan of this task moves, as {group: (chain, start configuration)}:
+        "" is the planning arm (a book task's other pushing arms are added by it)."""
+        return {"": (self.free_chain, self.scene.start_q)}
+
     # -- shared -----------------------------------------------------------------------------------
     def chomp_options(self, alpha: float, iterations: int, **overrides):
         return self.facts.chomp_options(alpha, iterations, **overrides)

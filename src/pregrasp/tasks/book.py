@@ -196,7 +196,7 @@ class BookTask(Task):
                 scene.source, "object.type", f"is {scene.obj.kind!r}", "a book for the book task"
             )
         self._pregrasp = None
-        self._push_arm = None
+        self._pushers = None
         self._band = None  # overhang_band, computed on first use (S's build uses it)
         self._claim: list = []  # infeasibility, once computed: [evidence or None]
         super().__init__(scene, facts, goal_seed, artifacts)
@@ -438,13 +438,30 @@ class BookTask(Task):
                         cands.append((gap, tuple(p)))
         return [np.array(p) for _, p in sorted(cands)[:6]]
 
-    def push_arm(self):
-        """The pushing arm's planning context (built on first use)."""
-        if self._push_arm is None:
-            from .push_arm import PushArmContext
+    def pushers(self) -> list:
+        """The pushing arms' planning contexts (:class:`~pregrasp.tasks.push_arm.PushArmContext`):
+        the planning arm first, then, as the facts' ``pushing_arms`` allow, every other group of
+        the robot whose hand is the planning arm's (HERB's left arm). Built on first use."""
+        if self._pushers is None:
+            from .push_arm import PushArmContext, same_hand
 
-            self._push_arm = PushArmContext(self)
-        return self._push_arm
+            robot, arm = self.scene.robot, self.scene.arm
+            others = [
+                g
+                for g in robot.groups
+                if g != arm
+                and self.facts.pushing_arms == "every"
+                and same_hand(robot, self.free_chain, robot.chain(g))
+            ]
+            self._pushers = [PushArmContext(self, g) for g in (arm, *others)]
+        return self._pushers
+
+    def groups(self) -> dict:
+        return {c.group: (c.chain, c.start_q) for c in self.pushers()}
+
+    def push_arm(self):
+        """The planning arm's pushing context (built on first use)."""
+        return self.pushers()[0]
 
     def push_end_matches(self, push_end, q_grasp: np.ndarray) -> tuple[bool, float, float]:
         """Whether the push's last pose (table frame) is where the grasp at q_grasp holds the book
@@ -457,40 +474,57 @@ class BookTask(Task):
         return dp <= tol[0] and da <= tol[1], dp, da
 
     def follow_push(self, path: PushPath, rng: int = 0) -> ArmFollow:
-        """The pushing arm's IK along a push path, every posture clear of the scene and the book
+        """The pushing arms' IK along a push path, every posture clear of the scene and the book
         (:func:`pregrasp.tasks.push_arm.follow_push`: the follow plans use, without the transfers
-        between runs)."""
+        between runs): the planning arm, or where it cannot, another (:meth:`pushers`)."""
         from .push_arm import follow_push
 
-        return follow_push(self.push_arm(), path, rng)[0]
+        return follow_push(self.pushers(), path, rng)[0]
 
-    def push_with_arm(self, pose, q_start, q_pregrasp, rng: int = 0, start=None):
+    def push_with_arm(self, pose, q_start, q_pregrasp, rng: int = 0, start=None, arms=None):
         """The push from the book's start pose (or ``start``, table frame) to exactly ``pose`` and
-        the pushing arm that follows it from ``q_start`` to ``q_pregrasp``, every arm segment
-        checked exactly (the push re-planned where the arm cannot follow): (PushResult,
-        PushArmPlan or None, failure dict)."""
+        the pushing arms that follow it, the first from ``q_start`` to ``q_pregrasp``, every arm
+        segment checked exactly by its own arm's checker (the push re-planned where no arm can
+        follow): (PushResult, PushArmPlan or None, failure dict). Each pushing arm alone is tried
+        first (:meth:`pushers`' order), then the push shared between them, an arm handing over
+        where the one before cannot go on. ``arms``: the groups that may push, the first the one
+        that moves from ``q_start`` to ``q_pregrasp`` (default every pusher, the planning arm
+        first)."""
         from .push_arm import plan_push_arm
 
-        ctx = self.push_arm()
+        ctxs = self.pushers()
+        if arms is not None:
+            by_name = {c.arm: c for c in ctxs}
+            ctxs = [by_name[a] for a in arms if a in by_name]
+        by_group = {c.group: c for c in ctxs}
+        tries = [[k] for k in range(len(ctxs))] + ([list(range(len(ctxs)))] if len(ctxs) > 1 else [])
         box: dict = {}
 
-        def follow(path: PushPath) -> ArmFollow:
-            plan_ = plan_push_arm(ctx, path, q_start, q_pregrasp, rng=rng)
+        def attempt(path: PushPath, order) -> tuple:
+            plan_ = plan_push_arm(ctxs, path, q_start, q_pregrasp, rng=rng, order=order)
+            failure = {"segment": "push"}
             if plan_.success:  # exact checks of every pushing-arm segment
                 for seg in plan_.segments:
-                    rep = self.check(seg)
+                    rep = by_group[seg.group].check(seg)
                     if not rep.ok:
                         a = seg.info.get("path_poses", [len(path.poses) - 1])[0]
                         plan_.status, plan_.reason = "in_collision", f"{seg.label}: {rep.reason}"
                         plan_.failed_pose = int(a)
-                        box["failure"] = {
-                            "segment": seg.label,
-                            **(rep.violation.to_dict() if rep.violation else {}),
-                        }
+                        failure = {"segment": seg.label, **(rep.violation.to_dict() if rep.violation else {})}
                         break
-            box["plan"] = plan_
-            if plan_.success:
-                return plan_.follow
+            return plan_, failure
+
+        def follow(path: PushPath) -> ArmFollow:
+            best = None
+            for order in tries:
+                plan_, failure = attempt(path, order)
+                if plan_.success:
+                    box["plan"], box["failure"] = plan_, failure
+                    return plan_.follow
+                if best is None or plan_.failed_pose > best[0].failed_pose:
+                    best = (plan_, failure)  # the arms that got farthest: their failure re-plans
+            box["plan"], box["failure"] = best
+            plan_ = best[0]
             return ArmFollow(plan_.status, None, (), max(plan_.failed_pose, 0), -1, plan_.reason)
 
         pr = self.push.plan(np.asarray(pose, float), follow=follow, start=start)

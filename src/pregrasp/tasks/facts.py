@@ -48,6 +48,7 @@ class TaskFacts:
     model: str
     end_tolerance: tuple[float, float]  # (m, rad)
     snap_reach: float
+    pushing_arms: str  # "every": every arm whose hand is the planning arm's may push; "planning"
     weights: dict  # the reconfiguration model's start-cost weights (slide: beta_f, beta_d, rho)
     optimizer: dict  # ChompOptions fields; min_iterations None means every iteration
     algorithms: tuple[str, ...]
@@ -100,7 +101,7 @@ def _parse(doc: Node, path: Path) -> TaskFacts:
     ss = doc.mapping("start_set")
     ss.unknown_keys({"rule", "overhang", "step", "stability_margin"})
     rc = doc.mapping("reconfiguration")
-    rc.unknown_keys({"model", "weights", "end_tolerance", "snap_reach"})
+    rc.unknown_keys({"model", "weights", "end_tolerance", "snap_reach", "pushing_arms"})
     et = rc.mapping("end_tolerance")
     et.unknown_keys({"distance", "angle_deg"})
     w = rc.mapping("weights", optional=True)
@@ -140,6 +141,7 @@ def _parse(doc: Node, path: Path) -> TaskFacts:
             float(np.radians(et.number("angle_deg", positive=True, bound=90.0, unit="deg"))),
         ),
         snap_reach=rc.number("snap_reach", nonnegative=True, bound=0.5, unit="m"),
+        pushing_arms=rc.string("pushing_arms", "planning", choices=("every", "planning")),
         weights=weights,
         optimizer=optimizer,
         algorithms=tuple(algos),

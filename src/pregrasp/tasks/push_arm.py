@@ -20,8 +20,8 @@ import numpy as np
 from ..chomp.costs import min_self_gap
 from ..constants import MAX_JOINT_STEP, PUSH_SPEED
 from ..planners.motion import cartesian_path, free_motion, sphere_model_clear
-from ..planners.segments import Segment
-from ..planners.validate import AllowedContact
+from ..planners.segments import Segment, check_segment
+from ..planners.validate import AllowedContact, MotionChecker
 from ..push.contact import hand_bodies
 from ..push.field import PushPath
 from ..push.field import hand_poses as contact_hand_poses
@@ -41,6 +41,7 @@ class PushArmPlan:
     segments: list = field(default_factory=list)
     failed_pose: int = -1  # path pose where it failed (for the lattice's re-plan loop)
     follow: ArmFollow | None = None
+    arms: list = field(default_factory=list)  # each run's arm (an index into the arms planned with)
 
     @property
     def success(self) -> bool:
@@ -48,15 +49,31 @@ class PushArmPlan:
 
 
 class PushArmContext:
-    """What the pushing arm's planning needs from a book task, built once per task."""
+    """What one pushing arm's planning needs from a book task, built once per task and arm.
+    ``arm``: the robot's group that pushes (default the planning arm); another group pushes in the
+    scene seen from it (:meth:`~pregrasp.scene.scene.Scene.for_arm`: every other group static,
+    the planning arm at its start), checked on the whole robot by its own exact checker. An arm
+    can push on the task's lattice only where its hand is the lattice's hand (the same collision
+    geometry in its tool frame, as HERB's two BarrettHands): :func:`same_hand`."""
 
-    def __init__(self, task):
+    def __init__(self, task, arm: str | None = None):
         self.task = task
-        scene = task.scene
-        self.chain = task.free_chain
+        self.arm = arm or task.scene.arm
+        own = self.arm == task.scene.arm
+        self.group = "" if own else self.arm  # its segments' group ("": the planning arm)
+        scene = task.scene.for_arm(self.arm)
+        self.scene = scene
+        self.chain = task.free_chain if own else scene.chain()
+        self.start_q = scene.start_q  # where this arm is when the plan starts (and ends its push)
+        self.checker = (
+            task.checker
+            if own
+            else MotionChecker(scene.robot, self.chain, scene.static_boxes(), scene.obj.parts, scene.q_other)
+        )
         self.lattice = task.push.lattice
         self.contact = self.lattice.contact
-        self.hand_links = {link for link, _, _ in hand_bodies(scene.robot, self.chain)}
+        hand = hand_bodies(scene.robot, self.chain)
+        self.hand_links = {link for link, _, _ in hand}
         self.hand_spheres = np.array(
             [i for i, lk in enumerate(self.chain.sphere_links) if lk in self.hand_links], np.int64
         )
@@ -70,7 +87,20 @@ class PushArmContext:
         self.part_dims = [
             (p.name, p.T_object_part, np.array(p.dims)) for p in scene.obj.parts if p.kind == "box"
         ]
-        self.contact_allowed = tuple(self.contact.contact_links)
+        # the lattice's contact links are the planning arm's hand's: this arm's counterparts
+        names = dict(
+            zip(
+                (link for link, _, _ in hand_bodies(scene.robot, task.free_chain)),
+                (link for link, _, _ in hand),
+                strict=True,
+            )
+        )
+        self.contact_allowed = tuple(names[n] for n in self.contact.contact_links)
+
+    def check(self, seg: Segment):
+        """The exact whole-robot check of one of this arm's segments (the other groups where the
+        scene seen from this arm holds them)."""
+        return check_segment(self.checker, seg, self.task.T_g, self.chain.fingers)
 
     def object_boxes(self, T_world_object: np.ndarray) -> list[Box]:
         return [Box(f"object.{n}", T_world_object @ T, d) for n, T, d in self.part_dims]
@@ -92,7 +122,7 @@ class PushArmContext:
             ok = do.min() >= 0
         if ok and min_self_gap(self.chain, c, threshold=0.0)[0].min() >= 0:
             return True
-        rep = self.task.checker.check(
+        rep = self.checker.check(
             np.asarray(q, float)[None],
             object_poses=T_world_object[None],
             allowed=(
@@ -108,14 +138,31 @@ STANDOFF = 0.015  # m: the hand leaves (and meets) a face horizontally over this
 
 @dataclass
 class Entry:
-    """Where a run of one side begins: the path pose the object is at, the hand's configuration
-    and tool pose in contact there, the push direction, and the tool's line in to it."""
+    """Where a run of one side begins: the path pose the object is at, the pushing arm (an index
+    into the arms followed with), the hand's configuration and tool pose in contact there, the push
+    direction, and the tool's line in to it."""
 
     pose: int
+    arm: int
     q: np.ndarray
     T_tool: np.ndarray
     push_dir: np.ndarray
     line: object  # a MotionResult (its q: out from the contact), or None: not yet computed
+
+
+def same_hand(robot, chain_a, chain_b, tol: float = 1e-6) -> bool:
+    """Whether two arms carry the same hand: the same collision primitives (kind, dimensions)
+    at the same poses in their tool frames, link for link in the robot file's order."""
+    a, b = hand_bodies(robot, chain_a), hand_bodies(robot, chain_b)
+    if len(a) != len(b):
+        return False
+    for (_, ga, Ta), (_, gb, Tb) in zip(a, b, strict=True):
+        if type(ga) is not type(gb) or np.abs(Ta - Tb).max() > tol:
+            return False
+        for attr in ("halfSide", "radius", "halfLength"):
+            if hasattr(ga, attr) and np.max(np.abs(np.subtract(getattr(ga, attr), getattr(gb, attr)))) > tol:
+                return False
+    return True
 
 
 def _retreat(ctx: PushArmContext, q_contact: np.ndarray, T_tool: np.ndarray, push_dir: np.ndarray, T_obj):
@@ -151,15 +198,23 @@ def _retreat(ctx: PushArmContext, q_contact: np.ndarray, T_tool: np.ndarray, pus
     return None, why
 
 
-def follow_push(ctx: PushArmContext, path: PushPath, rng: int = 0) -> tuple[ArmFollow, list[int], dict]:
-    """IK for the hand at every path pose (module docstring). Returns the follow result, the path
-    indices where a new contact starts (0, side switches, re-placements) and, for every new contact
-    i, its :class:`Entry`: the hand on side ``sides[i]`` at pose i - 1 (0 for the first), where
-    the previous run left the object (the step from pose i - 1 to i is this run's first)."""
-    chain, scene = ctx.chain, ctx.task.scene
+def follow_push(ctxs, path: PushPath, rng: int = 0, order=None) -> tuple[ArmFollow, list[int], dict]:
+    """IK for the hand at every path pose (module docstring), by the arms ``ctxs`` (one
+    :class:`PushArmContext`, or several in order of preference). A run is one arm's: the arm keeps
+    tracking while it can; a new contact (the first, a side switch, a re-placement) is taken by the
+    arm of the run before it if it can, else by the first other arm that can (an arm switch).
+    Returns the follow result (its ``q`` the pushing arm's configuration at every path pose), the
+    path indices where a new contact starts (0, side switches, re-placements, arm switches) and,
+    for every new contact i, its :class:`Entry`: the hand of arm ``Entry.arm`` on side
+    ``sides[i]`` at pose i - 1 (0 for the first), where the previous run left the object (the
+    step from pose i - 1 to i is this run's first). ``order``: the indices of the arms that may
+    push, in order of preference (default all, in order)."""
+    ctxs = list(ctxs) if isinstance(ctxs, list | tuple) else [ctxs]
+    order = list(range(len(ctxs))) if order is None else list(order)
+    scene = ctxs[0].task.scene
     T_obj = scene.T_world_object_batch(path.poses)
-    q = None
-    qs = []
+    q, cur = None, order[0]
+    qs, arm_of = [], []
     starts = [0]
     entries: dict[int, Entry] = {}
     switches = set(path.switches.tolist())
@@ -167,84 +222,143 @@ def follow_push(ctx: PushArmContext, path: PushPath, rng: int = 0) -> tuple[ArmF
         seg = int(path.segment[i])
         edge = int(path.edges[max(seg, 0)]) if len(path.edges) else -1
 
-        def accept(qq, i=i):
-            return ctx.push_clear(qq, T_obj[i])
-
         def failed(status, why, i=i, edge=edge):
             return ArmFollow(status, None, tuple(starts), i, edge, why), starts, entries
 
         fresh = i == 0 or i in switches
         r = None
         if not fresh:
-            r = solve_ik(chain, T, seed_q=q, restarts=0, rng=rng, max_iters=60)
-            if not r.success or np.abs(r.q - q).max() > MAX_JOINT_STEP or not accept(r.q):
+            ctx = ctxs[cur]
+            r = solve_ik(ctx.chain, T, seed_q=q, restarts=0, rng=rng, max_iters=60)
+            if not r.success or np.abs(r.q - q).max() > MAX_JOINT_STEP or not ctx.push_clear(r.q, T_obj[i]):
                 r, fresh = None, True
         if fresh:  # a new contact: its posture must also let the hand come in along a straight line
             e = max(i - 1, 0)  # where the contact starts: the object's pose before this step
             side = int(path.sides[i])
-            T_e = T if i == 0 else contact_hand_poses(ctx.lattice, path.poses[e][None], [side], scene)[0]
+            T_e = T if i == 0 else contact_hand_poses(ctxs[0].lattice, path.poses[e][None], [side], scene)[0]
             d = _push_dir(path.poses[e], side, scene.table.T_world_table[:3, :3])
-
-            lines: dict = {}  # each accepted posture's line in (kept for the engage)
-
-            def accept_fresh(qq, e=e, T_e=T_e, d=d, lines=lines):
-                if not ctx.push_clear(qq, T_obj[e]):
-                    return False
-                line = _retreat(ctx, qq, T_e, d, T_obj[e])[0]
-                lines[qq.tobytes()] = line
-                return line is not None
-
-            r = solve_ik(
-                chain,
-                T_e,
-                seed_q=q,
-                restarts=30,
-                rng=rng + i,
-                max_iters=100,
-                candidates=4,
-                accept=accept_fresh,
-            )
-            if not r.success:
-                return failed(
-                    FollowStatus.IK_FAILED,
-                    f"no collision-free IK for the pushing hand at path pose {e} "
-                    f"(residual {r.position_error * 100:.1f} cm)",
-                )
-            entries[i] = Entry(e, r.q, T_e, d, lines.get(r.q.tobytes()))
-            if i > 0:  # from the entry, the hand tracks the step to pose i
-                r = solve_ik(chain, T, seed_q=r.q, restarts=0, rng=rng, max_iters=60)
-                if not r.success or np.abs(r.q - entries[i].q).max() > MAX_JOINT_STEP or not accept(r.q):
-                    return failed(
-                        FollowStatus.IK_FAILED,
-                        f"the hand cannot push from path pose {e} to {i} from a fresh contact",
-                    )
+            why = ""
+            for k in [cur, *(k for k in order if k != cur)]:
+                entry, r, why = _fresh_contact(ctxs[k], k, T_e, T, d, T_obj[e], T_obj[i], e, i, q, rng)
+                if entry is not None:
+                    break
+            if entry is None:
+                return failed(FollowStatus.IK_FAILED, why)
+            entries[i] = entry
+            if i > 0:
                 starts.append(i)
+            cur = entry.arm
         q = r.q
         qs.append(q)
-    return ArmFollow(FollowStatus.SUCCESS, np.array(qs), tuple(starts[1:])), starts, entries
+        arm_of.append(cur)
+    done = ArmFollow(FollowStatus.SUCCESS, np.array(qs), tuple(starts[1:]), arms=np.array(arm_of, np.int64))
+    return done, starts, entries
+
+
+def _fresh_contact(ctx, k: int, T_e, T, d, T_obj_e, T_obj_i, e: int, i: int, q_prev, rng: int):
+    """Arm ``ctx`` (index k) taking a new contact at path pose e (the hand at T_e, pushing along
+    d) and tracking the step to pose i (T): (Entry, the IK result at i, "") or (None, None, why)."""
+    lines: dict = {}  # each accepted posture's line in (kept for the engage)
+
+    def accept_fresh(qq):
+        if not ctx.push_clear(qq, T_obj_e):
+            return False
+        line = _retreat(ctx, qq, T_e, d, T_obj_e)[0]
+        lines[qq.tobytes()] = line
+        return line is not None
+
+    seed = q_prev if q_prev is not None and len(q_prev) == ctx.chain.dof else None
+    r = solve_ik(
+        ctx.chain,
+        T_e,
+        seed_q=seed,
+        restarts=30,
+        rng=rng + i,
+        max_iters=100,
+        candidates=4,
+        accept=accept_fresh,
+    )
+    if not r.success:
+        return (
+            None,
+            None,
+            (
+                f"no collision-free IK for the pushing hand at path pose {e} "
+                f"(residual {r.position_error * 100:.1f} cm)"
+            ),
+        )
+    entry = Entry(e, k, r.q, T_e, d, lines.get(r.q.tobytes()))
+    if i == 0:
+        return entry, r, ""
+    r = solve_ik(ctx.chain, T, seed_q=r.q, restarts=0, rng=rng, max_iters=60)
+    if not r.success or np.abs(r.q - entry.q).max() > MAX_JOINT_STEP or not ctx.push_clear(r.q, T_obj_i):
+        return None, None, f"the hand cannot push from path pose {e} to {i} from a fresh contact"
+    return entry, r, ""
 
 
 def plan_push_arm(
-    ctx: PushArmContext, path: PushPath, q_start: np.ndarray, q_pregrasp: np.ndarray, rng: int = 0
+    ctxs, path: PushPath, q_start: np.ndarray, q_end: np.ndarray, rng: int = 0, order=None
 ) -> PushArmPlan:
-    """Every motion from ``q_start`` through the push to ``q_pregrasp`` (the pre-grasp
-    configuration), as segments; or the first step that fails."""
-    scene = ctx.task.scene
-    chain = ctx.chain
-    follow, starts, entries = follow_push(ctx, path, rng)
+    """Every motion of the pushing arms ``ctxs`` (:func:`follow_push`) through the push, as
+    segments, each labelled with its arm's group; or the first step that fails. The first arm
+    goes from ``q_start`` to ``q_end`` (for a plan: the planning arm, from the robot's start to the
+    pre-grasp configuration); every other arm starts and ends where the scene holds it (its
+    ``start_q``). One arm moves at a time, and every arm but the moving one is where it started:
+    an arm that hands the push over to another first returns to its start (a ``return`` segment),
+    so that each segment's exact check (the other arms at their starts) is the whole robot's.
+    ``order``: which arms may push (:func:`follow_push`)."""
+    ctxs = list(ctxs) if isinstance(ctxs, list | tuple) else [ctxs]
+    if not np.allclose(q_start, ctxs[0].start_q):  # the other arms' checks hold the first at its start
+        ctxs, order = ctxs[:1], [0]
+    scene = ctxs[0].task.scene
+    follow, starts, entries = follow_push(ctxs, path, rng, order)
     if follow.status != "success":
         return PushArmPlan(follow.status, follow.reason, failed_pose=follow.failed_pose, follow=follow)
     Q = follow.q
     T_obj = scene.T_world_object_batch(path.poses)
     bounds = starts + [len(path.poses)]
     segments: list[Segment] = []
-    q_prev = np.asarray(q_start, float)
+    homes = [np.asarray(q_start, float), *(c.start_q for c in ctxs[1:])]
+    at = list(homes)  # where each arm is
+    moved = [False] * len(ctxs)
+    active = None
     on_table = AllowedContact(("object",), "table", 0.002)
-    touch = AllowedContact(ctx.contact_allowed, "object", 0.002)
+
+    def free(k: int, q_to, pose: int, label: str, seed: int) -> str:
+        """A free move of arm k to q_to, the object at path pose ``pose``: "" or why it failed."""
+        ctx = ctxs[k]
+        move = free_motion(ctx.chain, ctx.world_with_object(T_obj[pose]), at[k], q_to, seed=seed)
+        if not move.success:
+            return move.reason
+        segments.append(
+            Segment(
+                label,
+                move.q,
+                "static",
+                T_obj[pose][None],
+                (on_table,),
+                info={"planner": move.planner},
+                group=ctx.group,
+            )
+        )
+        at[k], moved[k] = np.asarray(q_to, float), True
+        return ""
+
     for r, (a, b) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
         side = int(path.sides[a if a < len(path.sides) else -1])
         en = entries[a]
-        e = en.pose
+        k, e = en.arm, en.pose
+        ctx = ctxs[k]
+        touch = AllowedContact(ctx.contact_allowed, "object", 0.002)
+        if active is not None and active != k:  # the arm that pushed hands over: back to its start
+            why = free(active, homes[active], e, "return", rng + 50 + r)
+            if why:
+                return PushArmPlan(
+                    FollowStatus.IK_FAILED,
+                    f"{ctxs[active].arm} returning to its start: {why}",
+                    failed_pose=a,
+                    follow=follow,
+                )
         # the run's contact poses: from where the object is (pose a - 1 after a previous run) to b - 1
         idx = np.arange(e, b)
         q_run = np.vstack([en.q[None], Q[a:b]]) if a > 0 else Q[idx]
@@ -263,23 +377,12 @@ def plan_push_arm(
                 follow=follow,
             )
         engage = line.q[::-1]
-        world = ctx.world_with_object(T_obj[e])
-        move = free_motion(chain, world, q_prev, engage[0], seed=rng + r)
-        if not move.success:
-            what = "approach" if r == 0 else "transfer"
+        what = "transfer" if moved[k] else "approach"
+        why = free(k, engage[0], e, what, rng + r)
+        if why:
             return PushArmPlan(
-                move.status, f"{what} to path pose {e}: {move.reason}", failed_pose=a, follow=follow
+                FollowStatus.IK_FAILED, f"{what} to path pose {e}: {why}", failed_pose=a, follow=follow
             )
-        segments.append(
-            Segment(
-                "approach" if r == 0 else "transfer",
-                move.q,
-                "static",
-                T_obj[e][None],
-                (on_table,),
-                info={"planner": move.planner},
-            )
-        )
         segments.append(
             Segment(
                 "engage",
@@ -288,7 +391,8 @@ def plan_push_arm(
                 T_obj[e][None],
                 (on_table, _window(touch, 0.5, 1.0)),
                 info={"side": side},
-                min_duration=max(0.3, _tool_length(chain, engage) / PUSH_SPEED),
+                min_duration=max(0.3, _tool_length(ctx.chain, engage) / PUSH_SPEED),
+                group=ctx.group,
             )
         )
         poses = T_obj[idx]
@@ -304,6 +408,7 @@ def plan_push_arm(
                     "path_poses": [e, int(b - 1)],
                     "table_poses": path.poses[idx].tolist(),
                 },
+                group=ctx.group,
             )
         )
         last = b - 1
@@ -324,22 +429,28 @@ def plan_push_arm(
                 T_obj[last][None],
                 (on_table, _window(touch, 0.0, 0.5)),
                 info={"side": side},
+                group=ctx.group,
             )
         )
-        q_prev = out.q[-1]
-    world = ctx.world_with_object(T_obj[-1])
-    move = free_motion(chain, world, q_prev, q_pregrasp, seed=rng + 99)
-    if not move.success:
+        at[k], active = out.q[-1], k
+    last = len(path.poses) - 1
+    if active:  # another arm pushed last: it returns to its start before the first arm moves on
+        why = free(active, ctxs[active].start_q, last, "return", rng + 98)
+        if why:
+            return PushArmPlan(
+                FollowStatus.IK_FAILED,
+                f"{ctxs[active].arm} returning to its start: {why}",
+                failed_pose=last,
+                follow=follow,
+            )
+    why = free(0, q_end, last, "transfer" if moved[0] else "approach", rng + 99)
+    if why:
         return PushArmPlan(
-            move.status,
-            f"move to the pre-grasp pose: {move.reason}",
-            failed_pose=len(path.poses) - 1,
-            follow=follow,
+            FollowStatus.IK_FAILED, f"move to the pre-grasp pose: {why}", failed_pose=last, follow=follow
         )
-    segments.append(
-        Segment("transfer", move.q, "static", T_obj[-1][None], (on_table,), info={"planner": move.planner})
+    return PushArmPlan(
+        FollowStatus.SUCCESS, "", segments, follow=follow, arms=[e.arm for _, e in sorted(entries.items())]
     )
-    return PushArmPlan(FollowStatus.SUCCESS, "", segments, follow=follow)
 
 
 def _tool_length(chain, q: np.ndarray) -> float:
