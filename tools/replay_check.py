@@ -81,7 +81,8 @@ def _radius(g):
     return float(g.radius)
 
 
-SCHEMA_VERSIONS = (2, 3)  # docs/plan_schema.md: 3 differs from 2 only in how `checks` is filled
+SCHEMA_VERSIONS = (2, 3, 4)  # docs/plan_schema.md: 3 differs from 2 only in how `checks` is filled;
+# 4 names each segment's moving `group` (one of `groups`; 2 and 3 move the planning group only)
 
 
 def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list[str]:
@@ -105,16 +106,25 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
         q_base[model.joints[model.getJointId(name)].idx_q] = v
     cols = [model.joints[model.getJointId(j)].idx_q for j in doc["joint_names"]]
     tool = model.getFrameId(doc["tool_frame"])
-    # which links move with the planning joints; disabled pairs: the robot's list and neighbours
-    planning = {model.getJointId(j) for j in doc["joint_names"]}
-    moved = set()
-    for _fi, fr in enumerate(model.frames):
-        j = fr.parentJoint
-        while j > 0:
-            if j in planning:
-                moved.add(fr.name)
-                break
-            j = model.parents[j]
+    # the groups the segments move (schema 4; before it, the planning group only): each group's
+    # columns in the full configuration, and the links its joints move
+    planning_group = doc.get("planning_group")
+    groups = doc.get("groups") or {planning_group: {"joint_names": doc["joint_names"], "start": None}}
+    group_cols, group_moved = {}, {}
+    for g, spec in groups.items():
+        group_cols[g] = [model.joints[model.getJointId(j)].idx_q for j in spec["joint_names"]]
+        ids = {model.getJointId(j) for j in spec["joint_names"]}
+        group_moved[g] = set()
+        for fr in model.frames:
+            j = fr.parentJoint
+            while j > 0:
+                if j in ids:
+                    group_moved[g].add(fr.name)
+                    break
+                j = model.parents[j]
+        if spec["start"] is not None:
+            q_base[group_cols[g]] = spec["start"]
+    # disabled pairs: the robot's list and joint neighbours
     excl = {frozenset(p) for p in doc["self_collision_exclude"]}
     parent = {}
     for fr in model.frames:
@@ -140,23 +150,32 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
         parts.append((f"object.{p['name']}", g, np.asarray(p["T_object_part"]), _radius(g)))
     T_tool_object = np.asarray(obj["T_tool_object"])
     fingers = set(obj["grasping_fingers"])
-    lo, hi = model.lowerPositionLimit[cols], model.upperPositionLimit[cols]
-
     segs = doc["segments"]
     if doc["status"] == "success" and not segs:
         problems.append("a success without a motion")
-    last_q, last_t = None, -np.inf
+    state = q_base.copy()  # the whole robot's configuration: each segment moves its group's joints
+    last_q = {
+        g: (None if spec["start"] is None else np.asarray(spec["start"], float)) for g, spec in groups.items()
+    }
+    last_t = -np.inf
     for si, seg in enumerate(segs):
+        g = seg.get("group", planning_group)
+        if g not in groups:
+            problems.append(f"segment {si} ({seg['label']}): group {g!r} is not one of the plan's groups")
+            continue
+        gcols, moved = group_cols[g], group_moved[g]
         Q = np.asarray(seg["q"], float)
         times = np.asarray(seg["times"], float)
         if np.any(np.diff(times) <= 0) or times[0] <= last_t:
             problems.append(f"segment {si} ({seg['label']}): times not strictly increasing")
         last_t = times[-1]
-        if last_q is not None and np.abs(Q[0] - last_q).max() > 1e-6:
+        if last_q[g] is not None and np.abs(Q[0] - last_q[g]).max() > 1e-6:
             problems.append(
-                f"segment {si} ({seg['label']}) starts {np.abs(Q[0] - last_q).max():.4f} rad from the last"
+                f"segment {si} ({seg['label']}) starts {np.abs(Q[0] - last_q[g]).max():.4f} rad from where "
+                f"{g}'s last motion left it"
             )
-        last_q = Q[-1]
+        last_q[g] = Q[-1]
+        lo, hi = model.lowerPositionLimit[gcols], model.upperPositionLimit[gcols]
         if np.any(Q < lo - 1e-9) or np.any(Q > hi + 1e-9):
             problems.append(f"segment {si} ({seg['label']}): outside the joint limits")
         allowed = seg["allowed_contacts"]
@@ -189,8 +208,8 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
             j = min(i + 1, len(Q) - 1)
             q = (1 - s_) * Q[i] + s_ * Q[j]
             frac = (i + s_) / max(len(Q) - 1, 1)
-            qf = q_base.copy()
-            qf[cols] = q
+            qf = state.copy()
+            qf[gcols] = q
             pin.framesForwardKinematics(model, data, qf)
             pin.updateGeometryPlacements(model, data, gmodel, gdata, qf)
             Tg = [T_root @ gdata.oMg[k].homogeneous for k in range(G)]
@@ -216,6 +235,7 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
                     worst_by_pair[key] = min(worst_by_pair.get(key, 0.0), d)
         for (a, b), d in worst_by_pair.items():
             problems.append(f"segment {si} ({seg['label']}): {a} into {b} by {-d * 1000:.1f} mm")
+        state[gcols] = Q[-1]
     problems += _object_continuity(doc, segs, _tool_pose(model, data, q_base, cols, tool, T_root))
     # the push ends where the grasp begins
     push = doc.get("push_path")

@@ -201,9 +201,10 @@ def header(name: str, params: PhysicsParams) -> str:
   </visual>"""
 
 
-def scene_mjcf(scene, params: PhysicsParams, object_pose: np.ndarray | None = None) -> str:
+def scene_mjcf(scene, params: PhysicsParams, object_pose: np.ndarray | None = None, moving=None) -> str:
     """The MJCF of a scene (module docstring); the object at ``object_pose`` (T_world_object,
-    default its start)."""
+    default its start); ``moving``: the joints that move (default the planning arm's), every
+    other one frozen where the scene holds it."""
     obj = scene.obj
     mu_table = params.table_friction or obj.mu_table
     mu_hand = params.hand_friction or obj.mu_finger
@@ -216,7 +217,12 @@ def scene_mjcf(scene, params: PhysicsParams, object_pose: np.ndarray | None = No
     ]
     world.append(table_edges_body(scene, mu_table))
     robot = robot_bodies(
-        scene.robot, set(chain.joint_names), scene.q_other, scene.T_world_robot, mu_hand, soft(params)
+        scene.robot,
+        set(chain.joint_names if moving is None else moving),
+        scene.q_other,
+        scene.T_world_robot,
+        mu_hand,
+        soft(params),
     )
     tool = body_name(chain.frame_names[chain.tool_frame])
     sr = params.weld_solref

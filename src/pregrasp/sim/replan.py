@@ -75,8 +75,14 @@ class PushCorrector:
 
     @staticmethod
     def due(segs: list[dict], i: int) -> bool:
-        """Whether segment i starts with the hand just out of contact after a push run."""
-        return i > 0 and segs[i]["label"] == "transfer" and segs[i - 1]["label"] == "retreat"
+        """Whether segment i starts with the hand just out of contact after a push run (the same
+        arm's next move: where another arm takes over, the plan's hand-over runs as planned)."""
+        return (
+            i > 0
+            and segs[i]["label"] == "transfer"
+            and segs[i - 1]["label"] == "retreat"
+            and segs[i]["group"] == segs[i - 1]["group"]
+        )
 
     def correct(self, segs: list[dict], i: int, observed: np.ndarray, planned: np.ndarray, t: float):
         """Segments replacing ``segs[i:j]`` and j, or None where the book is close enough or no
@@ -93,13 +99,14 @@ class PushCorrector:
         q_now = np.asarray(segs[i - 1]["q"][-1], float)
         rng = self.seed + 101 * len(self.replans)
         task = self.task
+        group = segs[i]["group"]  # the arm that just pushed corrects (the others stay put)
         tries = [(planned, np.asarray(segs[i]["q"][-1], float), i + 1, "corrected")]
         j = next((k for k in range(i, len(segs)) if segs[k]["label"] == "grasp"), None)
-        if j is not None and j > i + 1:
+        if j is not None and j > i + 1 and all(s["group"] == group for s in segs[i:j]):
             tries.append((self.target, np.asarray(segs[j]["q"][0], float), j, "replanned"))
         whys = []
         for goal, q_to, j_, how in tries:
-            pr, arm, _ = task.push_with_arm(goal, q_now, q_to, rng=rng, start=observed)
+            pr, arm, _ = task.push_with_arm(goal, q_now, q_to, rng=rng, start=observed, arms=[group])
             if pr.success and arm is not None and arm.success:
                 rec.wall_s = time.perf_counter() - t_wall
                 rec.status, rec.pushes = how, sum(s.label == "push" for s in arm.segments)
@@ -114,11 +121,11 @@ class PushCorrector:
         the difference between their end and the end of the ones they replace."""
         if new[0].label == "approach":  # from where the arm is, not from the robot's start
             new[0].label = "transfer"
-        stitch_times(new, self.task.free_chain.velocity)
+        stitch_times(new, {g: chain.velocity for g, (chain, _) in self.task.groups().items()})
         out = []
         for s in new:
             s.times = s.times + t + 0.2
-            out.append(s.to_dict())
+            out.append({**s.to_dict(), "group": s.group or self.scene.arm})
         shift = out[-1]["times"][-1] - segs[j - 1]["times"][-1]
         for k in range(j, len(segs)):
             segs[k]["times"] = (np.asarray(segs[k]["times"], float) + shift).tolist()

@@ -68,17 +68,20 @@ def pose_error(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
 class Simulation:
     """A scene's MuJoCo model and data with the robot driven along a plan's segments."""
 
-    def __init__(self, scene, joint_names, params: PhysicsParams, object_pose=None):
+    def __init__(self, scene, groups: dict, params: PhysicsParams, object_pose=None):
+        """``groups``: the joint names of every group the plan moves, by group (the planning arm's
+        first)."""
         import mujoco
 
         self.mj = mujoco
         self.scene = scene
         self.params = params
-        self.model = mujoco.MjModel.from_xml_string(scene_mjcf(scene, params, object_pose))
+        moving = [j for names in groups.values() for j in names]
+        self.model = mujoco.MjModel.from_xml_string(scene_mjcf(scene, params, object_pose, moving))
         self.data = mujoco.MjData(self.model)
         m = self.model
-        self.qadr = np.array([m.joint(n).qposadr[0] for n in joint_names])
-        self.vadr = np.array([m.joint(n).dofadr[0] for n in joint_names])
+        self.qadr = {g: np.array([m.joint(n).qposadr[0] for n in names]) for g, names in groups.items()}
+        self.vadr = {g: np.array([m.joint(n).dofadr[0] for n in names]) for g, names in groups.items()}
         self.obj = m.body("object").id
         chain = scene.chain()
         self.tool = m.body(body_name(chain.frame_names[chain.tool_frame])).id
@@ -96,9 +99,10 @@ class Simulation:
             return name[len("scene.") :]
         return "world" if name == "robot.world" else name
 
-    def set_arm(self, q, dq) -> None:
-        self.data.qpos[self.qadr] = q
-        self.data.qvel[self.vadr] = dq
+    def set_arm(self, group: str, q, dq) -> None:
+        """Group ``group``'s joints to q, moving at dq (an ideal stiff servo)."""
+        self.data.qpos[self.qadr[group]] = q
+        self.data.qvel[self.vadr[group]] = dq
 
     def object_pose(self) -> np.ndarray:
         return body_pose(self.data, self.obj)
@@ -175,8 +179,15 @@ def simulate(
     params = params or load_physics()
     scene = load_scene(doc["scene_file"])
     start = None if start_offset is None else scene.T_world_object(scene.obj.start + np.asarray(start_offset))
-    sim = Simulation(scene, doc["joint_names"], params, object_pose=start)
+    planning = doc.get("planning_group", scene.arm)
+    groups = {
+        g: v["joint_names"]
+        for g, v in (doc.get("groups") or {planning: {"joint_names": doc["joint_names"]}}).items()
+    }
+    sim = Simulation(scene, groups, params, object_pose=start)
     segs = [dict(s) for s in doc["segments"]]  # the re-plans replace some: the file is not touched
+    for s in segs:
+        s.setdefault("group", planning)  # before schema 4: the planning arm's
     fingers = set(doc["object"].get("grasping_fingers", []))
     T_g = np.asarray(doc["object"]["T_tool_object"], float)
     corrector = (
@@ -190,12 +201,19 @@ def simulate(
     dt = params.timestep
     t0 = float(segs[0]["times"][0])
     recorder = _Recorder(sim, video) if video else None
-    q0 = np.asarray(segs[0]["q"][0], float)
-    sim.set_arm(q0, np.zeros(len(sim.qadr)))
+    # every group where the plan starts it; a group holds where its last segment left it
+    hold = {g: _first_q(segs, g, doc) for g in groups}
+
+    def hold_others(moving: str | None) -> None:
+        for g, q in hold.items():
+            if g != moving:
+                sim.set_arm(g, q, np.zeros(len(q)))
+
+    hold_others(None)
     sim.mj.mj_forward(sim.model, sim.data)
-    # let the object settle on its support with the arm at rest (0.2 s)
+    # let the object settle on its support with the arms at rest (0.2 s)
     for _ in range(int(0.2 / dt)):
-        sim.set_arm(q0, np.zeros(len(sim.qadr)))
+        hold_others(None)
         sim.step()
     reports: list[SegmentReport] = []
     held = False
@@ -223,7 +241,8 @@ def simulate(
         seen: dict = {}
         while t0 + k * dt < t_next:
             t = t0 + k * dt
-            sim.set_arm(*sample(Ti, Qi, t))  # held at the segment's end in the pause after it
+            sim.set_arm(seg["group"], *sample(Ti, Qi, t))  # held at its end in the pause after it
+            hold_others(seg["group"])
             sim.step()
             if sim.diverged():
                 diverged_at = t
@@ -239,6 +258,7 @@ def simulate(
             if recorder is not None:
                 recorder.maybe_frame(t)
             k += 1
+        hold[seg["group"]] = Qi[-1]
         expected = _expected_pose(seg, sim, T_g)
         rep.error_cm, rep.error_deg = pose_error(sim.object_pose(), expected)
         rep.unexpected = list(seen.values())
@@ -280,6 +300,15 @@ def simulate(
         "physics": params.to_dict(),
         "video": None if video is None else str(video),
     }
+
+
+def _first_q(segs: list[dict], group: str, doc: dict) -> np.ndarray:
+    """Where group ``group`` is when the plan starts: its start in the plan's ``groups``, else
+    (schema before 4) its first segment's first configuration."""
+    start = (doc.get("groups") or {}).get(group, {}).get("start")
+    if start is not None:
+        return np.asarray(start, float)
+    return np.asarray(next(s["q"][0] for s in segs if s["group"] == group), float)
 
 
 def _expected_pose(seg: dict, sim: Simulation, T_g: np.ndarray) -> np.ndarray:

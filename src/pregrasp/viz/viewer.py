@@ -23,7 +23,8 @@ def _wxyz(R: np.ndarray) -> tuple:
 
 
 class PlanTimeline:
-    """The whole motion of a plan file as one function of time: joint values and object pose."""
+    """The whole motion of a plan file as one function of time: every moving group's joint values
+    and the object's pose."""
 
     def __init__(self, doc: dict):
         self.segs = doc["segments"]
@@ -31,17 +32,27 @@ class PlanTimeline:
         self.times = [np.asarray(s["times"], float) for s in self.segs]
         self.q = [np.asarray(s["q"], float) for s in self.segs]
         self.t0, self.t1 = float(self.times[0][0]), float(self.times[-1][-1])
+        planning = doc.get("planning_group", "")
+        self.group = [s.get("group", planning) for s in self.segs]
+        # each group's configuration when segment i starts: its start, then where it was left
+        now = {g: np.asarray(v["start"], float) for g, v in (doc.get("groups") or {}).items()}
+        for g, q in zip(self.group, self.q, strict=True):
+            now.setdefault(g, q[0])
+        self.before = []
+        for g, q in zip(self.group, self.q, strict=True):
+            self.before.append(dict(now))
+            now[g] = q[-1]
 
     def at(self, t: float):
-        """(segment index, joint values, T_world_object or None when held) at time t."""
+        """(segment index, {group: joint values}, T_world_object or None when held) at time t."""
         i = next((k for k, ts in enumerate(self.times) if t <= ts[-1]), len(self.segs) - 1)
         ts = self.times[i]
-        qt = sample(ts, self.q[i], t)[0]
+        qs = {**self.before[i], self.group[i]: sample(ts, self.q[i], t)[0]}
         seg = self.segs[i]
         if seg["object"] == "held":
-            return i, qt, None
+            return i, qs, None
         T = np.asarray(seg["T_world_object"], float)
-        return i, qt, T[0] if len(T) == 1 else T[int(np.argmin(np.abs(ts - t)))]  # the nearest waypoint's
+        return i, qs, T[0] if len(T) == 1 else T[int(np.argmin(np.abs(ts - t)))]  # the nearest waypoint's
 
 
 def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, block: bool = True):
@@ -55,6 +66,7 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
     scene = load_scene(doc["scene_file"])
     chain = scene.chain()
     timeline = PlanTimeline(doc)
+    chains = {g: scene.for_arm(g).chain() for g in dict.fromkeys(timeline.group)}  # the groups that move
     field = _cost_field_points(scene)  # before the server listens: a page never sees a half-built scene
     server = viser.ViserServer(host=host, port=port, verbose=False)
     sc = server.scene
@@ -69,20 +81,30 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
             wxyz=_wxyz(T[:3, :3]),
             position=T[:3, 3],
         )
-    # the robot: one node per collision primitive, placed by forward kinematics; links the planning
-    # arm does not move (the torso, the other arm at its stowed values) once, where they stay
+    # the robot: one node per collision primitive, placed by forward kinematics; links no group of
+    # the plan moves (the torso, an arm that stays stowed) once, where they stay
     robot = scene.robot
-    moving = set(chain.frame_names[f] for f in range(len(chain.frame_names)) if chain.frame_moved_by[f].any())
+    mover = {
+        c.frame_names[f]: g
+        for g, c in chains.items()
+        for f in range(len(c.frame_names))
+        if c.frame_moved_by[f].any()
+    }
     static = robot.link_poses({**robot.home_positions(), **scene.q_other}, scene.T_world_robot)
     for k, g in enumerate(robot.geometry):
-        if g.link in moving:
+        if g.link in mover:
             continue
         T = static[g.link] @ g.T_link_geom
         _primitive(sc, f"/robot/static/{g.link}_{k}", g, wxyz=_wxyz(T[:3, :3]), position=T[:3, 3])
     nodes = [
-        (_primitive(sc, f"/robot/{g.link}_{k}", g), chain.frame_index(g.link), g.T_link_geom)
+        (
+            _primitive(sc, f"/robot/{g.link}_{k}", g),
+            mover[g.link],
+            chains[mover[g.link]].frame_index(g.link),
+            g.T_link_geom,
+        )
         for k, g in enumerate(robot.geometry)
-        if g.link in moving
+        if g.link in mover
     ]
     obj_nodes = [
         (sc.add_box(f"/object/{p.name}", color=(190, 50, 40), dimensions=tuple(p.dims)), p.T_object_part)
@@ -104,13 +126,13 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
     )
 
     def show(t: float) -> None:
-        i, q, T_obj = timeline.at(t)
-        F = chain.link_poses(q)[0]
-        for h, f, T_lg in nodes:
-            T = F[f] @ T_lg
+        i, qs, T_obj = timeline.at(t)
+        F = {g: c.link_poses(qs[g])[0] for g, c in chains.items()}
+        for h, g, f, T_lg in nodes:
+            T = F[g][f] @ T_lg
             h.position, h.wxyz = T[:3, 3], _wxyz(T[:3, :3])
         if T_obj is None:
-            T_obj = F[chain.tool_frame] @ timeline.T_g
+            T_obj = F[doc.get("planning_group", scene.arm)][chain.tool_frame] @ timeline.T_g
         for h, T_op in obj_nodes:
             T = T_obj @ T_op
             h.position, h.wxyz = T[:3, 3], _wxyz(T[:3, :3])
