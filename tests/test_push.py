@@ -282,7 +282,9 @@ def test_arm_follows_a_reachable_push(book01):
     r = PushPlanner(s, lattice=P.lattice).plan((-0.05, -0.315, 0.0), follow=task.follow_push)
     assert r.success, r.reason
     T_obj = s.T_world_object_batch(r.path.poses)
-    assert all(task.push_arm().push_clear(q, T) for q, T in zip(r.arm.q, T_obj, strict=True))
+    arms = task.pushers()  # each pose held by the arm that pushes there (the planning arm first)
+    assert r.arm.arms.shape == (len(r.path.poses),)
+    assert all(arms[k].push_clear(q, T) for q, T, k in zip(r.arm.q, T_obj, r.arm.arms, strict=True))
     q = r.arm.q
     assert q.shape == (len(r.path.poses), 7)
     assert s.chain().within_limits(q).all()

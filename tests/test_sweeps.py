@@ -120,7 +120,7 @@ def test_the_cache_is_built_once_and_every_worker_reads_it(sweeps):
     assert first["driver"]["lattice_build"] == 1 and first["driver"]["cost_field_build"] == 1
     assert second["driver"].get("lattice_build", 0) == 0 and second["driver"]["lattice_hit"] == 1
     for c in (first, second):
-        assert c["every_worker_hit"] and c["worker_lattice_builds"] == 0
+        assert c["every_worker_hit"] and c["worker_lattice_builds"] == 0, c
         assert c["worker_lattice_hits"] == c["workers"] >= 1
     # the cached lattice and field are the ones a fresh build gives
     task = TASKS.get("book_01")  # built without a cache

@@ -150,10 +150,11 @@ class Entry:
     line: object  # a MotionResult (its q: out from the contact), or None: not yet computed
 
 
-def same_hand(robot, chain_a, chain_b, tol: float = 1e-6) -> bool:
-    """Whether two arms carry the same hand: the same collision primitives (kind, dimensions)
-    at the same poses in their tool frames, link for link in the robot file's order."""
-    a, b = hand_bodies(robot, chain_a), hand_bodies(robot, chain_b)
+def same_hand(robot, chain_a, chain_b, robot_b=None, tol: float = 1e-6) -> bool:
+    """Whether two arms (of ``robot``, or the second of ``robot_b``) carry the same hand: the same
+    collision primitives (kind, dimensions) at the same poses in their tool frames, link for link
+    in the robot file's order."""
+    a, b = hand_bodies(robot, chain_a), hand_bodies(robot_b or robot, chain_b)
     if len(a) != len(b):
         return False
     for (_, ga, Ta), (_, gb, Tb) in zip(a, b, strict=True):

@@ -1,0 +1,139 @@
+"""Both of HERB's arms push (issue: reach): a push run is taken by whichever arm can, the idle arm
+waits at its start, and every segment is checked on the whole robot with both arms'
+configurations, by this package's checker and by the independent replay (pinocchio + coal)."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pregrasp.pipeline import plan
+from pregrasp.planners.files import write_plan
+from pregrasp.planners.segments import Segment, continuity_error, idle_error
+from pregrasp.tasks.push_arm import same_hand
+from shared_tasks import TASKS
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPERBACK = str(ROOT / "tests" / "data" / "paperback_15.yaml")
+
+
+def _replay(path) -> list[str]:
+    sys.path.insert(0, str(ROOT / "tools"))
+    try:
+        from replay_check import replay
+    finally:
+        sys.path.pop(0)
+    return replay(str(path))
+
+
+@pytest.fixture(scope="module")
+def paperback_plan(tmp_path_factory):
+    """A 15 cm wide paperback planned from book_01's start into its slot (seed 0: the right arm
+    cannot follow the whole push; the left takes runs of it)."""
+    task = TASKS.get(PAPERBACK)
+    r = plan(task, "reconfiguration", seed=0)
+    out = tmp_path_factory.mktemp("two_arms") / "paperback.json"
+    write_plan(r, out, scene=task.scene)
+    return task, r, out
+
+
+def test_herb_s_hands_are_the_same_and_both_arms_push():
+    task = TASKS.get("book_01")
+    robot = task.scene.robot
+    assert same_hand(robot, robot.chain("right_arm"), robot.chain("left_arm"))
+    assert [c.arm for c in task.pushers()] == ["right_arm", "left_arm"]
+    # another robot's hand (the UR5e's gripper) is not HERB's
+    ur5e = TASKS.get("ur5e_book_01").scene.robot
+    assert not same_hand(robot, robot.chain("left_arm"), ur5e.chain(next(iter(ur5e.groups))), ur5e)
+
+
+def test_the_other_arm_plans_in_the_scene_seen_from_it():
+    s = TASKS.get("book_01").scene
+    left = s.for_arm("left_arm")
+    g = s.robot.groups["left_arm"]
+    np.testing.assert_allclose(left.start_q, g.stow)  # where book_01 holds it: stowed
+    # the planning arm is static there, at its start
+    np.testing.assert_allclose([left.q_other[j] for j in s.chain().joint_names], s.start_q)
+    assert set(left.q_other).isdisjoint(g.joints)
+    assert s.for_arm(s.arm) is s
+
+
+def test_a_paperback_push_shared_by_both_arms_plans_into_its_slot(paperback_plan):
+    task, r, out = paperback_plan
+    assert r.status == "success", r.reason
+    groups = [s.group for s in r.segments]
+    pushes = {s.group for s in r.segments if s.label == "push"}
+    assert pushes == {"", "left_arm"}  # both arms push: the path switches arms
+    # one arm moves at a time; the idle one is where it started; each group's segments join
+    starts = {g: q for g, (_, q) in task.groups().items()}
+    assert idle_error(r.segments, starts)[0] == 0.0
+    assert continuity_error(r.segments, starts)[0] <= 1e-9
+    # every hand-over: the arm that pushed returns to its start before the other moves
+    for a, b in zip(r.segments[:-1], r.segments[1:], strict=True):
+        if a.group != b.group:
+            assert a.label == "return", (a.label, b.label)
+    assert "left_arm" in groups and r.segments[-1].group == ""
+    assert all(s.validation is not None and s.validation.ok for s in r.segments)
+    # the plan file: schema 4, every segment's group named, the CSV has both arms' joints
+    doc = json.loads(out.read_text())
+    assert doc["schema_version"] == 4
+    assert list(doc["groups"]) == ["right_arm", "left_arm"]
+    assert {s["group"] for s in doc["segments"]} == {"right_arm", "left_arm"}
+    header = (out.parent / doc["motion_csv"]["file"]).read_text().splitlines()[0].split(",")
+    assert header[:3] == ["time_s", "segment", "group"]
+    assert header[3:] == doc["groups"]["right_arm"]["joint_names"] + doc["groups"]["left_arm"]["joint_names"]
+
+
+def test_the_two_arm_plan_replays_clean_and_its_faults_are_found(paperback_plan, tmp_path):
+    _, _, out = paperback_plan
+    assert _replay(out) == []
+    doc = json.loads(out.read_text())
+    # the left arm's push lowered by 0.6 rad at the shoulder: into the table, found on the left arm
+    k = next(i for i, s in enumerate(doc["segments"]) if s["group"] == "left_arm" and s["label"] == "push")
+    q = np.asarray(doc["segments"][k]["q"])
+    q[:, 1] += 0.6
+    doc["segments"][k]["q"] = q.tolist()
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(doc))
+    problems = _replay(bad)
+    assert any(p.startswith(f"segment {k} (push): left_") for p in problems), problems[:4]
+    # the right arm away from its start while the left moves: a left segment that starts where
+    # the right arm's configuration would put it is a jump for the left arm's own motion
+    doc = json.loads(out.read_text())
+    k = next(i for i, s in enumerate(doc["segments"]) if s["group"] == "left_arm")
+    doc["segments"][k]["group"] = "right_arm"
+    bad.write_text(json.dumps(doc))
+    assert any("from where right_arm's last motion left it" in p for p in _replay(bad))
+
+
+def test_the_two_arm_plan_reaches_its_slot_in_physics(paperback_plan):
+    _, _, out = paperback_plan
+    rep = subprocess.run(
+        [sys.executable, "-m", "pregrasp", "simulate", str(out), "--open-loop", "--report", str(out) + ".sim"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert rep.returncode == 0, rep.stderr[-2000:]
+    report = json.loads(Path(str(out) + ".sim").read_text())
+    assert report["success"], report["final"]
+    # the left arm's pushes moved the book in physics (it is where the plan has it after them)
+    doc = json.loads(out.read_text())
+    left_push = [i for i, s in enumerate(doc["segments"]) if s["group"] == "left_arm" and s["label"] == "push"]
+    assert all(report["segments"][i]["object_error_cm"] < 2.0 for i in left_push)
+
+
+def test_idle_error_finds_an_arm_that_is_not_back_at_its_start():
+    a = np.zeros(3)
+    moved = Segment("push", np.array([a, a + 0.1]), "static", group="")
+    left = Segment("approach", np.array([a, a + 0.2]), "static", group="left")
+    starts = {"": a, "left": a}
+    d, at, who = idle_error([moved, left], starts)
+    assert (round(d, 6), at, who) == (0.1, 1, "")
+    back = Segment("return", np.array([a + 0.1, a]), "static", group="")
+    assert idle_error([moved, back, left], starts)[0] == 0.0
+    # a group's first segment must start at its start
+    assert continuity_error([left], {"left": a + 0.05})[0] == pytest.approx(0.05)
