@@ -145,7 +145,7 @@ def test_plan_file_follows_the_schema(tmp_path, pregrasp_plan):
         "timings_s",
     ):
         assert key in doc
-    assert doc["schema_version"] == 3 and doc["robot"] == "herb" and len(doc["joint_names"]) == 7
+    assert doc["schema_version"] == 4 and doc["robot"] == "herb" and len(doc["joint_names"]) == 7
     checker = TASKS.get("book_01").checker
     assert doc["checks"] == {"motion_resolution_m": checker.resolution, "tolerance_m": checker.tolerance}
     labels = [s["label"] for s in doc["segments"]]
@@ -161,7 +161,10 @@ def test_plan_file_follows_the_schema(tmp_path, pregrasp_plan):
     csv_path = tmp_path / "plan_motion.csv"
     assert csv_path in paths
     lines = csv_path.read_text().splitlines()
-    assert lines[0].split(",") == ["time_s", "segment", *doc["joint_names"]] and len(lines) == len(t) + 1
+    assert (
+        lines[0].split(",") == ["time_s", "segment", "group", *doc["joint_names"]]
+        and len(lines) == len(t) + 1
+    )
 
 
 def test_cli_plan_writes_files_and_rejects_bad_algorithm(tmp_path, capsys):

@@ -31,10 +31,10 @@ def _replay(path) -> list[str]:
 
 @pytest.fixture(scope="module")
 def paperback_plan(tmp_path_factory):
-    """A 15 cm wide paperback planned from book_01's start into its slot (seed 0: the right arm
-    cannot follow the whole push; the left takes runs of it)."""
+    """A 15 cm wide paperback planned from book_01's start into its slot (seed 2: neither arm can
+    follow the whole push alone; the left takes a run of it between two of the right's)."""
     task = TASKS.get(PAPERBACK)
-    r = plan(task, "reconfiguration", seed=0)
+    r = plan(task, "reconfiguration", seed=2)
     out = tmp_path_factory.mktemp("two_arms") / "paperback.json"
     write_plan(r, out, scene=task.scene)
     return task, r, out
@@ -112,7 +112,16 @@ def test_the_two_arm_plan_replays_clean_and_its_faults_are_found(paperback_plan,
 def test_the_two_arm_plan_reaches_its_slot_in_physics(paperback_plan):
     _, _, out = paperback_plan
     rep = subprocess.run(
-        [sys.executable, "-m", "pregrasp", "simulate", str(out), "--open-loop", "--report", str(out) + ".sim"],
+        [
+            sys.executable,
+            "-m",
+            "pregrasp",
+            "simulate",
+            str(out),
+            "--open-loop",
+            "--report",
+            str(out) + ".sim",
+        ],
         capture_output=True,
         text=True,
         timeout=600,
@@ -120,10 +129,15 @@ def test_the_two_arm_plan_reaches_its_slot_in_physics(paperback_plan):
     assert rep.returncode == 0, rep.stderr[-2000:]
     report = json.loads(Path(str(out) + ".sim").read_text())
     assert report["success"], report["final"]
-    # the left arm's pushes moved the book in physics (it is where the plan has it after them)
+    # the left arm's pushes moved the book in physics: each ends nearer the plan's pose than a
+    # third of the way the push moves it (open loop, the pushes' errors add up; the grasp and the
+    # slot take out what is left: 0.26 cm from the slot at the end)
     doc = json.loads(out.read_text())
-    left_push = [i for i, s in enumerate(doc["segments"]) if s["group"] == "left_arm" and s["label"] == "push"]
-    assert all(report["segments"][i]["object_error_cm"] < 2.0 for i in left_push)
+    for i, s in enumerate(doc["segments"]):
+        if s["group"] == "left_arm" and s["label"] == "push":
+            xy = np.asarray(s["info"]["table_poses"])[:, :2]
+            moved_cm = 100 * float(np.linalg.norm(xy[-1] - xy[0]))
+            assert report["segments"][i]["object_error_cm"] < moved_cm / 3, (moved_cm, report["segments"][i])
 
 
 def test_idle_error_finds_an_arm_that_is_not_back_at_its_start():

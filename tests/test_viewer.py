@@ -47,8 +47,9 @@ def test_the_viewer_timeline_follows_the_plan(plan_file):
     for seg in doc["segments"]:
         every = max(1, len(seg["times"]) // 5)
         for t, q in zip(seg["times"][::every], seg["q"][::every], strict=True):
-            i, qt, T = tl.at(t)
-            np.testing.assert_allclose(qt, q, atol=1e-9)
+            i, qs, T = tl.at(t)
+            np.testing.assert_allclose(qs[seg["group"]], q, atol=1e-9)  # the group that moves
+            assert set(qs) == set(doc["groups"])  # and every other group where it is
             assert doc["segments"][i]["label"] == seg["label"]
             assert (T is None) == (seg["object"] == "held")
 
