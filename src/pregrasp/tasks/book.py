@@ -487,7 +487,8 @@ class BookTask(Task):
         segment checked exactly by its own arm's checker (the push re-planned where no arm can
         follow): (PushResult, PushArmPlan or None, failure dict). Each pushing arm alone is tried
         first (:meth:`pushers`' order), then the push shared between them, an arm handing over
-        where the one before cannot go on. ``arms``: the groups that may push, the first the one
+        where the one before cannot go on; where none can, the first arm's failure re-plans the
+        push (the lattice's loop), so that every path the first arm alone is given is tried. ``arms``: the groups that may push, the first the one
         that moves from ``q_start`` to ``q_pregrasp`` (default every pusher, the planning arm
         first)."""
         from .push_arm import plan_push_arm
@@ -515,16 +516,17 @@ class BookTask(Task):
             return plan_, failure
 
         def follow(path: PushPath) -> ArmFollow:
-            best = None
+            first = None
             for order in tries:
                 plan_, failure = attempt(path, order)
                 if plan_.success:
                     box["plan"], box["failure"] = plan_, failure
                     return plan_.follow
-                if best is None or plan_.failed_pose > best[0].failed_pose:
-                    best = (plan_, failure)  # the arms that got farthest: their failure re-plans
-            box["plan"], box["failure"] = best
-            plan_ = best[0]
+                # the first arm's own failure re-plans the push: the paths tried are the ones the
+                # first arm alone would be given, each of which another arm may also follow
+                first = first or (plan_, failure)
+            box["plan"], box["failure"] = first
+            plan_ = first[0]
             return ArmFollow(plan_.status, None, (), max(plan_.failed_pose, 0), -1, plan_.reason)
 
         pr = self.push.plan(np.asarray(pose, float), follow=follow, start=start)
