@@ -488,9 +488,9 @@ class BookTask(Task):
         follow): (PushResult, PushArmPlan or None, failure dict). Each pushing arm alone is tried
         first (:meth:`pushers`' order), then the push shared between them, an arm handing over
         where the one before cannot go on; where none can, the first arm's failure re-plans the
-        push (the lattice's loop), so that every path the first arm alone is given is tried. ``arms``: the groups that may push, the first the one
-        that moves from ``q_start`` to ``q_pregrasp`` (default every pusher, the planning arm
-        first)."""
+        push (the lattice's loop), so that every path the first arm alone is given is tried.
+        ``arms``: the groups that may push, the first the one that moves from ``q_start`` to
+        ``q_pregrasp`` (default every pusher, the planning arm first)."""
         from .push_arm import plan_push_arm
 
         ctxs = self.pushers()
