@@ -395,7 +395,7 @@ def _whole_motion(task: Task, res: PlanResult, xi, pose, transport: Segment, alp
             t0,
             segment=segments[at].label,
         )
-    stitch_times(segments, {g: chain.velocity for g, (chain, _) in groups.items()})
+    stitch_times(segments, task.velocities())
     res.segments = segments
     res.transport_times = transport.times.copy()
     res.status, res.stage, res.reason = PlanStatus.SUCCESS, Stage.DONE, ""

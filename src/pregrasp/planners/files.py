@@ -62,7 +62,7 @@ def plan_to_dict(r: PlanResult, scene=None) -> dict:
         "grasp": None
         if r.object_pose is None
         else {"object_pose_table": _arr(r.object_pose), "T_world_tool": _arr(r.T_world_tool_grasp)},
-        "segments": [s.to_dict() for s in r.segments],  # groups named below, with the scene
+        "segments": [s.to_dict(getattr(scene, "arm", "")) for s in r.segments],
         "transport": None
         if r.transport is None
         else {"times": _arr(r.transport_times), "q": _arr(r.transport)},
@@ -101,8 +101,6 @@ def plan_to_dict(r: PlanResult, scene=None) -> dict:
             checks=_checks(r),
             groups=plan_groups(r, scene),
         )
-        for seg in out["segments"]:
-            seg["group"] = seg["group"] or scene.arm
     return out
 
 

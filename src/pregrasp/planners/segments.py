@@ -54,10 +54,11 @@ class Segment:
     min_duration: float = 0.3  # s: the segment takes at least this long (a motion into contact: slow)
     group: str = ""  # the robot group that moves (its joints are q's columns); "": the planning arm
 
-    def to_dict(self) -> dict:
+    def to_dict(self, planning: str = "") -> dict:
+        """As plan-file data; ``planning``: the planning arm's name, written for the group ""."""
         out = {
             "label": self.label,
-            "group": self.group,
+            "group": self.group or planning,
             "object": self.object_mode,
             "times": None if self.times is None else np.asarray(self.times, float).tolist(),
             "q": np.asarray(self.q, float).tolist(),

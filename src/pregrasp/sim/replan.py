@@ -121,11 +121,11 @@ class PushCorrector:
         the difference between their end and the end of the ones they replace."""
         if new[0].label == "approach":  # from where the arm is, not from the robot's start
             new[0].label = "transfer"
-        stitch_times(new, {g: chain.velocity for g, (chain, _) in self.task.groups().items()})
+        stitch_times(new, self.task.velocities())
         out = []
         for s in new:
             s.times = s.times + t + 0.2
-            out.append({**s.to_dict(), "group": s.group or self.scene.arm})
+            out.append(s.to_dict(self.scene.arm))
         shift = out[-1]["times"][-1] - segs[j - 1]["times"][-1]
         for k in range(j, len(segs)):
             segs[k]["times"] = (np.asarray(segs[k]["times"], float) + shift).tolist()

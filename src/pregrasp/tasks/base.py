@@ -201,6 +201,10 @@ class Task:
         "" is the planning arm (a book task's other pushing arms are added by it)."""
         return {"": (self.free_chain, self.scene.start_q)}
 
+    def velocities(self) -> dict:
+        """The joint velocity limits of every group a plan moves, by group (:meth:`groups`)."""
+        return {g: chain.velocity for g, (chain, _) in self.groups().items()}
+
     # -- shared -----------------------------------------------------------------------------------
     def chomp_options(self, alpha: float, iterations: int, **overrides):
         return self.facts.chomp_options(alpha, iterations, **overrides)

@@ -41,7 +41,6 @@ class PushArmPlan:
     segments: list = field(default_factory=list)
     failed_pose: int = -1  # path pose where it failed (for the lattice's re-plan loop)
     follow: ArmFollow | None = None
-    arms: list = field(default_factory=list)  # each run's arm (an index into the arms planned with)
 
     @property
     def success(self) -> bool:
@@ -62,7 +61,6 @@ class PushArmContext:
         own = self.arm == task.scene.arm
         self.group = "" if own else self.arm  # its segments' group ("": the planning arm)
         scene = task.scene.for_arm(self.arm)
-        self.scene = scene
         self.chain = task.free_chain if own else scene.chain()
         self.start_q = scene.start_q  # where this arm is when the plan starts (and ends its push)
         self.checker = (
@@ -239,8 +237,11 @@ def follow_push(ctxs, path: PushPath, rng: int = 0, order=None) -> tuple[ArmFoll
             T_e = T if i == 0 else contact_hand_poses(ctxs[0].lattice, path.poses[e][None], [side], scene)[0]
             d = _push_dir(path.poses[e], side, scene.table.T_world_table[:3, :3])
             why = ""
+            # each arm's IK seeded with the last pushing posture, whichever arm's: on the paperback
+            # (seeds 0-5) 5 plans, against 3 seeding a new arm with nothing or its own last posture
             for k in [cur, *(k for k in order if k != cur)]:
-                entry, r, why = _fresh_contact(ctxs[k], k, T_e, T, d, T_obj[e], T_obj[i], e, i, q, rng)
+                seed_q = q if q is not None and len(q) == ctxs[k].chain.dof else None
+                entry, r, why = _fresh_contact(ctxs[k], k, T_e, T, d, T_obj[e], T_obj[i], e, i, seed_q, rng)
                 if entry is not None:
                     break
             if entry is None:
@@ -268,11 +269,10 @@ def _fresh_contact(ctx, k: int, T_e, T, d, T_obj_e, T_obj_i, e: int, i: int, q_p
         lines[qq.tobytes()] = line
         return line is not None
 
-    seed = q_prev if q_prev is not None and len(q_prev) == ctx.chain.dof else None
     r = solve_ik(
         ctx.chain,
         T_e,
-        seed_q=seed,
+        seed_q=q_prev,
         restarts=30,
         rng=rng + i,
         max_iters=100,
@@ -325,12 +325,13 @@ def plan_push_arm(
     active = None
     on_table = AllowedContact(("object",), "table", 0.002)
 
-    def free(k: int, q_to, pose: int, label: str, seed: int) -> str:
-        """A free move of arm k to q_to, the object at path pose ``pose``: "" or why it failed."""
+    def free(k: int, q_to, pose: int, label: str, seed: int, what: str, failed_pose: int):
+        """A free move of arm k to q_to, the object at path pose ``pose``: None, or the failed
+        plan (``what`` the move, in its reason)."""
         ctx = ctxs[k]
         move = free_motion(ctx.chain, ctx.world_with_object(T_obj[pose]), at[k], q_to, seed=seed)
         if not move.success:
-            return move.reason
+            return PushArmPlan(move.status, f"{what}: {move.reason}", failed_pose=failed_pose, follow=follow)
         segments.append(
             Segment(
                 label,
@@ -343,7 +344,11 @@ def plan_push_arm(
             )
         )
         at[k], moved[k] = np.asarray(q_to, float), True
-        return ""
+        return None
+
+    def hand_back(k: int, pose: int, seed: int, failed_pose: int):
+        """Arm k, which pushed last, back to its start before another arm moves."""
+        return free(k, homes[k], pose, "return", seed, f"{ctxs[k].arm} returning to its start", failed_pose)
 
     for r, (a, b) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
         side = int(path.sides[a if a < len(path.sides) else -1])
@@ -352,14 +357,9 @@ def plan_push_arm(
         ctx = ctxs[k]
         touch = AllowedContact(ctx.contact_allowed, "object", 0.002)
         if active is not None and active != k:  # the arm that pushed hands over: back to its start
-            why = free(active, homes[active], e, "return", rng + 50 + r)
-            if why:
-                return PushArmPlan(
-                    FollowStatus.IK_FAILED,
-                    f"{ctxs[active].arm} returning to its start: {why}",
-                    failed_pose=a,
-                    follow=follow,
-                )
+            failed = hand_back(active, e, rng + 50 + r, a)
+            if failed is not None:
+                return failed
         # the run's contact poses: from where the object is (pose a - 1 after a previous run) to b - 1
         idx = np.arange(e, b)
         q_run = np.vstack([en.q[None], Q[a:b]]) if a > 0 else Q[idx]
@@ -379,11 +379,9 @@ def plan_push_arm(
             )
         engage = line.q[::-1]
         what = "transfer" if moved[k] else "approach"
-        why = free(k, engage[0], e, what, rng + r)
-        if why:
-            return PushArmPlan(
-                FollowStatus.IK_FAILED, f"{what} to path pose {e}: {why}", failed_pose=a, follow=follow
-            )
+        failed = free(k, engage[0], e, what, rng + r, f"{what} to path pose {e}", a)
+        if failed is not None:
+            return failed
         segments.append(
             Segment(
                 "engage",
@@ -436,22 +434,12 @@ def plan_push_arm(
         at[k], active = out.q[-1], k
     last = len(path.poses) - 1
     if active:  # another arm pushed last: it returns to its start before the first arm moves on
-        why = free(active, ctxs[active].start_q, last, "return", rng + 98)
-        if why:
-            return PushArmPlan(
-                FollowStatus.IK_FAILED,
-                f"{ctxs[active].arm} returning to its start: {why}",
-                failed_pose=last,
-                follow=follow,
-            )
-    why = free(0, q_end, last, "transfer" if moved[0] else "approach", rng + 99)
-    if why:
-        return PushArmPlan(
-            FollowStatus.IK_FAILED, f"move to the pre-grasp pose: {why}", failed_pose=last, follow=follow
-        )
-    return PushArmPlan(
-        FollowStatus.SUCCESS, "", segments, follow=follow, arms=[e.arm for _, e in sorted(entries.items())]
-    )
+        failed = hand_back(active, last, rng + 98, last)
+        if failed is not None:
+            return failed
+    label = "transfer" if moved[0] else "approach"
+    failed = free(0, q_end, last, label, rng + 99, "move to the pre-grasp pose", last)
+    return failed if failed is not None else PushArmPlan(FollowStatus.SUCCESS, "", segments, follow=follow)
 
 
 def _tool_length(chain, q: np.ndarray) -> float:
