@@ -14,6 +14,8 @@ CASES = [
     ("herb", "right_arm"),
     ("herb", "left_arm"),
     ("arms", "right_arm"),
+    ("panda", "arm"),  # example-robot-data's own URDFs
+    ("ur5", "arm"),
 ]
 
 

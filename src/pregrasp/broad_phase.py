@@ -1,7 +1,8 @@
 """The exact checker's broad phase: lower bounds on the signed distance of body pairs along a motion.
 
-Every body is a coal primitive centred on its frame: a box (half extents), a cylinder (radius,
-half length along z) or a sphere. For a pair at one check point the bound is the largest of
+Every body is a coal shape centred on its frame: a box (half extents), a cylinder (radius,
+half length along z), a sphere, or a mesh's convex hull, bounded by its box (centred on its frame:
+:mod:`pregrasp.shapes`). For a pair at one check point the bound is the largest of
 
 - the gap of their bounding spheres (centre distance minus both radii);
 - for a sphere and a box or cylinder: the sphere's signed distance to the box, or to the
@@ -14,7 +15,8 @@ half length along z) or a sphere. For a pair at one check point the bound is the
   penetration depth is the smallest overlap over all directions, so the bound holds inside too
   (and for two boxes it is the penetration depth itself, the separating axis theorem).
 
-A cylinder is bounded by its box: a body's bound against a superset is a bound against the body.
+A cylinder or a hull is bounded by its box: a body's bound against a superset is a bound against
+the body (a hull's penetration depth is coal's EPA on the hull itself).
 Where a pair with a cylinder may overlap (a bound below 0) the bound is -inf: coal, the judge,
 reports a cylinder's penetration deeper than it is (a sphere inside a cylinder: up to 23 cm deeper
 in 3000 random trials), so no bound can stand in for coal's value there.
@@ -34,7 +36,7 @@ import math
 import numpy as np
 from numba import njit
 
-BOX, CYLINDER, SPHERE = 0, 1, 2
+from .shapes import BOX, CYLINDER, MESH, SPHERE
 
 
 def shape_arrays(geoms) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -54,6 +56,13 @@ def shape_arrays(geoms) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         elif isinstance(g, coal.Sphere):
             kind.append(SPHERE)
             half.append(np.full(3, float(g.radius)))
+        elif isinstance(g, coal.ConvexBase):
+            g.computeLocalAABB()
+            lo, hi = np.asarray(g.aabb_local.min_), np.asarray(g.aabb_local.max_)
+            if np.max(np.abs(lo + hi)) > 1e-9:
+                raise ValueError("a hull must be centred on its frame (pregrasp.shapes)")
+            kind.append(MESH)
+            half.append(0.5 * (hi - lo))
         else:
             raise TypeError(f"no broad-phase bound for {type(g).__name__}")
     half = np.array(half, float).reshape(-1, 3)

@@ -1,10 +1,15 @@
-"""Exact geometry through coal: the collision primitives (box, cylinder, sphere) as coal shapes and
-rigid transforms as coal transforms -- one place for the checkers that judge plans."""
+"""Exact geometry through coal: the collision shapes (box, cylinder, sphere; a mesh as its convex
+hull, :mod:`pregrasp.shapes`) as coal shapes and rigid transforms as coal transforms -- one place
+for the checkers that judge plans."""
 
 from __future__ import annotations
 
+import functools
+
 import coal
 import numpy as np
+
+from .shapes import mesh_coal
 
 
 def coal_shape(kind: str, dims) -> coal.CollisionGeometry:
@@ -16,6 +21,18 @@ def coal_shape(kind: str, dims) -> coal.CollisionGeometry:
     if kind == "sphere":
         return coal.Sphere(float(dims[0]))
     raise ValueError(f"unknown primitive {kind!r}")
+
+
+def coal_geometry(g) -> coal.CollisionGeometry:
+    """A robot link's collision shape (a :class:`pregrasp.robot.model.Geometry`) as coal's."""
+    if g.kind == "mesh":
+        return _hull(g.mesh)
+    return coal_shape(g.kind, g.dims)
+
+
+@functools.lru_cache(maxsize=512)
+def _hull(mesh) -> coal.CollisionGeometry:
+    return mesh_coal(mesh)
 
 
 def coal_tf(T: np.ndarray) -> coal.Transform3s:

@@ -34,7 +34,7 @@ import numpy as np
 
 from ..broad_phase import pair_bounds_kernel, shape_arrays
 from ..constants import CONTACT_TOLERANCE, MOTION_RESOLUTION
-from ..exact import coal_shape, coal_tf
+from ..exact import coal_geometry, coal_shape, coal_tf
 from ..robot.model import ArmChain, RobotModel
 from ..robot.motion import checkpoints, frame_motion_bounds, point_motion_bounds
 from ..scene.collision import Box
@@ -140,7 +140,7 @@ class MotionChecker:
             body = _Body(
                 f"{g.link}#{k}" if k else g.link,
                 g.link,
-                coal_shape(g.kind, g.dims),
+                coal_geometry(g),
                 g.T_link_geom,
             )
             if g.link in moved:

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..cache import storable
 from ..errors import PregraspInputError
-from ..exact import coal_shape, coal_tf
+from ..exact import coal_geometry, coal_tf
 from ..geometry import inverse
 from .mechanics import SIDE_DIRECTIONS
 
@@ -67,7 +67,7 @@ def hand_bodies(robot, chain) -> list[tuple[str, coal.CollisionGeometry, np.ndar
     for g in robot.geometry:
         if g.link in rigid:
             T = T_tool_world @ F[chain.frame_index(g.link)] @ g.T_link_geom
-            out.append((g.link, coal_shape(g.kind, g.dims), T))
+            out.append((g.link, coal_geometry(g), T))
     return out
 
 
@@ -80,7 +80,10 @@ def _support_z(geom: coal.CollisionGeometry, T: np.ndarray) -> float:
         a = T[:3, 2]
         r, hl = geom.radius, geom.halfLength
         return float(T[2, 3] - abs(a[2]) * hl - r * np.sqrt(max(0.0, 1 - a[2] ** 2)))
-    return float(T[2, 3] - geom.radius)
+    if isinstance(geom, coal.Sphere):
+        return float(T[2, 3] - geom.radius)
+    pts = np.asarray(geom.points())  # a mesh's hull
+    return float(np.min(pts @ T[2, :3] + T[2, 3]))
 
 
 def _orientation(pitch: float, roll: float, yaw: float) -> np.ndarray:
@@ -106,7 +109,7 @@ def push_contact(robot, chain, obj) -> PushContact:
         tuple(
             (
                 g.link,
-                g.kind,
+                g.kind if g.mesh is None else str(g.mesh.file),
                 tuple(np.round(g.dims, 9)),
                 np.round(T_tool_world @ F[chain.frame_index(g.link)] @ g.T_link_geom, 9).tobytes(),
             )

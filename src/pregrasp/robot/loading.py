@@ -6,6 +6,7 @@ or computed. Every field is validated; an error names the file and the field.
 from __future__ import annotations
 
 import dataclasses
+import re
 from importlib import resources
 from pathlib import Path
 
@@ -13,6 +14,7 @@ import numpy as np
 
 from ..errors import PregraspInputError
 from ..io import Node, file_digest, load_yaml, note_read, track_reads
+from ..shapes import load_mesh
 from .drives import parse_drives
 from .model import (
     JOINT_TYPES,
@@ -24,7 +26,8 @@ from .model import (
     Sphere,
     topological_links,
 )
-from .spheres import SPHERE_TOLERANCE, cover_in_frame, coverage_gaps
+from .packages import resolve_uri
+from .spheres import SPHERE_TOLERANCE, cover_geometry, coverage_gaps
 
 
 def robots_dir() -> Path:
@@ -32,7 +35,11 @@ def robots_dir() -> Path:
 
 
 def shipped_robots() -> list[str]:
-    return sorted(p.stem for p in robots_dir().glob("*.yaml") if (robots_dir() / f"{p.stem}.urdf").exists())
+    """The robot files shipped with the package (those naming a URDF; the others are their parts)."""
+    return sorted(p.stem for p in robots_dir().glob("*.yaml") if _URDF_KEY.search(p.read_text()))
+
+
+_URDF_KEY = re.compile(r"^urdf:", re.M)
 
 
 def load_robot(
@@ -87,7 +94,7 @@ class RobotCache:
         return model
 
 
-def _parse_urdf(path: Path):
+def _parse_urdf(path: Path, package_paths=()):
     import yourdfpy
     from lxml import etree
 
@@ -198,17 +205,30 @@ def _parse_urdf(path: Path):
                 )
             elif g.sphere is not None:
                 geometry.append(Geometry(lk.name, "sphere", (float(g.sphere.radius),), T))
-            else:  # a mesh (or anything else): no sphere cover for it yet; refuse, never ignore
-                kind = "mesh" if getattr(g, "mesh", None) is not None else "unknown geometry"
+            elif getattr(g, "mesh", None) is not None:
+                field = f"link {lk.name!r} collision mesh"
+                mesh_path = resolve_uri(g.mesh.filename, path, field, package_paths)
+                note_read(mesh_path)
+                scale = _mesh_scale(g.mesh.scale, path, field)
+                try:
+                    mesh = load_mesh(mesh_path, scale)
+                except ValueError as e:
+                    raise PregraspInputError(mesh_path, field, str(e), "a mesh file with a volume") from None
+                T = T @ _translation(mesh.centre)
+                geometry.append(Geometry(lk.name, "mesh", scale, T, mesh))
+            else:
                 raise PregraspInputError(
                     path,
                     f"link {lk.name!r} collision",
-                    f"is a {kind}: the collision model covers boxes, cylinders and spheres only",
-                    "collision geometry made of box, cylinder and sphere primitives",
+                    "has no geometry this reader knows",
+                    "a box, cylinder, sphere or mesh",
                 )
     for g in geometry:
         if not (
-            all(np.isfinite(d) and 0 < d <= URDF_BOUND for d in g.dims) and np.all(np.isfinite(g.T_link_geom))
+            all(np.isfinite(d) and 0 < abs(d) <= URDF_BOUND for d in g.dims)
+            and (g.kind != "mesh" or np.all(g.mesh.half <= URDF_BOUND))
+            and (g.kind == "mesh" or min(g.dims) > 0)
+            and np.all(np.isfinite(g.T_link_geom))
         ):
             raise PregraspInputError(
                 path,
@@ -233,6 +253,23 @@ def _parse_urdf(path: Path):
     )
 
 
+def _translation(p) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 3] = p
+    return T
+
+
+def _mesh_scale(scale, path: Path, field: str) -> tuple[float, float, float]:
+    if scale is None:
+        return (1.0, 1.0, 1.0)
+    s = np.broadcast_to(np.asarray(scale, float).reshape(-1), (3,)) if np.size(scale) in (1, 3) else None
+    if s is None or not np.all(np.isfinite(s)) or np.any(s == 0):
+        raise PregraspInputError(
+            path, f"{field}.scale", f"is {scale!r}", "one or three finite non-zero factors"
+        )
+    return tuple(float(v) for v in s)
+
+
 def _load_plain_urdf(
     path: Path, tool: str | None = None, base: str | None = None, srdf: str | Path | None = None
 ) -> RobotModel:
@@ -255,6 +292,9 @@ def _load_plain_urdf(
 
     kids = {j.parent for j in joints.values()}
     leaves = [lk for lk in links if lk not in kids]
+    semantic = read_srdf(Path(srdf), joints, set(links)) if srdf is not None else None
+    if tool is None and semantic is not None and len(semantic.end_effectors) == 1:
+        tool = next(iter(semantic.end_effectors.values()))[0]  # the SRDF's end effector
     if tool is None:
         # the leaf whose ancestry holds every movable joint: the chain's end
         ends = [lk for lk in leaves if {j.name for j in movable} <= set(ancestry(lk))]
@@ -283,20 +323,58 @@ def _load_plain_urdf(
     group_joints = [joints[j] for j in chain_joints if joints[j].type != "fixed"]
     if not group_joints:
         raise PregraspInputError(path, "tool", f"{tool!r} is moved by no joint", "a link a joint moves")
-    home = np.clip(
-        np.zeros(len(group_joints)), [j.lower for j in group_joints], [j.upper for j in group_joints]
-    )
+    home = np.zeros(len(group_joints))
+    names = [j.name for j in group_joints]
+    for state in semantic.states.values() if semantic is not None else ():
+        if set(names) <= set(state):  # the SRDF's first state of these joints
+            home = np.array([state[n] for n in names])
+            break
+    home = np.clip(home, [j.lower for j in group_joints], [j.upper for j in group_joints])
     group = GroupSpec("arm", tuple(j.name for j in group_joints), tool, home)
     model = RobotModel(
         name, path, root, links, joints, parent_joint, geometry, (), {"arm": group}, frozenset(), inertials
     )
-    exclude = srdf_exclusions(Path(srdf), set(links)) if srdf is not None else computed_exclusions(model)
+    exclude = semantic.disabled if semantic is not None else computed_exclusions(model)
     model = dataclasses.replace(model, self_collision_exclude=frozenset(exclude))
     return dataclasses.replace(model, spheres=_generated_spheres(model, SPHERE_TOLERANCE, path))
 
 
-def srdf_exclusions(path: Path, links: set) -> set[frozenset]:
-    """The ``<disable_collisions link1= link2=/>`` pairs of an SRDF (MoveIt's format)."""
+@dataclasses.dataclass(frozen=True)
+class Srdf:
+    """What an SRDF (MoveIt's semantic description) says: the link pairs never checked, the
+    groups' movable joints (from ``<joint>``, ``<chain>`` and nested ``<group>``), the named
+    states and the end effectors (name -> (parent link, arm group))."""
+
+    path: Path
+    disabled: frozenset
+    groups: dict
+    states: dict  # (group, state name) -> {joint: value}
+    end_effectors: dict
+
+    def group_joints(self, name: str, field: str) -> list[str]:
+        if name not in self.groups:
+            raise PregraspInputError(
+                self.path,
+                field,
+                f"names the group {name!r}, which the SRDF does not define",
+                "one of " + ", ".join(sorted(self.groups)),
+            )
+        return self.groups[name]
+
+    def state(self, group: str, name: str, field: str) -> dict:
+        for (g, n), values in self.states.items():
+            if n == name and (g == group or set(self.groups.get(group, ())) <= set(values)):
+                return values
+        raise PregraspInputError(
+            self.path,
+            field,
+            f"names the state {name!r}, which the SRDF does not give for {group!r}",
+            "one of " + ", ".join(sorted({n for g, n in self.states})) if self.states else "a group_state",
+        )
+
+
+def read_srdf(path: Path, joints: dict, links: set) -> Srdf:
+    """Parse an SRDF against its URDF's joints and links (every name it uses must exist)."""
     from lxml import etree
 
     note_read(path)
@@ -315,7 +393,66 @@ def srdf_exclusions(path: Path, links: set) -> set[frozenset]:
                     path, f"disable_collisions[{i}]", f"names {lk!r}, not a link of the URDF", "link names"
                 )
         out.add(frozenset((a, b)))
-    return out
+    parent_joint = {j.child: j for j in joints.values()}
+    elements = {g.get("name"): g for g in root.findall("group")}
+
+    def members(name: str, seen: tuple) -> list[str]:
+        if name in seen or name not in elements:
+            raise PregraspInputError(
+                path,
+                f"group {seen[-1] if seen else name}",
+                f"refers to the group {name!r}, which is "
+                + ("its own member" if name in seen else "not defined"),
+                "groups that are defined, without cycles",
+            )
+        got: list[str] = []
+        for el in elements[name]:
+            if el.tag == "joint":
+                j = el.get("name")
+                if j not in joints:
+                    raise PregraspInputError(
+                        path, f"group {name}.joint", f"names {j!r}, not a URDF joint", "joint names"
+                    )
+                got.append(j)
+            elif el.tag == "chain":
+                base, tip = el.get("base_link"), el.get("tip_link")
+                chain, lk = [], tip
+                while lk != base:
+                    if lk not in parent_joint:
+                        raise PregraspInputError(
+                            path,
+                            f"group {name}.chain",
+                            f"{base!r} is not above {tip!r}",
+                            "base_link an ancestor of tip_link",
+                        )
+                    chain.append(parent_joint[lk].name)
+                    lk = parent_joint[lk].parent
+                got.extend(chain[::-1])
+            elif el.tag == "group":
+                got.extend(members(el.get("name"), (*seen, name)))
+        return list(dict.fromkeys(j for j in got if joints[j].type != "fixed"))
+
+    groups = {name: members(name, ()) for name in elements}
+    states = {}
+    for st in root.findall("group_state"):
+        values = {}
+        for el in st.findall("joint"):
+            j = el.get("name")
+            if j not in joints:
+                raise PregraspInputError(
+                    path, f"group_state {st.get('name')}", f"names {j!r}, not a URDF joint", "joint names"
+                )
+            values[j] = float(el.get("value", "0").split()[0])
+        states[(st.get("group"), st.get("name"))] = values
+    effectors = {}
+    for el in root.findall("end_effector"):
+        lk = el.get("parent_link")
+        if lk not in links:
+            raise PregraspInputError(
+                path, f"end_effector {el.get('name')}", f"names {lk!r}, not a link", "a link name"
+            )
+        effectors[el.get("name")] = (lk, el.get("parent_group") or el.get("group"))
+    return Srdf(path, frozenset(out), groups, states, effectors)
 
 
 def computed_exclusions(model: RobotModel, samples: int = 64, seed: int = 0) -> set[frozenset]:
@@ -323,11 +460,11 @@ def computed_exclusions(model: RobotModel, samples: int = 64, seed: int = 0) -> 
     (uniform in the joint limits, seeded) and at home: pairs that can never be apart, whose
     contact says nothing (MoveIt's setup assistant rule "always in collision"). Joint neighbours
     are excluded anyway (:meth:`RobotModel.excluded`)."""
-    from ..exact import coal_shape, distance
+    from ..exact import coal_geometry, distance
 
     by_link: dict[str, list] = {}
     for g in model.geometry:
-        by_link.setdefault(g.link, []).append((coal_shape(g.kind, g.dims), g.T_link_geom))
+        by_link.setdefault(g.link, []).append((coal_geometry(g), g.T_link_geom))
     names = sorted(by_link)
     pairs = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :] if not model.excluded(a, b)]
     movable = model.movable_joints
@@ -355,16 +492,31 @@ def computed_exclusions(model: RobotModel, samples: int = 64, seed: int = 0) -> 
 
 def _load_robot_yaml(path: Path) -> RobotModel:
     doc = load_yaml(path)
-    doc.unknown_keys({"name", "urdf", "srdf", "spheres", "sphere_models", "groups", "self_collision_exclude"})
-    urdf_path = (path.parent / doc.string("urdf")).resolve()
-    if not urdf_path.exists():
-        raise doc.error(
+    doc.unknown_keys(
+        {
+            "name",
             "urdf",
-            f"names {urdf_path}, which does not exist",
-            "a URDF path relative to the robot file",
+            "srdf",
+            "package_paths",
+            "spheres",
+            "sphere_models",
+            "groups",
+            "joint_positions",
+            "self_collision_exclude",
+        }
+    )
+    raw_paths = doc.raw("package_paths", [])
+    if not isinstance(raw_paths, list) or not all(isinstance(p, str) for p in raw_paths):
+        raise doc.error(
+            "package_paths", f"is {raw_paths!r}", "a list of directories (relative to the robot file)"
         )
-    name, root, links, joints, parent_joint, geometry, inertials = _parse_urdf(urdf_path)
+    package_paths = [path.parent / p for p in raw_paths]
+    urdf_path = resolve_uri(doc.string("urdf"), path, "urdf", package_paths).resolve()
+    name, root, links, joints, parent_joint, geometry, inertials = _parse_urdf(urdf_path, package_paths)
     link_set = set(links)
+    srdf = None
+    if doc.has("srdf"):  # MoveIt's semantic description: disabled pairs, groups, states
+        srdf = read_srdf(resolve_uri(doc.string("srdf"), path, "srdf", package_paths), joints, link_set)
     overrides: list[tuple[Path, Sphere]] = []
     exclude: set[frozenset] = set()
     for sm in doc.nodes("sphere_models", []):
@@ -389,13 +541,8 @@ def _load_robot_yaml(path: Path) -> RobotModel:
             overrides.append((sfile, sph))
         exclude |= _pairs(sdoc, "self_collision_exclude", prefix, link_set, urdf_path)
     exclude |= _pairs(doc, "self_collision_exclude", "", link_set, urdf_path)
-    if doc.has("srdf"):  # MoveIt's disable_collisions pairs
-        srdf_path = path.parent / doc.string("srdf")
-        if not srdf_path.exists():
-            raise doc.error(
-                "srdf", f"names {srdf_path}, which does not exist", "an SRDF path relative to the robot file"
-            )
-        exclude |= srdf_exclusions(srdf_path, link_set)
+    if srdf is not None:
+        exclude |= srdf.disabled
     sn = doc.mapping("spheres", optional=True)
     sn.unknown_keys({"tolerance"})
     tolerance = sn.number("tolerance", SPHERE_TOLERANCE, positive=True)
@@ -403,8 +550,13 @@ def _load_robot_yaml(path: Path) -> RobotModel:
     gnodes = doc.mapping("groups")
     for gname in gnodes.data:
         gn = gnodes.mapping(gname)
-        gn.unknown_keys({"joints", "tool_frame", "fingers", "drives", "home", "stow"})
-        jn = gn.raw("joints")
+        gn.unknown_keys({"joints", "srdf_group", "tool_frame", "fingers", "drives", "home", "stow"})
+        if gn.has("srdf_group"):
+            if srdf is None:
+                raise gn.error("srdf_group", "is given without an srdf", "an srdf: field in the robot file")
+            jn = srdf.group_joints(gn.string("srdf_group"), f"groups.{gname}.srdf_group")
+        else:
+            jn = gn.raw("joints")
         if not isinstance(jn, list) or not jn:
             raise gn.error("joints", f"is {jn!r}", "a non-empty list of joint names")
         for j in jn:
@@ -417,7 +569,16 @@ def _load_robot_yaml(path: Path) -> RobotModel:
         tool = gn.string("tool_frame")
         if tool not in link_set:
             raise gn.error("tool_frame", f"{tool!r} is not a link of {urdf_path.name}", "a link name")
-        home = np.array(gn.vector("home", len(jn)))
+        if isinstance(gn.raw("home"), str):  # a named state of the SRDF
+            if srdf is None:
+                raise gn.error("home", "names a state without an srdf", "a list of joint values")
+            state = srdf.state(gn.string("srdf_group", gname), gn.string("home"), f"groups.{gname}.home")
+            missing = [j for j in jn if j not in state]
+            if missing:
+                raise gn.error("home", f"names a state without {missing[0]!r}", "a state of every joint")
+            home = np.array([state[j] for j in jn])
+        else:
+            home = np.array(gn.vector("home", len(jn)))
         stow = np.array(gn.vector("stow", len(jn))) if gn.has("stow") else None
         for key, values in (("home", home), ("stow", stow)):
             for i, j in enumerate(jn if values is not None else []):
@@ -434,6 +595,19 @@ def _load_robot_yaml(path: Path) -> RobotModel:
         groups[gname] = GroupSpec(
             gname, tuple(jn), tool, home, fingers, stow, *parse_drives(gn, path, len(jn))
         )
+    in_groups = {j for g in groups.values() for j in g.joints}
+    held = {}
+    jp = doc.mapping("joint_positions", optional=True)
+    for j in jp.data:
+        if j not in joints or joints[j].type == "fixed" or j in in_groups:
+            raise jp.error(j, "is not a movable joint outside every group", "a joint no group moves")
+        held[j] = jp.number(j)
+        if not joints[j].lower - 1e-9 <= held[j] <= joints[j].upper + 1e-9:
+            raise jp.error(
+                j,
+                f"is {held[j]:g}, outside [{joints[j].lower:g}, {joints[j].upper:g}]",
+                "a value within the limits",
+            )
     model = RobotModel(
         doc.string("name", name),
         urdf_path,
@@ -446,6 +620,7 @@ def _load_robot_yaml(path: Path) -> RobotModel:
         groups,
         frozenset(exclude),
         inertials,
+        held,
     )
     spheres = _generated_spheres(model, tolerance, path)
     if overrides:
@@ -464,7 +639,7 @@ def _generated_spheres(model: RobotModel, tolerance: float, source: Path) -> tup
         if g.link not in moved:
             continue
         try:
-            cover = cover_in_frame(g.kind, g.dims, g.T_link_geom, tolerance)
+            cover = cover_geometry(g, tolerance)
         except ValueError as e:
             raise PregraspInputError(
                 source,

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import PregraspInputError
+from ..shapes import Mesh
 from . import kinematics as K
 
 JOINT_TYPES = {"fixed": 0, "revolute": 1, "continuous": 1, "prismatic": 2}
@@ -41,13 +42,15 @@ class Joint:
 
 @dataclass(frozen=True)
 class Geometry:
-    """A collision primitive of a link: kind 'box' (dims = full size), 'cylinder' (radius,
-    length, along z) or 'sphere' (radius,), placed at T_link_geom."""
+    """A collision shape of a link: kind 'box' (dims = full size), 'cylinder' (radius,
+    length, along z), 'sphere' (radius,) or 'mesh' (dims = its scale, ``mesh`` the mesh and its
+    hull, centred on this frame: :mod:`pregrasp.shapes`), placed at T_link_geom."""
 
     link: str
     kind: str
     dims: tuple
     T_link_geom: np.ndarray
+    mesh: Mesh | None = None
 
 
 @dataclass(frozen=True)
@@ -86,6 +89,8 @@ class RobotModel:
     groups: dict[str, GroupSpec]
     self_collision_exclude: frozenset
     inertials: dict = field(default_factory=dict)  # link -> (mass kg, centre of mass in the link frame)
+    # joints in no group, held where the robot file says (a hand held open); the rest of them at 0
+    joint_positions: dict = field(default_factory=dict)
     _chains: dict = field(default_factory=dict, compare=False, repr=False)
     # what is derived from the model and an input once (the pushing contact per hand and object)
     memo: dict = field(default_factory=dict, compare=False, repr=False)
@@ -127,8 +132,10 @@ class RobotModel:
         return moved
 
     def home_positions(self) -> dict[str, float]:
-        """Joint name -> home value (groups' homes; 0 for joints in no group)."""
+        """Joint name -> home value (groups' homes; for joints in no group the robot file's
+        ``joint_positions``, else 0)."""
         q = {n: 0.0 for n in self.movable_joints}
+        q.update(self.joint_positions)
         for g in self.groups.values():
             q.update(zip(g.joints, g.home, strict=True))
         return q

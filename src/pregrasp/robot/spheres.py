@@ -29,9 +29,11 @@ primitive's surface and interior on a grid and reports the points no sphere of t
 from __future__ import annotations
 
 import functools
+import heapq
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 SPHERE_TOLERANCE = 0.01  # m: default protrusion bound delta
 END_TOLERANCE = 0.035  # m: past a cylinder's flat ends, covers may protrude this much
@@ -191,21 +193,180 @@ def _cover_memo(kind: str, dims: tuple, delta: float) -> Cover:
     raise ValueError(f"no sphere cover for primitive kind {kind!r}")
 
 
-def cover_in_frame(kind: str, dims, T_frame_geom: np.ndarray, delta: float = SPHERE_TOLERANCE) -> Cover:
-    """A primitive's cover with centres in the frame the primitive is placed in."""
-    c = cover_primitive(kind, dims, delta)
+def cover_in_frame(
+    kind: str, dims, T_frame_geom: np.ndarray, delta: float = SPHERE_TOLERANCE, mesh=None
+) -> Cover:
+    """A shape's cover with centres in the frame the shape is placed in (``mesh``: the
+    :class:`pregrasp.shapes.Mesh` of kind 'mesh')."""
+    c = cover_mesh(mesh, delta) if kind == "mesh" else cover_primitive(kind, dims, delta)
     centers = c.centers @ T_frame_geom[:3, :3].T + T_frame_geom[:3, 3]
     return Cover(centers, c.radii, c.protrusion)
+
+
+def cover_geometry(g, delta: float = SPHERE_TOLERANCE) -> Cover:
+    """The cover of a link's collision shape (a :class:`Geometry`) in the link frame."""
+    return cover_in_frame(g.kind, g.dims, g.T_link_geom, delta, getattr(g, "mesh", None))
+
+
+# ------------------------------------------------------------------------------------------------
+# Meshes: a greedy set cover of the hull's surface and interior samples
+
+
+MESH_EDGE = (
+    0.005  # m (at most 0.6 delta): the hull's surface is sampled at the vertices of triangles this long
+)
+MESH_INTERIOR = 2.0  # x delta: its interior samples on a grid of this spacing
+MESH_CANDIDATES = 1.0  # x delta: candidate centres on a grid of this spacing, and one surface sample per cell
+
+
+def cover_mesh(mesh, delta: float = SPHERE_TOLERANCE) -> Cover:
+    """Spheres covering a mesh's convex hull (:mod:`pregrasp.shapes`), each protruding at most
+    ``delta`` beyond it, in the mesh's centred frame; memoized per mesh and delta.
+
+    The set-cover construction of sphere trees (Bradshaw and O'Sullivan 2004, "Adaptive
+    medial-axis approximation for sphere-tree construction"), with the protrusion bound as the
+    radius rule:
+
+    - A sphere centred at depth d inside a convex body protrudes at most r - d beyond it (the
+      ball of radius d about the centre lies inside), so a candidate centre c gets the radius
+      d(c) + delta. Candidates: an interior grid and the surface samples themselves (radius
+      delta there: one per grid cell, and any sample no other candidate covers), so that every
+      sample has a candidate covering it.
+    - The surface is sampled at the vertices of its triangles subdivided to edges of at most
+      MESH_EDGE; every surface point lies within e = MESH_EDGE / sqrt(3) of a sample. A surface
+      sample counts as covered by a sphere only when it lies e inside it, so that every point of
+      the surface lies inside some sphere: the cover is exact on the surface. Interior samples
+      (a grid of MESH_INTERIOR delta) must lie inside a sphere.
+    - Greedily, the candidate covering the most uncovered samples is taken until every sample is
+      covered; each sphere's radius is then cut to what its own samples need.
+    """
+    return _mesh_memo(mesh, float(delta))
+
+
+def triangle_grid(V: np.ndarray, F: np.ndarray, edge: float) -> np.ndarray:
+    """The vertices of each triangle's regular subdivision into n^2 similar triangles, n the
+    least for which every edge is at most ``edge`` long: every point of the surface is within
+    edge / sqrt(3) of one of them."""
+    A, B, C = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    longest = np.max(
+        [np.linalg.norm(B - A, axis=1), np.linalg.norm(C - B, axis=1), np.linalg.norm(A - C, axis=1)], 0
+    )
+    ns = np.maximum(1, np.ceil(longest / edge - 1e-9).astype(np.int64))
+    out = []
+    for n in np.unique(ns):
+        i, j = np.meshgrid(np.arange(n + 1), np.arange(n + 1), indexing="ij")
+        keep = i + j <= n
+        u, v = i[keep] / n, j[keep] / n  # barycentric weights of B and C
+        sel = ns == n
+        a, b, c = A[sel], B[sel], C[sel]
+        P = a[:, None] + u[None, :, None] * (b - a)[:, None] + v[None, :, None] * (c - a)[:, None]
+        out.append(P.reshape(-1, 3))
+    return np.unique(np.round(np.concatenate(out), 9), axis=0)
+
+
+@njit(cache=True)
+def cover_pairs_kernel(cands, radius, samples, need):
+    """CSR (start (C + 1,), sample indices) of the samples each candidate sphere covers: those
+    whose distance from the centre plus their ``need`` is at most the radius. ``samples`` must be
+    sorted by x (only those within a radius in x are looked at)."""
+    C = cands.shape[0]
+    xs = samples[:, 0].copy()
+    lo = np.searchsorted(xs, cands[:, 0] - radius)
+    hi = np.searchsorted(xs, cands[:, 0] + radius, side="right")
+    start = np.zeros(C + 1, np.int64)
+    for p in range(2):  # count, then fill
+        idx = np.empty(start[C], np.int64)
+        for i in range(C):
+            n = start[i]
+            for k in range(lo[i], hi[i]):
+                reach = radius[i] - need[k]
+                if reach < 0.0:
+                    continue
+                dx = samples[k, 0] - cands[i, 0]
+                dy = samples[k, 1] - cands[i, 1]
+                dz = samples[k, 2] - cands[i, 2]
+                if dx * dx + dy * dy + dz * dz <= reach * reach:
+                    if p == 1:
+                        idx[n] = k
+                    n += 1
+            if p == 0:
+                start[i + 1] = n - start[i]
+        if p == 0:
+            start = np.cumsum(start)
+    return start, idx
+
+
+@functools.lru_cache(maxsize=512)
+def _mesh_memo(mesh, delta: float) -> Cover:
+    edge = min(MESH_EDGE, 0.6 * delta)
+    surf = triangle_grid(mesh.hull_vertices, mesh.hull_faces, edge)
+    e = edge / np.sqrt(3.0)
+    grid = _grid(mesh.half, MESH_INTERIOR * delta)
+    inner = grid[mesh.depth(grid) > 0]
+    samples = np.concatenate([surf, inner])
+    need = np.concatenate([np.full(len(surf), e), np.zeros(len(inner))])  # how far inside a sphere
+    order = np.argsort(samples[:, 0], kind="stable")  # the kernel's x-sorted order
+    samples, need = np.ascontiguousarray(samples[order]), need[order]
+    step = MESH_CANDIDATES * delta
+    grid = _grid(mesh.half, step)
+    _, one = np.unique(np.floor(surf / step).astype(np.int64), axis=0, return_index=True)
+    cands = np.concatenate([grid[mesh.depth(grid) > 0], surf[one]])
+
+    def coverage(cands: np.ndarray) -> list[np.ndarray]:  # per candidate: the samples it covers
+        radius = np.maximum(mesh.depth(cands), 0.0) + delta
+        start, idx = cover_pairs_kernel(cands, radius, samples, need)
+        return [idx[start[i] : start[i + 1]] for i in range(len(cands))]
+
+    rows = coverage(cands)
+    seen = np.zeros(len(samples), bool)
+    seen[np.concatenate(rows)] = True
+    alone = np.flatnonzero(~seen)  # samples no candidate covers: their own candidates
+    if len(alone):
+        cands = np.concatenate([cands, samples[alone]])
+        rows += coverage(samples[alone])
+    # lazy greedy (gains only fall): a candidate whose recounted gain still tops the heap is taken
+    uncovered = np.ones(len(samples), bool)
+    owner = np.full(len(samples), -1)
+    chosen: list[int] = []
+    heap = [(-len(r), i) for i, r in enumerate(rows)]
+    heapq.heapify(heap)
+    left = len(samples)
+    while left:
+        _, i = heapq.heappop(heap)
+        got = rows[i][uncovered[rows[i]]]
+        if heap and len(got) < -heap[0][0]:
+            heapq.heappush(heap, (-len(got), i))
+            continue
+        owner[got] = len(chosen)
+        uncovered[got] = False
+        left -= len(got)
+        chosen.append(i)
+    centers = cands[chosen]
+    radii = np.zeros(len(chosen))
+    dist = np.linalg.norm(samples - centers[owner], axis=1) + need
+    np.maximum.at(radii, owner, dist)
+    radii = np.maximum(radii, 1e-4)
+    prot = float(np.max(radii - mesh.depth(centers)))
+    return Cover(centers, radii, prot)
 
 
 # ------------------------------------------------------------------------------------------------
 # Sampling primitives, for the coverage check
 
 
-def primitive_samples(kind: str, dims, spacing: float = 0.003) -> np.ndarray:
+def primitive_samples(kind: str, dims, spacing: float = 0.003, mesh=None) -> np.ndarray:
     """Points (P, 3) on the surface and in the interior of a primitive centred at its origin:
     a grid of the given spacing through the solid plus a finer grid on its boundary (corners,
-    edges and rims included)."""
+    edges and rims included). A mesh (``mesh``): its hull's surface sampled at that spacing
+    (uniformly, seeded) and its vertices, and the interior grid inside the hull."""
+    if kind == "mesh":
+        import trimesh
+
+        hull = trimesh.Trimesh(mesh.hull_vertices, mesh.hull_faces, process=False)
+        n = max(200, int(np.ceil(hull.area / spacing**2)))
+        surf, _ = trimesh.sample.sample_surface(hull, n, seed=0)
+        g = _grid(mesh.half, spacing * 2)
+        return np.concatenate([surf, mesh.vertices, g[mesh.depth(g) > 0]])
     if kind == "sphere":
         r = dims[0]
         n = max(8, int(np.ceil(np.pi * r / spacing)))
@@ -259,7 +420,10 @@ def coverage_gaps(geometry, spheres, spacing: float = 0.003, tolerance: float = 
     out = []
     worst: dict[str, CoverageGap] = {}
     for g in geometry:
-        P = primitive_samples(g.kind, g.dims, spacing) @ g.T_link_geom[:3, :3].T + g.T_link_geom[:3, 3]
+        P = (
+            primitive_samples(g.kind, g.dims, spacing, getattr(g, "mesh", None)) @ g.T_link_geom[:3, :3].T
+            + g.T_link_geom[:3, 3]
+        )
         ss = by_link.get(g.link, [])
         if not ss:
             gap = CoverageGap(g.link, P[0], np.inf)

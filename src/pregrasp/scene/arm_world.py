@@ -2,8 +2,9 @@
 
 Obstacles are the scene's shapes and the rest of the robot: every link the planning group does not
 move (the other arm at its configuration, the torso, the base, the arm's own base), as the exact
-URDF primitives placed by forward kinematics. A sphere is not checked against the robot links its
-own link is never checked against (the robot file's exclusions and joint neighbours). A held
+URDF primitives placed by forward kinematics (a mesh as its sphere cover, which contains it). A
+sphere is not checked against the robot links its own link is never checked against (the robot
+file's exclusions and joint neighbours). A held
 object's spheres may also ignore its support during a time window (the lift-off, the placement),
 where the planners check the support contact separately (see ``SupportWindow``).
 """
@@ -15,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..robot.model import ArmChain, RobotModel
+from ..robot.spheres import SPHERE_TOLERANCE, cover_in_frame
 from .collision import Ball, Box, CollisionWorld, Cylinder
 
 # m: clearances are exact below EXACT_BELOW. Above it a sphere may be given a lower bound (at least
@@ -45,6 +47,9 @@ def robot_shapes(robot: RobotModel, links, poses: dict[str, np.ndarray]) -> list
                 out.append(Box(name, T, np.array(g.dims, float)))
             elif g.kind == "cylinder":
                 out.append(Cylinder(name, T, float(g.dims[0]), float(g.dims[1])))
+            elif g.kind == "mesh":  # its sphere cover, which contains it (conservative)
+                cover = cover_in_frame("mesh", g.dims, T, SPHERE_TOLERANCE, g.mesh)
+                out.extend(Ball(name, c, float(r)) for c, r in zip(cover.centers, cover.radii, strict=True))
             else:
                 out.append(Ball(name, T[:3, 3].copy(), float(g.dims[0])))
     return out

@@ -16,6 +16,7 @@ from numba import njit
 from scipy import ndimage
 
 from ..interp import trilerp
+from ..shapes import BOX, CYLINDER, SPHERE
 
 BIG = 1e3  # distance reported when the world is empty
 
@@ -184,7 +185,7 @@ def shapes_sdf_kernel(points, chunk, cap, kind, R, t, h, d_out, g_out):
     """Signed distance (P,) and world gradient (P, 3) of points (P, 3) to the union of S shapes,
     exact where it is below ``cap`` and ``cap`` (gradient +z) elsewhere.
 
-    Shape s: ``kind[s]`` 0 box (half extents h[s]), 1 ball (radius h[s, 0]), 2 cylinder along its
+    Shape s: ``kind[s]`` BOX (half extents h[s]), SPHERE: a ball (radius h[s, 0]), CYLINDER along its
     z axis (radius h[s, 0], half length h[s, 1]); centre t[s], axes R[s] (columns). Points are
     taken ``chunk`` at a time (pass neighbouring points together: one sphere over consecutive
     waypoints): a shape whose bounding sphere is farther from the chunk's bounding box than the
@@ -195,9 +196,9 @@ def shapes_sdf_kernel(points, chunk, cap, kind, R, t, h, d_out, g_out):
     S = kind.shape[0]
     bound = np.empty(S)
     for s in range(S):
-        if kind[s] == 0:
+        if kind[s] == BOX:
             bound[s] = np.sqrt(h[s, 0] ** 2 + h[s, 1] ** 2 + h[s, 2] ** 2)
-        elif kind[s] == 1:
+        elif kind[s] == SPHERE:
             bound[s] = h[s, 0]
         else:
             bound[s] = np.sqrt(h[s, 0] ** 2 + h[s, 1] ** 2)
@@ -228,7 +229,7 @@ def shapes_sdf_kernel(points, chunk, cap, kind, R, t, h, d_out, g_out):
             r20, r21, r22 = R[s, 2, 0], R[s, 2, 1], R[s, 2, 2]
             tx, ty, tz = t[s, 0], t[s, 1], t[s, 2]
             hx, hy, hz = h[s, 0], h[s, 1], h[s, 2]
-            if kind[s] == 0:
+            if kind[s] == BOX:
                 for i in range(c0, c1):
                     dx = points[i, 0] - tx
                     dy = points[i, 1] - ty
@@ -243,7 +244,7 @@ def shapes_sdf_kernel(points, chunk, cap, kind, R, t, h, d_out, g_out):
                     if d < d_out[i]:
                         d_out[i] = d
                         arg[i] = s
-            elif kind[s] == 1:
+            elif kind[s] == SPHERE:
                 for i in range(c0, c1):
                     dx = points[i, 0] - tx
                     dy = points[i, 1] - ty
@@ -279,9 +280,9 @@ def shapes_sdf_kernel(points, chunk, cap, kind, R, t, h, d_out, g_out):
             g_out[i, 1] = 0.0
             g_out[i, 2] = 1.0
             continue
-        if kind[s] == 0:
+        if kind[s] == BOX:
             _box_eval(R, t, h, s, points[i, 0], points[i, 1], points[i, 2], res)
-        elif kind[s] == 1:
+        elif kind[s] == SPHERE:
             dx = points[i, 0] - t[s, 0]
             dy = points[i, 1] - t[s, 1]
             dz = points[i, 2] - t[s, 2]
@@ -302,12 +303,12 @@ def _shape_sdf(kind, R, t, h, s, px, py, pz):
     dx = px - t[s, 0]
     dy = py - t[s, 1]
     dz = pz - t[s, 2]
-    if kind[s] == 1:
+    if kind[s] == SPHERE:
         return np.sqrt(dx * dx + dy * dy + dz * dz) - h[s, 0]
     lx = R[s, 0, 0] * dx + R[s, 1, 0] * dy + R[s, 2, 0] * dz
     ly = R[s, 0, 1] * dx + R[s, 1, 1] * dy + R[s, 2, 1] * dz
     lz = R[s, 0, 2] * dx + R[s, 1, 2] * dy + R[s, 2, 2] * dz
-    if kind[s] == 0:
+    if kind[s] == BOX:
         qx = abs(lx) - h[s, 0]
         qy = abs(ly) - h[s, 1]
         qz = abs(lz) - h[s, 2]
@@ -340,9 +341,9 @@ def sphere_field_kernel(centers, cut, ignore, chunk, kind, R, t, h, d_out, g_out
     res = np.empty(4)
     bound = np.empty(B)
     for b in range(B):
-        if kind[b] == 0:
+        if kind[b] == BOX:
             bound[b] = np.sqrt(h[b, 0] ** 2 + h[b, 1] ** 2 + h[b, 2] ** 2)
-        elif kind[b] == 1:
+        elif kind[b] == SPHERE:
             bound[b] = h[b, 0]
         else:
             bound[b] = np.sqrt(h[b, 0] ** 2 + h[b, 1] ** 2)
@@ -384,7 +385,7 @@ def sphere_field_kernel(centers, cut, ignore, chunk, kind, R, t, h, d_out, g_out
                 r00, r01, r02 = R[b, 0, 0], R[b, 0, 1], R[b, 0, 2]
                 r10, r11, r12 = R[b, 1, 0], R[b, 1, 1], R[b, 1, 2]
                 r20, r21, r22 = R[b, 2, 0], R[b, 2, 1], R[b, 2, 2]
-                if k == 0:
+                if k == BOX:
                     for i in range(c0, c1):
                         dx = c[i, 0] - tx
                         dy = c[i, 1] - ty
@@ -399,7 +400,7 @@ def sphere_field_kernel(centers, cut, ignore, chunk, kind, R, t, h, d_out, g_out
                         if d < dd[i]:
                             dd[i] = d
                             arg[i] = b
-                elif k == 1:
+                elif k == SPHERE:
                     for i in range(c0, c1):
                         dx = c[i, 0] - tx
                         dy = c[i, 1] - ty
@@ -436,9 +437,9 @@ def sphere_field_kernel(centers, cut, ignore, chunk, kind, R, t, h, d_out, g_out
                 g_out[i, s, 1] = 0.0
                 g_out[i, s, 2] = 1.0
                 continue
-            if kind[b] == 0:
+            if kind[b] == BOX:
                 _box_eval(R, t, h, b, c[i, 0], c[i, 1], c[i, 2], res)
-            elif kind[b] == 1:
+            elif kind[b] == SPHERE:
                 dx = c[i, 0] - t[b, 0]
                 dy = c[i, 1] - t[b, 1]
                 dz = c[i, 2] - t[b, 2]
@@ -646,7 +647,7 @@ class CollisionWorld:
         self._crl = np.array([[c.radius, c.length / 2] for c in self.cylinders], float).reshape(C, 2)
         # all exact shapes in one table for the chunked kernel
         n = B + L + C
-        self._kind = np.array([0] * B + [1] * L + [2] * C, np.int64)
+        self._kind = np.array([BOX] * B + [SPHERE] * L + [CYLINDER] * C, np.int64)
         self._aR = np.ascontiguousarray(
             np.concatenate([self._R, np.tile(np.eye(3), (L, 1, 1)), self._cR]).reshape(n, 3, 3)
         )
@@ -678,7 +679,7 @@ class CollisionWorld:
         pts = np.ascontiguousarray(points, float).reshape(-1, 3)
         d = np.empty(len(pts))
         g = np.empty((len(pts), 3))
-        if len(self._kind) and not self._kind.any():
+        if len(self._kind) and np.all(self._kind == BOX):
             # boxes only: the box-major kernel, which the compiler vectorizes, beats culling by
             # chunks (2.4x on a trajectory's sphere centres, 3.8x on scattered points, 10 boxes);
             # exact everywhere, then held at ``cap`` as the contract says

@@ -106,8 +106,9 @@ def robot_bodies(
             f' diaginertia="{1e-3 * m:.9g} {1e-3 * m:.9g} {1e-3 * m:.9g}"/>'
         )
         for k, g in enumerate(geoms.get(link, [])):
+            shape = f'type="mesh" mesh="{link}#{k}"' if g.kind == "mesh" else _shape(g.kind, g.dims)
             lines.append(
-                f'{indent}  <geom name="{link}#{k}" {_shape(g.kind, g.dims)} {pose_attrs(g.T_link_geom)}'
+                f'{indent}  <geom name="{link}#{k}" {shape} {pose_attrs(g.T_link_geom)}'
                 f' contype="{ROBOT}" conaffinity="{WORLD | HULL}" {friction_attr(mu)} {solref}'
                 f' rgba="0.55 0.6 0.7 1"/>'
             )
@@ -121,6 +122,21 @@ def robot_bodies(
         return "\n".join(lines)
 
     return body(robot.root, T_world_root)
+
+
+def robot_assets(robot: RobotModel) -> str:
+    """The robot's collision meshes as MJCF mesh assets: each mesh's convex hull (what MuJoCo
+    collides with anyway, and what the checkers use: :mod:`pregrasp.shapes`), centred as its geom."""
+    out, count = [], {}
+    for g in robot.geometry:
+        k = count.get(g.link, 0)
+        count[g.link] = k + 1
+        if g.kind != "mesh":
+            continue
+        v = " ".join(f"{x:.9g}" for x in g.mesh.hull_vertices.reshape(-1))
+        f = " ".join(str(int(i)) for i in g.mesh.hull_faces.reshape(-1))
+        out.append(f'    <mesh name="{g.link}#{k}" vertex="{v}" face="{f}"/>')
+    return "  <asset>\n" + "\n".join(out) + "\n  </asset>" if out else ""
 
 
 def table_edges_body(scene, mu: float, r: float = 0.002) -> str:
@@ -227,6 +243,7 @@ def scene_mjcf(scene, params: PhysicsParams, object_pose: np.ndarray | None = No
     tool = body_name(chain.frame_names[chain.tool_frame])
     sr = params.weld_solref
     return f"""{header(scene.name, params)}
+{robot_assets(scene.robot)}
   <worldbody>
     <light pos="0.5 0 3" dir="0 0 -1" diffuse="0.8 0.8 0.8"/>
     <geom name="floor" type="plane" size="4 4 0.1" rgba="0.92 0.92 0.9 1"

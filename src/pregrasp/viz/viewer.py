@@ -152,12 +152,14 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
 
 
 def _primitive(sc, name: str, g, **pose):
-    """A URDF collision primitive as a viser node."""
+    """A URDF collision shape as a viser node (a mesh as itself)."""
     color = (140, 150, 175)
     if g.kind == "box":
         return sc.add_box(name, color=color, dimensions=tuple(g.dims), **pose)
     if g.kind == "cylinder":
         return sc.add_cylinder(name, radius=float(g.dims[0]), height=float(g.dims[1]), color=color, **pose)
+    if g.kind == "mesh":
+        return sc.add_mesh_simple(name, g.mesh.vertices, g.mesh.faces, color=color, **pose)
     return sc.add_icosphere(name, radius=float(g.dims[0]), color=color, **pose)
 
 

@@ -1,0 +1,15 @@
+# Franka Emika Panda as example-robot-data publishes it (pip install 'pregrasp[robots]'): its URDF
+# (STL collision meshes; box fingers), its SRDF (the disabled pairs, the arm group, the default
+# state) and nothing copied. The hand is held open: each finger 4 cm from the centre (8 cm between
+# the pads; closing fingers belong to the execution issue).
+name: panda
+urdf: package://example-robot-data/robots/panda_description/urdf/panda.urdf
+srdf: package://example-robot-data/robots/panda_description/srdf/panda.srdf
+spheres: {tolerance: 0.02}      # fitted to each mesh's hull: protrusion <= 2 cm (robot/spheres.py)
+groups:
+  arm:
+    srdf_group: arm
+    tool_frame: panda_hand_tcp    # the SRDF's end effector: between the finger pads
+    fingers: [panda_leftfinger, panda_rightfinger]
+    home: default                 # the SRDF's group_state
+joint_positions: {panda_finger_joint1: 0.04, panda_finger_joint2: 0.04}

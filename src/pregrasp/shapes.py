@@ -1,0 +1,149 @@
+"""Shape kinds, their one integer code, and collision meshes.
+
+Every backend names a shape's kind by one code: the optimizer's numba kernels
+(:mod:`pregrasp.scene.collision`), the exact checker's broad phase (:mod:`pregrasp.broad_phase`)
+and the robot's geometry (:class:`pregrasp.robot.model.Geometry`, by name).
+
+A collision mesh (STL, OBJ, DAE, PLY, read by trimesh) is checked as its **convex hull**: the hull
+contains the mesh, so every clearance measured to the hull is at most the mesh's (conservative),
+and coal's GJK/EPA gives the hull's signed distance, penetration included (coal's BVH models give
+an unsigned distance to the surface: a body wholly inside a BVH mesh reads as clear). Where a
+mesh is not convex the hull over-approximates it; :attr:`Mesh.hull_ratio` says by how much (the
+Panda's collision meshes: 1.00; the UR5's upper arm: 1.46, the hull closing over the space
+between its two joint housings). The sphere cover (:func:`pregrasp.robot.spheres.cover_mesh`)
+covers the hull, so it covers the mesh.
+
+A mesh is placed in a frame centred on its hull's bounding box (``centre`` in the file's frame),
+so that, like every primitive, it is centred on its frame.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+BOX, SPHERE, CYLINDER, CAPSULE, MESH = 0, 1, 2, 3, 4
+KINDS = {"box": BOX, "sphere": SPHERE, "cylinder": CYLINDER, "capsule": CAPSULE, "mesh": MESH}
+MESH_SUFFIXES = (".stl", ".obj", ".dae", ".ply", ".off", ".glb", ".gltf")
+
+
+@dataclass(frozen=True, eq=False)
+class Mesh:
+    """A collision mesh scaled, with its convex hull; both in the frame centred on the hull's
+    bounding box (``centre``: that centre in the mesh file's frame, scaled)."""
+
+    file: Path
+    scale: tuple[float, float, float]
+    vertices: np.ndarray  # (V, 3) the mesh itself
+    faces: np.ndarray  # (F, 3) int
+    hull_vertices: np.ndarray  # (H, 3)
+    hull_faces: np.ndarray  # (G, 3) int
+    equations: np.ndarray  # (E, 4) unit outward normal n and offset d: n . x + d <= 0 inside the hull
+    centre: np.ndarray  # (3,)
+    half: np.ndarray  # (3,) the hull's bounding box half extents
+    volume: float  # the mesh's (0 when it does not enclose a volume)
+    hull_volume: float
+
+    @property
+    def hull_ratio(self) -> float:
+        """How much the hull over-approximates the mesh (hull volume / mesh volume; inf for an
+        open mesh)."""
+        return self.hull_volume / self.volume if self.volume > 0 else float("inf")
+
+    def depth(self, points: np.ndarray) -> np.ndarray:
+        """Signed depth of points inside the hull (positive inside: the distance to its surface;
+        negative outside: a lower bound on minus the distance, exact off edges and corners)."""
+        P = np.asarray(points, float).reshape(-1, 3)
+        return -np.max(P @ self.equations[:, :3].T + self.equations[:, 3], axis=1)
+
+
+def load_mesh(path: str | Path, scale=(1.0, 1.0, 1.0)) -> Mesh:
+    """Read and scale a mesh file, and build its hull (memoized by file content and scale).
+    Raises ValueError with the reason when the file is not a usable mesh."""
+    path = Path(path)
+    st = path.stat()
+    return _load_mesh(str(path.resolve()), st.st_mtime_ns, st.st_size, tuple(float(s) for s in scale))
+
+
+@functools.lru_cache(maxsize=256)
+def _load_mesh(path: str, mtime_ns: int, size: int, scale: tuple) -> Mesh:
+    import trimesh
+    from scipy.spatial import ConvexHull, QhullError
+
+    try:
+        m = trimesh.load(path, force="mesh", process=True)
+    except Exception as e:  # trimesh raises many kinds for a bad file
+        raise ValueError(f"is not a readable mesh ({type(e).__name__}: {e})") from None
+    if not isinstance(m, trimesh.Trimesh) or len(m.faces) == 0:
+        raise ValueError("holds no triangles")
+    V = np.asarray(m.vertices, float) * np.asarray(scale, float)
+    if not np.all(np.isfinite(V)):
+        raise ValueError("has vertices that are not finite")
+    try:
+        hull = ConvexHull(V)
+    except QhullError:
+        raise ValueError("is flat (no volume: its convex hull is degenerate)") from None
+    lo, hi = V[hull.vertices].min(axis=0), V[hull.vertices].max(axis=0)
+    centre = 0.5 * (lo + hi)
+    Vc = V - centre
+    eq = hull.equations.copy()
+    eq[:, 3] += eq[:, :3] @ centre  # the same planes in the centred frame
+    used = np.unique(hull.simplices)
+    remap = np.full(len(V), -1)
+    remap[used] = np.arange(len(used))
+    tm = trimesh.Trimesh(V, np.asarray(m.faces), process=False)
+    flip = np.linalg.det(np.diag(np.sign(scale))) < 0  # a mirroring scale turns the faces inside out
+    faces = np.asarray(m.faces)[:, ::-1] if flip else np.asarray(m.faces)
+    return Mesh(
+        Path(path),
+        scale,
+        Vc,
+        faces.astype(np.int64),
+        Vc[used],
+        remap[_outward(hull)].astype(np.int64),
+        eq,
+        centre,
+        0.5 * (hi - lo),
+        float(abs(tm.volume)) if tm.is_watertight else 0.0,
+        float(hull.volume),
+    )
+
+
+def _outward(hull) -> np.ndarray:
+    """The hull's triangles, wound counter-clockwise seen from outside."""
+    tri = hull.simplices.copy()
+    P = hull.points
+    n = np.cross(P[tri[:, 1]] - P[tri[:, 0]], P[tri[:, 2]] - P[tri[:, 0]])
+    wrong = np.einsum("ij,ij->i", n, hull.equations[:, :3]) < 0
+    tri[wrong] = tri[wrong][:, ::-1]
+    return tri
+
+
+def mesh_coal(mesh: Mesh):
+    """The hull as a coal convex shape (centred frame)."""
+    import coal
+
+    pts = coal.StdVec_Vec3s()
+    pts.extend([np.array(v, float) for v in mesh.hull_vertices])
+    tris = coal.StdVec_Triangle()
+    tris.extend([coal.Triangle(int(a), int(b), int(c)) for a, b, c in mesh.hull_faces])
+    return coal.Convex(pts, tris)
+
+
+def mesh_bvh(mesh: Mesh):
+    """The mesh itself as a coal BVH model (centred frame): an oracle for tests, never a checker
+    (its distance is unsigned; module docstring)."""
+    import coal
+
+    bvh = coal.BVHModelOBBRSS()
+    bvh.beginModel(len(mesh.faces), len(mesh.vertices))
+    pts = coal.StdVec_Vec3s()
+    pts.extend([np.array(v, float) for v in mesh.vertices])
+    tris = coal.StdVec_Triangle()
+    tris.extend([coal.Triangle(int(a), int(b), int(c)) for a, b, c in mesh.faces])
+    bvh.addSubModel(pts, tris)
+    bvh.endModel()
+    return bvh
