@@ -74,15 +74,27 @@ def _dist(g1, T1, g2, T2):
 
 
 def _radius(g):
+    """A bound on the distance of the shape's points from its frame's origin."""
     if isinstance(g, coal.Box):
         return float(np.linalg.norm(g.halfSide))
     if isinstance(g, coal.Cylinder):
         return float(np.hypot(g.radius, g.halfLength))
-    return float(g.radius)
+    if isinstance(g, coal.Sphere):
+        return float(g.radius)
+    g.computeLocalAABB()  # a mesh (pinocchio loads it as coal's BVH model)
+    lo, hi = np.asarray(g.aabb_local.min_), np.asarray(g.aabb_local.max_)
+    return float(
+        np.max(
+            np.linalg.norm(
+                [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])], axis=1
+            )
+        )
+    )
 
 
-SCHEMA_VERSIONS = (2, 3, 4)  # docs/plan_schema.md: 3 differs from 2 only in how `checks` is filled;
-# 4 names each segment's moving `group` (one of `groups`; 2 and 3 move the planning group only)
+SCHEMA_VERSIONS = (2, 3, 4, 5)  # docs/plan_schema.md: 3 differs from 2 only in how `checks` is filled;
+# 4 names each segment's moving `group` (one of `groups`; 2 and 3 move the planning group only);
+# 5 adds `package_dirs` (where pinocchio finds the URDF's package:// meshes)
 
 
 def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list[str]:
@@ -94,7 +106,10 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
         ]
     problems = []
     model = pin.buildModelFromUrdf(doc["urdf"])
-    gmodel = pin.buildGeomFromUrdf(model, doc["urdf"], pin.GeometryType.COLLISION)
+    # collision meshes are read by pinocchio (coal BVH models of the raw meshes, not their hulls)
+    gmodel = pin.buildGeomFromUrdf(
+        model, doc["urdf"], pin.GeometryType.COLLISION, package_dirs=doc.get("package_dirs") or []
+    )
     data, gdata = model.createData(), None
     gdata = pin.GeometryData(gmodel)
     T_root = np.asarray(doc["T_world_robot"])

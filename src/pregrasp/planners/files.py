@@ -20,7 +20,9 @@ from ..errors import PregraspInputError
 from ..io import dumps_json, write_texts_atomic
 from .result import PlanResult
 
-SCHEMA_VERSION = 4  # 4: each segment's `group`, the plan's `groups`, the CSV's every moving joint
+SCHEMA_VERSION = 5  # 4: each segment's `group`, the plan's `groups`, the CSV's every moving joint;
+# 5: `package_dirs` (where the URDF's package:// meshes resolve), `other_joints` every joint outside
+# the planning group (a hand held open included)
 # 3: `checks` from the checker that ran (null where none did)
 
 
@@ -77,12 +79,13 @@ def plan_to_dict(r: PlanResult, scene=None) -> dict:
             scene_file=str(Path(scene.source).resolve()),
             robot=scene.robot.name,
             urdf=str(Path(scene.robot.urdf_path).resolve()),
+            package_dirs=scene.robot.package_dirs(),
             planning_group=scene.arm,
             tool_frame=chain.frame_names[chain.tool_frame],
             # the robot's disabled collision pairs (its robot file; joint neighbours are implied)
             self_collision_exclude=sorted(sorted(p) for p in scene.robot.self_collision_exclude),
             T_world_robot=_arr(scene.T_world_robot),
-            other_joints={k: float(v) for k, v in scene.q_other.items()},
+            other_joints={k: float(v) for k, v in {**scene.robot.joint_positions, **scene.q_other}.items()},
             object={
                 "parts": [
                     {

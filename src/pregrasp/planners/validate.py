@@ -210,11 +210,17 @@ class MotionChecker:
 
     # ------------------------------------------------------------------------------------------
     def _match(self, pattern: str) -> np.ndarray:
-        """Which bodies a contact's name pattern names (a body, or "object": every object part)."""
+        """Which bodies a contact's name pattern names (a link: each of its bodies, ``link`` and
+        ``link#k``; or "object": every object part)."""
         m = self._matches.get(pattern)
         if m is None:
             m = self._matches[pattern] = np.array(
-                [n == pattern or (pattern == OBJECT and n.startswith(OBJECT + ".")) for n in self.body_names]
+                [
+                    n == pattern
+                    or n.startswith(pattern + "#")
+                    or (pattern == OBJECT and n.startswith(OBJECT + "."))
+                    for n in self.body_names
+                ]
             )
         return m
 

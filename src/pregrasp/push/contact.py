@@ -141,8 +141,11 @@ def derive_push_contact(
     """The push contact of a hand on an object's faces (module docstring): over a grid of pitch and
     roll, with the yaw that makes the two finger groups (either side of the face's centre line)
     press equally, the pose with both contacts in the middle part of the face (not at its top
-    edge) and the widest spread. Raises PregraspInputError naming the robot when none works."""
+    edge) and the widest spread; where no roll about the tool's z within 0.4 rad works, the same
+    about a quarter turn (a gripper closing along the tool's x, as the UR5's of example-robot-data).
+    Raises PregraspInputError naming the robot when none works."""
     pitches = np.linspace(0.1, 1.0, 10) if pitches is None else pitches
+    rolls_given = rolls
     rolls = np.linspace(-0.4, 0.4, 9) if rolls is None else rolls
     bodies = hand_bodies(robot, chain)
     contacts = [(link, g, Tb) for link, g, Tb in bodies if link in set(fingers)]
@@ -242,6 +245,18 @@ def derive_push_contact(
             key = (round(h, 3), -centred)
             if best is None or key > best[0]:
                 best = (key, PushContact(T.copy(), float(pitch), h, tuple(sorted(set(touching))), depth))
+    if best is None and rolls_given is None:  # fingers that close along the tool's x: rolled a quarter turn
+        return derive_push_contact(
+            robot,
+            chain,
+            obj,
+            fingers,
+            pitches,
+            np.pi / 2 + np.linspace(-0.4, 0.4, 9),
+            depth,
+            table_clearance,
+            clearance,
+        )
     if best is None:
         raise PregraspInputError(
             robot.name,

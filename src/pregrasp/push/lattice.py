@@ -560,8 +560,8 @@ def _correlator(occ: np.ndarray, P: int, nx: int, ny: int):
 
 def hand_footprints(contact, robot, arm, obj) -> list[tuple[np.ndarray, float, float]]:
     """Per pushed side, the pushing hand's top view at its contact, in the object frame: the
-    convex hull of every hand body (boxes' corners, cylinders' rims, spheres' equators, widened to
-    circumscribe them), and the hand's lowest and highest z above the table."""
+    convex hull of every hand body (boxes' corners, hulls' vertices, cylinders' rims, spheres'
+    equators, widened to circumscribe them), and the hand's lowest and highest z above the table."""
     from .contact import face_frames, hand_bodies
 
     n = 16
@@ -584,6 +584,8 @@ def hand_footprints(contact, robot, arm, obj) -> list[tuple[np.ndarray, float, f
                 loc = np.array(
                     [[x, y, z] for x in (-h[0], h[0]) for y in (-h[1], h[1]) for z in (-h[2], h[2])]
                 )
+            elif hasattr(g, "points"):  # a mesh's hull: its vertices
+                loc = np.asarray(g.points())
             elif hasattr(g, "halfLength"):
                 rim = np.column_stack([g.radius * ring, np.zeros(n)])
                 loc = np.concatenate([rim + [0, 0, -g.halfLength], rim + [0, 0, g.halfLength]])

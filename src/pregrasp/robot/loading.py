@@ -621,6 +621,7 @@ def _load_robot_yaml(path: Path) -> RobotModel:
         frozenset(exclude),
         inertials,
         held,
+        tuple(str(p) for p in package_paths),
     )
     spheres = _generated_spheres(model, tolerance, path)
     if overrides:
