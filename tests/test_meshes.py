@@ -171,3 +171,30 @@ def test_a_missing_package_or_mesh_is_named_in_one_line(tmp_path, monkeypatch):
     (g,) = robot.geometry
     assert g.mesh.file == (pkg / "meshes" / "l3.stl").resolve()
     assert {s.link for s in robot.spheres} == {"l3"}
+
+
+@pytest.mark.parametrize("scene", ["panda_book_01", "ur5_book_01"])
+def test_a_published_arm_plans_its_book_scene_and_the_plan_replays_clean(scene, tmp_path):
+    """The whole pipeline on example-robot-data's own files: push, grasp, transport, every segment
+    checked against the meshes' hulls; the independent replay (pinocchio reading the raw meshes
+    through the plan's package_dirs, its own coal distances) finds nothing wrong."""
+    import json
+
+    from pregrasp import TaskCache, plan, write_plan
+    from replay_check import replay
+
+    task = TaskCache().get(scene)
+    r = plan(task, "reconfiguration", seed=0)
+    assert r.success, r.reason
+    labels = [s.label for s in r.segments]
+    assert "push" in labels and labels[-2:] == ["grasp", "transport"]
+    path = tmp_path / "p.json"
+    write_plan(r, path, scene=task.scene)
+    doc = json.loads(path.read_text())
+    assert doc["package_dirs"] == [str(find_package("example-robot-data").parent)]
+    assert replay(str(path)) == []
+    if scene == "ur5_book_01":  # in physics (the Panda's book ends 3.9 cm off: README, Limits)
+        from pregrasp import simulate
+
+        rep = simulate(path)
+        assert rep["success"] and rep["final"]["in_goal"], rep["final"]
