@@ -384,15 +384,18 @@ def read_srdf(path: Path, joints: dict, links: set) -> Srdf:
         raise PregraspInputError(
             path, "<file>", f"is not a readable SRDF ({e})", "a well-formed SRDF"
         ) from None
+
+    def known(name, names, field: str, what: str) -> str:
+        if name not in names:
+            raise PregraspInputError(
+                path, field, f"names {name!r}, not a {what} of the URDF", f"{what} names"
+            )
+        return name
+
     out = set()
     for i, el in enumerate(root.iter("disable_collisions")):
-        a, b = el.get("link1"), el.get("link2")
-        for lk in (a, b):
-            if lk not in links:
-                raise PregraspInputError(
-                    path, f"disable_collisions[{i}]", f"names {lk!r}, not a link of the URDF", "link names"
-                )
-        out.add(frozenset((a, b)))
+        pair = [known(el.get(k), links, f"disable_collisions[{i}]", "link") for k in ("link1", "link2")]
+        out.add(frozenset(pair))
     parent_joint = {j.child: j for j in joints.values()}
     elements = {g.get("name"): g for g in root.findall("group")}
 
@@ -408,12 +411,7 @@ def read_srdf(path: Path, joints: dict, links: set) -> Srdf:
         got: list[str] = []
         for el in elements[name]:
             if el.tag == "joint":
-                j = el.get("name")
-                if j not in joints:
-                    raise PregraspInputError(
-                        path, f"group {name}.joint", f"names {j!r}, not a URDF joint", "joint names"
-                    )
-                got.append(j)
+                got.append(known(el.get("name"), joints, f"group {name}.joint", "joint"))
             elif el.tag == "chain":
                 base, tip = el.get("base_link"), el.get("tip_link")
                 chain, lk = [], tip
@@ -435,22 +433,14 @@ def read_srdf(path: Path, joints: dict, links: set) -> Srdf:
     groups = {name: members(name, ()) for name in elements}
     states = {}
     for st in root.findall("group_state"):
-        values = {}
-        for el in st.findall("joint"):
-            j = el.get("name")
-            if j not in joints:
-                raise PregraspInputError(
-                    path, f"group_state {st.get('name')}", f"names {j!r}, not a URDF joint", "joint names"
-                )
-            values[j] = float(el.get("value", "0").split()[0])
-        states[(st.get("group"), st.get("name"))] = values
+        field = f"group_state {st.get('name')}"
+        states[(st.get("group"), st.get("name"))] = {
+            known(el.get("name"), joints, field, "joint"): float(el.get("value", "0").split()[0])
+            for el in st.findall("joint")
+        }
     effectors = {}
     for el in root.findall("end_effector"):
-        lk = el.get("parent_link")
-        if lk not in links:
-            raise PregraspInputError(
-                path, f"end_effector {el.get('name')}", f"names {lk!r}, not a link", "a link name"
-            )
+        lk = known(el.get("parent_link"), links, f"end_effector {el.get('name')}", "link")
         effectors[el.get("name")] = (lk, el.get("parent_group") or el.get("group"))
     return Srdf(path, frozenset(out), groups, states, effectors)
 
