@@ -81,15 +81,9 @@ def _radius(g):
         return float(np.hypot(g.radius, g.halfLength))
     if isinstance(g, coal.Sphere):
         return float(g.radius)
-    g.computeLocalAABB()  # a mesh (pinocchio loads it as coal's BVH model)
+    g.computeLocalAABB()  # a mesh (pinocchio loads it as coal's BVH model): its box's farthest corner
     lo, hi = np.asarray(g.aabb_local.min_), np.asarray(g.aabb_local.max_)
-    return float(
-        np.max(
-            np.linalg.norm(
-                [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])], axis=1
-            )
-        )
-    )
+    return float(np.linalg.norm(np.maximum(np.abs(lo), np.abs(hi))))
 
 
 SCHEMA_VERSIONS = (2, 3, 4, 5)  # docs/plan_schema.md: 3 differs from 2 only in how `checks` is filled;

@@ -4,8 +4,6 @@ for the checkers that judge plans."""
 
 from __future__ import annotations
 
-import functools
-
 import coal
 import numpy as np
 
@@ -26,13 +24,8 @@ def coal_shape(kind: str, dims) -> coal.CollisionGeometry:
 def coal_geometry(g) -> coal.CollisionGeometry:
     """A robot link's collision shape (a :class:`pregrasp.robot.model.Geometry`) as coal's."""
     if g.kind == "mesh":
-        return _hull(g.mesh)
+        return mesh_coal(g.mesh)
     return coal_shape(g.kind, g.dims)
-
-
-@functools.lru_cache(maxsize=512)
-def _hull(mesh) -> coal.CollisionGeometry:
-    return mesh_coal(mesh)
 
 
 def coal_tf(T: np.ndarray) -> coal.Transform3s:

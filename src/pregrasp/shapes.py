@@ -25,9 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-BOX, SPHERE, CYLINDER, CAPSULE, MESH = 0, 1, 2, 3, 4
-KINDS = {"box": BOX, "sphere": SPHERE, "cylinder": CYLINDER, "capsule": CAPSULE, "mesh": MESH}
-MESH_SUFFIXES = (".stl", ".obj", ".dae", ".ply", ".off", ".glb", ".gltf")
+BOX, SPHERE, CYLINDER, MESH = 0, 1, 2, 3
 
 
 @dataclass(frozen=True, eq=False)
@@ -94,7 +92,6 @@ def _load_mesh(path: str, mtime_ns: int, size: int, scale: tuple) -> Mesh:
     used = np.unique(hull.simplices)
     remap = np.full(len(V), -1)
     remap[used] = np.arange(len(used))
-    tm = trimesh.Trimesh(V, np.asarray(m.faces), process=False)
     flip = np.linalg.det(np.diag(np.sign(scale))) < 0  # a mirroring scale turns the faces inside out
     faces = np.asarray(m.faces)[:, ::-1] if flip else np.asarray(m.faces)
     return Mesh(
@@ -107,7 +104,7 @@ def _load_mesh(path: str, mtime_ns: int, size: int, scale: tuple) -> Mesh:
         eq,
         centre,
         0.5 * (hi - lo),
-        float(abs(tm.volume)) if tm.is_watertight else 0.0,
+        float(abs(m.volume * np.prod(scale))) if m.is_watertight else 0.0,
         float(hull.volume),
     )
 
@@ -122,15 +119,22 @@ def _outward(hull) -> np.ndarray:
     return tri
 
 
-def mesh_coal(mesh: Mesh):
-    """The hull as a coal convex shape (centred frame)."""
+def _coal_arrays(V: np.ndarray, F: np.ndarray):
     import coal
 
     pts = coal.StdVec_Vec3s()
-    pts.extend([np.array(v, float) for v in mesh.hull_vertices])
+    pts.extend([np.array(v, float) for v in V])
     tris = coal.StdVec_Triangle()
-    tris.extend([coal.Triangle(int(a), int(b), int(c)) for a, b, c in mesh.hull_faces])
-    return coal.Convex(pts, tris)
+    tris.extend([coal.Triangle(int(a), int(b), int(c)) for a, b, c in F])
+    return pts, tris
+
+
+@functools.lru_cache(maxsize=512)
+def mesh_coal(mesh: Mesh):
+    """The hull as a coal convex shape (centred frame), built once per mesh."""
+    import coal
+
+    return coal.Convex(*_coal_arrays(mesh.hull_vertices, mesh.hull_faces))
 
 
 def mesh_bvh(mesh: Mesh):
@@ -140,10 +144,6 @@ def mesh_bvh(mesh: Mesh):
 
     bvh = coal.BVHModelOBBRSS()
     bvh.beginModel(len(mesh.faces), len(mesh.vertices))
-    pts = coal.StdVec_Vec3s()
-    pts.extend([np.array(v, float) for v in mesh.vertices])
-    tris = coal.StdVec_Triangle()
-    tris.extend([coal.Triangle(int(a), int(b), int(c)) for a, b, c in mesh.faces])
-    bvh.addSubModel(pts, tris)
+    bvh.addSubModel(*_coal_arrays(mesh.vertices, mesh.faces))
     bvh.endModel()
     return bvh

@@ -79,7 +79,7 @@ def plan_to_dict(r: PlanResult, scene=None) -> dict:
             scene_file=str(Path(scene.source).resolve()),
             robot=scene.robot.name,
             urdf=str(Path(scene.robot.urdf_path).resolve()),
-            package_dirs=scene.robot.package_dirs(),
+            package_dirs=list(scene.robot.package_dirs),
             planning_group=scene.arm,
             tool_frame=chain.frame_names[chain.tool_frame],
             # the robot's disabled collision pairs (its robot file; joint neighbours are implied)

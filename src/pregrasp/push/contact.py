@@ -145,8 +145,8 @@ def derive_push_contact(
     about a quarter turn (a gripper closing along the tool's x, as the UR5's of example-robot-data).
     Raises PregraspInputError naming the robot when none works."""
     pitches = np.linspace(0.1, 1.0, 10) if pitches is None else pitches
-    rolls_given = rolls
-    rolls = np.linspace(-0.4, 0.4, 9) if rolls is None else rolls
+    base = np.linspace(-0.4, 0.4, 9)
+    roll_sets = [base, np.pi / 2 + base] if rolls is None else [rolls]  # a quarter turn: plates along x
     bodies = hand_bodies(robot, chain)
     contacts = [(link, g, Tb) for link, g, Tb in bodies if link in set(fingers)]
     if not contacts:
@@ -200,63 +200,54 @@ def derive_push_contact(
         return out
 
     best = None
-    for pitch in pitches:
-        for roll in rolls:
-            yaw, T = 0.0, None
-            for _ in range(8):  # yaw the hand until both sides press equally
-                T = place(_orientation(pitch, roll, yaw))
+    for rolls in roll_sets:  # the second only where the first finds nothing
+        for pitch in pitches:
+            for roll in rolls:
+                yaw, T = 0.0, None
+                for _ in range(8):  # yaw the hand until both sides press equally
+                    T = place(_orientation(pitch, roll, yaw))
+                    if T is None:
+                        break
+                    g = groups(T)
+                    if len(g) < 2:
+                        T = None
+                        break
+                    (d0, w0), (d1, w1) = g[0], g[1]
+                    spread = w1[1] - w0[1]
+                    if spread <= 0.02:
+                        T = None
+                        break
+                    if abs(d1 - d0) < 1e-4:
+                        break
+                    # a small yaw (about +z) moves the +y side back by y * yaw: turn toward the far side
+                    yaw -= float(np.clip((d1 - d0) / spread, -0.05, 0.05))
                 if T is None:
-                    break
+                    continue
                 g = groups(T)
-                if len(g) < 2:
-                    T = None
-                    break
                 (d0, w0), (d1, w1) = g[0], g[1]
-                spread = w1[1] - w0[1]
-                if spread <= 0.02:
-                    T = None
-                    break
-                if abs(d1 - d0) < 1e-4:
-                    break
-                # a small yaw (about +z) moves the +y side back by y * yaw: turn toward the far side
-                yaw -= float(np.clip((d1 - d0) / spread, -0.05, 0.05))
-            if T is None:
-                continue
-            g = groups(T)
-            (d0, w0), (d1, w1) = g[0], g[1]
-            ok = max(d0, d1) < -0.5 * depth  # both sides press
-            for w in (w0, w1):  # on the face, in its middle part (not at its top edge)
-                ok &= abs(w[0]) < 2e-3 and 0.1 * height <= w[2] <= height + 1e-3
-            touching = []
-            for link, gg, Tb in bodies:
-                if dist(gg, T @ Tb, table, T_table) < table_clearance - 1e-4:
-                    ok = False
-                d = dist(gg, T @ Tb, face, T_face)
-                if d < 0.5 * clearance:
-                    if link not in {c[0] for c in contacts}:
+                ok = max(d0, d1) < -0.5 * depth  # both sides press
+                for w in (w0, w1):  # on the face, in its middle part (not at its top edge)
+                    ok &= abs(w[0]) < 2e-3 and 0.1 * height <= w[2] <= height + 1e-3
+                touching = []
+                for link, gg, Tb in bodies:
+                    if dist(gg, T @ Tb, table, T_table) < table_clearance - 1e-4:
                         ok = False
-                    touching.append(link)
-                elif d < clearance and link not in {c[0] for c in contacts}:
-                    ok = False
-            if not ok:
-                continue
-            h = float(min(-w0[1], w1[1]))
-            centred = abs(0.5 * (w0[2] + w1[2]) - 0.5 * height)
-            key = (round(h, 3), -centred)
-            if best is None or key > best[0]:
-                best = (key, PushContact(T.copy(), float(pitch), h, tuple(sorted(set(touching))), depth))
-    if best is None and rolls_given is None:  # fingers that close along the tool's x: rolled a quarter turn
-        return derive_push_contact(
-            robot,
-            chain,
-            obj,
-            fingers,
-            pitches,
-            np.pi / 2 + np.linspace(-0.4, 0.4, 9),
-            depth,
-            table_clearance,
-            clearance,
-        )
+                    d = dist(gg, T @ Tb, face, T_face)
+                    if d < 0.5 * clearance:
+                        if link not in {c[0] for c in contacts}:
+                            ok = False
+                        touching.append(link)
+                    elif d < clearance and link not in {c[0] for c in contacts}:
+                        ok = False
+                if not ok:
+                    continue
+                h = float(min(-w0[1], w1[1]))
+                centred = abs(0.5 * (w0[2] + w1[2]) - 0.5 * height)
+                key = (round(h, 3), -centred)
+                if best is None or key > best[0]:
+                    best = (key, PushContact(T.copy(), float(pitch), h, tuple(sorted(set(touching))), depth))
+        if best is not None:
+            break
     if best is None:
         raise PregraspInputError(
             robot.name,

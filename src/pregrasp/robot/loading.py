@@ -193,6 +193,7 @@ def _parse_urdf(path: Path, package_paths=()):
             "a single tree with exactly one root link",
         )
     geometry = []
+    packages: dict = {}  # the packages the meshes' URIs name, as they resolved
     for lk in robot.links:
         for c in lk.collisions:
             g = c.geometry
@@ -207,7 +208,7 @@ def _parse_urdf(path: Path, package_paths=()):
                 geometry.append(Geometry(lk.name, "sphere", (float(g.sphere.radius),), T))
             elif getattr(g, "mesh", None) is not None:
                 field = f"link {lk.name!r} collision mesh"
-                mesh_path = resolve_uri(g.mesh.filename, path, field, package_paths)
+                mesh_path = resolve_uri(g.mesh.filename, path, field, package_paths, packages)
                 note_read(mesh_path)
                 scale = _mesh_scale(g.mesh.scale, path, field)
                 try:
@@ -250,7 +251,15 @@ def _parse_urdf(path: Path, package_paths=()):
         parent_joint,
         tuple(geometry),
         inertials,
+        package_dirs(packages),
     )
+
+
+def package_dirs(packages: dict) -> tuple[str, ...]:
+    """Where the packages resolved (name -> directory) are found the way pinocchio and ROS look
+    (each directory holds the package's under its name): their parents. A package found by its
+    package.xml under another directory name has no such directory; it is left out."""
+    return tuple(dict.fromkeys(str(d.parent) for n, d in packages.items() if d.name == n))
 
 
 def _translation(p) -> np.ndarray:
@@ -278,7 +287,7 @@ def _load_plain_urdf(
     must name it). Movable joints off that chain stay at 0; their links are static obstacles.
     Self-collision exclusions: the SRDF's ``disable_collisions`` pairs when ``srdf`` is given, else
     computed (:func:`computed_exclusions`)."""
-    name, root, links, joints, parent_joint, geometry, inertials = _parse_urdf(path)
+    name, root, links, joints, parent_joint, geometry, inertials, pkg_dirs = _parse_urdf(path)
     movable = [j for j in joints.values() if j.type != "fixed"]
     if not movable:
         raise PregraspInputError(path, "robot", "has no movable joint", "a serial chain with joints")
@@ -332,7 +341,18 @@ def _load_plain_urdf(
     home = np.clip(home, [j.lower for j in group_joints], [j.upper for j in group_joints])
     group = GroupSpec("arm", tuple(j.name for j in group_joints), tool, home)
     model = RobotModel(
-        name, path, root, links, joints, parent_joint, geometry, (), {"arm": group}, frozenset(), inertials
+        name,
+        path,
+        root,
+        links,
+        joints,
+        parent_joint,
+        geometry,
+        (),
+        {"arm": group},
+        frozenset(),
+        inertials,
+        package_dirs=pkg_dirs,
     )
     exclude = semantic.disabled if semantic is not None else computed_exclusions(model)
     model = dataclasses.replace(model, self_collision_exclude=frozenset(exclude))
@@ -502,7 +522,9 @@ def _load_robot_yaml(path: Path) -> RobotModel:
         )
     package_paths = [path.parent / p for p in raw_paths]
     urdf_path = resolve_uri(doc.string("urdf"), path, "urdf", package_paths).resolve()
-    name, root, links, joints, parent_joint, geometry, inertials = _parse_urdf(urdf_path, package_paths)
+    name, root, links, joints, parent_joint, geometry, inertials, pkg_dirs = _parse_urdf(
+        urdf_path, package_paths
+    )
     link_set = set(links)
     srdf = None
     if doc.has("srdf"):  # MoveIt's semantic description: disabled pairs, groups, states
@@ -611,7 +633,7 @@ def _load_robot_yaml(path: Path) -> RobotModel:
         frozenset(exclude),
         inertials,
         held,
-        tuple(str(p) for p in package_paths),
+        pkg_dirs,
     )
     spheres = _generated_spheres(model, tolerance, path)
     if overrides:

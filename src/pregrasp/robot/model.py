@@ -13,7 +13,6 @@ spheres: the planners treat them, and the other arm at its configuration, as exa
 from __future__ import annotations
 
 import dataclasses
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -92,23 +91,11 @@ class RobotModel:
     inertials: dict = field(default_factory=dict)  # link -> (mass kg, centre of mass in the link frame)
     # joints in no group, held where the robot file says (a hand held open); the rest of them at 0
     joint_positions: dict = field(default_factory=dict)
-    package_paths: tuple = ()  # the robot file's package_paths (robot/packages.py)
+    # where the URDF's package:// URIs resolved, as pinocchio's package_dirs (loading.package_dirs)
+    package_dirs: tuple = ()
     _chains: dict = field(default_factory=dict, compare=False, repr=False)
     # what is derived from the model and an input once (the pushing contact per hand and object)
     memo: dict = field(default_factory=dict, compare=False, repr=False)
-
-    def package_dirs(self) -> list[str]:
-        """Directories in which the URDF's ``package://`` URIs resolve, each holding a package's
-        directory under the package's name (pinocchio's and ROS's ``package_dirs``)."""
-        from .packages import find_package
-
-        names = dict.fromkeys(re.findall(r"package://([^/\"'\s]+)/", Path(self.urdf_path).read_text()))
-        out = []
-        for n in names:
-            d = find_package(n, self.package_paths)
-            if d is not None and d.name == n:
-                out.append(str(d.parent))
-        return list(dict.fromkeys(out))
 
     @property
     def movable_joints(self) -> list[str]:

@@ -78,9 +78,10 @@ def find_package(name: str, package_paths=()) -> Path | None:
     return None
 
 
-def resolve_uri(uri: str, source: Path, field: str, package_paths=()) -> Path:
+def resolve_uri(uri: str, source: Path, field: str, package_paths=(), found: dict | None = None) -> Path:
     """The file a description's URI names (module docstring). ``source`` is the file that holds
-    the URI (relative paths start at its directory); ``field`` names the URI's place in it."""
+    the URI (relative paths start at its directory); ``field`` names the URI's place in it;
+    ``found``: a dict that gets each package resolved (name -> its directory)."""
     if uri.startswith("package://"):
         rest = uri[len("package://") :]
         name, _, sub = rest.partition("/")
@@ -97,6 +98,8 @@ def resolve_uri(uri: str, source: Path, field: str, package_paths=()) -> Path:
                 "or its Python package installed (e.g. pip install example-robot-data)",
             )
         path = pkg / sub
+        if found is not None:
+            found[name] = pkg
     elif uri.startswith("file://"):
         path = Path(uri[len("file://") :])
     else:

@@ -205,7 +205,7 @@ def cover_in_frame(
 
 def cover_geometry(g, delta: float = SPHERE_TOLERANCE) -> Cover:
     """The cover of a link's collision shape (a :class:`Geometry`) in the link frame."""
-    return cover_in_frame(g.kind, g.dims, g.T_link_geom, delta, getattr(g, "mesh", None))
+    return cover_in_frame(g.kind, g.dims, g.T_link_geom, delta, g.mesh)
 
 
 # ------------------------------------------------------------------------------------------------

@@ -47,7 +47,8 @@ def robot_shapes(robot: RobotModel, links, poses: dict[str, np.ndarray]) -> list
                 out.append(Box(name, T, np.array(g.dims, float)))
             elif g.kind == "cylinder":
                 out.append(Cylinder(name, T, float(g.dims[0]), float(g.dims[1])))
-            elif g.kind == "mesh":  # its sphere cover, which contains it (conservative)
+            elif g.kind == "mesh":  # its sphere cover, which contains it (conservative); a fixed
+                # obstacle's spheres cost little, so at the default tolerance, not the moving links'
                 cover = cover_in_frame("mesh", g.dims, T, SPHERE_TOLERANCE, g.mesh)
                 out.extend(Ball(name, c, float(r)) for c, r in zip(cover.centers, cover.radii, strict=True))
             else:

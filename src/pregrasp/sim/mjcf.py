@@ -78,6 +78,14 @@ def body_pose(data, body: int) -> np.ndarray:
     return T
 
 
+def _link_geoms(robot: RobotModel) -> dict:
+    """Each link's collision shapes, in the URDF's order (the k of a geom's name ``link#k``)."""
+    out: dict = {}
+    for g in robot.geometry:
+        out.setdefault(g.link, []).append(g)
+    return out
+
+
 def robot_bodies(
     robot: RobotModel, group_joints, frozen: dict, T_world_root: np.ndarray, mu: float, solref: str = ""
 ) -> str:
@@ -85,9 +93,7 @@ def robot_bodies(
     children: dict = {}
     for j in robot.joints.values():
         children.setdefault(j.parent, []).append(j)
-    geoms: dict = {}
-    for g in robot.geometry:
-        geoms.setdefault(g.link, []).append(g)
+    geoms = _link_geoms(robot)
 
     def body(link: str, T_parent_link: np.ndarray, joint=None, indent="    ") -> str:
         lines = [f'{indent}<body name="{body_name(link)}" {pose_attrs(T_parent_link)} gravcomp="1">']
@@ -127,15 +133,13 @@ def robot_bodies(
 def robot_assets(robot: RobotModel) -> str:
     """The robot's collision meshes as MJCF mesh assets: each mesh's convex hull (what MuJoCo
     collides with anyway, and what the checkers use: :mod:`pregrasp.shapes`), centred as its geom."""
-    out, count = [], {}
-    for g in robot.geometry:
-        k = count.get(g.link, 0)
-        count[g.link] = k + 1
-        if g.kind != "mesh":
-            continue
-        v = " ".join(f"{x:.9g}" for x in g.mesh.hull_vertices.reshape(-1))
-        f = " ".join(str(int(i)) for i in g.mesh.hull_faces.reshape(-1))
-        out.append(f'    <mesh name="{g.link}#{k}" vertex="{v}" face="{f}"/>')
+    out = []
+    for link, gs in _link_geoms(robot).items():
+        for k, g in enumerate(gs):  # named as robot_bodies names their geoms
+            if g.kind == "mesh":
+                v = " ".join(f"{x:.9g}" for x in g.mesh.hull_vertices.reshape(-1))
+                f = " ".join(str(int(i)) for i in g.mesh.hull_faces.reshape(-1))
+                out.append(f'    <mesh name="{link}#{k}" vertex="{v}" face="{f}"/>')
     return "  <asset>\n" + "\n".join(out) + "\n  </asset>" if out else ""
 
 
