@@ -43,8 +43,11 @@ def _T(node):
     return T
 
 
-def scene_boxes(scene_file: str) -> list[tuple[str, np.ndarray, np.ndarray]]:
-    """(name, T_world_box, size) of the table, obstacles and shelf boxes, from the YAML itself."""
+def scene_shapes(scene_file: str) -> list[tuple[str, object, np.ndarray]]:
+    """(name, coal shape, world pose) of the table, obstacles and shelf boxes, from the YAML itself.
+    A mesh obstacle is read by coal's own loader (scaled) and checked as the convex hull coal builds
+    of it (qhull): the hull contains the mesh, and coal's distance to a hull is signed, where its
+    distance to a BVH mesh is not (a link wholly inside the mesh would read as clear)."""
     doc = yaml.safe_load(Path(scene_file).read_text())
     t = doc["table"]
     T_table = np.eye(4)
@@ -53,15 +56,22 @@ def scene_boxes(scene_file: str) -> list[tuple[str, np.ndarray, np.ndarray]]:
     th = t.get("thickness", 0.04)
     Tb = T_table.copy()
     Tb[:3, 3] = T_table[:3, 3] + T_table[:3, :3] @ [0, 0, -th / 2]
-    out = [("table", Tb, np.array([t["size"][0], t["size"][1], th]))]
+    out = [("table", coal.Box(t["size"][0], t["size"][1], th), Tb)]
     for i, o in enumerate(doc.get("obstacles") or []):
         base = np.eye(4) if o.get("frame") == "world" else T_table
-        out.append((o.get("name", f"obstacle {i}"), base @ _T(o.get("pose")), np.array(o["size"], float)))
+        name, T = o.get("name", f"obstacle {i}"), base @ _T(o.get("pose"))
+        if "mesh" in o:
+            path = Path(scene_file).parent / o["mesh"]
+            bvh = coal.MeshLoader().load(str(path), np.broadcast_to(np.asarray(o.get("scale", 1.0), float), (3,)))
+            bvh.buildConvexHull(True, "Qt")
+            out.append((name, bvh.convex, T))
+        else:
+            out.append((name, coal.Box(*map(float, o["size"])), T))
     shelf = doc.get("bookshelf")
     if shelf:
         Ts = _T(shelf["pose"])
         for i, b in enumerate(shelf["boxes"]):
-            out.append((b.get("name", f"shelf {i}"), Ts @ _T(b.get("pose")), np.array(b["size"], float)))
+            out.append((b.get("name", f"shelf {i}"), coal.Box(*map(float, b["size"])), Ts @ _T(b.get("pose"))))
     return out
 
 
@@ -81,7 +91,7 @@ def _radius(g):
         return float(np.hypot(g.radius, g.halfLength))
     if isinstance(g, coal.Sphere):
         return float(g.radius)
-    g.computeLocalAABB()  # a mesh (pinocchio loads it as coal's BVH model): its box's farthest corner
+    g.computeLocalAABB()  # a mesh (pinocchio's BVH model, a scene mesh's hull): its box's farthest corner
     lo, hi = np.asarray(g.aabb_local.min_), np.asarray(g.aabb_local.max_)
     return float(np.linalg.norm(np.maximum(np.abs(lo), np.abs(hi))))
 
@@ -149,9 +159,7 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
     def disabled(a, b):
         return a == b or frozenset((a, b)) in excl or parent_link(a) == b or parent_link(b) == a
 
-    boxes = [
-        (n, coal.Box(*s), T, 0.5 * float(np.linalg.norm(s))) for n, T, s in scene_boxes(doc["scene_file"])
-    ]
+    boxes = [(n, g, T, _radius(g)) for n, g, T in scene_shapes(doc["scene_file"])]
     obj = doc["object"]
     parts = []
     for p in obj["parts"]:

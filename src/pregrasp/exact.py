@@ -28,6 +28,14 @@ def coal_geometry(g) -> coal.CollisionGeometry:
     return coal_shape(g.kind, g.dims)
 
 
+def coal_static(s) -> tuple[coal.CollisionGeometry, np.ndarray]:
+    """A scene's static shape (a box or a :class:`~pregrasp.scene.collision.MeshShape`) as a coal
+    shape and its world pose."""
+    if hasattr(s, "mesh"):
+        return mesh_coal(s.mesh), np.asarray(s.T_world_mesh, float)
+    return coal.Box(*map(float, s.size)), np.asarray(s.T_world_box, float)
+
+
 def coal_tf(T: np.ndarray) -> coal.Transform3s:
     return coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
 

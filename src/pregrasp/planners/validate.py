@@ -34,10 +34,9 @@ import numpy as np
 
 from ..broad_phase import pair_bounds_kernel, shape_arrays
 from ..constants import CONTACT_TOLERANCE, MOTION_RESOLUTION
-from ..exact import coal_geometry, coal_shape, coal_tf
+from ..exact import coal_geometry, coal_shape, coal_static, coal_tf
 from ..robot.model import ArmChain, RobotModel
 from ..robot.motion import checkpoints, frame_motion_bounds, point_motion_bounds
-from ..scene.collision import Box
 
 OBJECT = "object"  # the body name prefix of the object's parts
 
@@ -119,7 +118,7 @@ class MotionChecker:
 
     robot: RobotModel
     chain: ArmChain  # the planning arm, placed (without held-object spheres)
-    boxes: list[Box]  # the scene's static boxes
+    boxes: list  # the scene's static shapes (boxes and meshes)
     object_parts: tuple = ()
     q_other: dict | None = None
     tolerance: float = CONTACT_TOLERANCE
@@ -149,12 +148,8 @@ class MotionChecker:
             else:
                 self.static.append((body, poses[g.link] @ g.T_link_geom))
         for b in self.boxes:
-            self.static.append(
-                (
-                    _Body(b.name, "", coal.Box(*b.size), np.eye(4)),
-                    b.T_world_box,
-                )
-            )
+            geom, T = coal_static(b)
+            self.static.append((_Body(b.name, "", geom, np.eye(4)), T))
         self.parts = [
             _Body(f"{OBJECT}.{p.name}", "", coal_shape(p.kind, p.dims), p.T_object_part)
             for p in self.object_parts

@@ -495,18 +495,13 @@ class _ObjectChecks:
     """Exact per-pose checks of the object on a scene's table (cached per lattice)."""
 
     def __init__(self, lattice: PushLattice, scene):
-        import coal
-
-        from ..exact import coal_tf
+        from ..exact import coal_shape, coal_static, coal_tf
 
         self.lattice, self.scene = lattice, scene
         obj = scene.obj
-        self.parts = [
-            (coal.Box(*p.dims) if p.kind == "box" else coal.Cylinder(*p.dims), p.T_object_part)
-            for p in obj.parts
-        ]
-        boxes = list(scene.obstacles) + (list(scene.shelf.boxes) if scene.shelf else [])
-        self.boxes = [(b.name, coal.Box(*b.size), b.T_world_box) for b in boxes]
+        self.parts = [(coal_shape(p.kind, p.dims), p.T_object_part) for p in obj.parts]
+        others = list(scene.obstacles) + (list(scene.shelf.boxes) if scene.shelf else [])
+        self.boxes = [(b.name, *coal_static(b)) for b in others]  # obstacles, meshes included
         self.reach = max(
             np.linalg.norm(p.T_object_part[:2, 3]) + 0.5 * np.linalg.norm(p.dims[:2]) for p in obj.parts
         )

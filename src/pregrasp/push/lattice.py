@@ -194,10 +194,13 @@ def _body_twist(dxy_world: np.ndarray, th0: float, dth: float) -> np.ndarray:
 
 
 def _convex_polygons_2d(shapes, T_table_world) -> list[tuple[np.ndarray, float, float]]:
-    """Top-view convex hulls (table frame) of boxes / cylinders, with their z extents."""
+    """Top-view convex hulls (table frame) of boxes, cylinders and meshes (their hulls'), with their
+    z extents."""
     out = []
     for s in shapes:
-        if hasattr(s, "size"):
+        if hasattr(s, "mesh"):
+            loc, T = s.mesh.hull_vertices, T_table_world @ s.T_world_mesh
+        elif hasattr(s, "size"):
             h = s.size / 2
             loc = np.array([[x, y, z] for x in (-h[0], h[0]) for y in (-h[1], h[1]) for z in (-h[2], h[2])])
             T = T_table_world @ s.T_world_box

@@ -16,8 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..robot.model import ArmChain, RobotModel
-from ..robot.spheres import SPHERE_TOLERANCE, cover_in_frame
-from .collision import Ball, Box, CollisionWorld, Cylinder
+from ..robot.spheres import SPHERE_TOLERANCE
+from .collision import Ball, Box, CollisionWorld, Cylinder, MeshShape
 
 # m: clearances are exact below EXACT_BELOW. Above it a sphere may be given a lower bound (at least
 # EXACT_BELOW): no cost looks that far (the optimizer's margins are smaller), and a lower bound is
@@ -49,8 +49,7 @@ def robot_shapes(robot: RobotModel, links, poses: dict[str, np.ndarray]) -> list
                 out.append(Cylinder(name, T, float(g.dims[0]), float(g.dims[1])))
             elif g.kind == "mesh":  # its sphere cover, which contains it (conservative); a fixed
                 # obstacle's spheres cost little, so at the default tolerance, not the moving links'
-                cover = cover_in_frame("mesh", g.dims, T, SPHERE_TOLERANCE, g.mesh)
-                out.extend(Ball(name, c, float(r)) for c, r in zip(cover.centers, cover.radii, strict=True))
+                out.extend(MeshShape(name, T, g.mesh).balls(SPHERE_TOLERANCE))
             else:
                 out.append(Ball(name, T[:3, 3].copy(), float(g.dims[0])))
     return out

@@ -16,7 +16,8 @@ from numba import njit
 from scipy import ndimage
 
 from ..interp import trilerp
-from ..shapes import BOX, CYLINDER, SPHERE
+from ..robot.spheres import SPHERE_TOLERANCE, cover_mesh
+from ..shapes import BOX, CYLINDER, SPHERE, Mesh
 
 BIG = 1e3  # distance reported when the world is empty
 
@@ -540,6 +541,55 @@ class Box:
     T_world_box: np.ndarray
     size: np.ndarray
 
+    def signed_distance(self, pts: np.ndarray) -> np.ndarray:
+        """Exact signed distance of points (..., 3) (the kernel's, :func:`box_sdf_kernel`)."""
+        pts = np.ascontiguousarray(pts, float).reshape(-1, 3)
+        d, g = np.full(len(pts), np.inf), np.empty((len(pts), 3))
+        T = np.asarray(self.T_world_box, float)
+        box_sdf_kernel(
+            pts, T[None, :3, :3].copy(), T[None, :3, 3].copy(), (np.asarray(self.size) / 2)[None], d, g
+        )
+        return d
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        ext = np.abs(self.T_world_box[:3, :3]) @ (np.asarray(self.size, float) / 2)
+        return self.T_world_box[:3, 3] - ext, self.T_world_box[:3, 3] + ext
+
+
+@dataclass(frozen=True)
+class MeshShape:
+    """A static collision mesh (:class:`pregrasp.shapes.Mesh`, checked as its convex hull) with its
+    centred frame at T_world_mesh. The exact checkers use the hull itself (coal's GJK/EPA); the
+    optimizer's world holds it as its sphere cover (:meth:`balls`), which contains the hull."""
+
+    name: str
+    T_world_mesh: np.ndarray
+    mesh: Mesh
+
+    def hull_points(self) -> np.ndarray:
+        """The hull's vertices in the world (H, 3)."""
+        T = self.T_world_mesh
+        return self.mesh.hull_vertices @ T[:3, :3].T + T[:3, 3]
+
+    def signed_distance(self, pts: np.ndarray) -> np.ndarray:
+        """Signed distance to the hull of points (..., 3): exact inside, a lower bound outside
+        (exact off the hull's edges and corners), so a point it calls clear is clear."""
+        T = self.T_world_mesh
+        loc = (np.asarray(pts, float).reshape(-1, 3) - T[:3, 3]) @ T[:3, :3]
+        return -self.mesh.depth(loc)
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        P = self.hull_points()
+        return P.min(axis=0), P.max(axis=0)
+
+    def balls(self, tolerance: float = SPHERE_TOLERANCE) -> list[Ball]:
+        """Its sphere cover (:func:`pregrasp.robot.spheres.cover_mesh`) as balls of its name: they
+        contain the hull and protrude at most ``tolerance`` beyond it."""
+        c = cover_mesh(self.mesh, tolerance)
+        T = self.T_world_mesh
+        centers = c.centers @ T[:3, :3].T + T[:3, 3]
+        return [Ball(self.name, p, float(r)) for p, r in zip(centers, c.radii, strict=True)]
+
 
 @dataclass(frozen=True)
 class Ball:
@@ -619,11 +669,12 @@ class VoxelField:
 
 
 class CollisionWorld:
-    """Signed distance of static shapes: exact boxes, balls and cylinders, and a voxel field for
+    """Signed distance of static shapes: exact boxes, balls and cylinders, a mesh as the balls of
+    its sphere cover (:meth:`MeshShape.balls`: they contain it), and a voxel field for
     ``voxelized`` shapes of any other kind (anything with ``signed_distance`` and ``bounds``)."""
 
     def __init__(self, shapes=(), voxelized=(), resolution: float = 0.01):
-        self.shapes = list(shapes)
+        self.shapes = [b for s in shapes for b in (s.balls() if isinstance(s, MeshShape) else (s,))]
         self.voxelized = list(voxelized)
         self.resolution = resolution
         self.boxes = [s for s in self.shapes if isinstance(s, Box)]
@@ -631,7 +682,9 @@ class CollisionWorld:
         self.cylinders = [s for s in self.shapes if isinstance(s, Cylinder)]
         other = [s for s in self.shapes if not isinstance(s, Box | Ball | Cylinder)]
         if other:
-            raise TypeError(f"exact shapes are Box, Ball or Cylinder, not {type(other[0]).__name__}")
+            raise TypeError(
+                f"exact shapes are Box, Ball, Cylinder or MeshShape, not {type(other[0]).__name__}"
+            )
         B, L, C = len(self.boxes), len(self.balls), len(self.cylinders)
         self._R = np.ascontiguousarray(np.array([b.T_world_box[:3, :3] for b in self.boxes]).reshape(B, 3, 3))
         self._t = np.ascontiguousarray(np.array([b.T_world_box[:3, 3] for b in self.boxes]).reshape(B, 3))

@@ -22,10 +22,11 @@ import numpy as np
 from ..constants import STABILITY_MARGIN
 from ..errors import PregraspInputError
 from ..geometry import make_transform, planar_to_transform
-from ..io import Node, load_yaml
+from ..io import Node, load_yaml, note_read
 from ..robot.loading import load_robot
 from ..robot.model import ArmChain, RobotModel
-from .collision import Box, CollisionWorld, Cylinder
+from ..shapes import load_mesh
+from .collision import Box, CollisionWorld, Cylinder, MeshShape
 
 # Physical bounds, checked at load before anything is sized by the input (docs/scenes.md):
 POSITION_BOUND = 100.0  # m: every position, and every obstacle or shelf box dimension
@@ -205,7 +206,7 @@ class Scene:
     start_q: np.ndarray
     q_other: dict  # joint values of the robot's other groups (stowed by default): static for planning
     table: Table
-    obstacles: tuple[Box, ...]
+    obstacles: tuple[Box | MeshShape, ...]
     shelf: Shelf | None
     obj: ObjectSpec
     goal: Goal
@@ -229,11 +230,12 @@ class Scene:
         others.update(zip(self.chain().joint_names, self.start_q, strict=True))
         return dataclasses.replace(self, arm=arm, start_q=start, q_other=others, _cache={})
 
-    def static_boxes(self) -> list[Box]:
-        boxes = [self.table.box(), *self.obstacles]
+    def static_shapes(self) -> list[Box | MeshShape]:
+        """The table, the obstacles (boxes and meshes) and the shelf's boxes."""
+        shapes = [self.table.box(), *self.obstacles]
         if self.shelf is not None:
-            boxes += list(self.shelf.boxes)
-        return boxes
+            shapes += list(self.shelf.boxes)
+        return shapes
 
     def arm_world(self, chain: ArmChain | None = None):
         """What the planning arm's spheres (``chain``, default :meth:`chain`) are checked against:
@@ -244,21 +246,22 @@ class Scene:
         chain = self.chain() if chain is None else chain
         key = ("arm_world", id(chain))
         if key not in self._cache:
-            self._cache[key] = (chain, ArmWorld.build(self.static_boxes(), self.robot, chain, self.q_other))
+            self._cache[key] = (chain, ArmWorld.build(self.static_shapes(), self.robot, chain, self.q_other))
         return self._cache[key][1]
 
     def support_top(self, name: str) -> float:
         """World z of the top face of an upright static box (the table's is the table height)."""
-        for b in self.static_boxes():
-            if b.name == name:
+        for b in self.static_shapes():
+            if b.name == name and isinstance(b, Box):
                 return float(b.T_world_box[2, 3] + 0.5 * np.abs(b.T_world_box[2, :3]) @ b.size)
         raise KeyError(name)
 
     def collision_world(self, resolution: float = 0.01) -> CollisionWorld:
-        """The static world (table, obstacles, shelf): exact boxes, cached per resolution."""
+        """The static world (table, obstacles, shelf): exact boxes, a mesh as its sphere cover;
+        cached per resolution."""
         key = ("world", resolution)
         if key not in self._cache:
-            self._cache[key] = CollisionWorld(self.static_boxes(), resolution=resolution)
+            self._cache[key] = CollisionWorld(self.static_shapes(), resolution=resolution)
         return self._cache[key]
 
     def T_world_object(self, planar) -> np.ndarray:
@@ -404,7 +407,9 @@ def load_scene(name_or_path: str | Path, robots=None) -> Scene:
     )
 
     obstacles = tuple(
-        _box(o, f"obstacle {i}", T_world_table, allow_frame=True)
+        _mesh_obstacle(o, f"obstacle {i}", T_world_table, path.parent)
+        if o.has("mesh")
+        else _box(o, f"obstacle {i}", T_world_table, allow_frame=True)
         for i, o in enumerate(doc.nodes("obstacles", []))
     )
 
@@ -474,6 +479,42 @@ def _box(node: Node, default_name: str, T_world_frame: np.ndarray, allow_frame: 
         node.string("name", default_name),
         T @ _pose(node, "pose"),
         np.array(node.vector("size", 3, positive=True, bound=POSITION_BOUND, unit=" m")),
+    )
+
+
+MESH_BOUND = 10.0  # m: a mesh obstacle's hull fits in a box this large
+
+
+def _mesh_obstacle(node: Node, default_name: str, T_world_table: np.ndarray, folder: Path) -> MeshShape:
+    """An obstacle read from a mesh file (relative to the scene's folder), scaled; ``pose`` places
+    the file's own frame, in the table frame unless ``frame: world``."""
+    node.unknown_keys({"name", "mesh", "scale", "pose", "frame"})
+    T = np.eye(4) if node.string("frame", "table", choices=("table", "world")) == "world" else T_world_table
+    rel = node.string("mesh")
+    file = Path(rel) if Path(rel).is_absolute() else folder / rel
+    if isinstance(node.raw("scale", 1.0), list):
+        factors = tuple(node.vector("scale", 3, positive=True, bound=MESH_BOUND))
+    else:
+        factors = (node.number("scale", 1.0, positive=True, bound=MESH_BOUND),) * 3
+    if not file.is_file():
+        raise node.error(
+            "mesh",
+            f"names {str(file)!r}, which is not a file",
+            "a mesh file (STL, OBJ, DAE, PLY) beside the scene",
+        )
+    note_read(file)
+    try:
+        mesh = load_mesh(file, factors)
+    except ValueError as e:
+        raise node.error("mesh", f"{str(file)!r} {e}", "a mesh file with a volume") from None
+    if np.any(2 * mesh.half > MESH_BOUND):
+        raise node.error(
+            "scale",
+            f"makes the mesh {np.round(2 * mesh.half, 2).tolist()} m",
+            f"sizes up to {MESH_BOUND:g} m",
+        )
+    return MeshShape(
+        node.string("name", default_name), T @ _pose(node, "pose") @ make_transform(mesh.centre), mesh
     )
 
 
@@ -568,6 +609,10 @@ def check_scene(scene: Scene) -> None:
             f"a value in [{chain.lower[i]:g}, {chain.upper[i]:g}]",
         )
     for b in [*scene.obstacles, *(scene.shelf.boxes if scene.shelf else ())]:
+        if isinstance(b, MeshShape):
+            if not np.all(np.isfinite(b.T_world_mesh)):
+                raise err(f"mesh {b.name}.pose", "is not finite", "a finite pose")
+            continue
         size, T = np.asarray(b.size, float), np.asarray(b.T_world_box, float)
         ok = size.shape == (3,) and np.all(np.isfinite(size)) and np.all(size > 0)
         if not (ok and np.all(size <= POSITION_BOUND) and np.all(np.isfinite(T))):
@@ -597,15 +642,12 @@ def check_scene(scene: Scene) -> None:
             f"a pose with the centre of mass at least {STABILITY_MARGIN} m inside the top",
         )
     others = [*scene.obstacles] + (list(scene.shelf.boxes) if scene.shelf else [])
-    if others:
-        pts = o.sample_points(scene.T_world_object_start)
-        world = CollisionWorld(others)
-        d, _ = world.distance(pts)
+    pts = o.sample_points(scene.T_world_object_start) if others else None
+    for b in others:
+        d = b.signed_distance(pts)
         if d.min() < 0:
-            hit = int(np.argmin(d))
-            name = world.nearest_name(pts[hit])
             raise err(
                 "object.start",
-                f"puts the object inside {name} (penetration {-d.min() * 100:.1f} cm)",
+                f"puts the object inside {b.name} (penetration {-d.min() * 100:.1f} cm)",
                 "a start pose clear of every obstacle",
             )

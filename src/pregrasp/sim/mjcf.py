@@ -130,16 +130,22 @@ def robot_bodies(
     return body(robot.root, T_world_root)
 
 
-def robot_assets(robot: RobotModel) -> str:
-    """The robot's collision meshes as MJCF mesh assets: each mesh's convex hull (what MuJoCo
-    collides with anyway, and what the checkers use: :mod:`pregrasp.shapes`), centred as its geom."""
+def _mesh_asset(name: str, mesh) -> str:
+    v = " ".join(f"{x:.9g}" for x in mesh.hull_vertices.reshape(-1))
+    f = " ".join(str(int(i)) for i in mesh.hull_faces.reshape(-1))
+    return f'    <mesh name="{name}" vertex="{v}" face="{f}"/>'
+
+
+def mesh_assets(robot: RobotModel, shapes=()) -> str:
+    """The robot's collision meshes and the scene's mesh obstacles (``shapes``: the static shapes)
+    as MJCF mesh assets: each mesh's convex hull (what MuJoCo collides with anyway, and what the
+    checkers use: :mod:`pregrasp.shapes`), centred as its geom."""
     out = []
     for link, gs in _link_geoms(robot).items():
         for k, g in enumerate(gs):  # named as robot_bodies names their geoms
             if g.kind == "mesh":
-                v = " ".join(f"{x:.9g}" for x in g.mesh.hull_vertices.reshape(-1))
-                f = " ".join(str(int(i)) for i in g.mesh.hull_faces.reshape(-1))
-                out.append(f'    <mesh name="{link}#{k}" vertex="{v}" face="{f}"/>')
+                out.append(_mesh_asset(f"{link}#{k}", g.mesh))
+    out += [_mesh_asset(f"scene:{s.name}", s.mesh) for s in shapes if hasattr(s, "mesh")]
     return "  <asset>\n" + "\n".join(out) + "\n  </asset>" if out else ""
 
 
@@ -166,9 +172,21 @@ def table_edges_body(scene, mu: float, r: float = 0.002) -> str:
 def static_box(name: str, T_world_box: np.ndarray, size, mu: float, rgba: str = "0.6 0.5 0.4 1") -> str:
     """A static box body of the world (the table, an obstacle, a shelf board)."""
     h = np.asarray(size, float) / 2
+    return _static_body(name, T_world_box, f'type="box" size="{h[0]:.9g} {h[1]:.9g} {h[2]:.9g}"', mu, rgba)
+
+
+def static_shape(name: str, s, mu: float, rgba: str) -> str:
+    """A static body of one of the scene's shapes: a box, or a mesh obstacle (its hull, the asset
+    ``scene:<its name>`` of :func:`mesh_assets`)."""
+    if hasattr(s, "mesh"):
+        return _static_body(name, s.T_world_mesh, f'type="mesh" mesh="scene:{s.name}"', mu, rgba)
+    return static_box(name, s.T_world_box, s.size, mu, rgba)
+
+
+def _static_body(name: str, T: np.ndarray, shape: str, mu: float, rgba: str) -> str:
     return (
-        f'    <body name="{name}" {pose_attrs(np.asarray(T_world_box))}>\n'
-        f'      <geom name="{name}" type="box" size="{h[0]:.9g} {h[1]:.9g} {h[2]:.9g}"'
+        f'    <body name="{name}" {pose_attrs(np.asarray(T))}>\n'
+        f'      <geom name="{name}" {shape}'
         f' contype="{WORLD}" conaffinity="{ROBOT | HULL | SUPPORT}" {friction_attr(mu)} rgba="{rgba}"/>\n'
         "    </body>"
     )
@@ -231,8 +249,8 @@ def scene_mjcf(scene, params: PhysicsParams, object_pose: np.ndarray | None = No
     chain = scene.chain()
     T_obj = scene.T_world_object_start if object_pose is None else object_pose
     world = [
-        static_box(body_name(b.name, scene=True), b.T_world_box, b.size, mu_table, rgba)
-        for b in scene.static_boxes()
+        static_shape(body_name(b.name, scene=True), b, mu_table, rgba)
+        for b in scene.static_shapes()
         for rgba in ["0.8 0.7 0.55 1" if b.name == "table" else "0.6 0.5 0.4 1"]
     ]
     world.append(table_edges_body(scene, mu_table))
@@ -247,7 +265,7 @@ def scene_mjcf(scene, params: PhysicsParams, object_pose: np.ndarray | None = No
     tool = body_name(chain.frame_names[chain.tool_frame])
     sr = params.weld_solref
     return f"""{header(scene.name, params)}
-{robot_assets(scene.robot)}
+{mesh_assets(scene.robot, scene.static_shapes())}
   <worldbody>
     <light pos="0.5 0 3" dir="0 0 -1" diffuse="0.8 0.8 0.8"/>
     <geom name="floor" type="plane" size="4 4 0.1" rgba="0.92 0.92 0.9 1"

@@ -96,7 +96,7 @@ class Task:
             SupportContact(pts_tool, scene.table.height, 0.0, f.liftoff_fraction, f.contact_depth)
         ]
         self.constraint = TablePlaneConstraint(scene.table.T_world_table, self.T_g)  # (14): flat on the table
-        self.checker = MotionChecker(scene.robot, base, scene.static_boxes(), scene.obj.parts, scene.q_other)
+        self.checker = MotionChecker(scene.robot, base, scene.static_shapes(), scene.obj.parts, scene.q_other)
         self.transport_contacts = (
             AllowedContact(("object",), "table", f.contact_depth, 0.0, f.liftoff_fraction),
         )

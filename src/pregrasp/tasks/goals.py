@@ -123,7 +123,9 @@ def placement_support(task) -> str:
     T = scene.goal.T_world_object
     pts = scene.obj.extreme_points() @ T[:3, :3].T + T[:3, 3]
     low, centre = pts[:, 2].min(), pts.mean(axis=0)
-    for b in scene.static_boxes():
+    for b in scene.static_shapes():
+        if not hasattr(b, "size"):
+            continue  # a mesh is no support
         loc = inverse(b.T_world_box) @ np.append(centre, 1.0)
         if abs(scene.support_top(b.name) - low) < 0.005 and np.all(np.abs(loc[:2]) <= b.size[:2] / 2):
             return b.name

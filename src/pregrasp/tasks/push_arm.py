@@ -66,7 +66,7 @@ class PushArmContext:
         self.checker = (
             task.checker
             if own
-            else MotionChecker(scene.robot, self.chain, scene.static_boxes(), scene.obj.parts, scene.q_other)
+            else MotionChecker(scene.robot, self.chain, scene.static_shapes(), scene.obj.parts, scene.q_other)
         )
         self.lattice = task.push.lattice
         self.contact = self.lattice.contact

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.patches import Circle, Polygon
 
-from ..scene.collision import Box
+from ..scene.collision import Box, MeshShape
 from ..scene.scene import Scene
 from .figures import new_figure, save_figure
 
@@ -20,7 +20,10 @@ def box_outline(T: np.ndarray, size) -> np.ndarray:
 
 
 def _shape_outline(s) -> np.ndarray:
-    if isinstance(s, Box):
+    """The top view of a shape (a box, cylinder or mesh: its hull's) as a convex polygon."""
+    if isinstance(s, MeshShape):
+        pts = s.hull_points()[:, :2]
+    elif isinstance(s, Box):
         # project all 8 corners and take the hull-ordered rectangle of the top view
         h = s.size / 2
         c = np.array([[x, y, z] for x in (-h[0], h[0]) for y in (-h[1], h[1]) for z in (-h[2], h[2])])

@@ -71,9 +71,14 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
     server = viser.ViserServer(host=host, port=port, verbose=False)
     sc = server.scene
     sc.set_up_direction("+z")
-    for b in scene.static_boxes():
-        T = np.asarray(b.T_world_box)
+    for b in scene.static_shapes():
         color = (205, 180, 140) if b.name == "table" else (150, 120, 95)
+        if hasattr(b, "mesh"):  # a mesh obstacle: the mesh itself
+            T = np.asarray(b.T_world_mesh)
+            pose = {"wxyz": _wxyz(T[:3, :3]), "position": T[:3, 3]}
+            sc.add_mesh_simple(f"/scene/{b.name}", b.mesh.vertices, b.mesh.faces, color=color, **pose)
+            continue
+        T = np.asarray(b.T_world_box)
         sc.add_box(
             f"/scene/{b.name}",
             color=color,
