@@ -62,7 +62,8 @@ def scene_shapes(scene_file: str) -> list[tuple[str, object, np.ndarray]]:
         name, T = o.get("name", f"obstacle {i}"), base @ _T(o.get("pose"))
         if "mesh" in o:
             path = Path(scene_file).parent / o["mesh"]
-            bvh = coal.MeshLoader().load(str(path), np.broadcast_to(np.asarray(o.get("scale", 1.0), float), (3,)))
+            scale = np.broadcast_to(np.asarray(o.get("scale", 1.0), float), (3,))
+            bvh = coal.MeshLoader().load(str(path), scale)
             bvh.buildConvexHull(True, "Qt")
             out.append((name, bvh.convex, T))
         else:
@@ -71,7 +72,8 @@ def scene_shapes(scene_file: str) -> list[tuple[str, object, np.ndarray]]:
     if shelf:
         Ts = _T(shelf["pose"])
         for i, b in enumerate(shelf["boxes"]):
-            out.append((b.get("name", f"shelf {i}"), coal.Box(*map(float, b["size"])), Ts @ _T(b.get("pose"))))
+            box = coal.Box(*map(float, b["size"]))
+            out.append((b.get("name", f"shelf {i}"), box, Ts @ _T(b.get("pose"))))
     return out
 
 
