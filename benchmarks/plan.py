@@ -10,6 +10,10 @@
   does); the task's other parts (goal IK, checkers) still built for each plan. Target <= 0.5 s.
 - validate_ms_per_plan: the exact whole-robot check of every segment of one successful plan
   (median over repeats of the same plan).
+- panda_validate: the same check of one Panda plan (panda_book_01: example-robot-data's collision
+  meshes, checked as their hulls), its checkpoints, and its time per checkpoint against the WAM
+  plan's above (the two plans differ in length; per checkpoint is the like-for-like figure).
+  Target: ratio <= 2. Null without example-robot-data.
 - cost_field_cache_hit_s / cost_field_build_s: a scene's push lattice and cost field (book_03)
   read from the artefact cache (pregrasp.cache) against built (median of 3 each).
 - ray_speedup_2_workers: one scene (book_01) x 14 seeds through --executor ray with 1 and with 2
@@ -92,6 +96,35 @@ def _ray_speedup() -> dict:
     }
 
 
+def _validate_ms(task, result) -> float:
+    vs = []
+    for _ in range(5):
+        t = time.perf_counter()
+        for seg in result.segments:
+            check_segment(task.checker, seg, task.T_g, task.free_chain.fingers)
+        vs.append(time.perf_counter() - t)
+    return 1e3 * float(np.median(vs))
+
+
+def _panda_validate(wam_ms_per_checkpoint: float) -> dict | None:
+    from pregrasp.errors import PregraspInputError
+
+    try:
+        task = TaskCache(1).get("panda_book_01")
+    except PregraspInputError:  # example-robot-data is not installed
+        return None
+    r = plan(task, "reconfiguration", seed=0)
+    if not r.success:
+        return {"plan": r.status}
+    ms = _validate_ms(task, r)
+    n = int(sum(s.validation.checkpoints for s in r.segments))
+    return {
+        "validate_ms_per_plan": round(ms, 1),
+        "checkpoints": n,
+        "ms_per_checkpoint_ratio_to_wam": round(ms / n / wam_ms_per_checkpoint, 2),
+    }
+
+
 def main() -> None:
     plan("book_01", "reconfiguration", seed=0)  # compile kernels
     ts, ok, last = [], 0, None
@@ -117,14 +150,10 @@ def main() -> None:
     out["plan_reconfiguration_cached_s"] = round(float(np.median(tc)), 3)
     if last is not None:
         task = TaskCache(1).get("book_01")
-        vs = []
-        for _ in range(5):
-            t = time.perf_counter()
-            for seg in last.segments:
-                check_segment(task.checker, seg, task.T_g, task.free_chain.fingers)
-            vs.append(time.perf_counter() - t)
-        out["validate_ms_per_plan"] = round(1e3 * float(np.median(vs)), 1)
+        wam_ms = _validate_ms(task, last)
+        out["validate_ms_per_plan"] = round(wam_ms, 1)
         out["validate_checkpoints_per_plan"] = int(sum(s.validation.checkpoints for s in last.segments))
+        out["panda_validate"] = _panda_validate(wam_ms / out["validate_checkpoints_per_plan"])
     out.update(_cache_times())
     out.update(_ray_speedup())
     if not os.environ.get("PREGRASP_BENCH_SKIP_FULL"):
@@ -137,6 +166,7 @@ def main() -> None:
     out["targets"] = {
         "plan_reconfiguration_cached_s": 0.5,
         "validate_ms_per_plan": 20,
+        "panda_validate.ms_per_checkpoint_ratio_to_wam": 2,
         "ray_speedup_2_workers": 1.7,
         "bench_book_s": 180,
     }
