@@ -145,7 +145,7 @@ def test_plan_file_follows_the_schema(tmp_path, pregrasp_plan):
         "timings_s",
     ):
         assert key in doc
-    assert doc["schema_version"] == 5 and doc["robot"] == "herb" and len(doc["joint_names"]) == 7
+    assert doc["schema_version"] == 6 and doc["robot"] == "herb" and len(doc["joint_names"]) == 7
     checker = TASKS.get("book_01").checker
     assert doc["checks"] == {"motion_resolution_m": checker.resolution, "tolerance_m": checker.tolerance}
     labels = [s["label"] for s in doc["segments"]]
@@ -161,10 +161,18 @@ def test_plan_file_follows_the_schema(tmp_path, pregrasp_plan):
     csv_path = tmp_path / "plan_motion.csv"
     assert csv_path in paths
     lines = csv_path.read_text().splitlines()
-    assert (
-        lines[0].split(",") == ["time_s", "segment", "group", *doc["joint_names"]]
-        and len(lines) == len(t) + 1
-    )
+    j = doc["joint_names"]
+    assert lines[0].split(",") == [
+        "time_s",
+        "segment",
+        "group",
+        *j,
+        *(f"{n}.vel" for n in j),
+        *(f"{n}.acc" for n in j),
+    ]
+    # one row per 10 ms from the first waypoint's time to the last segment's pause
+    rows = [float(r.split(",")[0]) for r in lines[1:]]
+    assert rows[0] == t[0] and rows[-1] >= t[-1] and len(rows) == round((rows[-1] - rows[0]) / 0.01) + 1
 
 
 def test_cli_plan_writes_files_and_rejects_bad_algorithm(tmp_path, capsys):

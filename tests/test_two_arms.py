@@ -77,14 +77,15 @@ def test_a_paperback_push_shared_by_both_arms_plans_into_its_slot(paperback_plan
             assert a.label == "return", (a.label, b.label)
     assert "left_arm" in groups and r.segments[-1].group == ""
     assert all(s.validation is not None and s.validation.ok for s in r.segments)
-    # the plan file: schema 5, every segment's group named, the CSV has both arms' joints
+    # the plan file: schema 6, every segment's group named, the CSV has both arms' joints
     doc = json.loads(out.read_text())
-    assert doc["schema_version"] == 5
+    assert doc["schema_version"] == 6
     assert list(doc["groups"]) == ["right_arm", "left_arm"]
     assert {s["group"] for s in doc["segments"]} == {"right_arm", "left_arm"}
     header = (out.parent / doc["motion_csv"]["file"]).read_text().splitlines()[0].split(",")
     assert header[:3] == ["time_s", "segment", "group"]
-    assert header[3:] == doc["groups"]["right_arm"]["joint_names"] + doc["groups"]["left_arm"]["joint_names"]
+    joints = doc["groups"]["right_arm"]["joint_names"] + doc["groups"]["left_arm"]["joint_names"]
+    assert header[3:] == joints + [f"{j}.vel" for j in joints] + [f"{j}.acc" for j in joints]
 
 
 def test_the_two_arm_plan_replays_clean_and_its_faults_are_found(paperback_plan, tmp_path):

@@ -55,7 +55,7 @@ def test_a_hand_written_sphere_file_must_cover_its_links(tmp_path):
     from pregrasp.errors import PregraspInputError
     from pregrasp.robot.loading import robots_dir
 
-    for f in ("wam7.urdf", "wam_collision.yaml", "wam_drives.yaml"):
+    for f in ("wam7.urdf", "wam_collision.yaml", "wam_drives.yaml", "wam_limits.yaml"):
         shutil.copy(robots_dir() / f, tmp_path / f)
     (tmp_path / "elbow.yaml").write_text(
         "spheres:\n  - {name: elbow, link: wam4, center: [0, 0, 0], radius: 0.06}\n"

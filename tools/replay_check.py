@@ -6,7 +6,10 @@ robot's URDF (read by pinocchio, whose geometry model gives coal shapes) and the
 
 Needs pinocchio (`pip install pin`, a dev dependency of pregrasp).
 
-It checks, with its own fine subdivision (no joint moves more than ``step`` rad between checks):
+It checks, with its own fine subdivision (no joint moves more than ``step`` rad between checks), the
+waypoints and (schema 6) the timed motion of the CSV, row by row (a pushed object following the
+tool), with the CSV's rate, limits (the URDF's velocities, the plan's declared accelerations and
+position margin, each by finite differences too) and digest:
 every robot link against every scene box and against every other link that can move relative to
 it (minus the robot's disabled pairs and joint neighbours); the object against the scene and the
 robot's links (held: the grasping fingers excepted); allowed contacts as the plan states them; the
@@ -98,9 +101,10 @@ def _radius(g):
     return float(np.linalg.norm(np.maximum(np.abs(lo), np.abs(hi))))
 
 
-SCHEMA_VERSIONS = (2, 3, 4, 5)  # docs/plan_schema.md: 3 differs from 2 only in how `checks` is filled;
-# 4 names each segment's moving `group` (one of `groups`; 2 and 3 move the planning group only);
-# 5 adds `package_dirs` (where pinocchio finds the URDF's package:// meshes)
+SCHEMA_VERSIONS = (2, 3, 4, 5, 6)  # docs/plan_schema.md: 3 differs from 2 only in how `checks` is
+# filled; 4 names each segment's moving `group` (one of `groups`; 2 and 3 move the planning group
+# only); 5 adds `package_dirs` (where pinocchio finds the URDF's package:// meshes); 6 adds `timing`
+# and a motion CSV on a fixed-rate grid with velocities and accelerations, which is replayed too
 
 
 def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list[str]:
@@ -177,12 +181,19 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
         g: (None if spec["start"] is None else np.asarray(spec["start"], float)) for g, spec in groups.items()
     }
     last_t = -np.inf
+    motion, timed_problems = None, set()
+    if doc["schema_version"] >= 6 and doc["status"] == "success":
+        motion, found = read_motion(plan_file, doc, model, groups)
+        problems += found
     for si, seg in enumerate(segs):
         g = seg.get("group", planning_group)
         if g not in groups:
             problems.append(f"segment {si} ({seg['label']}): group {g!r} is not one of the plan's groups")
             continue
         gcols, moved = group_cols[g], group_moved[g]
+        # the tool of the moving group (schema 6 names each group's; before it, the planning arm's)
+        gtool = model.getFrameId(groups[g].get("tool_frame", doc["tool_frame"]))
+        tool_pose = _tool_pose(model, data, state, gcols, gtool, T_root)
         Q = np.asarray(seg["q"], float)
         times = np.asarray(seg["times"], float)
         if np.any(np.diff(times) <= 0) or times[0] <= last_t:
@@ -200,7 +211,6 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
         allowed = seg["allowed_contacts"]
         obj_T = None if seg["object"] == "held" else np.asarray(seg["T_world_object"], float)
         n = max(1, int(np.ceil(np.abs(np.diff(Q, axis=0)).max() / step))) if len(Q) > 1 else 1
-        worst_by_pair = {}
         # the pairs to check, as index lists into one body list: robot links 0..G-1, scene boxes
         # G..G+B-1, object parts after
         G, B = len(geoms), len(boxes)
@@ -222,38 +232,74 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
             pairs += [(G + B + k, G + j) for j in range(B)]
             pairs += [(G + B + k, j) for j in range(G) if not (held and links[j] in fingers)]
         I, J = np.array(pairs).T
+
+        def collisions(configs):
+            """The deepest penetration per pair beyond what is allowed, over (q, waypoint w) pairs
+            (w: the fractional waypoint index the configuration is at, which places the object)."""
+            worst = {}
+            tool_obj = None
+            if seg["object"] == "pushed" and len(obj_T) > 1 and timed_rows:
+                # a pushed object follows the hand between waypoints: its pose relative to the tool
+                tool_obj = np.array([np.linalg.inv(tool_pose(q)) @ T for q, T in zip(Q, obj_T, strict=True)])
+            for q, w in configs:
+                frac = w / max(len(Q) - 1, 1)
+                qf = state.copy()
+                qf[gcols] = q
+                pin.framesForwardKinematics(model, data, qf)
+                pin.updateGeometryPlacements(model, data, gmodel, gdata, qf)
+                Tg = [T_root @ gdata.oMg[k].homogeneous for k in range(G)]
+                if held:
+                    T_obj = T_root @ data.oMf[tool].homogeneous @ T_tool_object
+                elif len(obj_T) == 1:
+                    T_obj = obj_T[0]
+                elif tool_obj is not None:
+                    T_obj = T_root @ data.oMf[gtool].homogeneous @ _interp(tool_obj, w)
+                else:
+                    T_obj = _interp(obj_T, w)
+                Ts = Tg + [b[2] for b in boxes] + [T_obj @ p[2] for p in parts]
+                C = np.array([T[:3, 3] for T in Ts])
+                near = np.linalg.norm(C[I] - C[J], axis=1) - rr[I] - rr[J] < 0.01
+                for a, b in zip(I[near], J[near], strict=True):
+                    d = _dist(gg[a], Ts[a], gg[b], Ts[b])
+                    if d >= -tolerance:
+                        continue
+                    limit = tolerance
+                    for c in allowed:
+                        if c["first"] - 1e-9 <= frac <= c["last"] + 1e-9 and _match(names[a], names[b], c):
+                            limit = max(limit, c["max_depth_m"])
+                    if d < -limit - 1e-9:
+                        key = (names[a], names[b])
+                        worst[key] = min(worst.get(key, 0.0), d)
+            return worst
+
         grid = [(i, s_) for i in range(max(1, len(Q) - 1)) for s_ in np.arange(n) / n] + [(len(Q) - 1, 0.0)]
-        for i, s_ in grid:
-            j = min(i + 1, len(Q) - 1)
-            q = (1 - s_) * Q[i] + s_ * Q[j]
-            frac = (i + s_) / max(len(Q) - 1, 1)
-            qf = state.copy()
-            qf[gcols] = q
-            pin.framesForwardKinematics(model, data, qf)
-            pin.updateGeometryPlacements(model, data, gmodel, gdata, qf)
-            Tg = [T_root @ gdata.oMg[k].homogeneous for k in range(G)]
-            if held:
-                T_obj = T_root @ data.oMf[tool].homogeneous @ T_tool_object
-            elif len(obj_T) == 1:
-                T_obj = obj_T[0]
-            else:
-                T_obj = _interp(obj_T, i + s_)
-            Ts = Tg + [b[2] for b in boxes] + [T_obj @ p[2] for p in parts]
-            C = np.array([T[:3, 3] for T in Ts])
-            near = np.linalg.norm(C[I] - C[J], axis=1) - rr[I] - rr[J] < 0.01
-            for a, b in zip(I[near], J[near], strict=True):
-                d = _dist(gg[a], Ts[a], gg[b], Ts[b])
-                if d >= -tolerance:
-                    continue
-                limit = tolerance
-                for c in allowed:
-                    if c["first"] - 1e-9 <= frac <= c["last"] + 1e-9 and _match(names[a], names[b], c):
-                        limit = max(limit, c["max_depth_m"])
-                if d < -limit - 1e-9:
-                    key = (names[a], names[b])
-                    worst_by_pair[key] = min(worst_by_pair.get(key, 0.0), d)
+        timed_rows = False
+        worst_by_pair = collisions(
+            ((1 - s_) * Q[i] + s_ * Q[min(i + 1, len(Q) - 1)], i + s_) for i, s_ in grid
+        )
+        if motion is not None:  # schema 6: the timed motion a controller is sent, row by row
+            rows = motion[si]
+            timed_rows = True
+            w = np.interp(rows["t"], times, np.arange(len(times)))
+            R = rows["q"]
+            keep = [0]  # rows at least a step apart (and the last), then subdivided to the step
+            for k in range(1, len(R)):
+                if np.abs(R[k] - R[keep[-1]]).max() >= step or k == len(R) - 1:
+                    keep.append(k)
+            sub = [(R[0], w[0])]
+            for a_, b_ in zip(keep[:-1], keep[1:], strict=True):
+                m = max(1, int(np.ceil(np.abs(R[b_] - R[a_]).max() / step)))
+                sub += [
+                    ((1 - f) * R[a_] + f * R[b_], (1 - f) * w[a_] + f * w[b_])
+                    for f in np.arange(1, m + 1) / m
+                ]
+            for key, d in collisions(sub).items():
+                if d < worst_by_pair.get(key, 0.0):
+                    worst_by_pair[key] = d
+                    timed_problems.add(key)
         for (a, b), d in worst_by_pair.items():
-            problems.append(f"segment {si} ({seg['label']}): {a} into {b} by {-d * 1000:.1f} mm")
+            where = " (the timed motion)" if (a, b) in timed_problems else ""
+            problems.append(f"segment {si} ({seg['label']}){where}: {a} into {b} by {-d * 1000:.1f} mm")
         state[gcols] = Q[-1]
     problems += _object_continuity(doc, segs, _tool_pose(model, data, q_base, cols, tool, T_root))
     # the push ends where the grasp begins
@@ -278,6 +324,79 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
         if np.abs(np.array([x0, y0, th0]) - np.asarray(obj["start_pose_table"])).max() > 1e-9:
             problems.append("the push does not start at the object's start pose")
     return problems
+
+
+def read_motion(plan_file: str, doc: dict, model, groups: dict) -> tuple[list | None, list[str]]:
+    """Schema 6's motion CSV: its rows per segment ({"t", "q"} of the segment's group), and the
+    problems found in it: a digest that differs, a header that is not the groups' joints, a grid
+    that is not fixed-rate, positions outside the URDF's limits or the plan's declared margin,
+    velocities (stated, and by finite differences) above the URDF's limits x the plan's scale,
+    accelerations (stated, and by finite differences) above the plan's declared limits x scale,
+    a segment whose rows do not begin and end at its first and last waypoints."""
+    import csv
+    import hashlib
+
+    timing = doc.get("timing") or {}
+    mc = doc.get("motion_csv")
+    if not mc or not timing:
+        return None, ["schema 6 without its motion CSV or its timing"]
+    path = Path(plan_file).parent / mc["file"]
+    if not path.is_file():
+        return None, [f"{mc['file']}: the motion CSV is not beside the plan"]
+    raw = path.read_bytes()
+    text = raw.decode("utf-8")
+    if hashlib.sha256(raw).hexdigest() != mc["sha256"]:
+        return None, [f"{mc['file']}: its SHA-256 is not the plan's"]
+    rows = list(csv.reader(text.splitlines()))
+    names = [j for spec in groups.values() for j in spec["joint_names"]]
+    want = ["time_s", "segment", "group", *names, *(f"{j}.vel" for j in names), *(f"{j}.acc" for j in names)]
+    if rows[0] != want:
+        return None, [f"{mc['file']}: header is not time_s, segment, group, the joints, .vel, .acc"]
+    t = np.array([float(r[0]) for r in rows[1:]])
+    X = np.array([[float(v) for v in r[3:]] for r in rows[1:]])
+    n = len(names)
+    q, qd, qdd = X[:, :n], X[:, n : 2 * n], X[:, 2 * n :]
+    out = []
+    dt = 1.0 / timing["rate_hz"]
+    if np.abs(np.diff(t) - dt).max() > 2e-6:
+        out.append(f"{mc['file']}: the rows are not {timing['rate_hz']:g} Hz apart")
+    scale = timing["limit_scale"]
+    idx = [model.joints[model.getJointId(j)].idx_q for j in names]
+    vel = np.asarray(model.velocityLimit)[idx] * scale
+    acc = np.concatenate([np.asarray(timing["limits"][g]["acceleration"]) for g in groups]) * scale
+    lo = np.concatenate([np.asarray(timing["limits"][g]["position_lower"]) for g in groups])
+    hi = np.concatenate([np.asarray(timing["limits"][g]["position_upper"]) for g in groups])
+    ulo, uhi = np.asarray(model.lowerPositionLimit)[idx], np.asarray(model.upperPositionLimit)[idx]
+    tol = 1e-6
+    checks = [
+        ("a position outside the URDF's limits", np.any(q < ulo - 1e-9) or np.any(q > uhi + 1e-9)),
+        ("a position inside the plan's margin", np.any(q < lo - 1e-9) or np.any(q > hi + 1e-9)),
+        ("a stated velocity above the URDF's limit x scale", np.any(np.abs(qd) > vel * (1 + tol))),
+        ("a stated acceleration above the limit x scale", np.any(np.abs(qdd) > acc * (1 + tol))),
+        (
+            "a velocity (finite differences) above the limit x scale",
+            np.any(np.abs(np.diff(q, axis=0)) / dt > vel * (1 + 1e-4)),
+        ),
+        (
+            "an acceleration (finite differences) above the limit x scale",
+            len(q) > 2 and np.any(np.abs(np.diff(q, 2, axis=0)) / dt**2 > acc * (1 + 1e-3)),
+        ),
+    ]
+    out += [f"{mc['file']}: {what}" for what, bad in checks if bad]
+    per_seg = []
+    segs = doc["segments"]
+    col = {g: [names.index(j) for j in spec["joint_names"]] for g, spec in groups.items()}
+    for si, seg in enumerate(segs):
+        t0 = seg["times"][0]
+        t1 = segs[si + 1]["times"][0] if si + 1 < len(segs) else np.inf
+        m = (t >= t0 - 1e-7) & (t < t1 - 1e-7)
+        g = seg.get("group", doc.get("planning_group"))
+        Qs = q[m][:, col[g]]
+        per_seg.append({"t": t[m], "q": Qs})
+        W = np.asarray(seg["q"], float)
+        if not m.any() or np.abs(Qs[0] - W[0]).max() > 1e-6 or np.abs(Qs - W[-1]).max(axis=1).min() > 1e-6:
+            out.append(f"segment {si} ({seg['label']}): the timed rows do not begin and end at its waypoints")
+    return per_seg, out
 
 
 def _tool_pose(model, data, q_base, cols, tool, T_root):

@@ -240,6 +240,14 @@ def _physics_summary(rep: dict) -> str:
     )
 
 
+def _cmd_export(args) -> int:
+    from .export import write_ros2_bag
+
+    out = write_ros2_bag(args.plan, args.ros2_bag)
+    print(f"wrote {out} (rosbag2, MCAP): play it with: ros2 bag play {out}")
+    return 0
+
+
 def _cmd_simulate(args) -> int:
     from .sim.run import simulate, video_environment
 
@@ -641,6 +649,17 @@ def _planning_commands(sub) -> None:
         "observed book after each push run)",
     )
     sm.set_defaults(func=_cmd_simulate)
+
+    ex = sub.add_parser("export", help="write a plan for other tools: a ROS 2 bag (rosbag2, MCAP)")
+    ex.add_argument("plan", help="a plan JSON written by pregrasp plan (status success, schema 6)")
+    ex.add_argument(
+        "--ros2-bag",
+        required=True,
+        metavar="DIR",
+        help="the rosbag2 directory to write (it must not exist): one JointTrajectory per segment, "
+        "the scene as a MarkerArray, the object's pose on /tf",
+    )
+    ex.set_defaults(func=_cmd_export)
 
     vw = sub.add_parser("view", help="view a plan in the browser (viser, localhost): robot, scene, timeline")
     vw.add_argument("plan", help="a plan JSON written by pregrasp plan")

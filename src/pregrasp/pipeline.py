@@ -29,6 +29,7 @@ from .errors import PregraspInputError
 from .planners.motion import resample, rrt_connect
 from .planners.result import PlanResult, PlanStatus, Stage, StageError
 from .planners.segments import Segment, continuity_error, idle_error, stitch_times, time_parametrize
+from .planners.timing import TimingError, retime, timed_segment
 from .tasks import Task, TaskCache
 
 # how a transport is seeded: the paper's straight line; an OMPL RRTConnect path in the optimizer's
@@ -395,7 +396,27 @@ def _whole_motion(task: Task, res: PlanResult, xi, pose, transport: Segment, alp
             t0,
             segment=segments[at].label,
         )
-    stitch_times(segments, task.velocities())
+    stitch_times(segments, task.velocities())  # the waypoints at the velocity limits: "before"
+    chains = {g: chain for g, (chain, _) in task.groups().items()}
+    try:
+        report = retime(segments, chains, task.timing)
+    except TimingError as e:
+        return _fail(res, Stage.TIMING, str(e), t0)
+    t_check = time.perf_counter()
+    for seg in segments:  # the timed motion (a spline through the waypoints) checked again
+        v = task.check_group(timed_segment(seg, chains[seg.group]))
+        if not v.ok:
+            return _fail(
+                res,
+                Stage.TIMING,
+                f"the timed {seg.label} (a spline through its checked waypoints) fails the exact "
+                f"check: {v.reason}",
+                t0,
+                segment=seg.label,
+            )
+    res.timings["timing_s"] = report.seconds
+    res.timings["timing_check_s"] = time.perf_counter() - t_check
+    res.timing = report
     res.segments = segments
     res.transport_times = transport.times.copy()
     res.status, res.stage, res.reason = PlanStatus.SUCCESS, Stage.DONE, ""

@@ -20,7 +20,10 @@ from ..errors import PregraspInputError
 from ..io import dumps_json, write_texts_atomic
 from .result import PlanResult
 
-SCHEMA_VERSION = 5  # 4: each segment's `group`, the plan's `groups`, the CSV's every moving joint;
+SCHEMA_VERSION = 6  # 6: `timing` (the time parametrization: rate, scale, limits and their source);
+# the CSV on a fixed-rate grid with velocities and accelerations; waypoint times where the timed
+# path passes them; joints planned a margin inside their limits
+# 4: each segment's `group`, the plan's `groups`, the CSV's every moving joint;
 # 5: `package_dirs` (where the URDF's package:// meshes resolve), `other_joints` every joint outside
 # the planning group (a hand held open included)
 # 3: `checks` from the checker that ran (null where none did)
@@ -103,8 +106,35 @@ def plan_to_dict(r: PlanResult, scene=None) -> dict:
             },
             checks=_checks(r),
             groups=plan_groups(r, scene),
+            timing=_timing(r, scene),
         )
     return out
+
+
+def _timing(r: PlanResult, scene) -> dict | None:
+    """How the motion is timed (:mod:`pregrasp.planners.timing`), with each group's limits."""
+    if r.timing is None:
+        return None
+    rep = r.timing.to_dict()
+    opts = rep.pop("options")
+    limits = {}
+    for g in plan_groups(r, scene):
+        c = scene.robot.chain(g)
+        limits[g] = {
+            "velocity": _arr(c.velocity),
+            "acceleration": _arr(c.acceleration),
+            "jerk": _arr(c.jerk),
+            "source": c.limits_source,
+            "position_lower": _arr(c.lower),
+            "position_upper": _arr(c.upper),
+        }
+    return {
+        "parametrization": "TOPP-RA (toppra) of a PCHIP path through each segment's waypoints",
+        **opts,
+        "position_margin_rad": scene.robot.position_margin,
+        "limits": limits,
+        **rep,
+    }
 
 
 def plan_groups(r: PlanResult, scene) -> dict:
@@ -113,27 +143,45 @@ def plan_groups(r: PlanResult, scene) -> dict:
     names = [scene.arm, *dict.fromkeys(s.group for s in r.segments if s.group and s.group != scene.arm)]
     out = {}
     for g in names:
-        joints = list(scene.robot.groups[g].joints)
+        spec = scene.robot.groups[g]
+        joints = list(spec.joints)
         start = scene.start_q if g == scene.arm else [scene.q_other[j] for j in joints]
-        out[g] = {"joint_names": joints, "start": _arr(start)}
+        out[g] = {"joint_names": joints, "start": _arr(start), "tool_frame": spec.tool_frame}
     return out
 
 
 def motion_csv(r: PlanResult, scene) -> str:
-    """The whole motion, one row per waypoint: time, segment label, the group that moves, and the
-    configuration of every group the plan moves (the planning arm's joints first, then each other
-    group's, :func:`plan_groups`' order): a group that does not move in a segment holds where its
-    last segment left it (its start before its first)."""
+    """The whole motion on its fixed-rate grid (the time parametrization's samples,
+    :mod:`pregrasp.planners.timing`): time, segment label, the group that moves, then the
+    positions of every group the plan moves (the planning arm's joints first, then each other
+    group's, :func:`plan_groups`' order), then their velocities (``<joint>.vel``) and accelerations
+    (``<joint>.acc``). A group that does not move in a segment holds where its last segment left it
+    (its start before its first), at rest; each segment's rows end with its pause at rest."""
     groups = plan_groups(r, scene)
+    names = [j for v in groups.values() for j in v["joint_names"]]
     now = {g: np.asarray(v["start"], float) for g, v in groups.items()}
     buf = io.StringIO()
     w = csv.writer(buf)
-    w.writerow(["time_s", "segment", "group", *(j for v in groups.values() for j in v["joint_names"])])
+    w.writerow(
+        ["time_s", "segment", "group", *names, *(f"{j}.vel" for j in names), *(f"{j}.acc" for j in names)]
+    )
+    zero = {g: np.zeros(len(v["joint_names"])) for g, v in groups.items()}
     for seg in r.segments:
         g = seg.group or scene.arm
-        for t, row in zip(seg.times, seg.q, strict=True):
-            now[g] = row
-            w.writerow([f"{t:.6f}", seg.label, g, *(f"{v:.9f}" for k in groups for v in now[k])])
+        S = seg.samples
+        for t, q, qd, qdd in zip(S.t, S.q, S.qd, S.qdd, strict=True):
+            now[g] = q
+            rows = [(now[k], qd if k == g else zero[k], qdd if k == g else zero[k]) for k in groups]
+            w.writerow(
+                [
+                    f"{t:.6f}",
+                    seg.label,
+                    g,
+                    *(f"{v:.9f}" for p, _, _ in rows for v in p),
+                    *(f"{v:.9f}" for _, d, _ in rows for v in d),
+                    *(f"{v:.9f}" for _, _, a in rows for v in a),
+                ]
+            )
     return buf.getvalue()
 
 

@@ -23,6 +23,7 @@ class Stage(StrEnum):
     VALIDATION = "validation"  # the exact check of the transport, or segments that do not join
     ARM_FOLLOW = "arm_follow"  # the pushing arm cannot follow the push
     SLIDE = "slide"  # the held object cannot be slid to o_tau
+    TIMING = "timing"  # the time parametrization, or the exact check of the timed motion
     DONE = "done"
 
 
@@ -71,6 +72,7 @@ class PlanResult:
     iterations: int = 0
     timings: dict = field(default_factory=dict)
     segments: list = field(default_factory=list)  # the whole motion (Segment), on success
+    timing: object | None = None  # the time parametrization's TimingReport, on success
     failure: dict = field(default_factory=dict)  # the first failing segment, waypoint and pair
     seed_digest: str = ""  # identifies the seed trajectory (restarts must differ)
     info: dict = field(default_factory=dict)  # how it was seeded

@@ -53,6 +53,7 @@ class Segment:
     info: dict = field(default_factory=dict)  # e.g. the pushed side, the planner used
     min_duration: float = 0.3  # s: the segment takes at least this long (a motion into contact: slow)
     group: str = ""  # the robot group that moves (its joints are q's columns); "": the planning arm
+    samples: object = None  # its timed motion on the plan's grid (planners.timing.Samples), once timed
 
     def to_dict(self, planning: str = "") -> dict:
         """As plan-file data; ``planning``: the planning arm's name, written for the group ""."""

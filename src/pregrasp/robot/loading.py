@@ -16,8 +16,10 @@ from ..errors import PregraspInputError
 from ..io import Node, file_digest, load_yaml, note_read, track_reads
 from ..shapes import load_mesh
 from .drives import parse_drives
+from .limits import parse_limits
 from .model import (
     JOINT_TYPES,
+    POSITION_MARGIN,
     URDF_BOUND,
     Geometry,
     GroupSpec,
@@ -512,6 +514,7 @@ def _load_robot_yaml(path: Path) -> RobotModel:
             "sphere_models",
             "groups",
             "joint_positions",
+            "position_margin",
             "self_collision_exclude",
         }
     )
@@ -562,7 +565,7 @@ def _load_robot_yaml(path: Path) -> RobotModel:
     gnodes = doc.mapping("groups")
     for gname in gnodes.data:
         gn = gnodes.mapping(gname)
-        gn.unknown_keys({"joints", "srdf_group", "tool_frame", "fingers", "drives", "home", "stow"})
+        gn.unknown_keys({"joints", "srdf_group", "tool_frame", "fingers", "drives", "limits", "home", "stow"})
         if gn.has("srdf_group"):
             if srdf is None:
                 raise gn.error("srdf_group", "is given without an srdf", "an srdf: field in the robot file")
@@ -605,7 +608,14 @@ def _load_robot_yaml(path: Path) -> RobotModel:
             if f not in link_set:
                 raise gn.error("fingers", f"{f!r} is not a link of {urdf_path.name}", "link names")
         groups[gname] = GroupSpec(
-            gname, tuple(jn), tool, home, fingers, stow, *parse_drives(gn, path, len(jn))
+            gname,
+            tuple(jn),
+            tool,
+            home,
+            fingers,
+            stow,
+            *parse_drives(gn, path, len(jn)),
+            parse_limits(gn, path, len(jn)),
         )
     in_groups = {j for g in groups.values() for j in g.joints}
     held = {}
@@ -634,6 +644,7 @@ def _load_robot_yaml(path: Path) -> RobotModel:
         inertials,
         held,
         pkg_dirs,
+        doc.number("position_margin", POSITION_MARGIN, nonnegative=True, bound=0.5, unit=" rad"),
     )
     spheres = _generated_spheres(model, tolerance, path)
     if overrides:

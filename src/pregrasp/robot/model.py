@@ -21,8 +21,10 @@ import numpy as np
 from ..errors import PregraspInputError
 from ..shapes import Mesh
 from . import kinematics as K
+from .limits import MotionLimits
 
 JOINT_TYPES = {"fixed": 0, "revolute": 1, "continuous": 1, "prismatic": 2}
+POSITION_MARGIN = 0.02  # rad (m): the default margin planning keeps inside every joint limit
 URDF_BOUND = 100.0  # m: no link offset or collision primitive dimension beyond this
 
 
@@ -72,6 +74,7 @@ class GroupSpec:
     # the drives (see wam_drives.yaml): tau_motor = motor_from_joint @ tau_joint, |tau_motor| <= motor_limit
     motor_from_joint: np.ndarray | None = None
     motor_limit: np.ndarray | None = None
+    limits: MotionLimits | None = None  # accelerations (and jerks) beyond the URDF's (robot.limits)
 
 
 @dataclass(frozen=True)
@@ -93,6 +96,8 @@ class RobotModel:
     joint_positions: dict = field(default_factory=dict)
     # where the URDF's package:// URIs resolved, as pinocchio's package_dirs (loading.package_dirs)
     package_dirs: tuple = ()
+    # rad (m): planning keeps every joint this far inside its URDF limits (min(this, range / 10))
+    position_margin: float = POSITION_MARGIN
     _chains: dict = field(default_factory=dict, compare=False, repr=False)
     # what is derived from the model and an input once (the pushing contact per hand and object)
     memo: dict = field(default_factory=dict, compare=False, repr=False)
@@ -202,6 +207,12 @@ class ArmChain:
     motor_limit: np.ndarray  # (D,) continuous motor torques (the joints' effort if no drives)
     fingers: tuple[str, ...] = ()  # links that close on a grasped object
     T_world_root: np.ndarray = field(default_factory=lambda: np.eye(4))
+    acceleration: np.ndarray | None = None  # (D,) the group's limits (robot.limits.MotionLimits)
+    jerk: np.ndarray | None = None  # (D,) where published
+    limits_source: str = ""
+    # lower/upper are the URDF's limits this far inside (planning stays there); the URDF's own:
+    urdf_lower: np.ndarray | None = None
+    urdf_upper: np.ndarray | None = None
     # derived data computed once per chain (e.g. the self-collision pair grouping); each entry
     # stores what it was derived from, so a copy that shares the dict re-derives when that differs
     memo: dict = field(default_factory=dict, compare=False, repr=False)
@@ -426,6 +437,9 @@ def _build_chain(model: RobotModel, g: GroupSpec) -> ArmChain:
         and (moved_by[sframe[a]] != moved_by[sframe[b]]).any()  # relative motion is possible
     ]
     jl = [joints[n] for n in g.joints]
+    lo, hi = np.array([j.lower for j in jl]), np.array([j.upper for j in jl])
+    margin = np.minimum(model.position_margin, 0.1 * (hi - lo))
+    limits = g.limits or MotionLimits.default(D)
     return ArmChain(
         robot=model.name,
         group=g.name,
@@ -448,14 +462,19 @@ def _build_chain(model: RobotModel, g: GroupSpec) -> ArmChain:
         sphere_moved_by=moved_by[sframe],
         self_pairs=np.array(pairs, np.int64).reshape(-1, 2),
         tool_frame=index[g.tool_frame],
-        lower=np.array([j.lower for j in jl]),
-        upper=np.array([j.upper for j in jl]),
+        lower=lo + margin,
+        upper=hi - margin,
         velocity=np.array([j.velocity for j in jl]),
         effort=np.array([j.effort for j in jl]),
         home=g.home.copy(),
         motor_from_joint=np.eye(D) if g.motor_from_joint is None else g.motor_from_joint,
         motor_limit=np.array([j.effort for j in jl]) if g.motor_limit is None else g.motor_limit,
         fingers=g.fingers,
+        acceleration=limits.acceleration,
+        jerk=limits.jerk,
+        limits_source=limits.source,
+        urdf_lower=lo,
+        urdf_upper=hi,
     )
 
 

@@ -28,6 +28,7 @@ from ..planners.motion import cartesian_path, free_motion
 from ..planners.result import Stage, StageError
 from ..planners.segments import Segment, check_segment
 from ..planners.sphere_check import PlaneRule, SphereChecker
+from ..planners.timing import TimingOptions
 from ..planners.validate import AllowedContact, MotionChecker
 from ..robot.held import grasp_tool_pose, planar_object_pose
 from ..robot.ik import ik_branches, solve_ik
@@ -73,6 +74,7 @@ class Task:
         self.artifacts = artifacts
         self.artifact_keys: list[str] = []  # the artefact cache's keys of this task's work done once
         self.facts = facts if facts is not None else load_facts(scene.obj.kind)
+        self.timing = TimingOptions()  # how its plans' motions are timed (planners.timing)
         self._check_facts()
         f = self.facts
         self.T_g = scene.obj.T_tool_object
@@ -315,6 +317,10 @@ class Task:
     def check(self, seg: Segment):
         """The exact check of one segment (its validation is stored on it)."""
         return check_segment(self.checker, seg, self.T_g, self.free_chain.fingers)
+
+    def check_group(self, seg: Segment):
+        """The exact check of a segment of any group the task's plans move (:meth:`groups`)."""
+        return self.check(seg)
 
     def grasp_segment(self, q_grasp: np.ndarray, planar) -> tuple[Segment | None, str, dict]:
         """The grasp approach onto the object lying at ``planar``: along the tool's approach axis,

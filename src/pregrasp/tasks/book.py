@@ -22,6 +22,7 @@ from ..chomp.start_costs import EdgeSlideWall
 from ..errors import PregraspInputError
 from ..geometry import rotation_log
 from ..planners.result import Stage, StageError
+from ..planners.segments import Segment
 from ..push.field import START_REACH, PushPath, classify_target, object_checks
 from ..push.lattice import WristReach
 from ..push.planner import ArmFollow, PushPlanner, PushStatus
@@ -462,6 +463,12 @@ class BookTask(Task):
     def push_arm(self):
         """The planning arm's pushing context (built on first use)."""
         return self.pushers()[0]
+
+    def check_group(self, seg: Segment):
+        for c in self.pushers():
+            if c.group == seg.group:
+                return c.check(seg)
+        return self.check(seg)
 
     def push_end_matches(self, push_end, q_grasp: np.ndarray) -> tuple[bool, float, float]:
         """Whether the push's last pose (table frame) is where the grasp at q_grasp holds the book

@@ -11,6 +11,7 @@ groups:
     tool_frame: right_tool
     fingers: [right_f1_prox, right_f1_dist, right_f2_prox, right_f2_dist, right_f3_prox, right_f3_dist]
     drives: wam_drives.yaml
+    limits: wam_limits.yaml
     home: [3.68, -1.90, 0.0, 2.20, 0.0, 0.0, 0.0]
     stow: [5.68, -1.95, 0.0, -0.85, 0.0, 0.0, 0.0]   # hanging at the side, out of the workspace
   left_arm:
@@ -18,6 +19,7 @@ groups:
     tool_frame: left_tool
     fingers: [left_f1_prox, left_f1_dist, left_f2_prox, left_f2_dist, left_f3_prox, left_f3_dist]
     drives: wam_drives.yaml
+    limits: wam_limits.yaml
     home: [2.60, -1.90, 0.0, 2.20, 0.0, 0.0, 0.0]
     stow: [0.60, -1.95, 0.0, -0.85, 0.0, 0.0, 0.0]   # hanging at the side, out of the workspace
 

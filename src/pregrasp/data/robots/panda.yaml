@@ -12,4 +12,8 @@ groups:
     tool_frame: panda_hand_tcp    # the SRDF's end effector: between the finger pads
     fingers: [panda_leftfinger, panda_rightfinger]
     home: default                 # the SRDF's group_state
+    limits:                       # Franka's published joint limits (velocities: the URDF's)
+      acceleration: [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0]
+      jerk: [7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0]
+      source: "Franka Emika, Panda robot and interface specifications (joint space limits)"
 joint_positions: {panda_finger_joint1: 0.04, panda_finger_joint2: 0.04}

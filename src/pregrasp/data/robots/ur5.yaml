@@ -10,4 +10,5 @@ groups:
     joints: [shoulder_pan_joint, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint, wrist_3_joint]
     tool_frame: tool0
     fingers: [tool0]              # the plates are bodies of tool0: they push, and hold the book
+    limits: ur_limits.yaml
     home: [0.0, -1.9, 1.9, -1.571, -1.571, 0.0]

@@ -8,4 +8,5 @@ groups:
     joints: [shoulder_pan_joint, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint, wrist_3_joint]
     tool_frame: tool
     fingers: [left_finger, right_finger]
+    limits: ur_limits.yaml
     home: [0.0, -1.9, 1.9, -1.571, -1.571, 0.0]

@@ -10,4 +10,5 @@ groups:
     tool_frame: tool
     fingers: [f1_prox, f1_dist, f2_prox, f2_dist, f3_prox, f3_dist]
     drives: wam_drives.yaml
+    limits: wam_limits.yaml
     home: [0.0, -1.90, 0.0, 2.20, 0.0, 0.0, 0.0]

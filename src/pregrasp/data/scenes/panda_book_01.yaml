@@ -27,4 +27,4 @@ object:
     rpy: [1.5707963267948966, 0.0, 0.0]
 task:
   goal: pose                 # held flat, 26 cm above the table, beside it
-  pose: {xyz: [0.30, -0.45, 1.00], rpy: [0.0, 0.0, -2.5]}
+  pose: {xyz: [0.30, -0.45, 1.00], rpy: [0.0, 0.0, -2.2]}   # (yaw -2.5: joint 5 within 0.02 rad of its limit)

@@ -1,0 +1,286 @@
+"""Time parametrization of a whole plan: each segment's path timed within the joint velocity and
+acceleration limits by TOPP-RA (toppra), sampled on one fixed-rate grid, and the timed path
+checked again exactly.
+
+Why toppra: it is path-constrained. TOPP-RA (Pham and Pham 2018, "A new approach to time-optimal
+path parameterization based on reachability analysis") finds the fastest timing s(t) of a given
+geometric path p(s) under constraints on q' = p'(s) s' and q'' = p'(s) s'' + p''(s) s'^2, so the
+robot follows the path the planner checked. A jerk-limited online generator (ruckig) is
+time-optimal between waypoints but does not follow the path between them. toppra bounds velocity
+and acceleration only (jerk is reported, not limited).
+
+The path through a segment's waypoints is their shape-preserving piecewise cubic (PCHIP: Fritsch
+and Carlson 1980, scipy's PchipInterpolator), parametrized by the time each step takes at the
+velocity limits (a push: at the task's push speed, as planned). It is C1 and passes through every
+waypoint, and between two waypoints each joint stays between its values at them (PCHIP never
+overshoots), so the path stays in the box the two waypoints span, next to the straight joint-space
+line the planner checked, and no joint leaves the range the waypoints keep (a cubic spline through
+a push's waypoints overshot them by 0.13 rad). It is not that line, so the timed samples are
+checked again on the whole robot (the pipeline's timing stage; a pushed object there follows the
+hand, :func:`timed_segment`). Each segment starts and ends at rest. Limits: the URDF's velocities
+and the robot file's accelerations (:mod:`pregrasp.robot.limits`), each times ``limit_scale``; every sample is
+verified against them (toppra meets its constraints at its grid points; between them a sample may
+exceed them slightly, and the timing is then slowed uniformly by just enough).
+A push's path parameter is its planned time, so s' <= 1 keeps the push at most at its planned speed
+and s'' <= push_accel / PUSH_SPEED bounds the object's acceleration where the push starts and
+stops (an extra path coordinate equal to s carries those two bounds).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial.transform import Rotation, Slerp
+
+from ..constants import PUSH_SPEED
+from .segments import Segment, push_times
+
+UNBOUNDED = 1e6  # a constraint that never binds (the path parameter of a segment that is not a push)
+
+
+@dataclass(frozen=True)
+class TimingOptions:
+    limit_scale: float = 0.9  # of every velocity and acceleration limit
+    rate_hz: float = 100.0  # the motion's fixed sampling rate
+    pause_s: float = 0.2  # at rest between segments
+    push_accel: float = 0.1  # m/s^2: the pushed object's acceleration bound where a push starts and stops
+
+    def __post_init__(self):
+        if not 0 < self.limit_scale <= 1:
+            raise ValueError(f"limit_scale is {self.limit_scale}: a fraction in (0, 1]")
+        if not 1 <= self.rate_hz <= 10_000:
+            raise ValueError(f"rate_hz is {self.rate_hz}: a rate in [1, 10000] Hz")
+
+
+@dataclass
+class Samples:
+    """A segment's motion on the plan's grid: times (K,) absolute, positions, velocities and
+    accelerations (K, D), and the path parameter (K,) (waypoint i at ``knots[i]``)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    s: np.ndarray
+    knots: np.ndarray
+    hold: int = 0  # trailing rows at rest after the motion (the pause before the next segment)
+
+
+@dataclass(frozen=True)
+class TimingReport:
+    options: TimingOptions
+    seconds: float  # wall time of the parametrization (the checks excluded)
+    duration_before_s: float
+    duration_after_s: float
+    worst_velocity_ratio: float  # the largest |qd| / (limit x scale) over every sample
+    worst_acceleration_ratio: float
+    worst_jerk: float  # rad/s^3, finite differences (not limited)
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+class TimingError(Exception):
+    pass
+
+
+def _knots(seg: Segment, velocity: np.ndarray) -> np.ndarray:
+    q = np.atleast_2d(seg.q)
+    if seg.label == "push" and "table_poses" in seg.info:
+        return push_times(q, velocity, np.asarray(seg.info["table_poses"]))
+    step = np.abs(np.diff(q, axis=0)) / velocity
+    return np.concatenate([[0.0], np.cumsum(step.max(axis=1))])
+
+
+def time_segment(
+    seg: Segment, velocity, acceleration, dt: float, opts: TimingOptions, max_tries: int = 6
+) -> Samples:
+    """One segment timed by TOPP-RA and sampled every ``dt`` from 0 (see the module docstring)."""
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    q = np.atleast_2d(np.asarray(seg.q, float))
+    knots = _knots(seg, velocity)
+    keep = np.concatenate([[True], np.diff(knots) > 1e-12])
+    su, qu = knots[keep], q[keep]
+    if len(su) < 2:  # nothing moves: at rest for its minimum duration
+        n = max(1, int(np.ceil(seg.min_duration / dt - 1e-9)))
+        Q = np.repeat(q[:1], n + 1, axis=0)
+        return Samples(np.arange(n + 1) * dt, Q, np.zeros_like(Q), np.zeros_like(Q), np.zeros(n + 1), knots)
+    D = q.shape[1]
+    push = seg.label == "push"
+    v = np.append(velocity * opts.limit_scale, 1.0 if push else UNBOUNDED)
+    a = np.append(acceleration * opts.limit_scale, opts.push_accel / PUSH_SPEED if push else UNBOUNDED)
+    path = _Pchip(su, np.column_stack([qu, su]))
+    grid = np.unique(np.concatenate([su, 0.5 * (su[1:] + su[:-1])]))
+    inst = algo.TOPPRA(
+        [
+            constraint.JointVelocityConstraint(np.stack([-v, v], 1)),
+            constraint.JointAccelerationConstraint(np.stack([-a, a], 1)),
+        ],
+        path,
+        gridpoints=grid,
+    )
+    _, sd, _ = inst.compute_parameterization(0.0, 0.0)
+    if sd is None or np.isnan(sd).any():
+        raise TimingError(f"{seg.label}: TOPP-RA found no timing of the path")
+    stretch = 1.0
+    for _ in range(max_tries):
+        X, Xd, Xdd, ts, k = _sample(path, grid, sd, dt, seg.min_duration, stretch)
+        X[-1] = np.append(qu[-1], su[-1])  # the end exactly (the path ends there)
+        rv, ra = _worst_ratio(X, Xd, Xdd, dt, v, a)
+        if max(rv, ra) <= 1.0 + 1e-9:
+            return Samples(ts, X[:, :D], Xd[:, :D], Xdd[:, :D], X[:, D], knots)
+        # between toppra's grid points a sample exceeds a limit: the same timing, slowed uniformly
+        # (velocities scale by 1 / f, accelerations by 1 / f^2)
+        stretch = k * max(rv, np.sqrt(ra)) * (1 + 1e-6)
+    raise TimingError(
+        f"{seg.label}: no timing within the limits after {max_tries} tries (x{max(rv, ra):.3f})"
+    )
+
+
+class _Pchip:
+    """A PCHIP path in toppra's geometric-path interface (toppra.interpolator.AbstractGeometricPath)."""
+
+    def __init__(self, s: np.ndarray, X: np.ndarray):
+        from scipy.interpolate import PchipInterpolator
+
+        self._p = [PchipInterpolator(s, X, axis=0)]
+        self._p += [self._p[0].derivative(1), self._p[0].derivative(2)]
+        self._interval = np.array([s[0], s[-1]])
+        self._dof = X.shape[1]
+
+    def __call__(self, path_positions, order: int = 0):
+        return self._p[order](path_positions)
+
+    def eval(self, ss):
+        return self(ss, 0)
+
+    def evald(self, ss):
+        return self(ss, 1)
+
+    def evaldd(self, ss):
+        return self(ss, 2)
+
+    @property
+    def dof(self) -> int:
+        return self._dof
+
+    @property
+    def path_interval(self):
+        return self._interval
+
+    @property
+    def waypoints(self):
+        return None
+
+
+def _sample(path, grid: np.ndarray, sd: np.ndarray, dt: float, min_duration: float, stretch: float = 1.0):
+    """The timing TOPP-RA found (s' at its grid points, s'' constant between them: toppra's
+    ParametrizeConstAccel), slowed uniformly by at least ``stretch``, to end on the ``dt`` grid and
+    to last at least ``min_duration``, sampled every ``dt``: positions, velocities, accelerations
+    (K, n), times, and the slow-down factor k >= stretch used."""
+    ds = np.diff(grid)
+    u = (sd[1:] ** 2 - sd[:-1] ** 2) / (2 * ds)  # s'' on each interval
+    t_grid = np.concatenate([[0.0], np.cumsum(2 * ds / np.maximum(sd[1:] + sd[:-1], 1e-12))])
+    T = float(t_grid[-1])
+    n = max(1, int(np.ceil(max(T * stretch, min_duration) / dt - 1e-9)))
+    k = n * dt / T  # >= 1: the same timing, slowed by k
+    ts = np.arange(n + 1) * dt
+    tau = np.minimum(ts / k, T)
+    i = np.clip(np.searchsorted(t_grid, tau, side="right") - 1, 0, len(ds) - 1)
+    h = tau - t_grid[i]
+    s = np.minimum(grid[i] + sd[i] * h + 0.5 * u[i] * h**2, grid[-1])
+    sdot = (sd[i] + u[i] * h) / k
+    sddot = u[i] / k**2
+    P1 = path(s, 1)
+    return path(s), P1 * sdot[:, None], P1 * sddot[:, None] + path(s, 2) * sdot[:, None] ** 2, ts, k
+
+
+def _worst_ratio(X, Xd, Xdd, dt, v, a) -> tuple[float, float]:
+    """The largest excess over the velocity and the acceleration limits, of the stated derivatives
+    and of the samples' finite differences (what a controller reading the positions sees)."""
+    rv, ra = float(np.max(np.abs(Xd) / v)), float(np.max(np.abs(Xdd) / a))
+    if len(X) > 1:
+        rv = max(rv, float(np.max(np.abs(np.diff(X, axis=0)) / dt / v)))
+    if len(X) > 2:
+        ra = max(ra, float(np.max(np.abs(np.diff(X, 2, axis=0)) / dt**2 / a)))
+    return rv, ra
+
+
+def retime(segments: list[Segment], chains: dict, opts: TimingOptions = TimingOptions()) -> TimingReport:
+    """Time every segment (in place): its ``samples`` on one grid of ``opts.rate_hz`` over the
+    whole plan, a pause at rest after each, and its waypoints' ``times`` where the timed path passes
+    them. ``chains``: each segment group's ArmChain (velocity, acceleration limits)."""
+    import time
+
+    t_start = time.perf_counter()
+    dt = 1.0 / opts.rate_hz
+    before = float(segments[-1].times[-1] - segments[0].times[0]) if segments[0].times is not None else 0.0
+    t0, vmax, amax, jerk = 0.0, 0.0, 0.0, 0.0
+    pause = int(round(opts.pause_s / dt))
+    for seg in segments:
+        chain = chains[seg.group]
+        S = time_segment(seg, chain.velocity, chain.acceleration, dt, opts)
+        vmax = max(vmax, float(np.max(np.abs(S.qd) / (chain.velocity * opts.limit_scale))))
+        amax = max(amax, float(np.max(np.abs(S.qdd) / (chain.acceleration * opts.limit_scale))))
+        if len(S.q) > 3:
+            jerk = max(jerk, float(np.max(np.abs(np.diff(S.q, 3, axis=0))) / dt**3))
+        # the waypoints' times: where the timed path's parameter reaches their knots
+        moved = S.s[-1] > 0
+        rel = np.interp(S.knots, S.s, S.t) if moved else np.linspace(0, S.t[-1], len(S.knots))
+        seg.times = _strictly_increasing(t0 + rel)
+        n = len(S.t)
+        S.t = t0 + np.arange(n + pause) * dt
+        S.q = np.concatenate([S.q, np.repeat(S.q[-1:], pause, axis=0)])
+        S.qd = np.concatenate([S.qd, np.zeros((pause, S.qd.shape[1]))])
+        S.qdd = np.concatenate([S.qdd, np.zeros((pause, S.qdd.shape[1]))])
+        S.s = np.concatenate([S.s, np.full(pause, S.s[-1])])
+        S.hold = pause
+        seg.samples = S
+        t0 = float(S.t[-1]) + dt
+    after = float(segments[-1].samples.t[-1 - segments[-1].samples.hold] - segments[0].samples.t[0])
+    return TimingReport(opts, time.perf_counter() - t_start, before, after, vmax, amax, jerk)
+
+
+def _strictly_increasing(t: np.ndarray) -> np.ndarray:
+    """Waypoint times with repeated waypoints (the same time) spread a microsecond apart."""
+    t = np.asarray(t, float).copy()
+    for i in range(1, len(t)):
+        if t[i] <= t[i - 1]:
+            t[i] = t[i - 1] + 1e-6
+    return t
+
+
+def follow_tool(knots, T_tool, T_object, s, T_tool_at_s) -> np.ndarray:
+    """Object poses (K, 4, 4) that follow the tool: its pose relative to the tool, known at the
+    knots (T_tool, T_object: (M, 4, 4) there), interpolated at ``s`` (K,) (translation linearly,
+    rotation by slerp) and carried by the tool's poses there (T_tool_at_s)."""
+    rel = np.linalg.inv(T_tool) @ T_object
+    s = np.clip(s, knots[0], knots[-1])
+    R = np.tile(np.eye(4), (len(s), 1, 1))
+    for a in range(3):
+        R[:, a, 3] = np.interp(s, knots, rel[:, a, 3])
+    R[:, :3, :3] = Slerp(knots, Rotation.from_matrix(rel[:, :3, :3]))(s).as_matrix()
+    return T_tool_at_s @ R
+
+
+def timed_segment(seg: Segment, chain) -> Segment:
+    """The segment as its timed samples (the pause excluded): the configurations a controller is
+    sent, for the exact check. A pushed object follows the hand (``chain``'s tool): its pose
+    relative to the tool, known at the waypoints, is interpolated in time between theirs, so
+    where the timed path leaves the straight line between two waypoints the object moves with the
+    hand that pushes it rather than the hand moving into it."""
+    S = seg.samples
+    m = len(S.t) - S.hold
+    poses = seg.object_poses
+    if seg.object_mode == "pushed" and poses is not None and len(poses) > 1:
+        T_tool = chain.tool_pose(np.atleast_2d(seg.q))
+        poses = follow_tool(
+            np.asarray(seg.times), T_tool, np.asarray(poses), S.t[:m], chain.tool_pose(S.q[:m])
+        )
+    return dataclasses.replace(
+        seg, q=S.q[:m], object_poses=poses, times=S.t[:m], validation=None, samples=None
+    )

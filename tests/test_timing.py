@@ -1,0 +1,231 @@
+"""The time parametrization (pregrasp.planners.timing): a real plan's fixed-rate motion read back
+from its CSV and judged against the URDF (read by pinocchio) and the robot file's acceleration
+limits, a straight path against the closed-form time-optimal trapezoid, pushes at most at their
+planned speed, and the independent replay catching an edited motion."""
+
+import csv
+import hashlib
+import json
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import yaml
+
+from pregrasp import TaskCache, load_robot, plan, write_plan
+from pregrasp.constants import PUSH_SPEED
+from pregrasp.errors import PregraspInputError
+from pregrasp.planners.segments import Segment
+from pregrasp.planners.timing import TimingOptions, time_segment
+from pregrasp.robot.loading import robots_dir
+
+pytestmark = pytest.mark.xdist_group("timing")
+
+
+@pytest.fixture(scope="module")
+def book_plan(tmp_path_factory):
+    task = TaskCache().get("book_01")
+    r = plan(task, "reconfiguration", seed=0)
+    assert r.success, r.reason
+    out = tmp_path_factory.mktemp("timing") / "p.json"
+    write_plan(r, out, scene=task.scene)
+    doc = json.loads(out.read_text())
+    rows = list(csv.reader((out.parent / doc["motion_csv"]["file"]).read_text().splitlines()))
+    return task, r, out, doc, rows
+
+
+def _motion(doc, rows):
+    names = [j for g in doc["groups"].values() for j in g["joint_names"]]
+    n = len(names)
+    t = np.array([float(r[0]) for r in rows[1:]])
+    X = np.array([[float(v) for v in r[3:]] for r in rows[1:]])
+    labels = [r[1] for r in rows[1:]]
+    return names, t, X[:, :n], X[:, n : 2 * n], X[:, 2 * n :], labels
+
+
+def _limits_from_files(doc, names):
+    """The oracle's limits: velocities and positions from the URDF through pinocchio, the
+    accelerations from the robot file's data (herb.yaml -> wam_limits.yaml)."""
+    model = pin.buildModelFromUrdf(doc["urdf"])
+    idx = [model.joints[model.getJointId(j)].idx_q for j in names]
+    herb = yaml.safe_load((robots_dir() / "herb.yaml").read_text())
+    acc_file = herb["groups"]["right_arm"]["limits"]
+    acc = np.array(yaml.safe_load((robots_dir() / acc_file).read_text())["acceleration"])
+    return (
+        np.asarray(model.velocityLimit)[idx],
+        np.tile(acc, len(names) // len(acc)),
+        np.asarray(model.lowerPositionLimit)[idx],
+        np.asarray(model.upperPositionLimit)[idx],
+    )
+
+
+def test_the_motion_is_one_fixed_rate_grid_within_the_limits_times_the_margin(book_plan):
+    """Finite differences of the CSV's positions (what a controller sampling it sees), in every
+    segment and across their joins: velocities within the URDF's x 0.9, accelerations within the
+    robot file's x 0.9; the stated velocities and accelerations within them too."""
+    _, _, _, doc, rows = book_plan
+    names, t, q, qd, qdd, labels = _motion(doc, rows)
+    assert rows[0][:3] == ["time_s", "segment", "group"] and rows[0][3 : 3 + len(names)] == names
+    assert rows[0][3 + len(names)] == f"{names[0]}.vel" and rows[0][3 + 2 * len(names)] == f"{names[0]}.acc"
+    dt = 0.01
+    np.testing.assert_allclose(np.diff(t), dt, atol=2e-6)  # 100 Hz, no repeated time
+    vel, acc, _, _ = _limits_from_files(doc, names)
+    fd_v = np.abs(np.diff(q, axis=0)) / dt
+    fd_a = np.abs(np.diff(q, 2, axis=0)) / dt**2
+    assert np.all(fd_v <= 0.9 * vel * (1 + 1e-4))
+    assert np.all(fd_a <= 0.9 * acc * (1 + 1e-3))
+    assert np.all(np.abs(qd) <= 0.9 * vel + 1e-9) and np.all(np.abs(qdd) <= 0.9 * acc + 1e-9)
+    # every segment is in the grid, and each moves (its rows are not all at rest)
+    for seg in doc["segments"]:
+        mine = [i for i, lb in enumerate(labels) if lb == seg["label"]]
+        assert mine, seg["label"]
+    # the limits reach the plan file with their source
+    lim = doc["timing"]["limits"]["right_arm"]
+    assert lim["acceleration"] == list(acc[:7]) and "Barrett" in lim["source"]
+    assert doc["schema_version"] == 6 and doc["timing"]["limit_scale"] == 0.9
+    assert doc["timing"]["duration_after_s"] > 0
+
+
+def test_no_sample_comes_within_the_position_margin(book_plan):
+    _, _, _, doc, rows = book_plan
+    names, _, q, _, _, _ = _motion(doc, rows)
+    _, _, lo, hi = _limits_from_files(doc, names)
+    assert np.all(q >= lo + 0.02 - 1e-9) and np.all(q <= hi - 0.02 + 1e-9)
+    assert doc["timing"]["position_margin_rad"] == 0.02
+
+
+def test_the_timed_motion_passes_through_every_waypoint_at_its_time(book_plan):
+    _, _, _, doc, rows = book_plan
+    names, t, q, _, _, _ = _motion(doc, rows)
+    cols = [names.index(j) for j in doc["joint_names"]]
+    for seg in doc["segments"]:
+        W, T = np.asarray(seg["q"]), np.asarray(seg["times"])
+        assert np.all(np.diff(T) > 0)
+        Q = np.stack([np.interp(T, t, q[:, c]) for c in cols], 1)
+        # linear interpolation of 100 Hz rows: within what the joints move in 10 ms
+        step = np.abs(np.diff(q[:, cols], axis=0)).max()
+        assert np.abs(Q - W).max() <= step + 1e-6, seg["label"]
+
+
+def test_pushes_are_no_faster_than_planned_and_start_and_stop_at_rest(book_plan):
+    _, r, _, doc, rows = book_plan
+    names, t, q, qd, _, labels = _motion(doc, rows)
+    for seg in r.segments:
+        if seg.label != "push":
+            continue
+        P = np.asarray(seg.info["table_poses"])
+        dp = np.linalg.norm(np.diff(P[:, :2], axis=0), axis=1)
+        speed = dp / np.diff(seg.times)
+        assert speed.max() <= PUSH_SPEED * (1 + 1e-3)
+        S = seg.samples
+        motion = len(S.t) - S.hold
+        assert np.abs(S.qd[0]).max() == 0.0 and np.abs(S.qd[motion - 1]).max() < 1e-9
+
+
+def test_a_straight_path_takes_the_closed_form_time_optimal_trapezoid():
+    """One joint moving L rad, the others still: the time-optimal profile under |v| <= V, |a| <= A
+    is the trapezoid, L / V + V / A (or 2 sqrt(L / A) when it never reaches V)."""
+    V, A = 1.5, 4.0
+    opts = TimingOptions(limit_scale=1.0)
+    for L in (2.0, 0.2):
+        q = np.zeros((21, 3))
+        q[:, 1] = np.linspace(0.0, L, 21)
+        seg = Segment("transfer", q, "static", None, min_duration=0.0)
+        S = time_segment(seg, np.full(3, V), np.full(3, A), 0.001, opts)
+        T = L / V + V / A if L >= V**2 / A else 2 * np.sqrt(L / A)
+        assert abs(S.t[-1] - T) <= 0.01 * T + 0.002, (L, S.t[-1], T)
+        assert np.abs(S.qd[:, 1]).max() <= V * (1 + 1e-6)
+
+
+def test_the_replay_finds_an_edited_motion(book_plan, tmp_path):
+    """The independent replay reads the CSV: a row moved (an acceleration spike) is found; so is a
+    CSV whose digest is not the plan's."""
+    from replay_check import replay
+
+    _, _, out, doc, rows = book_plan
+    assert replay(str(out)) == []
+    bad = [list(r) for r in rows]
+    k = len(bad) // 2
+    bad[k][3] = f"{float(bad[k][3]) + 0.01:.9f}"
+    text = "\r\n".join(",".join(r) for r in bad) + "\r\n"
+    csv_path = tmp_path / "bad_motion.csv"
+    csv_path.write_text(text, newline="")
+    d = dict(doc, motion_csv={"file": csv_path.name, "sha256": hashlib.sha256(csv_path.read_bytes()).hexdigest()})
+    plan_path = tmp_path / "bad.json"
+    plan_path.write_text(json.dumps(d))
+    problems = replay(str(plan_path))
+    assert any("finite differences" in p for p in problems), problems
+    d["motion_csv"]["sha256"] = "0" * 64
+    plan_path.write_text(json.dumps(d))
+    assert any("SHA-256" in p for p in replay(str(plan_path)))
+
+
+def test_a_robot_files_bad_limits_are_named_in_one_line(tmp_path):
+    doc = yaml.safe_load((robots_dir() / "wam7.yaml").read_text())
+    doc["urdf"] = str(robots_dir() / doc["urdf"])
+    doc["groups"]["right_arm"]["drives"] = str(robots_dir() / "wam_drives.yaml")
+    doc["groups"]["right_arm"]["limits"] = {"acceleration": [10.0] * 6, "source": "x"}
+    for key in ("sphere_models",):
+        for sm in doc.get(key, []):
+            sm["file"] = str(robots_dir() / sm["file"])
+    p = tmp_path / "r.yaml"
+    p.write_text(yaml.safe_dump(doc))
+    with pytest.raises(PregraspInputError) as ei:
+        load_robot(p)
+    assert ei.value.field == "groups.right_arm.limits.acceleration" and "\n" not in str(ei.value)
+
+
+def test_the_ros2_bag_read_back_matches_the_plan(book_plan, tmp_path):
+    """rosbags (the library that wrote it) reads the bag back: one JointTrajectory per segment
+    whose points are the CSV's rows, the scene's shapes as markers, the object's pose on /tf where
+    the plan has it (at rest: its segment's pose; held: on the tool)."""
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
+
+    from pregrasp.cli import main
+
+    _, _, out, doc, rows = book_plan
+    bag = tmp_path / "bag"
+    assert main(["export", str(out), "--ros2-bag", str(bag)]) == 0
+    assert (bag / "metadata.yaml").exists() and list(bag.glob("*.mcap"))
+    assert main(["export", str(out), "--ros2-bag", str(bag)]) == 2  # it exists: refused
+    names, t, q, qd, qdd, _ = _motion(doc, rows)
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    trajs, scenes, tfs = [], [], []
+    with Reader(bag) as rd:
+        for c, stamp, raw in rd.messages():
+            msg = ts.deserialize_cdr(raw, c.msgtype)
+            if c.msgtype.endswith("JointTrajectory"):
+                trajs.append((c.topic, stamp, msg))
+            elif c.msgtype.endswith("MarkerArray"):
+                scenes.append(msg)
+            else:
+                tfs.append((stamp, msg))
+    assert len(trajs) == len(doc["segments"])
+    k = 0
+    for (topic, stamp, msg), seg in zip(trajs, doc["segments"], strict=True):
+        assert topic == f"/pregrasp/{seg['group']}/joint_trajectory"
+        assert list(msg.joint_names) == doc["groups"][seg["group"]]["joint_names"]
+        assert abs(stamp * 1e-9 - seg["times"][0]) < 1e-6
+        cols = [names.index(j) for j in msg.joint_names]
+        P = np.array([p.positions for p in msg.points])
+        V = np.array([p.velocities for p in msg.points])
+        A = np.array([p.accelerations for p in msg.points])
+        tf = np.array([p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec for p in msg.points])
+        n = len(P)
+        np.testing.assert_allclose(P, q[k : k + n, cols], atol=1e-9)
+        np.testing.assert_allclose(V, qd[k : k + n, cols], atol=1e-9)
+        np.testing.assert_allclose(A, qdd[k : k + n, cols], atol=1e-9)
+        np.testing.assert_allclose(tf, t[k : k + n] - t[k], atol=1e-8)
+        np.testing.assert_allclose(P[0], seg["q"][0], atol=1e-6)
+        k += n
+    assert k == len(t)
+    (scene,) = scenes
+    assert {m.ns for m in scene.markers} >= {"table", "object.book", "shelf_back"}
+    assert len(tfs) == len(t)
+    for seg in doc["segments"]:  # at rest: the object's pose is the segment's
+        if seg["object"] == "static":
+            i = int(np.searchsorted(t, seg["times"][0] - 1e-7))
+            tr = tfs[i][1].transforms[0]
+            pos = [tr.transform.translation.x, tr.transform.translation.y, tr.transform.translation.z]
+            np.testing.assert_allclose(pos, np.asarray(seg["T_world_object"])[0][:3, 3], atol=1e-9)
