@@ -150,7 +150,8 @@ def test_the_replay_finds_an_edited_motion(book_plan, tmp_path):
     text = "\r\n".join(",".join(r) for r in bad) + "\r\n"
     csv_path = tmp_path / "bad_motion.csv"
     csv_path.write_text(text, newline="")
-    d = dict(doc, motion_csv={"file": csv_path.name, "sha256": hashlib.sha256(csv_path.read_bytes()).hexdigest()})
+    digest = hashlib.sha256(csv_path.read_bytes()).hexdigest()
+    d = dict(doc, motion_csv={"file": csv_path.name, "sha256": digest})
     plan_path = tmp_path / "bad.json"
     plan_path.write_text(json.dumps(d))
     problems = replay(str(plan_path))
