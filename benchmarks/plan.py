@@ -14,6 +14,11 @@
   meshes, checked as their hulls), its checkpoints, and its time per checkpoint against the WAM
   plan's above (the two plans differ in length; per checkpoint is the like-for-like figure).
   Target: ratio <= 2. Null without example-robot-data.
+- timing_ms_per_plan: the time parametrization of a successful plan's segments (TOPP-RA through
+  toppra, every sample verified; median over the seeds' plans), target <= 20 ms; timing_check_ms:
+  the exact check of the timed motion; duration_before_s / duration_after_s: the plan's motion
+  with every segment at the velocity limits (linear between waypoints, unbounded accelerations)
+  and timed within velocity and acceleration limits x 0.9 (medians).
 - cost_field_cache_hit_s / cost_field_build_s: a scene's push lattice and cost field (book_03)
   read from the artefact cache (pregrasp.cache) against built (median of 3 each).
 - ray_speedup_2_workers: one scene (book_01) x 14 seeds through --executor ray with 1 and with 2
@@ -127,17 +132,30 @@ def _panda_validate(wam_ms_per_checkpoint: float) -> dict | None:
 
 def main() -> None:
     plan("book_01", "reconfiguration", seed=0)  # compile kernels
-    ts, ok, last = [], 0, None
+    ts, ok, last, timed = [], 0, None, []
     for seed in range(5):
         t = time.perf_counter()
         r = plan("book_01", "reconfiguration", seed=seed)  # no cache: building the task is part of it
         ts.append(time.perf_counter() - t)
         ok += r.success
         last = r if r.success else last
+        if r.success:
+            rep = r.timing
+            timed.append(
+                (rep.seconds, r.timings["timing_check_s"], rep.duration_before_s, rep.duration_after_s)
+            )
     out = {
         "plan_reconfiguration_s": round(float(np.median(ts)), 3),
         "plan_reconfiguration_successes": f"{ok}/5",
     }
+    if timed:
+        med = np.median(np.array(timed), axis=0)
+        out.update(
+            timing_ms_per_plan=round(1e3 * float(med[0]), 1),
+            timing_check_ms=round(1e3 * float(med[1]), 1),
+            duration_before_s=round(float(med[2]), 2),
+            duration_after_s=round(float(med[3]), 2),
+        )
     from pregrasp.cache import ArtifactCache
 
     with tempfile.TemporaryDirectory() as d:
@@ -166,6 +184,7 @@ def main() -> None:
     out["targets"] = {
         "plan_reconfiguration_cached_s": 0.5,
         "validate_ms_per_plan": 20,
+        "timing_ms_per_plan": 20,
         "panda_validate.ms_per_checkpoint_ratio_to_wam": 2,
         "ray_speedup_2_workers": 1.7,
         "bench_book_s": 180,
