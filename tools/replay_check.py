@@ -239,7 +239,8 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
             worst = {}
             tool_obj = None
             if seg["object"] == "pushed" and len(obj_T) > 1 and timed_rows:
-                # a pushed object follows the hand between waypoints: its pose relative to the tool
+                # a pushed object follows the hand between waypoints (its pose relative to the tool
+                # interpolated, in the table's plane: x, y and yaw; docs/plan_schema.md)
                 tool_obj = np.array([np.linalg.inv(tool_pose(q)) @ T for q, T in zip(Q, obj_T, strict=True)])
             for q, w in configs:
                 frac = w / max(len(Q) - 1, 1)
@@ -252,8 +253,14 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
                     T_obj = T_root @ data.oMf[tool].homogeneous @ T_tool_object
                 elif len(obj_T) == 1:
                     T_obj = obj_T[0]
-                elif tool_obj is not None:
-                    T_obj = T_root @ data.oMf[gtool].homogeneous @ _interp(tool_obj, w)
+                elif tool_obj is not None:  # following the tool in the table's plane
+                    W = _interp(obj_T, w)
+                    F = T_root @ data.oMf[gtool].homogeneous @ _interp(tool_obj, w)
+                    dyaw = np.arctan2(F[1, 0], F[0, 0]) - np.arctan2(W[1, 0], W[0, 0])
+                    c, s_ = np.cos(dyaw), np.sin(dyaw)
+                    T_obj = W.copy()
+                    T_obj[:3, :3] = np.array([[c, -s_, 0], [s_, c, 0], [0, 0, 1]]) @ W[:3, :3]
+                    T_obj[:2, 3] = F[:2, 3]
                 else:
                     T_obj = _interp(obj_T, w)
                 Ts = Tg + [b[2] for b in boxes] + [T_obj @ p[2] for p in parts]

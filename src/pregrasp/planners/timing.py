@@ -254,17 +254,32 @@ def _strictly_increasing(t: np.ndarray) -> np.ndarray:
     return t
 
 
-def follow_tool(knots, T_tool, T_object, s, T_tool_at_s) -> np.ndarray:
-    """Object poses (K, 4, 4) that follow the tool: its pose relative to the tool, known at the
-    knots (T_tool, T_object: (M, 4, 4) there), interpolated at ``s`` (K,) (translation linearly,
-    rotation by slerp) and carried by the tool's poses there (T_tool_at_s)."""
-    rel = np.linalg.inv(T_tool) @ T_object
+def _lerp_poses(knots, T, s) -> np.ndarray:
+    """Poses (M, 4, 4) at ``knots`` interpolated at ``s``: translation linearly, rotation by slerp."""
     s = np.clip(s, knots[0], knots[-1])
-    R = np.tile(np.eye(4), (len(s), 1, 1))
+    out = np.tile(np.eye(4), (len(s), 1, 1))
     for a in range(3):
-        R[:, a, 3] = np.interp(s, knots, rel[:, a, 3])
-    R[:, :3, :3] = Slerp(knots, Rotation.from_matrix(rel[:, :3, :3]))(s).as_matrix()
-    return T_tool_at_s @ R
+        out[:, a, 3] = np.interp(s, knots, T[:, a, 3])
+    out[:, :3, :3] = Slerp(knots, Rotation.from_matrix(T[:, :3, :3]))(s).as_matrix()
+    return out
+
+
+def follow_tool(knots, T_tool, T_object, s, T_tool_at_s) -> np.ndarray:
+    """A pushed object's poses (K, 4, 4) at ``s`` (K,) between the knots where its world poses
+    T_object and the tool's T_tool (M, 4, 4) are known: its pose relative to the tool interpolated
+    and carried by the tool (T_tool_at_s), in the support's plane only (the world's x, y and yaw;
+    height, roll and pitch stay those of the world poses interpolated), so the object moves with
+    the hand that pushes it and stays on the table it slides on."""
+    W = _lerp_poses(knots, T_object, s)
+    F = T_tool_at_s @ _lerp_poses(knots, np.linalg.inv(T_tool) @ T_object, s)
+    dyaw = np.arctan2(F[:, 1, 0], F[:, 0, 0]) - np.arctan2(W[:, 1, 0], W[:, 0, 0])
+    c, si = np.cos(dyaw), np.sin(dyaw)
+    Rz = np.zeros((len(dyaw), 3, 3))
+    Rz[:, 0, 0], Rz[:, 0, 1], Rz[:, 1, 0], Rz[:, 1, 1], Rz[:, 2, 2] = c, -si, si, c, 1.0
+    out = W.copy()
+    out[:, :3, :3] = Rz @ W[:, :3, :3]
+    out[:, :2, 3] = F[:, :2, 3]
+    return out
 
 
 def timed_segment(seg: Segment, chain) -> Segment:
