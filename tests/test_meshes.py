@@ -193,8 +193,9 @@ def test_a_published_arm_plans_its_book_scene_and_the_plan_replays_clean(scene, 
     doc = json.loads(path.read_text())
     assert doc["package_dirs"] == [str(find_package("example-robot-data").parent)]
     assert replay(str(path)) == []
-    if scene == "ur5_book_01":  # in physics (the Panda's book ends 3.9 cm off: README, Limits)
-        from pregrasp import simulate
+    # in physics, with the Panda's fingers held open as its robot file holds them (frozen at 0,
+    # closed, they shoved the book 3.4 cm on the grasp approach)
+    from pregrasp import simulate
 
-        rep = simulate(path)
-        assert rep["success"] and rep["final"]["in_goal"], rep["final"]
+    rep = simulate(path)
+    assert rep["success"] and rep["final"]["in_goal"], rep["final"]

@@ -89,7 +89,10 @@ def _link_geoms(robot: RobotModel) -> dict:
 def robot_bodies(
     robot: RobotModel, group_joints, frozen: dict, T_world_root: np.ndarray, mu: float, solref: str = ""
 ) -> str:
-    """The robot's body tree (MJCF), the group's joints movable, every other joint frozen."""
+    """The robot's body tree (MJCF), the group's joints movable, every other joint frozen at its
+    value in ``frozen``, else where the robot file holds it (``joint_positions``: a hand held open),
+    else 0."""
+    frozen = {**robot.joint_positions, **frozen}
     children: dict = {}
     for j in robot.joints.values():
         children.setdefault(j.parent, []).append(j)
