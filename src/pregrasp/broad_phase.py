@@ -36,7 +36,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .shapes import BOX, CYLINDER, MESH, SPHERE
+from .shapes import BOX, CYLINDER, MESH, SPHERE, box_sdf
 
 
 def shape_arrays(geoms) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -80,13 +80,7 @@ def _sphere_box(c, r, T, h) -> float:
         l0 += T[i, 0] * v
         l1 += T[i, 1] * v
         l2 += T[i, 2] * v
-    d0 = abs(l0) - h[0]
-    d1 = abs(l1) - h[1]
-    d2 = abs(l2) - h[2]
-    if d0 <= 0.0 and d1 <= 0.0 and d2 <= 0.0:  # centre inside: to the nearest face
-        return max(d0, max(d1, d2)) - r
-    o0, o1, o2 = max(d0, 0.0), max(d1, 0.0), max(d2, 0.0)
-    return math.sqrt(o0 * o0 + o1 * o1 + o2 * o2) - r
+    return box_sdf(l0, l1, l2, h[0], h[1], h[2]) - r
 
 
 @njit(cache=True)

@@ -24,8 +24,32 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 
 BOX, SPHERE, CYLINDER, MESH = 0, 1, 2, 3
+
+
+@njit(cache=True, inline="always")
+def box_sdf(lx, ly, lz, hx, hy, hz):
+    """The box's exact signed distance: the one formula every kernel uses. (lx, ly, lz): a point
+    in the box's frame (centred); (hx, hy, hz): its half extents."""
+    qx = abs(lx) - hx
+    qy = abs(ly) - hy
+    qz = abs(lz) - hz
+    ox = max(qx, 0.0)
+    oy = max(qy, 0.0)
+    oz = max(qz, 0.0)
+    return np.sqrt(ox * ox + oy * oy + oz * oz) + min(max(qx, max(qy, qz)), 0.0)
+
+
+@njit(cache=True, inline="always")
+def cylinder_sdf(lx, ly, lz, radius, half_length):
+    """The cylinder's exact signed distance (axis z, centred): the one formula every kernel uses."""
+    qr = np.sqrt(lx * lx + ly * ly) - radius
+    qz = abs(lz) - half_length
+    orr = max(qr, 0.0)
+    oz = max(qz, 0.0)
+    return np.sqrt(orr * orr + oz * oz) + min(max(qr, qz), 0.0)
 
 
 @dataclass(frozen=True, eq=False)

@@ -17,7 +17,7 @@ from scipy import ndimage
 
 from ..interp import trilerp
 from ..robot.spheres import SPHERE_TOLERANCE, cover_mesh
-from ..shapes import BOX, CYLINDER, SPHERE, Mesh
+from ..shapes import BOX, CYLINDER, SPHERE, Mesh, box_sdf, cylinder_sdf
 
 BIG = 1e3  # distance reported when the world is empty
 
@@ -90,13 +90,14 @@ def box_sdf_kernel(points, R, t, h, d_out, g_out):
             dx = xs[i] - tx
             dy = ys[i] - ty
             dz = zs[i] - tz
-            qx = abs(r00 * dx + r10 * dy + r20 * dz) - hx
-            qy = abs(r01 * dx + r11 * dy + r21 * dz) - hy
-            qz = abs(r02 * dx + r12 * dy + r22 * dz) - hz
-            ox = max(qx, 0.0)
-            oy = max(qy, 0.0)
-            oz = max(qz, 0.0)
-            d = np.sqrt(ox * ox + oy * oy + oz * oz) + min(max(qx, max(qy, qz)), 0.0)
+            d = box_sdf(
+                r00 * dx + r10 * dy + r20 * dz,
+                r01 * dx + r11 * dy + r21 * dz,
+                r02 * dx + r12 * dy + r22 * dz,
+                hx,
+                hy,
+                hz,
+            )
             if d < best[i]:
                 best[i] = d
                 arg[i] = b
@@ -235,13 +236,14 @@ def shapes_sdf_kernel(points, chunk, cap, kind, R, t, h, d_out, g_out):
                     dx = points[i, 0] - tx
                     dy = points[i, 1] - ty
                     dz = points[i, 2] - tz
-                    qx = abs(r00 * dx + r10 * dy + r20 * dz) - hx
-                    qy = abs(r01 * dx + r11 * dy + r21 * dz) - hy
-                    qz = abs(r02 * dx + r12 * dy + r22 * dz) - hz
-                    ox = max(qx, 0.0)
-                    oy = max(qy, 0.0)
-                    oz = max(qz, 0.0)
-                    d = np.sqrt(ox * ox + oy * oy + oz * oz) + min(max(qx, max(qy, qz)), 0.0)
+                    d = box_sdf(
+                        r00 * dx + r10 * dy + r20 * dz,
+                        r01 * dx + r11 * dy + r21 * dz,
+                        r02 * dx + r12 * dy + r22 * dz,
+                        hx,
+                        hy,
+                        hz,
+                    )
                     if d < d_out[i]:
                         d_out[i] = d
                         arg[i] = s
@@ -262,11 +264,7 @@ def shapes_sdf_kernel(points, chunk, cap, kind, R, t, h, d_out, g_out):
                     lx = r00 * dx + r10 * dy + r20 * dz
                     ly = r01 * dx + r11 * dy + r21 * dz
                     lz = r02 * dx + r12 * dy + r22 * dz
-                    qr = np.sqrt(lx * lx + ly * ly) - hx
-                    qz = abs(lz) - hy
-                    orr = max(qr, 0.0)
-                    oz = max(qz, 0.0)
-                    d = np.sqrt(orr * orr + oz * oz) + min(max(qr, qz), 0.0)
+                    d = cylinder_sdf(lx, ly, lz, hx, hy)
                     if d < d_out[i]:
                         d_out[i] = d
                         arg[i] = s
@@ -310,18 +308,8 @@ def _shape_sdf(kind, R, t, h, s, px, py, pz):
     ly = R[s, 0, 1] * dx + R[s, 1, 1] * dy + R[s, 2, 1] * dz
     lz = R[s, 0, 2] * dx + R[s, 1, 2] * dy + R[s, 2, 2] * dz
     if kind[s] == BOX:
-        qx = abs(lx) - h[s, 0]
-        qy = abs(ly) - h[s, 1]
-        qz = abs(lz) - h[s, 2]
-        ox = max(qx, 0.0)
-        oy = max(qy, 0.0)
-        oz = max(qz, 0.0)
-        return np.sqrt(ox * ox + oy * oy + oz * oz) + min(max(qx, max(qy, qz)), 0.0)
-    qr = np.sqrt(lx * lx + ly * ly) - h[s, 0]
-    qz = abs(lz) - h[s, 1]
-    orr = max(qr, 0.0)
-    oz = max(qz, 0.0)
-    return np.sqrt(orr * orr + oz * oz) + min(max(qr, qz), 0.0)
+        return box_sdf(lx, ly, lz, h[s, 0], h[s, 1], h[s, 2])
+    return cylinder_sdf(lx, ly, lz, h[s, 0], h[s, 1])
 
 
 @njit(cache=True, fastmath=True)
@@ -391,13 +379,14 @@ def sphere_field_kernel(centers, cut, ignore, chunk, kind, R, t, h, d_out, g_out
                         dx = c[i, 0] - tx
                         dy = c[i, 1] - ty
                         dz = c[i, 2] - tz
-                        qx = abs(r00 * dx + r10 * dy + r20 * dz) - hx
-                        qy = abs(r01 * dx + r11 * dy + r21 * dz) - hy
-                        qz = abs(r02 * dx + r12 * dy + r22 * dz) - hz
-                        ox = max(qx, 0.0)
-                        oy = max(qy, 0.0)
-                        oz = max(qz, 0.0)
-                        d = np.sqrt(ox * ox + oy * oy + oz * oz) + min(max(qx, max(qy, qz)), 0.0)
+                        d = box_sdf(
+                            r00 * dx + r10 * dy + r20 * dz,
+                            r01 * dx + r11 * dy + r21 * dz,
+                            r02 * dx + r12 * dy + r22 * dz,
+                            hx,
+                            hy,
+                            hz,
+                        )
                         if d < dd[i]:
                             dd[i] = d
                             arg[i] = b
@@ -418,11 +407,7 @@ def sphere_field_kernel(centers, cut, ignore, chunk, kind, R, t, h, d_out, g_out
                         lx = r00 * dx + r10 * dy + r20 * dz
                         ly = r01 * dx + r11 * dy + r21 * dz
                         lz = r02 * dx + r12 * dy + r22 * dz
-                        qr = np.sqrt(lx * lx + ly * ly) - hx
-                        qz = abs(lz) - hy
-                        orr = max(qr, 0.0)
-                        oz = max(qz, 0.0)
-                        d = np.sqrt(orr * orr + oz * oz) + min(max(qr, qz), 0.0)
+                        d = cylinder_sdf(lx, ly, lz, hx, hy)
                         if d < dd[i]:
                             dd[i] = d
                             arg[i] = b
