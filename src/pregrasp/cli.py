@@ -823,6 +823,9 @@ def main(argv: list[str] | None = None) -> int:
         if rest:
             print(rest, file=sys.stderr, end="")
         return 1
+    except BrokenPipeError:  # the reader of the output went away (`pregrasp scenes list | head`)
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
+        return 0
     except OSError as e:  # an input path that cannot be used: say which, no traceback
         where = f" {e.filename}:" if e.filename else ""
         if e.errno in FULL:
