@@ -23,10 +23,13 @@ from pregrasp.sim.mjcf import mesh_assets, robot_bodies
 URDF = """<robot name="shapes">
   <link name="base"/>
   <link name="l1">
-    <collision><origin xyz="0.3 0 0" rpy="0.2 0 0"/><geometry><box size="0.1 0.2 0.05"/></geometry></collision>
-    <collision><origin xyz="0 0.3 0" rpy="0 0.4 0"/><geometry><cylinder radius="0.04" length="0.2"/></geometry></collision>
+    <collision><origin xyz="0.3 0 0" rpy="0.2 0 0"/>
+      <geometry><box size="0.1 0.2 0.05"/></geometry></collision>
+    <collision><origin xyz="0 0.3 0" rpy="0 0.4 0"/>
+      <geometry><cylinder radius="0.04" length="0.2"/></geometry></collision>
     <collision><origin xyz="-0.3 0 0"/><geometry><sphere radius="0.05"/></geometry></collision>
-    <collision><origin xyz="0 -0.3 0" rpy="0.3 0 0.5"/><geometry><mesh filename="{mesh}" scale="1.2 1.2 0.8"/></geometry></collision>
+    <collision><origin xyz="0 -0.3 0" rpy="0.3 0 0.5"/>
+      <geometry><mesh filename="{mesh}" scale="1.2 1.2 0.8"/></geometry></collision>
   </link>
   <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
     <limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
