@@ -164,7 +164,7 @@ def test_plain_urdf_self_collision_exclusions_from_an_srdf_or_computed(tmp_path)
     against coal at fresh samples: they touch there too) and no pair that can be apart is; with an
     SRDF, its disable_collisions pairs, an unknown link refused."""
     from pregrasp.errors import PregraspInputError
-    from pregrasp.exact import coal_shape, distance
+    from pregrasp.exact import distance
     from pregrasp.robot import load_robot
 
     urdf = load_robot("wam7").urdf_path
@@ -177,7 +177,7 @@ def test_plain_urdf_self_collision_exclusions_from_an_srdf_or_computed(tmp_path)
     hi = np.array([plain.joints[j].upper for j in movable])
     geo = {}
     for g in plain.geometry:
-        geo.setdefault(g.link, []).append((coal_shape(g.kind, g.dims), g.T_link_geom))
+        geo.setdefault(g.link, []).append((g.shape.coal(), g.T_link_geom))
     for q in rng.uniform(lo, hi, (20, len(movable))):
         T = plain.link_poses(dict(zip(movable, q, strict=True)))
         for pair in ex:

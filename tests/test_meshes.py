@@ -10,7 +10,7 @@ import trimesh
 
 from pregrasp import load_robot
 from pregrasp.errors import PregraspInputError
-from pregrasp.exact import coal_geometry, coal_tf
+from pregrasp.exact import coal_tf
 from pregrasp.geometry import make_transform
 from pregrasp.planners.validate import MotionChecker
 from pregrasp.robot.packages import find_package
@@ -87,7 +87,7 @@ def test_the_exact_check_of_a_mesh_agrees_with_coal_on_the_raw_mesh(robots, name
     for g in robot.geometry:
         if g.kind != "mesh":
             continue
-        hull, raw = coal_geometry(g), mesh_bvh(g.mesh)
+        hull, raw = g.shape.coal(), mesh_bvh(g.mesh)
         Tg = np.eye(4)
         for p in rng.uniform(-1, 1, (40, 3)) * (g.mesh.half + 0.08):
             if g.mesh.depth(p)[0] > -0.011:  # the probe touches the hull: the BVH's distance is unsigned
@@ -99,7 +99,7 @@ def test_the_exact_check_of_a_mesh_agrees_with_coal_on_the_raw_mesh(robots, name
                 assert d_raw - d_hull < 1e-3, (g.link, d_hull, d_raw)
     # inside: a probe wholly inside the hull is a penetration (the raw BVH would say clear)
     g = next(g for g in robot.geometry if g.kind == "mesh" and g.mesh.hull_ratio < 1.1)
-    assert _signed(coal_geometry(g), np.eye(4), coal.Sphere(0.002), np.eye(4)) < 0
+    assert _signed(g.shape.coal(), np.eye(4), coal.Sphere(0.002), np.eye(4)) < 0
 
 
 def test_a_box_touching_a_mesh_link_is_a_collision_and_clear_beside_it(robots):

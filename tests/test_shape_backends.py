@@ -12,7 +12,7 @@ import pytest
 
 from pregrasp import load_robot
 from pregrasp.broad_phase import pair_bound, shape_arrays
-from pregrasp.exact import coal_geometry, coal_tf
+from pregrasp.exact import coal_tf
 from pregrasp.geometry import make_transform
 from pregrasp.robot.spheres import cover_geometry, primitive_samples
 from pregrasp.scene.arm_world import robot_shapes
@@ -66,7 +66,7 @@ def test_every_kind_agrees_across_coal_mujoco_the_sphere_world_and_the_broad_pha
     kind_p, half_p, rad_p = shape_arrays([probe])
     for k, g in enumerate(robot.geometry):
         T = poses["l1"] @ g.T_link_geom
-        geom = coal_geometry(g)
+        geom = g.shape.coal()
         kind_g, half_g, rad_g = shape_arrays([geom])
         mine = [s for s in shapes if s.name == f"l1#{k}"]
         world = CollisionWorld(mine)
@@ -91,6 +91,22 @@ def test_every_kind_agrees_across_coal_mujoco_the_sphere_world_and_the_broad_pha
             assert bound <= exact + 1e-9, (g.kind, bound, exact)
         # the optimizer's spheres of the link contain the shape
         cover = cover_geometry(g, 0.01)
-        S = primitive_samples(g.kind, g.dims, 0.01, g.mesh) @ g.T_link_geom[:3, :3].T + g.T_link_geom[:3, 3]
+        S = primitive_samples(g.shape, 0.01) @ g.T_link_geom[:3, :3].T + g.T_link_geom[:3, 3]
         inside = np.linalg.norm(S[:, None] - cover.centers[None], axis=2) <= cover.radii[None] + 1e-9
         assert inside.any(axis=1).all(), g.kind
+
+
+def test_a_shape_round_trips_through_the_plan_files_entry(robot):
+    """Shape.to_dict (what plan files carry: type and dims, a mesh's file and scale) read back
+    gives the same shape: the same coal distances, a mesh the same hull from its file."""
+    from pregrasp.shapes import Shape, load_mesh
+
+    probe, Tp = coal.Sphere(PROBE), make_transform((0.07, 0.05, 0.06))
+    for g in robot.geometry:
+        d = g.shape.to_dict()
+        mesh = load_mesh(d["file"], d["scale"]) if d["type"] == "mesh" else None
+        back = Shape(d["type"], tuple(d["dims"]), mesh)
+        assert _coal(back.coal(), np.eye(4), probe, Tp) == pytest.approx(
+            _coal(g.shape.coal(), np.eye(4), probe, Tp)
+        )
+        np.testing.assert_allclose(back.half, g.shape.half)

@@ -1,39 +1,17 @@
-"""Exact geometry through coal: the collision shapes (box, cylinder, sphere; a mesh as its convex
-hull, :mod:`pregrasp.shapes`) as coal shapes and rigid transforms as coal transforms -- one place
-for the checkers that judge plans."""
+"""Exact geometry through coal: placed shapes as coal shapes (each :class:`pregrasp.shapes.Shape`
+gives its own: a mesh its convex hull) and rigid transforms as coal transforms -- one place for
+the checkers that judge plans."""
 
 from __future__ import annotations
 
 import coal
 import numpy as np
 
-from .shapes import mesh_coal
-
-
-def coal_shape(kind: str, dims) -> coal.CollisionGeometry:
-    """A primitive: 'box' (full sizes), 'cylinder' (radius, length along z) or 'sphere' (radius,)."""
-    if kind == "box":
-        return coal.Box(*map(float, dims))
-    if kind == "cylinder":
-        return coal.Cylinder(float(dims[0]), float(dims[1]))
-    if kind == "sphere":
-        return coal.Sphere(float(dims[0]))
-    raise ValueError(f"unknown primitive {kind!r}")
-
-
-def coal_geometry(g) -> coal.CollisionGeometry:
-    """A robot link's collision shape (a :class:`pregrasp.robot.model.Geometry`) as coal's."""
-    if g.kind == "mesh":
-        return mesh_coal(g.mesh)
-    return coal_shape(g.kind, g.dims)
-
 
 def coal_static(s) -> tuple[coal.CollisionGeometry, np.ndarray]:
-    """A scene's static shape (a box or a :class:`~pregrasp.scene.collision.MeshShape`) as a coal
-    shape and its world pose."""
-    if hasattr(s, "mesh"):
-        return mesh_coal(s.mesh), np.asarray(s.T_world_mesh, float)
-    return coal.Box(*map(float, s.size)), np.asarray(s.T_world_box, float)
+    """A placed shape (a scene's box or mesh obstacle, any of :mod:`pregrasp.scene.collision`'s
+    primitives) as its coal shape (:meth:`pregrasp.shapes.Shape.coal`) and world pose."""
+    return s.shape.coal(), s.pose
 
 
 def coal_tf(T: np.ndarray) -> coal.Transform3s:

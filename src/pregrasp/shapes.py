@@ -171,3 +171,113 @@ def mesh_bvh(mesh: Mesh):
     bvh.addSubModel(*_coal_arrays(mesh.vertices, mesh.faces))
     bvh.endModel()
     return bvh
+
+
+KINDS = {"box": BOX, "sphere": SPHERE, "cylinder": CYLINDER, "mesh": MESH}
+
+
+@dataclass(frozen=True, eq=False)
+class Shape:
+    """One collision shape in its own frame, centred on it: the one description every backend
+    derives its own from (the exact check's coal shape, the sphere cover, the broad phase's box,
+    MuJoCo's geom, the top views' outline, the plan file's entry).
+
+    ``kind``: 'box' (``dims`` its full sizes), 'cylinder' (radius, length, along z), 'sphere'
+    (radius,) or 'mesh' (``dims`` the file's scale; ``mesh`` the mesh and its hull, which every
+    backend uses)."""
+
+    kind: str
+    dims: tuple
+    mesh: Mesh | None = None
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"unknown shape kind {self.kind!r}: one of {', '.join(KINDS)}")
+        if (self.kind == "mesh") != (self.mesh is not None):
+            raise ValueError("a mesh shape, and only a mesh shape, carries its mesh")
+
+    @property
+    def code(self) -> int:
+        """The kind's integer code (BOX, SPHERE, CYLINDER, MESH) the kernels use."""
+        return KINDS[self.kind]
+
+    @property
+    def half(self) -> np.ndarray:
+        """Half extents of its bounding box (its frame)."""
+        d = np.asarray(self.dims, float)
+        if self.kind == "box":
+            return d / 2
+        if self.kind == "sphere":
+            return np.full(3, d[0])
+        if self.kind == "cylinder":
+            return np.array([d[0], d[0], d[1] / 2])
+        return np.asarray(self.mesh.half, float)
+
+    @property
+    def volume(self) -> float:
+        d = np.asarray(self.dims, float)
+        if self.kind == "box":
+            return float(np.prod(d))
+        if self.kind == "sphere":
+            return float(4 / 3 * np.pi * d[0] ** 3)
+        if self.kind == "cylinder":
+            return float(np.pi * d[0] ** 2 * d[1])
+        return self.mesh.hull_volume
+
+    def hull_points(self, n_rim: int = 16) -> np.ndarray:
+        """Points (P, 3) whose convex hull contains the shape: a box's corners, polygons
+        circumscribing a cylinder's rims (and a sphere's equator, with its poles' caps), a mesh's
+        hull vertices."""
+        if self.kind == "mesh":
+            return self.mesh.hull_vertices
+        if self.kind == "box":
+            h = self.half
+            return np.array([[x, y, z] for x in (-h[0], h[0]) for y in (-h[1], h[1]) for z in (-h[2], h[2])])
+        r = float(self.dims[0]) / np.cos(np.pi / n_rim)  # circumscribed polygon
+        a = np.linspace(0, 2 * np.pi, n_rim, endpoint=False)
+        ring = np.stack([r * np.cos(a), r * np.sin(a), np.zeros(n_rim)], 1)
+        z = self.half[2]  # a sphere: a prism around it, its rims at the poles' height
+        return np.concatenate([ring + [0, 0, -z], ring + [0, 0, z]])
+
+    def coal(self):
+        """The exact checkers' coal shape (a mesh: its hull, :func:`mesh_coal`)."""
+        import coal
+
+        d = [float(v) for v in self.dims]
+        if self.kind == "box":
+            return coal.Box(*d)
+        if self.kind == "cylinder":
+            return coal.Cylinder(d[0], d[1])
+        if self.kind == "sphere":
+            return coal.Sphere(d[0])
+        return mesh_coal(self.mesh)
+
+    def cover(self, delta: float):
+        """Its sphere cover in its frame (:mod:`pregrasp.robot.spheres`): every point inside a
+        sphere, no sphere protruding more than ``delta``."""
+        from .robot.spheres import cover_mesh, cover_primitive
+
+        return (
+            cover_mesh(self.mesh, delta)
+            if self.kind == "mesh"
+            else cover_primitive(self.kind, self.dims, delta)
+        )
+
+    def mjcf(self, asset: str = "") -> str:
+        """Its MuJoCo geom's type and size attributes (a mesh: the hull asset named ``asset``)."""
+        d = np.asarray(self.dims, float)
+        if self.kind == "box":
+            h = d / 2
+            return f'type="box" size="{h[0]:.9g} {h[1]:.9g} {h[2]:.9g}"'
+        if self.kind == "cylinder":
+            return f'type="cylinder" size="{d[0]:.9g} {d[1] / 2:.9g}"'
+        if self.kind == "sphere":
+            return f'type="sphere" size="{d[0]:.9g}"'
+        return f'type="mesh" mesh="{asset}"'
+
+    def to_dict(self) -> dict:
+        """As plan-file data: ``type`` and ``dims`` (a mesh: its file and scale too)."""
+        out = {"type": self.kind, "dims": [float(v) for v in self.dims]}
+        if self.mesh is not None:
+            out.update(file=str(self.mesh.file), scale=list(self.mesh.scale))
+        return out

@@ -29,10 +29,11 @@ import numpy as np
 import yaml
 
 from ..errors import PregraspInputError
-from ..exact import coal_shape, distance
+from ..exact import distance
 from ..geometry import inverse, make_transform
 from ..io import load_yaml, write_text_atomic
 from ..scene.scene import load_scene, resolve_scene_path
+from ..shapes import Shape
 from ..tasks import task_for
 
 SETTINGS = Path(__file__).resolve().parents[1] / "data" / "generator" / "book_scenes.yaml"
@@ -87,7 +88,7 @@ def load_settings(path: str | Path = SETTINGS) -> dict:
 
 def _box_distance(a, b) -> float:
     """Exact distance between two boxes (size (3,), T (4, 4)) by coal; negative when they overlap."""
-    return distance(coal_shape("box", a[0]), a[1], coal_shape("box", b[0]), b[1])
+    return distance(Shape("box", tuple(a[0])).coal(), a[1], Shape("box", tuple(b[0])).coal(), b[1])
 
 
 def _object_boxes(scene, planar) -> list:

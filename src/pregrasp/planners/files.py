@@ -91,12 +91,7 @@ def plan_to_dict(r: PlanResult, scene=None) -> dict:
             other_joints={k: float(v) for k, v in {**scene.robot.joint_positions, **scene.q_other}.items()},
             object={
                 "parts": [
-                    {
-                        "name": p.name,
-                        "type": p.kind,
-                        "dims": list(p.dims),
-                        "T_object_part": _arr(p.T_object_part),
-                    }
+                    {"name": p.name, **p.shape.to_dict(), "T_object_part": _arr(p.T_object_part)}
                     for p in scene.obj.parts
                 ],
                 "T_tool_object": _arr(scene.obj.T_tool_object),

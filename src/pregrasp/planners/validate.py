@@ -34,7 +34,7 @@ import numpy as np
 
 from ..broad_phase import pair_bounds_kernel, shape_arrays
 from ..constants import CONTACT_TOLERANCE, MOTION_RESOLUTION
-from ..exact import coal_geometry, coal_shape, coal_static, coal_tf
+from ..exact import coal_static, coal_tf
 from ..robot.model import ArmChain, RobotModel
 from ..robot.motion import checkpoints, frame_motion_bounds, point_motion_bounds
 
@@ -139,7 +139,7 @@ class MotionChecker:
             body = _Body(
                 f"{g.link}#{k}" if k else g.link,
                 g.link,
-                coal_geometry(g),
+                g.shape.coal(),
                 g.T_link_geom,
             )
             if g.link in moved:
@@ -151,8 +151,7 @@ class MotionChecker:
             geom, T = coal_static(b)
             self.static.append((_Body(b.name, "", geom, np.eye(4)), T))
         self.parts = [
-            _Body(f"{OBJECT}.{p.name}", "", coal_shape(p.kind, p.dims), p.T_object_part)
-            for p in self.object_parts
+            _Body(f"{OBJECT}.{p.name}", "", p.shape.coal(), p.T_object_part) for p in self.object_parts
         ]
         # moving-moving pairs that can move relative to each other and are not excluded
         mb = chain.frame_moved_by

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..cache import storable
 from ..errors import PregraspInputError
-from ..exact import coal_geometry, coal_tf
+from ..exact import coal_tf
 from ..geometry import inverse
 from .mechanics import SIDE_DIRECTIONS
 
@@ -67,7 +67,7 @@ def hand_bodies(robot, chain) -> list[tuple[str, coal.CollisionGeometry, np.ndar
     for g in robot.geometry:
         if g.link in rigid:
             T = T_tool_world @ F[chain.frame_index(g.link)] @ g.T_link_geom
-            out.append((g.link, coal_geometry(g), T))
+            out.append((g.link, g.shape.coal(), T))
     return out
 
 

@@ -495,11 +495,11 @@ class _ObjectChecks:
     """Exact per-pose checks of the object on a scene's table (cached per lattice)."""
 
     def __init__(self, lattice: PushLattice, scene):
-        from ..exact import coal_shape, coal_static, coal_tf
+        from ..exact import coal_static, coal_tf
 
         self.lattice, self.scene = lattice, scene
         obj = scene.obj
-        self.parts = [(coal_shape(p.kind, p.dims), p.T_object_part) for p in obj.parts]
+        self.parts = [(p.shape.coal(), p.T_object_part) for p in obj.parts]
         others = list(scene.obstacles) + (list(scene.shelf.boxes) if scene.shelf else [])
         self.boxes = [(b.name, *coal_static(b)) for b in others]  # obstacles, meshes included
         self.reach = max(

@@ -194,22 +194,12 @@ def _body_twist(dxy_world: np.ndarray, th0: float, dth: float) -> np.ndarray:
 
 
 def _convex_polygons_2d(shapes, T_table_world) -> list[tuple[np.ndarray, float, float]]:
-    """Top-view convex hulls (table frame) of boxes, cylinders and meshes (their hulls'), with their
-    z extents."""
+    """Top-view convex hulls (table frame) of placed shapes (their
+    :meth:`~pregrasp.shapes.Shape.hull_points`), with their z extents."""
     out = []
     for s in shapes:
-        if hasattr(s, "mesh"):
-            loc, T = s.mesh.hull_vertices, T_table_world @ s.T_world_mesh
-        elif hasattr(s, "size"):
-            h = s.size / 2
-            loc = np.array([[x, y, z] for x in (-h[0], h[0]) for y in (-h[1], h[1]) for z in (-h[2], h[2])])
-            T = T_table_world @ s.T_world_box
-        else:
-            a = np.linspace(0, 2 * np.pi, 16, endpoint=False)
-            ring = np.stack([s.radius * np.cos(a), s.radius * np.sin(a), np.zeros_like(a)], 1)
-            loc = np.concatenate([ring + [0, 0, z] for z in (-s.length / 2, s.length / 2)])
-            T = T_table_world @ s.T_world_cyl
-        pts = loc @ T[:3, :3].T + T[:3, 3]
+        T = T_table_world @ s.pose
+        pts = s.shape.hull_points() @ T[:3, :3].T + T[:3, 3]
         hull = pts[ConvexHull(pts[:, :2]).vertices, :2]
         out.append((hull, float(pts[:, 2].min()), float(pts[:, 2].max())))
     return out

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import PregraspInputError
 from ..io import Node, file_digest, load_yaml, note_read, track_reads
-from ..shapes import load_mesh
+from ..shapes import Shape, load_mesh
 from .drives import parse_drives
 from .limits import parse_limits
 from .model import (
@@ -201,13 +201,15 @@ def _parse_urdf(path: Path, package_paths=()):
             g = c.geometry
             T = np.eye(4) if c.origin is None else np.asarray(c.origin, float)
             if g.box is not None:
-                geometry.append(Geometry(lk.name, "box", tuple(map(float, g.box.size)), T))
+                geometry.append(Geometry(lk.name, Shape("box", tuple(map(float, g.box.size))), T))
             elif g.cylinder is not None:
                 geometry.append(
-                    Geometry(lk.name, "cylinder", (float(g.cylinder.radius), float(g.cylinder.length)), T)
+                    Geometry(
+                        lk.name, Shape("cylinder", (float(g.cylinder.radius), float(g.cylinder.length))), T
+                    )
                 )
             elif g.sphere is not None:
-                geometry.append(Geometry(lk.name, "sphere", (float(g.sphere.radius),), T))
+                geometry.append(Geometry(lk.name, Shape("sphere", (float(g.sphere.radius),)), T))
             elif getattr(g, "mesh", None) is not None:
                 field = f"link {lk.name!r} collision mesh"
                 mesh_path = resolve_uri(g.mesh.filename, path, field, package_paths, packages)
@@ -218,7 +220,7 @@ def _parse_urdf(path: Path, package_paths=()):
                 except ValueError as e:
                     raise PregraspInputError(mesh_path, field, str(e), "a mesh file with a volume") from None
                 T = T @ _translation(mesh.centre)
-                geometry.append(Geometry(lk.name, "mesh", scale, T, mesh))
+                geometry.append(Geometry(lk.name, Shape("mesh", scale, mesh), T))
             else:
                 raise PregraspInputError(
                     path,
@@ -472,11 +474,11 @@ def computed_exclusions(model: RobotModel, samples: int = 64, seed: int = 0) -> 
     (uniform in the joint limits, seeded) and at home: pairs that can never be apart, whose
     contact says nothing (MoveIt's setup assistant rule "always in collision"). Joint neighbours
     are excluded anyway (:meth:`RobotModel.excluded`)."""
-    from ..exact import coal_geometry, distance
+    from ..exact import distance
 
     by_link: dict[str, list] = {}
     for g in model.geometry:
-        by_link.setdefault(g.link, []).append((coal_geometry(g), g.T_link_geom))
+        by_link.setdefault(g.link, []).append((g.shape.coal(), g.T_link_geom))
     names = sorted(by_link)
     pairs = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :] if not model.excluded(a, b)]
     movable = model.movable_joints

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import PregraspInputError
-from ..shapes import Mesh
+from ..shapes import Mesh, Shape
 from . import kinematics as K
 from .limits import MotionLimits
 
@@ -44,15 +44,24 @@ class Joint:
 
 @dataclass(frozen=True)
 class Geometry:
-    """A collision shape of a link: kind 'box' (dims = full size), 'cylinder' (radius,
-    length, along z), 'sphere' (radius,) or 'mesh' (dims = its scale, ``mesh`` the mesh and its
-    hull, centred on this frame: :mod:`pregrasp.shapes`), placed at T_link_geom."""
+    """A collision shape of a link (:class:`pregrasp.shapes.Shape`: box, cylinder, sphere or
+    mesh), placed at T_link_geom."""
 
     link: str
-    kind: str
-    dims: tuple
+    shape: Shape
     T_link_geom: np.ndarray
-    mesh: Mesh | None = None
+
+    @property
+    def kind(self) -> str:
+        return self.shape.kind
+
+    @property
+    def dims(self) -> tuple:
+        return self.shape.dims
+
+    @property
+    def mesh(self) -> Mesh | None:
+        return self.shape.mesh
 
 
 @dataclass(frozen=True)

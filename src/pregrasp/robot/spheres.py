@@ -193,19 +193,17 @@ def _cover_memo(kind: str, dims: tuple, delta: float) -> Cover:
     raise ValueError(f"no sphere cover for primitive kind {kind!r}")
 
 
-def cover_in_frame(
-    kind: str, dims, T_frame_geom: np.ndarray, delta: float = SPHERE_TOLERANCE, mesh=None
-) -> Cover:
-    """A shape's cover with centres in the frame the shape is placed in (``mesh``: the
-    :class:`pregrasp.shapes.Mesh` of kind 'mesh')."""
-    c = cover_mesh(mesh, delta) if kind == "mesh" else cover_primitive(kind, dims, delta)
+def cover_in_frame(shape, T_frame_geom: np.ndarray, delta: float = SPHERE_TOLERANCE) -> Cover:
+    """A shape's cover (:meth:`pregrasp.shapes.Shape.cover`) with centres in the frame the shape
+    is placed in."""
+    c = shape.cover(delta)
     centers = c.centers @ T_frame_geom[:3, :3].T + T_frame_geom[:3, 3]
     return Cover(centers, c.radii, c.protrusion)
 
 
 def cover_geometry(g, delta: float = SPHERE_TOLERANCE) -> Cover:
     """The cover of a link's collision shape (a :class:`Geometry`) in the link frame."""
-    return cover_in_frame(g.kind, g.dims, g.T_link_geom, delta, g.mesh)
+    return cover_in_frame(g.shape, g.T_link_geom, delta)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -354,11 +352,12 @@ def _mesh_memo(mesh, delta: float) -> Cover:
 # Sampling primitives, for the coverage check
 
 
-def primitive_samples(kind: str, dims, spacing: float = 0.003, mesh=None) -> np.ndarray:
-    """Points (P, 3) on the surface and in the interior of a primitive centred at its origin:
-    a grid of the given spacing through the solid plus a finer grid on its boundary (corners,
-    edges and rims included). A mesh (``mesh``): its hull's surface sampled at that spacing
-    (uniformly, seeded) and its vertices, and the interior grid inside the hull."""
+def primitive_samples(shape, spacing: float = 0.003) -> np.ndarray:
+    """Points (P, 3) on the surface and in the interior of a shape (:class:`pregrasp.shapes.Shape`)
+    centred at its origin: a grid of the given spacing through the solid plus a finer grid on its
+    boundary (corners, edges and rims included). A mesh: its hull's surface sampled at that
+    spacing (uniformly, seeded) and its vertices, and the interior grid inside the hull."""
+    kind, dims, mesh = shape.kind, shape.dims, shape.mesh
     if kind == "mesh":
         import trimesh
 
@@ -420,10 +419,7 @@ def coverage_gaps(geometry, spheres, spacing: float = 0.003, tolerance: float = 
     out = []
     worst: dict[str, CoverageGap] = {}
     for g in geometry:
-        P = (
-            primitive_samples(g.kind, g.dims, spacing, getattr(g, "mesh", None)) @ g.T_link_geom[:3, :3].T
-            + g.T_link_geom[:3, 3]
-        )
+        P = primitive_samples(g.shape, spacing) @ g.T_link_geom[:3, :3].T + g.T_link_geom[:3, 3]
         ss = by_link.get(g.link, [])
         if not ss:
             gap = CoverageGap(g.link, P[0], np.inf)

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..robot.model import ArmChain, RobotModel
 from ..robot.spheres import SPHERE_TOLERANCE
-from .collision import Ball, Box, CollisionWorld, Cylinder, MeshShape
+from .collision import CollisionWorld, MeshShape, placed
 
 # m: clearances are exact below EXACT_BELOW. Above it a sphere may be given a lower bound (at least
 # EXACT_BELOW): no cost looks that far (the optimizer's margins are smaller), and a lower bound is
@@ -42,16 +42,10 @@ def robot_shapes(robot: RobotModel, links, poses: dict[str, np.ndarray]) -> list
     for link, gs in per_link.items():
         for k, g in enumerate(gs):
             name = link if len(gs) == 1 else f"{link}#{k}"
-            T = poses[link] @ g.T_link_geom
-            if g.kind == "box":
-                out.append(Box(name, T, np.array(g.dims, float)))
-            elif g.kind == "cylinder":
-                out.append(Cylinder(name, T, float(g.dims[0]), float(g.dims[1])))
-            elif g.kind == "mesh":  # its sphere cover, which contains it (conservative); a fixed
-                # obstacle's spheres cost little, so at the default tolerance, not the moving links'
-                out.extend(MeshShape(name, T, g.mesh).balls(SPHERE_TOLERANCE))
-            else:
-                out.append(Ball(name, T[:3, 3].copy(), float(g.dims[0])))
+            s = placed(name, g.shape, poses[link] @ g.T_link_geom)
+            # a mesh: its sphere cover, which contains it (conservative); a fixed obstacle's spheres
+            # cost little, so at the default tolerance, not the moving links'
+            out.extend(s.balls(SPHERE_TOLERANCE) if isinstance(s, MeshShape) else [s])
     return out
 
 

@@ -16,8 +16,8 @@ from numba import njit
 from scipy import ndimage
 
 from ..interp import trilerp
-from ..robot.spheres import SPHERE_TOLERANCE, cover_mesh
-from ..shapes import BOX, CYLINDER, SPHERE, Mesh, box_sdf, cylinder_sdf
+from ..robot.spheres import SPHERE_TOLERANCE
+from ..shapes import BOX, CYLINDER, SPHERE, Mesh, Shape, box_sdf, cylinder_sdf
 
 BIG = 1e3  # distance reported when the world is empty
 
@@ -540,6 +540,14 @@ class Box:
         ext = np.abs(self.T_world_box[:3, :3]) @ (np.asarray(self.size, float) / 2)
         return self.T_world_box[:3, 3] - ext, self.T_world_box[:3, 3] + ext
 
+    @property
+    def shape(self) -> Shape:
+        return Shape("box", tuple(float(v) for v in self.size))
+
+    @property
+    def pose(self) -> np.ndarray:
+        return np.asarray(self.T_world_box, float)
+
 
 @dataclass(frozen=True)
 class MeshShape:
@@ -567,10 +575,18 @@ class MeshShape:
         P = self.hull_points()
         return P.min(axis=0), P.max(axis=0)
 
+    @property
+    def shape(self) -> Shape:
+        return Shape("mesh", tuple(self.mesh.scale), self.mesh)
+
+    @property
+    def pose(self) -> np.ndarray:
+        return np.asarray(self.T_world_mesh, float)
+
     def balls(self, tolerance: float = SPHERE_TOLERANCE) -> list[Ball]:
         """Its sphere cover (:func:`pregrasp.robot.spheres.cover_mesh`) as balls of its name: they
         contain the hull and protrude at most ``tolerance`` beyond it."""
-        c = cover_mesh(self.mesh, tolerance)
+        c = self.shape.cover(tolerance)
         T = self.T_world_mesh
         centers = c.centers @ T[:3, :3].T + T[:3, 3]
         return [Ball(self.name, p, float(r)) for p, r in zip(centers, c.radii, strict=True)]
@@ -589,6 +605,16 @@ class Ball:
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         return self.center - self.radius, self.center + self.radius
+
+    @property
+    def shape(self) -> Shape:
+        return Shape("sphere", (float(self.radius),))
+
+    @property
+    def pose(self) -> np.ndarray:
+        T = np.eye(4)
+        T[:3, 3] = self.center
+        return T
 
 
 @dataclass(frozen=True)
@@ -612,6 +638,27 @@ class Cylinder:
         r = np.array([self.radius, self.radius, self.length / 2])
         ext = np.abs(self.T_world_cyl[:3, :3]) @ r
         return self.T_world_cyl[:3, 3] - ext, self.T_world_cyl[:3, 3] + ext
+
+    @property
+    def shape(self) -> Shape:
+        return Shape("cylinder", (float(self.radius), float(self.length)))
+
+    @property
+    def pose(self) -> np.ndarray:
+        return np.asarray(self.T_world_cyl, float)
+
+
+def placed(name: str, shape: Shape, T: np.ndarray):
+    """A shape placed in the world as the collision world's primitive of its kind (a mesh: a
+    MeshShape, which the world holds as its sphere cover)."""
+    d = shape.dims
+    if shape.kind == "box":
+        return Box(name, T, np.asarray(d, float))
+    if shape.kind == "cylinder":
+        return Cylinder(name, T, float(d[0]), float(d[1]))
+    if shape.kind == "sphere":
+        return Ball(name, T[:3, 3].copy(), float(d[0]))
+    return MeshShape(name, T, shape.mesh)
 
 
 class VoxelField:

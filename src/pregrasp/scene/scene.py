@@ -25,8 +25,8 @@ from ..geometry import make_transform, planar_to_transform
 from ..io import Node, load_yaml, note_read
 from ..robot.loading import load_robot
 from ..robot.model import ArmChain, RobotModel
-from ..shapes import load_mesh
-from .collision import Box, CollisionWorld, Cylinder, MeshShape
+from ..shapes import Shape, load_mesh
+from .collision import Box, CollisionWorld, MeshShape, placed
 
 # Physical bounds, checked at load before anything is sized by the input (docs/scenes.md):
 POSITION_BOUND = 100.0  # m: every position, and every obstacle or shelf box dimension
@@ -90,12 +90,20 @@ class Table:
 
 @dataclass(frozen=True)
 class Part:
-    """One rigid piece of the object, in the object frame."""
+    """One rigid piece of the object (a box or a cylinder: :class:`pregrasp.shapes.Shape`), in the
+    object frame."""
 
     name: str
-    kind: str  # "box" | "cylinder"
+    shape: Shape
     T_object_part: np.ndarray
-    dims: tuple  # box: (lx, ly, lz); cylinder: (radius, length)
+
+    @property
+    def kind(self) -> str:
+        return self.shape.kind
+
+    @property
+    def dims(self) -> tuple:  # box: (lx, ly, lz); cylinder: (radius, length)
+        return self.shape.dims
 
 
 @dataclass(frozen=True)
@@ -115,27 +123,18 @@ class ObjectSpec:
         :mod:`pregrasp.robot.spheres` for the rule and ``tolerance`` (m of protrusion)."""
         from ..robot.spheres import cover_in_frame
 
-        covers = [cover_in_frame(p.kind, p.dims, p.T_object_part, tolerance) for p in self.parts]
+        covers = [cover_in_frame(p.shape, p.T_object_part, tolerance) for p in self.parts]
         return np.concatenate([c.centers for c in covers]), np.concatenate([c.radii for c in covers])
 
     def extreme_points(self, n_rim: int = 16) -> np.ndarray:
-        """Points (P, 3), object frame, whose convex hull contains every part: box vertices and
-        points on cylinder rims (polygons circumscribing the rims, so the hull contains them)."""
-        pts = []
-        for p in self.parts:
-            if p.kind == "box":
-                h = np.array(p.dims) / 2
-                local = np.array(
-                    [[x, y, z] for x in (-h[0], h[0]) for y in (-h[1], h[1]) for z in (-h[2], h[2])]
-                )
-            else:
-                r, L = p.dims
-                a = np.linspace(0, 2 * np.pi, n_rim, endpoint=False)
-                rr = r / np.cos(np.pi / n_rim)  # circumscribed polygon
-                ring = np.stack([rr * np.cos(a), rr * np.sin(a), np.zeros(n_rim)], 1)
-                local = np.concatenate([ring + [0, 0, -L / 2], ring + [0, 0, L / 2]])
-            pts.append(local @ p.T_object_part[:3, :3].T + p.T_object_part[:3, 3])
-        return np.concatenate(pts)
+        """Points (P, 3), object frame, whose convex hull contains every part (each part's
+        :meth:`~pregrasp.shapes.Shape.hull_points`)."""
+        return np.concatenate(
+            [
+                p.shape.hull_points(n_rim) @ p.T_object_part[:3, :3].T + p.T_object_part[:3, 3]
+                for p in self.parts
+            ]
+        )
 
     MAX_SAMPLES_PER_PART = 200_000  # sample_points coarsens its spacing rather than exceed this
 
@@ -144,7 +143,7 @@ class ObjectSpec:
         for p in self.parts:
             T = T_world_object @ p.T_object_part
             name = f"{prefix}.{p.name}"
-            out.append(Box(name, T, np.array(p.dims)) if p.kind == "box" else Cylinder(name, T, *p.dims))
+            out.append(placed(name, p.shape, T))
         return out
 
     def sample_points(
@@ -536,7 +535,7 @@ def _object(on: Node) -> ObjectSpec:
     kind = on.string("type", choices=("book", "drill"))
     if kind == "book":
         size = on.vector("size", 3, positive=True, bound=OBJECT_BOUND, unit=" m")
-        parts = (Part("book", "box", make_transform((0, 0, size[2] / 2)), tuple(size)),)
+        parts = (Part("book", Shape("box", tuple(size)), make_transform((0, 0, size[2] / 2))),)
         com = np.array([0.0, 0.0, size[2] / 2])
         footprint = np.array(size[:2])
     else:
@@ -552,7 +551,7 @@ def _object(on: Node) -> ObjectSpec:
                     pn.number("length", positive=True, bound=OBJECT_BOUND, unit=" m"),
                 )
             )
-            parts.append(Part(pn.string("name", f"part{i}"), pk, _pose(pn, "pose"), dims))
+            parts.append(Part(pn.string("name", f"part{i}"), Shape(pk, dims), _pose(pn, "pose")))
         parts = tuple(parts)
         com = np.array(on.vector("com", 3, bound=OBJECT_BOUND, unit=" m"))
         footprint = np.array(on.vector("footprint", 2, positive=True, bound=OBJECT_BOUND, unit=" m"))

@@ -44,15 +44,6 @@ def pose_attrs(T: np.ndarray) -> str:
     return f'pos="{p[0]:.9g} {p[1]:.9g} {p[2]:.9g}" quat="{q[3]:.12g} {q[0]:.12g} {q[1]:.12g} {q[2]:.12g}"'
 
 
-def _shape(kind: str, dims) -> str:
-    if kind == "box":
-        h = np.asarray(dims, float) / 2
-        return f'type="box" size="{h[0]:.9g} {h[1]:.9g} {h[2]:.9g}"'
-    if kind == "cylinder":
-        return f'type="cylinder" size="{dims[0]:.9g} {dims[1] / 2:.9g}"'
-    return f'type="sphere" size="{dims[0]:.9g}"'
-
-
 def friction_attr(mu: float) -> str:
     return f'friction="{mu:.6g} 0.005 0.0001"'
 
@@ -60,14 +51,6 @@ def friction_attr(mu: float) -> str:
 def soft(params: PhysicsParams) -> str:
     """The hand's and the object hull's contact softness (physics.yaml: hand_solref)."""
     return f'solref="{params.hand_solref[0]:.9g} {params.hand_solref[1]:.9g}"'
-
-
-def _volume(kind: str, dims) -> float:
-    if kind == "box":
-        return float(np.prod(dims))
-    if kind == "cylinder":
-        return float(np.pi * dims[0] ** 2 * dims[1])
-    return float(4 / 3 * np.pi * dims[0] ** 3)
 
 
 def body_pose(data, body: int) -> np.ndarray:
@@ -115,9 +98,8 @@ def robot_bodies(
             f' diaginertia="{1e-3 * m:.9g} {1e-3 * m:.9g} {1e-3 * m:.9g}"/>'
         )
         for k, g in enumerate(geoms.get(link, [])):
-            shape = f'type="mesh" mesh="{link}#{k}"' if g.kind == "mesh" else _shape(g.kind, g.dims)
             lines.append(
-                f'{indent}  <geom name="{link}#{k}" {shape} {pose_attrs(g.T_link_geom)}'
+                f'{indent}  <geom name="{link}#{k}" {g.shape.mjcf(f"{link}#{k}")} {pose_attrs(g.T_link_geom)}'
                 f' contype="{ROBOT}" conaffinity="{WORLD | HULL}" {friction_attr(mu)} {solref}'
                 f' rgba="0.55 0.6 0.7 1"/>'
             )
@@ -172,18 +154,10 @@ def table_edges_body(scene, mu: float, r: float = 0.002) -> str:
     return "\n".join(lines)
 
 
-def static_box(name: str, T_world_box: np.ndarray, size, mu: float, rgba: str = "0.6 0.5 0.4 1") -> str:
-    """A static box body of the world (the table, an obstacle, a shelf board)."""
-    h = np.asarray(size, float) / 2
-    return _static_body(name, T_world_box, f'type="box" size="{h[0]:.9g} {h[1]:.9g} {h[2]:.9g}"', mu, rgba)
-
-
-def static_shape(name: str, s, mu: float, rgba: str) -> str:
-    """A static body of one of the scene's shapes: a box, or a mesh obstacle (its hull, the asset
-    ``scene:<its name>`` of :func:`mesh_assets`)."""
-    if hasattr(s, "mesh"):
-        return _static_body(name, s.T_world_mesh, f'type="mesh" mesh="scene:{s.name}"', mu, rgba)
-    return static_box(name, s.T_world_box, s.size, mu, rgba)
+def static_shape(name: str, s, mu: float, rgba: str = "0.6 0.5 0.4 1") -> str:
+    """A static body of one of the scene's placed shapes (the table, an obstacle, a shelf board; a
+    mesh: its hull, the asset ``scene:<its name>`` of :func:`mesh_assets`)."""
+    return _static_body(name, s.pose, s.shape.mjcf(f"scene:{s.name}"), mu, rgba)
 
 
 def _static_body(name: str, T: np.ndarray, shape: str, mu: float, rgba: str) -> str:
@@ -199,9 +173,9 @@ def object_body(
     obj, params: PhysicsParams, T_world_object: np.ndarray, mu_hand: float, mu_table: float
 ) -> str:
     """The object: a free body, its parts (mass spread by volume) and its support grid."""
-    vols = [_volume(p.kind, p.dims) for p in obj.parts]
+    vols = [p.shape.volume for p in obj.parts]
     parts = [
-        f'      <geom name="object.{p.name}" {_shape(p.kind, p.dims)} {pose_attrs(p.T_object_part)}'
+        f'      <geom name="object.{p.name}" {p.shape.mjcf()} {pose_attrs(p.T_object_part)}'
         f' mass="{obj.mass * v / sum(vols):.9g}" contype="{HULL}" conaffinity="{ROBOT | WORLD}"'
         f' {friction_attr(mu_hand)} {soft(params)} rgba="0.75 0.2 0.15 1"/>'
         for p, v in zip(obj.parts, vols, strict=True)

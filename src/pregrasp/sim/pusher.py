@@ -31,7 +31,7 @@ from .mjcf import (
     object_body,
     pose_attrs,
     soft,
-    static_box,
+    static_shape,
     table_edges_body,
 )
 from .params import PhysicsParams, load_physics
@@ -85,7 +85,7 @@ class Pusher:
         table = scene.table.box()
         xml = f"""{header("pusher", params)}
   <worldbody>
-{static_box("table", table.T_world_box, table.size, mu_t, "0.8 0.7 0.55 1")}
+{static_shape("table", table, mu_t, "0.8 0.7 0.55 1")}
 {table_edges_body(scene, mu_t)}
     <body name="carriage" {pose_attrs(T_tab)} gravcomp="1">
       <joint name="cx" type="slide" axis="1 0 0"/>

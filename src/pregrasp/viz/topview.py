@@ -7,7 +7,6 @@ from pathlib import Path
 import numpy as np
 from matplotlib.patches import Circle, Polygon
 
-from ..scene.collision import Box, MeshShape
 from ..scene.scene import Scene
 from .figures import new_figure, save_figure
 
@@ -20,20 +19,10 @@ def box_outline(T: np.ndarray, size) -> np.ndarray:
 
 
 def _shape_outline(s) -> np.ndarray:
-    """The top view of a shape (a box, cylinder or mesh: its hull's) as a convex polygon."""
-    if isinstance(s, MeshShape):
-        pts = s.hull_points()[:, :2]
-    elif isinstance(s, Box):
-        # project all 8 corners and take the hull-ordered rectangle of the top view
-        h = s.size / 2
-        c = np.array([[x, y, z] for x in (-h[0], h[0]) for y in (-h[1], h[1]) for z in (-h[2], h[2])])
-        pts = (c @ s.T_world_box[:3, :3].T + s.T_world_box[:3, 3])[:, :2]
-    else:
-        t = np.linspace(0, 2 * np.pi, 24)
-        ring = np.stack([s.radius * np.cos(t), s.radius * np.sin(t), np.zeros_like(t)], 1)
-        pts = np.concatenate([ring + [0, 0, z] for z in (-s.length / 2, s.length / 2)])
-        pts = (pts @ s.T_world_cyl[:3, :3].T + s.T_world_cyl[:3, 3])[:, :2]
-    return _hull(pts)
+    """The top view of a placed shape (its :meth:`~pregrasp.shapes.Shape.hull_points` projected)
+    as a convex polygon."""
+    T = s.pose
+    return _hull((s.shape.hull_points(24) @ T[:3, :3].T + T[:3, 3])[:, :2])
 
 
 def _hull(p: np.ndarray) -> np.ndarray:

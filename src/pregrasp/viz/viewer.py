@@ -73,19 +73,8 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
     sc.set_up_direction("+z")
     for b in scene.static_shapes():
         color = (205, 180, 140) if b.name == "table" else (150, 120, 95)
-        if hasattr(b, "mesh"):  # a mesh obstacle: the mesh itself
-            T = np.asarray(b.T_world_mesh)
-            pose = {"wxyz": _wxyz(T[:3, :3]), "position": T[:3, 3]}
-            sc.add_mesh_simple(f"/scene/{b.name}", b.mesh.vertices, b.mesh.faces, color=color, **pose)
-            continue
-        T = np.asarray(b.T_world_box)
-        sc.add_box(
-            f"/scene/{b.name}",
-            color=color,
-            dimensions=tuple(b.size),
-            wxyz=_wxyz(T[:3, :3]),
-            position=T[:3, 3],
-        )
+        T = b.pose
+        _primitive(sc, f"/scene/{b.name}", b.shape, color, wxyz=_wxyz(T[:3, :3]), position=T[:3, 3])
     # the robot: one node per collision primitive, placed by forward kinematics; links no group of
     # the plan moves (the torso, an arm that stays stowed) once, where they stay
     robot = scene.robot
@@ -100,10 +89,10 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
         if g.link in mover:
             continue
         T = static[g.link] @ g.T_link_geom
-        _primitive(sc, f"/robot/static/{g.link}_{k}", g, wxyz=_wxyz(T[:3, :3]), position=T[:3, 3])
+        _primitive(sc, f"/robot/static/{g.link}_{k}", g.shape, wxyz=_wxyz(T[:3, :3]), position=T[:3, 3])
     nodes = [
         (
-            _primitive(sc, f"/robot/{g.link}_{k}", g),
+            _primitive(sc, f"/robot/{g.link}_{k}", g.shape),
             mover[g.link],
             chains[mover[g.link]].frame_index(g.link),
             g.T_link_geom,
@@ -112,9 +101,8 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
         if g.link in mover
     ]
     obj_nodes = [
-        (sc.add_box(f"/object/{p.name}", color=(190, 50, 40), dimensions=tuple(p.dims)), p.T_object_part)
+        (_primitive(sc, f"/object/{p.name}", p.shape, (190, 50, 40)), p.T_object_part)
         for p in scene.obj.parts
-        if p.kind == "box"
     ]
     T_tab = scene.table.T_world_table
     push = doc.get("push_path")
@@ -156,16 +144,16 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
     return server
 
 
-def _primitive(sc, name: str, g, **pose):
-    """A URDF collision shape as a viser node (a mesh as itself)."""
-    color = (140, 150, 175)
-    if g.kind == "box":
-        return sc.add_box(name, color=color, dimensions=tuple(g.dims), **pose)
-    if g.kind == "cylinder":
-        return sc.add_cylinder(name, radius=float(g.dims[0]), height=float(g.dims[1]), color=color, **pose)
-    if g.kind == "mesh":
-        return sc.add_mesh_simple(name, g.mesh.vertices, g.mesh.faces, color=color, **pose)
-    return sc.add_icosphere(name, radius=float(g.dims[0]), color=color, **pose)
+def _primitive(sc, name: str, shape, color=(140, 150, 175), **pose):
+    """A collision shape (:class:`pregrasp.shapes.Shape`) as a viser node (a mesh as itself)."""
+    d = shape.dims
+    if shape.kind == "box":
+        return sc.add_box(name, color=color, dimensions=tuple(d), **pose)
+    if shape.kind == "cylinder":
+        return sc.add_cylinder(name, radius=float(d[0]), height=float(d[1]), color=color, **pose)
+    if shape.kind == "mesh":
+        return sc.add_mesh_simple(name, shape.mesh.vertices, shape.mesh.faces, color=color, **pose)
+    return sc.add_icosphere(name, radius=float(d[0]), color=color, **pose)
 
 
 def _cost_field_points(scene):
