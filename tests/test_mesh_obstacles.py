@@ -159,3 +159,59 @@ def test_mesh_book_01_plans_around_the_bottle_and_replays_clean(tmp_path):
     other.write_text(json.dumps(doc))
     problems = replay(str(other))
     assert any("into bottle" in p for p in problems), problems
+    # a can and a ball there instead (obstacles of the other kinds): the replay sees them too
+    for kind, extra in (("cylinder", {"radius": 0.03, "length": 0.2}), ("sphere", {"radius": 0.04})):
+        doc_s = yaml.safe_load(SCENE.read_text())
+        doc_s["obstacles"] = [
+            {"name": kind, "type": kind, **extra, "pose": {"xyz": [float(mid[0]), float(mid[1]), 0.03]}}
+        ]
+        (tmp_path / f"{kind}.yaml").write_text(yaml.safe_dump(doc_s))
+        doc["scene_file"] = str(tmp_path / f"{kind}.yaml")
+        other.write_text(json.dumps(doc))
+        assert any(f"into {kind}" in p for p in replay(str(other))), kind
+
+
+def test_obstacles_of_every_kind_load_and_agree_across_backends(tmp_path, rng):
+    """A box, a cylinder (a can), a sphere (a ball) and the bottle in one scene: each is the world
+    primitive of its kind, the optimizer's distance outside it never exceeds coal's (equal for
+    primitives),
+    MuJoCo compiles them, and a start inside the can is refused in one line."""
+    from pregrasp.scene.collision import Ball, Box, Cylinder
+    from pregrasp.sim.mjcf import scene_mjcf
+    from pregrasp.sim.params import load_physics
+
+    doc = yaml.safe_load(SCENE.read_text())
+    doc["obstacles"] += [
+        {"name": "crate", "size": [0.1, 0.1, 0.1], "pose": {"xyz": [-0.2, 0.25, 0.05]}},
+        {
+            "name": "can",
+            "type": "cylinder",
+            "radius": 0.033,
+            "length": 0.12,
+            "pose": {"xyz": [0.2, -0.1, 0.06]},
+        },
+        {"name": "ball", "type": "sphere", "radius": 0.05, "pose": {"xyz": [0.18, 0.25, 0.05]}},
+    ]
+    p = _scene_with(tmp_path)
+    doc["obstacles"][0]["mesh"] = "meshes/bottle.stl"
+    p.write_text(yaml.safe_dump(doc))
+    s = load_scene(p)
+    kinds = {o.name: type(o) for o in s.obstacles}
+    assert kinds == {"bottle": MeshShape, "crate": Box, "can": Cylinder, "ball": Ball}
+    probe = coal.Sphere(1e-9)
+    for o in s.obstacles:
+        lo, hi = o.bounds()
+        P = rng.uniform(lo - 0.05, hi + 0.05, size=(300, 3))
+        g, T = coal_static(o)
+        exact = np.array([_signed(g, T, probe, make_transform(q)) for q in P])
+        mine = CollisionWorld([o]).distance(P)[0]
+        out = exact > 0  # inside a cylinder coal's penetration depth is its own (broad_phase)
+        assert out.sum() > 100 and np.all(mine[out] <= exact[out] + 1e-6), o.name
+        if not isinstance(o, MeshShape):
+            np.testing.assert_allclose(mine[out], exact[out], atol=1e-6)
+    mujoco.MjModel.from_xml_string(scene_mjcf(s, load_physics()))
+    doc["obstacles"][2]["pose"] = {"xyz": [0.0, 0.1, 0.06]}  # the can where the book starts
+    p.write_text(yaml.safe_dump(doc))
+    with pytest.raises(PregraspInputError) as ei:
+        load_scene(p)
+    assert ei.value.field == "object.start" and "inside can" in ei.value.problem

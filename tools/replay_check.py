@@ -69,6 +69,10 @@ def scene_shapes(scene_file: str) -> list[tuple[str, object, np.ndarray]]:
             bvh = coal.MeshLoader().load(str(path), scale)
             bvh.buildConvexHull(True, "Qt")
             out.append((name, bvh.convex, T))
+        elif o.get("type") == "cylinder":
+            out.append((name, coal.Cylinder(float(o["radius"]), float(o["length"])), T))
+        elif o.get("type") == "sphere":
+            out.append((name, coal.Sphere(float(o["radius"])), T))
         else:
             out.append((name, coal.Box(*map(float, o["size"])), T))
     shelf = doc.get("bookshelf")

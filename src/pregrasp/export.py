@@ -121,19 +121,24 @@ def scene_markers(ts, scene) -> object:
             mesh_use_embedded_materials=False,
         )
 
+    def shape_marker(ns, shape, T, rgba):
+        d = shape.dims
+        if shape.kind == "mesh":
+            tri = shape.mesh.hull_vertices[shape.mesh.hull_faces.reshape(-1)]
+            pts = [Pt(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in tri]
+            return marker(ns, Marker.TRIANGLE_LIST, T, (1, 1, 1), rgba, pts)
+        if shape.kind == "box":
+            return marker(ns, Marker.CUBE, T, d, rgba)
+        if shape.kind == "cylinder":
+            return marker(ns, Marker.CYLINDER, T, (2 * d[0], 2 * d[0], d[1]), rgba)
+        return marker(ns, Marker.SPHERE, T, (2 * d[0],) * 3, rgba)
+
     for s in scene.static_shapes():
         rgba = (0.8, 0.7, 0.55, 1.0) if s.name == "table" else (0.6, 0.5, 0.4, 1.0)
-        if hasattr(s, "mesh"):
-            tri = s.mesh.hull_vertices[s.mesh.hull_faces.reshape(-1)]
-            pts = [Pt(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in tri]
-            out.append(marker(s.name, Marker.TRIANGLE_LIST, s.T_world_mesh, (1, 1, 1), rgba, pts))
-        else:
-            out.append(marker(s.name, Marker.CUBE, s.T_world_box, s.size, rgba))
+        out.append(shape_marker(s.name, s.shape, s.pose, rgba))
     T0 = scene.T_world_object_start
     for p in scene.obj.parts:
-        kind = Marker.CUBE if p.kind == "box" else Marker.CYLINDER
-        size = p.dims if p.kind == "box" else (2 * p.dims[0], 2 * p.dims[0], p.dims[1])
-        out.append(marker(f"object.{p.name}", kind, T0 @ p.T_object_part, size, (0.75, 0.2, 0.15, 1.0)))
+        out.append(shape_marker(f"object.{p.name}", p.shape, T0 @ p.T_object_part, (0.75, 0.2, 0.15, 1.0)))
     return g["visualization_msgs/msg/MarkerArray"](markers=out)
 
 

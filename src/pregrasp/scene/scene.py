@@ -26,7 +26,7 @@ from ..io import Node, load_yaml, note_read
 from ..robot.loading import load_robot
 from ..robot.model import ArmChain, RobotModel
 from ..shapes import Shape, load_mesh
-from .collision import Box, CollisionWorld, MeshShape, placed
+from .collision import Ball, Box, CollisionWorld, Cylinder, MeshShape, placed
 
 # Physical bounds, checked at load before anything is sized by the input (docs/scenes.md):
 POSITION_BOUND = 100.0  # m: every position, and every obstacle or shelf box dimension
@@ -205,7 +205,7 @@ class Scene:
     start_q: np.ndarray
     q_other: dict  # joint values of the robot's other groups (stowed by default): static for planning
     table: Table
-    obstacles: tuple[Box | MeshShape, ...]
+    obstacles: tuple[Box | Cylinder | Ball | MeshShape, ...]
     shelf: Shelf | None
     obj: ObjectSpec
     goal: Goal
@@ -406,9 +406,7 @@ def load_scene(name_or_path: str | Path, robots=None) -> Scene:
     )
 
     obstacles = tuple(
-        _mesh_obstacle(o, f"obstacle {i}", T_world_table, path.parent)
-        if o.has("mesh")
-        else _box(o, f"obstacle {i}", T_world_table, allow_frame=True)
+        _obstacle(o, f"obstacle {i}", T_world_table, path.parent)
         for i, o in enumerate(doc.nodes("obstacles", []))
     )
 
@@ -470,7 +468,7 @@ def _pose(node: Node, key: str, optional: bool = False) -> np.ndarray:
 
 
 def _box(node: Node, default_name: str, T_world_frame: np.ndarray, allow_frame: bool = False) -> Box:
-    node.unknown_keys({"name", "size", "pose", "frame"} if allow_frame else {"name", "size", "pose"})
+    node.unknown_keys({"name", "type", "size", "pose", "frame"} if allow_frame else {"name", "size", "pose"})
     T = T_world_frame
     if allow_frame and node.string("frame", "table", choices=("table", "world")) == "world":
         T = np.eye(4)
@@ -482,6 +480,27 @@ def _box(node: Node, default_name: str, T_world_frame: np.ndarray, allow_frame: 
 
 
 MESH_BOUND = 10.0  # m: a mesh obstacle's hull fits in a box this large
+
+
+def _obstacle(node: Node, default_name: str, T_world_table: np.ndarray, folder: Path):
+    """An obstacle of any shape kind (docs/scenes.md): a box (``size``; the default), a
+    ``type: cylinder`` (``radius``, ``length``, along its z), a ``type: sphere`` (``radius``) or a
+    ``mesh: file``; ``pose`` places its centre (a mesh: its file's frame), in the table frame
+    unless ``frame: world``."""
+    if node.has("mesh"):
+        return _mesh_obstacle(node, default_name, T_world_table, folder)
+    kind = node.string("type", "box", choices=("box", "cylinder", "sphere"))
+    if kind == "box":
+        return _box(node, default_name, T_world_table, allow_frame=True)
+    keys = {"cylinder": {"radius", "length"}, "sphere": {"radius"}}[kind]
+    node.unknown_keys({"name", "type", "pose", "frame", *keys})
+    T = np.eye(4) if node.string("frame", "table", choices=("table", "world")) == "world" else T_world_table
+    dims = tuple(
+        node.number(k, positive=True, bound=POSITION_BOUND, unit=" m")
+        for k in ("radius", "length")
+        if k in keys
+    )
+    return placed(node.string("name", default_name), Shape(kind, dims), T @ _pose(node, "pose"))
 
 
 def _mesh_obstacle(node: Node, default_name: str, T_world_table: np.ndarray, folder: Path) -> MeshShape:
@@ -608,9 +627,9 @@ def check_scene(scene: Scene) -> None:
             f"a value in [{chain.lower[i]:g}, {chain.upper[i]:g}]",
         )
     for b in [*scene.obstacles, *(scene.shelf.boxes if scene.shelf else ())]:
-        if isinstance(b, MeshShape):
-            if not np.all(np.isfinite(b.T_world_mesh)):
-                raise err(f"mesh {b.name}.pose", "is not finite", "a finite pose")
+        if not isinstance(b, Box):  # a mesh, a cylinder, a sphere: sized where they were read
+            if not np.all(np.isfinite(b.pose)) or not np.all(np.isfinite(b.shape.half)):
+                raise err(f"{b.shape.kind} {b.name}", "is not finite", "a finite pose and size")
             continue
         size, T = np.asarray(b.size, float), np.asarray(b.T_world_box, float)
         ok = size.shape == (3,) and np.all(np.isfinite(size)) and np.all(size > 0)
