@@ -97,18 +97,42 @@ class RobotCache:
 
 
 def _parse_urdf(path: Path, package_paths=()):
+    """A URDF's kinematic tree and collision geometry, checked: (name, root, links, joints,
+    parent_joint, geometry, inertials, package_dirs)."""
+    robot = _read_urdf(path).robot
+    if not robot.links:
+        raise PregraspInputError(path, "robot", "has no links", "a URDF with at least one link")
+    joints = {j.name: _joint(j, path) for j in robot.joints}
+    root = _single_tree(robot, joints, path)
+    packages: dict = {}  # the packages the meshes' URIs name, as they resolved
+    geometry = tuple(
+        _collision(lk.name, c, path, package_paths, packages) for lk in robot.links for c in lk.collisions
+    )
+    parent_joint = {j.child: j.name for j in joints.values()}
+    inertials = {}
+    for lk in robot.links:
+        if lk.inertial is not None and lk.inertial.mass:
+            T = np.eye(4) if lk.inertial.origin is None else np.asarray(lk.inertial.origin, float)
+            inertials[lk.name] = (float(lk.inertial.mass), T[:3, 3].copy())
+    names = tuple(lk.name for lk in robot.links)
+    return robot.name, root, names, joints, parent_joint, geometry, inertials, package_dirs(packages)
+
+
+def _read_urdf(path: Path):
+    """yourdfpy's URDF of a file that is well-formed XML (yourdfpy silently recovers from broken
+    XML: it is refused first)."""
     import yourdfpy
     from lxml import etree
 
     note_read(path)
-    try:  # yourdfpy silently recovers from broken XML: insist on well-formed input first
+    try:
         etree.parse(str(path), etree.XMLParser(recover=False))
     except (OSError, etree.XMLSyntaxError) as e:
         raise PregraspInputError(
             path, "<file>", f"is not a readable URDF ({e})", "a well-formed URDF robot description"
         ) from None
     try:
-        urdf = yourdfpy.URDF.load(
+        return yourdfpy.URDF.load(
             str(path),
             build_scene_graph=False,
             build_collision_scene_graph=False,
@@ -122,42 +146,40 @@ def _parse_urdf(path: Path, package_paths=()):
             f"is not a readable URDF ({type(e).__name__}: {e})",
             "a well-formed URDF robot description",
         ) from None
-    robot = urdf.robot
-    if not robot.links:
-        raise PregraspInputError(path, "robot", "has no links", "a URDF with at least one link")
-    joints: dict[str, Joint] = {}
-    for j in robot.joints:
-        if j.type not in JOINT_TYPES:
-            raise PregraspInputError(
-                path,
-                f"joint {j.name}.type",
-                f"is {j.type!r}",
-                "fixed, revolute, continuous or prismatic",
-            )
-        origin = np.eye(4) if j.origin is None else np.asarray(j.origin, float)
-        axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, float)
-        if j.type != "fixed" and np.linalg.norm(axis) < 1e-12:
-            raise PregraspInputError(path, f"joint {j.name}.axis", "is zero", "a non-zero axis")
-        axis = axis / max(np.linalg.norm(axis), 1e-12)
-        lim = j.limit
-        if j.type == "continuous" or lim is None or lim.lower is None or lim.upper is None:
-            lo, hi = (-np.pi, np.pi) if j.type != "prismatic" else (-1.0, 1.0)
-        else:
-            lo, hi = float(lim.lower), float(lim.upper)
-        vel = float(lim.velocity) if lim is not None and lim.velocity else 1.0
-        eff = float(lim.effort) if lim is not None and lim.effort else np.inf
-        if not (np.all(np.isfinite(origin)) and np.all(np.abs(origin[:3, 3]) <= URDF_BOUND)):
-            raise PregraspInputError(
-                path,
-                f"joint {j.name}.origin",
-                "is not a finite pose",
-                f"xyz within {URDF_BOUND:g} m, finite rpy",
-            )
-        if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi and abs(lo) <= 1e3 and abs(hi) <= 1e3):
-            raise PregraspInputError(
-                path, f"joint {j.name}.limit", f"is [{lo:g}, {hi:g}]", "finite limits, lower <= upper"
-            )
-        joints[j.name] = Joint(j.name, j.type, j.parent, j.child, origin, axis, lo, hi, vel, eff)
+
+
+def _joint(j, path: Path) -> Joint:
+    """One URDF joint, its type, axis, origin and limits checked."""
+    if j.type not in JOINT_TYPES:
+        raise PregraspInputError(
+            path, f"joint {j.name}.type", f"is {j.type!r}", "fixed, revolute, continuous or prismatic"
+        )
+    origin = np.eye(4) if j.origin is None else np.asarray(j.origin, float)
+    axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, float)
+    if j.type != "fixed" and np.linalg.norm(axis) < 1e-12:
+        raise PregraspInputError(path, f"joint {j.name}.axis", "is zero", "a non-zero axis")
+    axis = axis / max(np.linalg.norm(axis), 1e-12)
+    lim = j.limit
+    if j.type == "continuous" or lim is None or lim.lower is None or lim.upper is None:
+        lo, hi = (-np.pi, np.pi) if j.type != "prismatic" else (-1.0, 1.0)
+    else:
+        lo, hi = float(lim.lower), float(lim.upper)
+    vel = float(lim.velocity) if lim is not None and lim.velocity else 1.0
+    eff = float(lim.effort) if lim is not None and lim.effort else np.inf
+    if not (np.all(np.isfinite(origin)) and np.all(np.abs(origin[:3, 3]) <= URDF_BOUND)):
+        raise PregraspInputError(
+            path, f"joint {j.name}.origin", "is not a finite pose", f"xyz within {URDF_BOUND:g} m, finite rpy"
+        )
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi and abs(lo) <= 1e3 and abs(hi) <= 1e3):
+        raise PregraspInputError(
+            path, f"joint {j.name}.limit", f"is [{lo:g}, {hi:g}]", "finite limits, lower <= upper"
+        )
+    return Joint(j.name, j.type, j.parent, j.child, origin, axis, lo, hi, vel, eff)
+
+
+def _single_tree(robot, joints: dict[str, Joint], path: Path) -> str:
+    """The root link of the joints' tree over every link (refused: a joint naming an unknown link,
+    a link the child of two joints, several roots, a cycle)."""
     link_names = {lk.name for lk in robot.links}
     parent_of: dict[str, str] = {}
     for j in joints.values():
@@ -194,69 +216,50 @@ def _parse_urdf(path: Path, package_paths=()):
             "is not connected to the root (its joints form a cycle)",
             "a single tree with exactly one root link",
         )
-    geometry = []
-    packages: dict = {}  # the packages the meshes' URIs name, as they resolved
-    for lk in robot.links:
-        for c in lk.collisions:
-            g = c.geometry
-            T = np.eye(4) if c.origin is None else np.asarray(c.origin, float)
-            if g.box is not None:
-                geometry.append(Geometry(lk.name, Shape("box", tuple(map(float, g.box.size))), T))
-            elif g.cylinder is not None:
-                geometry.append(
-                    Geometry(
-                        lk.name, Shape("cylinder", (float(g.cylinder.radius), float(g.cylinder.length))), T
-                    )
-                )
-            elif g.sphere is not None:
-                geometry.append(Geometry(lk.name, Shape("sphere", (float(g.sphere.radius),)), T))
-            elif getattr(g, "mesh", None) is not None:
-                field = f"link {lk.name!r} collision mesh"
-                mesh_path = resolve_uri(g.mesh.filename, path, field, package_paths, packages)
-                note_read(mesh_path)
-                scale = _mesh_scale(g.mesh.scale, path, field)
-                try:
-                    mesh = load_mesh(mesh_path, scale)
-                except ValueError as e:
-                    raise PregraspInputError(mesh_path, field, str(e), "a mesh file with a volume") from None
-                T = T @ _translation(mesh.centre)
-                geometry.append(Geometry(lk.name, Shape("mesh", scale, mesh), T))
-            else:
-                raise PregraspInputError(
-                    path,
-                    f"link {lk.name!r} collision",
-                    "has no geometry this reader knows",
-                    "a box, cylinder, sphere or mesh",
-                )
-    for g in geometry:
-        if not (
-            all(np.isfinite(d) and 0 < abs(d) <= URDF_BOUND for d in g.dims)
-            and (g.kind != "mesh" or np.all(g.mesh.half <= URDF_BOUND))
-            and (g.kind == "mesh" or min(g.dims) > 0)
-            and np.all(np.isfinite(g.T_link_geom))
-        ):
-            raise PregraspInputError(
-                path,
-                f"link {g.link!r} collision {g.kind}",
-                f"has dimensions {list(g.dims)}",
-                f"finite sizes in (0, {URDF_BOUND:g}] m at a finite origin",
-            )
-    parent_joint = {j.child: j.name for j in joints.values()}
-    inertials = {}
-    for lk in robot.links:
-        if lk.inertial is not None and lk.inertial.mass:
-            T = np.eye(4) if lk.inertial.origin is None else np.asarray(lk.inertial.origin, float)
-            inertials[lk.name] = (float(lk.inertial.mass), T[:3, 3].copy())
-    return (
-        robot.name,
-        roots[0],
-        tuple(lk.name for lk in robot.links),
-        joints,
-        parent_joint,
-        tuple(geometry),
-        inertials,
-        package_dirs(packages),
-    )
+    return roots[0]
+
+
+def _collision(link: str, c, path: Path, package_paths, packages: dict) -> Geometry:
+    """One collision element of a link as its Geometry (a mesh read and centred on its hull's
+    box; the package its URI names recorded in ``packages``), its sizes checked."""
+    g = c.geometry
+    T = np.eye(4) if c.origin is None else np.asarray(c.origin, float)
+    if g.box is not None:
+        geom = Geometry(link, Shape("box", tuple(map(float, g.box.size))), T)
+    elif g.cylinder is not None:
+        geom = Geometry(link, Shape("cylinder", (float(g.cylinder.radius), float(g.cylinder.length))), T)
+    elif g.sphere is not None:
+        geom = Geometry(link, Shape("sphere", (float(g.sphere.radius),)), T)
+    elif getattr(g, "mesh", None) is not None:
+        field = f"link {link!r} collision mesh"
+        mesh_path = resolve_uri(g.mesh.filename, path, field, package_paths, packages)
+        note_read(mesh_path)
+        scale = _mesh_scale(g.mesh.scale, path, field)
+        try:
+            mesh = load_mesh(mesh_path, scale)
+        except ValueError as e:
+            raise PregraspInputError(mesh_path, field, str(e), "a mesh file with a volume") from None
+        geom = Geometry(link, Shape("mesh", scale, mesh), T @ _translation(mesh.centre))
+    else:
+        raise PregraspInputError(
+            path,
+            f"link {link!r} collision",
+            "has no geometry this reader knows",
+            "a box, cylinder, sphere or mesh",
+        )
+    if not (
+        all(np.isfinite(d) and 0 < abs(d) <= URDF_BOUND for d in geom.dims)
+        and (geom.kind != "mesh" or np.all(geom.mesh.half <= URDF_BOUND))
+        and (geom.kind == "mesh" or min(geom.dims) > 0)
+        and np.all(np.isfinite(geom.T_link_geom))
+    ):
+        raise PregraspInputError(
+            path,
+            f"link {link!r} collision {geom.kind}",
+            f"has dimensions {list(geom.dims)}",
+            f"finite sizes in (0, {URDF_BOUND:g}] m at a finite origin",
+        )
+    return geom
 
 
 def package_dirs(packages: dict) -> tuple[str, ...]:
