@@ -602,108 +602,181 @@ def build_lattice(scene: Scene, options: PushOptions | None = None, chain=None) 
     checked like it, against every obstacle it could meet at its height. With ``chain`` (the
     pushing arm, placed), hand placements the arm cannot reach by the :class:`WristReach` test are
     excluded too, so that u_R* only counts pushes the arm can make."""
-    from .contact import push_contact, push_hand_frames
+    from .contact import push_contact
 
     opts = options or PushOptions()
     obj = scene.obj
-    res, K = opts.resolution, opts.headings
+    res = opts.resolution
     arm = scene.chain()
     contact = push_contact(scene.robot, arm, obj)
     h = contact.halfwidth if opts.contact_halfwidth is None else opts.contact_halfwidth
     model = PushModel.for_rectangle(obj.footprint, obj.mu_finger, h)
     prims = build_primitives(model, opts)
+    g = _Grid.over(scene, opts, prims, hand_footprints(contact, scene.robot, arm, obj))
+    hand_clear = ndimage.distance_transform_edt(~g.occ_disk, sampling=res) > opts.hand_radius
+    free_object, hand_free = _free_poses(scene, opts, g, contact, chain)
+    us, vs, cs, ps = _edges(prims, opts, g, free_object, hand_free)
+    return PushLattice(
+        scene.name,
+        opts,
+        model,
+        g.x0,
+        g.y0,
+        g.nx,
+        g.ny,
+        prims,
+        us,
+        vs,
+        cs,
+        ps,
+        free_object,
+        hand_free,
+        scene.table.T_world_table,
+        contact=contact,
+        hand_clear=hand_clear,
+        pad=g.pad,
+    )
 
-    # node grid over the table top
-    Lx, Ly = scene.table.size
-    nx, ny = int(np.floor(Lx / res)), int(np.floor(Ly / res))
-    x0, y0 = -Lx / 2 + res / 2, -Ly / 2 + res / 2
 
-    T_tw = inverse(scene.table.T_world_table)
-    polys_info = _convex_polygons_2d(obj.shapes(np.eye(4)), np.eye(4))
-    polys_obj = [p[0] for p in polys_info]
-    obj_height = max(p[2] for p in polys_info)
-    reach = max(np.linalg.norm(p, axis=1).max() for p in polys_obj)
-    longest = max((pr.length for pr in prims), default=0.0)
-    grow = opts.clearance + 0.5 * opts.sweep_step
-    hands = hand_footprints(contact, scene.robot, arm, obj)
-    hand_reach = max(np.linalg.norm(h[0], axis=1).max() for h in hands)
-    margin = max(reach, hand_reach) + longest + grow + 2 * res
-    P = int(np.ceil(margin / res))
-    gx = x0 + (np.arange(nx + 2 * P) - P) * res
-    gy = y0 + (np.arange(ny + 2 * P) - P) * res
-    GX, GY = np.meshgrid(gx, gy, indexing="ij")
-    G = np.stack([GX, GY], -1)
-    static = list(scene.obstacles) + (list(scene.shelf.boxes) if scene.shelf else [])
-    occ_obj = np.zeros(GX.shape, bool)
-    occ_hand = np.zeros(GX.shape, bool)
-    occ_disk = np.zeros(GX.shape, bool)
-    hand_lo = min(h[1] for h in hands)
-    hand_hi = max(h[2] for h in hands)
-    for poly, zlo, zhi in _convex_polygons_2d(static, T_tw):
-        if zhi <= 1e-6:
-            continue  # entirely below the table top
-        if zlo < obj_height:
-            occ_obj |= cells_touching(poly, G, res / 2)
-        if zhi > hand_lo and zlo < hand_hi:  # the hand meets it at some height
-            occ_hand |= cells_touching(poly, G, res / 2)
-        if zlo < opts.hand_height:
-            occ_disk |= _inside_convex(poly, G, res / 2)
-    # a top-view clearance map around hand contact points (connectors' quick test)
-    hand_clear = ndimage.distance_transform_edt(~occ_disk, sampling=res) > opts.hand_radius
-    hits = _correlator(occ_obj, P, nx, ny)
-    hits_hand = _correlator(occ_hand, P, nx, ny)
+@dataclass
+class _Grid:
+    """The lattice's node grid over the table top (nx x ny nodes from (x0, y0), table frame), the
+    padded cell grid around it where obstacles are rasterized (occupancy of the object's, the
+    hand's and the hand's contact disk's heights), the correlators that find the swept shapes'
+    hits, the object's and the hands' top views, and the table's stable inset."""
 
-    node_x = x0 + np.arange(nx) * res
-    node_y = y0 + np.arange(ny) * res
-    NX, NY = np.meshgrid(node_x, node_y, indexing="ij")
-    half_top = np.asarray(scene.table.size) / 2 - opts.stability_margin
+    x0: float
+    y0: float
+    nx: int
+    ny: int
+    pad: int
+    NX: np.ndarray  # (nx, ny) node x, table frame
+    NY: np.ndarray
+    occ_disk: np.ndarray
+    hits: object  # kernel -> (nx, ny) bool: the swept object meets an obstacle
+    hits_hand: object
+    polys_obj: list
+    reach: float  # the object's farthest point from its origin
+    hands: list  # hand_footprints: per side (polygon, z low, z high)
+    half_top: np.ndarray
+    com: np.ndarray
 
-    def stable(offsets: np.ndarray) -> np.ndarray:
-        """Start nodes from which every centre-of-mass offset (M, 2) stays over the table's inset."""
-        lo, hi = offsets.min(axis=0), offsets.max(axis=0)
-        return (
-            (NX + lo[0] >= -half_top[0])
-            & (NX + hi[0] <= half_top[0])
-            & (NY + lo[1] >= -half_top[1])
-            & (NY + hi[1] <= half_top[1])
+    @classmethod
+    def over(cls, scene: Scene, opts: PushOptions, prims, hands) -> _Grid:
+        res = opts.resolution
+        Lx, Ly = scene.table.size
+        nx, ny = int(np.floor(Lx / res)), int(np.floor(Ly / res))
+        x0, y0 = -Lx / 2 + res / 2, -Ly / 2 + res / 2
+        polys_info = _convex_polygons_2d(scene.obj.shapes(np.eye(4)), np.eye(4))
+        polys_obj = [p[0] for p in polys_info]
+        obj_height = max(p[2] for p in polys_info)
+        reach = max(np.linalg.norm(p, axis=1).max() for p in polys_obj)
+        longest = max((pr.length for pr in prims), default=0.0)
+        grow = opts.clearance + 0.5 * opts.sweep_step
+        hand_reach = max(np.linalg.norm(h[0], axis=1).max() for h in hands)
+        P = int(np.ceil((max(reach, hand_reach) + longest + grow + 2 * res) / res))
+        gx = x0 + (np.arange(nx + 2 * P) - P) * res
+        gy = y0 + (np.arange(ny + 2 * P) - P) * res
+        GX, GY = np.meshgrid(gx, gy, indexing="ij")
+        G = np.stack([GX, GY], -1)
+        static = list(scene.obstacles) + (list(scene.shelf.boxes) if scene.shelf else [])
+        occ_obj, occ_hand, occ_disk = (np.zeros(GX.shape, bool) for _ in range(3))
+        hand_lo, hand_hi = min(h[1] for h in hands), max(h[2] for h in hands)
+        for poly, zlo, zhi in _convex_polygons_2d(static, inverse(scene.table.T_world_table)):
+            if zhi <= 1e-6:
+                continue  # entirely below the table top
+            if zlo < obj_height:
+                occ_obj |= cells_touching(poly, G, res / 2)
+            if zhi > hand_lo and zlo < hand_hi:  # the hand meets it at some height
+                occ_hand |= cells_touching(poly, G, res / 2)
+            if zlo < opts.hand_height:
+                occ_disk |= _inside_convex(poly, G, res / 2)
+        NX, NY = np.meshgrid(x0 + np.arange(nx) * res, y0 + np.arange(ny) * res, indexing="ij")
+        return cls(
+            x0,
+            y0,
+            nx,
+            ny,
+            P,
+            NX,
+            NY,
+            occ_disk,
+            _correlator(occ_obj, P, nx, ny),
+            _correlator(occ_hand, P, nx, ny),
+            polys_obj,
+            reach,
+            hands,
+            np.asarray(scene.table.size) / 2 - opts.stability_margin,
+            np.asarray(scene.obj.com, float),
         )
 
-    def com_offsets(samples: np.ndarray, th0: float) -> np.ndarray:
+    def stable(self, offsets: np.ndarray) -> np.ndarray:
+        """Start nodes from which every centre-of-mass offset (M, 2) stays over the table's inset."""
+        lo, hi = offsets.min(axis=0), offsets.max(axis=0)
+        h = self.half_top
+        return (
+            (self.NX + lo[0] >= -h[0])
+            & (self.NX + hi[0] <= h[0])
+            & (self.NY + lo[1] >= -h[1])
+            & (self.NY + hi[1] <= h[1])
+        )
+
+    def com_offsets(self, samples: np.ndarray, th0: float) -> np.ndarray:
+        """The centre of mass's offsets (M, 2) from a node over poses ``samples`` relative to (0, 0, th0)."""
         c0, s0 = np.cos(th0), np.sin(th0)
         c, s = np.cos(th0 + samples[:, 2]), np.sin(th0 + samples[:, 2])
-        cx = samples[:, 0] * c0 - samples[:, 1] * s0 + c * obj.com[0] - s * obj.com[1]
-        cy = samples[:, 0] * s0 + samples[:, 1] * c0 + s * obj.com[0] + c * obj.com[1]
+        com = self.com
+        cx = samples[:, 0] * c0 - samples[:, 1] * s0 + c * com[0] - s * com[1]
+        cy = samples[:, 0] * s0 + samples[:, 1] * c0 + s * com[0] + c * com[1]
         return np.stack([cx, cy], 1)
 
-    # per heading: the object fits (clearance included) and is stable
-    free_object = np.zeros((K, nx, ny), bool)
-    hand_free = np.zeros((K, 4, nx, ny), bool)
+
+def _free_poses(scene: Scene, opts: PushOptions, g: _Grid, contact, chain) -> tuple[np.ndarray, np.ndarray]:
+    """Per heading and node: the object fits (clearance included) and is stable, (K, nx, ny); and
+    per side the hand at its contact is clear (and, with ``chain``, within its reach), (K, 4, nx, ny)."""
+    from .contact import push_hand_frames
+
+    K, res = opts.headings, opts.resolution
+    free_object = np.zeros((K, g.nx, g.ny), bool)
+    hand_free = np.zeros((K, 4, g.nx, g.ny), bool)
     reach_test = WristReach.of(chain) if chain is not None else None
     rest = np.zeros((1, 3))
     for k in range(K):
         th = 2 * np.pi * k / K
-        ker = swept_kernel(polys_obj, rest, th, res, P, opts.clearance)
-        free_object[k] = ~hits(ker) & stable(com_offsets(rest, th))
+        ker = swept_kernel(g.polys_obj, rest, th, res, g.pad, opts.clearance)
+        free_object[k] = ~g.hits(ker) & g.stable(g.com_offsets(rest, th))
         for side in range(4):
-            hand_free[k, side] = ~hits_hand(swept_kernel([hands[side][0]], rest, th, res, P, opts.clearance))
+            hand_free[k, side] = ~g.hits_hand(
+                swept_kernel([g.hands[side][0]], rest, th, res, g.pad, opts.clearance)
+            )
             if reach_test is not None:
-                cells = np.stack([NX.ravel(), NY.ravel(), np.full(NX.size, th)], 1)
-                T = scene.table.T_world_table @ push_hand_frames(contact, cells, np.full(NX.size, side), obj)
-                hand_free[k, side] &= reach_test.reachable(T).reshape(nx, ny)
+                cells = np.stack([g.NX.ravel(), g.NY.ravel(), np.full(g.NX.size, th)], 1)
+                T = scene.table.T_world_table @ push_hand_frames(
+                    contact, cells, np.full(g.NX.size, side), scene.obj
+                )
+                hand_free[k, side] &= reach_test.reachable(T).reshape(g.nx, g.ny)
+    return free_object, hand_free
 
-    # edges: every primitive from every start cell at once
+
+def _edges(prims, opts: PushOptions, g: _Grid, free_object, hand_free):
+    """Every primitive from every start node at once: the edges (u, v, cost, primitive) whose
+    object and hand sweep clear of obstacles, stable, the hand clear at every sample, ending on
+    the grid."""
+    K, res = opts.headings, opts.resolution
+    nx, ny = g.nx, g.ny
+    grow = opts.clearance + 0.5 * opts.sweep_step
     us, vs, cs, ps = [], [], [], []
     IX, IY = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
     for pi, pr in enumerate(prims):
         th0 = pr.k * 2 * np.pi / K
-        samples = swept_samples(pr.twist, reach, opts.sweep_step)
-        valid = free_object[pr.k] & hand_free[pr.k, pr.side] & stable(com_offsets(samples, th0))
+        samples = swept_samples(pr.twist, g.reach, opts.sweep_step)
+        valid = free_object[pr.k] & hand_free[pr.k, pr.side] & g.stable(g.com_offsets(samples, th0))
         if not valid.any():
             continue
-        valid &= ~hits(swept_kernel(polys_obj, samples, th0, res, P, grow))
+        valid &= ~g.hits(swept_kernel(g.polys_obj, samples, th0, res, g.pad, grow))
         if not valid.any():
             continue
-        valid &= ~hits_hand(swept_kernel([hands[pr.side][0]], samples, th0, res, P, grow))
+        valid &= ~g.hits_hand(swept_kernel([g.hands[pr.side][0]], samples, th0, res, g.pad, grow))
         for dx, dy, kk in pr.samples:
             valid = valid & _shifted(hand_free[kk, pr.side], dx, dy)
         ix, iy = IX[valid], IY[valid]
@@ -724,26 +797,7 @@ def build_lattice(scene: Scene, options: PushOptions | None = None, chain=None) 
     def cat(a, dt):
         return np.concatenate(a) if a else np.zeros(0, dt)
 
-    return PushLattice(
-        scene.name,
-        opts,
-        model,
-        x0,
-        y0,
-        nx,
-        ny,
-        prims,
-        cat(us, np.int64),
-        cat(vs, np.int64),
-        cat(cs, float),
-        cat(ps, np.int64),
-        free_object,
-        hand_free,
-        scene.table.T_world_table,
-        contact=contact,
-        hand_clear=hand_clear,
-        pad=P,
-    )
+    return cat(us, np.int64), cat(vs, np.int64), cat(cs, float), cat(ps, np.int64)
 
 
 def _shifted(a: np.ndarray, dx: int, dy: int) -> np.ndarray:
