@@ -270,8 +270,30 @@ class MotionChecker:
         found (the report's ``worst``, exact within ``broad_margin``). ``exhaustive``: every pair at
         every check point (the reference the broad phase is tested against)."""
         xi = np.atleast_2d(np.asarray(xi, float))
-        N = len(xi)
         within = bool(self.chain.within_limits(xi).all())
+        wps, frac, T_dyn, at_rest = self._placements(xi, attached, object_poses)
+        pairs, delta = self._pairs(attached, at_rest, excepted)
+        M = len(wps)
+        lb = np.empty((M, len(pairs)))
+        if exhaustive:
+            lb.fill(-np.inf)
+        else:
+            pair_bounds_kernel(
+                T_dyn, self.static_T, pairs[:, 0], pairs[:, 1], self.body_kind, self.body_half,
+                self.body_radius, delta, float(self.broad_margin), lb,
+            )  # fmt: skip
+        ms, ps = np.nonzero(lb < self.broad_margin)
+        pa, pb = pairs[ps, 0], pairs[ps, 1]
+        limit = self._allowed_depths(allowed, pa, pb, frac[ms])
+        d = self._distances(T_dyn, ms, pa, pb, lb[ms, ps], limit)
+        return self._verdict(d, wps[ms], pa, pb, limit, within, M)
+
+    def _placements(self, xi: np.ndarray, attached, object_poses):
+        """The check points of a motion (:func:`checkpoints`: their fractional waypoints and time
+        fractions) and every dynamic body's world pose there, (M, n_dyn, 4, 4): the moving links',
+        then the object parts' (held, or at its poses interpolated; identity without an object);
+        whether the object is at rest (None: no object in this motion)."""
+        N = len(xi)
         L, extra = self.bounds, None
         if attached is not None and self.parts:
             reach = self._reach(attached)
@@ -283,14 +305,12 @@ class MotionChecker:
             ang = np.arccos(np.clip((np.trace(dR, axis1=1, axis2=2) - 1) / 2, -1, 1))
             extra = np.linalg.norm(np.diff(T[:, :3, 3], axis=0), axis=1) + ang * reach
         qs, wps = checkpoints(xi, L, self.resolution, extra)
-        frac = wps / max(N - 1, 1)
         frames = self.chain.link_poses(qs)  # (M, F, 4, 4)
         M, nm = len(qs), len(self.moving)
-        # world poses of the moving links' bodies and of the object's parts, per check point
         T_dyn = np.empty((M, self.n_dyn, 4, 4))
         for i, (b, f) in enumerate(zip(self.moving, self.moving_frame, strict=True)):
             np.matmul(frames[:, f], b.T_local, out=T_dyn[:, i])
-        at_rest = None  # no object in this motion
+        at_rest = None
         if self.parts and (attached is not None or object_poses is not None):
             if attached is not None:
                 T_wo, at_rest = frames[:, self.chain.tool_frame] @ attached, False
@@ -301,28 +321,26 @@ class MotionChecker:
                 np.matmul(T_wo, p.T_local, out=T_dyn[:, nm + i])
         else:
             T_dyn[:, nm:] = np.eye(4)
-        pairs, delta = self._pairs(attached, at_rest, excepted)
-        lb = np.empty((M, len(pairs)))
-        if exhaustive:
-            lb.fill(-np.inf)
-        else:
-            pair_bounds_kernel(
-                T_dyn, self.static_T, pairs[:, 0], pairs[:, 1], self.body_kind, self.body_half,
-                self.body_radius, delta, float(self.broad_margin), lb,
-            )  # fmt: skip
-        ms, ps = np.nonzero(lb < self.broad_margin)
-        lbv = lb[ms, ps]
-        # each candidate's allowed depth: the tolerance, or the deepest allowed contact covering it
-        limit = np.full(len(ms), self.tolerance)
-        pa, pb = pairs[ps, 0], pairs[ps, 1]
+        return wps, wps / max(N - 1, 1), T_dyn, at_rest
+
+    def _allowed_depths(self, allowed, pa: np.ndarray, pb: np.ndarray, frac: np.ndarray) -> np.ndarray:
+        """Each candidate pair's allowed depth: the tolerance, or the deepest allowed contact that
+        covers it (its bodies, and its time fraction ``frac``)."""
+        limit = np.full(len(pa), self.tolerance)
         for a in allowed:
             ma = np.logical_or.reduce([self._match(n) for n in a.a])
             mb = self._match(a.b)
             covers = (ma[pa] & mb[pb]) | (ma[pb] & mb[pa])
-            covers &= (frac[ms] >= a.first - 1e-12) & (frac[ms] <= a.last + 1e-12)
+            covers &= (frac >= a.first - 1e-12) & (frac <= a.last + 1e-12)
             limit[covers] = np.maximum(limit[covers], a.depth)
+        return limit
 
-        names, geoms, static_tf, nd = self.body_names, self.body_geom, self.static_tf, self.n_dyn
+    def _distances(self, T_dyn, ms, pa, pb, lbv, limit) -> np.ndarray:
+        """coal's distance of the candidates (check point ms, bodies pa, pb) it must decide: every
+        one whose bound ``lbv`` is below its allowed depth (the verdict), then, closest bound first,
+        until no bound left is below the closest distance found (the report's worst); inf where
+        the bound sufficed."""
+        geoms, static_tf, nd = self.body_geom, self.static_tf, self.n_dyn
         req, res = self._req, self._res
 
         def distance(i: int) -> float:
@@ -332,11 +350,9 @@ class MotionChecker:
             res.clear()
             return coal.distance(geoms[a], ta, geoms[b], tb, req, res)
 
-        # the verdict: every candidate whose bound is below its allowed depth
         d = np.full(len(ms), np.inf)
         for i in np.flatnonzero(lbv < -limit + 1e-9):
             d[i] = distance(i)
-        # the closest pair: closest bound first, until no bound left is below the closest distance
         best = float(d.min()) if len(d) else np.inf
         for i in np.argsort(lbv, kind="stable"):
             if lbv[i] >= best - 1e-7:
@@ -344,11 +360,17 @@ class MotionChecker:
             if d[i] == np.inf:
                 d[i] = distance(i)
                 best = min(best, float(d[i]))
+        return d
+
+    def _verdict(self, d, wp, pa, pb, limit, within: bool, M: int) -> ValidationReport:
+        """The report of a motion from its candidates' distances ``d`` (at fractional waypoints
+        ``wp``, bodies pa, pb): the joint limits first, then every pair deeper than allowed."""
+        names = self.body_names
         done = np.isfinite(d)
         n_pairs = int(done.sum())
 
         def contact(i) -> Contact:
-            return Contact(float(wps[ms[i]]), names[pa[i]], names[pb[i]], float(d[i]))
+            return Contact(float(wp[i]), names[pa[i]], names[pb[i]], float(d[i]))
 
         worst = contact(int(np.argmin(d))) if n_pairs else None
         bad = np.flatnonzero(done & (d < -self.tolerance) & (d < -limit - 1e-12))
@@ -358,7 +380,7 @@ class MotionChecker:
                 False, "a waypoint exceeds the joint limits", worst, min_d, within, None, M, n_pairs
             )
         if len(bad):
-            first_bad = contact(bad[np.argmin(wps[ms[bad]])])
+            first_bad = contact(bad[np.argmin(wp[bad])])
             failing: dict = {}
             for i in bad[np.argsort(d[bad], kind="stable")]:  # each failing pair at its deepest
                 failing.setdefault((names[pa[i]], names[pb[i]]), contact(i))
