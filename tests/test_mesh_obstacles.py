@@ -160,7 +160,11 @@ def test_mesh_book_01_plans_around_the_bottle_and_replays_clean(tmp_path):
     problems = replay(str(other))
     assert any("into bottle" in p for p in problems), problems
     # a can and a ball there instead (obstacles of the other kinds): the replay sees them too
-    for kind, extra in (("cylinder", {"radius": 0.03, "length": 0.2}), ("sphere", {"radius": 0.04})):
+    for kind, extra in (
+        ("cylinder", {"radius": 0.03, "length": 0.2}),
+        ("capsule", {"radius": 0.03, "length": 0.15}),
+        ("sphere", {"radius": 0.04}),
+    ):
         doc_s = yaml.safe_load(SCENE.read_text())
         doc_s["obstacles"] = [
             {"name": kind, "type": kind, **extra, "pose": {"xyz": [float(mid[0]), float(mid[1]), 0.03]}}
@@ -172,11 +176,12 @@ def test_mesh_book_01_plans_around_the_bottle_and_replays_clean(tmp_path):
 
 
 def test_obstacles_of_every_kind_load_and_agree_across_backends(tmp_path, rng):
-    """A box, a cylinder (a can), a sphere (a ball) and the bottle in one scene: each is the world
+    """A box, a cylinder (a can), a sphere (a ball), a capsule (a rolling pin) and the bottle in one
+    scene: each is the world
     primitive of its kind, the optimizer's distance outside it never exceeds coal's (equal for
     primitives),
     MuJoCo compiles them, and a start inside the can is refused in one line."""
-    from pregrasp.scene.collision import Ball, Box, Cylinder
+    from pregrasp.scene.collision import Ball, Box, Capsule, Cylinder
     from pregrasp.sim.mjcf import scene_mjcf
     from pregrasp.sim.params import load_physics
 
@@ -191,13 +196,20 @@ def test_obstacles_of_every_kind_load_and_agree_across_backends(tmp_path, rng):
             "pose": {"xyz": [0.2, -0.1, 0.06]},
         },
         {"name": "ball", "type": "sphere", "radius": 0.05, "pose": {"xyz": [0.18, 0.25, 0.05]}},
+        {
+            "name": "pin",
+            "type": "capsule",
+            "radius": 0.025,
+            "length": 0.2,
+            "pose": {"xyz": [-0.2, -0.25, 0.025], "rpy": [0.0, 1.5707963267948966, 0.3]},
+        },
     ]
     p = _scene_with(tmp_path)
     doc["obstacles"][0]["mesh"] = "meshes/bottle.stl"
     p.write_text(yaml.safe_dump(doc))
     s = load_scene(p)
     kinds = {o.name: type(o) for o in s.obstacles}
-    assert kinds == {"bottle": MeshShape, "crate": Box, "can": Cylinder, "ball": Ball}
+    assert kinds == {"bottle": MeshShape, "crate": Box, "can": Cylinder, "ball": Ball, "pin": Capsule}
     probe = coal.Sphere(1e-9)
     for o in s.obstacles:
         lo, hi = o.bounds()
@@ -207,8 +219,12 @@ def test_obstacles_of_every_kind_load_and_agree_across_backends(tmp_path, rng):
         mine = CollisionWorld([o]).distance(P)[0]
         out = exact > 0  # inside a cylinder coal's penetration depth is its own (broad_phase)
         assert out.sum() > 100 and np.all(mine[out] <= exact[out] + 1e-6), o.name
-        if not isinstance(o, MeshShape):
+        if not isinstance(o, MeshShape | Capsule):  # those two: their sphere cover (<= 1 cm more)
             np.testing.assert_allclose(mine[out], exact[out], atol=1e-6)
+        else:
+            assert np.all(mine[out] >= exact[out] - 0.0101), o.name
+        if not isinstance(o, MeshShape):  # the start check's distance: exact outside
+            np.testing.assert_allclose(o.signed_distance(P)[out], exact[out], atol=1e-6)
     mujoco.MjModel.from_xml_string(scene_mjcf(s, load_physics()))
     doc["obstacles"][2]["pose"] = {"xyz": [0.0, 0.1, 0.06]}  # the can where the book starts
     p.write_text(yaml.safe_dump(doc))

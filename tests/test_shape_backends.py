@@ -110,3 +110,40 @@ def test_a_shape_round_trips_through_the_plan_files_entry(robot):
             _coal(g.shape.coal(), np.eye(4), probe, Tp)
         )
         np.testing.assert_allclose(back.half, g.shape.half)
+
+
+def test_a_capsule_agrees_across_coal_mujoco_its_cover_and_the_broad_phase(rng):
+    """The one kind no URDF reader of ours yields (a scene's obstacle): coal's capsule, MuJoCo's
+    (a static body of the simulator's MJCF), its sphere cover (containing it, protruding at most
+    the tolerance) and the broad phase's box bound."""
+    from pregrasp.scene.collision import Capsule
+    from pregrasp.sim.mjcf import static_shape
+
+    T = make_transform((0.1, -0.2, 0.3), (0.4, 1.1, -0.3))
+    cap = Capsule("pin", T, 0.03, 0.25)
+    xml = f"""<mujoco><worldbody>{static_shape("pin", cap, 1.0)}
+<body name="probe" mocap="true"><geom name="probe" type="sphere" size="{PROBE}"/></body>
+</worldbody></mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "pin")
+    probe = coal.Sphere(PROBE)
+    geom = cap.shape.coal()
+    kc, hc, rc = shape_arrays([geom])
+    kp, hp, rp = shape_arrays([probe])
+    world = CollisionWorld([cap])
+    for p in T[:3, 3] + rng.uniform(-0.2, 0.2, size=(80, 3)):
+        exact = _coal(geom, T, probe, make_transform(p))
+        d.mocap_pos[0] = p
+        mujoco.mj_forward(m, d)
+        if exact > 0:
+            assert abs(mujoco.mj_geomDistance(m, d, gid, 1, 1.0, np.zeros(6)) - exact) < 2e-4
+            sw = float(world.distance(p[None])[0][0]) - PROBE
+            assert exact - 0.0101 <= sw <= exact + 1e-6
+        assert (
+            pair_bound(T, kc[0], hc[0], rc[0], make_transform(p), kp[0], hp[0], rp[0], np.inf) <= exact + 1e-9
+        )
+    cover = cap.shape.cover(0.01)
+    S = primitive_samples(cap.shape, 0.005)
+    inside = np.linalg.norm(S[:, None] - cover.centers[None], axis=2) <= cover.radii[None] + 1e-9
+    assert inside.any(axis=1).all()

@@ -71,6 +71,8 @@ def scene_shapes(scene_file: str) -> list[tuple[str, object, np.ndarray]]:
             out.append((name, bvh.convex, T))
         elif o.get("type") == "cylinder":
             out.append((name, coal.Cylinder(float(o["radius"]), float(o["length"])), T))
+        elif o.get("type") == "capsule":
+            out.append((name, coal.Capsule(float(o["radius"]), float(o["length"])), T))
         elif o.get("type") == "sphere":
             out.append((name, coal.Sphere(float(o["radius"])), T))
         else:

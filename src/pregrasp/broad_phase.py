@@ -36,7 +36,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .shapes import BOX, CYLINDER, MESH, SPHERE, box_sdf
+from .shapes import BOX, CAPSULE, CYLINDER, MESH, SPHERE, box_sdf
 
 
 def shape_arrays(geoms) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -56,6 +56,9 @@ def shape_arrays(geoms) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         elif isinstance(g, coal.Sphere):
             kind.append(SPHERE)
             half.append(np.full(3, float(g.radius)))
+        elif isinstance(g, coal.Capsule):  # bounded by its box (as a hull is)
+            kind.append(CAPSULE)
+            half.append(np.array([g.radius, g.radius, g.halfLength + g.radius]))
         elif isinstance(g, coal.ConvexBase):
             g.computeLocalAABB()
             lo, hi = np.asarray(g.aabb_local.min_), np.asarray(g.aabb_local.max_)

@@ -131,6 +131,12 @@ def scene_markers(ts, scene) -> object:
             return marker(ns, Marker.CUBE, T, d, rgba)
         if shape.kind == "cylinder":
             return marker(ns, Marker.CYLINDER, T, (2 * d[0], 2 * d[0], d[1]), rgba)
+        if shape.kind == "capsule":  # no capsule marker in ROS: its triangles
+            import trimesh
+
+            m = trimesh.creation.capsule(height=float(d[1]), radius=float(d[0]))
+            pts = [Pt(x=float(p[0]), y=float(p[1]), z=float(p[2])) for p in m.vertices[m.faces.reshape(-1)]]
+            return marker(ns, Marker.TRIANGLE_LIST, T, (1, 1, 1), rgba, pts)
         return marker(ns, Marker.SPHERE, T, (2 * d[0],) * 3, rgba)
 
     for s in scene.static_shapes():

@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-BOX, SPHERE, CYLINDER, MESH = 0, 1, 2, 3
+BOX, SPHERE, CYLINDER, MESH, CAPSULE = 0, 1, 2, 3, 4
 
 
 @njit(cache=True, inline="always")
@@ -173,7 +173,7 @@ def mesh_bvh(mesh: Mesh):
     return bvh
 
 
-KINDS = {"box": BOX, "sphere": SPHERE, "cylinder": CYLINDER, "mesh": MESH}
+KINDS = {"box": BOX, "sphere": SPHERE, "cylinder": CYLINDER, "capsule": CAPSULE, "mesh": MESH}
 
 
 @dataclass(frozen=True, eq=False)
@@ -182,9 +182,10 @@ class Shape:
     derives its own from (the exact check's coal shape, the sphere cover, the broad phase's box,
     MuJoCo's geom, the top views' outline, the plan file's entry).
 
-    ``kind``: 'box' (``dims`` its full sizes), 'cylinder' (radius, length, along z), 'sphere'
-    (radius,) or 'mesh' (``dims`` the file's scale; ``mesh`` the mesh and its hull, which every
-    backend uses)."""
+    ``kind``: 'box' (``dims`` its full sizes), 'cylinder' (radius, length, along z), 'capsule'
+    (radius, length of its axis segment, along z: the points within radius of the segment),
+    'sphere' (radius,) or 'mesh' (``dims`` the file's scale; ``mesh`` the mesh and its hull,
+    which every backend uses)."""
 
     kind: str
     dims: tuple
@@ -211,6 +212,8 @@ class Shape:
             return np.full(3, d[0])
         if self.kind == "cylinder":
             return np.array([d[0], d[0], d[1] / 2])
+        if self.kind == "capsule":
+            return np.array([d[0], d[0], d[1] / 2 + d[0]])
         return np.asarray(self.mesh.half, float)
 
     @property
@@ -222,6 +225,8 @@ class Shape:
             return float(4 / 3 * np.pi * d[0] ** 3)
         if self.kind == "cylinder":
             return float(np.pi * d[0] ** 2 * d[1])
+        if self.kind == "capsule":
+            return float(np.pi * d[0] ** 2 * d[1] + 4 / 3 * np.pi * d[0] ** 3)
         return self.mesh.hull_volume
 
     def hull_points(self, n_rim: int = 16) -> np.ndarray:
@@ -236,7 +241,7 @@ class Shape:
         r = float(self.dims[0]) / np.cos(np.pi / n_rim)  # circumscribed polygon
         a = np.linspace(0, 2 * np.pi, n_rim, endpoint=False)
         ring = np.stack([r * np.cos(a), r * np.sin(a), np.zeros(n_rim)], 1)
-        z = self.half[2]  # a sphere: a prism around it, its rims at the poles' height
+        z = self.half[2]  # a sphere, a capsule: a prism around it, its rims at the poles' height
         return np.concatenate([ring + [0, 0, -z], ring + [0, 0, z]])
 
     def coal(self):
@@ -250,6 +255,8 @@ class Shape:
             return coal.Cylinder(d[0], d[1])
         if self.kind == "sphere":
             return coal.Sphere(d[0])
+        if self.kind == "capsule":
+            return coal.Capsule(d[0], d[1])
         return mesh_coal(self.mesh)
 
     def cover(self, delta: float):
@@ -273,6 +280,8 @@ class Shape:
             return f'type="cylinder" size="{d[0]:.9g} {d[1] / 2:.9g}"'
         if self.kind == "sphere":
             return f'type="sphere" size="{d[0]:.9g}"'
+        if self.kind == "capsule":
+            return f'type="capsule" size="{d[0]:.9g} {d[1] / 2:.9g}"'
         return f'type="mesh" mesh="{asset}"'
 
     def to_dict(self) -> dict:

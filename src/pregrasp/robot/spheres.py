@@ -190,7 +190,22 @@ def _cover_memo(kind: str, dims: tuple, delta: float) -> Cover:
         return cover_cylinder(dims[0], dims[1], delta)
     if kind == "box":
         return cover_box(dims, delta)
+    if kind == "capsule":
+        return cover_capsule(dims[0], dims[1], delta)
     raise ValueError(f"no sphere cover for primitive kind {kind!r}")
+
+
+def cover_capsule(radius: float, length: float, delta: float = SPHERE_TOLERANCE) -> Cover:
+    """Spheres of radius r + delta centred along a capsule's segment (z), ends included, at most
+    2 sqrt((r + delta)^2 - r^2) apart: a point within r of the segment lies within r + delta of
+    the nearest centre, so they cover it, each protruding exactly delta."""
+    R = radius + delta
+    s_max = 2.0 * np.sqrt(R * R - radius * radius)
+    n = max(1, int(np.ceil(length / s_max - 1e-12)))
+    if n > MAX_CELLS:
+        raise ValueError(f"a capsule of length {length:g} m needs {n + 1} spheres (more than {MAX_CELLS})")
+    z = np.linspace(-length / 2, length / 2, n + 1)
+    return Cover(np.column_stack([np.zeros(n + 1), np.zeros(n + 1), z]), np.full(n + 1, R), delta)
 
 
 def cover_in_frame(shape, T_frame_geom: np.ndarray, delta: float = SPHERE_TOLERANCE) -> Cover:
@@ -373,6 +388,23 @@ def primitive_samples(shape, spacing: float = 0.003) -> np.ndarray:
         surf = r * np.stack([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)], -1).reshape(-1, 3)
         g = _grid(np.full(3, r), spacing)
         return np.concatenate([surf, g[np.linalg.norm(g, axis=1) <= r]])
+    if kind == "capsule":
+        r, L = dims
+        g = _grid(np.array([r, r, L / 2 + r]), spacing)
+        inside = g[
+            np.linalg.norm(
+                g - np.column_stack([0 * g[:, 0], 0 * g[:, 0], np.clip(g[:, 2], -L / 2, L / 2)]), axis=1
+            )
+            <= r
+        ]
+        n = max(8, int(np.ceil(np.pi * r / spacing)))
+        th, ph = np.meshgrid(np.linspace(0, np.pi, n), np.linspace(0, 2 * np.pi, 2 * n), indexing="ij")
+        u = np.stack([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)], -1).reshape(-1, 3)
+        nz = max(2, int(np.ceil(L / spacing)) + 1)
+        a, z = np.meshgrid(np.linspace(0, 2 * np.pi, 2 * n, endpoint=False), np.linspace(-L / 2, L / 2, nz))
+        side = np.stack([r * np.cos(a), r * np.sin(a), z], -1).reshape(-1, 3)
+        caps = np.concatenate([r * u[u[:, 2] >= 0] + [0, 0, L / 2], r * u[u[:, 2] <= 0] - [0, 0, L / 2]])
+        return np.concatenate([inside, side, caps])
     if kind == "cylinder":
         r, L = dims
         g = _grid(np.array([r, r, L / 2]), spacing)

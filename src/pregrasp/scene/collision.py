@@ -648,6 +648,47 @@ class Cylinder:
         return np.asarray(self.T_world_cyl, float)
 
 
+@dataclass(frozen=True)
+class Capsule:
+    """A capsule along its local z axis: the points within ``radius`` of the segment of
+    ``length`` through its centre, at pose T_world_capsule. The optimizer's world holds it as its
+    sphere cover (:meth:`balls`, which contains it); the exact checks use coal's capsule."""
+
+    name: str
+    T_world_capsule: np.ndarray
+    radius: float
+    length: float
+
+    def signed_distance(self, pts: np.ndarray) -> np.ndarray:
+        T = self.T_world_capsule
+        loc = (np.asarray(pts, float).reshape(-1, 3) - T[:3, 3]) @ T[:3, :3]
+        z = np.clip(loc[:, 2], -self.length / 2, self.length / 2)
+        return (
+            np.linalg.norm(loc - np.column_stack([np.zeros_like(z), np.zeros_like(z), z]), axis=1)
+            - self.radius
+        )
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        ext = np.abs(self.T_world_capsule[:3, :3]) @ self.shape.half
+        return self.T_world_capsule[:3, 3] - ext, self.T_world_capsule[:3, 3] + ext
+
+    @property
+    def shape(self) -> Shape:
+        return Shape("capsule", (float(self.radius), float(self.length)))
+
+    @property
+    def pose(self) -> np.ndarray:
+        return np.asarray(self.T_world_capsule, float)
+
+    def balls(self, tolerance: float = SPHERE_TOLERANCE) -> list[Ball]:
+        c = self.shape.cover(tolerance)
+        T = self.pose
+        return [
+            Ball(self.name, p, float(r))
+            for p, r in zip(c.centers @ T[:3, :3].T + T[:3, 3], c.radii, strict=True)
+        ]
+
+
 def placed(name: str, shape: Shape, T: np.ndarray):
     """A shape placed in the world as the collision world's primitive of its kind (a mesh: a
     MeshShape, which the world holds as its sphere cover)."""
@@ -658,6 +699,8 @@ def placed(name: str, shape: Shape, T: np.ndarray):
         return Cylinder(name, T, float(d[0]), float(d[1]))
     if shape.kind == "sphere":
         return Ball(name, T[:3, 3].copy(), float(d[0]))
+    if shape.kind == "capsule":
+        return Capsule(name, T, float(d[0]), float(d[1]))
     return MeshShape(name, T, shape.mesh)
 
 
@@ -701,12 +744,12 @@ class VoxelField:
 
 
 class CollisionWorld:
-    """Signed distance of static shapes: exact boxes, balls and cylinders, a mesh as the balls of
-    its sphere cover (:meth:`MeshShape.balls`: they contain it), and a voxel field for
+    """Signed distance of static shapes: exact boxes, balls and cylinders, a mesh or a capsule as
+    the balls of its sphere cover (:meth:`MeshShape.balls`: they contain it), and a voxel field for
     ``voxelized`` shapes of any other kind (anything with ``signed_distance`` and ``bounds``)."""
 
     def __init__(self, shapes=(), voxelized=(), resolution: float = 0.01):
-        self.shapes = [b for s in shapes for b in (s.balls() if isinstance(s, MeshShape) else (s,))]
+        self.shapes = [b for s in shapes for b in (s.balls() if isinstance(s, MeshShape | Capsule) else (s,))]
         self.voxelized = list(voxelized)
         self.resolution = resolution
         self.boxes = [s for s in self.shapes if isinstance(s, Box)]

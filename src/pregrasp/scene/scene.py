@@ -26,7 +26,7 @@ from ..io import Node, load_yaml, note_read
 from ..robot.loading import load_robot
 from ..robot.model import ArmChain, RobotModel
 from ..shapes import Shape, load_mesh
-from .collision import Ball, Box, CollisionWorld, Cylinder, MeshShape, placed
+from .collision import Ball, Box, Capsule, CollisionWorld, Cylinder, MeshShape, placed
 
 # Physical bounds, checked at load before anything is sized by the input (docs/scenes.md):
 POSITION_BOUND = 100.0  # m: every position, and every obstacle or shelf box dimension
@@ -205,7 +205,7 @@ class Scene:
     start_q: np.ndarray
     q_other: dict  # joint values of the robot's other groups (stowed by default): static for planning
     table: Table
-    obstacles: tuple[Box | Cylinder | Ball | MeshShape, ...]
+    obstacles: tuple[Box | Cylinder | Capsule | Ball | MeshShape, ...]
     shelf: Shelf | None
     obj: ObjectSpec
     goal: Goal
@@ -484,15 +484,15 @@ MESH_BOUND = 10.0  # m: a mesh obstacle's hull fits in a box this large
 
 def _obstacle(node: Node, default_name: str, T_world_table: np.ndarray, folder: Path):
     """An obstacle of any shape kind (docs/scenes.md): a box (``size``; the default), a
-    ``type: cylinder`` (``radius``, ``length``, along its z), a ``type: sphere`` (``radius``) or a
-    ``mesh: file``; ``pose`` places its centre (a mesh: its file's frame), in the table frame
-    unless ``frame: world``."""
+    ``type: cylinder`` or ``type: capsule`` (``radius``, ``length``, along its z; a capsule's
+    length is its axis segment's), a ``type: sphere`` (``radius``) or a ``mesh: file``; ``pose``
+    places its centre (a mesh: its file's frame), in the table frame unless ``frame: world``."""
     if node.has("mesh"):
         return _mesh_obstacle(node, default_name, T_world_table, folder)
-    kind = node.string("type", "box", choices=("box", "cylinder", "sphere"))
+    kind = node.string("type", "box", choices=("box", "cylinder", "capsule", "sphere"))
     if kind == "box":
         return _box(node, default_name, T_world_table, allow_frame=True)
-    keys = {"cylinder": {"radius", "length"}, "sphere": {"radius"}}[kind]
+    keys = {"cylinder": {"radius", "length"}, "capsule": {"radius", "length"}, "sphere": {"radius"}}[kind]
     node.unknown_keys({"name", "type", "pose", "frame", *keys})
     T = np.eye(4) if node.string("frame", "table", choices=("table", "world")) == "world" else T_world_table
     dims = tuple(

@@ -153,6 +153,11 @@ def _primitive(sc, name: str, shape, color=(140, 150, 175), **pose):
         return sc.add_cylinder(name, radius=float(d[0]), height=float(d[1]), color=color, **pose)
     if shape.kind == "mesh":
         return sc.add_mesh_simple(name, shape.mesh.vertices, shape.mesh.faces, color=color, **pose)
+    if shape.kind == "capsule":
+        import trimesh
+
+        m = trimesh.creation.capsule(height=float(d[1]), radius=float(d[0]))
+        return sc.add_mesh_simple(name, m.vertices, m.faces, color=color, **pose)
     return sc.add_icosphere(name, radius=float(d[0]), color=color, **pose)
 
 
