@@ -62,6 +62,23 @@ def _box_eval(R, t, h, b, px, py, pz, out):
     out[3] = R[b, 2, 0] * glx + R[b, 2, 1] * gly + R[b, 2, 2] * glz
 
 
+@njit(cache=True, inline="always")
+def _box_at(r00, r01, r02, r10, r11, r12, r20, r21, r22, tx, ty, tz, hx, hy, hz, px, py, pz):
+    """:func:`pregrasp.shapes.box_sdf` of a world point, the box's axes (columns r.0, r.1, r.2),
+    centre and half extents given as scalars (the kernels hoist them out of their point loops)."""
+    dx = px - tx
+    dy = py - ty
+    dz = pz - tz
+    return box_sdf(
+        r00 * dx + r10 * dy + r20 * dz,
+        r01 * dx + r11 * dy + r21 * dz,
+        r02 * dx + r12 * dy + r22 * dz,
+        hx,
+        hy,
+        hz,
+    )
+
+
 @njit(cache=True, fastmath=True)
 def box_sdf_kernel(points, R, t, h, d_out, g_out):
     """Lower d_out (P,) and g_out (P, 3) to the signed distance and world gradient of points (P, 3)
@@ -87,16 +104,8 @@ def box_sdf_kernel(points, R, t, h, d_out, g_out):
         tx, ty, tz = t[b, 0], t[b, 1], t[b, 2]
         hx, hy, hz = h[b, 0], h[b, 1], h[b, 2]
         for i in range(P):
-            dx = xs[i] - tx
-            dy = ys[i] - ty
-            dz = zs[i] - tz
-            d = box_sdf(
-                r00 * dx + r10 * dy + r20 * dz,
-                r01 * dx + r11 * dy + r21 * dz,
-                r02 * dx + r12 * dy + r22 * dz,
-                hx,
-                hy,
-                hz,
+            d = _box_at(
+                r00, r01, r02, r10, r11, r12, r20, r21, r22, tx, ty, tz, hx, hy, hz, xs[i], ys[i], zs[i]
             )
             if d < best[i]:
                 best[i] = d
@@ -233,17 +242,10 @@ def shapes_sdf_kernel(points, chunk, cap, kind, R, t, h, d_out, g_out):
             hx, hy, hz = h[s, 0], h[s, 1], h[s, 2]
             if kind[s] == BOX:
                 for i in range(c0, c1):
-                    dx = points[i, 0] - tx
-                    dy = points[i, 1] - ty
-                    dz = points[i, 2] - tz
-                    d = box_sdf(
-                        r00 * dx + r10 * dy + r20 * dz,
-                        r01 * dx + r11 * dy + r21 * dz,
-                        r02 * dx + r12 * dy + r22 * dz,
-                        hx,
-                        hy,
-                        hz,
-                    )
+                    # fmt: off
+                    d = _box_at(r00, r01, r02, r10, r11, r12, r20, r21, r22,
+                                tx, ty, tz, hx, hy, hz, points[i, 0], points[i, 1], points[i, 2])
+                    # fmt: on
                     if d < d_out[i]:
                         d_out[i] = d
                         arg[i] = s
@@ -376,17 +378,10 @@ def sphere_field_kernel(centers, cut, ignore, chunk, kind, R, t, h, d_out, g_out
                 r20, r21, r22 = R[b, 2, 0], R[b, 2, 1], R[b, 2, 2]
                 if k == BOX:
                     for i in range(c0, c1):
-                        dx = c[i, 0] - tx
-                        dy = c[i, 1] - ty
-                        dz = c[i, 2] - tz
-                        d = box_sdf(
-                            r00 * dx + r10 * dy + r20 * dz,
-                            r01 * dx + r11 * dy + r21 * dz,
-                            r02 * dx + r12 * dy + r22 * dz,
-                            hx,
-                            hy,
-                            hz,
-                        )
+                        # fmt: off
+                        d = _box_at(r00, r01, r02, r10, r11, r12, r20, r21, r22,
+                                    tx, ty, tz, hx, hy, hz, c[i, 0], c[i, 1], c[i, 2])
+                        # fmt: on
                         if d < dd[i]:
                             dd[i] = d
                             arg[i] = b
@@ -518,8 +513,28 @@ def trilinear_kernel(points, origin, res, grid, d_out, g_out):
         g_out[i, 2] = gz
 
 
+class _Placed:
+    """What every placed shape derives from its ``shape`` (:class:`pregrasp.shapes.Shape`) and its
+    ``pose``: its world bounding box and its sphere cover as balls of its name."""
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        T = self.pose
+        ext = np.abs(T[:3, :3]) @ self.shape.half
+        return T[:3, 3] - ext, T[:3, 3] + ext
+
+    def balls(self, tolerance: float = SPHERE_TOLERANCE) -> list[Ball]:
+        """Its sphere cover (:meth:`pregrasp.shapes.Shape.cover`) as balls of its name: they
+        contain it and protrude at most ``tolerance`` beyond it."""
+        c = self.shape.cover(tolerance)
+        T = self.pose
+        return [
+            Ball(self.name, p, float(r))
+            for p, r in zip(c.centers @ T[:3, :3].T + T[:3, 3], c.radii, strict=True)
+        ]
+
+
 @dataclass(frozen=True)
-class Box:
+class Box(_Placed):
     """A box primitive: pose T_world_box (centre and axes) and full size (lx, ly, lz)."""
 
     name: str
@@ -536,10 +551,6 @@ class Box:
         )
         return d
 
-    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        ext = np.abs(self.T_world_box[:3, :3]) @ (np.asarray(self.size, float) / 2)
-        return self.T_world_box[:3, 3] - ext, self.T_world_box[:3, 3] + ext
-
     @property
     def shape(self) -> Shape:
         return Shape("box", tuple(float(v) for v in self.size))
@@ -550,7 +561,7 @@ class Box:
 
 
 @dataclass(frozen=True)
-class MeshShape:
+class MeshShape(_Placed):
     """A static collision mesh (:class:`pregrasp.shapes.Mesh`, checked as its convex hull) with its
     centred frame at T_world_mesh. The exact checkers use the hull itself (coal's GJK/EPA); the
     optimizer's world holds it as its sphere cover (:meth:`balls`), which contains the hull."""
@@ -583,14 +594,6 @@ class MeshShape:
     def pose(self) -> np.ndarray:
         return np.asarray(self.T_world_mesh, float)
 
-    def balls(self, tolerance: float = SPHERE_TOLERANCE) -> list[Ball]:
-        """Its sphere cover (:func:`pregrasp.robot.spheres.cover_mesh`) as balls of its name: they
-        contain the hull and protrude at most ``tolerance`` beyond it."""
-        c = self.shape.cover(tolerance)
-        T = self.T_world_mesh
-        centers = c.centers @ T[:3, :3].T + T[:3, 3]
-        return [Ball(self.name, p, float(r)) for p, r in zip(centers, c.radii, strict=True)]
-
 
 @dataclass(frozen=True)
 class Ball:
@@ -618,7 +621,7 @@ class Ball:
 
 
 @dataclass(frozen=True)
-class Cylinder:
+class Cylinder(_Placed):
     """A cylinder primitive along its local z axis: pose T_world_cyl (centre), radius, length."""
 
     name: str
@@ -634,11 +637,6 @@ class Cylinder:
         out = np.hypot(np.maximum(dr, 0), np.maximum(dz, 0))
         return out + np.minimum(np.maximum(dr, dz), 0.0)
 
-    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        r = np.array([self.radius, self.radius, self.length / 2])
-        ext = np.abs(self.T_world_cyl[:3, :3]) @ r
-        return self.T_world_cyl[:3, 3] - ext, self.T_world_cyl[:3, 3] + ext
-
     @property
     def shape(self) -> Shape:
         return Shape("cylinder", (float(self.radius), float(self.length)))
@@ -649,7 +647,7 @@ class Cylinder:
 
 
 @dataclass(frozen=True)
-class Capsule:
+class Capsule(_Placed):
     """A capsule along its local z axis: the points within ``radius`` of the segment of
     ``length`` through its centre, at pose T_world_capsule. The optimizer's world holds it as its
     sphere cover (:meth:`balls`, which contains it); the exact checks use coal's capsule."""
@@ -668,10 +666,6 @@ class Capsule:
             - self.radius
         )
 
-    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        ext = np.abs(self.T_world_capsule[:3, :3]) @ self.shape.half
-        return self.T_world_capsule[:3, 3] - ext, self.T_world_capsule[:3, 3] + ext
-
     @property
     def shape(self) -> Shape:
         return Shape("capsule", (float(self.radius), float(self.length)))
@@ -679,14 +673,6 @@ class Capsule:
     @property
     def pose(self) -> np.ndarray:
         return np.asarray(self.T_world_capsule, float)
-
-    def balls(self, tolerance: float = SPHERE_TOLERANCE) -> list[Ball]:
-        c = self.shape.cover(tolerance)
-        T = self.pose
-        return [
-            Ball(self.name, p, float(r))
-            for p, r in zip(c.centers @ T[:3, :3].T + T[:3, 3], c.radii, strict=True)
-        ]
 
 
 def placed(name: str, shape: Shape, T: np.ndarray):
