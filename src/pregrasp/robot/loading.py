@@ -566,75 +566,9 @@ def _load_robot_yaml(path: Path) -> RobotModel:
     sn = doc.mapping("spheres", optional=True)
     sn.unknown_keys({"tolerance"})
     tolerance = sn.number("tolerance", SPHERE_TOLERANCE, positive=True)
-    groups = {}
     gnodes = doc.mapping("groups")
-    for gname in gnodes.data:
-        gn = gnodes.mapping(gname)
-        gn.unknown_keys({"joints", "srdf_group", "tool_frame", "fingers", "drives", "limits", "home", "stow"})
-        if gn.has("srdf_group"):
-            if srdf is None:
-                raise gn.error("srdf_group", "is given without an srdf", "an srdf: field in the robot file")
-            jn = srdf.group_joints(gn.string("srdf_group"), f"groups.{gname}.srdf_group")
-        else:
-            jn = gn.raw("joints")
-        if not isinstance(jn, list) or not jn:
-            raise gn.error("joints", f"is {jn!r}", "a non-empty list of joint names")
-        for j in jn:
-            if j not in joints or joints[j].type == "fixed":
-                raise gn.error(
-                    "joints",
-                    f"{j!r} is not a movable joint of {urdf_path.name}",
-                    "movable joint names",
-                )
-        tool = gn.string("tool_frame")
-        if tool not in link_set:
-            raise gn.error("tool_frame", f"{tool!r} is not a link of {urdf_path.name}", "a link name")
-        if isinstance(gn.raw("home"), str):  # a named state of the SRDF
-            if srdf is None:
-                raise gn.error("home", "names a state without an srdf", "a list of joint values")
-            state = srdf.state(gn.string("srdf_group", gname), gn.string("home"), f"groups.{gname}.home")
-            missing = [j for j in jn if j not in state]
-            if missing:
-                raise gn.error("home", f"names a state without {missing[0]!r}", "a state of every joint")
-            home = np.array([state[j] for j in jn])
-        else:
-            home = np.array(gn.vector("home", len(jn)))
-        stow = np.array(gn.vector("stow", len(jn))) if gn.has("stow") else None
-        for key, values in (("home", home), ("stow", stow)):
-            for i, j in enumerate(jn if values is not None else []):
-                if not joints[j].lower - 1e-9 <= values[i] <= joints[j].upper + 1e-9:
-                    raise gn.error(
-                        f"{key}[{i}]",
-                        f"is {values[i]:g}, outside {j}'s limits [{joints[j].lower:g}, {joints[j].upper:g}]",
-                        "a value within the joint limits",
-                    )
-        fingers = tuple(gn.raw("fingers", []))
-        for f in fingers:
-            if f not in link_set:
-                raise gn.error("fingers", f"{f!r} is not a link of {urdf_path.name}", "link names")
-        groups[gname] = GroupSpec(
-            gname,
-            tuple(jn),
-            tool,
-            home,
-            fingers,
-            stow,
-            *parse_drives(gn, path, len(jn)),
-            parse_limits(gn, path, len(jn)),
-        )
-    in_groups = {j for g in groups.values() for j in g.joints}
-    held = {}
-    jp = doc.mapping("joint_positions", optional=True)
-    for j in jp.data:
-        if j not in joints or joints[j].type == "fixed" or j in in_groups:
-            raise jp.error(j, "is not a movable joint outside every group", "a joint no group moves")
-        held[j] = jp.number(j)
-        if not joints[j].lower - 1e-9 <= held[j] <= joints[j].upper + 1e-9:
-            raise jp.error(
-                j,
-                f"is {held[j]:g}, outside [{joints[j].lower:g}, {joints[j].upper:g}]",
-                "a value within the limits",
-            )
+    groups = {g: _group(gnodes.mapping(g), g, srdf, joints, link_set, urdf_path, path) for g in gnodes.data}
+    held = _held_joints(doc, joints, groups)
     model = RobotModel(
         doc.string("name", name),
         urdf_path,
@@ -655,6 +589,71 @@ def _load_robot_yaml(path: Path) -> RobotModel:
     if overrides:
         spheres = _apply_overrides(model, spheres, overrides)
     return dataclasses.replace(model, spheres=tuple(spheres))
+
+
+def _group(gn: Node, gname: str, srdf, joints: dict, link_set: set, urdf_path: Path, path: Path) -> GroupSpec:
+    """One group of a robot file: its joints (listed, or an SRDF group's), tool frame, fingers,
+    home (values, or an SRDF state) and stow within the limits, drives and motion limits."""
+    gn.unknown_keys({"joints", "srdf_group", "tool_frame", "fingers", "drives", "limits", "home", "stow"})
+    if gn.has("srdf_group"):
+        if srdf is None:
+            raise gn.error("srdf_group", "is given without an srdf", "an srdf: field in the robot file")
+        jn = srdf.group_joints(gn.string("srdf_group"), f"groups.{gname}.srdf_group")
+    else:
+        jn = gn.raw("joints")
+    if not isinstance(jn, list) or not jn:
+        raise gn.error("joints", f"is {jn!r}", "a non-empty list of joint names")
+    for j in jn:
+        if j not in joints or joints[j].type == "fixed":
+            raise gn.error(
+                "joints", f"{j!r} is not a movable joint of {urdf_path.name}", "movable joint names"
+            )
+    tool = gn.string("tool_frame")
+    if tool not in link_set:
+        raise gn.error("tool_frame", f"{tool!r} is not a link of {urdf_path.name}", "a link name")
+    if isinstance(gn.raw("home"), str):  # a named state of the SRDF
+        if srdf is None:
+            raise gn.error("home", "names a state without an srdf", "a list of joint values")
+        state = srdf.state(gn.string("srdf_group", gname), gn.string("home"), f"groups.{gname}.home")
+        missing = [j for j in jn if j not in state]
+        if missing:
+            raise gn.error("home", f"names a state without {missing[0]!r}", "a state of every joint")
+        home = np.array([state[j] for j in jn])
+    else:
+        home = np.array(gn.vector("home", len(jn)))
+    stow = np.array(gn.vector("stow", len(jn))) if gn.has("stow") else None
+    for key, values in (("home", home), ("stow", stow)):
+        for i, j in enumerate(jn if values is not None else []):
+            if not joints[j].lower - 1e-9 <= values[i] <= joints[j].upper + 1e-9:
+                raise gn.error(
+                    f"{key}[{i}]",
+                    f"is {values[i]:g}, outside {j}'s limits [{joints[j].lower:g}, {joints[j].upper:g}]",
+                    "a value within the joint limits",
+                )
+    fingers = tuple(gn.raw("fingers", []))
+    for f in fingers:
+        if f not in link_set:
+            raise gn.error("fingers", f"{f!r} is not a link of {urdf_path.name}", "link names")
+    drives = parse_drives(gn, path, len(jn))
+    return GroupSpec(gname, tuple(jn), tool, home, fingers, stow, *drives, parse_limits(gn, path, len(jn)))
+
+
+def _held_joints(doc: Node, joints: dict, groups: dict) -> dict:
+    """A robot file's ``joint_positions``: movable joints no group moves, held at these values."""
+    in_groups = {j for g in groups.values() for j in g.joints}
+    held = {}
+    jp = doc.mapping("joint_positions", optional=True)
+    for j in jp.data:
+        if j not in joints or joints[j].type == "fixed" or j in in_groups:
+            raise jp.error(j, "is not a movable joint outside every group", "a joint no group moves")
+        held[j] = jp.number(j)
+        if not joints[j].lower - 1e-9 <= held[j] <= joints[j].upper + 1e-9:
+            raise jp.error(
+                j,
+                f"is {held[j]:g}, outside [{joints[j].lower:g}, {joints[j].upper:g}]",
+                "a value within the limits",
+            )
+    return held
 
 
 def _generated_spheres(model: RobotModel, tolerance: float, source: Path) -> tuple[Sphere, ...]:
