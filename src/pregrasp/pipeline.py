@@ -409,7 +409,7 @@ def _whole_motion(task: Task, res: PlanResult, xi, pose, transport: Segment, alp
             return _fail(
                 res,
                 Stage.TIMING,
-                f"the timed {seg.label} (a spline through its checked waypoints) fails the exact "
+                f"the timed {seg.label} (a PCHIP curve through its checked waypoints) fails the exact "
                 f"check: {v.reason}",
                 t0,
                 segment=seg.label,

@@ -630,12 +630,8 @@ class Cylinder(_Placed):
     length: float
 
     def signed_distance(self, pts: np.ndarray) -> np.ndarray:
-        R, t = self.T_world_cyl[:3, :3], self.T_world_cyl[:3, 3]
-        loc = (pts - t) @ R
-        dr = np.hypot(loc[:, 0], loc[:, 1]) - self.radius
-        dz = np.abs(loc[:, 2]) - self.length / 2
-        out = np.hypot(np.maximum(dr, 0), np.maximum(dz, 0))
-        return out + np.minimum(np.maximum(dr, dz), 0.0)
+        """Exact signed distance of points (..., 3) (the kernels' :func:`pregrasp.shapes.cylinder_sdf`)."""
+        return CollisionWorld([self]).distance(pts)[0]
 
     @property
     def shape(self) -> Shape:
