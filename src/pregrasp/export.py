@@ -63,20 +63,16 @@ def read_motion(
     return head[3 : 3 + n], t, X[:, :n], X[:, n : 2 * n], X[:, 2 * n :]
 
 
-def _time(typestore, seconds: float):
-    Time = typestore.types["builtin_interfaces/msg/Time"]
+def _stamp(typestore, kind: str, seconds: float):
+    """A builtin_interfaces Time or Duration (``kind``) of ``seconds``."""
     ns = int(round(seconds * 1e9))
-    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
-
-
-def _duration(typestore, seconds: float):
-    Duration = typestore.types["builtin_interfaces/msg/Duration"]
-    ns = int(round(seconds * 1e9))
-    return Duration(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+    return typestore.types[f"builtin_interfaces/msg/{kind}"](
+        sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000
+    )
 
 
 def _header(ts, seconds: float, frame: str):
-    return ts.types["std_msgs/msg/Header"](stamp=_time(ts, seconds), frame_id=frame)
+    return ts.types["std_msgs/msg/Header"](stamp=_stamp(ts, "Time", seconds), frame_id=frame)
 
 
 def _pose(ts, T: np.ndarray):
@@ -93,7 +89,7 @@ def scene_markers(ts, scene) -> object:
     g = ts.types
     Marker = g["visualization_msgs/msg/Marker"]
     Vec, Col, Pt = g["geometry_msgs/msg/Vector3"], g["std_msgs/msg/ColorRGBA"], g["geometry_msgs/msg/Point"]
-    Dur = _duration(ts, 0.0)
+    Dur = _stamp(ts, "Duration", 0.0)
     out = []
 
     def marker(ns, kind, T, scale, rgba, points=()):
@@ -219,7 +215,7 @@ def write_ros2_bag(plan_path: str | Path, out_dir: str | Path) -> Path:
                         velocities=qd[k, cols].astype(float),
                         accelerations=qdd[k, cols].astype(float),
                         effort=np.zeros(0),
-                        time_from_start=_duration(ts, float(t[k] - t[m[0]])),
+                        time_from_start=_stamp(ts, "Duration", float(t[k] - t[m[0]])),
                     )
                     for k in m
                 ]

@@ -117,7 +117,10 @@ def sample(times: np.ndarray, values: np.ndarray, t: float) -> tuple[np.ndarray,
     return (1 - s) * values[j] + s * values[j + 1], (values[j + 1] - values[j]) / h
 
 
-def stitch_times(segments: list[Segment], velocity, pause: float = 0.2) -> None:
+SEGMENT_PAUSE = 0.2  # s at rest between consecutive segments
+
+
+def stitch_times(segments: list[Segment], velocity, pause: float = SEGMENT_PAUSE) -> None:
     """Give every segment absolute times: one sequence, a short pause between segments.
     ``velocity``: the joint velocity limits (D,), or a dict of them by segment group."""
     t0 = 0.0

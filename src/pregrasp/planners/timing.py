@@ -35,7 +35,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
 from ..constants import PUSH_SPEED
-from .segments import Segment, push_times
+from .segments import SEGMENT_PAUSE, Segment, push_times
 
 UNBOUNDED = 1e6  # a constraint that never binds (the path parameter of a segment that is not a push)
 
@@ -44,7 +44,7 @@ UNBOUNDED = 1e6  # a constraint that never binds (the path parameter of a segmen
 class TimingOptions:
     limit_scale: float = 0.9  # of every velocity and acceleration limit
     rate_hz: float = 100.0  # the motion's fixed sampling rate
-    pause_s: float = 0.2  # at rest between segments
+    pause_s: float = SEGMENT_PAUSE  # at rest between segments
     push_accel: float = 0.1  # m/s^2: the pushed object's acceleration bound where a push starts and stops
 
     def __post_init__(self):
@@ -66,6 +66,7 @@ class Samples:
     s: np.ndarray
     knots: np.ndarray
     hold: int = 0  # trailing rows at rest after the motion (the pause before the next segment)
+    worst: tuple = (0.0, 0.0)  # the joints' largest velocity and acceleration over limit x scale
 
 
 @dataclass(frozen=True)
@@ -113,7 +114,7 @@ def time_segment(
     push = seg.label == "push"
     v = np.append(velocity * opts.limit_scale, 1.0 if push else UNBOUNDED)
     a = np.append(acceleration * opts.limit_scale, opts.push_accel / PUSH_SPEED if push else UNBOUNDED)
-    path = _Pchip(su, np.column_stack([qu, su]))
+    path = _pchip_path(su, np.column_stack([qu, su]))
     grid = np.unique(np.concatenate([su, 0.5 * (su[1:] + su[:-1])]))
     inst = algo.TOPPRA(
         [
@@ -132,7 +133,8 @@ def time_segment(
         X[-1] = np.append(qu[-1], su[-1])  # the end exactly (the path ends there)
         rv, ra = _worst_ratio(X, Xd, Xdd, dt, v, a)
         if max(rv, ra) <= 1.0 + 1e-9:
-            return Samples(ts, X[:, :D], Xd[:, :D], Xdd[:, :D], X[:, D], knots)
+            joints = _worst_ratio(X[:, :D], Xd[:, :D], Xdd[:, :D], dt, v[:D], a[:D])  # the report's
+            return Samples(ts, X[:, :D], Xd[:, :D], Xdd[:, :D], X[:, D], knots, worst=joints)
         # between toppra's grid points a sample exceeds a limit: the same timing, slowed uniformly
         # (velocities scale by 1 / f, accelerations by 1 / f^2)
         stretch = k * max(rv, np.sqrt(ra)) * (1 + 1e-6)
@@ -141,40 +143,29 @@ def time_segment(
     )
 
 
-class _Pchip:
-    """A PCHIP path in toppra's geometric-path interface (toppra.interpolator.AbstractGeometricPath)."""
+def _pchip_path(s: np.ndarray, X: np.ndarray):
+    """A PCHIP path as toppra's geometric path (its AbstractGeometricPath gives eval, evald, evaldd
+    and waypoints from the call)."""
+    from scipy.interpolate import PchipInterpolator
+    from toppra.interpolator import AbstractGeometricPath
 
-    def __init__(self, s: np.ndarray, X: np.ndarray):
-        from scipy.interpolate import PchipInterpolator
+    class Pchip(AbstractGeometricPath):
+        def __init__(self):
+            p = PchipInterpolator(s, X, axis=0)
+            self._p = (p, p.derivative(1), p.derivative(2))
 
-        self._p = [PchipInterpolator(s, X, axis=0)]
-        self._p += [self._p[0].derivative(1), self._p[0].derivative(2)]
-        self._interval = np.array([s[0], s[-1]])
-        self._dof = X.shape[1]
+        def __call__(self, path_positions, order: int = 0):
+            return self._p[order](path_positions)
 
-    def __call__(self, path_positions, order: int = 0):
-        return self._p[order](path_positions)
+        @property
+        def dof(self) -> int:
+            return X.shape[1]
 
-    def eval(self, ss):
-        return self(ss, 0)
+        @property
+        def path_interval(self):
+            return np.array([s[0], s[-1]])
 
-    def evald(self, ss):
-        return self(ss, 1)
-
-    def evaldd(self, ss):
-        return self(ss, 2)
-
-    @property
-    def dof(self) -> int:
-        return self._dof
-
-    @property
-    def path_interval(self):
-        return self._interval
-
-    @property
-    def waypoints(self):
-        return None
+    return Pchip()
 
 
 def _sample(path, grid: np.ndarray, sd: np.ndarray, dt: float, min_duration: float, stretch: float = 1.0):
@@ -224,8 +215,7 @@ def retime(segments: list[Segment], chains: dict, opts: TimingOptions = TimingOp
     for seg in segments:
         chain = chains[seg.group]
         S = time_segment(seg, chain.velocity, chain.acceleration, dt, opts)
-        vmax = max(vmax, float(np.max(np.abs(S.qd) / (chain.velocity * opts.limit_scale))))
-        amax = max(amax, float(np.max(np.abs(S.qdd) / (chain.acceleration * opts.limit_scale))))
+        vmax, amax = max(vmax, S.worst[0]), max(amax, S.worst[1])
         if len(S.q) > 3:
             jerk = max(jerk, float(np.max(np.abs(np.diff(S.q, 3, axis=0))) / dt**3))
         # the waypoints' times: where the timed path's parameter reaches their knots

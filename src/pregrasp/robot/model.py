@@ -219,9 +219,6 @@ class ArmChain:
     acceleration: np.ndarray | None = None  # (D,) the group's limits (robot.limits.MotionLimits)
     jerk: np.ndarray | None = None  # (D,) where published
     limits_source: str = ""
-    # lower/upper are the URDF's limits this far inside (planning stays there); the URDF's own:
-    urdf_lower: np.ndarray | None = None
-    urdf_upper: np.ndarray | None = None
     # derived data computed once per chain (e.g. the self-collision pair grouping); each entry
     # stores what it was derived from, so a copy that shares the dict re-derives when that differs
     memo: dict = field(default_factory=dict, compare=False, repr=False)
@@ -482,8 +479,6 @@ def _build_chain(model: RobotModel, g: GroupSpec) -> ArmChain:
         acceleration=limits.acceleration,
         jerk=limits.jerk,
         limits_source=limits.source,
-        urdf_lower=lo,
-        urdf_upper=hi,
     )
 
 

@@ -515,7 +515,13 @@ def trilinear_kernel(points, origin, res, grid, d_out, g_out):
 
 class _Placed:
     """What every placed shape derives from its ``shape`` (:class:`pregrasp.shapes.Shape`) and its
-    ``pose``: its world bounding box and its sphere cover as balls of its name."""
+    ``pose``: its signed distance (the collision world's: exact for a box or a cylinder; a mesh
+    and a capsule define their own), its world bounding box and its sphere cover as balls of its
+    name."""
+
+    def signed_distance(self, pts: np.ndarray) -> np.ndarray:
+        """Exact signed distance of points (..., 3) (the kernels' one formula)."""
+        return CollisionWorld([self]).distance(pts)[0]
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         T = self.pose
@@ -540,16 +546,6 @@ class Box(_Placed):
     name: str
     T_world_box: np.ndarray
     size: np.ndarray
-
-    def signed_distance(self, pts: np.ndarray) -> np.ndarray:
-        """Exact signed distance of points (..., 3) (the kernel's, :func:`box_sdf_kernel`)."""
-        pts = np.ascontiguousarray(pts, float).reshape(-1, 3)
-        d, g = np.full(len(pts), np.inf), np.empty((len(pts), 3))
-        T = np.asarray(self.T_world_box, float)
-        box_sdf_kernel(
-            pts, T[None, :3, :3].copy(), T[None, :3, 3].copy(), (np.asarray(self.size) / 2)[None], d, g
-        )
-        return d
 
     @property
     def shape(self) -> Shape:
@@ -628,10 +624,6 @@ class Cylinder(_Placed):
     T_world_cyl: np.ndarray
     radius: float
     length: float
-
-    def signed_distance(self, pts: np.ndarray) -> np.ndarray:
-        """Exact signed distance of points (..., 3) (the kernels' :func:`pregrasp.shapes.cylinder_sdf`)."""
-        return CollisionWorld([self]).distance(pts)[0]
 
     @property
     def shape(self) -> Shape:

@@ -73,9 +73,9 @@ def robot_bodies(
     robot: RobotModel, group_joints, frozen: dict, T_world_root: np.ndarray, mu: float, solref: str = ""
 ) -> str:
     """The robot's body tree (MJCF), the group's joints movable, every other joint frozen at its
-    value in ``frozen``, else where the robot file holds it (``joint_positions``: a hand held open),
-    else 0."""
-    frozen = {**robot.joint_positions, **frozen}
+    value in ``frozen``, else at home as the checkers place it (:meth:`RobotModel.link_poses`: a
+    hand the robot file holds open, held so)."""
+    frozen = {**robot.home_positions(), **frozen}
     children: dict = {}
     for j in robot.joints.values():
         children.setdefault(j.parent, []).append(j)

@@ -11,13 +11,6 @@ from ..scene.scene import Scene
 from .figures import new_figure, save_figure
 
 
-def box_outline(T: np.ndarray, size) -> np.ndarray:
-    """World x-y corners (4, 2) of a box's footprint (its top-view projection for upright boxes)."""
-    hx, hy = size[0] / 2, size[1] / 2
-    local = np.array([[-hx, -hy, 0], [hx, -hy, 0], [hx, hy, 0], [-hx, hy, 0]])
-    return (local @ T[:3, :3].T + T[:3, 3])[:, :2]
-
-
 def _shape_outline(s) -> np.ndarray:
     """The top view of a placed shape (its :meth:`~pregrasp.shapes.Shape.hull_points` projected)
     as a convex polygon."""
@@ -36,7 +29,7 @@ def draw_scene(ax, scene: Scene, object_pose=None, show_start: bool = True) -> N
     tb = scene.table.box()
     ax.add_patch(
         Polygon(
-            box_outline(tb.T_world_box, tb.size),
+            _shape_outline(tb),
             closed=True,
             fc="#e8dcc4",
             ec="#8a7550",

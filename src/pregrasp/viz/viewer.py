@@ -84,7 +84,7 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
         for f in range(len(c.frame_names))
         if c.frame_moved_by[f].any()
     }
-    static = robot.link_poses({**robot.home_positions(), **scene.q_other}, scene.T_world_robot)
+    static = robot.link_poses(scene.q_other, scene.T_world_robot)
     for k, g in enumerate(robot.geometry):
         if g.link in mover:
             continue
