@@ -33,14 +33,14 @@ def median_s(fn, repeats):
 def main() -> None:
     scene = load_scene("book_03")
     chain = scene.chain()
-    build_lattice(scene, chain=chain)  # compile kernels once
+    build_lattice(scene, chains=[chain])  # compile kernels once
     cold = median_s(
         lambda: CostField.from_start(
-            L := build_lattice(scene, chain=chain), L.nearest_node(scene.obj.start)[0]
+            L := build_lattice(scene, chains=[chain]), L.nearest_node(scene.obj.start)[0]
         ),
         5,
     )
-    L = build_lattice(scene, chain=chain)
+    L = build_lattice(scene, chains=[chain])
     starts = [(0.0, 0.12, 0.0), (-0.1, 0.15, 0.4), (0.05, 0.2, 1.2), (-0.15, 0.1, 2.0), (0.1, 0.15, 3.0)]
     cached = median_s(lambda: [CostField.from_start(L, L.nearest_node(s)[0]) for s in starts], 3) / len(
         starts

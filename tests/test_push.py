@@ -433,3 +433,80 @@ def test_the_lattice_s_fft_correlation_counts_shared_cells_as_a_direct_correlati
             ker = rng.random((2 * P + 1, 2 * P + 1)) < kd
             want = correlate2d(occ.astype(int), ker.astype(int), mode="valid") > 0
             np.testing.assert_array_equal(hits(ker), want)
+
+
+def test_the_exact_footprint_test_is_conservative_against_coal(rng):
+    """The lattice's exact test behind its cell correlation (_sat_blocked): random convex polygons
+    at random poses against random obstacle polygons; wherever it says clear, coal's distance
+    between the extruded polygons exceeds the grow distance, and it says blocked wherever they
+    overlap."""
+    import coal
+    from scipy.spatial import ConvexHull
+
+    from pregrasp.push.lattice import _packed, _sat_blocked
+
+    def poly(c, r, n):
+        p = c + rng.uniform(-r, r, (n, 2))
+        return p[ConvexHull(p).vertices]
+
+    def convex(p):
+        pts = coal.StdVec_Vec3s()
+        pts.extend([np.array([x, y, z]) for z in (0.0, 1.0) for x, y in p])
+        return coal.Convex.convexHull(pts, False, "")
+
+    grow, tf = 0.01, coal.Transform3s()
+    said_clear = said_blocked = 0
+    for _ in range(300):
+        obj, obst = poly(np.zeros(2), 0.1, 6), poly(rng.uniform(-0.3, 0.3, 2), 0.1, 5)
+        sample = np.array([[rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-np.pi, np.pi)]])
+        node, th0 = rng.uniform(-0.1, 0.1, (1, 2)), rng.uniform(-np.pi, np.pi)
+        A, na = _packed([obj])
+        B, nb = _packed([obst])
+        hit = _sat_blocked(node, A, na, sample, th0, B, nb, grow)[0]
+        # the polygon where the kernel puts it, for coal
+        th = th0 + sample[0, 2]
+        R = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+        R0 = np.array([[np.cos(th0), -np.sin(th0)], [np.sin(th0), np.cos(th0)]])
+        placed = obj @ R.T + node[0] + R0 @ sample[0, :2]
+        d = coal.distance(convex(placed), tf, convex(obst), tf, coal.DistanceRequest(), coal.DistanceResult())
+        if not hit:
+            assert d > grow - 1e-9
+            said_clear += 1
+        else:
+            said_blocked += 1
+        if d <= 0:
+            assert hit
+    assert said_clear > 30 and said_blocked > 30  # both answers were exercised
+
+
+def test_a_book_passes_a_gap_only_its_rasterized_footprint_would_not():
+    """book_04's walls leave a 23.5 cm gap for the 21 cm book: the cells both would touch close it
+    (up to a cell of padding on each), the exact test behind them does not. The book gets through,
+    and every edge through the gap keeps the stated clearance (coal on dense samples)."""
+    s = shared_scene("book_04")
+    P = PushPlanner(s, arm_aware=False)
+    L = P.lattice
+    f, status, _ = P.cost_field()
+    assert status == "success"
+    reach = np.isfinite(f.dist.reshape(-1))
+    poses = L.node_pose(np.flatnonzero(reach))
+    assert poses[:, 1].min() < -0.2  # past the walls (table y -0.13 to -0.07)
+    in_gap = np.flatnonzero(
+        np.isin(L.edge_u, np.flatnonzero(reach))
+        & (np.abs(L.node_pose(L.edge_u)[:, 1] + 0.1) < 0.03)
+        & (np.abs(np.cos(L.node_pose(L.edge_u)[:, 2])) < 0.2)
+    )
+    assert len(in_gap) > 0
+    for e in np.random.default_rng(0).choice(in_gap, min(15, len(in_gap)), replace=False):
+        pr = L.primitives[L.edge_prim[e]]
+        start = L.node_pose(L.edge_u[e])
+        local = se2_exp(pr.twist, np.linspace(0, 1, 40))
+        c, sn = np.cos(start[2]), np.sin(start[2])
+        path = np.column_stack(
+            [
+                start[0] + c * local[:, 0] - sn * local[:, 1],
+                start[1] + sn * local[:, 0] + c * local[:, 1],
+                start[2] + local[:, 2],
+            ]
+        )
+        assert _coal_clearance(s, path) >= L.options.clearance - 1e-6

@@ -152,3 +152,20 @@ def test_idle_error_finds_an_arm_that_is_not_back_at_its_start():
     assert idle_error([moved, back, left], starts)[0] == 0.0
     # a group's first segment must start at its start
     assert continuity_error([left], {"left": a + 0.05})[0] == pytest.approx(0.05)
+
+
+def test_the_lattice_counts_a_hand_placement_either_arm_reaches():
+    """book_08's book lies where only the left arm's hand reaches its far side: with the right arm
+    alone the push lattice reaches none of S (an infeasibility claim), with both arms every
+    placement the right arm reaches still counts, more do, and the field reaches S."""
+    from pregrasp.push.planner import PushPlanner
+
+    task = TASKS.get("book_08")
+    s = task.scene
+    assert task.pushing_groups() == ("right_arm", "left_arm")
+    right = PushPlanner(s, arms=("right_arm",)).lattice
+    both = task.push.lattice
+    assert (both.hand_free >= right.hand_free).all()
+    assert both.hand_free.sum() > 1.2 * right.hand_free.sum()
+    assert task.infeasibility() is None
+    assert (np.isfinite(task.field.dist) & task.graspable).any()

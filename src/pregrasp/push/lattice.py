@@ -15,11 +15,15 @@ Each primitive is checked, for every start cell at once, for:
 
 - the object against obstacles over its whole motion, in continuous terms: the primitive's swept
   footprint (the top-view footprint at samples no more than ``sweep_step`` apart, each grown by
-  that step and by the stated ``clearance``) is rasterized as every cell whose square it touches
-  (a separating-axis test), the obstacles as every cell their top view touches, and an FFT
+  half that step and by the stated ``clearance``) is rasterized as every cell whose square it
+  touches (a separating-axis test), the obstacles as every cell their top view touches, and an FFT
   correlation of the two marks the start cells where they share a cell. A shared cell is
-  necessary for the object to come within ``clearance`` of an obstacle, so every edge kept is at
-  least ``clearance`` clear (``clearance`` is the pushing model's stated error budget);
+  necessary for the object to come within ``clearance`` of an obstacle, so the correlation is a
+  broad phase: the start cells it marks are then tested exactly (:func:`_sat_blocked`: the
+  footprint at every sample against every obstacle's top view by the separating-axis gap, which
+  never exceeds their distance). Every edge kept is at least ``clearance`` clear (``clearance``
+  is the pushing model's stated error budget), and no edge is lost to the rasterization's up to
+  two cells of padding (a 21 cm book fits a 23.5 cm gap);
 - stability: the centre of mass at every sample over the table top with a margin (overhanging
   an edge is allowed), exactly;
 - the hand at its contact against obstacles (a top-view disk), and its reach (necessary test).
@@ -234,12 +238,7 @@ def swept_kernel(polys, samples: np.ndarray, th0: float, res: float, P: int, gro
     """Cells (2P+1, 2P+1), relative to the start cell, touched by the object's top-view polygons
     ``polys`` (object frame, CCW) at poses ``samples`` (relative to a start at the origin with
     heading th0), each grown by ``grow`` (:func:`cells_touching`'s test, in one numba kernel)."""
-    V = max(len(p) for p in polys)
-    arr = np.zeros((len(polys), V, 2))
-    nv = np.zeros(len(polys), np.int64)
-    for i, p in enumerate(polys):
-        arr[i, : len(p)] = p
-        nv[i] = len(p)
+    arr, nv = _packed(polys)
     ker = np.zeros((2 * P + 1, 2 * P + 1), np.bool_)
     _swept_kernel(arr, nv, np.ascontiguousarray(samples, float), th0, res, P, grow, ker)
     return ker
@@ -291,6 +290,92 @@ def _swept_kernel(polys, nv, samples, th0, res, P, grow, ker):
                             break
                     if ok:
                         ker[i, j] = True
+
+
+def _packed(polys) -> tuple[np.ndarray, np.ndarray]:
+    """Convex polygons as one zero-padded array (Q, V, 2) and their vertex counts (Q,)."""
+    V = max((len(p) for p in polys), default=1)
+    arr = np.zeros((len(polys), V, 2))
+    nv = np.zeros(len(polys), np.int64)
+    for i, p in enumerate(polys):
+        arr[i, : len(p)] = p
+        nv[i] = len(p)
+    return arr, nv
+
+
+@njit(cache=True)
+def _sat_gap(A, na, B, nb) -> float:
+    """The largest separation of CCW convex polygons A and B along their edge normals (negative
+    where they overlap along every one). It never exceeds their Euclidean distance: a projection
+    shortens every segment between them."""
+    best = -1e18
+    for flip in range(2):
+        P, npn, Q, nq = (A, na, B, nb) if flip == 0 else (B, nb, A, na)
+        for i in range(npn):
+            ex = P[(i + 1) % npn, 0] - P[i, 0]
+            ey = P[(i + 1) % npn, 1] - P[i, 1]
+            ln = np.sqrt(ex * ex + ey * ey)
+            if ln < 1e-12:
+                continue
+            nx, ny = ey / ln, -ex / ln  # outward for CCW
+            top = -1e18
+            for v in range(npn):
+                top = max(top, P[v, 0] * nx + P[v, 1] * ny)
+            low = 1e18
+            for v in range(nq):
+                low = min(low, Q[v, 0] * nx + Q[v, 1] * ny)
+            best = max(best, low - top)
+    return best
+
+
+@njit(cache=True)
+def _sat_blocked(nodes, polys, nv, samples, th0, obst, ov, grow):
+    """For each start node (N, 2): whether the polygons ``polys`` (Q, V, 2; object frame, CCW),
+    at any of the poses ``samples`` (relative to the node with heading th0), have a separating-axis
+    gap of at most ``grow`` to any obstacle polygon ``obst`` (O, W, 2; table frame, CCW): the exact
+    test behind the lattice's cell correlation (a gap above ``grow`` proves the distance is)."""
+    out = np.zeros(nodes.shape[0], np.bool_)
+    c0, s0 = np.cos(th0), np.sin(th0)
+    W = np.empty((polys.shape[1], 2))
+    # the obstacles' bounding circles reject most pairs before the separating-axis test
+    oc = np.zeros((obst.shape[0], 2))
+    orad = np.zeros(obst.shape[0])
+    for o in range(obst.shape[0]):
+        for v in range(ov[o]):
+            oc[o] += obst[o, v] / ov[o]
+        for v in range(ov[o]):
+            orad[o] = max(orad[o], np.hypot(obst[o, v, 0] - oc[o, 0], obst[o, v, 1] - oc[o, 1]))
+    for n in range(nodes.shape[0]):
+        hit = False
+        for m in range(samples.shape[0]):
+            x, y, th = samples[m, 0], samples[m, 1], samples[m, 2]
+            c, s = np.cos(th0 + th), np.sin(th0 + th)
+            tx = nodes[n, 0] + c0 * x - s0 * y
+            ty = nodes[n, 1] + s0 * x + c0 * y
+            for q in range(polys.shape[0]):
+                k = nv[q]
+                cx, cy = 0.0, 0.0
+                for v in range(k):
+                    px, py = polys[q, v, 0], polys[q, v, 1]
+                    W[v, 0] = c * px - s * py + tx
+                    W[v, 1] = s * px + c * py + ty
+                    cx += W[v, 0] / k
+                    cy += W[v, 1] / k
+                rad = 0.0
+                for v in range(k):
+                    rad = max(rad, np.hypot(W[v, 0] - cx, W[v, 1] - cy))
+                for o in range(obst.shape[0]):
+                    if np.hypot(cx - oc[o, 0], cy - oc[o, 1]) > rad + orad[o] + grow:
+                        continue
+                    if _sat_gap(W, k, obst[o], ov[o]) <= grow:
+                        hit = True
+                        break
+                if hit:
+                    break
+            if hit:
+                break
+        out[n] = hit
+    return out
 
 
 def _inside_convex(poly: np.ndarray, pts: np.ndarray, inflate: float) -> np.ndarray:
@@ -594,14 +679,15 @@ def hand_footprints(contact, robot, arm, obj) -> list[tuple[np.ndarray, float, f
     return out
 
 
-def build_lattice(scene: Scene, options: PushOptions | None = None, chain=None) -> PushLattice:
+def build_lattice(scene: Scene, options: PushOptions | None = None, chains=()) -> PushLattice:
     """Build the push lattice of a scene's object on its table (obstacles and shelf included).
 
     The hand's contact is the scene arm's own (:func:`~pregrasp.push.contact.derive_push_contact`);
     the hand's top view at that contact (:func:`hand_footprints`) sweeps with the object and is
-    checked like it, against every obstacle it could meet at its height. With ``chain`` (the
-    pushing arm, placed), hand placements the arm cannot reach by the :class:`WristReach` test are
-    excluded too, so that u_R* only counts pushes the arm can make."""
+    checked like it, against every obstacle it could meet at its height. With ``chains`` (the
+    pushing arms, placed, each carrying the scene arm's hand), hand placements no one of them can
+    reach by the :class:`WristReach` test are excluded too, so that u_R* only counts pushes some
+    arm can make (a bimanual robot's edge is usable when either arm's hand can take its contact)."""
     from .contact import push_contact
 
     opts = options or PushOptions()
@@ -614,7 +700,7 @@ def build_lattice(scene: Scene, options: PushOptions | None = None, chain=None) 
     prims = build_primitives(model, opts)
     g = _Grid.over(scene, opts, prims, hand_footprints(contact, scene.robot, arm, obj))
     hand_clear = ndimage.distance_transform_edt(~g.occ_disk, sampling=res) > opts.hand_radius
-    free_object, hand_free = _free_poses(scene, opts, g, contact, chain)
+    free_object, hand_free = _free_poses(scene, opts, g, contact, chains)
     us, vs, cs, ps = _edges(prims, opts, g, free_object, hand_free)
     return PushLattice(
         scene.name,
@@ -647,14 +733,17 @@ class _Grid:
 
     x0: float
     y0: float
+    res: float
     nx: int
     ny: int
     pad: int
     NX: np.ndarray  # (nx, ny) node x, table frame
     NY: np.ndarray
     occ_disk: np.ndarray
-    hits: object  # kernel -> (nx, ny) bool: the swept object meets an obstacle
+    hits: object  # kernel -> (nx, ny) bool: the swept object's cells meet an obstacle's (broad phase)
     hits_hand: object
+    obst_obj: tuple  # (polygons (O, W, 2), vertex counts (O,)): the obstacles the object can meet
+    obst_hand: tuple  # ... and the hand
     polys_obj: list
     reach: float  # the object's farthest point from its origin
     hands: list  # hand_footprints: per side (polygon, z low, z high)
@@ -682,19 +771,23 @@ class _Grid:
         static = list(scene.obstacles) + (list(scene.shelf.boxes) if scene.shelf else [])
         occ_obj, occ_hand, occ_disk = (np.zeros(GX.shape, bool) for _ in range(3))
         hand_lo, hand_hi = min(h[1] for h in hands), max(h[2] for h in hands)
+        near_obj, near_hand = [], []
         for poly, zlo, zhi in _convex_polygons_2d(static, inverse(scene.table.T_world_table)):
             if zhi <= 1e-6:
                 continue  # entirely below the table top
             if zlo < obj_height:
                 occ_obj |= cells_touching(poly, G, res / 2)
+                near_obj.append(poly)
             if zhi > hand_lo and zlo < hand_hi:  # the hand meets it at some height
                 occ_hand |= cells_touching(poly, G, res / 2)
+                near_hand.append(poly)
             if zlo < opts.hand_height:
                 occ_disk |= _inside_convex(poly, G, res / 2)
         NX, NY = np.meshgrid(x0 + np.arange(nx) * res, y0 + np.arange(ny) * res, indexing="ij")
         return cls(
             x0,
             y0,
+            res,
             nx,
             ny,
             P,
@@ -703,12 +796,31 @@ class _Grid:
             occ_disk,
             _correlator(occ_obj, P, nx, ny),
             _correlator(occ_hand, P, nx, ny),
+            _packed(near_obj),
+            _packed(near_hand),
             polys_obj,
             reach,
             hands,
             np.asarray(scene.table.size) / 2 - opts.stability_margin,
             np.asarray(scene.obj.com, float),
         )
+
+    def blocked(self, polys, samples: np.ndarray, th0: float, grow: float, hand: bool = False, where=None):
+        """The start nodes (nx, ny) from which the top views ``polys`` (object frame), at poses
+        ``samples`` relative to (0, 0, th0), come within ``grow`` of an obstacle the object (or
+        with ``hand`` the hand) can meet: the cell correlation's hits, each then tested exactly
+        (:func:`_sat_blocked`). ``where``: only these nodes matter (others are returned False)."""
+        ker = swept_kernel(polys, samples, th0, self.res, self.pad, grow)
+        hit = (self.hits_hand if hand else self.hits)(ker)
+        if where is not None:
+            hit &= where
+        ix, iy = np.nonzero(hit)
+        if len(ix):
+            obst, ov = self.obst_hand if hand else self.obst_obj
+            arr, nv = _packed(polys)
+            nodes = np.column_stack([self.NX[ix, iy], self.NY[ix, iy]])
+            hit[ix, iy] = _sat_blocked(nodes, arr, nv, np.ascontiguousarray(samples, float), th0, obst, ov, grow)
+        return hit
 
     def stable(self, offsets: np.ndarray) -> np.ndarray:
         """Start nodes from which every centre-of-mass offset (M, 2) stays over the table's inset."""
@@ -731,30 +843,29 @@ class _Grid:
         return np.stack([cx, cy], 1)
 
 
-def _free_poses(scene: Scene, opts: PushOptions, g: _Grid, contact, chain) -> tuple[np.ndarray, np.ndarray]:
+def _free_poses(scene: Scene, opts: PushOptions, g: _Grid, contact, chains) -> tuple[np.ndarray, np.ndarray]:
     """Per heading and node: the object fits (clearance included) and is stable, (K, nx, ny); and
-    per side the hand at its contact is clear (and, with ``chain``, within its reach), (K, 4, nx, ny)."""
+    per side the hand at its contact is clear (and, with ``chains``, within one arm's reach),
+    (K, 4, nx, ny)."""
     from .contact import push_hand_frames
 
     K, res = opts.headings, opts.resolution
     free_object = np.zeros((K, g.nx, g.ny), bool)
     hand_free = np.zeros((K, 4, g.nx, g.ny), bool)
-    reach_test = WristReach.of(chain) if chain is not None else None
+    reach_tests = [r for r in (WristReach.of(c) for c in chains) if r is not None]
     rest = np.zeros((1, 3))
     for k in range(K):
         th = 2 * np.pi * k / K
-        ker = swept_kernel(g.polys_obj, rest, th, res, g.pad, opts.clearance)
-        free_object[k] = ~g.hits(ker) & g.stable(g.com_offsets(rest, th))
+        free_object[k] = ~g.blocked(g.polys_obj, rest, th, opts.clearance) & g.stable(g.com_offsets(rest, th))
         for side in range(4):
-            hand_free[k, side] = ~g.hits_hand(
-                swept_kernel([g.hands[side][0]], rest, th, res, g.pad, opts.clearance)
-            )
-            if reach_test is not None:
+            hand_free[k, side] = ~g.blocked([g.hands[side][0]], rest, th, opts.clearance, hand=True)
+            if reach_tests:
                 cells = np.stack([g.NX.ravel(), g.NY.ravel(), np.full(g.NX.size, th)], 1)
                 T = scene.table.T_world_table @ push_hand_frames(
                     contact, cells, np.full(g.NX.size, side), scene.obj
                 )
-                hand_free[k, side] &= reach_test.reachable(T).reshape(g.nx, g.ny)
+                reached = np.logical_or.reduce([r.reachable(T) for r in reach_tests])
+                hand_free[k, side] &= reached.reshape(g.nx, g.ny)
     return free_object, hand_free
 
 
@@ -773,10 +884,10 @@ def _edges(prims, opts: PushOptions, g: _Grid, free_object, hand_free):
         valid = free_object[pr.k] & hand_free[pr.k, pr.side] & g.stable(g.com_offsets(samples, th0))
         if not valid.any():
             continue
-        valid &= ~g.hits(swept_kernel(g.polys_obj, samples, th0, res, g.pad, grow))
+        valid &= ~g.blocked(g.polys_obj, samples, th0, grow, where=valid)
         if not valid.any():
             continue
-        valid &= ~g.hits_hand(swept_kernel([g.hands[pr.side][0]], samples, th0, res, g.pad, grow))
+        valid &= ~g.blocked([g.hands[pr.side][0]], samples, th0, grow, hand=True, where=valid)
         for dx, dy, kk in pr.samples:
             valid = valid & _shifted(hand_free[kk, pr.side], dx, dy)
         ix, iy = IX[valid], IY[valid]

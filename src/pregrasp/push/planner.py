@@ -76,25 +76,29 @@ class PushPlanner:
         lattice: PushLattice | None = None,
         arm_aware: bool = True,
         cache=None,
+        arms: tuple[str, ...] | None = None,
     ):
         """``cache``: an :class:`~pregrasp.cache.ArtifactCache` holding the lattice and the cost
-        field from the object's start by their content (built once per scene and options)."""
+        field from the object's start by their content (built once per scene and options).
+        ``arms``: the robot groups that may push (default the scene's arm); with ``arm_aware`` a
+        hand placement counts where any of them reaches it."""
         self.scene = scene
         self.options = options or PushOptions()
         self.cache = cache
-        chain = scene.chain() if arm_aware else None
+        self.arms = tuple(arms) if arms else (scene.arm,)
+        chains = [scene.for_arm(a).chain() for a in self.arms] if arm_aware else []
         self.lattice_key = None
         self.artifact_keys: list[str] = []  # the cache keys this planner's artefacts are stored by
         if lattice is None and cache is not None:
-            self.lattice_key = _lattice_key(cache, scene, self.options, arm_aware)
+            self.lattice_key = _lattice_key(cache, scene, self.options, self.arms if arm_aware else ())
             lattice = cache.get_or_build(
                 "lattice",
                 self.lattice_key,
-                lambda: build_lattice(scene, self.options, chain),
+                lambda: build_lattice(scene, self.options, chains),
                 fits=lambda L: isinstance(L, PushLattice) and L.consistent(),
             )
             self.artifact_keys.append(self.lattice_key)
-        self.lattice = lattice if lattice is not None else build_lattice(scene, self.options, chain)
+        self.lattice = lattice if lattice is not None else build_lattice(scene, self.options, chains)
         self._fields: dict = {}
 
     def cost_field(
@@ -207,12 +211,12 @@ class PushPlanner:
             replans += 1
 
 
-def _lattice_key(cache, scene: Scene, options: PushOptions, arm_aware: bool) -> str:
-    """The lattice's content address: the scene (robot included), the options, whether the arm's
-    reach shapes it, and the package's source."""
+def _lattice_key(cache, scene: Scene, options: PushOptions, arms: tuple[str, ...]) -> str:
+    """The lattice's content address: the scene (robot included), the options, the arms whose
+    reach shapes it (none: reach ignored), and the package's source."""
     from ..cache import code_digest
 
-    return cache.key("lattice", scene.fingerprint(), options, arm_aware, code_digest())
+    return cache.key("lattice", scene.fingerprint(), options, list(arms), code_digest())
 
 
 def _start_free(L: PushLattice, scene: Scene, start) -> bool:

@@ -204,7 +204,7 @@ class BookTask(Task):
 
     def build_reconfiguration(self) -> None:
         t0 = time.perf_counter()
-        self.push = PushPlanner(self.scene, cache=self.artifacts)
+        self.push = PushPlanner(self.scene, cache=self.artifacts, arms=self.pushing_groups())
         t1 = time.perf_counter()
         self.field, status, reason = self.push.cost_field()
         self.timings["lattice_s"] = t1 - t0
@@ -439,22 +439,29 @@ class BookTask(Task):
                         cands.append((gap, tuple(p)))
         return [np.array(p) for _, p in sorted(cands)[:6]]
 
-    def pushers(self) -> list:
-        """The pushing arms' planning contexts (:class:`~pregrasp.tasks.push_arm.PushArmContext`):
-        the planning arm first, then, as the facts' ``pushing_arms`` allow, every other group of
-        the robot whose hand is the planning arm's (HERB's left arm). Built on first use."""
-        if self._pushers is None:
-            from .push_arm import PushArmContext, same_hand
+    def pushing_groups(self) -> tuple[str, ...]:
+        """The robot groups that may push: the planning arm first, then, as the facts'
+        ``pushing_arms`` allow, every other group of the robot whose hand is the planning arm's
+        (HERB's left arm). The push lattice counts a hand placement any of them reaches."""
+        from .push_arm import same_hand
 
-            robot, arm = self.scene.robot, self.scene.arm
-            others = [
-                g
-                for g in robot.groups
-                if g != arm
-                and self.facts.pushing_arms == "every"
-                and same_hand(robot, self.free_chain, robot.chain(g))
-            ]
-            self._pushers = [PushArmContext(self, g) for g in (arm, *others)]
+        robot, arm = self.scene.robot, self.scene.arm
+        others = [
+            g
+            for g in robot.groups
+            if g != arm
+            and self.facts.pushing_arms == "every"
+            and same_hand(robot, self.free_chain, robot.chain(g))
+        ]
+        return (arm, *others)
+
+    def pushers(self) -> list:
+        """The pushing arms' planning contexts (:class:`~pregrasp.tasks.push_arm.PushArmContext`),
+        in :meth:`pushing_groups`' order. Built on first use."""
+        if self._pushers is None:
+            from .push_arm import PushArmContext
+
+            self._pushers = [PushArmContext(self, g) for g in self.pushing_groups()]
         return self._pushers
 
     def groups(self) -> dict:
