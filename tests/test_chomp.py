@@ -431,22 +431,27 @@ def test_edge_slide_wall_gradient_matches_finite_differences(rng):
 
 
 def test_at_a_corner_the_start_keeps_its_edge_and_the_wall_stops_it_before_the_corner():
-    """Corners: a pose at either end of an edge (next to a table corner) belongs to that edge, not
-    to the perpendicular one (its heading differs by a quarter turn); a start slid past the end of
-    its edge's stretch costs the wall, and the wall's gradient step slides it back."""
+    """Corners: a start at either end of its edge's stretch of S, slid 1 cm on, keeps that edge and
+    overhang (the constraint's), though a pose of S on the perpendicular edge may be as near (its
+    heading differs by a quarter turn); a start slid past the end of the stretch costs the wall,
+    and the wall's gradient step slides it back."""
     from pregrasp.chomp.start_costs import EdgeSlideWall
     from shared_tasks import TASKS
 
     task = TASKS.get("book_01")
     S = task.start_set
     half_w = 0.5 * task.scene.obj.footprint[1]
-    for e_i, e in enumerate(S.edges):
-        for s_ in (e.lo + 0.02, e.hi - 0.02):
-            assert S.edge_of_pose(e.pose_at(s_, task.facts.overhang, half_w), half_w) == e_i
+    for e_i in np.unique(S.edge):
+        e = S.edges[e_i]
+        for o in np.unique(S.overhang[S.edge == e_i]):
+            lo, hi = S.stretch(e_i, o)
+            for s_ in (lo - 0.01, hi + 0.01):
+                con = task.edge_constraint(e.pose_at(s_, o, half_w))
+                assert con.edge == e and abs(con.overhang - o) < 1e-9
     e_i = int(S.edge[0])
     e = S.edges[e_i]
-    lo, hi = S.stretch(e_i)
-    con = task.edge_constraint(S.poses[S.edge == e_i][0])
+    lo, hi = S.stretch(e_i, task.overhang)
+    con = task.edge_constraint(S.poses[(S.edge == e_i) & (np.abs(S.overhang - task.overhang) < 1e-9)][0])
     wall = EdgeSlideWall(con, lo, hi)
     chain = task.chain
     tried = 0

@@ -59,8 +59,8 @@ def _boxed(doc):
 
 def test_a_book_too_narrow_for_any_overhang_is_infeasible_with_its_evidence(tmp_path):
     """A 12 cm wide book: its centre of mass stays 2 cm inside the edge only with at most 4 cm of
-    overhang, and the hand holding its spine clears the table only from 4.5 cm on: no overhang
-    does both, so S is certainly empty."""
+    overhang, and the hand holding its spine clears the table, at the grasp and up the smallest
+    lift, only from a larger overhang on: no overhang does both, so S is certainly empty."""
     import coal
 
     from pregrasp.chomp.constraints import table_edges
@@ -81,8 +81,9 @@ def test_a_book_too_narrow_for_any_overhang_is_infeasible_with_its_evidence(tmp_
         assert len(ev["nearest_refused"]) == 5
     lo, hi = ev["overhang_band_m"]
     assert hi == pytest.approx(0.12 / 2 - load_facts("book").stability_margin) and lo > hi
-    # the band's lower end, again by coal here: the hand at the grasp clears the table top by the
-    # sphere tolerance at lo, and not 1 mm before it
+    # the band's lower end, again by coal here: the hand at the grasp and lifted by up to the
+    # smallest lift (every 1 mm) clears the table top by the sphere tolerance at lo, and not 1 mm
+    # before it
     task = tasks.get(scene)
     s = task.scene
     table = s.table.box()
@@ -90,10 +91,13 @@ def test_a_book_too_narrow_for_any_overhang_is_infeasible_with_its_evidence(tmp_
 
     def hand_table(o):
         T = grasp_tool_pose(s.T_world_object(edge.pose_at(0.0, o, 0.06)), task.T_g)
+        lifted = [
+            T + np.pad([[h]], ((2, 1), (3, 0))) for h in np.arange(0.0, task.facts.lifts[-1] + 1e-9, 0.001)
+        ]
         return min(
-            coal.distance(g, coal_tf(T @ Tg), coal.Box(*table.size), coal_tf(table.T_world_box),
+            coal.distance(g, coal_tf(Tl @ Tg), coal.Box(*table.size), coal_tf(table.T_world_box),
                           coal.DistanceRequest(), coal.DistanceResult())
-            for _, g, Tg in hand_bodies(s.robot, task.free_chain)
+            for Tl in lifted for _, g, Tg in hand_bodies(s.robot, task.free_chain)
         )  # fmt: skip
 
     assert hand_table(lo) >= SPHERE_TOLERANCE > hand_table(lo - 0.001)
@@ -102,14 +106,15 @@ def test_a_book_too_narrow_for_any_overhang_is_infeasible_with_its_evidence(tmp_
 
 
 def test_an_overhang_band_that_fits_moves_the_overhang_into_it_and_a_search_failure_is_no_claim(tmp_path):
-    """A 17 cm paperback: the facts' 8 cm overhang would put its centre of mass 0.5 cm inside the
-    edge; the band [4.5, 6.5] cm moves it to 6.5 cm, where the stability rule passes. Its S is
-    still empty here, refused by the grasp's IK search and the straight lift in the optimizer's
-    conservative model (README): no proof, so the plan fails without an infeasibility claim."""
-    scene = _variant(tmp_path, "paperback", _book_of_width(0.17))
+    """A 19.5 cm book: the facts' 8 cm overhang would put its centre of mass 1.75 cm inside the
+    edge; the band [7.5, 7.75] cm (HERB's lower finger meets the top's slab from below as a book
+    3 cm thick is lifted from less) moves it to 7.75 cm, where the stability rule passes. Where
+    its S is empty, that is refused by the grasp's IK search and the straight lift: no proof, so
+    the plan fails without an infeasibility claim."""
+    scene = _variant(tmp_path, "paperback", _book_of_width(0.195))
     task = TaskCache().get(scene)
     lo, hi = task.overhang_band()
-    assert hi == pytest.approx(0.17 / 2 - load_facts("book").stability_margin) and lo < hi
+    assert hi == pytest.approx(0.195 / 2 - load_facts("book").stability_margin) and lo < hi
     assert task.overhang == pytest.approx(hi)  # the facts' 8 cm, moved into the band
     S = task.start_set
     refused = {w: int((S.refused_by == i).sum()) for i, w in enumerate(S.REFUSALS)}

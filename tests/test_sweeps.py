@@ -173,14 +173,16 @@ def test_a_changed_scene_gets_a_new_key(sweeps):
 
     s = TASKS.get("book_01").scene
     c = ArtifactCache("/nonexistent")
-    k0 = _lattice_key(c, s, PushOptions(), True)
+    arms = ("right_arm", "left_arm")
+    k0 = _lattice_key(c, s, PushOptions(), arms)
     import dataclasses
 
     moved = dataclasses.replace(s.obj, start=s.obj.start + np.array([0.01, 0.0, 0.0]))
-    assert _lattice_key(c, dataclasses.replace(s, obj=moved), PushOptions(), True) != k0
-    assert _lattice_key(c, dataclasses.replace(s), PushOptions(), True) == k0  # a copy: the same
-    assert _lattice_key(c, s, PushOptions(resolution=0.02), True) != k0
-    assert _lattice_key(c, s, PushOptions(), False) != k0
+    assert _lattice_key(c, dataclasses.replace(s, obj=moved), PushOptions(), arms) != k0
+    assert _lattice_key(c, dataclasses.replace(s), PushOptions(), arms) == k0  # a copy: the same
+    assert _lattice_key(c, s, PushOptions(resolution=0.02), arms) != k0
+    assert _lattice_key(c, s, PushOptions(), ()) != k0  # the arms' reach ignored
+    assert _lattice_key(c, s, PushOptions(), arms[:1]) != k0  # one arm's reach only
 
 
 def _build_slowly(root, log):

@@ -13,7 +13,7 @@ import pytest
 from pregrasp.pipeline import plan
 from pregrasp.planners.files import write_plan
 from pregrasp.planners.segments import Segment, continuity_error, idle_error
-from pregrasp.tasks.push_arm import same_hand
+from pregrasp.push.contact import same_hand
 from shared_tasks import TASKS
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -31,10 +31,10 @@ def _replay(path) -> list[str]:
 
 @pytest.fixture(scope="module")
 def paperback_plan(tmp_path_factory):
-    """A 15 cm wide paperback planned from book_01's start into its slot (seed 2: neither arm can
-    follow the whole push alone; the left takes a run of it between two of the right's)."""
+    """A 15 cm wide paperback planned from book_01's start into its slot (seed 10: neither arm can
+    follow the whole push alone; the left pushes first, then the right, which grasps)."""
     task = TASKS.get(PAPERBACK)
-    r = plan(task, "reconfiguration", seed=2)
+    r = plan(task, "reconfiguration", seed=10)
     out = tmp_path_factory.mktemp("two_arms") / "paperback.json"
     write_plan(r, out, scene=task.scene)
     return task, r, out
@@ -132,7 +132,9 @@ def test_the_two_arm_plan_reaches_its_slot_in_physics(paperback_plan):
     assert report["success"], report["final"]
     # the left arm's pushes moved the book in physics: each ends nearer the plan's pose than a
     # third of the way the push moves it (open loop, the pushes' errors add up; the grasp and the
-    # slot take out what is left: 0.26 cm from the slot at the end)
+    # slot take out what is left: 0.29 cm from the slot at the end. Open loop this is not so for
+    # every seed: seeds 0, 4 and 6 end 2.1-2.8 cm from the slot, which the closed loop corrects,
+    # seed 0 to 0.98 cm, in 82 s of simulation here)
     doc = json.loads(out.read_text())
     for i, s in enumerate(doc["segments"]):
         if s["group"] == "left_arm" and s["label"] == "push":
@@ -165,6 +167,7 @@ def test_the_lattice_counts_a_hand_placement_either_arm_reaches():
     assert task.pushing_groups() == ("right_arm", "left_arm")
     right = PushPlanner(s, arms=("right_arm",)).lattice
     both = task.push.lattice
+    assert PushPlanner(s).arms == task.pushing_groups()  # the planner's default: every such arm
     assert (both.hand_free >= right.hand_free).all()
     assert both.hand_free.sum() > 1.2 * right.hand_free.sum()
     assert task.infeasibility() is None

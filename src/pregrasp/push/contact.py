@@ -71,6 +71,29 @@ def hand_bodies(robot, chain) -> list[tuple[str, coal.CollisionGeometry, np.ndar
     return out
 
 
+def same_hand(robot, chain_a, chain_b, robot_b=None, tol: float = 1e-6) -> bool:
+    """Whether two arms (of ``robot``, or the second of ``robot_b``) carry the same hand: the same
+    collision primitives (kind, dimensions) at the same poses in their tool frames, link for link
+    in the robot file's order."""
+    a, b = hand_bodies(robot, chain_a), hand_bodies(robot_b or robot, chain_b)
+    if len(a) != len(b):
+        return False
+    for (_, ga, Ta), (_, gb, Tb) in zip(a, b, strict=True):
+        if type(ga) is not type(gb) or np.abs(Ta - Tb).max() > tol:
+            return False
+        for attr in ("halfSide", "radius", "halfLength"):
+            if hasattr(ga, attr) and np.max(np.abs(np.subtract(getattr(ga, attr), getattr(gb, attr)))) > tol:
+                return False
+    return True
+
+
+def pushing_groups(robot, arm: str) -> tuple[str, ...]:
+    """The groups of ``robot`` that can push with the hand of group ``arm``: ``arm`` first, then
+    every other group whose hand is the same (:func:`same_hand`; HERB's left arm)."""
+    mine = robot.chain(arm)
+    return (arm, *(g for g in robot.groups if g != arm and same_hand(robot, mine, robot.chain(g))))
+
+
 def _support_z(geom: coal.CollisionGeometry, T: np.ndarray) -> float:
     """Lowest world z of a primitive placed at T."""
     if isinstance(geom, coal.Box):

@@ -819,7 +819,9 @@ class _Grid:
             obst, ov = self.obst_hand if hand else self.obst_obj
             arr, nv = _packed(polys)
             nodes = np.column_stack([self.NX[ix, iy], self.NY[ix, iy]])
-            hit[ix, iy] = _sat_blocked(nodes, arr, nv, np.ascontiguousarray(samples, float), th0, obst, ov, grow)
+            hit[ix, iy] = _sat_blocked(
+                nodes, arr, nv, np.ascontiguousarray(samples, float), th0, obst, ov, grow
+            )
         return hit
 
     def stable(self, offsets: np.ndarray) -> np.ndarray:
@@ -849,7 +851,7 @@ def _free_poses(scene: Scene, opts: PushOptions, g: _Grid, contact, chains) -> t
     (K, 4, nx, ny)."""
     from .contact import push_hand_frames
 
-    K, res = opts.headings, opts.resolution
+    K = opts.headings
     free_object = np.zeros((K, g.nx, g.ny), bool)
     hand_free = np.zeros((K, 4, g.nx, g.ny), bool)
     reach_tests = [r for r in (WristReach.of(c) for c in chains) if r is not None]
@@ -873,7 +875,7 @@ def _edges(prims, opts: PushOptions, g: _Grid, free_object, hand_free):
     """Every primitive from every start node at once: the edges (u, v, cost, primitive) whose
     object and hand sweep clear of obstacles, stable, the hand clear at every sample, ending on
     the grid."""
-    K, res = opts.headings, opts.resolution
+    K = opts.headings
     nx, ny = g.nx, g.ny
     grow = opts.clearance + 0.5 * opts.sweep_step
     us, vs, cs, ps = [], [], [], []

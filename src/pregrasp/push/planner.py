@@ -10,6 +10,7 @@ from enum import StrEnum
 import numpy as np
 
 from ..scene.scene import Scene
+from .contact import pushing_groups
 from .field import CostField, PushPath, validate_path
 from .lattice import PushLattice, PushOptions, build_lattice
 
@@ -80,12 +81,13 @@ class PushPlanner:
     ):
         """``cache``: an :class:`~pregrasp.cache.ArtifactCache` holding the lattice and the cost
         field from the object's start by their content (built once per scene and options).
-        ``arms``: the robot groups that may push (default the scene's arm); with ``arm_aware`` a
-        hand placement counts where any of them reaches it."""
+        ``arms``: the robot groups that may push (default: every group with the scene arm's hand,
+        :func:`~pregrasp.push.contact.pushing_groups`); with ``arm_aware`` a hand placement counts
+        where any of them reaches it."""
         self.scene = scene
         self.options = options or PushOptions()
         self.cache = cache
-        self.arms = tuple(arms) if arms else (scene.arm,)
+        self.arms = tuple(arms) if arms else pushing_groups(scene.robot, scene.arm)
         chains = [scene.for_arm(a).chain() for a in self.arms] if arm_aware else []
         self.lattice_key = None
         self.artifact_keys: list[str] = []  # the cache keys this planner's artefacts are stored by

@@ -34,20 +34,21 @@ from .base import Realisation, Task
 @dataclass
 class StartSet:
     """S of (5) as the paper's book experiment defines it (Sec. VI-A): the book flat on the table,
-    its spine parallel to a table edge and the task's overhang beyond it, at the poses along the
+    its spine parallel to a table edge and overhanging it by one of the task's overhangs
+    (:meth:`BookTask.overhang_levels`: the band's, every ``overhang_step``), at the poses along the
     edges (every start-set step, the centre of mass at least the stability margin inside the top)
     where the book is clear of every obstacle and the arm has a collision-free grasp from which the
     book can be lifted straight up. ``poses`` (M, 3) table frame, ``edge`` (M,) index into
-    ``edges``, ``q`` (M, D) the grasps; ``sampled`` counts the edge poses tried; ``refused`` (K, 3)
-    the edge poses left out, ``refused_edge`` (K,) their edges and ``refused_by`` (K,) why, an
-    index into :data:`REFUSALS`."""
+    ``edges``, ``overhang`` (M,) each pose's overhang, ``q`` (M, D) the grasps; ``sampled`` counts
+    the edge poses tried; ``refused`` (K, 3) the edge poses left out, ``refused_edge`` (K,) their
+    edges and ``refused_by`` (K,) why, an index into :data:`REFUSALS`."""
 
     edges: list
     poses: np.ndarray
     edge: np.ndarray
+    overhang: np.ndarray
     q: np.ndarray
     sampled: int
-    overhang: float
     refused: np.ndarray
     refused_edge: np.ndarray
     refused_by: np.ndarray
@@ -65,7 +66,7 @@ class StartSet:
         lo_band, hi_band = task.overhang_band()
         checks = object_checks(task.push.lattice, scene)
         reach = WristReach.of(task.chain)
-        poses, edge_of, qs, sampled = [], [], [], 0
+        poses, edge_of, over_of, qs, sampled = [], [], [], [], 0
         refused, refused_edge, refused_by = [], [], []
 
         def refuse(p, e_i, why):
@@ -74,46 +75,50 @@ class StartSet:
             refused_by.append(cls.REFUSALS.index(why))
 
         for e_i, e in enumerate(edges):
-            q_prev = None
             lo, hi = e.lo + f.stability_margin, e.hi - f.stability_margin
-            for s_ in np.arange(lo, hi + 1e-9, f.start_step):
-                p = e.pose_at(s_, task.overhang, half_w)
-                sampled += 1
-                if lo_band > hi_band:  # no overhang lets the hand close and the book stay
-                    refuse(p, e_i, "overhang_band")
-                    continue
-                if not checks.stable(p[None]) or checks.clearance(p[None], below=0.0)[0] < 0:
-                    refuse(p, e_i, "stability" if not checks.stable(p[None]) else "obstacle")
-                    q_prev = None
-                    continue
-                T = task.grasp_pose(p)
-                if reach is not None and not reach.necessary(T):
-                    refuse(p, e_i, "reach")
-                    q_prev = None
-                    continue
-                r = None
-                if q_prev is not None:  # continue along the edge from the neighbour's grasp
-                    r = solve_ik(
-                        task.chain, T, seed_q=q_prev, restarts=0, accept=lambda q: task.clear(q, 0.0)
-                    )
-                if r is None or not r.success:
-                    r = solve_ik(task.chain, T, restarts=12, rng=sampled, accept=lambda q: task.clear(q, 0.0))
-                if not r.success or not task.liftable(r.q):
-                    refuse(p, e_i, "grasp_ik" if not r.success else "lift")
-                    q_prev = None
-                    continue
-                poses.append(p)
-                edge_of.append(e_i)
-                qs.append(r.q)
-                q_prev = r.q
+            for o in task.overhang_levels():
+                q_prev = None
+                for s_ in np.arange(lo, hi + 1e-9, f.start_step):
+                    p = e.pose_at(s_, o, half_w)
+                    sampled += 1
+                    if lo_band > hi_band:  # no overhang lets the hand close and the book stay
+                        refuse(p, e_i, "overhang_band")
+                        continue
+                    if not checks.stable(p[None]) or checks.clearance(p[None], below=0.0)[0] < 0:
+                        refuse(p, e_i, "stability" if not checks.stable(p[None]) else "obstacle")
+                        q_prev = None
+                        continue
+                    T = task.grasp_pose(p)
+                    if reach is not None and not reach.necessary(T):
+                        refuse(p, e_i, "reach")
+                        q_prev = None
+                        continue
+                    r = None
+                    if q_prev is not None:  # continue along the edge from the neighbour's grasp
+                        r = solve_ik(
+                            task.chain, T, seed_q=q_prev, restarts=0, accept=lambda q: task.clear(q, 0.0)
+                        )
+                    if r is None or not r.success:
+                        r = solve_ik(
+                            task.chain, T, restarts=12, rng=sampled, accept=lambda q: task.clear(q, 0.0)
+                        )
+                    if not r.success or not task.liftable(r.q):
+                        refuse(p, e_i, "grasp_ik" if not r.success else "lift")
+                        q_prev = None
+                        continue
+                    poses.append(p)
+                    edge_of.append(e_i)
+                    over_of.append(o)
+                    qs.append(r.q)
+                    q_prev = r.q
         D = task.chain.dof
         return cls(
             edges,
             np.array(poses).reshape(-1, 3),
             np.array(edge_of, np.int64),
+            np.array(over_of, float),
             np.array(qs).reshape(-1, D),
             sampled,
-            task.overhang,
             np.array(refused).reshape(-1, 3),
             np.array(refused_edge, np.int64),
             np.array(refused_by, np.int64),
@@ -126,6 +131,7 @@ class StartSet:
             isinstance(self, StartSet)
             and np.shape(self.poses) == (M, 3)
             and np.shape(self.edge) == (M,)
+            and np.shape(self.overhang) == (M,)
             and np.shape(self.q) == (M, task.chain.dof)
             and all(isinstance(e, TableEdge) for e in self.edges)
             and (M == 0 or 0 <= self.edge.min() and self.edge.max() < len(self.edges))
@@ -163,23 +169,21 @@ class StartSet:
             mask[n] |= ok
         return mask.reshape(L.nx, L.ny, L.K)
 
-    def edge_of_pose(self, planar, half_width: float) -> int:
-        """The edge a planar pose lies on in S: the one whose spine direction it has and whose
-        overhang line its spine is nearest to."""
-        x, y, th = planar
-        best, arg = np.inf, 0
-        for i, e in enumerate(self.edges):
-            n = np.asarray(e.normal)
-            ps = np.array([x + half_width * np.sin(th), y - half_width * np.cos(th)])
-            r = (1.0 - np.cos(th - e.theta)) + abs(n @ ps - e.offset + self.overhang)
-            if r < best:
-                best, arg = r, i
-        return arg
+    def nearest(self, planar) -> int:
+        """The pose of S nearest a planar pose (table frame; a quarter turn counts as 10 cm): its
+        edge and overhang are the ones a start there is constrained to."""
+        d = np.hypot(*(self.poses[:, :2] - np.asarray(planar)[:2]).T)
+        dth = np.abs((self.poses[:, 2] - planar[2] + np.pi) % (2 * np.pi) - np.pi)
+        return int(np.argmin(d + 0.1 * dth / (np.pi / 2)))
 
-    def stretch(self, edge: int) -> tuple[float, float]:
-        """The positions along edge ``edge`` S covers (its reachable poses' extreme slides)."""
+    def stretch(self, edge: int, overhang: float | None = None) -> tuple[float, float]:
+        """The positions along edge ``edge`` S covers (its reachable poses' extreme slides), at
+        ``overhang`` (any, if None)."""
         e = self.edges[edge]
-        s = self.poses[self.edge == edge, :2] @ e.tangent
+        on = self.edge == edge
+        if overhang is not None:
+            on &= np.abs(self.overhang - overhang) < 1e-9
+        s = self.poses[on, :2] @ e.tangent
         return (float(s.min()), float(s.max())) if len(s) else (e.lo, e.hi)
 
 
@@ -240,18 +244,23 @@ class BookTask(Task):
 
     # -- the start -------------------------------------------------------------------------------
     def edge_constraint(self, planar) -> TableEdgeConstraint:
-        """The start-set constraint (TableEdgeConstraint) on the edge a start pose lies on."""
-        half_w = 0.5 * self.scene.obj.footprint[1]
-        e = self.start_set.edges[self.start_set.edge_of_pose(planar, half_w)]
+        """The start-set constraint (TableEdgeConstraint) on the edge and at the overhang of the
+        pose of S nearest a start pose (:meth:`StartSet.nearest`)."""
+        S = self.start_set
+        i = S.nearest(planar)
         return TableEdgeConstraint(
-            self.scene.table.T_world_table, self.T_g, edge=e, overhang=self.overhang, half_width=half_w
+            self.scene.table.T_world_table,
+            self.T_g,
+            edge=S.edges[int(S.edge[i])],
+            overhang=float(S.overhang[i]),
+            half_width=0.5 * self.scene.obj.footprint[1],
         )
 
     def start_set_problem(self, xi0: np.ndarray, reconfigure: bool):
-        # the start on S: the edge of the seed's start, its stretch held by a wall (the edge is
-        # fixed within a run: crossing a corner would turn the book a quarter turn at once)
+        # the start on S: the edge and overhang of the seed's start, its stretch held by a wall
+        # (both are fixed within a run: crossing a corner would turn the book a quarter turn at once)
         con = self.edge_constraint(self.object_pose_of(xi0[0]))
-        lo, hi = self.start_set.stretch(self.start_set.edges.index(con.edge))
+        lo, hi = self.start_set.stretch(self.start_set.edges.index(con.edge), con.overhang)
         field = (
             PlanarFieldStartCost(self.start_field.with_curvature, self.scene.table.T_world_table, self.T_g)
             if reconfigure
@@ -290,17 +299,29 @@ class BookTask(Task):
 
     @property
     def overhang(self) -> float:
-        """How far the spine overhangs the edge in S: the facts' overhang, moved into the band
-        (:meth:`overhang_band`) where it lies outside it (a narrow book holds less overhang)."""
+        """The preferred overhang of the spine beyond the edge: the facts' overhang, moved into the
+        band (:meth:`overhang_band`) where it lies outside it (a narrow book holds less overhang)."""
         lo, hi = self.overhang_band()
         return float(np.clip(self.facts.overhang, lo, hi)) if lo <= hi else float(self.facts.overhang)
+
+    def overhang_levels(self) -> list[float]:
+        """The overhangs S holds: the preferred one (:attr:`overhang`) first, then the band's every
+        facts' ``overhang_step`` from its low end (none where the step is 0 or the band empty)."""
+        lo, hi = self.overhang_band()
+        levels = [self.overhang]
+        if self.facts.overhang_step > 0 and lo <= hi:
+            for o in np.arange(lo, hi + 1e-9, self.facts.overhang_step):
+                if all(abs(o - v) > 1e-6 for v in levels):
+                    levels.append(round(float(o), 6))
+        return levels
 
     def overhang_band(self) -> tuple[float, float]:
         """(lo, hi): the overhangs at which the book can be in S. ``lo`` from the hand: the least
         overhang from which on the hand holding the spine by the scene's grasp clears the table top
-        by the optimizer's sphere tolerance (its spheres then clear it too), by coal on the URDF's
-        hand geometry every millimetre; ``hi`` from the book: its centre of mass the stability
-        margin inside the edge. Empty (lo > hi) where no overhang does both. Remembered."""
+        by the optimizer's sphere tolerance (its spheres then clear it too), at the grasp and all
+        the way up the smallest lift, by coal on the URDF's hand geometry every millimetre of both;
+        ``hi`` from the book: its centre of mass the stability margin inside the edge. Empty
+        (lo > hi) where no overhang does both. Remembered."""
         if self._band is None:
             import coal
 
@@ -318,13 +339,25 @@ class BookTask(Task):
             hand = hand_bodies(scene.robot, self.free_chain)
             req = coal.DistanceRequest()
             grid = np.arange(0.0, 2 * half_w + 1e-9, 0.001)
+            # the hand at the grasp and on its way up the smallest lift (a finger that reaches
+            # under the top's slab at a small overhang meets it from below as the book rises)
+            rise = np.arange(0.0, self.facts.lifts[-1] + 1e-9, 0.001)
             clear = np.empty(len(grid), bool)
             for i, o in enumerate(grid):
                 T = grasp_tool_pose(scene.T_world_object(edge.pose_at(0.0, o, half_w)), self.T_g)
-                d = min(
-                    coal.distance(g, coal_tf(T @ T_tool_g), g_table, tf_table, req, coal.DistanceResult())
-                    for _, g, T_tool_g in hand
-                )
+                d = np.inf
+                for h in rise:
+                    Th = T.copy()
+                    Th[2, 3] += h
+                    d = min(
+                        d,
+                        *(
+                            coal.distance(
+                                g, coal_tf(Th @ T_tool_g), g_table, tf_table, req, coal.DistanceResult()
+                            )
+                            for _, g, T_tool_g in hand
+                        ),
+                    )
                 clear[i] = d >= SPHERE_TOLERANCE
             blocked = np.flatnonzero(~clear)  # the hand clears from just past the last that does not
             if not len(blocked):
@@ -442,18 +475,13 @@ class BookTask(Task):
     def pushing_groups(self) -> tuple[str, ...]:
         """The robot groups that may push: the planning arm first, then, as the facts'
         ``pushing_arms`` allow, every other group of the robot whose hand is the planning arm's
-        (HERB's left arm). The push lattice counts a hand placement any of them reaches."""
-        from .push_arm import same_hand
+        (:func:`~pregrasp.push.contact.pushing_groups`: HERB's left arm). The push lattice counts
+        a hand placement any of them reaches."""
+        from ..push.contact import pushing_groups
 
-        robot, arm = self.scene.robot, self.scene.arm
-        others = [
-            g
-            for g in robot.groups
-            if g != arm
-            and self.facts.pushing_arms == "every"
-            and same_hand(robot, self.free_chain, robot.chain(g))
-        ]
-        return (arm, *others)
+        if self.facts.pushing_arms != "every":
+            return (self.scene.arm,)
+        return pushing_groups(self.scene.robot, self.scene.arm)
 
     def pushers(self) -> list:
         """The pushing arms' planning contexts (:class:`~pregrasp.tasks.push_arm.PushArmContext`),

@@ -43,6 +43,7 @@ class TaskFacts:
     release: float
     start_rule: str
     overhang: float
+    overhang_step: float  # m: S samples the overhang band this finely (0: the preferred overhang only)
     start_step: float
     stability_margin: float
     model: str
@@ -99,7 +100,7 @@ def _parse(doc: Node, path: Path) -> TaskFacts:
     gr = doc.mapping("grasp")
     gr.unknown_keys({"approach", "release"})
     ss = doc.mapping("start_set")
-    ss.unknown_keys({"rule", "overhang", "step", "stability_margin"})
+    ss.unknown_keys({"rule", "overhang", "overhang_step", "step", "stability_margin"})
     rc = doc.mapping("reconfiguration")
     rc.unknown_keys({"model", "weights", "end_tolerance", "snap_reach", "pushing_arms"})
     et = rc.mapping("end_tolerance")
@@ -131,6 +132,7 @@ def _parse(doc: Node, path: Path) -> TaskFacts:
         release=gr.number("release", positive=True, bound=0.5, unit="m"),
         start_rule=ss.string("rule", choices=START_RULES),
         overhang=ss.number("overhang", nonnegative=True, bound=0.5, unit="m"),
+        overhang_step=ss.number("overhang_step", 0.0, nonnegative=True, bound=0.5, unit="m"),
         start_step=ss.number("step", positive=True, bound=0.5, unit="m"),
         stability_margin=ss.number(
             "stability_margin", STABILITY_MARGIN, nonnegative=True, bound=0.5, unit="m"

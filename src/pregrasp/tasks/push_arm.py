@@ -53,7 +53,7 @@ class PushArmContext:
     scene seen from it (:meth:`~pregrasp.scene.scene.Scene.for_arm`: every other group static,
     the planning arm at its start), checked on the whole robot by its own exact checker. An arm
     can push on the task's lattice only where its hand is the lattice's hand (the same collision
-    geometry in its tool frame, as HERB's two BarrettHands): :func:`same_hand`."""
+    geometry in its tool frame, as HERB's two BarrettHands): :func:`~pregrasp.push.contact.same_hand`."""
 
     def __init__(self, task, arm: str | None = None):
         self.task = task
@@ -146,22 +146,6 @@ class Entry:
     T_tool: np.ndarray
     push_dir: np.ndarray
     line: object  # a MotionResult (its q: out from the contact), or None: not yet computed
-
-
-def same_hand(robot, chain_a, chain_b, robot_b=None, tol: float = 1e-6) -> bool:
-    """Whether two arms (of ``robot``, or the second of ``robot_b``) carry the same hand: the same
-    collision primitives (kind, dimensions) at the same poses in their tool frames, link for link
-    in the robot file's order."""
-    a, b = hand_bodies(robot, chain_a), hand_bodies(robot_b or robot, chain_b)
-    if len(a) != len(b):
-        return False
-    for (_, ga, Ta), (_, gb, Tb) in zip(a, b, strict=True):
-        if type(ga) is not type(gb) or np.abs(Ta - Tb).max() > tol:
-            return False
-        for attr in ("halfSide", "radius", "halfLength"):
-            if hasattr(ga, attr) and np.max(np.abs(np.subtract(getattr(ga, attr), getattr(gb, attr)))) > tol:
-                return False
-    return True
 
 
 def _retreat(ctx: PushArmContext, q_contact: np.ndarray, T_tool: np.ndarray, push_dir: np.ndarray, T_obj):

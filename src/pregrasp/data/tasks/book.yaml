@@ -14,6 +14,7 @@ grasp:
 start_set:                   # S: the spine parallel to a table edge, overhanging it (the graspable rule)
   rule: table_edge
   overhang: 0.08             # m: preferred; moved into the book's band (BookTask.overhang_band)
+  overhang_step: 0.01        # m: S holds every overhang of the band this far apart, the preferred too
   step: 0.01                 # m: S is discretized along each edge this finely
 reconfiguration:
   model: push                # realised by a planar push path (pregrasp.push) and the pushing arm
