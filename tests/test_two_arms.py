@@ -31,10 +31,10 @@ def _replay(path) -> list[str]:
 
 @pytest.fixture(scope="module")
 def paperback_plan(tmp_path_factory):
-    """A 15 cm wide paperback planned from book_01's start into its slot (seed 10: neither arm can
-    follow the whole push alone; the left pushes first, then the right, which grasps)."""
+    """A 15 cm wide paperback planned from book_01's start into its slot (seed 2: neither arm can
+    follow the whole push alone; the left takes a run of it between two of the right's)."""
     task = TASKS.get(PAPERBACK)
-    r = plan(task, "reconfiguration", seed=10)
+    r = plan(task, "reconfiguration", seed=2)
     out = tmp_path_factory.mktemp("two_arms") / "paperback.json"
     write_plan(r, out, scene=task.scene)
     return task, r, out
@@ -132,9 +132,7 @@ def test_the_two_arm_plan_reaches_its_slot_in_physics(paperback_plan):
     assert report["success"], report["final"]
     # the left arm's pushes moved the book in physics: each ends nearer the plan's pose than a
     # third of the way the push moves it (open loop, the pushes' errors add up; the grasp and the
-    # slot take out what is left: 0.29 cm from the slot at the end. Open loop this is not so for
-    # every seed: seeds 0, 4 and 6 end 2.1-2.8 cm from the slot, which the closed loop corrects,
-    # seed 0 to 0.98 cm, in 82 s of simulation here)
+    # slot take out what is left: 0.26 cm from the slot at the end)
     doc = json.loads(out.read_text())
     for i, s in enumerate(doc["segments"]):
         if s["group"] == "left_arm" and s["label"] == "push":

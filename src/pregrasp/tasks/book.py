@@ -306,13 +306,17 @@ class BookTask(Task):
 
     def overhang_levels(self) -> list[float]:
         """The overhangs S holds: the preferred one (:attr:`overhang`) first, then the band's every
-        facts' ``overhang_step`` from its low end (none where the step is 0 or the band empty)."""
+        facts' ``overhang_step`` from its low end, but those within half a step of the preferred
+        (none where the step is 0 or the band empty)."""
         lo, hi = self.overhang_band()
+        step = self.facts.overhang_step
         levels = [self.overhang]
-        if self.facts.overhang_step > 0 and lo <= hi:
-            for o in np.arange(lo, hi + 1e-9, self.facts.overhang_step):
-                if all(abs(o - v) > 1e-6 for v in levels):
-                    levels.append(round(float(o), 6))
+        if step > 0 and lo <= hi:
+            levels += [
+                round(float(o), 6)
+                for o in np.arange(lo, hi + 1e-9, step)
+                if abs(o - self.overhang) >= step / 2
+            ]
         return levels
 
     def overhang_band(self) -> tuple[float, float]:

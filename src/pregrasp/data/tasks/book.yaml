@@ -14,7 +14,9 @@ grasp:
 start_set:                   # S: the spine parallel to a table edge, overhanging it (the graspable rule)
   rule: table_edge
   overhang: 0.08             # m: preferred; moved into the book's band (BookTask.overhang_band)
-  overhang_step: 0.01        # m: S holds every overhang of the band this far apart, the preferred too
+  overhang_step: 0.0         # m: S holds the band's overhangs this far apart too (0: the preferred
+                             # only; at 0.01 ur5_book_01's S grows from 88 to 686 poses and its seed-0
+                             # plan, a 1.1 m push, leaves the book off the table in physics)
   step: 0.01                 # m: S is discretized along each edge this finely
 reconfiguration:
   model: push                # realised by a planar push path (pregrasp.push) and the pushing arm
