@@ -360,7 +360,7 @@ class CostField:
             pts[-1, 2] = start[2] + pr.dk * 2 * np.pi / L.K
             e_i = len(edges)
             edges.append(e)
-            cost += L.edge_cost[e]
+            cost += pr.length  # metres (an edge's search cost may weigh another arm's more)
             poses.extend(pts)
             sides.extend([pr.side] * len(pts))
             segment.extend([e_i] * len(pts))

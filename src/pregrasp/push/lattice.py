@@ -28,7 +28,8 @@ Each primitive is checked, for every start cell at once, for:
   an edge is allowed), exactly;
 - the hand at its contact against obstacles (a top-view disk), and its reach (necessary test).
 
-Edge cost = distance the object's origin travels.
+Edge cost = distance the object's origin travels, times 1 + ``other_arm_cost`` where only another
+pushing arm than the first can take the hand placements (the path's length stays its metres).
 """
 
 from __future__ import annotations
@@ -64,6 +65,10 @@ class PushOptions:
     stability_margin: float = STABILITY_MARGIN  # the centre of mass stays this far inside the table top
     clearance: float = 0.005  # the object stays this far from obstacles: the pushing model's error budget
     sweep_step: float = 0.002  # m: footprint samples along a motion are at most this far apart
+    # an edge whose hand placements only another pushing arm reaches (not the first of the
+    # lattice's arms) costs this much more per metre: the search prefers the planning arm and
+    # hands over where that is cheaper (a path's length, PushPath.cost, stays its metres)
+    other_arm_cost: float = 1.0
 
     def __post_init__(self):
         if self.headings % 4:
@@ -700,8 +705,8 @@ def build_lattice(scene: Scene, options: PushOptions | None = None, chains=()) -
     prims = build_primitives(model, opts)
     g = _Grid.over(scene, opts, prims, hand_footprints(contact, scene.robot, arm, obj))
     hand_clear = ndimage.distance_transform_edt(~g.occ_disk, sampling=res) > opts.hand_radius
-    free_object, hand_free = _free_poses(scene, opts, g, contact, chains)
-    us, vs, cs, ps = _edges(prims, opts, g, free_object, hand_free)
+    free_object, hand_free, hand_own = _free_poses(scene, opts, g, contact, chains)
+    us, vs, cs, ps = _edges(prims, opts, g, free_object, hand_free, hand_own)
     return PushLattice(
         scene.name,
         opts,
@@ -845,15 +850,16 @@ class _Grid:
         return np.stack([cx, cy], 1)
 
 
-def _free_poses(scene: Scene, opts: PushOptions, g: _Grid, contact, chains) -> tuple[np.ndarray, np.ndarray]:
-    """Per heading and node: the object fits (clearance included) and is stable, (K, nx, ny); and
-    per side the hand at its contact is clear (and, with ``chains``, within one arm's reach),
-    (K, 4, nx, ny)."""
+def _free_poses(scene: Scene, opts: PushOptions, g: _Grid, contact, chains) -> tuple[np.ndarray, ...]:
+    """Per heading and node: the object fits (clearance included) and is stable, (K, nx, ny); per
+    side the hand at its contact is clear (and, with ``chains``, within one arm's reach), (K, 4,
+    nx, ny); and the same within the first arm's reach."""
     from .contact import push_hand_frames
 
     K = opts.headings
     free_object = np.zeros((K, g.nx, g.ny), bool)
     hand_free = np.zeros((K, 4, g.nx, g.ny), bool)
+    hand_own = np.zeros_like(hand_free)
     reach_tests = [r for r in (WristReach.of(c) for c in chains) if r is not None]
     rest = np.zeros((1, 3))
     for k in range(K):
@@ -866,15 +872,19 @@ def _free_poses(scene: Scene, opts: PushOptions, g: _Grid, contact, chains) -> t
                 T = scene.table.T_world_table @ push_hand_frames(
                     contact, cells, np.full(g.NX.size, side), scene.obj
                 )
-                reached = np.logical_or.reduce([r.reachable(T) for r in reach_tests])
-                hand_free[k, side] &= reached.reshape(g.nx, g.ny)
-    return free_object, hand_free
+                reached = np.stack([r.reachable(T).reshape(g.nx, g.ny) for r in reach_tests])
+                hand_own[k, side] = hand_free[k, side] & reached[0]
+                hand_free[k, side] &= reached.any(axis=0)
+            else:
+                hand_own[k, side] = hand_free[k, side]
+    return free_object, hand_free, hand_own
 
 
-def _edges(prims, opts: PushOptions, g: _Grid, free_object, hand_free):
+def _edges(prims, opts: PushOptions, g: _Grid, free_object, hand_free, hand_own):
     """Every primitive from every start node at once: the edges (u, v, cost, primitive) whose
     object and hand sweep clear of obstacles, stable, the hand clear at every sample, ending on
-    the grid."""
+    the grid. An edge the first arm cannot take at every sample (``hand_own``) costs
+    ``other_arm_cost`` more per metre."""
     K = opts.headings
     nx, ny = g.nx, g.ny
     grow = opts.clearance + 0.5 * opts.sweep_step
@@ -890,8 +900,10 @@ def _edges(prims, opts: PushOptions, g: _Grid, free_object, hand_free):
         if not valid.any():
             continue
         valid &= ~g.blocked([g.hands[pr.side][0]], samples, th0, grow, hand=True, where=valid)
+        own = hand_own[pr.k, pr.side]
         for dx, dy, kk in pr.samples:
             valid = valid & _shifted(hand_free[kk, pr.side], dx, dy)
+            own = own & _shifted(hand_own[kk, pr.side], dx, dy)
         ix, iy = IX[valid], IY[valid]
         end_ok = (
             (ix + pr.dcell[0] >= 0)
@@ -904,7 +916,7 @@ def _edges(prims, opts: PushOptions, g: _Grid, free_object, hand_free):
             continue
         us.append((ix * ny + iy) * K + pr.k)
         vs.append(((ix + pr.dcell[0]) * ny + (iy + pr.dcell[1])) * K + (pr.k + pr.dk) % K)
-        cs.append(np.full(len(ix), pr.length))
+        cs.append(pr.length * (1.0 + opts.other_arm_cost * ~own[ix, iy]))
         ps.append(np.full(len(ix), pi))
 
     def cat(a, dt):
