@@ -126,6 +126,21 @@ def _coal_clearance(s, poses):
     return best
 
 
+def _edge_poses(L, e, n: int = 40) -> np.ndarray:
+    """Table poses (n, 3) along lattice edge ``e``'s continuous motion, its start included."""
+    pr = L.primitives[L.edge_prim[e]]
+    start = L.node_pose(L.edge_u[e])
+    local = se2_exp(pr.twist, np.linspace(0, 1, n))
+    c, sn = np.cos(start[2]), np.sin(start[2])
+    return np.column_stack(
+        [
+            start[0] + c * local[:, 0] - sn * local[:, 1],
+            start[1] + sn * local[:, 0] + c * local[:, 1],
+            start[2] + local[:, 2],
+        ]
+    )
+
+
 def test_edges_keep_the_object_clear_and_stable_over_their_whole_motion(book03):
     """Every edge is at least the stated clearance from every obstacle at every point of its
     continuous motion (intermediate headings of arcs included; coal on dense samples), and stable."""
@@ -136,17 +151,7 @@ def test_edges_keep_the_object_clear_and_stable_over_their_whole_motion(book03):
     for e in np.concatenate(
         [rng.choice(len(L.edge_u), 20, replace=False), rng.choice(arcs, 20, replace=False)]
     ):
-        pr = L.primitives[L.edge_prim[e]]
-        start = L.node_pose(L.edge_u[e])
-        local = se2_exp(pr.twist, np.linspace(0, 1, 40))
-        c, sn = np.cos(start[2]), np.sin(start[2])
-        poses = np.column_stack(
-            [
-                start[0] + c * local[:, 0] - sn * local[:, 1],
-                start[1] + sn * local[:, 0] + c * local[:, 1],
-                start[2] + local[:, 2],
-            ]
-        )
+        poses = _edge_poses(L, e)
         assert _coal_clearance(s, poses) >= L.options.clearance - 1e-6
         assert s.table.contains_xy(poses[:, :2], L.options.stability_margin - 1e-9).all()
 
@@ -498,15 +503,4 @@ def test_a_book_passes_a_gap_only_its_rasterized_footprint_would_not():
     )
     assert len(in_gap) > 0
     for e in np.random.default_rng(0).choice(in_gap, min(15, len(in_gap)), replace=False):
-        pr = L.primitives[L.edge_prim[e]]
-        start = L.node_pose(L.edge_u[e])
-        local = se2_exp(pr.twist, np.linspace(0, 1, 40))
-        c, sn = np.cos(start[2]), np.sin(start[2])
-        path = np.column_stack(
-            [
-                start[0] + c * local[:, 0] - sn * local[:, 1],
-                start[1] + sn * local[:, 0] + c * local[:, 1],
-                start[2] + local[:, 2],
-            ]
-        )
-        assert _coal_clearance(s, path) >= L.options.clearance - 1e-6
+        assert _coal_clearance(s, _edge_poses(L, e)) >= L.options.clearance - 1e-6
