@@ -295,53 +295,81 @@ def plan_push_arm(
     ctxs = list(ctxs) if isinstance(ctxs, list | tuple) else [ctxs]
     if not np.allclose(q_start, ctxs[0].start_q):  # the other arms' checks hold the first at its start
         ctxs, order = ctxs[:1], [0]
-    scene = ctxs[0].task.scene
     follow, starts, entries = follow_push(ctxs, path, rng, order)
     if follow.status != "success":
         return PushArmPlan(follow.status, follow.reason, failed_pose=follow.failed_pose, follow=follow)
-    Q = follow.q
-    T_obj = scene.T_world_object_batch(path.poses)
+    m = _ArmMotions(ctxs, path, follow, q_start)
     bounds = starts + [len(path.poses)]
-    segments: list[Segment] = []
-    homes = [np.asarray(q_start, float), *(c.start_q for c in ctxs[1:])]
-    at = list(homes)  # where each arm is
-    moved = [False] * len(ctxs)
-    active = None
-    on_table = AllowedContact(("object",), "table", 0.002)
+    for r, (a, b) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
+        failed = m.run(r, a, b, entries[a], rng)
+        if failed is not None:
+            return failed
+    last = len(path.poses) - 1
+    if m.active:  # another arm pushed last: it returns to its start before the first arm moves on
+        failed = m.hand_back(m.active, last, rng + 98, last)
+        if failed is not None:
+            return failed
+    label = "transfer" if m.moved[0] else "approach"
+    failed = m.free(0, q_end, last, label, rng + 99, "move to the pre-grasp pose", last)
+    return failed if failed is not None else PushArmPlan(FollowStatus.SUCCESS, "", m.segments, follow=follow)
 
-    def free(k: int, q_to, pose: int, label: str, seed: int, what: str, failed_pose: int):
+
+class _ArmMotions:
+    """The pushing arms' segments of one push path as :func:`plan_push_arm` builds them: where
+    each arm is, which have moved, which pushed last; each step appends its segments or returns
+    the failed plan."""
+
+    def __init__(self, ctxs, path: PushPath, follow, q_start: np.ndarray):
+        self.ctxs, self.path, self.follow = ctxs, path, follow
+        self.scene = ctxs[0].task.scene
+        self.T_obj = self.scene.T_world_object_batch(path.poses)
+        self.segments: list[Segment] = []
+        self.homes = [np.asarray(q_start, float), *(c.start_q for c in ctxs[1:])]
+        self.at = list(self.homes)  # where each arm is
+        self.moved = [False] * len(ctxs)
+        self.active = None  # the arm that pushed last
+        self.on_table = AllowedContact(("object",), "table", 0.002)
+
+    def _failed(self, status, reason: str, failed_pose: int) -> PushArmPlan:
+        return PushArmPlan(status, reason, failed_pose=failed_pose, follow=self.follow)
+
+    def free(self, k: int, q_to, pose: int, label: str, seed: int, what: str, failed_pose: int):
         """A free move of arm k to q_to, the object at path pose ``pose``: None, or the failed
         plan (``what`` the move, in its reason)."""
-        ctx = ctxs[k]
-        move = free_motion(ctx.chain, ctx.world_with_object(T_obj[pose]), at[k], q_to, seed=seed)
+        ctx = self.ctxs[k]
+        T = self.T_obj[pose]
+        move = free_motion(ctx.chain, ctx.world_with_object(T), self.at[k], q_to, seed=seed)
         if not move.success:
-            return PushArmPlan(move.status, f"{what}: {move.reason}", failed_pose=failed_pose, follow=follow)
-        segments.append(
+            return self._failed(move.status, f"{what}: {move.reason}", failed_pose)
+        self.segments.append(
             Segment(
                 label,
                 move.q,
                 "static",
-                T_obj[pose][None],
-                (on_table,),
+                T[None],
+                (self.on_table,),
                 info={"planner": move.planner},
                 group=ctx.group,
             )
         )
-        at[k], moved[k] = np.asarray(q_to, float), True
+        self.at[k], self.moved[k] = np.asarray(q_to, float), True
         return None
 
-    def hand_back(k: int, pose: int, seed: int, failed_pose: int):
+    def hand_back(self, k: int, pose: int, seed: int, failed_pose: int):
         """Arm k, which pushed last, back to its start before another arm moves."""
-        return free(k, homes[k], pose, "return", seed, f"{ctxs[k].arm} returning to its start", failed_pose)
+        what = f"{self.ctxs[k].arm} returning to its start"
+        return self.free(k, self.homes[k], pose, "return", seed, what, failed_pose)
 
-    for r, (a, b) in enumerate(zip(bounds[:-1], bounds[1:], strict=True)):
+    def run(self, r: int, a: int, b: int, en, rng: int):
+        """Push run ``r`` over path poses [a, b) by the entry's arm: a hand-over first where
+        another arm pushed last, the approach (or transfer) and engage, the push, the retreat."""
+        path, T_obj, Q = self.path, self.T_obj, self.follow.q
         side = int(path.sides[a if a < len(path.sides) else -1])
-        en = entries[a]
         k, e = en.arm, en.pose
-        ctx = ctxs[k]
+        ctx = self.ctxs[k]
         touch = AllowedContact(ctx.contact_allowed, "object", 0.002)
-        if active is not None and active != k:  # the arm that pushed hands over: back to its start
-            failed = hand_back(active, e, rng + 50 + r, a)
+        if self.active is not None and self.active != k:  # the arm that pushed hands over: back to its start
+            failed = self.hand_back(self.active, e, rng + 50 + r, a)
             if failed is not None:
                 return failed
         # the run's contact poses: from where the object is (pose a - 1 after a previous run) to b - 1
@@ -355,75 +383,53 @@ def plan_push_arm(
             (en.line, "") if en.line is not None else _retreat(ctx, en.q, en.T_tool, en.push_dir, T_obj[e])
         )
         if line is None:
-            return PushArmPlan(
-                FollowStatus.IK_FAILED,
-                f"engaging contact at path pose {e}: {why}",
-                failed_pose=a,
-                follow=follow,
-            )
+            return self._failed(FollowStatus.IK_FAILED, f"engaging contact at path pose {e}: {why}", a)
         engage = line.q[::-1]
-        what = "transfer" if moved[k] else "approach"
-        failed = free(k, engage[0], e, what, rng + r, f"{what} to path pose {e}", a)
+        what = "transfer" if self.moved[k] else "approach"
+        failed = self.free(k, engage[0], e, what, rng + r, f"{what} to path pose {e}", a)
         if failed is not None:
             return failed
-        segments.append(
+        self.segments.append(
             Segment(
                 "engage",
                 engage,
                 "static",
                 T_obj[e][None],
-                (on_table, _window(touch, 0.5, 1.0)),
+                (self.on_table, _window(touch, 0.5, 1.0)),
                 info={"side": side},
                 min_duration=max(0.3, _tool_length(ctx.chain, engage) / PUSH_SPEED),
                 group=ctx.group,
             )
         )
-        poses = T_obj[idx]
-        segments.append(
+        self.segments.append(
             Segment(
                 "push",
                 q_run,
                 "pushed",
-                poses,
-                (on_table, touch),
-                info={
-                    "side": side,
-                    "path_poses": [e, int(b - 1)],
-                    "table_poses": path.poses[idx].tolist(),
-                },
+                T_obj[idx],
+                (self.on_table, touch),
+                info={"side": side, "path_poses": [e, int(b - 1)], "table_poses": path.poses[idx].tolist()},
                 group=ctx.group,
             )
         )
         last = b - 1
-        d_last = _push_dir(path.poses[last], side, scene.table.T_world_table[:3, :3])
+        d_last = _push_dir(path.poses[last], side, self.scene.table.T_world_table[:3, :3])
         out, why = _retreat(ctx, q_run[-1], path.hand_poses[last], d_last, T_obj[last])
         if out is None:
-            return PushArmPlan(
-                FollowStatus.IK_FAILED,
-                f"leaving contact at path pose {last}: {why}",
-                failed_pose=last,
-                follow=follow,
-            )
-        segments.append(
+            return self._failed(FollowStatus.IK_FAILED, f"leaving contact at path pose {last}: {why}", last)
+        self.segments.append(
             Segment(
                 "retreat",
                 out.q,
                 "static",
                 T_obj[last][None],
-                (on_table, _window(touch, 0.0, 0.5)),
+                (self.on_table, _window(touch, 0.0, 0.5)),
                 info={"side": side},
                 group=ctx.group,
             )
         )
-        at[k], active = out.q[-1], k
-    last = len(path.poses) - 1
-    if active:  # another arm pushed last: it returns to its start before the first arm moves on
-        failed = hand_back(active, last, rng + 98, last)
-        if failed is not None:
-            return failed
-    label = "transfer" if moved[0] else "approach"
-    failed = free(0, q_end, last, label, rng + 99, "move to the pre-grasp pose", last)
-    return failed if failed is not None else PushArmPlan(FollowStatus.SUCCESS, "", segments, follow=follow)
+        self.at[k], self.active = out.q[-1], k
+        return None
 
 
 def _tool_length(chain, q: np.ndarray) -> float:
