@@ -234,30 +234,13 @@ def simulate(
         elif seg["object"] != "held" and held:
             sim.grasp(False)
             held = False
-        Ti, Qi = np.asarray(seg["times"], float), np.asarray(seg["q"], float)
-        t_a, t_b = float(Ti[0]), float(Ti[-1])
+        Qi = np.asarray(seg["q"], float)
+        t_b = float(seg["times"][-1])
         t_next = float(segs[i + 1]["times"][0]) if i + 1 < len(segs) else t_b + 0.5  # the pause after
         rep = SegmentReport(seg["label"], t_b, 0.0, 0.0)
-        seen: dict = {}
-        while t0 + k * dt < t_next:
-            t = t0 + k * dt
-            sim.set_arm(seg["group"], *sample(Ti, Qi, t))  # held at its end in the pause after it
-            hold_others(seg["group"])
-            sim.step()
-            if sim.diverged():
-                diverged_at = t
-                break
-            if k % params.check_every == 0:
-                frac = min(1.0, max(0.0, (t - t_a) / (t_b - t_a))) if t_b > t_a else 1.0
-                for a, b, depth in sim.contacts(params.unexpected_depth):
-                    if not _allowed(seg, fingers, frac, a, b):
-                        key = tuple(sorted((a, b)))
-                        if key not in seen:
-                            seen[key] = {"a": key[0], "b": key[1], "depth_mm": 0.0, "t": round(t, 3)}
-                        seen[key]["depth_mm"] = round(max(seen[key]["depth_mm"], 1000 * depth), 2)
-            if recorder is not None:
-                recorder.maybe_frame(t)
-            k += 1
+        k, seen, diverged_at = _step_segment(
+            sim, seg, (t0, dt, k), t_next, params, fingers, hold_others, recorder
+        )
         hold[seg["group"]] = Qi[-1]
         expected = _expected_pose(seg, sim, T_g)
         rep.error_cm, rep.error_deg = pose_error(sim.object_pose(), expected)
@@ -266,14 +249,59 @@ def simulate(
         if progress:
             progress(rep)
         i += 1
-    t_end = float(segs[-1]["times"][-1])
-    final = sim.object_pose()
-    goal = scene.goal.T_world_object
-    d_cm, a_deg = pose_error(final, goal)
-    tol = params.goal_tolerance
-    in_goal = diverged_at is None and d_cm / 100 <= tol[0] and np.radians(a_deg) <= tol[1]
     if recorder is not None:
         recorder.close()
+    return _report(
+        plan_path,
+        scene,
+        sim,
+        params,
+        (t0, float(segs[-1]["times"][-1]), t_wall),
+        reports,
+        diverged_at,
+        corrector,
+        video,
+    )
+
+
+def _step_segment(sim, seg: dict, clock, t_next: float, params, fingers, hold_others, recorder):
+    """Run one segment in the simulation, its group following its trajectory (and held at its
+    end in the pause until ``t_next``), the others held, the unexpected contacts recorded.
+    ``clock``: (t0, dt, k), the run's start time, step and step count. (k after it, the unexpected
+    contacts by body pair, the time the physics diverged or None)."""
+    t0, dt, k = clock
+    Ti, Qi = np.asarray(seg["times"], float), np.asarray(seg["q"], float)
+    t_a, t_b = float(Ti[0]), float(Ti[-1])
+    seen: dict = {}
+    while t0 + k * dt < t_next:
+        t = t0 + k * dt
+        sim.set_arm(seg["group"], *sample(Ti, Qi, t))  # held at its end in the pause after it
+        hold_others(seg["group"])
+        sim.step()
+        if sim.diverged():
+            return k, seen, t
+        if k % params.check_every == 0:
+            frac = min(1.0, max(0.0, (t - t_a) / (t_b - t_a))) if t_b > t_a else 1.0
+            for a, b, depth in sim.contacts(params.unexpected_depth):
+                if not _allowed(seg, fingers, frac, a, b):
+                    key = tuple(sorted((a, b)))
+                    if key not in seen:
+                        seen[key] = {"a": key[0], "b": key[1], "depth_mm": 0.0, "t": round(t, 3)}
+                    seen[key]["depth_mm"] = round(max(seen[key]["depth_mm"], 1000 * depth), 2)
+        if recorder is not None:
+            recorder.maybe_frame(t)
+        k += 1
+    return k, seen, None
+
+
+def _report(plan_path, scene, sim, params, times, reports, diverged_at, corrector, video) -> dict:
+    """The run's report (module docstring): the object's final error against the goal, each
+    segment's, the re-plans. ``times``: (t0, t_end, t_wall), the plan's start and end and when
+    the run began (wall clock)."""
+    t0, t_end, t_wall = times
+    d_cm, a_deg = pose_error(sim.object_pose(), scene.goal.T_world_object)
+    tol = params.goal_tolerance
+    in_goal = diverged_at is None and d_cm / 100 <= tol[0] and np.radians(a_deg) <= tol[1]
     wall = time.perf_counter() - t_wall
     replans = [] if corrector is None else [r.to_dict() for r in corrector.replans]
     return {
