@@ -32,6 +32,23 @@ def write_report(
         "All plans verified: push path exists, arm follows it, exact transport check (coal).",
         "",
     ]
+    lines += _h1_lines(stats) + _paper_lines(stats) + _failure_lines(rows, stats) + _h2_lines(stats)
+    if "wall_s" in stats:
+        lines += [
+            f"This invocation ran {stats.get('ran_now', '?')} jobs in {stats['wall_s']:.0f} s "
+            "(report and figures not included); a resumed run only counts the jobs it ran.",
+            "",
+        ]
+    if figs:
+        lines += ["## Figures", ""] + [f"![{p.stem}]({p.name})" for p in figs] + [""]
+    path = out / "report.md"
+    write_text_atomic(path, "\n".join(lines))
+    return path
+
+
+def _h1_lines(stats: dict) -> list[str]:
+    """H1's tables: success and single-run time, the paired comparisons, the verdict."""
+    lines: list[str] = []
     lines += [
         "## H1: success, cost, time",
         "",
@@ -73,7 +90,13 @@ def write_report(
         "and lower total cost than planners that ignore or fix the reconfiguration.)",
         "",
     ]
-    # beside the paper (its Sec. VI-A; Fig. 6 itself is not recoverable: docs/design.md §3)
+    return lines
+
+
+def _paper_lines(stats: dict) -> list[str]:
+    """Beside the paper (its Sec. VI-A; Fig. 6 itself is not recoverable: docs/design.md §3), and
+    Pre-Grasp CHOMP where S is push-reachable."""
+    lines: list[str] = []
     vp = stats.get("vs_paper", {}).get("startset", {})
     ps = stats["pairs"].get("startset", {})
 
@@ -103,6 +126,12 @@ def write_report(
             f"reaches (its argmin of u_R* exists): {pr:.1%} success.",
             "",
         ]
+    return lines
+
+
+def _failure_lines(rows: list[dict], stats: dict) -> list[str]:
+    """Where plans failed (stages, push targets), the certified infeasible cases, success per scene."""
+    lines: list[str] = []
     # failure breakdown
     stage_names = ("push_lattice", "grasp", "transport", "validation", "arm_follow")
     lines += [
@@ -137,6 +166,12 @@ def write_report(
             f"- {scene}: "
             + " / ".join(f"{np.mean([r['algorithms'][a]['success'] for r in rs]):.0%}" for a in PAPER)
         )
+    return lines
+
+
+def _h2_lines(stats: dict) -> list[str]:
+    """H2: the alpha trade-off's table and verdict."""
+    lines: list[str] = []
     lines += [
         "",
         "## H2: the alpha trade-off",
@@ -163,17 +198,7 @@ def write_report(
         "succeed; the best of the two costs their summed time).",
         "",
     ]
-    if "wall_s" in stats:
-        lines += [
-            f"This invocation ran {stats.get('ran_now', '?')} jobs in {stats['wall_s']:.0f} s "
-            "(report and figures not included); a resumed run only counts the jobs it ran.",
-            "",
-        ]
-    if figs:
-        lines += ["## Figures", ""] + [f"![{p.stem}]({p.name})" for p in figs] + [""]
-    path = out / "report.md"
-    write_text_atomic(path, "\n".join(lines))
-    return path
+    return lines
 
 
 def f(v) -> str:
