@@ -588,6 +588,8 @@ class BookTask(Task):
         pr, arm, failure = self.push_with_arm(pose, self.scene.start_q, grasp.q[0], rng=res.seed)
         if not pr.success or arm is None or not arm.success:
             why = pr.reason if arm is None or arm.success else arm.reason
+            if pr.replans and "re-plans" not in why:  # the arm's reason is the last path's
+                why += f" (on the last of {pr.replans + 1} push paths, each without the edges that failed)"
             return Realisation(
                 path=pr.path,
                 stage=Stage.ARM_FOLLOW,
