@@ -448,7 +448,7 @@ def test_the_exact_footprint_test_is_conservative_against_coal(rng):
     import coal
     from scipy.spatial import ConvexHull
 
-    from pregrasp.push.lattice import _packed, _sat_blocked
+    from pregrasp.push.lattice import _obstacles, _packed, _sat_blocked
 
     def poly(c, r, n):
         p = c + rng.uniform(-r, r, (n, 2))
@@ -465,9 +465,7 @@ def test_the_exact_footprint_test_is_conservative_against_coal(rng):
         obj, obst = poly(np.zeros(2), 0.1, 6), poly(rng.uniform(-0.3, 0.3, 2), 0.1, 5)
         sample = np.array([[rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-np.pi, np.pi)]])
         node, th0 = rng.uniform(-0.1, 0.1, (1, 2)), rng.uniform(-np.pi, np.pi)
-        A, na = _packed([obj])
-        B, nb = _packed([obst])
-        hit = _sat_blocked(node, A, na, sample, th0, B, nb, grow)[0]
+        hit = _sat_blocked(node, *_packed([obj]), sample, th0, *_obstacles([obst]), grow)[0]
         # the polygon where the kernel puts it, for coal
         th = th0 + sample[0, 2]
         R = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])

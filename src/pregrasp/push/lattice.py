@@ -243,9 +243,13 @@ def swept_kernel(polys, samples: np.ndarray, th0: float, res: float, P: int, gro
     """Cells (2P+1, 2P+1), relative to the start cell, touched by the object's top-view polygons
     ``polys`` (object frame, CCW) at poses ``samples`` (relative to a start at the origin with
     heading th0), each grown by ``grow`` (:func:`cells_touching`'s test, in one numba kernel)."""
-    arr, nv = _packed(polys)
+    return _swept_packed(_packed(polys), np.ascontiguousarray(samples, float), th0, res, P, grow)
+
+
+def _swept_packed(packed, samples: np.ndarray, th0: float, res: float, P: int, grow: float) -> np.ndarray:
+    """:func:`swept_kernel` of polygons already packed (:func:`_packed`)."""
     ker = np.zeros((2 * P + 1, 2 * P + 1), np.bool_)
-    _swept_kernel(arr, nv, np.ascontiguousarray(samples, float), th0, res, P, grow, ker)
+    _swept_kernel(*packed, samples, th0, res, P, grow, ker)
     return ker
 
 
@@ -308,6 +312,15 @@ def _packed(polys) -> tuple[np.ndarray, np.ndarray]:
     return arr, nv
 
 
+def _obstacles(polys) -> tuple:
+    """Obstacle polygons for :func:`_sat_blocked`: packed (:func:`_packed`), with the centres
+    (O, 2) and radii (O,) of circles about their vertices' mean that contain them."""
+    arr, nv = _packed(polys)
+    centres = np.array([p.mean(axis=0) for p in polys]).reshape(-1, 2)
+    radii = np.array([np.linalg.norm(p - c, axis=1).max() for p, c in zip(polys, centres, strict=True)])
+    return arr, nv, centres, radii.reshape(-1)
+
+
 @njit(cache=True)
 def _sat_gap(A, na, B, nb) -> float:
     """The largest separation of CCW convex polygons A and B along their edge normals (negative
@@ -334,22 +347,15 @@ def _sat_gap(A, na, B, nb) -> float:
 
 
 @njit(cache=True)
-def _sat_blocked(nodes, polys, nv, samples, th0, obst, ov, grow):
+def _sat_blocked(nodes, polys, nv, samples, th0, obst, ov, oc, orad, grow):
     """For each start node (N, 2): whether the polygons ``polys`` (Q, V, 2; object frame, CCW),
     at any of the poses ``samples`` (relative to the node with heading th0), have a separating-axis
     gap of at most ``grow`` to any obstacle polygon ``obst`` (O, W, 2; table frame, CCW): the exact
-    test behind the lattice's cell correlation (a gap above ``grow`` proves the distance is)."""
+    test behind the lattice's cell correlation (a gap above ``grow`` proves the distance is). The
+    obstacles' bounding circles (centres ``oc``, radii ``orad``) reject most pairs before it."""
     out = np.zeros(nodes.shape[0], np.bool_)
     c0, s0 = np.cos(th0), np.sin(th0)
     W = np.empty((polys.shape[1], 2))
-    # the obstacles' bounding circles reject most pairs before the separating-axis test
-    oc = np.zeros((obst.shape[0], 2))
-    orad = np.zeros(obst.shape[0])
-    for o in range(obst.shape[0]):
-        for v in range(ov[o]):
-            oc[o] += obst[o, v] / ov[o]
-        for v in range(ov[o]):
-            orad[o] = max(orad[o], np.hypot(obst[o, v, 0] - oc[o, 0], obst[o, v, 1] - oc[o, 1]))
     for n in range(nodes.shape[0]):
         hit = False
         for m in range(samples.shape[0]):
@@ -747,7 +753,9 @@ class _Grid:
     occ_disk: np.ndarray
     hits: object  # kernel -> (nx, ny) bool: the swept object's cells meet an obstacle's (broad phase)
     hits_hand: object
-    obst_obj: tuple  # (polygons (O, W, 2), vertex counts (O,)): the obstacles the object can meet
+    # the obstacles the object can meet: polygons (O, W, 2), vertex counts (O,), and their
+    # bounding circles' centres (O, 2) and radii (O,) (:func:`_obstacles`)
+    obst_obj: tuple
     obst_hand: tuple  # ... and the hand
     polys_obj: list
     reach: float  # the object's farthest point from its origin
@@ -801,8 +809,8 @@ class _Grid:
             occ_disk,
             _correlator(occ_obj, P, nx, ny),
             _correlator(occ_hand, P, nx, ny),
-            _packed(near_obj),
-            _packed(near_hand),
+            _obstacles(near_obj),
+            _obstacles(near_hand),
             polys_obj,
             reach,
             hands,
@@ -815,17 +823,17 @@ class _Grid:
         ``samples`` relative to (0, 0, th0), come within ``grow`` of an obstacle the object (or
         with ``hand`` the hand) can meet: the cell correlation's hits, each then tested exactly
         (:func:`_sat_blocked`). ``where``: only these nodes matter (others are returned False)."""
-        ker = swept_kernel(polys, samples, th0, self.res, self.pad, grow)
-        hit = (self.hits_hand if hand else self.hits)(ker)
+        packed, samples = _packed(polys), np.ascontiguousarray(samples, float)
+        hit = (self.hits_hand if hand else self.hits)(
+            _swept_packed(packed, samples, th0, self.res, self.pad, grow)
+        )
         if where is not None:
             hit &= where
         ix, iy = np.nonzero(hit)
         if len(ix):
-            obst, ov = self.obst_hand if hand else self.obst_obj
-            arr, nv = _packed(polys)
             nodes = np.column_stack([self.NX[ix, iy], self.NY[ix, iy]])
             hit[ix, iy] = _sat_blocked(
-                nodes, arr, nv, np.ascontiguousarray(samples, float), th0, obst, ov, grow
+                nodes, *packed, samples, th0, *(self.obst_hand if hand else self.obst_obj), grow
             )
         return hit
 

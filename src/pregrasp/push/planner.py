@@ -88,7 +88,10 @@ class PushPlanner:
         self.options = options or PushOptions()
         self.cache = cache
         self.arms = tuple(arms) if arms else pushing_groups(scene.robot, scene.arm)
-        chains = [scene.for_arm(a).chain() for a in self.arms] if arm_aware else []
+
+        def chains() -> list:  # the pushing arms, placed: only where a lattice is built
+            return [scene.for_arm(a).chain() for a in self.arms] if arm_aware else []
+
         self.lattice_key = None
         self.artifact_keys: list[str] = []  # the cache keys this planner's artefacts are stored by
         if lattice is None and cache is not None:
@@ -96,11 +99,11 @@ class PushPlanner:
             lattice = cache.get_or_build(
                 "lattice",
                 self.lattice_key,
-                lambda: build_lattice(scene, self.options, chains),
+                lambda: build_lattice(scene, self.options, chains()),
                 fits=lambda L: isinstance(L, PushLattice) and L.consistent(),
             )
             self.artifact_keys.append(self.lattice_key)
-        self.lattice = lattice if lattice is not None else build_lattice(scene, self.options, chains)
+        self.lattice = lattice if lattice is not None else build_lattice(scene, self.options, chains())
         self._fields: dict = {}
 
     def cost_field(

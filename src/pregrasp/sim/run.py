@@ -234,14 +234,13 @@ def simulate(
         elif seg["object"] != "held" and held:
             sim.grasp(False)
             held = False
-        Qi = np.asarray(seg["q"], float)
         t_b = float(seg["times"][-1])
         t_next = float(segs[i + 1]["times"][0]) if i + 1 < len(segs) else t_b + 0.5  # the pause after
         rep = SegmentReport(seg["label"], t_b, 0.0, 0.0)
         k, seen, diverged_at = _step_segment(
             sim, seg, (t0, dt, k), t_next, params, fingers, hold_others, recorder
         )
-        hold[seg["group"]] = Qi[-1]
+        hold[seg["group"]] = np.asarray(seg["q"][-1], float)
         expected = _expected_pose(seg, sim, T_g)
         rep.error_cm, rep.error_deg = pose_error(sim.object_pose(), expected)
         rep.unexpected = list(seen.values())

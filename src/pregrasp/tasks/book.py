@@ -346,28 +346,26 @@ class BookTask(Task):
             # the hand at the grasp and on its way up the smallest lift (a finger that reaches
             # under the top's slab at a small overhang meets it from below as the book rises)
             rise = np.arange(0.0, self.facts.lifts[-1] + 1e-9, 0.001)
-            clear = np.empty(len(grid), bool)
-            for i, o in enumerate(grid):
+
+            def clear(o: float) -> bool:
                 T = grasp_tool_pose(scene.T_world_object(edge.pose_at(0.0, o, half_w)), self.T_g)
-                d = np.inf
                 for h in rise:
                     Th = T.copy()
                     Th[2, 3] += h
-                    d = min(
-                        d,
-                        *(
-                            coal.distance(
-                                g, coal_tf(Th @ T_tool_g), g_table, tf_table, req, coal.DistanceResult()
-                            )
-                            for _, g, T_tool_g in hand
-                        ),
-                    )
-                clear[i] = d >= SPHERE_TOLERANCE
-            blocked = np.flatnonzero(~clear)  # the hand clears from just past the last that does not
-            if not len(blocked):
+                    for _, g, T_tool_g in hand:
+                        d = coal.distance(
+                            g, coal_tf(Th @ T_tool_g), g_table, tf_table, req, coal.DistanceResult()
+                        )
+                        if d < SPHERE_TOLERANCE:
+                            return False
+                return True
+
+            # the hand clears from just past the largest overhang at which it does not
+            blocked = next((i for i in range(len(grid) - 1, -1, -1) if not clear(grid[i])), None)
+            if blocked is None:
                 lo = 0.0
-            elif blocked[-1] + 1 < len(grid):
-                lo = float(grid[blocked[-1] + 1])
+            elif blocked + 1 < len(grid):
+                lo = float(grid[blocked + 1])
             else:
                 lo = np.inf
             self._band = (round(lo, 4), round(float(hi), 4))
@@ -588,8 +586,8 @@ class BookTask(Task):
         pr, arm, failure = self.push_with_arm(pose, self.scene.start_q, grasp.q[0], rng=res.seed)
         if not pr.success or arm is None or not arm.success:
             why = pr.reason if arm is None or arm.success else arm.reason
-            if pr.replans and "re-plans" not in why:  # the arm's reason is the last path's
-                why += f" (on the last of {pr.replans + 1} push paths, each without the edges that failed)"
+            if arm is not None and not arm.success and pr.replans:  # the last path an arm followed
+                why += f"; the push planner gave up after {pr.replans} re-plans without the failing edges"
             return Realisation(
                 path=pr.path,
                 stage=Stage.ARM_FOLLOW,
