@@ -107,10 +107,12 @@ def _radius(g):
     return float(np.linalg.norm(np.maximum(np.abs(lo), np.abs(hi))))
 
 
-SCHEMA_VERSIONS = (2, 3, 4, 5, 6)  # docs/plan_schema.md: 3 differs from 2 only in how `checks` is
+SCHEMA_VERSIONS = (2, 3, 4, 5, 6, 7)  # docs/plan_schema.md: 3 differs from 2 only in how `checks` is
 # filled; 4 names each segment's moving `group` (one of `groups`; 2 and 3 move the planning group
 # only); 5 adds `package_dirs` (where pinocchio finds the URDF's package:// meshes); 6 adds `timing`
-# and a motion CSV on a fixed-rate grid with velocities and accelerations, which is replayed too
+# and a motion CSV on a fixed-rate grid with velocities and accelerations, which is replayed too;
+# 7 holds the object by one of a grasp set (`T_tool_object` the plan's) and states where it leaves the
+# object (`T_world_object_goal`), which is checked against the scene file's goal
 
 
 def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list[str]:
@@ -315,6 +317,8 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
             problems.append(f"segment {si} ({seg['label']}){where}: {a} into {b} by {-d * 1000:.1f} mm")
         state[gcols] = Q[-1]
     problems += _object_continuity(doc, segs, _tool_pose(model, data, q_base, cols, tool, T_root))
+    if doc["schema_version"] >= 7 and doc["status"] == "success" and segs:
+        problems += _goal_problems(doc, segs, _tool_pose(model, data, q_base, cols, tool, T_root))
     # the push ends where the grasp begins
     push = doc.get("push_path")
     grasp = [s for s in segs if s["label"] == "transport"]
@@ -459,6 +463,41 @@ def _object_continuity(doc, segs, tool_pose, rest=REST_GAP, grasp=GRASP_GAP):
                 f"{np.degrees(ang):.2f} deg from where the motion before left it"
             )
         T_prev, held_prev = last, held
+    return out
+
+
+TURN = np.diag([-1.0, 1.0, -1.0, 1.0])  # a half turn about the object's y axis
+
+
+def _goal_problems(doc, segs, tool_pose, gap=GRASP_GAP):
+    """Schema 7: where the last segment leaves the object against the scene file's goal (the
+    slot's pose, or that pose turned over about the object's y axis where the slot's
+    `turned_over` is not false; or `task.pose`), and against the plan's own `T_world_object_goal`."""
+    sc = yaml.safe_load(Path(doc["scene_file"]).read_text())
+    task = sc.get("task") or {}
+    if task.get("goal", "shelf_slot") == "shelf_slot":
+        shelf = sc["bookshelf"]
+        T = _T(shelf["pose"]) @ _T(shelf["slot"]["pose"])
+        goals = [T] + ([T @ TURN] if shelf["slot"].get("turned_over", True) is not False else [])
+    else:
+        goals = [_T(task["pose"])]
+    last = segs[-1]
+    if last["object"] == "held":
+        final = tool_pose(np.asarray(last["q"][-1], float)) @ np.asarray(doc["object"]["T_tool_object"])
+    else:
+        final = np.asarray(last["T_world_object"][-1], float)
+    out = []
+    if not any(_pose_gap(final, G)[0] <= gap[0] and _pose_gap(final, G)[1] <= gap[1] for G in goals):
+        dp, ang = min((_pose_gap(final, G) for G in goals), key=lambda d: d[0] + d[1])
+        out.append(f"the plan leaves the object {dp * 1000:.1f} mm / {np.degrees(ang):.2f} deg from the goal")
+    stated = doc["object"].get("T_world_object_goal")
+    if stated is not None:
+        dp, ang = _pose_gap(final, np.asarray(stated, float))
+        if dp > gap[0] or ang > gap[1]:
+            out.append(
+                f"the plan's T_world_object_goal is {dp * 1000:.1f} mm / {np.degrees(ang):.2f} deg from "
+                "where its last segment leaves the object"
+            )
     return out
 
 

@@ -52,6 +52,12 @@ class Algorithm:
         """(the start free?, its constraints, its start cost or None) for a run from ``xi0``."""
         raise NotImplementedError
 
+    def grasp(self, task, seed: int, start: str) -> int:
+        """The grasp (an index into ``task.grasps``) that run ``seed`` holds the object by: the
+        pipeline runs the whole plan on that grasp's task (``task.view``). Default: the task's
+        own (the first of its set with a goal)."""
+        return task.grasp.index
+
 
 # -- seeds every algorithm composes --------------------------------------------------------------
 def straight_line(q0: np.ndarray, q1: np.ndarray, n: int) -> np.ndarray:
@@ -106,6 +112,9 @@ class _OnStartSet(Algorithm):
     def seed(self, task, seed, start, n_waypoints):
         return (optimum_seed if start == "optimum" else sampled_seed)(task, seed, n_waypoints)
 
+    def grasp(self, task, seed, start):  # the grasp of the seed's pose of S
+        return task.pregrasp_grasp() if start == "optimum" else task.start_grasp(seed)
+
     def start_problem(self, task, xi0):
         constraints, cost = task.start_set_problem(xi0, self.reconfigure)
         return True, constraints, cost
@@ -143,6 +152,9 @@ class PreGrasp(_FixedStart):
     one_start = True
     uses_start_set = True
     seeds = staticmethod(optimum_seed)
+
+    def grasp(self, task, seed, start):
+        return task.pregrasp_grasp()
 
 
 class FixedStart(_FixedStart):

@@ -216,6 +216,12 @@ class Node:
             raise self.error(key, f"is {v!r}", "one of " + ", ".join(map(repr, choices)))
         return v
 
+    def boolean(self, key: str, default: Any = _MISSING) -> bool:
+        v = self.raw(key, default)
+        if not isinstance(v, bool):
+            raise self.error(key, f"is {v!r}", "true or false")
+        return v
+
     def number(
         self, key: str, default: Any = _MISSING, positive=False, nonnegative=False, bound=None, unit=""
     ) -> float:

@@ -221,6 +221,9 @@ def plan(
             return res
     # -- seed trajectory -----------------------------------------------------------------------
     t1 = time.perf_counter()
+    task = task.view(alg.grasp(task, seed, start))  # the run holds one grasp of the set throughout
+    res.grasp, res.T_tool_object = task.grasp.to_dict(), task.T_g
+    res.grasp["set_size"] = len(task.views)
     xi0, why = alg.seed(task, seed, start, n_waypoints)
     res.timings["seed_s"] = time.perf_counter() - t1
     if xi0 is None:

@@ -20,7 +20,10 @@ from ..errors import PregraspInputError
 from ..io import dumps_json, write_texts_atomic
 from .result import PlanResult
 
-SCHEMA_VERSION = 6  # 6: `timing` (the time parametrization: rate, scale, limits and their source);
+SCHEMA_VERSION = 7  # 7: `object.grasp` (which member of the task's grasp set the plan holds: its
+# offset along the spine, turned over or not) and `object.T_world_object_goal` (where the plan leaves
+# the object: the goal's pose, turned over with a turned grasp), `T_tool_object` the plan's grasp
+# 6: `timing` (the time parametrization: rate, scale, limits and their source);
 # the CSV on a fixed-rate grid with velocities and accelerations; waypoint times where the timed
 # path passes them; joints planned a margin inside their limits
 # 4: each segment's `group`, the plan's `groups`, the CSV's every moving joint;
@@ -94,7 +97,11 @@ def plan_to_dict(r: PlanResult, scene=None) -> dict:
                     {"name": p.name, **p.shape.to_dict(), "T_object_part": _arr(p.T_object_part)}
                     for p in scene.obj.parts
                 ],
-                "T_tool_object": _arr(scene.obj.T_tool_object),
+                "T_tool_object": _arr(
+                    scene.obj.T_tool_object if r.T_tool_object is None else r.T_tool_object
+                ),
+                "grasp": r.grasp or None,
+                "T_world_object_goal": _arr(_goal_pose(r, scene)),
                 "start_pose_table": _arr(scene.obj.start),
                 "grasping_fingers": list(chain.fingers),
                 "T_world_table": _arr(scene.table.T_world_table),
@@ -104,6 +111,14 @@ def plan_to_dict(r: PlanResult, scene=None) -> dict:
             timing=_timing(r, scene),
         )
     return out
+
+
+def _goal_pose(r: PlanResult, scene) -> np.ndarray:
+    """Where the plan leaves the object: the scene's goal pose, turned over about the object's y
+    axis by a turned grasp (:mod:`pregrasp.tasks.grasps`)."""
+    from ..tasks.grasps import TURN
+
+    return scene.goal.T_world_object @ (TURN if r.grasp.get("turned_over") else np.eye(4))
 
 
 def _timing(r: PlanResult, scene) -> dict | None:

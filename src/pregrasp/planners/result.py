@@ -64,6 +64,8 @@ class PlanResult:
     transport_times: np.ndarray | None = None  # (N,) s, strictly increasing
     object_pose: np.ndarray | None = None  # o_tau as (x, y, theta)
     T_world_tool_grasp: np.ndarray | None = None
+    T_tool_object: np.ndarray | None = None  # the grasp T_g the plan holds the object by (13)
+    grasp: dict = field(default_factory=dict)  # which of the task's grasp set (tasks.grasps.Grasp)
     push_path: object | None = None  # the PushPath of a push reconfiguration
     push_arm: np.ndarray | None = None  # (M, D)
     costs: dict = field(default_factory=dict)

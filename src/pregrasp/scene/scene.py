@@ -117,6 +117,7 @@ class ObjectSpec:
     start: np.ndarray  # (x, y, theta) in the table frame
     T_tool_object: np.ndarray  # grasp transform T_g of (13)
     footprint: np.ndarray  # (lx, ly) of the support rectangle, centred at the object origin
+    grasp_pinned: bool = False  # the scene's grasp is the only one (else one member of the task's set)
 
     def sphere_cover(self, tolerance: float = 0.015):
         """Spheres containing every part (object frame): centres (k, 3), radii (k,); see
@@ -181,6 +182,7 @@ class Shelf:
     insert_direction: np.ndarray = field(default_factory=lambda: np.array([0.0, 1.0, 0.0]))
     insert_length: float = 0.15
     insert_rise: float = 0.02
+    turned_over: bool = True  # the slot accepts the object turned over about its y axis
 
     def T_world_preplace(self) -> np.ndarray:
         T = self.T_world_slot.copy()
@@ -417,7 +419,7 @@ def load_scene(name_or_path: str | Path, robots=None) -> Scene:
         T_ws = _pose(sn, "pose")
         boxes = tuple(_box(b, f"shelf {i}", T_ws) for i, b in enumerate(sn.nodes("boxes")))
         slot = sn.mapping("slot")
-        slot.unknown_keys({"pose", "size", "insertion"})
+        slot.unknown_keys({"pose", "size", "insertion", "turned_over"})
         ins = slot.mapping("insertion", optional=True)
         ins.unknown_keys({"direction", "length", "rise"})
         direction = np.array(ins.vector("direction", 3, [0.0, 1.0, 0.0], bound=POSITION_BOUND))
@@ -433,6 +435,7 @@ def load_scene(name_or_path: str | Path, robots=None) -> Scene:
             T_ws[:3, :3] @ (direction / np.linalg.norm(direction)),
             ins.number("length", 0.15, positive=True, bound=10.0, unit=" m"),
             ins.number("rise", 0.02, nonnegative=True, bound=10.0, unit=" m"),
+            slot.boolean("turned_over", True),
         )
 
     obj = _object(doc.mapping("object"))
@@ -456,11 +459,11 @@ def load_scene(name_or_path: str | Path, robots=None) -> Scene:
     return scene
 
 
-def _pose(node: Node, key: str, optional: bool = False) -> np.ndarray:
+def _pose(node: Node, key: str, optional: bool = False, keys=("xyz", "rpy")) -> np.ndarray:
     if optional and not node.has(key):
         return np.eye(4)
     p = node.mapping(key)
-    p.unknown_keys({"xyz", "rpy"})
+    p.unknown_keys(set(keys))
     return make_transform(
         p.vector("xyz", 3, [0.0, 0.0, 0.0], bound=POSITION_BOUND, unit=" m"),
         p.vector("rpy", 3, [0.0, 0.0, 0.0], bound=ANGLE_BOUND, unit=" rad"),
@@ -585,8 +588,9 @@ def _object(on: Node) -> ObjectSpec:
         on.number("mu_table", positive=True, bound=FRICTION_BOUND),
         on.number("mu_finger", positive=True, bound=FRICTION_BOUND),
         start,
-        _pose(on, "grasp"),
+        _pose(on, "grasp", keys={"xyz", "rpy", "pinned"}),
         footprint,
+        on.mapping("grasp").boolean("pinned", False),
     )
 
 

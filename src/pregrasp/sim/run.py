@@ -250,9 +250,11 @@ def simulate(
         i += 1
     if recorder is not None:
         recorder.close()
+    goal = doc["object"].get("T_world_object_goal")  # schema 7: turned over by a turned grasp
     return _report(
         plan_path,
         scene,
+        scene.goal.T_world_object if goal is None else np.asarray(goal, float),
         sim,
         params,
         (t0, float(segs[-1]["times"][-1]), t_wall),
@@ -293,12 +295,13 @@ def _step_segment(sim, seg: dict, clock, t_next: float, params, fingers, hold_ot
     return k, seen, None
 
 
-def _report(plan_path, scene, sim, params, times, reports, diverged_at, corrector, video) -> dict:
-    """The run's report (module docstring): the object's final error against the goal, each
+def _report(plan_path, scene, T_goal, sim, params, times, reports, diverged_at, corrector, video) -> dict:
+    """The run's report (module docstring): the object's final error against the goal (the plan's
+    T_world_object_goal: the scene's, turned over by a turned grasp), each
     segment's, the re-plans. ``times``: (t0, t_end, t_wall), the plan's start and end and when
     the run began (wall clock)."""
     t0, t_end, t_wall = times
-    d_cm, a_deg = pose_error(sim.object_pose(), scene.goal.T_world_object)
+    d_cm, a_deg = pose_error(sim.object_pose(), T_goal)
     tol = params.goal_tolerance
     in_goal = diverged_at is None and d_cm / 100 <= tol[0] and np.radians(a_deg) <= tol[1]
     wall = time.perf_counter() - t_wall

@@ -14,6 +14,7 @@ Its numbers are data (:mod:`.facts`).
 
 from __future__ import annotations
 
+import copy
 import time
 import zlib
 from dataclasses import dataclass, field
@@ -36,6 +37,7 @@ from ..scene.arm_world import SupportWindow
 from ..scene.scene import Scene
 from .facts import TaskFacts, load_facts
 from .goals import make_goal
+from .grasps import Grasp, grasp_set
 
 
 @dataclass
@@ -77,8 +79,34 @@ class Task:
         self.timing = TimingOptions()  # how its plans' motions are timed (planners.timing)
         self._check_facts()
         f = self.facts
-        self.T_g = scene.obj.T_tool_object
         base = scene.chain()
+        self.free_chain = base
+        self.grasp_spheres = np.array(
+            [i for i, lk in enumerate(base.sphere_links) if lk in base.fingers], np.int64
+        )
+        # the grasps it may hold the object by (.grasps); this task holds the first with a goal
+        self.grasps = grasp_set(scene, base, f.spine_step, f.turned_over)
+        self._hold(self.grasps[0])
+        self.checker = MotionChecker(scene.robot, base, scene.static_shapes(), scene.obj.parts, scene.q_other)
+        self.transport_contacts = (
+            AllowedContact(("object",), "table", f.contact_depth, 0.0, f.liftoff_fraction),
+        )
+        self.on_table = AllowedContact(("object",), "table", f.contact_depth)
+        self.timings = {"task_s": 0.0}
+        self.build_reconfiguration()
+        # one task per grasp with a goal (its configuration and the segments after the transport,
+        # the same for every seed): this one and its views (.views, .view)
+        self._build_views(goal_seed)
+        self.build_start_set()
+        self.timings["task_s"] = time.perf_counter() - t0
+
+    def _hold(self, grasp: Grasp) -> None:
+        """Hold the object by ``grasp``: T_g and everything derived from it (the chain with the
+        held object's spheres, the optimizer's world, the support contact, the start constraint
+        (14)); the caches that depend on it emptied."""
+        f, scene, base = self.facts, self.scene, self.free_chain
+        self.grasp = grasp
+        self.T_g = grasp.T_tool_object
         # the held object as spheres attached to the tool frame, containing the whole object (the
         # rule of pregrasp.robot.spheres), for the transport's obstacle and self-collision costs
         c_obj, r_obj = scene.obj.sphere_cover(f.sphere_tolerance)
@@ -87,10 +115,6 @@ class Task:
             base.tool_frame, P_tool, r_obj, [f"{scene.obj.kind}_{i}" for i in range(len(r_obj))]
         )
         self.held = np.arange(len(base.sphere_names), len(self.chain.sphere_names))
-        self.grasp_spheres = np.array(
-            [i for i, lk in enumerate(base.sphere_links) if lk in base.fingers], np.int64
-        )
-        self.free_chain = base
         self.windows = (SupportWindow(self.held, 0.0, f.liftoff_fraction, ("table",), f.contact_depth),)
         self.world = scene.arm_world(self.chain).with_windows(self.windows)
         pts_tool = scene.obj.extreme_points() @ self.T_g[:3, :3].T + self.T_g[:3, 3]
@@ -98,23 +122,47 @@ class Task:
             SupportContact(pts_tool, scene.table.height, 0.0, f.liftoff_fraction, f.contact_depth)
         ]
         self.constraint = TablePlaneConstraint(scene.table.T_world_table, self.T_g)  # (14): flat on the table
-        self.checker = MotionChecker(scene.robot, base, scene.static_shapes(), scene.obj.parts, scene.q_other)
-        self.transport_contacts = (
-            AllowedContact(("object",), "table", f.contact_depth, 0.0, f.liftoff_fraction),
-        )
-        self.on_table = AllowedContact(("object",), "table", f.contact_depth)
         self._checkers: dict = {}
         self._branches: dict = {}
-        self.timings = {"task_s": 0.0}
-        self.build_reconfiguration()
-        # the goal: its configuration and the segments after the transport (the same for every seed)
-        self.goal = make_goal(self, goal_seed)
-        self.goal_q = self.goal.q
-        self.timings["task_s"] = time.perf_counter() - t0
+
+    def _build_views(self, goal_seed: int) -> None:
+        """The task of each grasp of the set that has a goal (its placement IK): this one holds the
+        first, the others are shallow copies that share everything not derived from the grasp.
+        ``grasp_refused``: the grasps without a goal and why. StageError (placement) if none has."""
+        views, first_error = [], None
+        self.grasp_refused: list[dict] = []
+        for g in self.grasps:
+            view = self if not views else copy.copy(self)
+            view._hold(g)
+            try:
+                view.goal = make_goal(view, goal_seed)
+            except StageError as e:
+                first_error = first_error or e
+                self.grasp_refused.append({**g.to_dict(), "reason": e.reason})
+                continue
+            view.goal_q = view.goal.q
+            views.append(view)
+        if not views:
+            raise first_error
+        if views[0] is not self:  # a copy took the first grasp with a goal; this task holds it too
+            self.__dict__.update({k: v for k, v in vars(views[0]).items()})
+            views[0] = self
+        for v in views:
+            v.views = views
+
+    def view(self, index: int) -> Task:
+        """The task holding grasp ``index`` of the set (this one where it does)."""
+        for v in self.views:
+            if v.grasp.index == index:
+                return v
+        raise KeyError(f"grasp {index} has no goal in {self.scene.name} (grasp_refused)")
+
+    def build_start_set(self) -> None:
+        """Build the start set over every view's grasp (a task type with one defines this)."""
 
     # -- what a task type defines ---------------------------------------------------------------
     def build_reconfiguration(self) -> None:
-        """Build the reconfiguration model (cost field, start set); raise StageError if none."""
+        """Build the reconfiguration model (a book's cost field); raise StageError if none."""
 
     def _check_facts(self) -> None:
         """The facts must describe this task type's start rule and reconfiguration model (the
@@ -180,6 +228,14 @@ class Task:
     def start_count(self) -> int:
         """How many distinct starts :meth:`start` gives before it repeats."""
         return 1
+
+    def start_grasp(self, seed: int) -> int:
+        """The index of the grasp (of :attr:`grasps`) that :meth:`start` holds in run ``seed``."""
+        return self.grasp.index
+
+    def pregrasp_grasp(self) -> int:
+        """The index of the grasp that :meth:`pregrasp_pose` holds."""
+        return self.grasp.index
 
     def realise(self, pose, xi: np.ndarray, res) -> Realisation:
         """The motion from the robot's start to the grasp at xi[0], the object moved to ``pose``."""

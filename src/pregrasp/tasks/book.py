@@ -12,6 +12,7 @@ from __future__ import annotations
 import time
 import zlib
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -38,19 +39,23 @@ class StartSet:
     (:meth:`BookTask.overhang_levels`: the band's, every ``overhang_step``), at the poses along the
     edges (every start-set step, the centre of mass at least the stability margin inside the top)
     where the book is clear of every obstacle and the arm has a collision-free grasp from which the
-    book can be lifted straight up. ``poses`` (M, 3) table frame, ``edge`` (M,) index into
-    ``edges``, ``overhang`` (M,) each pose's overhang, ``q`` (M, D) the grasps; ``sampled`` counts
-    the edge poses tried; ``refused`` (K, 3) the edge poses left out, ``refused_edge`` (K,) their
-    edges and ``refused_by`` (K,) why, an index into :data:`REFUSALS`."""
+    book can be lifted straight up: the union over the task's grasp set (:mod:`.grasps`; every
+    grasp with a goal) and the edges. ``poses`` (M, 3) table frame, ``edge`` (M,) index into
+    ``edges``, ``overhang`` (M,) each pose's overhang, ``grasp`` (M,) its grasp's index in the set,
+    ``q`` (M, D) the grasp configurations; ``sampled`` counts the (edge pose, grasp) pairs tried;
+    ``refused`` (K, 3) the pairs left out, ``refused_edge`` (K,) their edges, ``refused_grasp``
+    (K,) their grasps and ``refused_by`` (K,) why, an index into :data:`REFUSALS`."""
 
     edges: list
     poses: np.ndarray
     edge: np.ndarray
     overhang: np.ndarray
+    grasp: np.ndarray
     q: np.ndarray
     sampled: int
     refused: np.ndarray
     refused_edge: np.ndarray
+    refused_grasp: np.ndarray
     refused_by: np.ndarray
 
     # why an edge pose is not in S; the first CERTIFIED are properties of the model (the pose
@@ -60,68 +65,78 @@ class StartSet:
 
     @classmethod
     def build(cls, task) -> StartSet:
+        """S over every grasp of ``task``'s set that has a goal (:attr:`Task.views`), each grasp's
+        poses at its own overhang band's levels."""
         scene, f = task.scene, task.facts
         edges = table_edges(scene.table.size)
         half_w = 0.5 * scene.obj.footprint[1]
-        lo_band, hi_band = task.overhang_band()
         checks = object_checks(task.push.lattice, scene)
         reach = WristReach.of(task.chain)
-        poses, edge_of, over_of, qs, sampled = [], [], [], [], 0
-        refused, refused_edge, refused_by = [], [], []
+        out = {
+            k: []
+            for k in ("poses", "edge", "overhang", "grasp", "q", "refused", "refused_edge", "refused_by")
+        }
+        out["refused_grasp"] = []
+        sampled = 0
 
-        def refuse(p, e_i, why):
-            refused.append(p)
-            refused_edge.append(e_i)
-            refused_by.append(cls.REFUSALS.index(why))
+        def refuse(p, e_i, g, why):
+            out["refused"].append(p)
+            out["refused_edge"].append(e_i)
+            out["refused_grasp"].append(g)
+            out["refused_by"].append(cls.REFUSALS.index(why))
 
-        for e_i, e in enumerate(edges):
-            lo, hi = e.lo + f.stability_margin, e.hi - f.stability_margin
-            for o in task.overhang_levels():
-                q_prev = None
-                for s_ in np.arange(lo, hi + 1e-9, f.start_step):
-                    p = e.pose_at(s_, o, half_w)
-                    sampled += 1
-                    if lo_band > hi_band:  # no overhang lets the hand close and the book stay
-                        refuse(p, e_i, "overhang_band")
-                        continue
-                    if not checks.stable(p[None]) or checks.clearance(p[None], below=0.0)[0] < 0:
-                        refuse(p, e_i, "stability" if not checks.stable(p[None]) else "obstacle")
-                        q_prev = None
-                        continue
-                    T = task.grasp_pose(p)
-                    if reach is not None and not reach.necessary(T):
-                        refuse(p, e_i, "reach")
-                        q_prev = None
-                        continue
-                    r = None
-                    if q_prev is not None:  # continue along the edge from the neighbour's grasp
-                        r = solve_ik(
-                            task.chain, T, seed_q=q_prev, restarts=0, accept=lambda q: task.clear(q, 0.0)
-                        )
-                    if r is None or not r.success:
-                        r = solve_ik(
-                            task.chain, T, restarts=12, rng=sampled, accept=lambda q: task.clear(q, 0.0)
-                        )
-                    if not r.success or not task.liftable(r.q):
-                        refuse(p, e_i, "grasp_ik" if not r.success else "lift")
-                        q_prev = None
-                        continue
-                    poses.append(p)
-                    edge_of.append(e_i)
-                    over_of.append(o)
-                    qs.append(r.q)
-                    q_prev = r.q
+        for view in task.views:
+            gi = view.grasp.index
+            accept = partial(view.clear, fraction=0.0)  # the hand clear of the table at the grasp
+            lo_band, hi_band = view.overhang_band()
+            for e_i, e in enumerate(edges):
+                lo, hi = e.lo + f.stability_margin, e.hi - f.stability_margin
+                for o in view.overhang_levels():
+                    q_prev = None
+                    for s_ in np.arange(lo, hi + 1e-9, f.start_step):
+                        p = e.pose_at(s_, o, half_w)
+                        sampled += 1
+                        if lo_band > hi_band:  # no overhang lets the hand close and the book stay
+                            refuse(p, e_i, gi, "overhang_band")
+                            continue
+                        if not checks.stable(p[None]) or checks.clearance(p[None], below=0.0)[0] < 0:
+                            refuse(p, e_i, gi, "stability" if not checks.stable(p[None]) else "obstacle")
+                            q_prev = None
+                            continue
+                        T = view.grasp_pose(p)
+                        if reach is not None and not reach.necessary(T):
+                            refuse(p, e_i, gi, "reach")
+                            q_prev = None
+                            continue
+                        r = None
+                        if q_prev is not None:  # continue along the edge from the neighbour's grasp
+                            r = solve_ik(view.chain, T, seed_q=q_prev, restarts=0, accept=accept)
+                        if r is None or not r.success:
+                            r = solve_ik(view.chain, T, restarts=12, rng=sampled, accept=accept)
+                        if not r.success or not view.liftable(r.q):
+                            refuse(p, e_i, gi, "grasp_ik" if not r.success else "lift")
+                            q_prev = None
+                            continue
+                        out["poses"].append(p)
+                        out["edge"].append(e_i)
+                        out["overhang"].append(o)
+                        out["grasp"].append(gi)
+                        out["q"].append(r.q)
+                        q_prev = r.q
         D = task.chain.dof
+        i64 = np.int64
         return cls(
             edges,
-            np.array(poses).reshape(-1, 3),
-            np.array(edge_of, np.int64),
-            np.array(over_of, float),
-            np.array(qs).reshape(-1, D),
+            np.array(out["poses"]).reshape(-1, 3),
+            np.array(out["edge"], i64),
+            np.array(out["overhang"], float),
+            np.array(out["grasp"], i64),
+            np.array(out["q"]).reshape(-1, D),
             sampled,
-            np.array(refused).reshape(-1, 3),
-            np.array(refused_edge, np.int64),
-            np.array(refused_by, np.int64),
+            np.array(out["refused"]).reshape(-1, 3),
+            np.array(out["refused_edge"], i64),
+            np.array(out["refused_grasp"], i64),
+            np.array(out["refused_by"], i64),
         )
 
     def fits(self, task) -> bool:
@@ -132,11 +147,14 @@ class StartSet:
             and np.shape(self.poses) == (M, 3)
             and np.shape(self.edge) == (M,)
             and np.shape(self.overhang) == (M,)
+            and np.shape(self.grasp) == (M,)
             and np.shape(self.q) == (M, task.chain.dof)
             and all(isinstance(e, TableEdge) for e in self.edges)
             and (M == 0 or 0 <= self.edge.min() and self.edge.max() < len(self.edges))
             and np.shape(self.refused) == (len(self.refused_by), 3)
             and np.shape(self.refused_edge) == (len(self.refused_by),)
+            and np.shape(self.refused_grasp) == (len(self.refused_by),)
+            and set(np.unique(self.grasp).tolist()) <= {v.grasp.index for v in task.views}
             and (not len(self.refused_by) or self.refused_by.max() < len(self.REFUSALS))
         )
 
@@ -149,6 +167,7 @@ class StartSet:
             {
                 "pose": np.round(self.refused[i], 4).tolist(),
                 "edge": self.edges[int(self.refused_edge[i])].name,
+                "grasp": int(self.refused_grasp[i]),
                 "refused_by": self.REFUSALS[int(self.refused_by[i])],
             }
             for i in np.argsort(d, kind="stable")[:nearest]
@@ -161,26 +180,34 @@ class StartSet:
         search that may have missed a grasp)."""
         return not len(self.poses) and bool(np.all(self.refused_by < self.CERTIFIED))
 
-    def node_mask(self, L) -> np.ndarray:
-        """The lattice poses nearest to S's poses, (nx, ny, K)."""
+    def held_by(self, grasp: int | None) -> np.ndarray:
+        """Which of S's poses are held by grasp ``grasp`` (every one, if None), (M,) bool."""
+        return np.ones(len(self.poses), bool) if grasp is None else self.grasp == grasp
+
+    def node_mask(self, L, grasp: int | None = None) -> np.ndarray:
+        """The lattice poses nearest to S's poses (those of grasp ``grasp``, if given), (nx, ny, K)."""
         mask = np.zeros(L.n_nodes, bool)
-        for p in self.poses:
+        for p in self.poses[self.held_by(grasp)]:
             n, ok = L.nearest_node(p)
             mask[n] |= ok
         return mask.reshape(L.nx, L.ny, L.K)
 
-    def nearest(self, planar) -> int:
-        """The pose of S nearest a planar pose (table frame; a quarter turn counts as 10 cm): its
-        edge and overhang are the ones a start there is constrained to."""
+    def nearest(self, planar, grasp: int | None = None) -> int:
+        """The pose of S (held by grasp ``grasp``, if given) nearest a planar pose (table frame; a
+        quarter turn counts as 10 cm): its edge and overhang are the ones a start there is
+        constrained to."""
         d = np.hypot(*(self.poses[:, :2] - np.asarray(planar)[:2]).T)
         dth = np.abs((self.poses[:, 2] - planar[2] + np.pi) % (2 * np.pi) - np.pi)
-        return int(np.argmin(d + 0.1 * dth / (np.pi / 2)))
+        score = np.where(self.held_by(grasp), d + 0.1 * dth / (np.pi / 2), np.inf)
+        return int(np.argmin(score))
 
-    def stretch(self, edge: int, overhang: float | None = None) -> tuple[float, float]:
+    def stretch(
+        self, edge: int, overhang: float | None = None, grasp: int | None = None
+    ) -> tuple[float, float]:
         """The positions along edge ``edge`` S covers (its reachable poses' extreme slides), at
-        ``overhang`` (any, if None)."""
+        ``overhang`` (any, if None), held by grasp ``grasp`` (any, if None)."""
         e = self.edges[edge]
-        on = self.edge == edge
+        on = (self.edge == edge) & self.held_by(grasp)
         if overhang is not None:
             on &= np.abs(self.overhang - overhang) < 1e-9
         s = self.poses[on, :2] @ e.tangent
@@ -200,8 +227,7 @@ class BookTask(Task):
             raise PregraspInputError(
                 scene.source, "object.type", f"is {scene.obj.kind!r}", "a book for the book task"
             )
-        self._pregrasp = None
-        self._pushers = None
+        self._memo: dict = {}  # shared by the views: the pregrasp pose, the pushing arms' contexts
         self._band = None  # overhang_band, computed on first use (S's build uses it)
         self._claim: list = []  # infeasibility, once computed: [evidence or None]
         super().__init__(scene, facts, goal_seed, artifacts)
@@ -227,6 +253,12 @@ class BookTask(Task):
                     "the hand clear",
                 }
             raise StageError(Stage.PUSH_LATTICE, reason, evidence)
+
+    def _hold(self, grasp) -> None:
+        super()._hold(grasp)
+        self._band = None  # the overhang band is the grasp's (its fingers)
+
+    def build_start_set(self) -> None:
         # S of (5), the paper's start set: edge poses with a clear, liftable grasp (StartSet); work
         # done once per scene, facts and code where the task has an artefact cache
         if self.artifacts is not None and self.push.lattice_key is not None:
@@ -237,17 +269,22 @@ class BookTask(Task):
             self.artifact_keys = [*self.push.artifact_keys, key]
         else:
             self.start_set = StartSet.build(self)
-        self.graspable = self.start_set.node_mask(self.push.lattice)
-        # the start cost counts only the poses of S a push reaches; elsewhere its extension pulls
-        # the start back toward them (the full field still gives the push paths)
-        self.start_field = self.field.restricted(self.graspable)
+        # S's lattice poses of any grasp (the infeasibility claim's) and of each view's own: a run
+        # holds one grasp, its start cost counts only the poses of S a push reaches that this grasp
+        # holds; elsewhere its extension pulls the start back toward them (the full field still
+        # gives the push paths)
+        self.graspable_any = self.start_set.node_mask(self.push.lattice)
+        for v in self.views:
+            v.start_set, v.graspable_any = self.start_set, self.graspable_any
+            v.graspable = self.start_set.node_mask(self.push.lattice, v.grasp.index)
+            v.start_field = self.field.restricted(v.graspable)
 
     # -- the start -------------------------------------------------------------------------------
     def edge_constraint(self, planar) -> TableEdgeConstraint:
         """The start-set constraint (TableEdgeConstraint) on the edge and at the overhang of the
         pose of S nearest a start pose (:meth:`StartSet.nearest`)."""
         S = self.start_set
-        i = S.nearest(planar)
+        i = S.nearest(planar, self.grasp.index)
         return TableEdgeConstraint(
             self.scene.table.T_world_table,
             self.T_g,
@@ -260,7 +297,7 @@ class BookTask(Task):
         # the start on S: the edge and overhang of the seed's start, its stretch held by a wall
         # (both are fixed within a run: crossing a corner would turn the book a quarter turn at once)
         con = self.edge_constraint(self.object_pose_of(xi0[0]))
-        lo, hi = self.start_set.stretch(self.start_set.edges.index(con.edge), con.overhang)
+        lo, hi = self.start_set.stretch(self.start_set.edges.index(con.edge), con.overhang, self.grasp.index)
         field = (
             PlanarFieldStartCost(self.start_field.with_curvature, self.scene.table.T_world_table, self.T_g)
             if reconfigure
@@ -273,29 +310,45 @@ class BookTask(Task):
         the poses along the table's edges with a clear, liftable grasp, every start-set step), with
         that grasp: seeds take S's poses in one random order per scene, each pose once before any
         repeats (a repeated pose's seed is bent: :func:`pregrasp.algorithms.sampled_seed`)."""
+        i = self.start_index(seed)
+        return None if i is None else self.start_set.q[i]
+
+    def start_index(self, seed: int) -> int | None:
+        """The index in S of the pose run ``seed`` starts from (:meth:`start`), None if S is empty."""
         S = self.start_set
         if not len(S.q):
             return None
         order = np.random.default_rng(zlib.crc32(self.scene.name.encode())).permutation(len(S.q))
-        return S.q[order[seed % len(S.q)]]
+        return int(order[seed % len(S.q)])
+
+    def start_grasp(self, seed: int) -> int:
+        i = self.start_index(seed)
+        return self.grasp.index if i is None else int(self.start_set.grasp[i])
+
+    def pregrasp_grasp(self) -> int:
+        self.pregrasp_pose()
+        i = self._memo["pregrasp_index"]
+        return self.grasp.index if i is None else int(self.start_set.grasp[i])
 
     def start_count(self) -> int:
         return len(self.start_set.q)
 
     def pregrasp_pose(self):
-        """argmin u_R* over S (5): the poses of S in increasing u_R* (the field's value), the first
-        a push reaches exactly; its grasp. Remembered."""
-        if self._pregrasp is None:
+        """argmin u_R* over S (5): the poses of S (every grasp's) in increasing u_R* (the field's
+        value), the first a push reaches exactly; its grasp configuration (of the grasp
+        :meth:`pregrasp_grasp` names). Remembered, for every view."""
+        if "pregrasp_index" not in self._memo:
             S = self.start_set
-            self._pregrasp = (None, None)
+            self._memo["pregrasp_index"] = None
             u = np.array([self.field(*p)[0] if self.field.is_reachable(p) else np.inf for p in S.poses])
-            for i in np.argsort(u):
+            for i in np.argsort(u, kind="stable"):
                 if not np.isfinite(u[i]):
                     break
                 if self.push_to(S.poses[i]).success:
-                    self._pregrasp = (S.poses[i], S.q[i])
+                    self._memo["pregrasp_index"] = int(i)
                     break
-        return self._pregrasp
+        i = self._memo["pregrasp_index"]
+        return (None, None) if i is None else (self.start_set.poses[i], self.start_set.q[i])
 
     @property
     def overhang(self) -> float:
@@ -415,7 +468,7 @@ class BookTask(Task):
                 **ev,
             }
         reach = np.isfinite(self.field.dist)
-        if (reach & self.graspable).any():
+        if (reach & self.graspable_any).any():
             return None
         xy = L.node_pose(np.flatnonzero(reach.reshape(-1)))[:, :2]
         gap = float(np.min(np.linalg.norm(S.poses[:, None, :2] - xy[None], axis=2))) if len(xy) else None
@@ -488,11 +541,11 @@ class BookTask(Task):
     def pushers(self) -> list:
         """The pushing arms' planning contexts (:class:`~pregrasp.tasks.push_arm.PushArmContext`),
         in :meth:`pushing_groups`' order. Built on first use."""
-        if self._pushers is None:
+        if "pushers" not in self._memo:
             from .push_arm import PushArmContext
 
-            self._pushers = [PushArmContext(self, g) for g in self.pushing_groups()]
-        return self._pushers
+            self._memo["pushers"] = [PushArmContext(self, g) for g in self.pushing_groups()]
+        return self._memo["pushers"]
 
     def groups(self) -> dict:
         return {c.group: (c.chain, c.start_q) for c in self.pushers()}

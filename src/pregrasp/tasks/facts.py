@@ -41,6 +41,8 @@ class TaskFacts:
     lifts: tuple[float, ...]
     grasp_approach: tuple[float, ...]
     release: float
+    spine_step: float  # m: the grasp set's points along the spine this far apart (0: the scene's only)
+    turned_over: bool  # the set holds both palm orientations about the spine (where the goal accepts)
     start_rule: str
     overhang: float
     overhang_step: float  # m: S samples the overhang band this finely (0: the preferred overhang only)
@@ -98,7 +100,7 @@ def _parse(doc: Node, path: Path) -> TaskFacts:
     lo.unknown_keys({"fraction", "contact_depth", "lifted_clearance", "lifts"})
     fraction = lo.number("fraction", positive=True, bound=1.0)
     gr = doc.mapping("grasp")
-    gr.unknown_keys({"approach", "release"})
+    gr.unknown_keys({"approach", "release", "spine_step", "turned_over"})
     ss = doc.mapping("start_set")
     ss.unknown_keys({"rule", "overhang", "overhang_step", "step", "stability_margin"})
     rc = doc.mapping("reconfiguration")
@@ -130,6 +132,8 @@ def _parse(doc: Node, path: Path) -> TaskFacts:
         lifts=tuple(lo.vector("lifts", None, positive=True, bound=0.5, unit="m")),
         grasp_approach=tuple(gr.vector("approach", None, positive=True, bound=0.5, unit="m")),
         release=gr.number("release", positive=True, bound=0.5, unit="m"),
+        spine_step=gr.number("spine_step", 0.0, nonnegative=True, bound=0.5, unit="m"),
+        turned_over=gr.boolean("turned_over", False),
         start_rule=ss.string("rule", choices=START_RULES),
         overhang=ss.number("overhang", nonnegative=True, bound=0.5, unit="m"),
         overhang_step=ss.number("overhang_step", 0.0, nonnegative=True, bound=0.5, unit="m"),

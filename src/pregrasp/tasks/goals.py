@@ -33,7 +33,7 @@ class PoseGoal:
 
     @classmethod
     def build(cls, task, seed: int = 0) -> PoseGoal:
-        T = grasp_tool_pose(task.scene.goal.T_world_object, task.T_g)
+        T = grasp_tool_pose(task.scene.goal.T_world_object @ task.grasp.T_object_goal, task.T_g)
         prefer = task.goal_preference()
         r = solve_ik(
             task.chain,
@@ -69,8 +69,10 @@ class SlotGoal:
         shelf = task.scene.shelf
         support = placement_support(task)
         depth = task.facts.contact_depth
-        T_place = grasp_tool_pose(shelf.T_world_slot, task.T_g)
-        T_pre = grasp_tool_pose(shelf.T_world_preplace(), task.T_g)
+        turn = task.grasp.T_object_goal  # a turned grasp places the object turned over
+        T_slot = shelf.T_world_slot @ turn
+        T_place = grasp_tool_pose(T_slot, task.T_g)
+        T_pre = grasp_tool_pose(shelf.T_world_preplace() @ turn, task.T_g)
         rng = np.random.default_rng(seed)
         last = "no collision-free IK for the pre-place pose"
         tried: list = []
@@ -104,7 +106,7 @@ class SlotGoal:
                     "release",
                     rel.q,
                     "static",
-                    shelf.T_world_slot[None],
+                    T_slot[None],
                     (AllowedContact(("object",), support, depth),),
                 ),
             ]

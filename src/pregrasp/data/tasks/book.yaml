@@ -11,6 +11,11 @@ liftoff:
 grasp:
   approach: [0.10, 0.08, 0.065]  # m: the hand slides onto the spine along its approach axis from this far
   release: 0.10              # m: and leaves the placed book the same way
+  spine_step: 0.03           # m: the grasp set's points along the spine this far apart, over the
+                             # stretch where the fingers hold the spine with the book's centre of
+                             # mass between them (BookTask.grasp_set)
+  turned_over: true          # and both palm orientations about the spine, where the goal accepts
+                             # the book turned over (a slot's turned_over, default true)
 start_set:                   # S: the spine parallel to a table edge, overhanging it (the graspable rule)
   rule: table_edge
   overhang: 0.08             # m: preferred; moved into the book's band (BookTask.overhang_band)
