@@ -441,17 +441,22 @@ def test_at_a_corner_the_start_keeps_its_edge_and_the_wall_stops_it_before_the_c
     task = TASKS.get("book_01")
     S = task.start_set
     half_w = 0.5 * task.scene.obj.footprint[1]
-    for e_i in np.unique(S.edge):
-        e = S.edges[e_i]
-        for o in np.unique(S.overhang[S.edge == e_i]):
-            lo, hi = S.stretch(e_i, o)
-            for s_ in (lo - 0.01, hi + 0.01):
-                con = task.edge_constraint(e.pose_at(s_, o, half_w))
-                assert con.edge == e and abs(con.overhang - o) < 1e-9
-    e_i = int(S.edge[0])
+    for v in task.views:  # each grasp's own stretches (a run holds one grasp)
+        mine = S.grasp == v.grasp.index
+        for e_i in np.unique(S.edge[mine]):
+            e = S.edges[e_i]
+            for o in np.unique(S.overhang[mine & (S.edge == e_i)]):
+                lo, hi = S.stretch(e_i, o, v.grasp.index)
+                for s_ in (lo - 0.01, hi + 0.01):
+                    con = v.edge_constraint(e.pose_at(s_, o, half_w))
+                    assert con.edge == e and abs(con.overhang - o) < 1e-9
+    mine = S.grasp == task.grasp.index
+    e_i = int(S.edge[mine][0])
     e = S.edges[e_i]
-    lo, hi = S.stretch(e_i, task.overhang)
-    con = task.edge_constraint(S.poses[(S.edge == e_i) & (np.abs(S.overhang - task.overhang) < 1e-9)][0])
+    lo, hi = S.stretch(e_i, task.overhang, task.grasp.index)
+    con = task.edge_constraint(
+        S.poses[mine & (S.edge == e_i) & (np.abs(S.overhang - task.overhang) < 1e-9)][0]
+    )
     wall = EdgeSlideWall(con, lo, hi)
     chain = task.chain
     tried = 0

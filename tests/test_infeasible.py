@@ -207,20 +207,22 @@ def test_s_over_the_overhang_band_is_the_union_of_its_levels_each_start_held_at_
     base = TASKS.get("book_01")
     facts = dataclasses.replace(base.facts, overhang_step=0.01)
     task = BookTask(base.scene, facts)
-    levels = task.overhang_levels()
-    lo, hi = task.overhang_band()
-    assert levels[0] == task.overhang and all(lo - 1e-9 <= o <= hi + 1e-9 for o in levels)
-    assert all(abs(a - b) >= 0.005 - 1e-9 for i, a in enumerate(levels) for b in levels[:i])
     S = task.start_set
-    used = set(np.round(S.overhang, 6))
-    assert used <= set(np.round(levels, 6)) and len(used) >= 2
-    # the preferred level's poses are the one-level S's (the same edges, the same steps)
     one = base.start_set
-    pref = np.abs(S.overhang - task.overhang) < 1e-9
-    np.testing.assert_allclose(S.poses[pref], one.poses, atol=1e-12)
+    for v in task.views:  # each grasp has its own band (its fingers) and levels
+        levels = v.overhang_levels()
+        lo, hi = v.overhang_band()
+        assert levels[0] == v.overhang and all(lo - 1e-9 <= o <= hi + 1e-9 for o in levels)
+        assert all(abs(a - b) >= 0.005 - 1e-9 for i, a in enumerate(levels) for b in levels[:i])
+        mine = S.grasp == v.grasp.index
+        used = set(np.round(S.overhang[mine], 6))
+        assert used <= set(np.round(levels, 6)) and len(used) >= 2
+        # the preferred level's poses are the one-level S's (the same edges, the same steps)
+        pref = mine & (np.abs(S.overhang - v.overhang) < 1e-9)
+        np.testing.assert_allclose(S.poses[pref], one.poses[one.grasp == v.grasp.index], atol=1e-12)
     half_w = 0.5 * task.scene.obj.footprint[1]
     for i in range(0, len(S.poses), 3):
-        con = task.edge_constraint(S.poses[i])
+        con = task.view(int(S.grasp[i])).edge_constraint(S.poses[i])
         assert con.edge == S.edges[int(S.edge[i])] and con.overhang == pytest.approx(S.overhang[i])
         np.testing.assert_allclose(con.residual(S.poses[i]), 0.0, atol=1e-9)
         x, y, th = S.poses[i]

@@ -22,7 +22,7 @@ def pregrasp_plan():
 def test_pregrasp_chomp_succeeds_with_every_stage_verified(pregrasp_plan):
     r = pregrasp_plan
     assert r.success, r.reason
-    task = TASKS.get("book_01")
+    task = TASKS.get("book_01").view(r.grasp["index"])  # the grasp of the set the plan holds
     # a push path from the book's exact start reaches o_tau and the arm follows it
     assert r.push_path is not None and r.push_arm is not None
     assert len(r.push_arm) == len(r.push_path.poses)
@@ -50,8 +50,8 @@ def test_pregrasp_chomp_succeeds_with_every_stage_verified(pregrasp_plan):
 def test_both_free_start_planners_solve_book_01_with_every_segment_checked_again(algorithm):
     """book_01 is solvable from seed 0 by both (a failure here is a regression, not an answer);
     every segment passes the exact check again, run now on the stored motion."""
-    task = TASKS.get("book_01")
     r = pregrasp.plan("book_01", algorithm=algorithm, alpha=1.0, seed=0, cache=TASKS)
+    task = TASKS.get("book_01").view(r.grasp["index"])
     assert r.algorithm == algorithm and r.stage in STAGES
     assert r.success, f"{r.stage}: {r.reason}"
     assert r.validation.ok and r.push_arm is not None and r.transport.shape == (101, 7)
@@ -65,9 +65,9 @@ def test_free_start_planners_end_on_the_start_set():
     edge and the stated overhang beyond it (the edge constraint's residual is zero)."""
     from pregrasp.chomp.constraints import WaypointState
 
-    task = TASKS.get("book_01")
     for alg in ("reconfiguration", "startset"):
         r = plan("book_01", algorithm=alg, seed=1, follow_arm=False, cache=TASKS)
+        task = TASKS.get("book_01").view(r.grasp["index"])  # the run's grasp: its constraint
         assert r.transport is not None, r.reason
         q = r.transport[0]
         con = task.edge_constraint(r.object_pose)
@@ -105,7 +105,7 @@ def test_checker_rejects_a_trajectory_through_the_table_and_names_the_pair():
 
 
 def test_checker_accepts_the_verified_plan(pregrasp_plan):
-    task = TASKS.get("book_01")
+    task = TASKS.get("book_01").view(pregrasp_plan.grasp["index"])
     rep = task.checker.check(
         pregrasp_plan.transport,
         attached=task.T_g,
@@ -145,7 +145,7 @@ def test_plan_file_follows_the_schema(tmp_path, pregrasp_plan):
         "timings_s",
     ):
         assert key in doc
-    assert doc["schema_version"] == 6 and doc["robot"] == "herb" and len(doc["joint_names"]) == 7
+    assert doc["schema_version"] == 7 and doc["robot"] == "herb" and len(doc["joint_names"]) == 7
     checker = TASKS.get("book_01").checker
     assert doc["checks"] == {"motion_resolution_m": checker.resolution, "tolerance_m": checker.tolerance}
     labels = [s["label"] for s in doc["segments"]]
@@ -252,20 +252,21 @@ def test_one_real_benchmark_case_runs_all_three_with_equal_time():
 
 
 def test_seeds_lie_on_the_start_set_and_are_distinct():
-    """The 14 seeds of a scene start on S (the edge constraint's residual vanishes at their grasp),
-    from clear grasps, each pose once."""
+    """The 14 seeds of a scene start on S (the edge constraint of their own grasp's view vanishes at
+    their grasp), from clear grasps, each (pose, grasp) of S once."""
     from pregrasp.chomp.constraints import WaypointState
 
-    task = TASKS.get("book_01")
+    root = TASKS.get("book_01")
     poses = []
     for k in range(14):
+        task = root.view(root.start_grasp(k))
         q = task.start(k)
         p = task.object_pose_of(q)
         con = task.edge_constraint(p)
         h, _ = con.evaluate(WaypointState(task.chain, q, task.chain.link_poses(q)[0]))
         assert np.abs(h).max() < 1e-3 and task.clear(q, 0.0)
-        poses.append(tuple(np.round(p, 3)))
-    assert len(set(poses)) == min(14, len(task.start_set.q))
+        poses.append((tuple(np.round(p, 3)), task.grasp.index))
+    assert len(set(poses)) == min(14, len(root.start_set.q))
 
 
 def test_insertion_is_a_straight_line_into_the_slot_that_the_checker_accepts():

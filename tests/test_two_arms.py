@@ -79,7 +79,7 @@ def test_a_paperback_push_shared_by_both_arms_plans_into_its_slot(paperback_plan
     assert all(s.validation is not None and s.validation.ok for s in r.segments)
     # the plan file: schema 6, every segment's group named, the CSV has both arms' joints
     doc = json.loads(out.read_text())
-    assert doc["schema_version"] == 6
+    assert doc["schema_version"] == 7
     assert list(doc["groups"]) == ["right_arm", "left_arm"]
     assert {s["group"] for s in doc["segments"]} == {"right_arm", "left_arm"}
     header = (out.parent / doc["motion_csv"]["file"]).read_text().splitlines()[0].split(",")

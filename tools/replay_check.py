@@ -466,19 +466,36 @@ def _object_continuity(doc, segs, tool_pose, rest=REST_GAP, grasp=GRASP_GAP):
     return out
 
 
-TURN = np.diag([-1.0, 1.0, -1.0, 1.0])  # a half turn about the object's y axis
+def _half_turn(parts):
+    """A half turn about the y axis through the centre of the object's parts (the middle of their
+    boxes' corners), which maps a box onto itself."""
+    pts = []
+    for p in parts:
+        d = np.asarray(p["dims"], float)
+        half = d / 2 if p["type"] == "box" else np.array([d[0], d[0], d[1] / 2])
+        c = np.array([[x, y, z, 1.0] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * np.append(
+            half, 1.0
+        )
+        pts.append((np.asarray(p["T_object_part"], float) @ c.T).T[:, :3])
+    pts = np.concatenate(pts)
+    c = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+    H = np.diag([-1.0, 1.0, -1.0, 1.0])
+    H[:3, 3] = c - H[:3, :3] @ c
+    return H
 
 
 def _goal_problems(doc, segs, tool_pose, gap=GRASP_GAP):
     """Schema 7: where the last segment leaves the object against the scene file's goal (the
-    slot's pose, or that pose turned over about the object's y axis where the slot's
-    `turned_over` is not false; or `task.pose`), and against the plan's own `T_world_object_goal`."""
+    slot's pose, or that pose turned over about the y axis through the object's centre where the
+    slot's `turned_over` is not false; or `task.pose`), and against the plan's own
+    `T_world_object_goal`."""
     sc = yaml.safe_load(Path(doc["scene_file"]).read_text())
     task = sc.get("task") or {}
     if task.get("goal", "shelf_slot") == "shelf_slot":
         shelf = sc["bookshelf"]
         T = _T(shelf["pose"]) @ _T(shelf["slot"]["pose"])
-        goals = [T] + ([T @ TURN] if shelf["slot"].get("turned_over", True) is not False else [])
+        turned = shelf["slot"].get("turned_over", True) is not False
+        goals = [T] + ([T @ _half_turn(doc["object"]["parts"])] if turned else [])
     else:
         goals = [_T(task["pose"])]
     last = segs[-1]

@@ -90,7 +90,13 @@ def _show_reach(s, out) -> int:
     S = task.start_set
     ev = S.evidence(s.obj.start)
     why = ", ".join(f"{n} by {w}" for w, n in ev["refused"].items() if n) or "none"
-    print(f"S: {len(S.poses)} of {S.sampled} edge poses (refused: {why})")
+    print(f"S: {len(S.poses)} of {S.sampled} (edge pose, grasp) pairs (refused: {why})")
+    for g in task.grasps:
+        n = int((S.grasp == g.index).sum())
+        turned = ", turned over" if g.turned else ""
+        print(f"  grasp {g.index} ({g.offset * 100:+.0f} cm along the spine{turned}): {n} poses of S")
+    for r in getattr(task, "grasp_refused", []):
+        print(f"  grasp {r['index']}: no goal ({r['reason']})")
     claim = task.infeasibility()
     print(f"infeasible: {claim['reason']}" if claim else "no infeasibility claim: a plan may exist")
     print(f"reach figure: {reach_figure(task, out)}")

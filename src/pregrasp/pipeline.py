@@ -224,6 +224,7 @@ def plan(
     task = task.view(alg.grasp(task, seed, start))  # the run holds one grasp of the set throughout
     res.grasp, res.T_tool_object = task.grasp.to_dict(), task.T_g
     res.grasp["set_size"] = len(task.views)
+    res.T_world_object_goal = task.scene.goal.T_world_object @ task.grasp.T_object_goal
     xi0, why = alg.seed(task, seed, start, n_waypoints)
     res.timings["seed_s"] = time.perf_counter() - t1
     if xi0 is None:

@@ -101,7 +101,9 @@ def plan_to_dict(r: PlanResult, scene=None) -> dict:
                     scene.obj.T_tool_object if r.T_tool_object is None else r.T_tool_object
                 ),
                 "grasp": r.grasp or None,
-                "T_world_object_goal": _arr(_goal_pose(r, scene)),
+                "T_world_object_goal": _arr(
+                    scene.goal.T_world_object if r.T_world_object_goal is None else r.T_world_object_goal
+                ),
                 "start_pose_table": _arr(scene.obj.start),
                 "grasping_fingers": list(chain.fingers),
                 "T_world_table": _arr(scene.table.T_world_table),
@@ -111,14 +113,6 @@ def plan_to_dict(r: PlanResult, scene=None) -> dict:
             timing=_timing(r, scene),
         )
     return out
-
-
-def _goal_pose(r: PlanResult, scene) -> np.ndarray:
-    """Where the plan leaves the object: the scene's goal pose, turned over about the object's y
-    axis by a turned grasp (:mod:`pregrasp.tasks.grasps`)."""
-    from ..tasks.grasps import TURN
-
-    return scene.goal.T_world_object @ (TURN if r.grasp.get("turned_over") else np.eye(4))
 
 
 def _timing(r: PlanResult, scene) -> dict | None:

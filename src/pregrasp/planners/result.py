@@ -66,6 +66,7 @@ class PlanResult:
     T_world_tool_grasp: np.ndarray | None = None
     T_tool_object: np.ndarray | None = None  # the grasp T_g the plan holds the object by (13)
     grasp: dict = field(default_factory=dict)  # which of the task's grasp set (tasks.grasps.Grasp)
+    T_world_object_goal: np.ndarray | None = None  # where the plan leaves the object
     push_path: object | None = None  # the PushPath of a push reconfiguration
     push_arm: np.ndarray | None = None  # (M, D)
     costs: dict = field(default_factory=dict)

@@ -182,7 +182,7 @@ class Shelf:
     insert_direction: np.ndarray = field(default_factory=lambda: np.array([0.0, 1.0, 0.0]))
     insert_length: float = 0.15
     insert_rise: float = 0.02
-    turned_over: bool = True  # the slot accepts the object turned over about its y axis
+    turned_over: bool = True  # the slot accepts the object turned over (about the y axis through its centre)
 
     def T_world_preplace(self) -> np.ndarray:
         T = self.T_world_slot.copy()

@@ -112,7 +112,10 @@ class StartSet:
                         if q_prev is not None:  # continue along the edge from the neighbour's grasp
                             r = solve_ik(view.chain, T, seed_q=q_prev, restarts=0, accept=accept)
                         if r is None or not r.success:
-                            r = solve_ik(view.chain, T, restarts=12, rng=sampled, accept=accept)
+                            # restarts seeded by the pose alone: a grasp's poses are the same
+                            # whatever other grasps the set holds
+                            rng = zlib.crc32(np.round(p, 6).tobytes())
+                            r = solve_ik(view.chain, T, restarts=12, rng=rng, accept=accept)
                         if not r.success or not view.liftable(r.q):
                             refuse(p, e_i, gi, "grasp_ik" if not r.success else "lift")
                             q_prev = None
@@ -458,12 +461,17 @@ class BookTask(Task):
                 return None
             ev = S.evidence(self.scene.obj.start)
             ev["overhang_band_m"] = list(self.overhang_band())
+            ev["grasps"] = [
+                {**v.grasp.to_dict(), "overhang_band_m": list(v.overhang_band())} for v in self.views
+            ]
+            ev["grasps_without_goal"] = list(self.grasp_refused)
             why = ", ".join(f"{n} by {w}" for w, n in ev["refused"].items() if n)
             return {
                 "claim": "S is empty",
                 "stage": str(Stage.GRASP),
                 "reason": f"S is empty: every one of the {S.sampled} edge poses (every "
-                f"{self.facts.start_step * 100:g} cm along the table's edges) was refused ({why})",
+                f"{self.facts.start_step * 100:g} cm along the table's edges, for each of the "
+                f"{len(self.views)} grasps of the set) was refused ({why})",
                 "resolution": resolution,
                 **ev,
             }
@@ -555,9 +563,12 @@ class BookTask(Task):
         return self.pushers()[0]
 
     def check_group(self, seg: Segment):
-        for c in self.pushers():
-            if c.group == seg.group:
-                return c.check(seg)
+        """A pushing arm's segment by its own arm's checker; a segment that holds the book by this
+        task's grasp (the pushing arms' contexts are the views' shared ones)."""
+        if seg.object_mode != "held":
+            for c in self.pushers():
+                if c.group == seg.group:
+                    return c.check(seg)
         return self.check(seg)
 
     def push_end_matches(self, push_end, q_grasp: np.ndarray) -> tuple[bool, float, float]:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib import colormaps
 
 from ..push.field import CostField, PushPath
 from .figures import new_figure, save_figure
@@ -94,10 +95,18 @@ def reach_figure(task, out: str | Path) -> Path:
             w = world(S.refused[m])
             label = f"refused: {why} ({int(m.sum())})"
             ax.plot(w[:, 0], w[:, 1], "x", color=REFUSAL_COLORS[why], ms=4, zorder=8, label=label)
-    if len(S.poses):
-        w = world(S.poses)
-        label = f"S: {scene.arm}, the scene's grasp ({len(S.poses)})"
-        ax.plot(w[:, 0], w[:, 1], "o", color="#2ca02c", mec="k", ms=5, zorder=9, label=label)
+    # S by grasp: concentric markers, largest first, so that a pose several grasps hold shows each
+    held = [g for g in task.grasps if (S.grasp == g.index).any()]
+    greens = colormaps["viridis"](np.linspace(0.35, 0.95, max(len(held), 1)))
+    for k, g in enumerate(held):
+        m = S.grasp == g.index
+        w = world(S.poses[m])
+        what = f"grasp {g.index}: {g.offset * 100:+.0f} cm along the spine" + (
+            ", turned over" if g.turned else ""
+        )
+        label = f"S: {scene.arm}, {what} ({int(m.sum())})"
+        ms = 9 - 6 * k / max(len(held) - 1, 1)
+        ax.plot(w[:, 0], w[:, 1], "o", color=greens[k], mec="k", mew=0.4, ms=ms, zorder=9 + k, label=label)
     claim = task.infeasibility()
     title = f"{scene.name}: S over the push-reachable region"
     if claim is not None:
