@@ -102,6 +102,7 @@ def _ray_speedup() -> dict:
 
 
 def _validate_ms(task, result) -> float:
+    task = task.view(result.grasp["index"]) if result.grasp else task  # the plan's grasp
     vs = []
     for _ in range(5):
         t = time.perf_counter()

@@ -431,7 +431,10 @@ def _whole_motion(task: Task, res: PlanResult, xi, pose, transport: Segment, alp
 def complete(task: Task, candidate: PlanResult) -> PlanResult:
     """The whole plan of a candidate (a :func:`plan` run with ``follow_arm`` False, status
     "candidate"): :func:`finish` with every segment, from the candidate's transport and its CHOMP
-    cost terms. Returns the candidate, completed (or failed at the stage that failed)."""
+    cost terms, on the task of the candidate's grasp (``task.view``). Returns the candidate,
+    completed (or failed at the stage that failed)."""
+    if candidate.grasp:
+        task = task.view(candidate.grasp["index"])
     terms = {
         k: candidate.costs[k] for k in ("smoothness", "obstacle", "self_collision", "constraint_violation")
     }

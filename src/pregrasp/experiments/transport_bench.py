@@ -49,6 +49,10 @@ class SubProblem:
     scene: str
     branch: int
     q_start: np.ndarray
+    grasp: int = 0  # the grasp of the task's set it holds (the Pre-Grasp pose's)
+
+    def task(self):
+        return TASKS.get(self.scene).view(self.grasp)
 
 
 def subproblems(scenes: list[str], per_scene: int = 10) -> tuple[list[SubProblem], dict]:
@@ -57,17 +61,20 @@ def subproblems(scenes: list[str], per_scene: int = 10) -> tuple[list[SubProblem
     for name in scenes:
         task = TASKS.get(name)
         pose, _ = task.pregrasp_pose()
+        grasp = task.pregrasp_grasp()  # the grasp that holds the book there
         if pose is None:  # no push reaches S: the pose of S the cost field (its extension) ranks first
             S = task.start_set
             if not len(S.poses):
                 notes[name] = "S is empty: no edge pose has a clear, liftable grasp"
                 continue
-            pose = S.poses[int(np.argmin([task.field(*p)[0] for p in S.poses]))]
+            i = int(np.argmin([task.field(*p)[0] for p in S.poses]))
+            pose, grasp = S.poses[i], int(S.grasp[i])
             notes[name] = "no push reaches S: the start is argmin of the cost field's extension over S"
+        task = task.view(grasp)
         branches = task.grasp_branches(pose, count=per_scene)
         if len(branches) < per_scene:
             notes[name] = f"{len(branches)} distinct clear grasp IK branches at the start pose"
-        out += [SubProblem(name, k, q) for k, q in enumerate(branches)]
+        out += [SubProblem(name, k, q, task.grasp.index) for k, q in enumerate(branches)]
     return out, notes
 
 
@@ -89,7 +96,7 @@ def exact_check(task, q: np.ndarray):
 
 def run_method(sp: SubProblem, method: str, seed: int = 0) -> dict:
     """One run of ``method`` on ``sp``: a dict of the measures (module docstring)."""
-    task = TASKS.get(sp.scene)
+    task = sp.task()
     xi0 = straight_line(sp.q_start, task.goal_q, N_WAYPOINTS)
     t = time.perf_counter()
     if method.startswith("rrtconnect_"):
@@ -123,7 +130,7 @@ def run_method(sp: SubProblem, method: str, seed: int = 0) -> dict:
 
 def diagnose(sp: SubProblem) -> str:
     """Why a sub-problem may be unsolvable: its start or goal in collision, the lift blocked."""
-    task = TASKS.get(sp.scene)
+    task = sp.task()
     checker = task.rrt_checker()
     if not exact_check(task, sp.q_start[None]).ok:
         return "the grasp configuration itself is in collision (exact check)"

@@ -88,6 +88,7 @@ class StartSet:
         for view in task.views:
             gi = view.grasp.index
             accept = partial(view.clear, fraction=0.0)  # the hand clear of the table at the grasp
+            tried = 0  # this grasp's edge poses so far
             lo_band, hi_band = view.overhang_band()
             for e_i, e in enumerate(edges):
                 lo, hi = e.lo + f.stability_margin, e.hi - f.stability_margin
@@ -96,6 +97,7 @@ class StartSet:
                     for s_ in np.arange(lo, hi + 1e-9, f.start_step):
                         p = e.pose_at(s_, o, half_w)
                         sampled += 1
+                        tried += 1
                         if lo_band > hi_band:  # no overhang lets the hand close and the book stay
                             refuse(p, e_i, gi, "overhang_band")
                             continue
@@ -112,10 +114,9 @@ class StartSet:
                         if q_prev is not None:  # continue along the edge from the neighbour's grasp
                             r = solve_ik(view.chain, T, seed_q=q_prev, restarts=0, accept=accept)
                         if r is None or not r.success:
-                            # restarts seeded by the pose alone: a grasp's poses are the same
-                            # whatever other grasps the set holds
-                            rng = zlib.crc32(np.round(p, 6).tobytes())
-                            r = solve_ik(view.chain, T, restarts=12, rng=rng, accept=accept)
+                            # restarts seeded by the grasp's own count: a grasp's poses are the
+                            # same whatever other grasps the set holds
+                            r = solve_ik(view.chain, T, restarts=12, rng=tried, accept=accept)
                         if not r.success or not view.liftable(r.q):
                             refuse(p, e_i, gi, "grasp_ik" if not r.success else "lift")
                             q_prev = None
