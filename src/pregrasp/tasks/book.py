@@ -312,18 +312,50 @@ class BookTask(Task):
     def start(self, seed: int) -> np.ndarray | None:
         """A start configuration sampled uniformly on S (in arc length over its reachable parts:
         the poses along the table's edges with a clear, liftable grasp, every start-set step), with
-        that grasp: seeds take S's poses in one random order per scene, each pose once before any
-        repeats (a repeated pose's seed is bent: :func:`pregrasp.algorithms.sampled_seed`)."""
+        that grasp: seeds take S's poses in one random order per scene, each pose first with its
+        grasp nearest the goal (:meth:`seed_order`), each (pose, grasp) once before any repeats (a
+        repeated one's seed is bent: :func:`pregrasp.algorithms.sampled_seed`)."""
         i = self.start_index(seed)
         return None if i is None else self.start_set.q[i]
 
     def start_index(self, seed: int) -> int | None:
-        """The index in S of the pose run ``seed`` starts from (:meth:`start`), None if S is empty."""
-        S = self.start_set
-        if not len(S.q):
-            return None
-        order = np.random.default_rng(zlib.crc32(self.scene.name.encode())).permutation(len(S.q))
-        return int(order[seed % len(S.q)])
+        """The index in S of the pose run ``seed`` starts from (:meth:`start`), None if S is empty:
+        :meth:`seed_order`'s ``seed``-th, cycling."""
+        order = self.seed_order()
+        return None if not len(order) else int(order[seed % len(order)])
+
+    def goal_distance(self) -> np.ndarray:
+        """(M,): each start configuration of S's joint-space distance to its own grasp's goal
+        configuration (the placement's IK branch: a start near it need not cross the shoulder or
+        the elbow to get there). Remembered."""
+        if "goal_distance" not in self._memo:
+            S, goal = self.start_set, {v.grasp.index: v.goal_q for v in self.views}
+            self._memo["goal_distance"] = np.array(
+                [float(np.linalg.norm(q - goal[int(g)])) for q, g in zip(S.q, S.grasp, strict=True)]
+            )
+        return self._memo["goal_distance"]
+
+    def seed_order(self) -> np.ndarray:
+        """S's indices in the order the seeds take them: its distinct poses in one random order per
+        scene, first each with the grasp whose start lies nearest its goal (:meth:`goal_distance`:
+        the goal's IK branch first), then each with the next nearest, and so on; every (pose,
+        grasp) of S once before any repeats. Remembered."""
+        if "seed_order" not in self._memo:
+            S = self.start_set
+            if not len(S.q):
+                self._memo["seed_order"] = np.zeros(0, np.int64)
+                return self._memo["seed_order"]
+            _, pose_of = np.unique(np.round(S.poses, 6), axis=0, return_inverse=True)
+            pose_of = pose_of.reshape(-1)
+            d = self.goal_distance()
+            per_pose = [
+                sorted(np.flatnonzero(pose_of == k), key=lambda i: d[i]) for k in range(pose_of.max() + 1)
+            ]
+            perm = np.random.default_rng(zlib.crc32(self.scene.name.encode())).permutation(len(per_pose))
+            depth = max(len(x) for x in per_pose)
+            order = [per_pose[k][r] for r in range(depth) for k in perm if r < len(per_pose[k])]
+            self._memo["seed_order"] = np.array(order, np.int64)
+        return self._memo["seed_order"]
 
     def start_grasp(self, seed: int) -> int:
         i = self.start_index(seed)
@@ -339,13 +371,15 @@ class BookTask(Task):
 
     def pregrasp_pose(self):
         """argmin u_R* over S (5): the poses of S (every grasp's) in increasing u_R* (the field's
-        value), the first a push reaches exactly; its grasp configuration (of the grasp
-        :meth:`pregrasp_grasp` names). Remembered, for every view."""
+        value; among the grasps of one pose, the one whose start is nearest its goal first), the
+        first a push reaches exactly; its grasp configuration (of the grasp :meth:`pregrasp_grasp`
+        names). Remembered, for every view."""
         if "pregrasp_index" not in self._memo:
             S = self.start_set
             self._memo["pregrasp_index"] = None
             u = np.array([self.field(*p)[0] if self.field.is_reachable(p) else np.inf for p in S.poses])
-            for i in np.argsort(u, kind="stable"):
+            # by u_R*, then (a pose several grasps hold) the grasp whose start is nearest its goal
+            for i in np.lexsort((self.goal_distance(), u)):
                 if not np.isfinite(u[i]):
                     break
                 if self.push_to(S.poses[i]).success:
