@@ -155,3 +155,24 @@ def test_a_pinned_grasp_that_is_not_true_or_false_is_refused(tmp_path):
     )
     with pytest.raises(PregraspInputError, match=r"object\.grasp\.pinned.*true or false"):
         load_scene(bad)
+
+
+def test_the_seeds_take_each_pose_first_with_the_grasp_nearest_its_goal(task):
+    """The seeds' order over S: every distinct pose once, with the grasp whose start configuration
+    lies nearest that grasp's goal configuration (joint space) among those the hand can approach,
+    before any pose repeats; every (pose, grasp) of S once in all."""
+    S = task.start_set
+    order = task.seed_order()
+    assert sorted(order.tolist()) == list(range(len(S.poses)))
+    keys = [tuple(np.round(p, 6)) for p in S.poses]
+    distinct = len(set(keys))
+    first = order[:distinct]
+    assert len({keys[i] for i in first}) == distinct
+    goal = {v.grasp.index: v.goal_q for v in task.views}
+    ok = task.approach_mask()
+    for i in first:  # nearest its goal among the pose's grasps the hand can approach (if any)
+        same = [j for j in range(len(keys)) if keys[j] == keys[i] and (ok[j] or not ok[i])]
+        d = [np.linalg.norm(S.q[j] - goal[int(S.grasp[j])]) for j in same]
+        assert np.linalg.norm(S.q[i] - goal[int(S.grasp[i])]) == pytest.approx(min(d))
+        assert ok[i] or not any(ok[j] for j in range(len(keys)) if keys[j] == keys[i])
+    assert [task.start_index(k) for k in range(3)] == order[:3].tolist()

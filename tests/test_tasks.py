@@ -62,10 +62,8 @@ def test_an_overloaded_lift_is_a_failed_plan_not_a_success():
 def test_a_goal_pose_book_scene_plans_and_replays(tmp_path):
     task = TASKS.get("book_10")
     assert task.goal.kind == "pose" and task.goal.segments == []
-    # book_10's S is hard to plan from (1 of seeds 0-5 at 0ecb6d5): the first seed of 8 that plans
-    runs = (plan(task, "reconfiguration", seed=k) for k in range(8))
-    r = next((r for r in runs if r.success), None)
-    assert r is not None, "no seed of 8 plans book_10"
+    r = plan(task, "reconfiguration", seed=0)
+    assert r.success, r.reason
     labels = [s.label for s in r.segments]
     assert labels[0] == "approach" and "push" in labels and labels[-1] == "transport"
     problems, _ = _replayed(r, task, tmp_path / "book.json")
@@ -134,10 +132,8 @@ def test_the_second_arm_plans_its_book_scene_end_to_end(tmp_path):
     book, grasp it and lift it, and the plan survives the independent replay."""
     task = TASKS.get("ur5e_book_01")
     assert task.chain.dof == 6 and task.free_chain.fingers == ("left_finger", "right_finger")
-    # book_10's S is hard to plan from (1 of seeds 0-5 at 0ecb6d5): the first seed of 8 that plans
-    runs = (plan(task, "reconfiguration", seed=k) for k in range(8))
-    r = next((r for r in runs if r.success), None)
-    assert r is not None, "no seed of 8 plans book_10"
+    r = plan(task, "reconfiguration", seed=0)
+    assert r.success, r.reason
     labels = [s.label for s in r.segments]
     assert labels[0] == "approach" and "push" in labels and labels[-2:] == ["grasp", "transport"]
     problems, _ = _replayed(r, task, tmp_path / "ur.json")

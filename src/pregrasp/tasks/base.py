@@ -370,6 +370,14 @@ class Task:
         line = cartesian_path(self.chain, q, T)
         return line.success and checker.path_valid(line.q)
 
+    def approachable(self, q: np.ndarray) -> bool:
+        """Whether the hand can come onto the object at grasp configuration q along its approach
+        axis from the shortest of the facts' approach lengths (the IK line :meth:`grasp_segment`
+        needs; its exact check comes with the plan)."""
+        T = self.free_chain.tool_pose(q)[0]
+        T[:3, 3] -= self.facts.grasp_approach[-1] * T[:3, 2]
+        return cartesian_path(self.free_chain, q, T).success
+
     def check(self, seg: Segment):
         """The exact check of one segment (its validation is stored on it)."""
         return check_segment(self.checker, seg, self.T_g, self.free_chain.fingers)

@@ -335,21 +335,40 @@ class BookTask(Task):
             )
         return self._memo["goal_distance"]
 
+    def approach_mask(self) -> np.ndarray:
+        """(M,): whether the hand can come onto the book at each start configuration of S along its
+        approach axis (:meth:`Task.approachable`, with that pose's grasp). Remembered."""
+        if "approach" not in self._memo:
+            S = self.start_set
+            self._memo["approach"] = np.array(
+                [self.view(int(g)).approachable(q) for q, g in zip(S.q, S.grasp, strict=True)], bool
+            )
+        return self._memo["approach"]
+
     def seed_order(self) -> np.ndarray:
         """S's indices in the order the seeds take them: its distinct poses in one random order per
         scene, first each with the grasp whose start lies nearest its goal (:meth:`goal_distance`:
         the goal's IK branch first), then each with the next nearest, and so on; every (pose,
-        grasp) of S once before any repeats. Remembered."""
+        grasp) of S once before any repeats. Where a pose has several grasps, those onto which the
+        hand can come along its approach axis (:meth:`approach_mask`) come first. Remembered."""
         if "seed_order" not in self._memo:
             S = self.start_set
             if not len(S.q):
                 self._memo["seed_order"] = np.zeros(0, np.int64)
                 return self._memo["seed_order"]
-            _, pose_of = np.unique(np.round(S.poses, 6), axis=0, return_inverse=True)
-            pose_of = pose_of.reshape(-1)
+            # the distinct poses numbered in S's order (one grasp: S's own order, as before the set)
+            _, first, pose_of = np.unique(
+                np.round(S.poses, 6), axis=0, return_index=True, return_inverse=True
+            )
+            rank = np.empty(len(first), np.int64)
+            rank[np.argsort(first, kind="stable")] = np.arange(len(first))
+            pose_of = rank[pose_of.reshape(-1)]
             d = self.goal_distance()
+            # one grasp: S's order as before the grasp set (no approach line is computed)
+            ok = self.approach_mask() if len(self.views) > 1 else np.ones(len(d), bool)
             per_pose = [
-                sorted(np.flatnonzero(pose_of == k), key=lambda i: d[i]) for k in range(pose_of.max() + 1)
+                sorted(np.flatnonzero(pose_of == k), key=lambda i: (not ok[i], d[i]))
+                for k in range(pose_of.max() + 1)
             ]
             perm = np.random.default_rng(zlib.crc32(self.scene.name.encode())).permutation(len(per_pose))
             depth = max(len(x) for x in per_pose)
@@ -378,8 +397,13 @@ class BookTask(Task):
             S = self.start_set
             self._memo["pregrasp_index"] = None
             u = np.array([self.field(*p)[0] if self.field.is_reachable(p) else np.inf for p in S.poses])
-            # by u_R*, then (a pose several grasps hold) the grasp whose start is nearest its goal
-            for i in np.lexsort((self.goal_distance(), u)):
+            # by u_R*, then (a pose several grasps hold) an approachable grasp, the one whose start
+            # is nearest its goal
+            if len(self.views) > 1:
+                ranked = np.lexsort((self.goal_distance(), ~self.approach_mask(), u))
+            else:
+                ranked = np.argsort(u, kind="stable")
+            for i in ranked:
                 if not np.isfinite(u[i]):
                     break
                 if self.push_to(S.poses[i]).success:
