@@ -66,9 +66,9 @@ def test_free_start_planners_end_on_the_start_set():
     from pregrasp.chomp.constraints import WaypointState
 
     for alg in ("reconfiguration", "startset"):
-        r = plan("book_01", algorithm=alg, seed=1, follow_arm=False, cache=TASKS)
+        r = plan("book_01", algorithm=alg, seed=0, follow_arm=False, cache=TASKS)
         task = TASKS.get("book_01").view(r.grasp["index"])  # the run's grasp: its constraint
-        assert r.transport is not None, r.reason
+        assert r.status == "candidate", r.reason
         q = r.transport[0]
         con = task.edge_constraint(r.object_pose)
         h, _ = con.evaluate(WaypointState(task.chain, q, task.chain.link_poses(q)[0]))

@@ -114,6 +114,7 @@ def test_an_ompl_seeded_transport_succeeds_where_the_straight_seed_fails():
     transport."""
     t = TASKS.get("book_05")
     pose, _ = t.pregrasp_pose()
+    t = t.view(0)  # the scene's grasp (the sub-problem predates the grasp set)
     lo, hi = t.chain.lower, t.chain.upper
 
     def margin(q):  # the branch's distance from the joint limits (ik_branches's own order)

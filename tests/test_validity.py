@@ -397,6 +397,18 @@ def test_a_successful_plan_survives_an_independent_replay(tmp_path, task, book01
     (tmp_path / "moved.json").write_text(json.dumps(doc))
     found = replay(str(tmp_path / "moved.json"))
     assert any(f"segment {i} (transfer) has the object 8.0 mm" in p for p in found), found
+    # nor to where the plan leaves the book (schema 7): the same plan read against a scene file
+    # whose slot lies 3 cm along the row is 30 mm from its goal
+    import yaml
+
+    doc = json.loads((tmp_path / "p.json").read_text())
+    sc = yaml.safe_load(open(doc["scene_file"]))
+    sc["bookshelf"]["slot"]["pose"]["xyz"][0] += 0.03
+    (tmp_path / "moved_slot.yaml").write_text(yaml.safe_dump(sc))
+    doc["scene_file"] = str(tmp_path / "moved_slot.yaml")
+    (tmp_path / "slot.json").write_text(json.dumps(doc))
+    found = replay(str(tmp_path / "slot.json"))
+    assert any("leaves the object 30.0 mm" in p for p in found), found
 
 
 def test_every_push_run_starts_where_the_last_one_left_the_book(task):
