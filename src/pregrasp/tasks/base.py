@@ -144,10 +144,7 @@ class Task:
             views.append(view)
         if not views:
             raise first_error
-        if views[0] is not self:  # a copy took the first grasp with a goal; this task holds it too
-            self.__dict__.update({k: v for k, v in vars(views[0]).items()})
-            views[0] = self
-        for v in views:
+        for v in views:  # this task holds the first grasp with a goal (it is re-held until one has)
             v.views = views
 
     def view(self, index: int) -> Task:
@@ -370,13 +367,18 @@ class Task:
         line = cartesian_path(self.chain, q, T)
         return line.success and checker.path_valid(line.q)
 
+    def _approach_line(self, q_grasp: np.ndarray, length: float):
+        """The tool's straight line back out of the grasp at q_grasp along its approach axis, this
+        long (a MotionResult: reversed, the grasp approach)."""
+        T_pre = self.free_chain.tool_pose(q_grasp)[0]
+        T_pre[:3, 3] -= length * T_pre[:3, 2]
+        return cartesian_path(self.free_chain, q_grasp, T_pre)
+
     def approachable(self, q: np.ndarray) -> bool:
         """Whether the hand can come onto the object at grasp configuration q along its approach
         axis from the shortest of the facts' approach lengths (the IK line :meth:`grasp_segment`
         needs; its exact check comes with the plan)."""
-        T = self.free_chain.tool_pose(q)[0]
-        T[:3, 3] -= self.facts.grasp_approach[-1] * T[:3, 2]
-        return cartesian_path(self.free_chain, q, T).success
+        return self._approach_line(q, self.facts.grasp_approach[-1]).success
 
     def check(self, seg: Segment):
         """The exact check of one segment (its validation is stored on it)."""
@@ -390,13 +392,9 @@ class Task:
         """The grasp approach onto the object lying at ``planar``: along the tool's approach axis,
         ending exactly at q_grasp, from the longest of the facts' approach lengths the arm can do;
         checked exactly. (segment, "", {}) or (None, reason, failure)."""
-        chain = self.free_chain
-        T_grasp = chain.tool_pose(q_grasp)[0]
         lengths = self.facts.grasp_approach
         for length in lengths:
-            T_pre = T_grasp.copy()
-            T_pre[:3, 3] -= length * T_grasp[:3, 2]
-            back = cartesian_path(chain, q_grasp, T_pre)
+            back = self._approach_line(q_grasp, length)
             if back.success:
                 break
         if not back.success:
