@@ -8,8 +8,11 @@ all judged by the same exact whole-robot check (pregrasp.experiments.transport_b
 success_<method> (fractions), median_s_<method>, p90_s_<method>, state_check_us (the fast
 sphere-model checker, per state in a batch of 1000 random states of the book task's robot with
 the held book), state_check_single_us (one state per call, as OMPL calls it), motion_check_us
-(one 0.3 rad motion at 1 cm resolution). Set PREGRASP_BENCH_TRANSPORT_SCENES=book_01,book_02 to
-run fewer scenes, PREGRASP_BENCH_TRANSPORT_ROWS=FILE to keep every run as JSON lines.
+(one 0.3 rad motion at 1 cm resolution), unsolved (the branches no method solves, with their
+start's joint-space distance to the goal), start_set (S's own start per scene, the one the
+planners take: the methods that solve it, its goal distance, the branch it coincides with).
+Set PREGRASP_BENCH_TRANSPORT_SCENES=book_01,book_02 to run fewer scenes,
+PREGRASP_BENCH_TRANSPORT_ROWS=FILE to keep every run as JSON lines.
 
 Targets: success_hybrid >= 1.5 x success_rrtconnect_1s; median_s_hybrid <= 0.5 s; the hybrid's
 path length and smoothness within 1.2 x straight CHOMP's on the cases both solve;
@@ -83,6 +86,7 @@ def main() -> None:
             v = res["methods"][m]["vs_chomp_on_both"]
             out[f"{m}_vs_chomp"] = {k: round(x, 3) if isinstance(x, float) else x for k, x in v.items()}
     out["unsolved"] = res["unsolved"]
+    out["start_set"] = res["start_set"]  # S's own start per scene (the goal's IK branch), apart
     out["notes"] = res["notes"]
     out.update(checker_speed())
     out["targets"] = {

@@ -23,6 +23,9 @@ class FreeOnSFromTheOptimum(algorithms.Algorithm):
     def seed(self, task, seed, start, n_waypoints):
         return algorithms.optimum_seed(task, seed, n_waypoints)
 
+    def grasp(self, task, seed, start):  # the optimum's grasp (of the task's grasp set)
+        return task.pregrasp_grasp()
+
     def start_problem(self, task, xi0):
         constraints, cost = task.start_set_problem(xi0, reconfigure=False)
         return True, constraints, cost

@@ -212,6 +212,7 @@ def test_checker_rejects_a_pushing_fingertip_1_cm_into_the_table(task):
 
 
 def test_a_push_ending_one_lattice_heading_from_the_grasp_is_refused(task):
+    task = task.view(task.pregrasp_grasp())  # the grasp S's configuration there holds
     pose, q = task.pregrasp_pose()
     assert task.push_end_matches(pose, q)[0]
     off = pose + np.array([0.0, 0.0, 2 * np.pi / task.push.lattice.K])
@@ -328,6 +329,7 @@ def test_a_successful_plan_is_whole_and_its_push_ends_at_the_grasp(task, book01_
     assert labels[0] == "approach" and "push" in labels and labels[-3:] == ["transport", "insert", "release"]
     assert all(s.validation is not None and s.validation.ok for s in r.segments)
     np.testing.assert_allclose(r.push_path.poses[0], task.scene.obj.start, atol=1e-12)
+    task = task.view(r.grasp["index"])  # the grasp of the set the plan holds
     assert task.push_end_matches(r.push_path.poses[-1], r.transport[0])[0]
     t = np.concatenate([s.times for s in r.segments])
     assert np.all(np.diff(t) > 0)

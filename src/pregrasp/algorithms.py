@@ -80,11 +80,15 @@ def sampled_seed(task, seed: int, n_waypoints: int) -> Seed:
 
 def optimum_seed(task, seed: int, n_waypoints: int) -> Seed:
     """From the grasp at the pregrasp pose argmin u_R* over S, on the seed's IK branch; once the
-    branches are used up, that branch's straight line bent."""
+    branches are used up, that branch's straight line bent. The branches are those of ``task``'s
+    grasp (a view's); S's own configuration there only where it holds that grasp."""
     pose, q0 = task.pregrasp_pose()
     if q0 is None:
         return None, "no graspable pose is reachable by the reconfiguration (u_R* finite, IK, clear)"
-    branches = task.grasp_branches(pose) or [q0]
+    own = task.pregrasp_grasp() == task.grasp.index
+    branches = task.grasp_branches(pose) or ([q0] if own else [])
+    if not branches:
+        return None, f"grasp {task.grasp.index} has no clear IK at the pregrasp pose"
     xi0 = straight_line(branches[seed % len(branches)], task.goal_q, n_waypoints)
     return (task.bend(xi0, seed) if seed >= len(branches) else xi0), ""
 

@@ -4,6 +4,10 @@ Sub-problems: on each book scene, the Pre-Grasp pose (argmin u_R* over S, reache
 no push reaches S, the pose of S where the cost field's finite extension is least) and up to
 ``per_scene`` distinct grasp IK branches there (:meth:`Task.grasp_branches`), each a
 start; the common goal is the scene's pre-place configuration; the book is held throughout.
+Besides those, one sub-problem per scene starts from S's own configuration at that pose (branch
+``S``, index -1: the start the planners take, on the goal's IK branch): it is summarized apart
+(``start_set``), so the branch figures compare with earlier runs. Every sub-problem records its
+start's joint-space distance to the goal (``goal_distance_rad``).
 
 Methods (every one judged by the same exact whole-robot check of its path, with the held book and
 the book's lift-off contact with the table allowed over the first LIFTOFF of the motion):
@@ -54,27 +58,37 @@ class SubProblem:
     def task(self):
         return TASKS.get(self.scene).view(self.grasp)
 
+    @property
+    def case(self) -> str:
+        return f"{self.scene}#{'S' if self.branch < 0 else self.branch}"
+
+    @property
+    def goal_distance(self) -> float:
+        return float(np.linalg.norm(self.q_start - self.task().goal_q))
+
 
 def subproblems(scenes: list[str], per_scene: int = 10) -> tuple[list[SubProblem], dict]:
-    """The sub-problems of ``scenes`` and, per scene, why it has fewer than ``per_scene``."""
+    """The sub-problems of ``scenes`` (each scene's branches, then its S start: branch -1) and,
+    per scene, why it has fewer than ``per_scene`` branches."""
     out, notes = [], {}
     for name in scenes:
         task = TASKS.get(name)
+        S = task.start_set
         pose, _ = task.pregrasp_pose()
-        grasp = task.pregrasp_grasp()  # the grasp that holds the book there
+        i = task.pregrasp_index()
         if pose is None:  # no push reaches S: the pose of S the cost field (its extension) ranks first
-            S = task.start_set
             if not len(S.poses):
                 notes[name] = "S is empty: no edge pose has a clear, liftable grasp"
                 continue
             i = int(np.argmin([task.field(*p)[0] for p in S.poses]))
-            pose, grasp = S.poses[i], int(S.grasp[i])
+            pose = S.poses[i]
             notes[name] = "no push reaches S: the start is argmin of the cost field's extension over S"
-        task = task.view(grasp)
+        task = task.view(int(S.grasp[i]))  # the grasp that holds the book there
         branches = task.grasp_branches(pose, count=per_scene)
         if len(branches) < per_scene:
             notes[name] = f"{len(branches)} distinct clear grasp IK branches at the start pose"
         out += [SubProblem(name, k, q, task.grasp.index) for k, q in enumerate(branches)]
+        out.append(SubProblem(name, -1, S.q[i], task.grasp.index))
     return out, notes
 
 
@@ -114,7 +128,14 @@ def run_method(sp: SubProblem, method: str, seed: int = 0) -> dict:
         else:
             path, why = r.xi, ""
     elapsed = time.perf_counter() - t
-    out = {"scene": sp.scene, "branch": sp.branch, "method": method, "time_s": elapsed, "used": used}
+    out = {
+        "scene": sp.scene,
+        "branch": sp.branch,
+        "method": method,
+        "time_s": elapsed,
+        "used": used,
+        "goal_distance_rad": sp.goal_distance,
+    }
     if path is None:
         return {**out, "success": False, "claimed": False, "reason": why}
     rep = exact_check(task, path)
@@ -164,6 +185,43 @@ def run(scenes: list[str], per_scene: int = 10, methods=METHODS, progress=None) 
 
 
 def summarize(sps: list[SubProblem], rows: list[dict], methods, notes: dict) -> dict:
+    """The branches' figures per method (as before S's starts were added), ``unsolved`` (the
+    branches no method solves, with their goal distance and a diagnosis) and ``start_set``: per
+    method, how many of the scenes' S starts it solves, and per scene, the S start's goal distance,
+    the branch it coincides with (every joint within 0.3 rad, the branches' merge distance; None
+    if none) and the methods that solve it."""
+    starts = [sp for sp in sps if sp.branch < 0]
+    out = _summarize_branches(
+        [sp for sp in sps if sp.branch >= 0], [r for r in rows if r["branch"] >= 0], methods, notes
+    )
+    s_rows = [r for r in rows if r["branch"] < 0]
+    by_case = {}
+    for r in s_rows:
+        by_case.setdefault(r["scene"], []).append(r)
+    cases = []
+    for sp in starts:
+        same = [
+            b
+            for b in sps
+            if b.scene == sp.scene and b.branch >= 0 and np.all(np.abs(b.q_start - sp.q_start) < 0.3)
+        ]
+        cases.append(
+            {
+                "case": sp.case,
+                "goal_distance_rad": round(sp.goal_distance, 3),
+                "same_as_branch": same[0].branch if same else None,
+                "solved_by": sorted(r["method"] for r in by_case.get(sp.scene, []) if r["success"]),
+            }
+        )
+    out["start_set"] = {
+        "cases": cases,
+        **{f"solved_{m}": sum(r["success"] for r in s_rows if r["method"] == m) for m in methods},
+        "of": len(starts),
+    }
+    return out
+
+
+def _summarize_branches(sps: list[SubProblem], rows: list[dict], methods, notes: dict) -> dict:
     by = {m: [r for r in rows if r["method"] == m] for m in methods}
     solved = {m: {(r["scene"], r["branch"]) for r in by[m] if r["success"]} for m in methods}
     n = len(sps)
@@ -202,6 +260,9 @@ def summarize(sps: list[SubProblem], rows: list[dict], methods, notes: dict) -> 
                 }
     anyone = set().union(*solved.values())
     unsolved = [sp for sp in sps if (sp.scene, sp.branch) not in anyone]
-    out["unsolved"] = [{"case": f"{sp.scene}#{sp.branch}", "why": diagnose(sp)} for sp in unsolved]
+    out["unsolved"] = [
+        {"case": sp.case, "goal_distance_rad": round(sp.goal_distance, 3), "why": diagnose(sp)}
+        for sp in unsolved
+    ]
     out["rows"] = rows
     return out

@@ -110,23 +110,17 @@ class StartSet:
                             refuse(p, e_i, gi, "reach")
                             q_prev = None
                             continue
-                        r = None
-                        if q_prev is not None:  # continue along the edge from the neighbour's grasp
-                            r = solve_ik(view.chain, T, seed_q=q_prev, restarts=0, accept=accept)
-                        if r is None or not r.success:
-                            # restarts seeded by the grasp's own count: a grasp's poses are the
-                            # same whatever other grasps the set holds
-                            r = solve_ik(view.chain, T, restarts=12, rng=tried, accept=accept)
-                        if not r.success or not view.liftable(r.q):
-                            refuse(p, e_i, gi, "grasp_ik" if not r.success else "lift")
+                        q, why = cls._grasp_ik(view, T, q_prev, tried, accept)
+                        if q is None:
+                            refuse(p, e_i, gi, why)
                             q_prev = None
                             continue
                         out["poses"].append(p)
                         out["edge"].append(e_i)
                         out["overhang"].append(o)
                         out["grasp"].append(gi)
-                        out["q"].append(r.q)
-                        q_prev = r.q
+                        out["q"].append(q)
+                        q_prev = q
         D = task.chain.dof
         i64 = np.int64
         return cls(
@@ -142,6 +136,40 @@ class StartSet:
             np.array(out["refused_grasp"], i64),
             np.array(out["refused_by"], i64),
         )
+
+    @staticmethod
+    def _grasp_ik(view, T: np.ndarray, q_prev, count: int, accept) -> tuple[np.ndarray | None, str]:
+        """The grasp configuration of S at tool pose ``T`` on the goal's IK branch: IK from the
+        placement's configuration (``view.goal_q``) and from the neighbour's along the edge
+        (``q_prev``), or, where neither converges, from 12 random restarts (seeded by the grasp's
+        own pose count ``count``: a grasp's poses are the same whatever other grasps the set
+        holds), up to 4 of them; of the clear solutions the nearest the goal's configuration in
+        joint space that lifts clear, so that the transport from it need not cross the shoulder or
+        the elbow. (None, "grasp_ik" or "lift") if none converges or none lifts."""
+        goal = view.goal_q
+        seeds = [goal] if q_prev is None else [goal, q_prev]
+        found = [
+            r.q
+            for r in (solve_ik(view.chain, T, seed_q=s, restarts=0, accept=accept) for s in seeds)
+            if r.success
+        ]
+        if not found:
+            r = solve_ik(
+                view.chain,
+                T,
+                restarts=12,
+                rng=count,
+                accept=accept,
+                candidates=4,
+                prefer=lambda q: -float(np.linalg.norm(q - goal)),
+            )
+            found = [r.q] if r.success else []
+        if not found:
+            return None, "grasp_ik"
+        for q in sorted(found, key=lambda q: float(np.linalg.norm(q - goal))):
+            if view.liftable(q):
+                return q, ""
+        return None, "lift"
 
     def fits(self, task) -> bool:
         """Whether a stored start set has the shapes ``task`` needs (:mod:`pregrasp.cache`)."""
@@ -381,9 +409,13 @@ class BookTask(Task):
         return self.grasp.index if i is None else int(self.start_set.grasp[i])
 
     def pregrasp_grasp(self) -> int:
-        self.pregrasp_pose()
-        i = self._memo["pregrasp_index"]
+        i = self.pregrasp_index()
         return self.grasp.index if i is None else int(self.start_set.grasp[i])
+
+    def pregrasp_index(self) -> int | None:
+        """The index in S of the Pre-Grasp pose (:meth:`pregrasp_pose`), None if no push reaches S."""
+        self.pregrasp_pose()
+        return self._memo["pregrasp_index"]
 
     def start_count(self) -> int:
         return len(self.start_set.q)
