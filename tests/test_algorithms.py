@@ -35,9 +35,9 @@ def test_a_new_algorithm_is_one_class_and_one_registry_entry(monkeypatch):
     example = FreeOnSFromTheOptimum()
     monkeypatch.setitem(algorithms.REGISTRY, example.name, example)
     task = TASKS.get("book_01")
-    monkeypatch.setattr(
-        task, "facts", dataclasses.replace(task.facts, algorithms=(*task.facts.algorithms, example.name))
-    )
+    facts = dataclasses.replace(task.facts, algorithms=(*task.facts.algorithms, example.name))
+    for view in task.views:  # the plan runs on its grasp's view (Task.view)
+        monkeypatch.setattr(view, "facts", facts)
     r = plan(task, example.name, seed=0, follow_arm=False)
     assert r.status == "candidate", r.reason  # transport and push checked exactly
     assert r.costs["constraint_violation"] < 1e-4

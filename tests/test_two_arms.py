@@ -14,6 +14,7 @@ from pregrasp.pipeline import plan
 from pregrasp.planners.files import write_plan
 from pregrasp.planners.segments import Segment, continuity_error, idle_error
 from pregrasp.push.contact import same_hand
+from pregrasp.robot.ik import solve_ik
 from shared_tasks import TASKS
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -31,10 +32,10 @@ def _replay(path) -> list[str]:
 
 @pytest.fixture(scope="module")
 def paperback_plan(tmp_path_factory):
-    """A 15 cm wide paperback planned from book_01's start into its slot (seed 2: neither arm can
-    follow the whole push alone; the left takes a run of it between two of the right's)."""
+    """A 15 cm wide paperback planned from book_01's start into its slot (seed 1: a plan whose
+    push both arms share, the test asserts how)."""
     task = TASKS.get(PAPERBACK)
-    r = plan(task, "reconfiguration", seed=2)
+    r = plan(task, "reconfiguration", seed=1)
     out = tmp_path_factory.mktemp("two_arms") / "paperback.json"
     write_plan(r, out, scene=task.scene)
     return task, r, out
@@ -89,14 +90,21 @@ def test_a_paperback_push_shared_by_both_arms_plans_into_its_slot(paperback_plan
 
 
 def test_the_two_arm_plan_replays_clean_and_its_faults_are_found(paperback_plan, tmp_path):
-    _, _, out = paperback_plan
+    task, _, out = paperback_plan
     assert _replay(out) == []
     doc = json.loads(out.read_text())
-    # the left arm's push lowered by 0.6 rad at the shoulder: into the table, found on the left arm
+    # the left arm's push with its hand 5 cm lower (IK from each waypoint): into the table, found
+    # on the left arm
     k = next(i for i, s in enumerate(doc["segments"]) if s["group"] == "left_arm" and s["label"] == "push")
-    q = np.asarray(doc["segments"][k]["q"])
-    q[:, 1] += 0.6
-    doc["segments"][k]["q"] = q.tolist()
+    chain = task.groups()["left_arm"][0]
+    low = []
+    for q in np.asarray(doc["segments"][k]["q"]):
+        T = chain.tool_pose(q)[0]
+        T[2, 3] -= 0.05
+        r = solve_ik(chain, T, seed_q=q, restarts=0)
+        assert r.success and T[2, 3] < task.scene.table.height  # the tool frame below the top
+        low.append(r.q)
+    doc["segments"][k]["q"] = np.array(low).tolist()
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps(doc))
     problems = _replay(bad)

@@ -363,6 +363,21 @@ class BookTask(Task):
             )
         return self._memo["goal_distance"]
 
+    def grasp_key(self) -> np.ndarray:
+        """(M, 2): how the grasps of one pose of S rank before their goal distance (lower first):
+        whether the hand cannot come onto the book along its approach axis
+        (:meth:`approach_mask`), then whether the grasp holds the book turned over. A turned
+        grasp's transport must turn the book a half turn about its spine on the way to the slot;
+        measured, its transports cost more (book_01: 8.2 against 5.8) and CHOMP's fail more often
+        (the book benchmark at 0cd95fd, where the grasp nearest its goal came first and was turned
+        on every shelf scene: Pre-Grasp 47 % against 56 %), so it is taken after the plain ones.
+        Zeros where the set holds one grasp (no approach line is computed)."""
+        S = self.start_set
+        if len(self.views) == 1:
+            return np.zeros((len(S.q), 2), np.int64)
+        turned = np.array([self.view(int(g)).grasp.turned for g in S.grasp], bool)
+        return np.column_stack([~self.approach_mask(), turned]).astype(np.int64)
+
     def approach_mask(self) -> np.ndarray:
         """(M,): whether the hand can come onto the book at each start configuration of S along its
         approach axis (:meth:`Task.approachable`, with that pose's grasp). Remembered."""
@@ -378,7 +393,8 @@ class BookTask(Task):
         scene, first each with the grasp whose start lies nearest its goal (:meth:`goal_distance`:
         the goal's IK branch first), then each with the next nearest, and so on; every (pose,
         grasp) of S once before any repeats. Where a pose has several grasps, those onto which the
-        hand can come along its approach axis (:meth:`approach_mask`) come first. Remembered."""
+        hand can come along its approach axis (:meth:`approach_mask`) come first, then those that
+        hold the book as the goal does, not turned over (:meth:`grasp_key`). Remembered."""
         if "seed_order" not in self._memo:
             S = self.start_set
             if not len(S.q):
@@ -393,9 +409,9 @@ class BookTask(Task):
             pose_of = rank[pose_of.reshape(-1)]
             d = self.goal_distance()
             # one grasp: S's order as before the grasp set (no approach line is computed)
-            ok = self.approach_mask() if len(self.views) > 1 else np.ones(len(d), bool)
+            key = self.grasp_key()
             per_pose = [
-                sorted(np.flatnonzero(pose_of == k), key=lambda i: (not ok[i], d[i]))
+                sorted(np.flatnonzero(pose_of == k), key=lambda i: (*key[i], d[i]))
                 for k in range(pose_of.max() + 1)
             ]
             perm = np.random.default_rng(zlib.crc32(self.scene.name.encode())).permutation(len(per_pose))
@@ -422,17 +438,17 @@ class BookTask(Task):
 
     def pregrasp_pose(self):
         """argmin u_R* over S (5): the poses of S (every grasp's) in increasing u_R* (the field's
-        value; among the grasps of one pose, the one whose start is nearest its goal first), the
+        value; among the grasps of one pose, as :meth:`seed_order` ranks them), the
         first a push reaches exactly; its grasp configuration (of the grasp :meth:`pregrasp_grasp`
         names). Remembered, for every view."""
         if "pregrasp_index" not in self._memo:
             S = self.start_set
             self._memo["pregrasp_index"] = None
             u = np.array([self.field(*p)[0] if self.field.is_reachable(p) else np.inf for p in S.poses])
-            # by u_R*, then (a pose several grasps hold) an approachable grasp, the one whose start
-            # is nearest its goal
+            # by u_R*, then (a pose several grasps hold) as seed_order ranks its grasps
             if len(self.views) > 1:
-                ranked = np.lexsort((self.goal_distance(), ~self.approach_mask(), u))
+                key = self.grasp_key()
+                ranked = np.lexsort((self.goal_distance(), key[:, 1], key[:, 0], u))
             else:
                 ranked = np.argsort(u, kind="stable")
             for i in ranked:
