@@ -29,6 +29,7 @@ stops (an extra path coordinate equal to s carries those two bounds).
 from __future__ import annotations
 
 import dataclasses
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -100,7 +101,6 @@ def time_segment(
 ) -> Samples:
     """One segment timed by TOPP-RA and sampled every ``dt`` from 0 (see the module docstring)."""
     import toppra.algorithm as algo
-    import toppra.constraint as constraint
 
     q = np.atleast_2d(np.asarray(seg.q, float))
     knots = _knots(seg, velocity)
@@ -116,14 +116,7 @@ def time_segment(
     a = np.append(acceleration * opts.limit_scale, opts.push_accel / PUSH_SPEED if push else UNBOUNDED)
     path = _pchip_path(su, np.column_stack([qu, su]))
     grid = np.unique(np.concatenate([su, 0.5 * (su[1:] + su[:-1])]))
-    inst = algo.TOPPRA(
-        [
-            constraint.JointVelocityConstraint(np.stack([-v, v], 1)),
-            constraint.JointAccelerationConstraint(np.stack([-a, a], 1)),
-        ],
-        path,
-        gridpoints=grid,
-    )
+    inst = algo.TOPPRA(list(_limit_constraints(tuple(v), tuple(a))), path, gridpoints=grid)
     _, sd, _ = inst.compute_parameterization(0.0, 0.0)
     if sd is None or np.isnan(sd).any():
         raise TimingError(f"{seg.label}: TOPP-RA found no timing of the path")
@@ -140,6 +133,21 @@ def time_segment(
         stretch = k * max(rv, np.sqrt(ra)) * (1 + 1e-6)
     raise TimingError(
         f"{seg.label}: no timing within the limits after {max_tries} tries (x{max(rv, ra):.3f})"
+    )
+
+
+@functools.lru_cache(maxsize=64)
+def _limit_constraints(v: tuple, a: tuple) -> tuple:
+    """toppra's joint velocity and acceleration constraints for limits ``v`` and ``a`` (symmetric),
+    made once per limits: they hold no path (toppra evaluates them on the path it is given), and
+    making one formats its limits into a string, a quarter of a plan's timing when made per
+    segment."""
+    import toppra.constraint as constraint
+
+    v, a = np.array(v), np.array(a)
+    return (
+        constraint.JointVelocityConstraint(np.stack([-v, v], 1)),
+        constraint.JointAccelerationConstraint(np.stack([-a, a], 1)),
     )
 
 
