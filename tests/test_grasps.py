@@ -158,9 +158,10 @@ def test_a_pinned_grasp_that_is_not_true_or_false_is_refused(tmp_path):
 
 
 def test_the_seeds_take_each_pose_first_with_the_grasp_nearest_its_goal(task):
-    """The seeds' order over S: every distinct pose once, with the grasp whose start configuration
-    lies nearest that grasp's goal configuration (joint space) among those the hand can approach,
-    before any pose repeats; every (pose, grasp) of S once in all."""
+    """The seeds' order over S: every distinct pose once before any pose repeats, each with the
+    grasp whose start configuration lies nearest that grasp's goal configuration (joint space),
+    among those the hand can approach and, of those, the ones that do not turn the book over;
+    every (pose, grasp) of S once in all."""
     S = task.start_set
     order = task.seed_order()
     assert sorted(order.tolist()) == list(range(len(S.poses)))
@@ -170,9 +171,33 @@ def test_the_seeds_take_each_pose_first_with_the_grasp_nearest_its_goal(task):
     assert len({keys[i] for i in first}) == distinct
     goal = {v.grasp.index: v.goal_q for v in task.views}
     ok = task.approach_mask()
-    for i in first:  # nearest its goal among the pose's grasps the hand can approach (if any)
-        same = [j for j in range(len(keys)) if keys[j] == keys[i] and (ok[j] or not ok[i])]
-        d = [np.linalg.norm(S.q[j] - goal[int(S.grasp[j])]) for j in same]
+    turned = np.array([task.view(int(g)).grasp.turned for g in S.grasp])
+    assert turned.any() and not turned.all()
+    for i in first:
+        pose = [j for j in range(len(keys)) if keys[j] == keys[i]]
+        # approachable if any of the pose's grasps is; then plain if any approachable one is
+        assert ok[i] or not ok[pose].any()
+        rank = [j for j in pose if ok[j] == ok[i]]
+        assert not turned[i] or turned[rank].all()
+        rank = [j for j in rank if turned[j] == turned[i]]
+        d = [np.linalg.norm(S.q[j] - goal[int(S.grasp[j])]) for j in rank]
         assert np.linalg.norm(S.q[i] - goal[int(S.grasp[i])]) == pytest.approx(min(d))
-        assert ok[i] or not any(ok[j] for j in range(len(keys)) if keys[j] == keys[i])
     assert [task.start_index(k) for k in range(3)] == order[:3].tolist()
+
+
+def test_s_lies_on_the_goal_s_ik_branch():
+    """book_10 places the book on the table (a goal pose whose IK branch is far from random IK's):
+    S's start configurations, IK from the placement's configuration, lie on its shoulder and elbow
+    branch (the signs of joints 2 and 4, checked by pinocchio's FK to hold the book where S says),
+    so a transport from them need not cross the shoulder; random restarts alone put 73 of its 110
+    on the other shoulder branch, 7.4 rad away (median)."""
+    task = TASKS.get("book_10")
+    S = task.start_set
+    goal = np.array([task.view(int(g)).goal_q for g in S.grasp])
+    same = (np.sign(S.q[:, 1]) == np.sign(goal[:, 1])) & (np.sign(S.q[:, 3]) == np.sign(goal[:, 3]))
+    assert same.mean() >= 0.95, same.mean()
+    assert np.median(np.linalg.norm(S.q - goal, axis=1)) < 1.5
+    arm, geom, gdata, T_root = _pin_world(task)
+    for i in np.flatnonzero(same)[::10]:  # the configuration holds its pose's grasp (pinocchio FK)
+        T_tool, _ = _tool_and_fingers(task, arm, geom, gdata, T_root, S.q[i])
+        np.testing.assert_allclose(T_tool, task.view(int(S.grasp[i])).grasp_pose(S.poses[i]), atol=1e-3)

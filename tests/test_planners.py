@@ -309,8 +309,9 @@ def test_the_plan_file_says_what_the_checker_that_ran_used(pregrasp_plan, tmp_pa
     5 mm is written as 5 mm."""
     from pregrasp.planners.segments import check_segment
 
-    task, r = TASKS.get("book_01"), pregrasp_plan
+    r = pregrasp_plan
     assert r.success, r.reason
+    task = TASKS.get("book_01").view(r.grasp["index"])  # the grasp of the set the plan holds
     fine = dataclasses.replace(task.checker, resolution=0.005)
     segs = [dataclasses.replace(s, validation=None) for s in r.segments]
     for s in segs:
