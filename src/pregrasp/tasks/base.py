@@ -18,6 +18,7 @@ import copy
 import time
 import zlib
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 
@@ -316,20 +317,19 @@ class Task:
         """Distinct collision-free grasp configurations for the object at table pose (x, y, theta)
         (:func:`~pregrasp.robot.ik.ik_branches`: 16 random IK starts per wanted branch, solutions
         closer than 0.3 rad in every joint merged, the hand clear of the table: the ``count``
-        farthest from the joint limits), the goal's branch first: nearest the placement's
-        configuration (goal_q) in joint space, so that a seed's transport need not cross the
-        shoulder or the elbow to reach it. Remembered per pose (this task's own table)."""
+        farthest from the joint limits), with the IK from the placement's configuration (goal_q)
+        among them where it converges clear; the goal's branch first: nearest goal_q in joint
+        space, so that a seed's transport need not cross the shoulder or the elbow to reach it.
+        Remembered per pose (this task's own table)."""
         key = (tuple(np.round(planar, 6)), count)
         if key not in self._branches:
             rng = zlib.crc32(self.scene.name.encode())
-            found = ik_branches(
-                self.chain,
-                self.grasp_pose(planar),
-                count,
-                starts=16 * count,
-                rng=rng,
-                accept=lambda q: self.clear(q, 0.0),
-            )
+            T = self.grasp_pose(planar)
+            accept = partial(self.clear, fraction=0.0)
+            found = ik_branches(self.chain, T, count, starts=16 * count, rng=rng, accept=accept)
+            r = solve_ik(self.chain, T, seed_q=self.goal_q, restarts=0, accept=accept)
+            if r.success:
+                found = [r.q] + [q for q in found if np.abs(q - r.q).max() > 0.3][: count - 1]
             self._branches[key] = sorted(found, key=lambda q: float(np.linalg.norm(q - self.goal_q)))
         return self._branches[key]
 
