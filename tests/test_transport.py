@@ -107,11 +107,12 @@ def test_rrtconnect_transport_is_clear_for_the_exact_checker(task):
 
 
 def test_an_ompl_seeded_transport_succeeds_where_the_straight_seed_fails():
-    """book_05 from grasp branch 4 of the Pre-Grasp pose (a transport sub-problem of
-    benchmarks/transport.py; branch 5 before the joints were planned 0.02 rad inside their limits):
-    CHOMP from the straight line ends with the wrist (wam5) 8 cm into the table in its own model; seeded by
-    RRTConnect (OMPL seed 2, 3 s) CHOMP converges and the exact whole-robot check accepts the
-    transport."""
+    """book_05 from the Pre-Grasp pose's grasp IK branch farthest from the joint limits of those
+    whose straight-line CHOMP transport ends in the table (a transport sub-problem of
+    benchmarks/transport.py, 5.6 rad from the goal; at b6be5dd the 4th branch in that order):
+    CHOMP from the straight line ends with the wrist (wam5) 8 cm into the table in its own model;
+    seeded by RRTConnect (OMPL seed 2, 3 s) CHOMP converges and the exact whole-robot check
+    accepts the transport."""
     t = TASKS.get("book_05")
     pose, _ = t.pregrasp_pose()
     t = t.view(0)  # the scene's grasp (the sub-problem predates the grasp set)
@@ -120,9 +121,11 @@ def test_an_ompl_seeded_transport_succeeds_where_the_straight_seed_fails():
     def margin(q):  # the branch's distance from the joint limits (ik_branches's own order)
         return float(np.min(np.minimum(q - lo, hi - q) / (hi - lo)))
 
-    q = sorted(t.grasp_branches(pose, 10), key=margin, reverse=True)[4]
-    xi0 = straight_line(q, t.goal_q, 101)
-    r, _ = transport(t, "pregrasp", 0.0, xi0, 0, 300, "straight")
+    for q in sorted(t.grasp_branches(pose, 10), key=margin, reverse=True):
+        xi0 = straight_line(q, t.goal_q, 101)
+        r, _ = transport(t, "pregrasp", 0.0, xi0, 0, 300, "straight")
+        if r.status == "in_collision" and "into table" in r.reason:
+            break
     assert r.status == "in_collision" and "into table" in r.reason
     assert not exact_check(t, r.xi).ok
     r, info = transport(t, "pregrasp", 0.0, xi0, 2, 300, "rrtconnect", time_limit=3.0)
