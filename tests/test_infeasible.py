@@ -6,6 +6,7 @@ own numbers."""
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,6 +17,8 @@ from pregrasp.scene import load_scene
 from pregrasp.tasks import StartSet, TaskCache
 from pregrasp.tasks.facts import load_facts
 from shared_tasks import TASKS
+
+ROOT = Path(__file__).resolve().parents[1]
 
 BOOK_01 = load_scene("book_01").source
 
@@ -195,6 +198,24 @@ def test_the_book_benchmark_counts_infeasible_cases_apart_from_failed_ones(tmp_p
     finally:
         report._figures = saved
     assert "certified infeasible" in text and "cases infeasible for all three: 1" in text
+
+
+def test_a_benchmark_case_on_a_scene_without_a_task_is_a_row_of_failures_not_an_exception():
+    """A generated scene (seed 0, scene 0) whose shelf the arm cannot place the book in: the task
+    cannot be built (no collision-free IK for the pre-place pose: a search failure, so no claim).
+    The case's row says so for every algorithm; the benchmark once stopped there with the
+    StageError (asking the task whether S is push-reachable)."""
+    from pregrasp.algorithms import PAPER
+    from pregrasp.experiments import book_bench
+
+    path = str(ROOT / "tests" / "data" / "unplaceable_book.yaml")
+    row = book_bench.run_case(path, 0, restart_budget=False)
+    for a in PAPER:
+        r = row["algorithms"][a]
+        assert not r["success"] and not r["infeasible"] and r["stage"] == "placement", r
+        assert "pre-place" in r["reason"]
+    assert row["s_reachable"] is False
+    assert book_bench.aggregate([row])["infeasible_cases"] == 0
 
 
 def test_s_over_the_overhang_band_is_the_union_of_its_levels_each_start_held_at_its_own():

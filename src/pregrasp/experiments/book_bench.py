@@ -168,18 +168,29 @@ def run_case(
     out["budget_s"] = max(single_s.values()) if budget == "time" else None
     if budget != "time":
         out["budget_iterations"] = limit
-    out["s_reachable"] = TASKS.get(scene).pregrasp_pose()[0] is not None
+    out["s_reachable"] = _s_reachable(scene)
     return out
+
+
+def _s_reachable(scene: str) -> bool:
+    """Whether S has a pose a push reaches; False where the scene's task cannot be built (its
+    cases' plans then say why: every algorithm fails at the stage that could not be built)."""
+    from ..planners.result import StageError
+
+    try:
+        task = TASKS.get(scene)
+    except StageError:
+        return False
+    return task.pregrasp_pose()[0] is not None
 
 
 def _best_verified(scene: str, runs: list[PlanResult], alpha: float) -> tuple[PlanResult, int]:
     """The cheapest candidate whose whole plan passes (or the first run's failure), and how many
     candidates were planned in full."""
     cands = sorted((r for r in runs if r.status == "candidate"), key=lambda r: r.costs["total"])
-    task = TASKS.get(scene)
     last = None
-    for i, r in enumerate(cands):
-        full = complete(task, r)
+    for i, r in enumerate(cands):  # a candidate's scene has a task (its plan was built on it)
+        full = complete(TASKS.get(scene), r)
         if full.success:
             return full, i + 1
         last = full
