@@ -34,7 +34,7 @@ from ..cache import ArtifactCache
 from ..errors import BenchmarkError, BenchmarkInterrupted, PregraspInputError
 from ..io import append_jsonl, dumps_json, write_text_atomic
 from ..pipeline import complete, plan
-from ..planners.result import PlanResult
+from ..planners.result import PlanResult, StageError
 from ..scene.scene import load_scene, shipped_scenes
 from ..tasks import TaskCache
 
@@ -175,8 +175,6 @@ def run_case(
 def _s_reachable(scene: str) -> bool:
     """Whether S has a pose a push reaches; False where the scene's task cannot be built (its
     cases' plans then say why: every algorithm fails at the stage that could not be built)."""
-    from ..planners.result import StageError
-
     try:
         task = TASKS.get(scene)
     except StageError:
@@ -188,9 +186,10 @@ def _best_verified(scene: str, runs: list[PlanResult], alpha: float) -> tuple[Pl
     """The cheapest candidate whose whole plan passes (or the first run's failure), and how many
     candidates were planned in full."""
     cands = sorted((r for r in runs if r.status == "candidate"), key=lambda r: r.costs["total"])
+    task = TASKS.get(scene) if cands else None  # a candidate's scene has a task (its plan ran on it)
     last = None
-    for i, r in enumerate(cands):  # a candidate's scene has a task (its plan was built on it)
-        full = complete(TASKS.get(scene), r)
+    for i, r in enumerate(cands):
+        full = complete(task, r)
         if full.success:
             return full, i + 1
         last = full
@@ -320,8 +319,6 @@ def prebuild(scenes, cache: ArtifactCache) -> dict:
     """Each scene's work done once (a book's lattice, cost field and start set) built into
     ``cache`` by the driver before any case runs, so that every worker reads it; {scene id:
     [artefact file names]} (what Ray ships to remote workers)."""
-    from ..planners.result import StageError
-
     tasks = TaskCache(size=1, artifacts=cache)
     out = {}
     for s in scenes:

@@ -325,13 +325,32 @@ class Task:
         if key not in self._branches:
             rng = zlib.crc32(self.scene.name.encode())
             T = self.grasp_pose(planar)
-            accept = partial(self.clear, fraction=0.0)
-            found = ik_branches(self.chain, T, count, starts=16 * count, rng=rng, accept=accept)
-            r = solve_ik(self.chain, T, seed_q=self.goal_q, restarts=0, accept=accept)
-            if r.success:
-                found = [r.q] + [q for q in found if np.abs(q - r.q).max() > 0.3][: count - 1]
-            self._branches[key] = sorted(found, key=lambda q: float(np.linalg.norm(q - self.goal_q)))
+            found = ik_branches(
+                self.chain, T, count, starts=16 * count, rng=rng, accept=partial(self.clear, fraction=0.0)
+            )
+            near = self.ik_toward_goal(T)
+            if near:
+                found = near + [q for q in found if np.abs(q - near[0]).max() > 0.3][: count - 1]
+            self._branches[key] = self.nearest_goal_first(found)
         return self._branches[key]
+
+    def nearest_goal_first(self, qs) -> list[np.ndarray]:
+        """Configurations in increasing joint-space distance to the placement's configuration
+        (goal_q): the goal's IK branch first."""
+        return sorted(qs, key=lambda q: float(np.linalg.norm(q - self.goal_q)))
+
+    def ik_toward_goal(self, T_world_tool: np.ndarray, seeds=()) -> list[np.ndarray]:
+        """The tool at ``T_world_tool`` by IK from the placement's configuration (goal_q) and from
+        each of ``seeds`` (one local solve each, no restarts): the solutions clear at the grasp
+        (the hand clear of the table), nearest goal_q first. On the goal's IK branch where the
+        solve from goal_q converges, so that a transport from them need not cross the shoulder or
+        the elbow."""
+        accept = partial(self.clear, fraction=0.0)
+        runs = (
+            solve_ik(self.chain, T_world_tool, seed_q=s, restarts=0, accept=accept)
+            for s in (self.goal_q, *seeds)
+        )
+        return self.nearest_goal_first([r.q for r in runs if r.success])
 
     def rrt_checker(self, lifted: bool = False) -> SphereChecker:
         """The sampling planners' checker for transports, with the held object: its spheres ignore

@@ -87,7 +87,6 @@ class StartSet:
 
         for view in task.views:
             gi = view.grasp.index
-            accept = partial(view.clear, fraction=0.0)  # the hand clear of the table at the grasp
             tried = 0  # this grasp's edge poses so far
             lo_band, hi_band = view.overhang_band()
             for e_i, e in enumerate(edges):
@@ -110,7 +109,7 @@ class StartSet:
                             refuse(p, e_i, gi, "reach")
                             q_prev = None
                             continue
-                        q, why = cls._grasp_ik(view, T, q_prev, tried, accept)
+                        q, why = cls._grasp_ik(view, T, q_prev, tried)
                         if q is None:
                             refuse(p, e_i, gi, why)
                             q_prev = None
@@ -138,38 +137,29 @@ class StartSet:
         )
 
     @staticmethod
-    def _grasp_ik(view, T: np.ndarray, q_prev, count: int, accept) -> tuple[np.ndarray | None, str]:
+    def _grasp_ik(view, T: np.ndarray, q_prev, count: int) -> tuple[np.ndarray | None, str]:
         """The grasp configuration of S at tool pose ``T`` on the goal's IK branch: IK from the
-        placement's configuration (``view.goal_q``) and from the neighbour's along the edge
-        (``q_prev``), or, where neither converges, from 12 random restarts (seeded by the grasp's
-        own pose count ``count``: a grasp's poses are the same whatever other grasps the set
-        holds), up to 4 of them; of the clear solutions the nearest the goal's configuration in
-        joint space that lifts clear, so that the transport from it need not cross the shoulder or
-        the elbow. (None, "grasp_ik" or "lift") if none converges or none lifts."""
-        goal = view.goal_q
-        seeds = [goal] if q_prev is None else [goal, q_prev]
-        found = [
-            r.q
-            for r in (solve_ik(view.chain, T, seed_q=s, restarts=0, accept=accept) for s in seeds)
-            if r.success
-        ]
+        placement's configuration and from the neighbour's along the edge (``q_prev``;
+        :meth:`Task.ik_toward_goal`), or, where neither converges, from 12 random restarts (seeded
+        by the grasp's own pose count ``count``: a grasp's poses are the same whatever other grasps
+        the set holds), the nearest the goal of up to 4; of these the nearest the goal that lifts
+        clear. (None, "grasp_ik" or "lift") if none converges or none lifts."""
+        found = view.ik_toward_goal(T, () if q_prev is None else (q_prev,))
         if not found:
             r = solve_ik(
                 view.chain,
                 T,
                 restarts=12,
                 rng=count,
-                accept=accept,
+                accept=partial(view.clear, fraction=0.0),
                 candidates=4,
-                prefer=lambda q: -float(np.linalg.norm(q - goal)),
+                prefer=lambda q: -float(np.linalg.norm(q - view.goal_q)),
             )
             found = [r.q] if r.success else []
         if not found:
             return None, "grasp_ik"
-        for q in sorted(found, key=lambda q: float(np.linalg.norm(q - goal))):
-            if view.liftable(q):
-                return q, ""
-        return None, "lift"
+        q = next((q for q in found if view.liftable(q)), None)
+        return (q, "") if q is not None else (None, "lift")
 
     def fits(self, task) -> bool:
         """Whether a stored start set has the shapes ``task`` needs (:mod:`pregrasp.cache`)."""
