@@ -286,3 +286,86 @@ def test_a_box_world_s_distance_is_the_culling_kernel_s_and_held_at_its_cap(rng)
         np.testing.assert_allclose(g, g_ref, atol=1e-12)
         assert (d <= cap).all() and (d == cap).any() and (d < cap).any()
         np.testing.assert_array_equal(g[d == cap], np.tile([0.0, 0.0, 1.0], ((d == cap).sum(), 1)))
+
+
+def _link_gap_by_pinocchio(scene, link, joint, values, box):
+    """Oracle: coal's signed distance from ``link``'s URDF collision geometry (pinocchio's FK, the
+    scene's other joints at its start) to a placed box, for each value of ``joint``."""
+    import coal
+    import pinocchio as pin
+    from pin_oracle import PinArm
+
+    chain = scene.chain()
+    arm = PinArm(scene.robot, chain)
+    m, d = arm.model, arm.data
+    geom = pin.buildGeomFromUrdf(m, str(scene.robot.urdf_path), pin.GeometryType.COLLISION)
+    gdata = geom.createData()
+    qf = pin.neutral(m)
+    for name, v in [*scene.q_other.items(), *zip(chain.joint_names, scene.start_q, strict=True)]:
+        qf[m.joints[m.getJointId(name)].idx_q] = v
+    mine = [k for k, go in enumerate(geom.geometryObjects) if m.frames[go.parentFrame].name == link]
+    req = coal.DistanceRequest()
+    req.enable_signed_distance = True
+    Tb = coal.Transform3s(box.T_world_box[:3, :3], box.T_world_box[:3, 3])
+    out = []
+    for v in values:
+        qf[m.joints[m.getJointId(joint)].idx_q] = v
+        pin.framesForwardKinematics(m, d, qf)
+        pin.updateGeometryPlacements(m, d, geom, gdata, qf)
+        gaps = []
+        for k in mine:
+            T = scene.T_world_robot @ gdata.oMg[k].homogeneous
+            tf = coal.Transform3s(T[:3, :3], T[:3, 3])
+            gaps.append(coal.distance(geom.geometryObjects[k].geometry, tf, coal.Box(*box.size), Tb, req, coal.DistanceResult()))
+        out.append(min(gaps))
+    return np.array(out)
+
+
+def _high_table_scene(tmp_path):
+    """book_01 with the table raised to 0.835 m, yawed, 0.87 m out (a generated scene's): the
+    top passes about 2 cm under HERB's right shoulder, closer than its sphere cover reaches."""
+    import yaml
+
+    from pregrasp.scene.scene import load_scene, scenes_dir
+
+    doc = yaml.safe_load((scenes_dir() / "book_01.yaml").read_text())
+    doc["table"].update(center=[0.8678, -0.05], height=0.8347, yaw=-0.2049)
+    doc["obstacles"] = []
+    p = tmp_path / "high_table.yaml"
+    p.write_text(yaml.safe_dump(doc))
+    return load_scene(p)
+
+
+def test_a_link_that_never_reaches_a_shape_ignores_it_and_the_proof_holds_by_pinocchio(tmp_path):
+    """Under a table 2 cm below HERB's right shoulder, the shoulder's spheres reach into the table
+    at the start (their cover protrudes), so every configuration would be in collision in the
+    optimizer's model. apart_pairs proves the shoulder link (moved by joint 1 only) never touches
+    the table over joint 1's whole range, and the arm's world then ignores the pair: the start is
+    clear. The proof is checked by pinocchio and coal at 2001 values of joint 1, and a box put
+    where the shoulder's geometry sweeps at another joint 1 value is not claimed apart."""
+    from pregrasp.scene.arm_world import apart_pairs
+    from pregrasp.scene.collision import Box
+
+    s = _high_table_scene(tmp_path)
+    chain = s.chain()
+    j1, link = chain.joint_names[0], "right_wam1"
+    table = s.table.box()
+    assert (link, "table") in apart_pairs(s.static_shapes(), s.robot, chain, s.q_other)
+    lo, hi = s.robot.joints[j1].lower, s.robot.joints[j1].upper
+    gaps = _link_gap_by_pinocchio(s, link, j1, np.linspace(lo, hi, 2001), table)
+    assert 0 < gaps.min() < 0.03
+    # the shoulder's spheres alone: into the table at the start, so the pair's ignoring matters
+    c, _ = chain.spheres(s.start_q)
+    rows = [i for i, lk in enumerate(chain.sphere_links) if lk == link]
+    d = table.signed_distance(c[0, rows]) - chain.sphere_radius[rows]
+    assert d.min() < 0
+    world = s.arm_world(chain)
+    dist, _ = world.sphere_distances(c, chain.sphere_radius)
+    assert dist.min() > 0
+    # a box where the shoulder's geometry is with joint 1 turned 1 rad from its start
+    q = s.start_q.copy()
+    q[0] = q[0] + 1.0 if q[0] + 1.0 < hi else q[0] - 1.0
+    centre = chain.link_poses(q)[0, chain.frame_index(link), :3, 3]
+    box = Box("in_the_sweep", np.block([[np.eye(3), centre[:, None]], [np.zeros(3), 1.0]]), np.full(3, 0.05))
+    assert _link_gap_by_pinocchio(s, link, j1, [q[0]], box)[0] < 0
+    assert (link, "in_the_sweep") not in apart_pairs([*s.static_shapes(), box], s.robot, chain, s.q_other)

@@ -11,6 +11,8 @@ from pregrasp.experiments.generate import SETTINGS, generate, load_settings
 from pregrasp.geometry import inverse
 from pregrasp.scene.scene import load_scene
 
+from pin_oracle import start_clearance
+
 # one test process runs this module: its module fixture is built once, not once per process
 pytestmark = pytest.mark.xdist_group("generate")
 
@@ -35,6 +37,8 @@ def test_generated_scenes_are_valid_clear_and_within_the_ranges_users_vary(scene
     T_shelf0 = inverse(t.table.T_world_table) @ t.shelf.T_world_shelf  # the shelf beside the table
     for p in scenes:
         s = load_scene(p)  # valid
+        # the robot at its start clear of the table, shelf, boxes and book (pinocchio and coal)
+        assert start_clearance(s)[0] > -1e-4
         assert s.name == p.stem and st["count"][0] <= len(s.obstacles) <= st["count"][1]
         # the book, its mass, the grasp holding its spine as deep, the slot sized to it
         L, W, T = s.obj.parts[0].dims

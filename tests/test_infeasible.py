@@ -201,8 +201,9 @@ def test_the_book_benchmark_counts_infeasible_cases_apart_from_failed_ones(tmp_p
 
 
 def test_a_benchmark_case_on_a_scene_without_a_task_is_a_row_of_failures_not_an_exception():
-    """A generated scene (seed 0, scene 0) whose shelf the arm cannot place the book in: the task
-    cannot be built (no collision-free IK for the pre-place pose: a search failure, so no claim).
+    """A generated scene (seed 0, scene 27) whose shelf the arm cannot place the book in: the task
+    cannot be built (the straight insertion from every pre-place IK solution found breaks off: a
+    search failure, so no claim).
     The case's row says so for every algorithm; the benchmark once stopped there with the
     StageError (asking the task whether S is push-reachable)."""
     from pregrasp.algorithms import PAPER
@@ -213,7 +214,7 @@ def test_a_benchmark_case_on_a_scene_without_a_task_is_a_row_of_failures_not_an_
     for a in PAPER:
         r = row["algorithms"][a]
         assert not r["success"] and not r["infeasible"] and r["stage"] == "placement", r
-        assert "pre-place" in r["reason"]
+        assert "pre-place" in r["reason"] and "insertion" in r["reason"]
     assert row["s_reachable"] is False
     assert book_bench.aggregate([row])["infeasible_cases"] == 0
 

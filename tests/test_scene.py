@@ -184,3 +184,42 @@ def test_drawing_figures_never_switches_the_users_backend(tmp_path):
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
     assert (tmp_path / "t.png").stat().st_size > 1000
+
+
+def _geometry_centre(scene, link):
+    """World centre of ``link``'s first collision geometry at the scene's start (pinocchio's FK)."""
+    import pinocchio as pin
+    from pin_oracle import PinArm
+
+    chain = scene.chain()
+    arm = PinArm(scene.robot, chain)
+    m, d = arm.model, arm.data
+    geom = pin.buildGeomFromUrdf(m, str(scene.robot.urdf_path), pin.GeometryType.COLLISION)
+    gdata = geom.createData()
+    qf = pin.neutral(m)
+    for name, v in [*scene.q_other.items(), *zip(chain.joint_names, scene.start_q, strict=True)]:
+        qf[m.joints[m.getJointId(name)].idx_q] = v
+    pin.framesForwardKinematics(m, d, qf)
+    pin.updateGeometryPlacements(m, d, geom, gdata, qf)
+    k = next(i for i, go in enumerate(geom.geometryObjects) if m.frames[go.parentFrame].name == link)
+    return (scene.T_world_robot @ gdata.oMg[k].homogeneous)[:3, 3]
+
+
+@pytest.mark.parametrize(
+    ("link", "field"), [("right_wam4", "robot.start"), ("left_wam4", "robot.other_arms")]
+)
+def test_a_robot_that_starts_in_an_obstacle_is_refused_naming_the_link(tmp_path, link, field):
+    """A 6 cm cube put where pinocchio places a link's collision geometry at the start (the
+    planning arm's forearm, or the stowed other arm's) is refused by the field that sets that
+    link's joints, naming the link and the box; the scene as shipped is clear by pinocchio and
+    coal (the oracle)."""
+    from pin_oracle import start_clearance
+
+    s = load_scene("book_03")
+    assert start_clearance(s)[0] > 0
+    doc = copy.deepcopy(BASE)
+    c = _geometry_centre(s, link)
+    doc["obstacles"].append(
+        {"name": "in_the_way", "size": [0.06, 0.06, 0.06], "pose": {"xyz": c.tolist()}, "frame": "world"}
+    )
+    _expect_error(tmp_path, doc, field, [link, "into in_the_way"])

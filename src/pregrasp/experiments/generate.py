@@ -11,7 +11,8 @@ box's footprint, height, place and yaw, and the book's start pose; a draw is kep
 - every box lies on the table top (``edge_margin`` inside its edge), at least ``clearance`` from
   the book's start footprint and from the other boxes (exact box distances, coal);
 - the file loads and validates like any scene (``load_scene``: the book stable on the table and
-  clear of everything).
+  clear of everything, the robot at its start -- both arms -- clear of the table, the shelf, the
+  boxes and the book).
 
 Otherwise the scene redraws, up to ``attempts`` times. Every valid scene is kept, whether or not a
 plan exists: :func:`claims` says which are infeasible (:meth:`pregrasp.tasks.Task.infeasibility`).

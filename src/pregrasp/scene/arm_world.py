@@ -11,6 +11,7 @@ where the planners check the support contact separately (see ``SupportWindow``).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -74,6 +75,84 @@ class SupportWindow:
         return np.flatnonzero((fractions >= self.first - 1e-12) & (fractions <= self.last + 1e-12))
 
 
+SWEEP_EVALUATIONS = 400  # exact distances one (link, shape) pair's sweep may ask before it gives up
+
+
+def apart_pairs(scene_shapes, robot: RobotModel, chain: ArmChain, q_other: dict | None = None) -> frozenset:
+    """(link, shape name) pairs of the links that only the chain's first joint moves and the
+    scene's shapes that they touch at no value of that joint within its limits: their spheres
+    need not be checked against the shape (the sphere cover protrudes beyond the link, so near a
+    shape that the link itself never reaches -- a table just under a shoulder -- every
+    configuration would otherwise be in collision).
+
+    Proved on the exact geometry (coal; a mesh as its hull) by a bisection over the joint's range:
+    a cell [a, b] is clear when the distance at its middle exceeds r (b - a) / 2, where r bounds
+    how fast any point of the link moves per unit of joint motion (its greatest distance from a
+    revolute joint's axis; 1 for a prismatic joint). A pair is left out (checked as usual) when
+    some cell's middle is within 0 of the shape, or its sweep needs more than SWEEP_EVALUATIONS
+    distances."""
+    from ..exact import distance
+    from ..robot.model import JOINT_TYPES
+
+    j = robot.joints[chain.joint_names[0]]
+    kind = JOINT_TYPES[j.type]
+    only = robot.moved_links([j.name]) - robot.moved_links(chain.joint_names[1:])
+    geoms = [g for g in robot.geometry if g.link in only]
+    if not geoms or not kind:
+        return frozenset()
+    q = {**(q_other or {}), j.name: 0.0}
+    poses = robot.link_poses(q, chain.T_world_root)
+    T_joint = poses[j.parent] @ j.origin  # the joint's frame: its axis does not move with it
+    u, a = T_joint[:3, :3] @ j.axis, T_joint[:3, 3]
+    T_back = np.linalg.inv(T_joint)
+    lo, hi = (j.lower, j.upper) if np.isfinite([j.lower, j.upper]).all() else (-np.pi, np.pi)
+
+    def placed_at(g, v):  # the geometry's world pose with the joint at v (the others as above)
+        return T_joint @ _motion(j, v) @ T_back @ poses[g.link] @ g.T_link_geom
+
+    out = set()
+    for link in sorted({g.link for g in geoms}):
+        gs = [g for g in geoms if g.link == link]
+        rate = 1.0
+        if kind == 1:
+            pts = np.concatenate(
+                [g.shape.hull_points() @ placed_at(g, 0.0)[:3, :3].T + placed_at(g, 0.0)[:3, 3] for g in gs]
+            )
+            rate = float(np.linalg.norm(np.cross(pts - a, u), axis=1).max())
+        mine = [g.shape.coal() for g in gs]
+        for b in scene_shapes:
+            cb, Tb = b.shape.coal(), b.pose
+
+            def gap(v):
+                return min(distance(c, placed_at(g, v), cb, Tb) for c, g in zip(mine, gs, strict=True))
+
+            if _never_within(gap, lo, hi, rate):
+                out.add((link, b.name))
+    return frozenset(out)
+
+
+def _never_within(gap, lo: float, hi: float, rate: float) -> bool:
+    """Whether gap(v) > 0 for every v in [lo, hi], given |gap(v) - gap(w)| <= rate |v - w|."""
+    cells, asked = [(lo, hi)], 0
+    while cells:
+        a, b = cells.pop()
+        m = 0.5 * (a + b)
+        d = gap(m)
+        asked += 1
+        if d > rate * 0.5 * (b - a):
+            continue
+        if d <= 0 or asked >= SWEEP_EVALUATIONS:
+            return False
+        cells += [(a, m), (m, b)]
+    return True
+
+
+def _motion(j, v):
+    from ..robot.model import joint_motion
+
+    return joint_motion(j, v)
+
+
 @dataclass(frozen=True)
 class ArmWorld:
     """Obstacles of one planning chain's spheres, with the shapes each sphere ignores."""
@@ -82,16 +161,19 @@ class ArmWorld:
     ignore: np.ndarray  # (S, shapes) bool, shapes in world.shape_order
     windows: tuple[SupportWindow, ...] = ()
     exact_below: float = EXACT_BELOW
+    apart: frozenset = frozenset()  # (link, scene shape) pairs that never touch (apart_pairs)
 
     @classmethod
     def build(cls, scene_shapes, robot: RobotModel, chain: ArmChain, q_other: dict | None = None) -> ArmWorld:
         world = CollisionWorld(list(scene_shapes) + static_robot_shapes(robot, chain, q_other))
-        return cls(world, cls._ignore(world, robot, chain))
+        apart = apart_pairs(scene_shapes, robot, chain, q_other)
+        return cls(world, cls._ignore(world, robot, chain, apart), apart=apart)
 
     @staticmethod
-    def _ignore(world: CollisionWorld, robot: RobotModel, chain: ArmChain) -> np.ndarray:
+    def _ignore(world: CollisionWorld, robot: RobotModel, chain: ArmChain, apart=frozenset()) -> np.ndarray:
         """(S, shapes): a sphere ignores the robot shapes of links its own link is never checked
-        against (the robot file's exclusions and joint neighbours)."""
+        against (the robot file's exclusions and joint neighbours), and the scene shapes its link
+        never touches (``apart``: :func:`apart_pairs`)."""
         links = chain.sphere_links
         # a shape's column, kept per chain and exclusion list (a copy of the robot shares its memo)
         known = robot.memo.setdefault(("sphere_ignore", tuple(links), robot.self_collision_exclude), {})
@@ -104,26 +186,34 @@ class ArmWorld:
                     [o in robot.links and lk in robot.links and robot.excluded(lk, o) for lk in links], bool
                 ).reshape(-1)
             cols.append(col)
-        return np.stack(cols, 1) if cols else np.zeros((len(links), 0), bool)
+        ign = np.stack(cols, 1) if cols else np.zeros((len(links), 0), bool)
+        if apart:
+            names = world.shape_order
+            for lk, shape in apart:
+                rows = [i for i, x in enumerate(links) if x == lk]
+                cols_ = [k for k, n in enumerate(names) if n == shape]
+                ign[np.ix_(rows, cols_)] = True
+        return ign
 
     def for_chain(self, robot: RobotModel, chain: ArmChain) -> ArmWorld:
         """The same obstacles for another chain (e.g. with a held object's spheres attached)."""
-        return ArmWorld(self.world, self._ignore(self.world, robot, chain), self.windows, self.exact_below)
+        ign = self._ignore(self.world, robot, chain, self.apart)
+        return dataclasses.replace(self, ignore=ign)
 
     def with_shapes(self, shapes, robot: RobotModel, chain: ArmChain) -> ArmWorld:
         """The same obstacles plus ``shapes`` (e.g. the object resting on the table)."""
         world = CollisionWorld(self.world.shapes + list(shapes), self.world.voxelized, self.world.resolution)
-        return ArmWorld(world, self._ignore(world, robot, chain), self.windows, self.exact_below)
+        return dataclasses.replace(self, world=world, ignore=self._ignore(world, robot, chain, self.apart))
 
     def ignoring(self, spheres, names) -> ArmWorld:
         """The same obstacles with spheres ``spheres`` ignoring the shapes ``names`` everywhere."""
         ign = self.ignore.copy()
         cols = [j for j, n in enumerate(self.world.shape_order) if n in set(names)]
         ign[np.ix_(np.asarray(spheres, np.int64), cols)] = True
-        return ArmWorld(self.world, ign, self.windows, self.exact_below)
+        return dataclasses.replace(self, ignore=ign)
 
     def with_windows(self, windows) -> ArmWorld:
-        return ArmWorld(self.world, self.ignore, tuple(windows), self.exact_below)
+        return dataclasses.replace(self, windows=tuple(windows))
 
     def sphere_distances(
         self, centers: np.ndarray, radii: np.ndarray, fractions: np.ndarray | None = None

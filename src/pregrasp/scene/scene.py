@@ -673,3 +673,47 @@ def check_scene(scene: Scene) -> None:
                 f"puts the object inside {b.name} (penetration {-d.min() * 100:.1f} cm)",
                 "a start pose clear of every obstacle",
             )
+    contact = start_contact(scene)
+    if contact is not None:
+        link, shape, d = contact
+        moved = scene.robot.moved_links(scene.chain().joint_names)
+        where = "robot.start" if link in moved else "robot.other_arms"
+        if shape.startswith("object."):
+            where = "object.start"
+        raise err(
+            where,
+            f"puts the robot's link {link} {-d * 100:.1f} cm into {shape} (the robot at its start: "
+            f"the planning arm at robot.start, its other groups at robot.other_arms)",
+            "a start with every link of the robot clear of the table, the shelf, the obstacles and "
+            "the object",
+        )
+
+
+START_TOLERANCE = 1e-4  # m: a link may touch a shape at the start by this much (the exact check's)
+
+
+def start_contact(scene: Scene, tolerance: float = START_TOLERANCE) -> tuple[str, str, float] | None:
+    """The deepest pair (robot link, shape, signed distance) of the robot at its start (the
+    planning arm at ``start_q``, every other joint at ``q_other``) that penetrates the table, a
+    shelf board, an obstacle or the object at its start by more than ``tolerance``; None when the
+    robot starts clear. Exact (coal, a mesh as its hull, as the exact check sees it); pairs whose
+    bounding boxes are apart are not asked."""
+    from ..exact import distance
+    from .arm_world import link_of
+
+    chain = scene.chain()
+    q = {**scene.q_other, **dict(zip(chain.joint_names, scene.start_q, strict=True))}
+    poses = scene.robot.link_poses(q, chain.T_world_root)
+    links = [placed(g.link, g.shape, poses[g.link] @ g.T_link_geom) for g in scene.robot.geometry]
+    others = [*scene.static_shapes(), *scene.obj.shapes(scene.T_world_object_start)]
+    worst = None
+    for a in links:
+        lo_a, hi_a = a.bounds()
+        for b in others:
+            lo_b, hi_b = b.bounds()
+            if np.any(lo_a > hi_b + tolerance) or np.any(lo_b > hi_a + tolerance):
+                continue
+            d = distance(a.shape.coal(), a.pose, b.shape.coal(), b.pose)
+            if d < -tolerance and (worst is None or d < worst[2]):
+                worst = (link_of(a.name), b.name, d)
+    return worst
