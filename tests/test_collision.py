@@ -293,6 +293,7 @@ def _link_gap_by_pinocchio(scene, link, joint, values, box):
     scene's other joints at its start) to a placed box, for each value of ``joint``."""
     import coal
     import pinocchio as pin
+
     from pin_oracle import PinArm
 
     chain = scene.chain()
@@ -316,7 +317,11 @@ def _link_gap_by_pinocchio(scene, link, joint, values, box):
         for k in mine:
             T = scene.T_world_robot @ gdata.oMg[k].homogeneous
             tf = coal.Transform3s(T[:3, :3], T[:3, 3])
-            gaps.append(coal.distance(geom.geometryObjects[k].geometry, tf, coal.Box(*box.size), Tb, req, coal.DistanceResult()))
+            gaps.append(
+                coal.distance(
+                    geom.geometryObjects[k].geometry, tf, coal.Box(*box.size), Tb, req, coal.DistanceResult()
+                )
+            )
         out.append(min(gaps))
     return np.array(out)
 

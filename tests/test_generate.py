@@ -5,13 +5,12 @@ import coal
 import numpy as np
 import pytest
 
+from pin_oracle import start_clearance
 from pregrasp.cli import main
 from pregrasp.errors import PregraspInputError
 from pregrasp.experiments.generate import SETTINGS, generate, load_settings
 from pregrasp.geometry import inverse
 from pregrasp.scene.scene import load_scene
-
-from pin_oracle import start_clearance
 
 # one test process runs this module: its module fixture is built once, not once per process
 pytestmark = pytest.mark.xdist_group("generate")

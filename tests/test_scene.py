@@ -189,6 +189,7 @@ def test_drawing_figures_never_switches_the_users_backend(tmp_path):
 def _geometry_centre(scene, link):
     """World centre of ``link``'s first collision geometry at the scene's start (pinocchio's FK)."""
     import pinocchio as pin
+
     from pin_oracle import PinArm
 
     chain = scene.chain()

@@ -123,7 +123,7 @@ def apart_pairs(scene_shapes, robot: RobotModel, chain: ArmChain, q_other: dict 
         for b in scene_shapes:
             cb, Tb = b.shape.coal(), b.pose
 
-            def gap(v):
+            def gap(v, mine=mine, gs=gs, cb=cb, Tb=Tb):
                 return min(distance(c, placed_at(g, v), cb, Tb) for c, g in zip(mine, gs, strict=True))
 
             if _never_within(gap, lo, hi, rate):
