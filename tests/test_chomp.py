@@ -508,3 +508,40 @@ def test_an_extra_cost_term_is_summed_reported_and_optimized(book, rng):
     np.testing.assert_allclose((Ge - Gp)[:, 3], 0.5 * e, atol=1e-12)
     a, b = plain.optimize(xi), extra.optimize(xi)
     assert np.abs(b.xi[1:-1, 3] - 2.0).mean() < np.abs(a.xi[1:-1, 3] - 2.0).mean()
+
+
+@pytest.mark.parametrize("sign", [-1.0, 1.0])
+def test_the_projection_onto_the_start_constraint_closes_with_a_joint_on_its_limit(book, sign):
+    """A start on the table plane (14) with joint d exactly on its limit (the chain's limit put
+    there; the trajectory rests at the start, within the limits), then moved off the plane by
+    0.05 rad of another joint: the Newton projection closes the constraint to 1e-7 within the
+    limits, for every d and both directions of the move, also where the unconstrained
+    correction would push joint d out of its limits (the other joints then make it). With plain
+    clipping at the limits, it stalled there."""
+    import dataclasses
+
+    s, c, Tg, start, _ = book
+    con = TablePlaneConstraint(s.table.T_world_table, Tg)
+
+    def h(q):
+        return np.abs(con.evaluate(WaypointState(c, q, c.link_poses(q)[0]))[0]).max()
+
+    assert h(start) < 1e-5  # the fixture's IK start lies on the plane
+    pushed_out = 0
+    for d in range(c.dof):
+        for upper in (False, True):
+            lo, hi = c.lower.copy(), c.upper.copy()
+            (hi if upper else lo)[d] = start[d]
+            cd = dataclasses.replace(c, lower=lo, upper=hi)
+            xi = np.tile(start, (50, 1))
+            e = (d + 1) % c.dof
+            xi[0, e] = np.clip(xi[0, e] + sign * 0.05, lo[e], hi[e])
+            chomp = Chomp(TransportProblem(cd, s.collision_world(), start, True, [con]), len(xi))
+            out = chomp._reproject(xi.copy(), 1e-8, 30)
+            assert cd.within_limits(out[0])[0]
+            assert h(out[0]) < 1e-7, (d, upper, h(xi[0]), h(out[0]))
+            # would joint d have left its limit, unheld? (one Newton step without its limit)
+            wide = Chomp(TransportProblem(c, s.collision_world(), start, True, [con]), len(xi))
+            one = wide._reproject(xi.copy(), 1e-12, 1)[0, d]
+            pushed_out += bool(one > start[d] + 1e-6 if upper else one < start[d] - 1e-6)
+    assert pushed_out >= 3  # the case the held joints are for did occur

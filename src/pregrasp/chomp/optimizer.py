@@ -591,33 +591,62 @@ class Chomp:
         free = self.prior.free
         wps = sorted({c.waypoint for c in p.constraints})
         D = p.chain.dof
+        lo, hi = p.chain.lower, p.chain.upper
+        # joints held at a limit of a constrained waypoint (an active set, per waypoint): a Newton
+        # step that would push one out of its limits is taken without it, by the other joints
+        held = {w: np.zeros(D, bool) for w in wps}
         for _ in range(newton_steps):
             states = {w: WaypointState(p.chain, xi[w], p.chain.link_poses(xi[w])[0]) for w in wps}
             hs, Cs = zip(*(c.evaluate(states[c.waypoint]) for c in p.constraints), strict=True)
             if max(np.abs(h).max() for h in hs) < tolerance:
                 break
-            if len(wps) == 1:
-                k = self._pos[wps[0]]
-                step, offset = np.empty((len(free), D)), np.empty((len(free), D))
-                z = np.zeros((len(free), D))
-                metric_step_kernel(
-                    z,
-                    self.prior.a_first,
-                    self._ainv_cols[k],
-                    k,
-                    np.vstack(Cs),
-                    np.concatenate(hs),
-                    self._identity,
-                    np.zeros(D),
-                    1.0,
-                    step,
-                    offset,
+            rows = {
+                w: sum(len(h) for c, h in zip(p.constraints, hs, strict=True) if c.waypoint == w) for w in wps
+            }
+            for _pass in range(D):
+                offset = self._newton_offset(
+                    wps,
+                    hs,
+                    [np.where(held[c.waypoint], 0.0, C) for c, C in zip(p.constraints, Cs, strict=True)],
                 )
-            else:
-                _, offset = self._apply_constraints_general(np.zeros((len(free), D)), list(hs), list(Cs))
-                offset = -offset
+                grown = False
+                for w in wps:
+                    x = xi[w] + offset[self._pos[w]]
+                    out = ~held[w] & (((x < lo) & (xi[w] <= lo + 1e-9)) | ((x > hi) & (xi[w] >= hi - 1e-9)))
+                    if out.any() and held[w].sum() + out.sum() <= D - rows[w]:
+                        held[w] |= out
+                        grown = True
+                if not grown:
+                    break
             xi[free] = self._project_limits(xi[free] + offset)
         return xi
+
+    def _newton_offset(self, wps, hs, Cs) -> np.ndarray:
+        """The metric-A Newton correction (11c) of the free waypoints for constraint values ``hs``
+        with Jacobians ``Cs`` (one per constraint)."""
+        free = self.prior.free
+        D = self.problem.chain.dof
+        if len(wps) == 1:
+            k = self._pos[wps[0]]
+            step, offset = np.empty((len(free), D)), np.empty((len(free), D))
+            z = np.zeros((len(free), D))
+            metric_step_kernel(
+                z,
+                self.prior.a_first,
+                self._ainv_cols[k],
+                k,
+                np.vstack(Cs),
+                np.concatenate(hs),
+                self._identity,
+                np.zeros(D),
+                1.0,
+                step,
+                offset,
+            )
+        else:
+            _, offset = self._apply_constraints_general(np.zeros((len(free), D)), list(hs), list(Cs))
+            offset = -offset
+        return offset
 
 
 @njit(cache=True)
