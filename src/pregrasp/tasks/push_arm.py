@@ -13,6 +13,7 @@ pre-grasp pose are free moves too. Every motion is a :class:`Segment`; none is l
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -81,7 +82,7 @@ class PushArmContext:
         # while pushing, the hand's spheres ignore the table (the contact pose keeps it clear)
         ign = self.world.ignore.copy()
         ign[np.ix_(self.hand_spheres, [j for j, n in enumerate(order) if n == "table"])] = True
-        self.push_world = type(self.world)(self.world.world, ign, (), self.world.exact_below)
+        self.push_world = dataclasses.replace(self.world, ignore=ign, windows=())
         self.part_dims = [
             (p.name, p.T_object_part, np.array(p.dims)) for p in scene.obj.parts if p.kind == "box"
         ]
