@@ -545,3 +545,18 @@ def test_the_projection_onto_the_start_constraint_closes_with_a_joint_on_its_lim
             one = wide._reproject(xi.copy(), 1e-12, 1)[0, d]
             pushed_out += bool(one > start[d] + 1e-6 if upper else one < start[d] - 1e-6)
     assert pushed_out >= 3  # the case the held joints are for did occur
+    # the limit met at waypoints after the start (the metric spreads the start's correction over
+    # them): joint d 0.02 rad inside its limit at the start and on it at waypoints 2-4
+    for d in range(c.dof):
+        for upper in (False, True):
+            lo, hi = c.lower.copy(), c.upper.copy()
+            (hi if upper else lo)[d] = start[d] + (0.02 if upper else -0.02)
+            cd = dataclasses.replace(c, lower=lo, upper=hi)
+            xi = np.tile(start, (50, 1))
+            xi[2:5, d] = hi[d] if upper else lo[d]
+            e = (d + 1) % c.dof
+            xi[0, e] = np.clip(xi[0, e] + sign * 0.05, lo[e], hi[e])
+            chomp = Chomp(TransportProblem(cd, s.collision_world(), start, True, [con]), len(xi))
+            out = chomp._reproject(xi.copy(), 1e-8, 30)
+            assert cd.within_limits(out).all()
+            assert h(out[0]) < 1e-7, ("after the start", d, upper, h(xi[0]), h(out[0]))

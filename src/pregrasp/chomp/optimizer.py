@@ -592,32 +592,27 @@ class Chomp:
         wps = sorted({c.waypoint for c in p.constraints})
         D = p.chain.dof
         lo, hi = p.chain.lower, p.chain.upper
-        # joints held at a limit of a constrained waypoint (an active set, per waypoint): a Newton
-        # step that would push one out of its limits is taken without it, by the other joints
-        held = {w: np.zeros(D, bool) for w in wps}
         for _ in range(newton_steps):
             states = {w: WaypointState(p.chain, xi[w], p.chain.link_poses(xi[w])[0]) for w in wps}
             hs, Cs = zip(*(c.evaluate(states[c.waypoint]) for c in p.constraints), strict=True)
             if max(np.abs(h).max() for h in hs) < tolerance:
                 break
-            rows = {
-                w: sum(len(h) for c, h in zip(p.constraints, hs, strict=True) if c.waypoint == w) for w in wps
-            }
+            # joints held (an active set, per Newton step): where the correction would push a
+            # joint on its limit at any free waypoint further out (the metric spreads the start's
+            # correction over the waypoints after it), the step is taken again without that joint
+            rows = max(
+                sum(len(h) for c, h in zip(p.constraints, hs, strict=True) if c.waypoint == w) for w in wps
+            )
+            held = np.zeros(D, bool)
+            x0 = xi[free]
+            on_lo, on_hi = x0 <= lo + 1e-9, x0 >= hi - 1e-9
             for _pass in range(D):
-                offset = self._newton_offset(
-                    wps,
-                    hs,
-                    [np.where(held[c.waypoint], 0.0, C) for c, C in zip(p.constraints, Cs, strict=True)],
-                )
-                grown = False
-                for w in wps:
-                    x = xi[w] + offset[self._pos[w]]
-                    out = ~held[w] & (((x < lo) & (xi[w] <= lo + 1e-9)) | ((x > hi) & (xi[w] >= hi - 1e-9)))
-                    if out.any() and held[w].sum() + out.sum() <= D - rows[w]:
-                        held[w] |= out
-                        grown = True
-                if not grown:
+                offset = self._newton_offset(wps, hs, [np.where(held, 0.0, C) for C in Cs])
+                x = x0 + offset
+                out = ~held & (((x < lo) & on_lo) | ((x > hi) & on_hi)).any(axis=0)
+                if not out.any() or held.sum() + out.sum() > D - rows:
                     break
+                held |= out
             xi[free] = self._project_limits(xi[free] + offset)
         return xi
 
