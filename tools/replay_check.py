@@ -90,8 +90,9 @@ def _tf(T):
     return coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
 
 
-def _dist(g1, T1, g2, T2):
-    return coal.distance(g1, _tf(T1), g2, _tf(T2), coal.DistanceRequest(), coal.DistanceResult())
+def _dist(g1, tf1, g2, tf2):
+    """coal's distance between two shapes at coal transforms (negative: penetration)."""
+    return coal.distance(g1, tf1, g2, tf2, coal.DistanceRequest(), coal.DistanceResult())
 
 
 def _radius(g):
@@ -274,8 +275,9 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
                 Ts = Tg + [b[2] for b in boxes] + [T_obj @ p[2] for p in parts]
                 C = np.array([T[:3, 3] for T in Ts])
                 near = np.linalg.norm(C[I] - C[J], axis=1) - rr[I] - rr[J] < 0.01
+                tfs = {k: _tf(Ts[k]) for k in {*I[near].tolist(), *J[near].tolist()}}  # one per shape
                 for a, b in zip(I[near], J[near], strict=True):
-                    d = _dist(gg[a], Ts[a], gg[b], Ts[b])
+                    d = _dist(gg[a], tfs[a], gg[b], tfs[b])
                     if d >= -tolerance:
                         continue
                     limit = tolerance
