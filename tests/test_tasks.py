@@ -94,6 +94,8 @@ def test_task_facts_come_from_their_files():
         (lambda d: d["start_set"].update(rule="anywhere"), "start_set.rule"),
         (lambda d: d.update(algorithms=["teleport"]), "algorithms"),
         (lambda d: d["grasp"].pop("approach"), "grasp.approach"),
+        (lambda d: d["reconfiguration"].update(replans=2.5), "reconfiguration.replans"),
+        (lambda d: d["reconfiguration"].update(replans=-1), "reconfiguration.replans"),
     ],
 )
 def test_a_bad_facts_file_names_its_field(tmp_path, edit, field):

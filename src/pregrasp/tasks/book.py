@@ -593,7 +593,7 @@ class BookTask(Task):
     # -- the reconfiguration: a push ---------------------------------------------------------------
     def push_to(self, pose, follow=None):
         """The push from the book's start pose to exactly ``pose`` (a PushResult)."""
-        return self.push.plan(np.asarray(pose, float), follow=follow)
+        return self.push.plan(np.asarray(pose, float), self.facts.replans, follow=follow)
 
     def reconfiguration(self, pose):
         """(u_R* (m), push path): the push path that ends exactly at ``pose`` and its length;
@@ -734,7 +734,7 @@ class BookTask(Task):
             plan_ = first[0]
             return ArmFollow(plan_.status, None, (), max(plan_.failed_pose, 0), -1, plan_.reason)
 
-        pr = self.push.plan(np.asarray(pose, float), follow=follow, start=start)
+        pr = self.push.plan(np.asarray(pose, float), self.facts.replans, follow=follow, start=start)
         return pr, box.get("plan"), box.get("failure", {"segment": "push"})
 
     def realise(self, pose, xi: np.ndarray, res) -> Realisation:

@@ -51,6 +51,7 @@ class TaskFacts:
     model: str
     end_tolerance: tuple[float, float]  # (m, rad)
     snap_reach: float
+    replans: int  # the push planner's re-plans without the edges the pushing arm could not take
     pushing_arms: str  # "every": every arm whose hand is the planning arm's may push; "planning"
     weights: dict  # the reconfiguration model's start-cost weights (slide: beta_f, beta_d, rho)
     optimizer: dict  # ChompOptions fields; min_iterations None means every iteration
@@ -68,6 +69,14 @@ class TaskFacts:
             liftoff_fraction=self.liftoff_fraction,
             **opts,
         )
+
+
+def _whole(node, key: str, default: int, bound: int) -> int:
+    """A whole number in [0, bound] (PregraspInputError naming the field otherwise)."""
+    v = node.number(key, default, nonnegative=True, bound=bound)
+    if v != int(v):
+        raise node.error(key, f"is {v:g}", f"a whole number in [0, {bound}]")
+    return int(v)
 
 
 def facts_dir() -> Path:
@@ -104,7 +113,7 @@ def _parse(doc: Node, path: Path) -> TaskFacts:
     ss = doc.mapping("start_set")
     ss.unknown_keys({"rule", "overhang", "overhang_step", "step", "stability_margin"})
     rc = doc.mapping("reconfiguration")
-    rc.unknown_keys({"model", "weights", "end_tolerance", "snap_reach", "pushing_arms"})
+    rc.unknown_keys({"model", "weights", "end_tolerance", "snap_reach", "replans", "pushing_arms"})
     et = rc.mapping("end_tolerance")
     et.unknown_keys({"distance", "angle_deg"})
     w = rc.mapping("weights", optional=True)
@@ -147,6 +156,7 @@ def _parse(doc: Node, path: Path) -> TaskFacts:
             float(np.radians(et.number("angle_deg", positive=True, bound=90.0, unit="deg"))),
         ),
         snap_reach=rc.number("snap_reach", nonnegative=True, bound=0.5, unit="m"),
+        replans=_whole(rc, "replans", 20, 1000),
         pushing_arms=rc.string("pushing_arms", "planning", choices=("every", "planning")),
         weights=weights,
         optimizer=optimizer,

@@ -27,6 +27,8 @@ reconfiguration:
   model: push                # realised by a planar push path (pregrasp.push) and the pushing arm
   end_tolerance: {distance: 0.005, angle_deg: 1.0}  # the push ends at the grasp's object pose
   snap_reach: 0.03           # m: where no push reaches o_tau, o_tau may move this far to a lattice pose
+  replans: 100               # the push is searched again this often without the edges whose hand
+                             # placement the pushing arm could not take (book_03 needs 31-48)
   pushing_arms: every        # every arm with the planning arm's hand may push (BookTask.pushers)
 optimizer:                   # ChompOptions fields (tuned on book_01; README "Settings"); the rest defaults
   obstacle_weight: 30.0
