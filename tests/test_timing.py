@@ -137,6 +137,38 @@ def test_a_straight_path_takes_the_closed_form_time_optimal_trapezoid():
         assert np.abs(S.qd[:, 1]).max() <= V * (1 + 1e-6)
 
 
+def test_a_path_that_leaves_a_joint_limit_is_timed_on_a_refined_grid():
+    """A real transport (book_01, an H2 case) in which joint 2 rests on its lower limit and then
+    leaves it: on toppra's grid of knots and midpoints its collocation finds no timing (the PCHIP
+    path's second derivative jumps there); on the refined grid it does, and the samples' finite-
+    difference velocities and accelerations stay within the limits times the margin."""
+    from pathlib import Path
+
+    import toppra.algorithm as algo
+
+    from pregrasp.planners import timing
+
+    q = np.loadtxt(Path(__file__).parent / "data" / "kinked_transport.csv", delimiter=",")
+    chain = TaskCache().robots.get(robots_dir() / "herb.yaml").chain("right_arm")
+    opts = TimingOptions()
+    seg = Segment("transport", q, "held", None, min_duration=0.0)
+    knots = timing._knots(seg, chain.velocity)
+    v = np.append(chain.velocity * opts.limit_scale, timing.UNBOUNDED)
+    a = np.append(chain.acceleration * opts.limit_scale, timing.UNBOUNDED)
+    path = timing._pchip_path(knots, np.column_stack([q, knots]))
+    coarse = np.unique(np.concatenate([knots, 0.5 * (knots[1:] + knots[:-1])]))
+    inst = algo.TOPPRA(list(timing._limit_constraints(tuple(v), tuple(a))), path, gridpoints=coarse)
+    assert inst.compute_parameterization(0.0, 0.0)[1] is None  # the first grid alone fails
+    dt = 1.0 / opts.rate_hz
+    S = time_segment(seg, chain.velocity, chain.acceleration, dt, opts)
+    np.testing.assert_allclose(S.q[0], q[0], atol=1e-9)
+    np.testing.assert_allclose(S.q[-1], q[-1], atol=1e-9)
+    qd = np.diff(S.q, axis=0) / dt
+    qdd = np.diff(S.q, 2, axis=0) / dt**2
+    assert np.all(np.abs(qd) <= chain.velocity * opts.limit_scale * (1 + 1e-3) + 1e-9)
+    assert np.all(np.abs(qdd) <= chain.acceleration * opts.limit_scale * (1 + 1e-2) + 1e-6)
+
+
 def test_the_replay_finds_an_edited_motion(book_plan, tmp_path):
     """The independent replay reads the CSV: a row moved (an acceleration spike) is found; so is a
     CSV whose digest is not the plan's."""

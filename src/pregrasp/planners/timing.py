@@ -88,6 +88,9 @@ class TimingError(Exception):
     pass
 
 
+GRID_REFINEMENTS = (2, 4, 8)  # toppra's grid points per waypoint interval, tried in this order
+
+
 def _knots(seg: Segment, velocity: np.ndarray) -> np.ndarray:
     q = np.atleast_2d(seg.q)
     if seg.label == "push" and "table_poses" in seg.info:
@@ -115,11 +118,21 @@ def time_segment(
     v = np.append(velocity * opts.limit_scale, 1.0 if push else UNBOUNDED)
     a = np.append(acceleration * opts.limit_scale, opts.push_accel / PUSH_SPEED if push else UNBOUNDED)
     path = _pchip_path(su, np.column_stack([qu, su]))
-    grid = np.unique(np.concatenate([su, 0.5 * (su[1:] + su[:-1])]))
-    inst = algo.TOPPRA(list(_limit_constraints(tuple(v), tuple(a))), path, gridpoints=grid)
-    _, sd, _ = inst.compute_parameterization(0.0, 0.0)
-    if sd is None or np.isnan(sd).any():
-        raise TimingError(f"{seg.label}: TOPP-RA found no timing of the path")
+    # toppra's grid: the knots and the midpoints between them; where its collocation finds the
+    # path uncontrollable (a PCHIP path is only C1: its second derivative jumps at the knots,
+    # where a joint leaves a limit it rested on), the grid refined to quarters, then eighths
+    for parts in GRID_REFINEMENTS:
+        f = np.arange(1, parts) / parts
+        grid = np.unique(np.concatenate([su, (su[:-1, None] + f[None] * np.diff(su)[:, None]).ravel()]))
+        inst = algo.TOPPRA(list(_limit_constraints(tuple(v), tuple(a))), path, gridpoints=grid)
+        _, sd, _ = inst.compute_parameterization(0.0, 0.0)
+        if sd is not None and not np.isnan(sd).any():
+            break
+    else:
+        raise TimingError(
+            f"{seg.label}: TOPP-RA found no timing of the path (grids of {', '.join(map(str, GRID_REFINEMENTS))} "
+            "points per waypoint interval)"
+        )
     stretch = 1.0
     for _ in range(max_tries):
         X, Xd, Xdd, ts, k = _sample(path, grid, sd, dt, seg.min_duration, stretch)
