@@ -129,9 +129,9 @@ def time_segment(
         if sd is not None and not np.isnan(sd).any():
             break
     else:
+        parts = ", ".join(map(str, GRID_REFINEMENTS))
         raise TimingError(
-            f"{seg.label}: TOPP-RA found no timing of the path (grids of {', '.join(map(str, GRID_REFINEMENTS))} "
-            "points per waypoint interval)"
+            f"{seg.label}: TOPP-RA found no timing of the path (grids of {parts} points per waypoint interval)"
         )
     stretch = 1.0
     for _ in range(max_tries):
