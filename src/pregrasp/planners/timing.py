@@ -131,7 +131,7 @@ def time_segment(
     else:
         parts = ", ".join(map(str, GRID_REFINEMENTS))
         raise TimingError(
-            f"{seg.label}: TOPP-RA found no timing of the path (grids of {parts} points per waypoint interval)"
+            f"{seg.label}: TOPP-RA found no timing of the path (grids of {parts} points per interval)"
         )
     stretch = 1.0
     for _ in range(max_tries):
