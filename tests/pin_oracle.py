@@ -21,6 +21,37 @@ class PinArm:
         return qf
 
 
+class StartGeometry:
+    """pinocchio's model and collision geometry of a scene's robot (its URDF), with the scene's
+    start configuration (the planning arm at start_q, the other groups at q_other) in ``q``;
+    :meth:`place` puts the geometry where pinocchio's FK has it (joints overridden by name)."""
+
+    def __init__(self, scene):
+        robot, chain = scene.robot, scene.chain()
+        arm = PinArm(robot, chain)
+        self.scene, self.model, self.data = scene, arm.model, arm.data
+        self.geom = pin.buildGeomFromUrdf(self.model, str(robot.urdf_path), pin.GeometryType.COLLISION)
+        self.gdata = self.geom.createData()
+        self.q = pin.neutral(self.model)
+        for name, v in [*scene.q_other.items(), *zip(chain.joint_names, scene.start_q, strict=True)]:
+            self.set(name, v)
+
+    def set(self, joint: str, value: float) -> None:
+        m = self.model
+        self.q[m.joints[m.getJointId(joint)].idx_q] = value
+
+    def place(self) -> None:
+        pin.framesForwardKinematics(self.model, self.data, self.q)
+        pin.updateGeometryPlacements(self.model, self.data, self.geom, self.gdata, self.q)
+
+    def link_of(self, k: int) -> str:
+        return self.model.frames[self.geom.geometryObjects[k].parentFrame].name
+
+    def T_world(self, k: int):
+        """World pose (4, 4) of geometry object k (after :meth:`place`)."""
+        return self.scene.T_world_robot @ self.gdata.oMg[k].homogeneous
+
+
 def start_clearance(scene):
     """The robot's smallest signed distance at the scene's start to the table, the shelf's boxes,
     the obstacles and the object (pinocchio's URDF collision geometry at pinocchio's FK, coal's
@@ -29,17 +60,8 @@ def start_clearance(scene):
     import coal
     import numpy as np
 
-    robot, chain = scene.robot, scene.chain()
-    arm = PinArm(robot, chain)
-    m, d = arm.model, arm.data
-    geom = pin.buildGeomFromUrdf(m, str(robot.urdf_path), pin.GeometryType.COLLISION)
-    gdata = geom.createData()
-    qf = pin.neutral(m)
-    for name, v in [*scene.q_other.items(), *zip(chain.joint_names, scene.start_q, strict=True)]:
-        qf[m.joints[m.getJointId(name)].idx_q] = v
-    pin.framesForwardKinematics(m, d, qf)
-    pin.updateGeometryPlacements(m, d, geom, gdata, qf)
-    T_root = scene.T_world_robot
+    g = StartGeometry(scene)
+    g.place()
     T_obj = scene.T_world_object_start
     others = [(b.name, b.size, b.T_world_box) for b in scene.static_shapes()]
     others += [
@@ -48,8 +70,8 @@ def start_clearance(scene):
     req = coal.DistanceRequest()
     req.enable_signed_distance = True
     best = (np.inf, "", "")
-    for k, go in enumerate(geom.geometryObjects):
-        T = T_root @ gdata.oMg[k].homogeneous
+    for k, go in enumerate(g.geom.geometryObjects):
+        T = g.T_world(k)
         for name, size, Tb in others:
             dist = coal.distance(
                 go.geometry,
@@ -60,5 +82,5 @@ def start_clearance(scene):
                 coal.DistanceResult(),
             )
             if dist < best[0]:
-                best = (float(dist), m.frames[go.parentFrame].name, name)
+                best = (float(dist), g.link_of(k), name)
     return best

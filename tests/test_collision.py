@@ -292,36 +292,24 @@ def _link_gap_by_pinocchio(scene, link, joint, values, box):
     """Oracle: coal's signed distance from ``link``'s URDF collision geometry (pinocchio's FK, the
     scene's other joints at its start) to a placed box, for each value of ``joint``."""
     import coal
-    import pinocchio as pin
 
-    from pin_oracle import PinArm
+    from pin_oracle import StartGeometry
 
-    chain = scene.chain()
-    arm = PinArm(scene.robot, chain)
-    m, d = arm.model, arm.data
-    geom = pin.buildGeomFromUrdf(m, str(scene.robot.urdf_path), pin.GeometryType.COLLISION)
-    gdata = geom.createData()
-    qf = pin.neutral(m)
-    for name, v in [*scene.q_other.items(), *zip(chain.joint_names, scene.start_q, strict=True)]:
-        qf[m.joints[m.getJointId(name)].idx_q] = v
-    mine = [k for k, go in enumerate(geom.geometryObjects) if m.frames[go.parentFrame].name == link]
+    g = StartGeometry(scene)
+    mine = [k for k in range(len(g.geom.geometryObjects)) if g.link_of(k) == link]
     req = coal.DistanceRequest()
     req.enable_signed_distance = True
     Tb = coal.Transform3s(box.T_world_box[:3, :3], box.T_world_box[:3, 3])
     out = []
     for v in values:
-        qf[m.joints[m.getJointId(joint)].idx_q] = v
-        pin.framesForwardKinematics(m, d, qf)
-        pin.updateGeometryPlacements(m, d, geom, gdata, qf)
+        g.set(joint, v)
+        g.place()
         gaps = []
         for k in mine:
-            T = scene.T_world_robot @ gdata.oMg[k].homogeneous
+            T = g.T_world(k)
             tf = coal.Transform3s(T[:3, :3], T[:3, 3])
-            gaps.append(
-                coal.distance(
-                    geom.geometryObjects[k].geometry, tf, coal.Box(*box.size), Tb, req, coal.DistanceResult()
-                )
-            )
+            shape = g.geom.geometryObjects[k].geometry
+            gaps.append(coal.distance(shape, tf, coal.Box(*box.size), Tb, req, coal.DistanceResult()))
         out.append(min(gaps))
     return np.array(out)
 

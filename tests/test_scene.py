@@ -188,22 +188,12 @@ def test_drawing_figures_never_switches_the_users_backend(tmp_path):
 
 def _geometry_centre(scene, link):
     """World centre of ``link``'s first collision geometry at the scene's start (pinocchio's FK)."""
-    import pinocchio as pin
+    from pin_oracle import StartGeometry
 
-    from pin_oracle import PinArm
-
-    chain = scene.chain()
-    arm = PinArm(scene.robot, chain)
-    m, d = arm.model, arm.data
-    geom = pin.buildGeomFromUrdf(m, str(scene.robot.urdf_path), pin.GeometryType.COLLISION)
-    gdata = geom.createData()
-    qf = pin.neutral(m)
-    for name, v in [*scene.q_other.items(), *zip(chain.joint_names, scene.start_q, strict=True)]:
-        qf[m.joints[m.getJointId(name)].idx_q] = v
-    pin.framesForwardKinematics(m, d, qf)
-    pin.updateGeometryPlacements(m, d, geom, gdata, qf)
-    k = next(i for i, go in enumerate(geom.geometryObjects) if m.frames[go.parentFrame].name == link)
-    return (scene.T_world_robot @ gdata.oMg[k].homogeneous)[:3, 3]
+    g = StartGeometry(scene)
+    g.place()
+    k = next(i for i in range(len(g.geom.geometryObjects)) if g.link_of(i) == link)
+    return g.T_world(k)[:3, 3]
 
 
 @pytest.mark.parametrize(
