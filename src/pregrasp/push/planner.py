@@ -66,6 +66,9 @@ class PushResult:
         return self.status == "success"
 
 
+REPLANS = 20  # default re-plans without the failing edges (a task's facts may say more)
+
+
 class PushPlanner:
     """The push planner of one scene. The lattice depends only on the scene and is built once;
     :meth:`plan` never changes it (re-plans work on copies without the failing edges)."""
@@ -150,7 +153,7 @@ class PushPlanner:
             return f, PushStatus.ENCLOSED, "no push primitive leaves the start pose: the object is enclosed"
         return f, PushStatus.SUCCESS, ""
 
-    def plan(self, target, max_replans: int = 20, follow=None, start=None) -> PushResult:
+    def plan(self, target, max_replans: int = REPLANS, follow=None, start=None) -> PushResult:
         """A push path from the object's start (or ``start``, table frame) to exactly ``target``, right in
         continuous terms (:func:`~pregrasp.push.field.validate_path`), and, given ``follow(path)
         -> ArmFollow`` (a task's pushing arm: :meth:`pregrasp.tasks.BookTask.follow_push`), the

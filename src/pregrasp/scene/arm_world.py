@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..robot.model import ArmChain, RobotModel
+from ..robot.model import JOINT_TYPES, ArmChain, RobotModel, joint_motion
 from ..robot.spheres import SPHERE_TOLERANCE
 from .collision import CollisionWorld, MeshShape, placed
 
@@ -92,7 +92,6 @@ def apart_pairs(scene_shapes, robot: RobotModel, chain: ArmChain, q_other: dict 
     some cell's middle is within 0 of the shape, or its sweep needs more than SWEEP_EVALUATIONS
     distances."""
     from ..exact import distance
-    from ..robot.model import JOINT_TYPES
 
     j = robot.joints[chain.joint_names[0]]
     kind = JOINT_TYPES[j.type]
@@ -108,15 +107,16 @@ def apart_pairs(scene_shapes, robot: RobotModel, chain: ArmChain, q_other: dict 
     lo, hi = (j.lower, j.upper) if np.isfinite([j.lower, j.upper]).all() else (-np.pi, np.pi)
 
     def placed_at(g, v):  # the geometry's world pose with the joint at v (the others as above)
-        return T_joint @ _motion(j, v) @ T_back @ poses[g.link] @ g.T_link_geom
+        return T_joint @ joint_motion(j, v) @ T_back @ poses[g.link] @ g.T_link_geom
 
     out = set()
     for link in sorted({g.link for g in geoms}):
         gs = [g for g in geoms if g.link == link]
         rate = 1.0
         if kind == 1:
+            at0 = [placed_at(g, 0.0) for g in gs]
             pts = np.concatenate(
-                [g.shape.hull_points() @ placed_at(g, 0.0)[:3, :3].T + placed_at(g, 0.0)[:3, 3] for g in gs]
+                [g.shape.hull_points() @ T[:3, :3].T + T[:3, 3] for g, T in zip(gs, at0, strict=True)]
             )
             rate = float(np.linalg.norm(np.cross(pts - a, u), axis=1).max())
         mine = [g.shape.coal() for g in gs]
@@ -145,12 +145,6 @@ def _never_within(gap, lo: float, hi: float, rate: float) -> bool:
             return False
         cells += [(a, m), (m, b)]
     return True
-
-
-def _motion(j, v):
-    from ..robot.model import joint_motion
-
-    return joint_motion(j, v)
 
 
 @dataclass(frozen=True)

@@ -706,14 +706,18 @@ def start_contact(scene: Scene, tolerance: float = START_TOLERANCE) -> tuple[str
     poses = scene.robot.link_poses(q, chain.T_world_root)
     links = [placed(g.link, g.shape, poses[g.link] @ g.T_link_geom) for g in scene.robot.geometry]
     others = [*scene.static_shapes(), *scene.obj.shapes(scene.T_world_object_start)]
+    boxes = [b.bounds() for b in others]
+    coals: dict = {}  # each other shape's coal shape, made once when first asked
     worst = None
     for a in links:
         lo_a, hi_a = a.bounds()
-        for b in others:
-            lo_b, hi_b = b.bounds()
+        ca = None
+        for i, (b, (lo_b, hi_b)) in enumerate(zip(others, boxes, strict=True)):
             if np.any(lo_a > hi_b + tolerance) or np.any(lo_b > hi_a + tolerance):
                 continue
-            d = distance(a.shape.coal(), a.pose, b.shape.coal(), b.pose)
+            ca = a.shape.coal() if ca is None else ca
+            cb = coals[i] = coals.get(i) or b.shape.coal()
+            d = distance(ca, a.pose, cb, b.pose)
             if d < -tolerance and (worst is None or d < worst[2]):
                 worst = (link_of(a.name), b.name, d)
     return worst

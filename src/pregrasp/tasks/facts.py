@@ -19,6 +19,7 @@ from ..chomp import ChompOptions
 from ..constants import STABILITY_MARGIN
 from ..errors import PregraspInputError
 from ..io import Node, load_yaml
+from ..push.planner import REPLANS
 
 START_RULES = ("table_edge", "table_plane")
 MODELS = ("push", "slide")
@@ -156,7 +157,7 @@ def _parse(doc: Node, path: Path) -> TaskFacts:
             float(np.radians(et.number("angle_deg", positive=True, bound=90.0, unit="deg"))),
         ),
         snap_reach=rc.number("snap_reach", nonnegative=True, bound=0.5, unit="m"),
-        replans=_whole(rc, "replans", 20, 1000),
+        replans=_whole(rc, "replans", REPLANS, 1000),
         pushing_arms=rc.string("pushing_arms", "planning", choices=("every", "planning")),
         weights=weights,
         optimizer=optimizer,
