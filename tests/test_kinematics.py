@@ -6,6 +6,7 @@ import pytest
 
 from pin_oracle import PinArm
 from pregrasp import load_robot
+from pregrasp.errors import PregraspInputError
 from pregrasp.geometry import make_transform
 
 CASES = [
@@ -113,10 +114,15 @@ def test_home_is_free_of_self_collision():
 
 
 def test_plain_urdf_loads_as_serial_chain(tmp_path):
-    robot = load_robot(load_robot("wam7").urdf_path)
+    """The WAM's URDF alone: its hand's finger joints branch off the arm, so the chain's end must
+    be named; the arm's seven joints are then the group, the fingers held at 0."""
+    urdf = load_robot("wam7").urdf_path
+    with pytest.raises(PregraspInputError, match="tool=<link>.*f1_dist"):
+        load_robot(urdf)
+    robot = load_robot(urdf, tool="tool")
     chain = robot.chain("arm")
-    assert chain.dof == 7
-    assert chain.frame_names[chain.tool_frame] in ("tool", "f1_dist", "f2_dist", "f3_dist")
+    assert chain.dof == 7 and chain.joint_names == tuple(f"j{i}" for i in range(1, 8))
+    assert chain.frame_names[chain.tool_frame] == "tool"
 
 
 def test_rotation_log_is_exact_near_pi(rng):
@@ -163,12 +169,11 @@ def test_plain_urdf_self_collision_exclusions_from_an_srdf_or_computed(tmp_path)
     """Without an SRDF, the pairs in contact at every sampled configuration are excluded (checked
     against coal at fresh samples: they touch there too) and no pair that can be apart is; with an
     SRDF, its disable_collisions pairs, an unknown link refused."""
-    from pregrasp.errors import PregraspInputError
     from pregrasp.exact import distance
     from pregrasp.robot import load_robot
 
     urdf = load_robot("wam7").urdf_path
-    plain = load_robot(urdf)
+    plain = load_robot(urdf, tool="tool")
     ex = plain.self_collision_exclude
     assert ex
     rng = np.random.default_rng(5)
@@ -186,10 +191,10 @@ def test_plain_urdf_self_collision_exclusions_from_an_srdf_or_computed(tmp_path)
     assert frozenset(("wam1", "wam7")) not in ex
     srdf = tmp_path / "r.srdf"
     srdf.write_text('<robot name="r"><disable_collisions link1="wam1" link2="wam5" reason="x"/></robot>')
-    assert load_robot(urdf, srdf=srdf).self_collision_exclude == {frozenset(("wam1", "wam5"))}
+    assert load_robot(urdf, tool="tool", srdf=srdf).self_collision_exclude == {frozenset(("wam1", "wam5"))}
     srdf.write_text('<robot name="r"><disable_collisions link1="wam1" link2="nope"/></robot>')
     with pytest.raises(PregraspInputError, match="nope"):
-        load_robot(urdf, srdf=srdf)
+        load_robot(urdf, tool="tool", srdf=srdf)
 
 
 def test_ur5e_flange_is_the_published_dh_chain(rng):

@@ -55,7 +55,7 @@ def test_both_free_start_planners_solve_book_01_with_every_segment_checked_again
     assert r.algorithm == algorithm and r.stage in STAGES
     assert r.success, f"{r.stage}: {r.reason}"
     assert r.validation.ok and r.push_arm is not None and r.transport.shape == (101, 7)
-    assert [s.label for s in r.segments][-3:] == ["transport", "insert", "release"]
+    assert [s.label for s in r.segments][-6:] == ["grasp", "close", "transport", "insert", "open", "release"]
     for seg in r.segments:
         assert task.check(dataclasses.replace(seg, validation=None)).ok, seg.label
 
@@ -145,7 +145,7 @@ def test_plan_file_follows_the_schema(tmp_path, pregrasp_plan):
         "timings_s",
     ):
         assert key in doc
-    assert doc["schema_version"] == 7 and doc["robot"] == "herb" and len(doc["joint_names"]) == 7
+    assert doc["schema_version"] == 8 and doc["robot"] == "herb" and len(doc["joint_names"]) == 7
     checker = TASKS.get("book_01").checker
     assert doc["checks"] == {"motion_resolution_m": checker.resolution, "tolerance_m": checker.tolerance}
     labels = [s["label"] for s in doc["segments"]]
@@ -153,7 +153,10 @@ def test_plan_file_follows_the_schema(tmp_path, pregrasp_plan):
     t = np.concatenate([s["times"] for s in doc["segments"]])
     assert np.all(np.diff(t) > 0)
     for seg in doc["segments"]:
-        assert np.array(seg["q"]).shape == (len(seg["times"]), 7)
+        assert np.array(seg["q"]).shape == (
+            len(seg["times"]),
+            len(doc["groups"][seg["group"]]["joint_names"]),
+        )
         assert seg["object"] in ("static", "pushed", "held") and seg["validation"]["ok"]
         if seg["object"] != "held":
             assert np.array(seg["T_world_object"]).shape[1:] == (4, 4)
@@ -161,7 +164,8 @@ def test_plan_file_follows_the_schema(tmp_path, pregrasp_plan):
     csv_path = tmp_path / "plan_motion.csv"
     assert csv_path in paths
     lines = csv_path.read_text().splitlines()
-    j = doc["joint_names"]
+    j = [n for g in doc["groups"].values() for n in g["joint_names"]]  # the arm's, then its hand's
+    assert j[: len(doc["joint_names"])] == doc["joint_names"] and len(j) == 13
     assert lines[0].split(",") == [
         "time_s",
         "segment",
@@ -312,10 +316,15 @@ def test_the_plan_file_says_what_the_checker_that_ran_used(pregrasp_plan, tmp_pa
     r = pregrasp_plan
     assert r.success, r.reason
     task = TASKS.get("book_01").view(r.grasp["index"])  # the grasp of the set the plan holds
-    fine = dataclasses.replace(task.checker, resolution=0.005)
     segs = [dataclasses.replace(s, validation=None) for s in r.segments]
-    for s in segs:
-        assert check_segment(fine, s, task.T_g, task.free_chain.fingers).ok, s.label
+    for s in segs:  # each by its checker (held: the hand closed; the hand's own: the arm still)
+        if s.group == task.hand.name:
+            checker, fingers = task.hand_checker(s.info["arm_q"]), ()
+        else:
+            checker = task.held_checker if s.object_mode == "held" else task.checker
+            fingers = task.free_chain.fingers
+        fine = dataclasses.replace(checker, resolution=0.005)
+        assert check_segment(fine, s, task.T_g, fingers).ok, s.label
     transport = next(s for s in segs if s.label == "transport")
     again = dataclasses.replace(r, segments=segs, validation=transport.validation)
     write_plan(again, tmp_path / "p.json", scene=task.scene)

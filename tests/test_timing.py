@@ -49,11 +49,15 @@ def _limits_from_files(doc, names):
     model = pin.buildModelFromUrdf(doc["urdf"])
     idx = [model.joints[model.getJointId(j)].idx_q for j in names]
     herb = yaml.safe_load((robots_dir() / "herb.yaml").read_text())
-    acc_file = herb["groups"]["right_arm"]["limits"]
-    acc = np.array(yaml.safe_load((robots_dir() / acc_file).read_text())["acceleration"])
+    arm = herb["groups"]["right_arm"]
+    acc = {}  # each joint's, by its group's file: the arm's, and its hand's fingers'
+    fingers = [j for f in arm["hand"]["fingers"] for j in f]
+    for spec, joints in ((arm, arm["joints"]), (arm["hand"], fingers)):
+        limits = yaml.safe_load((robots_dir() / spec["limits"]).read_text())["acceleration"]
+        acc.update(zip(joints, limits, strict=True))
     return (
         np.asarray(model.velocityLimit)[idx],
-        np.tile(acc, len(names) // len(acc)),
+        np.array([acc[j] for j in names]),
         np.asarray(model.lowerPositionLimit)[idx],
         np.asarray(model.upperPositionLimit)[idx],
     )
@@ -82,7 +86,7 @@ def test_the_motion_is_one_fixed_rate_grid_within_the_limits_times_the_margin(bo
     # the limits reach the plan file with their source
     lim = doc["timing"]["limits"]["right_arm"]
     assert lim["acceleration"] == list(acc[:7]) and "Barrett" in lim["source"]
-    assert doc["schema_version"] == 7 and doc["timing"]["limit_scale"] == 0.9
+    assert doc["schema_version"] == 8 and doc["timing"]["limit_scale"] == 0.9
     assert doc["timing"]["duration_after_s"] > 0
 
 
@@ -97,8 +101,8 @@ def test_no_sample_comes_within_the_position_margin(book_plan):
 def test_the_timed_motion_passes_through_every_waypoint_at_its_time(book_plan):
     _, _, _, doc, rows = book_plan
     names, t, q, _, _, _ = _motion(doc, rows)
-    cols = [names.index(j) for j in doc["joint_names"]]
-    for seg in doc["segments"]:
+    for seg in doc["segments"]:  # each in its group's columns (the arm's, or its hand's)
+        cols = [names.index(j) for j in doc["groups"][seg["group"]]["joint_names"]]
         W, T = np.asarray(seg["q"]), np.asarray(seg["times"])
         assert np.all(np.diff(T) > 0)
         Q = np.stack([np.interp(T, t, q[:, c]) for c in cols], 1)

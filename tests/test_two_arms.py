@@ -70,22 +70,24 @@ def test_a_paperback_push_shared_by_both_arms_plans_into_its_slot(paperback_plan
     assert pushes == {"", "left_arm"}  # both arms push: the path switches arms
     # one arm moves at a time; the idle one is where it started; each group's segments join
     starts = {g: q for g, (_, q) in task.groups().items()}
-    assert idle_error(r.segments, starts)[0] == 0.0
+    assert idle_error(r.segments, starts, task.hand_expected)[0] == 0.0  # the hand: closed while held
+    assert idle_error(r.segments, starts)[0] > 0.1  # (which holds it elsewhere than its start)
     assert continuity_error(r.segments, starts)[0] <= 1e-9
     # every hand-over: the arm that pushed returns to its start before the other moves
-    for a, b in zip(r.segments[:-1], r.segments[1:], strict=True):
+    arms = [s for s in r.segments if s.group != task.hand.name]
+    for a, b in zip(arms[:-1], arms[1:], strict=True):
         if a.group != b.group:
             assert a.label == "return", (a.label, b.label)
     assert "left_arm" in groups and r.segments[-1].group == ""
     assert all(s.validation is not None and s.validation.ok for s in r.segments)
-    # the plan file: schema 6, every segment's group named, the CSV has both arms' joints
+    # the plan file: every segment's group named, the CSV has both arms' joints and the hand's
     doc = json.loads(out.read_text())
-    assert doc["schema_version"] == 7
-    assert list(doc["groups"]) == ["right_arm", "left_arm"]
-    assert {s["group"] for s in doc["segments"]} == {"right_arm", "left_arm"}
+    assert doc["schema_version"] == 8
+    assert list(doc["groups"]) == ["right_arm", "left_arm", "right_hand"]  # the hand closes (schema 8)
+    assert {s["group"] for s in doc["segments"]} == {"right_arm", "left_arm", "right_hand"}
     header = (out.parent / doc["motion_csv"]["file"]).read_text().splitlines()[0].split(",")
     assert header[:3] == ["time_s", "segment", "group"]
-    joints = doc["groups"]["right_arm"]["joint_names"] + doc["groups"]["left_arm"]["joint_names"]
+    joints = [j for g in ("right_arm", "left_arm", "right_hand") for j in doc["groups"][g]["joint_names"]]
     assert header[3:] == joints + [f"{j}.vel" for j in joints] + [f"{j}.acc" for j in joints]
 
 

@@ -326,7 +326,11 @@ def test_a_successful_plan_is_whole_and_its_push_ends_at_the_grasp(task, book01_
     r = book01_plan
     assert r.success, r.reason
     labels = [s.label for s in r.segments]
-    assert labels[0] == "approach" and "push" in labels and labels[-3:] == ["transport", "insert", "release"]
+    assert (
+        labels[0] == "approach"
+        and "push" in labels
+        and labels[-5:] == ["close", "transport", "insert", "open", "release"]
+    )
     assert all(s.validation is not None and s.validation.ok for s in r.segments)
     np.testing.assert_allclose(r.push_path.poses[0], task.scene.obj.start, atol=1e-12)
     task = task.view(r.grasp["index"])  # the grasp of the set the plan holds
@@ -458,3 +462,31 @@ def test_a_urdf_with_mesh_collision_geometry_is_refused_not_ignored(tmp_path):
     )
     with pytest.raises(PregraspInputError, match=r"link 'l1' collision.*mesh"):
         load(str(urdf))
+
+
+def test_the_replay_holds_the_hand_where_it_closed(tmp_path, task, book01_plan):
+    """Schema 8: the plan closes HERB's hand onto the book before the transport and opens it
+    before the release, and the replay holds each group where its last segment left it: a closing
+    that goes 0.15 rad past the contact presses the fingers into the book (the close segment
+    fails), and the transport is then replayed with the fingers so closed (they are excepted from
+    the held book, but not from the table it lifts off)."""
+    from replay_check import replay
+
+    write_plan(book01_plan, tmp_path / "p.json", scene=task.scene)
+    doc = json.loads((tmp_path / "p.json").read_text())
+    labels = [s["label"] for s in doc["segments"]]
+    hand = task.hand.name
+    assert labels.index("grasp") + 1 == labels.index("close") == labels.index("transport") - 1
+    assert labels.index("insert") + 1 == labels.index("open") == labels.index("release") - 1
+    assert {doc["segments"][labels.index(k)]["group"] for k in ("close", "open")} == {hand}
+    assert doc["groups"][hand]["hand_of"] == task.scene.arm and hand not in doc["joint_names"]
+    quality = doc["object"]["grasp"]["hand"]
+    assert quality["fingers_touching"] == [True, True, True] and quality["friction_needed_at_rest"] > 0
+    seg = doc["segments"][labels.index("close")]
+    q = np.array(seg["q"])
+    q[-1] += 0.15 * (q[-1] > 1e-9)  # the moved joints past the contact
+    seg["q"] = q.tolist()
+    (tmp_path / "deep.json").write_text(json.dumps(doc))
+    found = replay(str(tmp_path / "deep.json"))
+    close = labels.index("close")
+    assert any(f"segment {close} (close): object.book into right_f" in p for p in found), found

@@ -6,8 +6,9 @@ consistent with each other (one WAM description, placed three ways). Run it afte
     python tools/make_robot_urdfs.py
 
 Link geometry is primitive (cylinders, spheres, boxes) sized to cover the real WAM and a
-simplified Barrett hand (palm and three fingers in a fixed grasp preshape). The tool frame
-``<prefix>tool`` sits at the grasp point between the finger pads.
+simplified Barrett hand (palm and three fingers; each finger's proximal knuckle and distal joint
+are revolute joints, closing toward their upper limits from an open preshape at 0). The tool
+frame ``<prefix>tool`` sits at the grasp point between the finger pads.
 """
 
 from __future__ import annotations
@@ -38,9 +39,19 @@ WAM_JOINTS = [
 HAND_BASE_Z = 0.06 + 0.012
 PALM_HEIGHT = 0.08  # hand base to the palm's finger knuckles
 TOOL_Z = 0.16  # grasp point, measured from the hand base along its z axis
-# Finger preshape: proximal link tilted 10 deg inward, distal a further 10 deg.
+# Finger preshape (the joints at 0): proximal link splayed 10 deg out from the palm's axis, the
+# distal a further 10 deg: the hand open around the spine.
 PROX_LEN, DIST_LEN = 0.07, 0.056
 PROX_TILT, DIST_TILT = math.radians(10.0), math.radians(10.0)
+# The finger joints (closing from the preshape at 0): the BarrettHand's proximal joint travels
+# 140 deg and its distal 48 deg; its fingers close in about 1 s. Velocity 1 rad/s (slower than the
+# hand can: a closing onto an object is slow). Effort: a stated approximation of 15 N at the
+# fingertip, times each joint's lever to the tip. A finger opens FINGER_OPEN_MORE past the preshape
+# (so that the preshape is inside the planning's position margin).
+FINGER_OPEN_MORE = 0.05
+PROX_RANGE, DIST_RANGE = math.radians(140.0), math.radians(48.0)
+FINGER_VELOCITY = 1.0
+FINGERTIP_FORCE = 15.0
 # Fingers 1 and 2 spread on one side of the palm, finger 3 (the thumb) opposite.
 FINGER_BASES = {"f1": (0.025, 0.05), "f2": (-0.025, 0.05), "f3": (0.0, -0.05)}
 
@@ -217,6 +228,19 @@ def _fixed(name: str, parent: str, child: str, xyz=(0, 0, 0), rpy=(0, 0, 0)) -> 
     )
 
 
+def _finger_joint(name, parent, child, xyz, rpy, sign, upper, effort) -> str:
+    """A finger joint: about the link's x axis, toward the palm's axis as it rises (``sign``: +1
+    for the fingers at y > 0), from the preshape at 0 to ``upper``
+    (and FINGER_OPEN_MORE wider)."""
+    return (
+        f'  <joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+        f'{_origin(xyz, rpy)}<axis xyz="{_f(sign)} 0 0"/>'
+        f'<limit lower="{_f(-FINGER_OPEN_MORE)}" upper="{_f(upper)}"'
+        f' velocity="{_f(FINGER_VELOCITY)}" effort="{_f(effort)}"/>'
+        "</joint>\n"
+    )
+
+
 def wam(prefix: str, parent: str, xyz, rpy, j1_limits=(-2.6, 2.6)) -> str:
     """One WAM with its hand, its base fixed to ``parent`` at (xyz, rpy)."""
     p = prefix
@@ -261,14 +285,17 @@ def wam(prefix: str, parent: str, xyz, rpy, j1_limits=(-2.6, 2.6)) -> str:
         (0, 0, PALM_HEIGHT / 2),
     )
     for f, (fx, fy) in FINGER_BASES.items():
-        # Fingers tilt toward the palm axis: about +x for fingers at y > 0.
+        # The preshape splays a finger away from the palm's axis; closing turns it back (+x for y > 0).
         sign = 1.0 if fy > 0 else -1.0
-        s += _fixed(
+        s += _finger_joint(
             f"{p}{f}_knuckle",
             f"{p}hand",
             f"{p}{f}_prox",
             (fx, fy, PALM_HEIGHT),
             (sign * -PROX_TILT, 0, 0),
+            sign,
+            PROX_RANGE,
+            FINGERTIP_FORCE * (PROX_LEN + DIST_LEN),
         )
         s += _link(
             f"{p}{f}_prox",
@@ -276,12 +303,15 @@ def wam(prefix: str, parent: str, xyz, rpy, j1_limits=(-2.6, 2.6)) -> str:
             FINGER_LINK_MASS,
             (0, 0, PROX_LEN / 2),
         )
-        s += _fixed(
+        s += _finger_joint(
             f"{p}{f}_joint",
             f"{p}{f}_prox",
             f"{p}{f}_dist",
             (0, 0, PROX_LEN),
             (sign * -DIST_TILT, 0, 0),
+            sign,
+            DIST_RANGE,
+            FINGERTIP_FORCE * DIST_LEN,
         )
         s += _link(
             f"{p}{f}_dist",

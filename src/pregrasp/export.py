@@ -153,16 +153,15 @@ def object_poses(doc: dict, scene, t: np.ndarray, q: np.ndarray, names: list[str
     for si, seg in enumerate(segs):
         t1 = segs[si + 1]["times"][0] if si + 1 < len(segs) else np.inf
         m = (t >= seg["times"][0] - 1e-7) & (t < t1 - 1e-7)
-        group = seg["group"]
-        chain = scene.for_arm(group).chain()
+        P = None if seg["object"] == "held" else np.asarray(seg["T_world_object"], float)
+        if P is not None and len(P) == 1:  # at rest (a hand's closing and opening too)
+            out[m] = P[0]
+            continue
+        chain = scene.for_arm(seg["group"]).chain()
         cols = [names.index(j) for j in chain.joint_names]
         Q = q[m][:, cols]
-        if seg["object"] == "held":
+        if P is None:
             out[m] = chain.tool_pose(Q) @ T_g
-            continue
-        P = np.asarray(seg["T_world_object"], float)
-        if len(P) == 1:
-            out[m] = P[0]
             continue
         times, W = np.asarray(seg["times"]), np.asarray(seg["q"], float)
         out[m] = follow_tool(times, chain.tool_pose(W), P, t[m], chain.tool_pose(Q))

@@ -375,7 +375,16 @@ def _whole_motion(task: Task, res: PlanResult, xi, pose, transport: Segment, alp
     if "arm_q" in real.extra:
         res.push_arm = real.extra["arm_q"]
     # the goal's segments are shared by every plan of the task: each plan times its own copies
-    segments = [*real.segments, transport, *(dataclasses.replace(p) for p in task.goal.segments)]
+    segments = task.with_hand(
+        [*real.segments, transport, *(dataclasses.replace(p) for p in task.goal.segments)]
+    )
+    for seg in segments:  # the hand's closing and opening, checked where the arm then is
+        if seg.validation is None:
+            v = task.check(seg)
+            if not v.ok:
+                stage = Stage.GRASP if seg.label == "close" else Stage.PLACEMENT
+                fail = {} if v.violation is None else v.violation.to_dict()
+                return _fail(res, stage, f"the hand's {seg.label}: {v.reason}", t0, segment=seg.label, **fail)
     groups = task.groups()
     starts = {g: q for g, (_, q) in groups.items()}
     jump, at = continuity_error(segments, starts)
@@ -390,8 +399,8 @@ def _whole_motion(task: Task, res: PlanResult, xi, pose, transport: Segment, alp
             t0,
             segment=segments[at].label,
         )
-    away, at, who = idle_error(segments, starts)
-    if away > 1e-6:  # the exact checks held every other group at its start
+    away, at, who = idle_error(segments, starts, task.hand_expected)
+    if away > 1e-6:  # the exact checks held every other group at its start (the hand: open or closed)
         return _fail(
             res,
             Stage.VALIDATION,
@@ -418,6 +427,9 @@ def _whole_motion(task: Task, res: PlanResult, xi, pose, transport: Segment, alp
                 t0,
                 segment=seg.label,
             )
+    quality = task.grasp_quality(segments)
+    if quality is not None:
+        res.grasp["hand"] = quality
     res.timings["timing_s"] = report.seconds
     res.timings["timing_check_s"] = time.perf_counter() - t_check
     res.timing = report

@@ -26,12 +26,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..constants import GRAVITY as G
 from ..geometry import wrap_angle
 from ..robot.held import held_object_pose_and_jacobian, planar_pose_and_jacobian
 from ..robot.kinematics import joint_axes
 from ..robot.model import ArmChain
-
-G = 9.81
 
 
 def point_jacobian_hessian(chain: ArmChain, q: np.ndarray, T_tool_point: np.ndarray, frames=None):

@@ -20,7 +20,10 @@ from ..errors import PregraspInputError
 from ..io import dumps_json, write_texts_atomic
 from .result import PlanResult
 
-SCHEMA_VERSION = 7  # 7: `object.grasp` (which member of the task's grasp set the plan holds: its
+SCHEMA_VERSION = 8  # 8: a hand that closes: its finger joints a group of their own (`groups[<hand>]`,
+# `hand_of` its arm), `close` and `open` segments, the held segments checked with it closed, and
+# `object.grasp.hand` (the closed fingers, their contacts, the friction the grasp needs)
+# 7: `object.grasp` (which member of the task's grasp set the plan holds: its
 # offset along the spine, turned over or not) and `object.T_world_object_goal` (where the plan leaves
 # the object: the goal's pose, turned over with a turned grasp), `T_tool_object` the plan's grasp
 # 6: `timing` (the time parametrization: rate, scale, limits and their source);
@@ -91,7 +94,11 @@ def plan_to_dict(r: PlanResult, scene=None) -> dict:
             # the robot's disabled collision pairs (its robot file; joint neighbours are implied)
             self_collision_exclude=sorted(sorted(p) for p in scene.robot.self_collision_exclude),
             T_world_robot=_arr(scene.T_world_robot),
-            other_joints={k: float(v) for k, v in {**scene.robot.joint_positions, **scene.q_other}.items()},
+            other_joints={
+                k: float(v)
+                for k, v in {**scene.robot.home_positions(), **scene.q_other}.items()
+                if k not in set(chain.joint_names)
+            },
             object={
                 "parts": [
                     {"name": p.name, **p.shape.to_dict(), "T_object_part": _arr(p.T_object_part)}
@@ -123,7 +130,7 @@ def _timing(r: PlanResult, scene) -> dict | None:
     opts = rep.pop("options")
     limits = {}
     for g in plan_groups(r, scene):
-        c = scene.robot.chain(g)
+        c = scene.robot.group_chain(g)
         limits[g] = {
             "velocity": _arr(c.velocity),
             "acceleration": _arr(c.acceleration),
@@ -147,6 +154,16 @@ def plan_groups(r: PlanResult, scene) -> dict:
     names = [scene.arm, *dict.fromkeys(s.group for s in r.segments if s.group and s.group != scene.arm)]
     out = {}
     for g in names:
+        owner = scene.robot.hand_owner(g)
+        if owner is not None:  # a hand: its finger joints, open when the plan starts
+            chain = scene.robot.hand_chain(owner)
+            out[g] = {
+                "joint_names": list(chain.joint_names),
+                "start": _arr(scene.robot.groups[owner].hand.open),
+                "tool_frame": chain.frame_names[chain.tool_frame],
+                "hand_of": owner,
+            }
+            continue
         spec = scene.robot.groups[g]
         joints = list(spec.joints)
         start = scene.start_q if g == scene.arm else [scene.q_other[j] for j in joints]

@@ -3,12 +3,13 @@
 Labels (docs/plan_schema.md): ``approach`` (free move from the robot's start), ``engage`` (the tool
 along a straight line into contact with a face), ``push``, ``retreat`` (straight out of contact),
 ``transfer`` (free move between contacts, or to the grasp), ``return`` (an arm that pushed, back to
-its start before another arm moves), ``grasp`` (straight approach onto the
-spine), ``transport``, ``insert`` (straight into the slot), ``release`` (straight out of the slot,
-the object left there).
+its start before another arm moves), ``grasp`` (straight approach onto the spine), ``close`` (the
+hand's fingers onto the object), ``transport``, ``insert`` (straight into the slot), ``open`` (the
+fingers off the object), ``release`` (straight out of the slot, the object left there).
 
-Each segment moves one group of the robot (``group``; "" is the planning arm); every other group
-is where it started then (:func:`idle_error`).
+Each segment moves one group of the robot (``group``; "" is the planning arm; a hand is a group of
+its finger joints); every other group is where it started then, a hand closed through the held
+segments (:func:`idle_error`).
 
 The object in a segment is ``static`` (at rest at one pose), ``pushed`` (one pose per waypoint,
 moving with the hand) or ``held`` (attached to the tool with the grasp transform). Each segment
@@ -32,9 +33,11 @@ LABELS = (
     "transfer",
     "return",
     "grasp",
+    "close",
     "slide",
     "transport",
     "insert",
+    "open",
     "release",
 )
 # the hand comes into contact at the push speed: a faster hand kicks the object wherever it is not
@@ -149,16 +152,21 @@ def continuity_error(segments: list[Segment], starts: dict | None = None) -> tup
     return worst, at
 
 
-def idle_error(segments: list[Segment], starts: dict) -> tuple[float, int, str]:
+def idle_error(segments: list[Segment], starts: dict, expected=None) -> tuple[float, int, str]:
     """One group moves at a time and every other is where it started (``starts``: configurations
-    by group): the largest distance (rad) of a group from its start while another group's segment
-    runs, that segment's index and the group; (0, -1, "") when it holds. Then each segment's exact
-    check, made with the other groups at their starts, is the whole robot's."""
+    by group), or where ``expected(group, segment)`` says it must be while that segment runs (a
+    hand: closed through a held segment) when that is not None: the largest distance (rad) of a
+    group from there while another group's segment runs, that segment's index and the group;
+    (0, -1, "") when it holds. Then each segment's exact check, made with the other groups there,
+    is the whole robot's."""
     worst, at, who = 0.0, -1, ""
     now = {g: np.asarray(q, float) for g, q in starts.items()}
     for i, seg in enumerate(segments):
         for g, q in now.items():
-            d = float(np.abs(q - starts[g]).max()) if g != seg.group else 0.0
+            if g == seg.group:
+                continue
+            want = None if expected is None else expected(g, seg)
+            d = float(np.abs(q - (starts[g] if want is None else want)).max())
             if d > worst:
                 worst, at, who = d, i, g
         now[seg.group] = np.asarray(seg.q[-1], float)

@@ -27,6 +27,8 @@ distance).
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 from dataclasses import dataclass, field
 
 import coal
@@ -201,6 +203,18 @@ class MotionChecker:
         self.rigid_with_tool = np.array(
             [(mb[f] == mb[chain.tool_frame]).all() for f in self.moving_frame], bool
         )
+
+    def with_links_at(self, T_tool_link: dict) -> MotionChecker:
+        """The same checker with some links moved rigidly with the tool to other poses relative to
+        it (``T_tool_link``: link -> T_tool_link; a hand's fingers closed on a held object)."""
+        out = copy.copy(self)
+        out.moving, out.moving_frame = list(self.moving), list(self.moving_frame)
+        for i, b in enumerate(self.moving):
+            if b.link in T_tool_link:  # a moving body's T_local is its shape's pose in its link
+                out.moving[i] = dataclasses.replace(b, T_local=T_tool_link[b.link] @ b.T_local)
+                out.moving_frame[i] = self.chain.tool_frame
+        out._matches = {}
+        return out
 
     # ------------------------------------------------------------------------------------------
     def _match(self, pattern: str) -> np.ndarray:

@@ -24,7 +24,6 @@ import numpy as np
 
 from ..cache import storable
 
-G = 9.81
 SIDE_DIRECTIONS = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])  # push direction d_s
 
 

@@ -23,6 +23,7 @@ from .model import (
     URDF_BOUND,
     Geometry,
     GroupSpec,
+    HandSpec,
     Joint,
     RobotModel,
     Sphere,
@@ -594,7 +595,9 @@ def _load_robot_yaml(path: Path) -> RobotModel:
 def _group(gn: Node, gname: str, srdf, joints: dict, link_set: set, urdf_path: Path, path: Path) -> GroupSpec:
     """One group of a robot file: its joints (listed, or an SRDF group's), tool frame, fingers,
     home (values, or an SRDF state) and stow within the limits, drives and motion limits."""
-    gn.unknown_keys({"joints", "srdf_group", "tool_frame", "fingers", "drives", "limits", "home", "stow"})
+    gn.unknown_keys(
+        {"joints", "srdf_group", "tool_frame", "fingers", "drives", "limits", "home", "stow", "hand"}
+    )
     if gn.has("srdf_group"):
         if srdf is None:
             raise gn.error("srdf_group", "is given without an srdf", "an srdf: field in the robot file")
@@ -635,7 +638,48 @@ def _group(gn: Node, gname: str, srdf, joints: dict, link_set: set, urdf_path: P
         if f not in link_set:
             raise gn.error("fingers", f"{f!r} is not a link of {urdf_path.name}", "link names")
     drives = parse_drives(gn, path, len(jn))
-    return GroupSpec(gname, tuple(jn), tool, home, fingers, stow, *drives, parse_limits(gn, path, len(jn)))
+    hand = _hand(gn.mapping("hand"), joints, set(jn), urdf_path, path) if gn.has("hand") else None
+    return GroupSpec(
+        gname, tuple(jn), tool, home, fingers, stow, *drives, parse_limits(gn, path, len(jn)), hand
+    )
+
+
+def _hand(hn: Node, joints: dict, arm: set, urdf_path: Path, path: Path) -> HandSpec:
+    """An arm group's ``hand``: its name (the plan's group), each finger's joints from the palm
+    out (movable joints of the URDF outside the arm), their open values within the limits, the
+    fingertip force and the joints' motion limits."""
+    hn.unknown_keys({"name", "fingers", "open", "tip_force", "limits"})
+    raw = hn.raw("fingers")
+    if not isinstance(raw, list) or not raw or not all(isinstance(f, list) and f for f in raw):
+        raise hn.error(
+            "fingers", f"is {raw!r}", "a list of fingers, each a list of its joints from the palm out"
+        )
+    fingers = tuple(tuple(str(j) for j in f) for f in raw)
+    flat = [j for f in fingers for j in f]
+    for j in flat:
+        if j not in joints or joints[j].type == "fixed" or j in arm:
+            raise hn.error(
+                "fingers",
+                f"{j!r} is not a movable joint of {urdf_path.name} outside the arm",
+                "finger joints",
+            )
+    if len(set(flat)) != len(flat):
+        raise hn.error("fingers", "names a joint twice", "each finger joint once")
+    opened = np.array(hn.vector("open", len(flat)))
+    for i, j in enumerate(flat):
+        if not joints[j].lower - 1e-9 <= opened[i] <= joints[j].upper - 1e-9:
+            raise hn.error(
+                f"open[{i}]",
+                f"is {opened[i]:g}, not in [{joints[j].lower:g}, {joints[j].upper:g}) ({j}'s limits)",
+                "a value the finger can close from (the fingers close toward their upper limits)",
+            )
+    return HandSpec(
+        hn.string("name"),
+        fingers,
+        opened,
+        hn.number("tip_force", positive=True, bound=1e3, unit=" N"),
+        parse_limits(hn, path, len(flat)),
+    )
 
 
 def _held_joints(doc: Node, joints: dict, groups: dict) -> dict:

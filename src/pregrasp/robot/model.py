@@ -73,6 +73,22 @@ class Sphere:
 
 
 @dataclass(frozen=True)
+class HandSpec:
+    """An arm group's hand (robot file ``hand``): its fingers' joints, each finger's from the palm
+    out, closing toward their upper limits from ``open`` (:mod:`pregrasp.robot.hand`)."""
+
+    name: str  # the plan's group of the finger joints
+    fingers: tuple[tuple[str, ...], ...]
+    open: np.ndarray  # (J,) the joints' values open, in :attr:`joints` order
+    tip_force: float  # N: the most normal force a finger presses onto an object with
+    limits: MotionLimits | None = None
+
+    @property
+    def joints(self) -> tuple[str, ...]:
+        return tuple(j for f in self.fingers for j in f)
+
+
+@dataclass(frozen=True)
 class GroupSpec:
     name: str
     joints: tuple[str, ...]
@@ -84,6 +100,7 @@ class GroupSpec:
     motor_from_joint: np.ndarray | None = None
     motor_limit: np.ndarray | None = None
     limits: MotionLimits | None = None  # accelerations (and jerks) beyond the URDF's (robot.limits)
+    hand: HandSpec | None = None  # the fingers that close on a grasped object, if they move
 
 
 @dataclass(frozen=True)
@@ -154,6 +171,8 @@ class RobotModel:
         q.update(self.joint_positions)
         for g in self.groups.values():
             q.update(zip(g.joints, g.home, strict=True))
+            if g.hand is not None:
+                q.update(zip(g.hand.joints, g.hand.open, strict=True))
         return q
 
     def other_arms(self, planning: str, how: str = "stow") -> dict[str, float]:
@@ -175,6 +194,35 @@ class RobotModel:
         if group not in self._chains:
             self._chains[group] = _build_chain(self, self.groups[group])
         return self._chains[group]
+
+    def hand_owner(self, name: str) -> str | None:
+        """The arm group whose hand is named ``name`` (a plan's hand group), or None."""
+        return next(
+            (g.name for g in self.groups.values() if g.hand is not None and g.hand.name == name), None
+        )
+
+    def group_chain(self, name: str) -> ArmChain:
+        """The chain of an arm group, or of a hand by its name (:meth:`hand_chain`)."""
+        owner = self.hand_owner(name)
+        return self.chain(name) if owner is None else self.hand_chain(owner)
+
+    def hand_chain(self, group: str, arm_q=None) -> ArmChain | None:
+        """The finger joints of an arm group's hand as a chain, or None without a hand: the arm
+        frozen at ``arm_q`` (default home) in it, its tool frame the palm (the link the first
+        finger is mounted on). Its limits time the hand's closing and opening; with the arm where
+        the hand closes, its links place the fingers for the check of that motion."""
+        hand = self.groups[group].hand
+        if hand is None:
+            return None
+        palm = self.joints[hand.joints[0]].parent
+        spec = GroupSpec(hand.name, hand.joints, palm, hand.open, limits=hand.limits)
+        if arm_q is not None:
+            values = {**self.home_positions(), **dict(zip(self.groups[group].joints, arm_q, strict=True))}
+            return _build_chain(self, spec, values)
+        key = f"{group}/hand"
+        if key not in self._chains:
+            self._chains[key] = _build_chain(self, spec)
+        return self._chains[key]
 
 
 @dataclass(frozen=True)
@@ -386,10 +434,11 @@ def topological_links(root: str, joints: dict[str, Joint]) -> list[str]:
     return order
 
 
-def _build_chain(model: RobotModel, g: GroupSpec) -> ArmChain:
+def _build_chain(model: RobotModel, g: GroupSpec, values: dict | None = None) -> ArmChain:
+    """``values``: where the joints outside the group are frozen (default home)."""
     joints = model.joints
     order = topological_links(model.root, joints)
-    home = model.home_positions()
+    home = model.home_positions() if values is None else values
     # Links moved by the group: descendants of any group joint's child.
     moved: set[str] = set()
     for lk in order:

@@ -5,9 +5,11 @@ pauses between segments), written every step as an ideal stiff servo; the object
 through physics: pushed through real contact with the hand, resting on its support of many
 contacts, welded to the tool from the first ``held`` segment (the grasp closes there, with the
 object's pose relative to the tool at that instant, no snap to the planned grasp) until the next
-segment that is not held (the release). Per segment the report gives the object's pose error at
-its end against the plan (cm, deg) and the contacts the plan does not allow (bodies, depth,
-first time); at the end, the object's pose against the goal (the slot, or the goal pose).
+segment that is not held (the release). A hand's fingers (plan schema 8) are not simulated: they
+stay open (the weld holds the object), and the hand's ``close`` and ``open`` segments are pauses.
+Per segment the report gives the object's pose error at its end against the plan (cm, deg) and
+the contacts the plan does not allow (bodies, depth, first time); at the end, the object's pose
+against the goal (the slot, or the goal pose).
 
 A book plan's pushes run closed loop by default: after each push run the observed book is
 compared with the plan and, where it is off, the rest of the push is re-planned from where it is
@@ -180,9 +182,12 @@ def simulate(
     scene = load_scene(doc["scene_file"])
     start = None if start_offset is None else scene.T_world_object(scene.obj.start + np.asarray(start_offset))
     planning = doc.get("planning_group", scene.arm)
+    # the arms; a hand's fingers (schema 8) stay where the robot file holds them open: the weld
+    # holds the object (its segments run as pauses, the arms held)
     groups = {
         g: v["joint_names"]
         for g, v in (doc.get("groups") or {planning: {"joint_names": doc["joint_names"]}}).items()
+        if "hand_of" not in v
     }
     sim = Simulation(scene, groups, params, object_pose=start)
     segs = [dict(s) for s in doc["segments"]]  # the re-plans replace some: the file is not touched
@@ -240,7 +245,8 @@ def simulate(
         k, seen, diverged_at = _step_segment(
             sim, seg, (t0, dt, k), t_next, params, fingers, hold_others, recorder
         )
-        hold[seg["group"]] = np.asarray(seg["q"][-1], float)
+        if seg["group"] in hold:
+            hold[seg["group"]] = np.asarray(seg["q"][-1], float)
         expected = _expected_pose(seg, sim, T_g)
         rep.error_cm, rep.error_deg = pose_error(sim.object_pose(), expected)
         rep.unexpected = list(seen.values())
@@ -276,7 +282,8 @@ def _step_segment(sim, seg: dict, clock, t_next: float, params, fingers, hold_ot
     seen: dict = {}
     while t0 + k * dt < t_next:
         t = t0 + k * dt
-        sim.set_arm(seg["group"], *sample(Ti, Qi, t))  # held at its end in the pause after it
+        if seg["group"] in sim.qadr:  # a hand's segment: a pause (its fingers are not simulated)
+            sim.set_arm(seg["group"], *sample(Ti, Qi, t))  # held at its end in the pause after it
         hold_others(seg["group"])
         sim.step()
         if sim.diverged():

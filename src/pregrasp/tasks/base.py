@@ -25,6 +25,7 @@ import numpy as np
 from ..chomp import TablePlaneConstraint, TransportProblem
 from ..chomp.costs import min_self_gap
 from ..chomp.optimizer import SupportContact, sphere_clearance
+from ..constants import GRAVITY
 from ..errors import PregraspInputError
 from ..planners.motion import cartesian_path, free_motion
 from ..planners.result import Stage, StageError
@@ -32,6 +33,7 @@ from ..planners.segments import Segment, check_segment
 from ..planners.sphere_check import PlaneRule, SphereChecker
 from ..planners.timing import TimingOptions
 from ..planners.validate import AllowedContact, MotionChecker
+from ..robot.hand import close_hand, finger_poses, friction_needed
 from ..robot.held import grasp_tool_pose, planar_object_pose
 from ..robot.ik import ik_branches, solve_ik
 from ..scene.arm_world import SupportWindow
@@ -39,6 +41,9 @@ from ..scene.scene import Scene
 from .facts import TaskFacts, load_facts
 from .goals import make_goal
 from .grasps import Grasp, grasp_set
+
+HAND_STEP = 0.05  # rad: the hand's closing and opening, a waypoint at most this far apart per joint
+LOAD_EVERY = 10  # the grasp's loads: every this many samples of the held motion (0.1 s at 100 Hz)
 
 
 @dataclass
@@ -87,8 +92,9 @@ class Task:
         )
         # the grasps it may hold the object by (.grasps); this task holds the first with a goal
         self.grasps = grasp_set(scene, base, f.spine_step, f.turned_over)
-        self._hold(self.grasps[0])
         self.checker = MotionChecker(scene.robot, base, scene.static_shapes(), scene.obj.parts, scene.q_other)
+        self.hand = scene.robot.groups[scene.arm].hand  # the fingers that close, if they move
+        self._hold(self.grasps[0])
         self.transport_contacts = (
             AllowedContact(("object",), "table", f.contact_depth, 0.0, f.liftoff_fraction),
         )
@@ -123,8 +129,18 @@ class Task:
             SupportContact(pts_tool, scene.table.height, 0.0, f.liftoff_fraction, f.contact_depth)
         ]
         self.constraint = TablePlaneConstraint(scene.table.T_world_table, self.T_g)  # (14): flat on the table
+        # the hand closed on the object (its fingers touching it): how every held segment is checked
+        self.closure = (
+            None if self.hand is None else close_hand(scene.robot, scene.arm, scene.obj.parts, self.T_g)
+        )
+        self.held_checker = (
+            self.checker
+            if self.closure is None
+            else self.checker.with_links_at(finger_poses(scene.robot, scene.arm, self.closure.q))
+        )
         self._checkers: dict = {}
         self._branches: dict = {}
+        self._hand_checkers: dict = {}
 
     def _build_views(self, goal_seed: int) -> None:
         """The task of each grasp of the set that has a goal (its placement IK): this one holds the
@@ -255,7 +271,7 @@ class Task:
     def groups(self) -> dict:
         """The robot groups a plan of this task moves, as {group: (chain, start configuration)}:
         "" is the planning arm (a book task's other pushing arms are added by it)."""
-        return {"": (self.free_chain, self.scene.start_q)}
+        return {"": (self.free_chain, self.scene.start_q), **self.hand_group()}
 
     def velocities(self) -> dict:
         """The joint velocity limits of every group a plan moves, by group (:meth:`groups`)."""
@@ -400,8 +416,129 @@ class Task:
         return self._approach_line(q, self.facts.grasp_approach[-1]).success
 
     def check(self, seg: Segment):
-        """The exact check of one segment (its validation is stored on it)."""
-        return check_segment(self.checker, seg, self.T_g, self.free_chain.fingers)
+        """The exact check of one segment (its validation is stored on it): a held segment with the
+        hand closed on the object, a segment of the hand (its closing or opening) with the arm
+        where it then is, every other with the hand open."""
+        if self.hand is not None and seg.group == self.hand.name:
+            return check_segment(self.hand_checker(seg.info["arm_q"]), seg, self.T_g, ())
+        checker = self.held_checker if seg.object_mode == "held" else self.checker
+        return check_segment(checker, seg, self.T_g, self.free_chain.fingers)
+
+    def hand_checker(self, arm_q) -> MotionChecker:
+        """The exact checker of the hand's fingers moving, the arm at ``arm_q`` (the rest of the
+        robot where the scene holds it); one per arm configuration."""
+        arm_q = np.asarray(arm_q, float)
+        key = arm_q.round(9).tobytes()
+        if key not in self._hand_checkers:
+            chain = self.scene.robot.hand_chain(self.scene.arm, arm_q).placed(self.scene.T_world_robot)
+            q = {**self.scene.q_other, **dict(zip(self.free_chain.joint_names, arm_q, strict=True))}
+            self._hand_checkers[key] = MotionChecker(
+                self.scene.robot, chain, self.scene.static_shapes(), self.scene.obj.parts, q
+            )
+        return self._hand_checkers[key]
+
+    def hand_group(self) -> dict:
+        """The hand's group, {name: (chain, open configuration)}, where its fingers move."""
+        if self.hand is None:
+            return {}
+        return {self.hand.name: (self.scene.robot.hand_chain(self.scene.arm), self.hand.open)}
+
+    def hand_expected(self, group: str, seg: Segment):
+        """Where ``group`` is while another group's segment ``seg`` runs, where that is not where
+        it started (else None): the hand closed on the object through a held segment, else open;
+        the planning arm, while its hand moves, where the hand closes or opens."""
+        if self.hand is None:
+            return None
+        if group == self.hand.name:
+            return self.closure.q if seg.object_mode == "held" else self.hand.open
+        if group == "" and seg.group == self.hand.name:
+            return np.asarray(seg.info["arm_q"], float)
+        return None
+
+    def with_hand(self, segments: list[Segment]) -> list[Segment]:
+        """The plan's segments with the hand's: its closing onto the object before the first held
+        segment (the arm where that one starts, the object where the segment before left it), its
+        opening after the last held one where a segment that leaves the object follows; each
+        allows the contacts of the segment beside it (the object on its support) and the fingers
+        on the object (the designed contact: they touch it when closed)."""
+        if self.hand is None:
+            return segments
+        held = [i for i, s in enumerate(segments) if s.object_mode == "held"]
+        if not held:
+            return segments
+        first, last = held[0], held[-1]
+        out = list(segments)
+        if last + 1 < len(out):  # the opening, then the release
+            nxt = out[last + 1]
+            out.insert(
+                last + 1, self._hand_segment("open", out[last].q[-1], nxt.object_poses[0], nxt.allowed)
+            )
+        prev = out[first - 1]
+        out.insert(first, self._hand_segment("close", out[first].q[0], prev.object_poses[-1], prev.allowed))
+        return out
+
+    def grasp_quality(self, segments: list[Segment]) -> dict | None:
+        """The closed hand and what its grasp needs (:func:`~pregrasp.robot.hand.friction_needed`):
+        the friction coefficient with which its contacts hold the object against its weight at the
+        transport's first waypoint ("at rest"), and against its weight and inertia through every
+        held segment's timed motion (its centre of mass's accelerations by finite differences,
+        every LOAD_EVERY-th sample), beside the scene's ``mu_finger``. None without a hand."""
+        if self.closure is None:
+            return None
+        obj = self.scene.obj
+        vols = np.array([p.shape.volume for p in obj.parts])
+        centre = np.array([p.T_object_part[:3, 3] for p in obj.parts]).T @ vols / vols.sum()
+        com = self.T_g[:3, :3] @ centre + self.T_g[:3, 3]  # the object's centre of mass, tool frame
+        g = np.array([0.0, 0.0, -GRAVITY])
+        loads, rest = [], None
+        for seg in segments:
+            if seg.object_mode != "held" or seg.samples is None:
+                continue
+            S = seg.samples
+            T = self.free_chain.tool_pose(S.q)  # (N, 4, 4)
+            c = T[:, :3, :3] @ com + T[:, :3, 3]
+            dt = float(S.t[1] - S.t[0]) if len(S.t) > 1 else 1.0
+            a = np.zeros_like(c)
+            if len(c) > 2:
+                a[1:-1] = (c[2:] - 2 * c[1:-1] + c[:-2]) / dt**2
+            F = obj.mass * (g - a)  # what the fingers must balance, world frame
+            Ft = np.einsum("nji,nj->ni", T[:, :3, :3], F)  # in the tool frame
+            if rest is None:
+                rest = Ft[0]
+            loads.append(Ft[::LOAD_EVERY])
+        hand, tip = self.hand, self.hand.tip_force
+        if rest is None:
+            return None
+        moving = friction_needed(self.closure.contacts, tip, com, np.concatenate(loads))
+        still = friction_needed(self.closure.contacts, tip, com, rest[None])
+        finite = np.isfinite(moving)
+        return {
+            **self.closure.to_dict(),
+            "hand": hand.name,
+            "tip_force_N": tip,
+            "friction_needed_at_rest": still if np.isfinite(still) else None,
+            "friction_needed": moving if finite else None,
+            "mu_finger": obj.mu_finger,
+            "holds": bool(finite and moving <= obj.mu_finger),
+        }
+
+    def _hand_segment(self, label: str, arm_q, T_world_object, allowed) -> Segment:
+        """The hand closing (``label`` "close": open to :attr:`closure`) or opening ("open"), the
+        arm at ``arm_q`` and the object at rest at T_world_object; straight in joint space."""
+        a, b = (self.hand.open, self.closure.q) if label == "close" else (self.closure.q, self.hand.open)
+        n = max(2, int(np.ceil(np.abs(b - a).max() / HAND_STEP)) + 1)
+        q = a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)
+        fingers = tuple(self.scene.robot.joints[j].child for j in self.hand.joints)
+        touch = AllowedContact(fingers, "object", self.facts.contact_depth)
+        return Segment(
+            label,
+            q,
+            "static",
+            np.asarray(T_world_object, float)[None],
+            (*allowed, touch),
+            group=self.hand.name,
+            info={"arm_q": np.asarray(arm_q, float).tolist()},
+        )
 
     def check_group(self, seg: Segment):
         """The exact check of a segment of any group the task's plans move (:meth:`groups`)."""

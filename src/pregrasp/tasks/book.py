@@ -653,7 +653,7 @@ class BookTask(Task):
         return self._memo["pushers"]
 
     def groups(self) -> dict:
-        return {c.group: (c.chain, c.start_q) for c in self.pushers()}
+        return {**{c.group: (c.chain, c.start_q) for c in self.pushers()}, **self.hand_group()}
 
     def push_arm(self):
         """The planning arm's pushing context (built on first use)."""
@@ -662,7 +662,7 @@ class BookTask(Task):
     def check_group(self, seg: Segment):
         """A pushing arm's segment by its own arm's checker; a segment that holds the book by this
         task's grasp (the pushing arms' contexts are the views' shared ones)."""
-        if seg.object_mode != "held":
+        if seg.object_mode != "held" and (self.hand is None or seg.group != self.hand.name):
             for c in self.pushers():
                 if c.group == seg.group:
                     return c.check(seg)

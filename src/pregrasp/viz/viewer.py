@@ -66,7 +66,8 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
     scene = load_scene(doc["scene_file"])
     chain = scene.chain()
     timeline = PlanTimeline(doc)
-    chains = {g: scene.for_arm(g).chain() for g in dict.fromkeys(timeline.group)}  # the groups that move
+    # the arm groups that move (a hand's fingers are drawn where the robot file holds them open)
+    chains = {g: scene.for_arm(g).chain() for g in dict.fromkeys(timeline.group) if g in scene.robot.groups}
     field = _cost_field_points(scene)  # before the server listens: a page never sees a half-built scene
     server = viser.ViserServer(host=host, port=port, verbose=False)
     sc = server.scene

@@ -1,0 +1,233 @@
+"""A hand that closes on an object, and what its grasp needs of friction.
+
+Closing (:func:`close_hand`): each finger's joints, from the palm out, turn toward their upper
+limits until the finger touches the object, the BarrettHand's breakaway: a joint stops where a link
+it moves touches; where that link is the one next to the joint (the proximal link), the next joint
+of the finger goes on; where it is a link further out (the distal), the finger stops. A joint that
+meets its upper limit (less the planning margin) first stays there and the next goes on. Contact is
+where coal's distance between the finger's collision shapes and the object's parts reaches zero,
+found by bisection to :data:`ANGLE_TOLERANCE`: the closed fingers touch and do not press in.
+
+The grasp's quality (:func:`friction_needed`): the least friction coefficient at the closed
+fingers' contacts with which they hold the object against a load (its weight and its inertia in
+the transport's accelerations), each finger pressing with at most the hand's ``tip_force``: the
+contacts' friction cones (a polyhedral cone of :data:`CONE_EDGES` edges inscribed in the circular
+one, so the figure is an upper bound, exact within 1 / cos(pi / CONE_EDGES)) must balance the
+load's force and its moment about the object's centre of mass; a linear program per coefficient,
+bisected. Point contacts: a finger's face on the object's face counts as one point, so the figure
+is conservative where the real contact is a patch.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import coal
+import numpy as np
+from scipy import sparse
+from scipy.optimize import linprog
+
+from ..exact import coal_tf
+from .model import RobotModel
+
+ANGLE_TOLERANCE = 1e-4  # rad: a closed finger joint within this of its contact angle
+SCAN_STEP = 0.02  # rad: the closing scan's step before the bisection (a finger link moves < 3 mm)
+CONTACT_GAP = 5e-4  # m: a closed finger link this close to the object is in contact with it
+CONE_EDGES = 8
+MU_MAX = 5.0  # a grasp that needs more than this holds by no real friction
+
+
+@dataclass(frozen=True)
+class Contact:
+    link: str
+    finger: int
+    point: np.ndarray  # the object's surface point, in the tool frame (m)
+    normal: np.ndarray  # unit, in the tool frame: the direction the finger presses the object in
+
+
+@dataclass(frozen=True)
+class Closure:
+    q: np.ndarray  # (J,) the hand's joints closed (HandSpec.joints order)
+    contacts: tuple[Contact, ...]
+    touching: tuple[bool, ...]  # per finger: whether it reached the object
+
+    def to_dict(self) -> dict:
+        return {
+            "q": np.round(self.q, 6).tolist(),
+            "fingers_touching": [bool(t) for t in self.touching],
+            "contacts": [
+                {
+                    "link": c.link,
+                    "finger": c.finger,
+                    "point_tool": np.round(c.point, 6).tolist(),
+                    "normal_tool": np.round(c.normal, 6).tolist(),
+                }
+                for c in self.contacts
+            ],
+        }
+
+
+def finger_poses(robot: RobotModel, group: str, q: np.ndarray) -> dict[str, np.ndarray]:
+    """T_tool_link of every link the hand's joints move, its joints at q (HandSpec.joints order)."""
+    g = robot.groups[group]
+    values = {**robot.home_positions(), **dict(zip(g.hand.joints, q, strict=True))}
+    P = robot.link_poses(values)
+    inv = np.linalg.inv(P[g.tool_frame])
+    return {lk: inv @ P[lk] for lk in robot.moved_links(g.hand.joints)}
+
+
+class _HandGeometry:
+    """The hand's finger shapes placed in the tool frame for finger joint values, and their
+    distances to an object's parts held at T_tool_object."""
+
+    def __init__(self, robot: RobotModel, group: str, parts, T_tool_object: np.ndarray):
+        g = robot.groups[group]
+        self.robot, self.group, self.hand = robot, group, g.hand
+        self.moved = {j: robot.moved_links([j]) for j in g.hand.joints}
+        links = set().union(*self.moved.values())
+        self.shapes = [
+            (geo.link, geo.shape.coal(), geo.T_link_geom) for geo in robot.geometry if geo.link in links
+        ]
+        self.parts = [(p.shape.coal(), coal_tf(T_tool_object @ p.T_object_part)) for p in parts]
+        self._req = coal.DistanceRequest()
+
+    def placed(self, q: np.ndarray) -> dict[str, np.ndarray]:
+        """T_tool_link of every finger link with the hand's joints at q."""
+        return finger_poses(self.robot, self.group, q)
+
+    def distances(self, q: np.ndarray, links) -> list[tuple[float, str, coal.DistanceResult]]:
+        """(distance, link, coal's result) of every shape of ``links`` to the nearest part."""
+        T = self.placed(q)
+        out = []
+        for link, shape, T_lg in self.shapes:
+            if link not in links:
+                continue
+            tf = coal_tf(T[link] @ T_lg)
+            for part, ptf in self.parts:
+                res = coal.DistanceResult()
+                d = coal.distance(shape, tf, part, ptf, self._req, res)
+                out.append((float(d), link, res))
+        return out
+
+    def nearest(self, q: np.ndarray, links) -> tuple[float, str]:
+        d, link, _ = min(self.distances(q, links), key=lambda r: r[0])
+        return d, link
+
+
+def close_hand(robot: RobotModel, group: str, parts, T_tool_object: np.ndarray) -> Closure:
+    """The hand of ``group`` closed onto the object's ``parts`` held at T_tool_object (module
+    docstring): the joints' values and the contacts."""
+    geo = _HandGeometry(robot, group, parts, T_tool_object)
+    hand = geo.hand
+    chain = robot.hand_chain(group)
+    q = hand.open.astype(float).copy()
+    touching = []
+    for finger in hand.fingers:
+        touched = False
+        for j in finger:
+            k = hand.joints.index(j)
+            links = geo.moved[j]
+            own = robot.joints[j].child
+
+            def gap(v, k=k, links=links):
+                qq = q.copy()
+                qq[k] = v
+                return geo.nearest(qq, links)
+
+            lo, hi = q[k], float(chain.upper[k])
+            d, who = gap(lo)
+            if d <= 0.0:  # already touching where this joint starts
+                touched = True
+                if who != own:
+                    break
+                continue
+            v, hit = lo, None
+            while v < hi:  # scan, then bisect the first step that reaches the object
+                nxt = min(v + SCAN_STEP, hi)
+                d, who = gap(nxt)
+                if d <= 0.0:
+                    hit = (v, nxt)
+                    break
+                v = nxt
+            if hit is None:
+                q[k] = hi
+                continue
+            a, b = hit
+            while b - a > ANGLE_TOLERANCE:
+                m = 0.5 * (a + b)
+                if gap(m)[0] > 0.0:
+                    a = m
+                else:
+                    b = m
+            q[k] = a
+            touched = True
+            if gap(b)[1] != own:  # a link further out touched: the finger stops
+                break
+        touching.append(touched)
+    contacts = []
+    finger_of = {robot.joints[j].child: fi for fi, f in enumerate(hand.fingers) for j in f}
+    for d, link, res in geo.distances(q, set(finger_of)):
+        if d <= CONTACT_GAP:
+            n = np.asarray(res.normal, float)  # coal: from the first shape (the finger) toward the second
+            contacts.append(
+                Contact(link, finger_of[link], np.asarray(res.getNearestPoint2()), n / np.linalg.norm(n))
+            )
+    return Closure(q, tuple(contacts), tuple(touching))
+
+
+def _cone_edges(n: np.ndarray, mu: float) -> np.ndarray:
+    """CONE_EDGES unit-normal-scaled edges of the polyhedral friction cone about n (inscribed)."""
+    a = np.array([1.0, 0, 0]) if abs(n[0]) < 0.9 else np.array([0, 1.0, 0])
+    t1 = np.cross(n, a)
+    t1 /= np.linalg.norm(t1)
+    t2 = np.cross(n, t1)
+    ang = 2 * np.pi * np.arange(CONE_EDGES) / CONE_EDGES
+    return n[None] + mu * (np.cos(ang)[:, None] * t1 + np.sin(ang)[:, None] * t2)
+
+
+def _holds(contacts, mu: float, tip_force: float, com: np.ndarray, loads: np.ndarray) -> bool:
+    """Whether contact forces within the cones of ``mu``, each finger's normal force at most
+    ``tip_force``, balance every load (force, tool frame) applied at the centre of mass ``com``:
+    one linear program over all loads (a block of the same contacts per load)."""
+    cols, fingers = [], []
+    for c in contacts:
+        for e in _cone_edges(c.normal, mu):
+            cols.append(np.concatenate([e, np.cross(c.point - com, e)]))
+            fingers.append(c.finger)
+    A = np.array(cols).T  # (6, K): wrench per unit of each edge's weight (unit normal force)
+    fingers = np.array(fingers)
+    rows = np.array([(fingers == f).astype(float) for f in np.unique(fingers)])  # normal force per finger
+    n = len(loads)
+    r = linprog(
+        np.zeros(n * A.shape[1]),
+        A_ub=sparse.block_diag([rows] * n),
+        b_ub=np.full(n * len(rows), tip_force),
+        A_eq=sparse.block_diag([A] * n),
+        b_eq=np.concatenate([np.concatenate([-F, np.zeros(3)]) for F in loads]),
+        bounds=(0, None),
+        method="highs",
+    )
+    return r.status == 0
+
+
+def friction_needed(contacts, tip_force: float, com: np.ndarray, loads: np.ndarray) -> float:
+    """The least friction coefficient with which the contacts hold every load (module docstring);
+    ``loads`` (K, 3): the forces on the object at its centre of mass ``com`` (tool frame) that the
+    fingers must balance (its weight and inertia: m (g - a)). inf where even MU_MAX does not
+    (too few contacts, or a moment the fingers' forces cannot balance)."""
+    loads = np.atleast_2d(np.asarray(loads, float))
+    if not contacts or not _holds(contacts, MU_MAX, tip_force, com, loads):
+        return float("inf")
+    lo, hi = 0.0, MU_MAX
+    if _holds(contacts, 0.0, tip_force, com, loads):
+        return 0.0
+    while hi - lo > 1e-3:
+        m = 0.5 * (lo + hi)
+        if _holds(contacts, m, tip_force, com, loads):
+            hi = m
+        else:
+            lo = m
+    return hi
+
+
+__all__ = ["Closure", "Contact", "close_hand", "finger_poses", "friction_needed"]
