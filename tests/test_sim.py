@@ -96,9 +96,12 @@ def plan_file(tmp_path_factory):
 
 
 def test_a_successful_plan_puts_the_book_in_the_slot_in_physics(plan_file):
+    """The plan's motion in physics, the book welded to the hand while held (what the motion does,
+    apart from the grasp: the grasp by friction is the test below)."""
     from pregrasp.sim.run import simulate
 
-    rep = simulate(plan_file)
+    rep = simulate(plan_file, weld=True)
+    assert rep["grasp"] == "weld" and rep["slip"]["mm"] < 5.0  # stiff, not rigid: the insertion presses it
     assert rep["success"] and rep["final"]["in_goal"], rep["final"]
     assert rep["final"]["object_error_cm"] < 2.0
     labels = [s["label"] for s in rep["segments"]]
@@ -118,14 +121,48 @@ def test_closed_loop_execution_corrects_a_start_the_plan_did_not_expect(plan_fil
     from pregrasp.sim.run import simulate
 
     off = (0.008, -0.009, np.radians(6.0))
-    ol = simulate(plan_file, closed_loop=False, start_offset=off)
-    cl = simulate(plan_file, start_offset=off)
+    ol = simulate(plan_file, closed_loop=False, start_offset=off, weld=True)
+    cl = simulate(plan_file, start_offset=off, weld=True)
     pre = [s for s in ol["segments"] if s["label"] == "grasp"][0]
     assert pre["object_error_cm"] > 0.5 or pre["object_error_deg"] > 2.5  # open loop: off at the grasp
     assert cl["replans"] and cl["replans"][0]["status"] != "failed", cl["replans"]
     grasp = [s for s in cl["segments"] if s["label"] == "grasp"][0]
     assert grasp["object_error_cm"] < 0.5 and grasp["object_error_deg"] < 2.5
     assert cl["success"], cl["final"]
+
+
+def test_the_fingers_hold_by_friction_the_book_the_grasp_s_quality_says_they_hold(plan_file, tmp_path):
+    """Physics without a weld, two-sided against the grasp's quality (the closed hand's point
+    contacts and friction cones, a quasi-static linear program: an independent model). book_01's
+    book (0.8 kg, mu_finger 0.6) needs mu 2.0 held flat by three fingertips at 15 N: in physics
+    it slips out of the hand and misses its slot. The same scene with a 0.2 kg book and mu 1.0
+    needs 0.35: its fingers alone carry it into the slot (measured: 10.8 mm, 5.3 deg of slip)."""
+    import yaml
+
+    from pregrasp.pipeline import plan
+    from pregrasp.planners.files import write_plan
+    from pregrasp.scene import load_scene
+    from pregrasp.sim.run import simulate
+    from pregrasp.tasks import BookTask
+
+    heavy = json.loads(plan_file.read_text())["object"]["grasp"]["hand"]
+    assert not heavy["holds"] and heavy["friction_needed"] > 3 * heavy["mu_finger"]
+    rep = simulate(plan_file, closed_loop=False)
+    assert rep["grasp"] == "friction" and not rep["final"]["in_goal"] and rep["slip"]["mm"] > 30.0
+    doc = yaml.safe_load(TASKS.get("book_01").scene.source.read_text())
+    doc["object"].update(mass=0.2, mu_finger=1.0)
+    (tmp_path / "light.yaml").write_text(yaml.safe_dump(doc))
+    task = BookTask(load_scene(tmp_path / "light.yaml", TASKS.robots))
+    r = plan(task, "reconfiguration", seed=0)
+    assert r.success, r.reason
+    light = r.grasp["hand"]
+    assert light["holds"] and light["friction_needed"] < 0.5 * light["mu_finger"]
+    write_plan(r, tmp_path / "light.json", scene=task.scene)
+    rep = simulate(tmp_path / "light.json", closed_loop=False)
+    assert rep["grasp"] == "friction" and rep["final"]["in_goal"], rep["final"]
+    assert rep["slip"]["mm"] < 20.0 and rep["unexpected_contacts"] == 0, [
+        s["unexpected_contacts"] for s in rep["segments"]
+    ]
 
 
 def _can_render() -> bool:

@@ -130,6 +130,7 @@ def test_the_two_arm_plan_reaches_its_slot_in_physics(paperback_plan):
             "simulate",
             str(out),
             "--open-loop",
+            "--weld",
             "--report",
             str(out) + ".sim",
         ],

@@ -240,8 +240,16 @@ def _cmd_view(args) -> int:
 
 def _physics_summary(rep: dict) -> str:
     f = rep["final"]
+    held = {
+        "friction": "held by the fingers' friction",
+        "weld": "welded to the hand",
+        "fixed": "in a fixed gripper",
+    }
+    slip = rep.get("slip")
     return (
-        f"physics (MuJoCo): the object ends {f['object_error_cm']:.2f} cm, {f['object_error_deg']:.2f} deg "
+        f"physics (MuJoCo, the object {held[rep['grasp']]}"
+        + ("" if not slip else f", slipping {slip['mm']:.1f} mm / {slip['deg']:.1f} deg in the hand")
+        + f"): the object ends {f['object_error_cm']:.2f} cm, {f['object_error_deg']:.2f} deg "
         f"from the goal ({rep['goal']}): {'reached' if f['in_goal'] else 'NOT reached'}"
     )
 
@@ -261,7 +269,7 @@ def _cmd_simulate(args) -> int:
         if path:
             check_output(path, option)
     video_environment()
-    r = simulate(args.plan, video=args.video, closed_loop=not args.open_loop)
+    r = simulate(args.plan, video=args.video, closed_loop=not args.open_loop, weld=args.weld)
     for rp in r["replans"]:
         print(
             f"re-plan at {rp['t_s']:.1f} s: the book {rp['error_cm']:.2f} cm, {rp['error_deg']:.2f} deg "
@@ -275,6 +283,11 @@ def _cmd_simulate(args) -> int:
         print(
             f"{s['label']:>9} ends at {s['t_end_s']:7.2f} s: object {s['object_error_cm']:.2f} cm, "
             f"{s['object_error_deg']:.2f} deg from the plan"
+            + (
+                ""
+                if s["slip_mm"] is None
+                else f", {s['slip_mm']:.1f} mm / {s['slip_deg']:.1f} deg in the hand"
+            )
             + (f"; unexpected contacts: {bad}" if bad else "")
         )
     print(
@@ -464,8 +477,9 @@ def _cmd_demo(args) -> int:
 
         video_environment()
         plan_file, video = out / f"{s.name}_reconfiguration.json", out / f"{s.name}_reconfiguration.mp4"
-        if bests["reconfiguration"].success:
-            print(f"{_physics_summary(simulate(plan_file, video=video))}; video: {video}")
+        if bests["reconfiguration"].success:  # the grasp as it is (its fingers), then the motion with a weld
+            print(f"{_physics_summary(simulate(plan_file))}")
+            print(f"{_physics_summary(simulate(plan_file, video=video, weld=True))}; video: {video}")
     print(f"plans and figures in {out}/ ({time.perf_counter() - t0:.1f} s)")
     return 0
 
@@ -653,6 +667,12 @@ def _planning_commands(sub) -> None:
         action="store_true",
         help="execute the pushes exactly as planned (default: re-plan the rest of the push from the "
         "observed book after each push run)",
+    )
+    sm.add_argument(
+        "--weld",
+        action="store_true",
+        help="weld the object to the hand while it is held (default: a hand that closes holds it by "
+        "its fingers' friction; a fixed gripper by its contacts)",
     )
     sm.set_defaults(func=_cmd_simulate)
 

@@ -10,7 +10,9 @@ found by bisection to :data:`ANGLE_TOLERANCE`: the closed fingers touch and do n
 
 The grasp's quality (:func:`friction_needed`): the least friction coefficient at the closed
 fingers' contacts with which they hold the object against a load (its weight and its inertia in
-the transport's accelerations), each finger pressing with at most the hand's ``tip_force``: the
+the transport's accelerations), each finger pressing with at most its share of the hand's
+``tip_force`` (:func:`grip_weights`: the shares with which the fingers' squeeze balances, a thumb
+opposite two fingers pressing with twice each one's force, as the simulator's servos do): the
 contacts' friction cones (a polyhedral cone of :data:`CONE_EDGES` edges inscribed in the circular
 one, so the figure is an upper bound, exact within 1 / cos(pi / CONE_EDGES)) must balance the
 load's force and its moment about the object's centre of mass; a linear program per coefficient,
@@ -25,7 +27,7 @@ from dataclasses import dataclass
 import coal
 import numpy as np
 from scipy import sparse
-from scipy.optimize import linprog
+from scipy.optimize import linprog, lsq_linear
 
 from ..exact import coal_tf
 from .model import RobotModel
@@ -35,6 +37,7 @@ SCAN_STEP = 0.02  # rad: the closing scan's step before the bisection (a finger 
 CONTACT_GAP = 5e-4  # m: a closed finger link this close to the object is in contact with it
 CONE_EDGES = 8
 MU_MAX = 5.0  # a grasp that needs more than this holds by no real friction
+BALANCE_WEIGHT = 1e3  # the grip shares' balance against their evenness (grip_weights)
 
 
 @dataclass(frozen=True)
@@ -175,6 +178,23 @@ def close_hand(robot: RobotModel, group: str, parts, T_tool_object: np.ndarray) 
     return Closure(q, tuple(contacts), tuple(touching))
 
 
+def grip_weights(contacts, fingers: int) -> np.ndarray:
+    """Each finger's share (fingers,) of the hand's force, the largest 1, with which the closed
+    fingers' pushes balance (the sum of their forces along their contacts' normals zero, within
+    1 % of a finger's), the shares otherwise as even as that allows (least squares from all equal,
+    non-negative): a thumb opposite two fingers presses with twice each finger's force, so that the
+    squeeze pushes the object nowhere. A finger without a contact gets 0."""
+    N = np.zeros((3, fingers))
+    for c in contacts:
+        N[:, c.finger] += c.normal
+    counts = np.bincount([c.finger for c in contacts], minlength=fingers).astype(float)
+    N /= np.maximum(counts, 1.0)
+    touching = (counts > 0).astype(float)
+    A = np.vstack([BALANCE_WEIGHT * N, np.diag(touching)])
+    w = lsq_linear(A, np.concatenate([np.zeros(3), touching]), bounds=(0.0, np.inf)).x * touching
+    return w / w.max() if w.max() > 0 else w
+
+
 def _cone_edges(n: np.ndarray, mu: float) -> np.ndarray:
     """CONE_EDGES unit-normal-scaled edges of the polyhedral friction cone about n (inscribed)."""
     a = np.array([1.0, 0, 0]) if abs(n[0]) < 0.9 else np.array([0, 1.0, 0])
@@ -185,9 +205,9 @@ def _cone_edges(n: np.ndarray, mu: float) -> np.ndarray:
     return n[None] + mu * (np.cos(ang)[:, None] * t1 + np.sin(ang)[:, None] * t2)
 
 
-def _holds(contacts, mu: float, tip_force: float, com: np.ndarray, loads: np.ndarray) -> bool:
-    """Whether contact forces within the cones of ``mu``, each finger's normal force at most
-    ``tip_force``, balance every load (force, tool frame) applied at the centre of mass ``com``:
+def _holds(contacts, mu: float, tip_force, com: np.ndarray, loads: np.ndarray) -> bool:
+    """Whether contact forces within the cones of ``mu``, finger f's normal force at most
+    ``tip_force[f]``, balance every load (force, tool frame) applied at the centre of mass ``com``:
     one linear program over all loads (a block of the same contacts per load)."""
     cols, fingers = [], []
     for c in contacts:
@@ -196,12 +216,14 @@ def _holds(contacts, mu: float, tip_force: float, com: np.ndarray, loads: np.nda
             fingers.append(c.finger)
     A = np.array(cols).T  # (6, K): wrench per unit of each edge's weight (unit normal force)
     fingers = np.array(fingers)
-    rows = np.array([(fingers == f).astype(float) for f in np.unique(fingers)])  # normal force per finger
+    present = np.unique(fingers)
+    rows = np.array([(fingers == f).astype(float) for f in present])  # normal force per finger
+    cap = np.broadcast_to(np.asarray(tip_force, float), (int(fingers.max()) + 1,))[present]
     n = len(loads)
     r = linprog(
         np.zeros(n * A.shape[1]),
         A_ub=sparse.block_diag([rows] * n),
-        b_ub=np.full(n * len(rows), tip_force),
+        b_ub=np.tile(cap, n),
         A_eq=sparse.block_diag([A] * n),
         b_eq=np.concatenate([np.concatenate([-F, np.zeros(3)]) for F in loads]),
         bounds=(0, None),
@@ -210,11 +232,12 @@ def _holds(contacts, mu: float, tip_force: float, com: np.ndarray, loads: np.nda
     return r.status == 0
 
 
-def friction_needed(contacts, tip_force: float, com: np.ndarray, loads: np.ndarray) -> float:
+def friction_needed(contacts, tip_force, com: np.ndarray, loads: np.ndarray) -> float:
     """The least friction coefficient with which the contacts hold every load (module docstring);
-    ``loads`` (K, 3): the forces on the object at its centre of mass ``com`` (tool frame) that the
-    fingers must balance (its weight and inertia: m (g - a)). inf where even MU_MAX does not
-    (too few contacts, or a moment the fingers' forces cannot balance)."""
+    ``tip_force``: the most normal force of each finger (one number: every finger's); ``loads``
+    (K, 3): the forces on the object at its centre of mass ``com`` (tool frame) that the fingers
+    must balance (its weight and inertia: m (g - a)). inf where even MU_MAX does not (too few
+    contacts, or a moment the fingers' forces cannot balance)."""
     loads = np.atleast_2d(np.asarray(loads, float))
     if not contacts or not _holds(contacts, MU_MAX, tip_force, com, loads):
         return float("inf")
@@ -230,4 +253,4 @@ def friction_needed(contacts, tip_force: float, com: np.ndarray, loads: np.ndarr
     return hi
 
 
-__all__ = ["Closure", "Contact", "close_hand", "finger_poses", "friction_needed"]
+__all__ = ["Closure", "Contact", "close_hand", "finger_poses", "friction_needed", "grip_weights"]

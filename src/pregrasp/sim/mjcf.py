@@ -15,8 +15,10 @@ boxes, and the object as a free body on a support of many contacts.
 - Contact filtering (contype / conaffinity bits): static world 1, robot 2, object hull 4, object
   support 8; the robot touches the world and the hull, the hull the robot and the world (but the
   table), the support the world. The robot does not touch itself (the plan's exact check did that).
-- The grasp: a weld between the tool's body and the object, inactive until the simulator switches
-  it on at the grasp (with the relative pose the object then has: no jump).
+- The grasp: by a hand's fingers (plan schema 8: its finger joints hinges with position servos,
+  pressing onto the object with the hand's force; friction holds it), or a weld between the tool's
+  body and the object, inactive until the simulator switches it on at the grasp (with the relative
+  pose the object then has: no jump): ``--weld``, and a hand whose fingers do not move.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from ..robot.model import RobotModel, joint_motion
 from .params import PhysicsParams
 
 WORLD, ROBOT, HULL, SUPPORT = 1, 2, 4, 8
+FINGER_DAMPING = 0.05  # N m s/rad: the finger servos' joints, damped (integrated implicitly)
 
 
 def body_name(name: str, scene: bool = False) -> str:
@@ -70,7 +73,13 @@ def _link_geoms(robot: RobotModel) -> dict:
 
 
 def robot_bodies(
-    robot: RobotModel, group_joints, frozen: dict, T_world_root: np.ndarray, mu: float, solref: str = ""
+    robot: RobotModel,
+    group_joints,
+    frozen: dict,
+    T_world_root: np.ndarray,
+    mu: float,
+    solref: str = "",
+    joint_attrs: dict | None = None,
 ) -> str:
     """The robot's body tree (MJCF), the group's joints movable, every other joint frozen at its
     value in ``frozen``, else at home as the checkers place it (:meth:`RobotModel.link_poses`: a
@@ -86,9 +95,10 @@ def robot_bodies(
         if joint is not None:
             kind = "hinge" if joint.type in ("revolute", "continuous") else "slide"
             ax = joint.axis
+            extra = (joint_attrs or {}).get(joint.name, "")
             lines.append(
                 f'{indent}  <joint name="{joint.name}" type="{kind}"'
-                f' axis="{ax[0]:.9g} {ax[1]:.9g} {ax[2]:.9g}" limited="false"/>'
+                f' axis="{ax[0]:.9g} {ax[1]:.9g} {ax[2]:.9g}" limited="false" {extra}/>'
             )
         m, com = robot.inertials.get(link, (0.05, np.zeros(3)))
         m = max(float(m), 0.01)
@@ -216,10 +226,15 @@ def header(name: str, params: PhysicsParams) -> str:
   </visual>"""
 
 
-def scene_mjcf(scene, params: PhysicsParams, object_pose: np.ndarray | None = None, moving=None) -> str:
+def scene_mjcf(
+    scene, params: PhysicsParams, object_pose: np.ndarray | None = None, moving=None, fingers=()
+) -> str:
     """The MJCF of a scene (module docstring); the object at ``object_pose`` (T_world_object,
     default its start); ``moving``: the joints that move (default the planning arm's), every
-    other one frozen where the scene holds it."""
+    other one frozen where the scene holds it; ``fingers``: joints of ``moving`` that are a hand's
+    (plan schema 8), each with a position servo ``finger.<joint>`` capped at the URDF's effort,
+    damped, their armature the rigid one of physics.yaml (the simulator lowers it to grasp); a dict
+    gives each joint's share of the gain and the cap (its finger's grip share: the squeeze balanced)."""
     obj = scene.obj
     mu_table = params.table_friction or obj.mu_table
     mu_hand = params.hand_friction or obj.mu_finger
@@ -231,6 +246,8 @@ def scene_mjcf(scene, params: PhysicsParams, object_pose: np.ndarray | None = No
         for rgba in ["0.8 0.7 0.55 1" if b.name == "table" else "0.6 0.5 0.4 1"]
     ]
     world.append(table_edges_body(scene, mu_table))
+    rigid = params.finger_armature[1]
+    attrs = {j: f'armature="{rigid:.9g}" damping="{FINGER_DAMPING:.9g}"' for j in fingers}
     robot = robot_bodies(
         scene.robot,
         set(chain.joint_names if moving is None else moving),
@@ -238,7 +255,15 @@ def scene_mjcf(scene, params: PhysicsParams, object_pose: np.ndarray | None = No
         scene.T_world_robot,
         mu_hand,
         soft(params),
+        attrs,
     )
+    shares = fingers if isinstance(fingers, dict) else dict.fromkeys(fingers, 1.0)
+    servos = "".join(
+        f'\n    <position name="finger.{j}" joint="{j}" kp="{params.finger_kp * w:.9g}" forcelimited="true"'
+        f' forcerange="{-scene.robot.joints[j].effort * w:.9g} {scene.robot.joints[j].effort * w:.9g}"/>'
+        for j, w in shares.items()
+    )
+    actuators = f"\n  <actuator>{servos}\n  </actuator>" if fingers else ""
     tool = body_name(chain.frame_names[chain.tool_frame])
     sr = params.weld_solref
     return f"""{header(scene.name, params)}
@@ -254,6 +279,6 @@ def scene_mjcf(scene, params: PhysicsParams, object_pose: np.ndarray | None = No
   <contact><exclude body1="table" body2="object"/></contact>
   <equality>
     <weld name="grasp" body1="{tool}" body2="object" active="false" solref="{sr[0]:.9g} {sr[1]:.9g}"/>
-  </equality>
+  </equality>{actuators}
 </mujoco>
 """

@@ -3,13 +3,15 @@
 The robot's joints follow the plan's timed segments (linear between waypoints, held during the
 pauses between segments), written every step as an ideal stiff servo; the object moves only
 through physics: pushed through real contact with the hand, resting on its support of many
-contacts, welded to the tool from the first ``held`` segment (the grasp closes there, with the
-object's pose relative to the tool at that instant, no snap to the planned grasp) until the next
-segment that is not held (the release). A hand's fingers (plan schema 8) are not simulated: they
-stay open (the weld holds the object), and the hand's ``close`` and ``open`` segments are pauses.
-Per segment the report gives the object's pose error at its end against the plan (cm, deg) and
-the contacts the plan does not allow (bodies, depth, first time); at the end, the object's pose
-against the goal (the slot, or the goal pose).
+contacts, and held from the first ``held`` segment until the next that is not (the release): by a
+hand that closes (plan schema 8), whose fingers are then position servos pressing onto it with the
+hand's force, so that friction holds it (the report gives its slip in the hand through the held
+segments); or, with ``--weld``, welded to the tool with the pose it has relative to the tool at
+that instant (no snap to the planned grasp); a gripper whose fingers do not move holds it by its
+contacts alone, as it is (``fixed``). Per segment the report gives
+the object's pose error at its end against the plan (cm, deg) and the contacts the plan does not
+allow (bodies, depth, first time); at the end, the object's pose against the goal (the slot, or
+the goal pose).
 
 A book plan's pushes run closed loop by default: after each push run the observed book is
 compared with the plan and, where it is off, the rest of the push is re-planned from where it is
@@ -49,10 +51,13 @@ class SegmentReport:
     error_cm: float
     error_deg: float
     unexpected: list = field(default_factory=list)  # {"a", "b", "depth_mm", "t"}
+    slip: tuple | None = None  # (cm, deg): the held object against its pose in the hand at the grasp
 
     def to_dict(self) -> dict:
         return {
             "label": self.label,
+            "slip_mm": None if self.slip is None else round(10.0 * self.slip[0], 2),
+            "slip_deg": None if self.slip is None else round(self.slip[1], 3),
             "t_end_s": round(self.t_end, 4),
             "object_error_cm": round(self.error_cm, 3),
             "object_error_deg": round(self.error_deg, 3),
@@ -70,18 +75,33 @@ def pose_error(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
 class Simulation:
     """A scene's MuJoCo model and data with the robot driven along a plan's segments."""
 
-    def __init__(self, scene, groups: dict, params: PhysicsParams, object_pose=None):
+    def __init__(
+        self,
+        scene,
+        groups: dict,
+        params: PhysicsParams,
+        object_pose=None,
+        hand: str | None = None,
+        shares=None,
+    ):
         """``groups``: the joint names of every group the plan moves, by group (the planning arm's
-        first)."""
+        first); ``hand``: the one of them that is a hand (plan schema 8), its joints servoed, each
+        finger's gain and force cap by its share of the grip (``shares``, per finger; default 1)."""
         import mujoco
 
         self.mj = mujoco
         self.scene = scene
         self.params = params
         moving = [j for names in groups.values() for j in names]
-        self.model = mujoco.MjModel.from_xml_string(scene_mjcf(scene, params, object_pose, moving))
+        fingers = {} if hand is None else finger_shares(scene.robot, hand, shares)
+        self.model = mujoco.MjModel.from_xml_string(scene_mjcf(scene, params, object_pose, moving, fingers))
         self.data = mujoco.MjData(self.model)
         m = self.model
+        self.hand = hand
+        self.finger_dofs = np.array([m.joint(n).dofadr[0] for n in fingers], int)
+        self.finger_act = np.array([m.actuator(f"finger.{n}").id for n in fingers], int)
+        self.gripping = False  # the fingers servoed onto the object (else rigid, placed)
+        self.squeeze = np.zeros(len(fingers))  # rad past the planned contact the servos aim, now
         self.qadr = {g: np.array([m.joint(n).qposadr[0] for n in names]) for g, names in groups.items()}
         self.vadr = {g: np.array([m.joint(n).dofadr[0] for n in names]) for g, names in groups.items()}
         self.obj = m.body("object").id
@@ -102,9 +122,22 @@ class Simulation:
         return "world" if name == "robot.world" else name
 
     def set_arm(self, group: str, q, dq) -> None:
-        """Group ``group``'s joints to q, moving at dq (an ideal stiff servo)."""
+        """Group ``group``'s joints to q, moving at dq (an ideal stiff servo); a gripping hand's
+        servos aimed at q plus the squeeze instead (the fingers move by physics)."""
+        if group == self.hand:
+            self.data.ctrl[self.finger_act] = q + self.squeeze
+            if self.gripping:
+                return
         self.data.qpos[self.qadr[group]] = q
         self.data.qvel[self.vadr[group]] = dq
+
+    def grip(self, on: bool) -> None:
+        """The fingers servoed (their armature light: they press onto the object and give) or
+        rigid parts of the hand again (placed where their group's configuration has them)."""
+        self.model.dof_armature[self.finger_dofs] = self.params.finger_armature[0 if on else 1]
+        self.gripping = on
+        if not on:
+            self.squeeze[:] = 0.0
 
     def object_pose(self) -> np.ndarray:
         return body_pose(self.data, self.obj)
@@ -143,6 +176,18 @@ class Simulation:
         return self.data.warning[self.mj.mjtWarning.mjWARN_BADQACC].number > 0
 
 
+def finger_shares(robot, hand: str, shares) -> dict:
+    """Each finger joint of the hand named ``hand`` and its finger's share of the grip (the plan's
+    ``grip_shares``; every finger 1 where none is given), at least MIN_SHARE (a finger that touches
+    nothing still holds its place)."""
+    spec = robot.groups[robot.hand_owner(hand)].hand
+    w = np.ones(len(spec.fingers)) if shares is None else np.maximum(np.asarray(shares, float), MIN_SHARE)
+    return {j: float(w[f]) for f, joints in enumerate(spec.fingers) for j in joints}
+
+
+MIN_SHARE = 0.1
+
+
 def _allowed(seg: dict, fingers, frac: float, a: str, b: str) -> bool:
     """Whether the plan's segment allows a contact between a and b at its time fraction ``frac``:
     its allowed contacts, the object on the table or its support (at rest), the grasping fingers
@@ -167,12 +212,17 @@ def simulate(
     progress=None,
     closed_loop: bool = True,
     start_offset=None,
+    weld: bool = False,
 ) -> dict:
     """Run a plan file in physics; the report (module docstring) as a dict. ``video``: an MP4 of
     the whole run (MuJoCo's offscreen renderer). ``closed_loop``: a book plan's pushes re-planned
     from the observed pose after each push run (:mod:`pregrasp.sim.replan`); else the plan as it is.
     ``start_offset``: (dx, dy, dtheta) added to the object's start pose (table frame), a
-    perturbation the plan does not know of."""
+    perturbation the plan does not know of. The grasp (the report's ``grasp``): ``friction`` where
+    the plan closes a hand (its fingers press onto the object; friction holds it), ``weld`` with
+    ``weld`` (the object welded to the tool from the first held segment: for comparison; a hand's
+    fingers then stay open, its segments pauses), else ``fixed`` (a gripper whose fingers do not move, as it
+    is: nothing holds the object but its contacts)."""
     from ..scene.scene import load_scene
     from .replan import PushCorrector
 
@@ -182,14 +232,14 @@ def simulate(
     scene = load_scene(doc["scene_file"])
     start = None if start_offset is None else scene.T_world_object(scene.obj.start + np.asarray(start_offset))
     planning = doc.get("planning_group", scene.arm)
-    # the arms; a hand's fingers (schema 8) stay where the robot file holds them open: the weld
-    # holds the object (its segments run as pauses, the arms held)
-    groups = {
-        g: v["joint_names"]
-        for g, v in (doc.get("groups") or {planning: {"joint_names": doc["joint_names"]}}).items()
-        if "hand_of" not in v
-    }
-    sim = Simulation(scene, groups, params, object_pose=start)
+    specs = doc.get("groups") or {planning: {"joint_names": doc["joint_names"]}}
+    hand = next((g for g, v in specs.items() if "hand_of" in v), None)  # schema 8
+    mode = "weld" if weld else ("friction" if hand is not None else "fixed")
+    if mode == "weld":  # the fingers stay open, rigid (a closing onto a welded object only fights it)
+        hand = None
+    groups = {g: v["joint_names"] for g, v in specs.items() if "hand_of" not in v or g == hand}
+    quality = (doc["object"].get("grasp") or {}).get("hand") or {}
+    sim = Simulation(scene, groups, params, object_pose=start, hand=hand, shares=quality.get("grip_shares"))
     segs = [dict(s) for s in doc["segments"]]  # the re-plans replace some: the file is not touched
     for s in segs:
         s.setdefault("group", planning)  # before schema 4: the planning arm's
@@ -222,6 +272,7 @@ def simulate(
         sim.step()
     reports: list[SegmentReport] = []
     held = False
+    rel0 = None  # the object's pose in the tool frame where the grasp closed (the slip's zero)
     k = 0
     diverged_at = None
     i = 0
@@ -234,22 +285,36 @@ def simulate(
                 segs[i:j] = new
         seg = segs[i]
         if seg["object"] == "held" and not held:
-            sim.grasp(True)
+            if mode == "weld":
+                sim.grasp(True)
             held = True
+            rel0 = np.linalg.inv(sim.tool_pose()) @ sim.object_pose()
         elif seg["object"] != "held" and held:
             sim.grasp(False)
             held = False
+        ramp = None
+        if mode == "friction" and seg["group"] == hand:
+            if seg["label"] == "close":  # the servos take the fingers; they squeeze as they close
+                sim.grip(True)
+                moved = np.asarray(seg["q"][-1]) > np.asarray(seg["q"][0]) + 1e-9
+                ramp = params.finger_squeeze * moved
+            else:  # opening: the squeeze let go first
+                sim.squeeze[:] = 0.0
+        elif sim.gripping and not held and seg["group"] != hand:  # opened: rigid again
+            sim.grip(False)
         t_b = float(seg["times"][-1])
         t_next = float(segs[i + 1]["times"][0]) if i + 1 < len(segs) else t_b + 0.5  # the pause after
         rep = SegmentReport(seg["label"], t_b, 0.0, 0.0)
         k, seen, diverged_at = _step_segment(
-            sim, seg, (t0, dt, k), t_next, params, fingers, hold_others, recorder
+            sim, seg, (t0, dt, k), t_next, params, fingers, hold_others, recorder, ramp
         )
         if seg["group"] in hold:
             hold[seg["group"]] = np.asarray(seg["q"][-1], float)
         expected = _expected_pose(seg, sim, T_g)
         rep.error_cm, rep.error_deg = pose_error(sim.object_pose(), expected)
         rep.unexpected = list(seen.values())
+        if held:  # how far the object moved in the hand since the grasp closed
+            rep.slip = pose_error(np.linalg.inv(sim.tool_pose()) @ sim.object_pose(), rel0)
         reports.append(rep)
         if progress:
             progress(rep)
@@ -268,21 +333,25 @@ def simulate(
         diverged_at,
         corrector,
         video,
+        mode,
     )
 
 
-def _step_segment(sim, seg: dict, clock, t_next: float, params, fingers, hold_others, recorder):
+def _step_segment(sim, seg: dict, clock, t_next: float, params, fingers, hold_others, recorder, ramp=None):
     """Run one segment in the simulation, its group following its trajectory (and held at its
     end in the pause until ``t_next``), the others held, the unexpected contacts recorded.
-    ``clock``: (t0, dt, k), the run's start time, step and step count. (k after it, the unexpected
-    contacts by body pair, the time the physics diverged or None)."""
+    ``clock``: (t0, dt, k), the run's start time, step and step count; ``ramp``: a hand's squeeze
+    (rad per joint) reached over its closing, in proportion to the segment's time. (k after it,
+    the unexpected contacts by body pair, the time the physics diverged or None)."""
     t0, dt, k = clock
     Ti, Qi = np.asarray(seg["times"], float), np.asarray(seg["q"], float)
     t_a, t_b = float(Ti[0]), float(Ti[-1])
     seen: dict = {}
     while t0 + k * dt < t_next:
         t = t0 + k * dt
-        if seg["group"] in sim.qadr:  # a hand's segment: a pause (its fingers are not simulated)
+        if ramp is not None:
+            sim.squeeze[:] = ramp * (min(1.0, max(0.0, (t - t_a) / (t_b - t_a))) if t_b > t_a else 1.0)
+        if seg["group"] in sim.qadr:  # (a hand's segment under a weld: a pause)
             sim.set_arm(seg["group"], *sample(Ti, Qi, t))  # held at its end in the pause after it
         hold_others(seg["group"])
         sim.step()
@@ -302,7 +371,9 @@ def _step_segment(sim, seg: dict, clock, t_next: float, params, fingers, hold_ot
     return k, seen, None
 
 
-def _report(plan_path, scene, T_goal, sim, params, times, reports, diverged_at, corrector, video) -> dict:
+def _report(
+    plan_path, scene, T_goal, sim, params, times, reports, diverged_at, corrector, video, mode
+) -> dict:
     """The run's report (module docstring): the object's final error against the goal (the plan's
     T_world_object_goal: the scene's, turned over by a turned grasp), each
     segment's, the re-plans. ``times``: (t0, t_end, t_wall), the plan's start and end and when
@@ -324,6 +395,11 @@ def _report(plan_path, scene, T_goal, sim, params, times, reports, diverged_at, 
             "in_goal": bool(in_goal),
             "tolerance": {"distance_m": tol[0], "angle_deg": float(np.degrees(tol[1]))},
         },
+        # how the object was held: by the fingers' friction, a weld (--weld), or a fixed gripper
+        "grasp": mode,
+        # the most the object moved in the hand through the held segments (the transport, the
+        # insertion): against its pose in the tool frame where the grasp closed
+        "slip": _slip(reports),
         "segments": [r.to_dict() for r in reports],
         "unexpected_contacts": sum(len(r.unexpected) for r in reports),
         # the physics diverged here (MuJoCo's bad-acceleration warning): the run stopped, no goal
@@ -337,6 +413,13 @@ def _report(plan_path, scene, T_goal, sim, params, times, reports, diverged_at, 
         "physics": params.to_dict(),
         "video": None if video is None else str(video),
     }
+
+
+def _slip(reports) -> dict | None:
+    held = [r.slip for r in reports if r.slip is not None]
+    if not held:
+        return None
+    return {"mm": round(10.0 * max(d for d, _ in held), 2), "deg": round(max(a for _, a in held), 3)}
 
 
 def _first_q(segs: list[dict], group: str, doc: dict) -> np.ndarray:

@@ -33,7 +33,7 @@ from ..planners.segments import Segment, check_segment
 from ..planners.sphere_check import PlaneRule, SphereChecker
 from ..planners.timing import TimingOptions
 from ..planners.validate import AllowedContact, MotionChecker
-from ..robot.hand import close_hand, finger_poses, friction_needed
+from ..robot.hand import close_hand, finger_poses, friction_needed, grip_weights
 from ..robot.held import grasp_tool_pose, planar_object_pose
 from ..robot.ik import ik_branches, solve_ik
 from ..scene.arm_world import SupportWindow
@@ -506,16 +506,19 @@ class Task:
             if rest is None:
                 rest = Ft[0]
             loads.append(Ft[::LOAD_EVERY])
-        hand, tip = self.hand, self.hand.tip_force
         if rest is None:
             return None
+        hand = self.hand
+        shares = grip_weights(self.closure.contacts, len(hand.fingers))
+        tip = hand.tip_force * shares  # each finger's most normal force, the squeeze balanced
         moving = friction_needed(self.closure.contacts, tip, com, np.concatenate(loads))
         still = friction_needed(self.closure.contacts, tip, com, rest[None])
         finite = np.isfinite(moving)
         return {
             **self.closure.to_dict(),
             "hand": hand.name,
-            "tip_force_N": tip,
+            "tip_force_N": hand.tip_force,
+            "grip_shares": np.round(shares, 4).tolist(),
             "friction_needed_at_rest": still if np.isfinite(still) else None,
             "friction_needed": moving if finite else None,
             "mu_finger": obj.mu_finger,

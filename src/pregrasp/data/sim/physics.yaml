@@ -20,7 +20,17 @@ support_grid: [9, 7]   # support contacts under the book (along its length, widt
 support_radius: 0.001  # m: the support contacts' spheres (the book's bottom face, 1 mm up)
 hand_friction: null    # null: the scene's mu_finger, between the hand and the book
 table_friction: null   # null: the scene's mu_table, between the book's support contacts and the table
-weld_solref: [0.005, 1.0]  # the grasp's weld: stiff (5 ms time constant), critically damped
+weld_solref: [0.005, 1.0]  # the grasp's weld (--weld): stiff (5 ms time constant), critically damped
+# A hand that closes (plan schema 8) holds the object by its fingers' contacts and friction: from
+# its close segment to its open one each finger joint is a position servo, aiming finger_squeeze
+# past the planned contact, its torque capped at the URDF's effort (the hand's fingertip force x
+# lever), so the fingers press with the hand's force; before and after, the fingers are held open
+# as rigid parts of the hand (a large armature: a light finger dof would yield within a step under
+# the pushing contact, which changes the push; measured, tests/test_sim.py).
+finger_kp: 20.0        # N m/rad: 0.1 rad of squeeze reaches the BarrettHand's 1.9 N m (15 N at the tip)
+finger_squeeze: 0.3    # rad past the contact: the servos saturate at their caps, which the grip shares balance
+finger_armature: [0.001, 10.0]  # kg m^2: grasping (a finger's own inertia scale, 1 ms steps stable
+                       # at kp 20: omega dt 0.14), and rigid
 contact_margin: 0.0005 # m: contacts begin this far out (so the push's 1 mm press is felt)
 unexpected_depth: 0.002  # m: a contact not allowed by the plan is reported when deeper than this
 check_every: 10        # steps between contact reports (10 ms)
