@@ -134,9 +134,10 @@ def test_closed_loop_execution_corrects_a_start_the_plan_did_not_expect(plan_fil
 def test_the_fingers_hold_by_friction_the_book_the_grasp_s_quality_says_they_hold(plan_file, tmp_path):
     """Physics without a weld, two-sided against the grasp's quality (the closed hand's point
     contacts and friction cones, a quasi-static linear program: an independent model). book_01's
-    book (0.8 kg, mu_finger 0.6) needs mu 2.0 held flat by three fingertips at 15 N: in physics
-    it slips out of the hand and misses its slot. The same scene with a 0.2 kg book and mu 1.0
-    needs 0.35: its fingers alone carry it into the slot (measured: 10.8 mm, 5.3 deg of slip)."""
+    book (0.8 kg, mu_finger 0.6) needs mu 1.14 held by three fingertips (the thumb at 20 N, the two
+    fingers opposite at 10 N each): in physics it slips out of the hand and misses its slot. The
+    same scene with a 0.2 kg book and mu 1.0 needs 0.27: its fingers alone carry it into the slot
+    (measured: 9.9 mm, 4.5 deg of slip)."""
     import yaml
 
     from pregrasp.pipeline import plan
@@ -146,7 +147,7 @@ def test_the_fingers_hold_by_friction_the_book_the_grasp_s_quality_says_they_hol
     from pregrasp.tasks import BookTask
 
     heavy = json.loads(plan_file.read_text())["object"]["grasp"]["hand"]
-    assert not heavy["holds"] and heavy["friction_needed"] > 3 * heavy["mu_finger"]
+    assert not heavy["holds"] and heavy["friction_needed"] > 1.5 * heavy["mu_finger"]
     rep = simulate(plan_file, closed_loop=False)
     assert rep["grasp"] == "friction" and not rep["final"]["in_goal"] and rep["slip"]["mm"] > 30.0
     doc = yaml.safe_load(TASKS.get("book_01").scene.source.read_text())

@@ -45,13 +45,14 @@ PROX_LEN, DIST_LEN = 0.07, 0.056
 PROX_TILT, DIST_TILT = math.radians(10.0), math.radians(10.0)
 # The finger joints (closing from the preshape at 0): the BarrettHand's proximal joint travels
 # 140 deg and its distal 48 deg; its fingers close in about 1 s. Velocity 1 rad/s (slower than the
-# hand can: a closing onto an object is slow). Effort: a stated approximation of 15 N at the
-# fingertip, times each joint's lever to the tip. A finger opens FINGER_OPEN_MORE past the preshape
+# hand can: a closing onto an object is slow). Effort: 20 N at the fingertip (Barrett's BH8-280
+# system wiki: "2 kg at finger tip is about 20 N", the range of its fingertip torque sensor), times
+# each joint's lever to the tip. A finger opens FINGER_OPEN_MORE past the preshape
 # (so that the preshape is inside the planning's position margin).
 FINGER_OPEN_MORE = 0.05
 PROX_RANGE, DIST_RANGE = math.radians(140.0), math.radians(48.0)
 FINGER_VELOCITY = 1.0
-FINGERTIP_FORCE = 15.0
+FINGERTIP_FORCE = 20.0
 # Fingers 1 and 2 spread on one side of the palm, finger 3 (the thumb) opposite.
 FINGER_BASES = {"f1": (0.025, 0.05), "f2": (-0.025, 0.05), "f3": (0.0, -0.05)}
 

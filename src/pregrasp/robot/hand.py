@@ -10,9 +10,10 @@ found by bisection to :data:`ANGLE_TOLERANCE`: the closed fingers touch and do n
 
 The grasp's quality (:func:`friction_needed`): the least friction coefficient at the closed
 fingers' contacts with which they hold the object against a load (its weight and its inertia in
-the transport's accelerations), each finger pressing with at most its share of the hand's
-``tip_force`` (:func:`grip_weights`: the shares with which the fingers' squeeze balances, a thumb
-opposite two fingers pressing with twice each one's force, as the simulator's servos do): the
+the transport's accelerations), each finger pressing with at most its share
+(:func:`grip_weights`: the shares with which the fingers' squeeze balances, a thumb opposite two
+fingers pressing with twice each one's force, as the simulator's servos do) of what its joints'
+torques give at its contact (:func:`finger_forces`: the URDF's efforts over their levers): the
 contacts' friction cones (a polyhedral cone of :data:`CONE_EDGES` edges inscribed in the circular
 one, so the figure is an upper bound, exact within 1 / cos(pi / CONE_EDGES)) must balance the
 load's force and its moment about the object's centre of mass; a linear program per coefficient,
@@ -195,6 +196,30 @@ def grip_weights(contacts, fingers: int) -> np.ndarray:
     return w / w.max() if w.max() > 0 else w
 
 
+def finger_forces(robot: RobotModel, group: str, closure: Closure) -> np.ndarray:
+    """The most normal force (N) each finger presses with at its contact: its joints' torques (the
+    URDF's efforts) over their levers to the contact point (the distance from the joint's axis),
+    the least over the finger's joints; 0 for a finger without a contact."""
+    hand = robot.groups[group].hand
+    T = finger_poses(robot, group, closure.q)  # T_tool_link, the joints' child links
+    out = np.zeros(len(hand.fingers))
+    for f, joints in enumerate(hand.fingers):
+        points = [c.point for c in closure.contacts if c.finger == f]
+        if not points:
+            continue
+        p = np.mean(points, axis=0)
+        force = np.inf
+        for j in joints:
+            J = robot.joints[j]
+            Tc = T[J.child]  # the joint's frame is its child link's (the motion at the origin)
+            axis, origin = Tc[:3, :3] @ J.axis, Tc[:3, 3]
+            lever = np.linalg.norm(np.cross(axis, p - origin))
+            if lever > 1e-6:
+                force = min(force, J.effort / lever)
+        out[f] = force if np.isfinite(force) else 0.0
+    return out
+
+
 def _cone_edges(n: np.ndarray, mu: float) -> np.ndarray:
     """CONE_EDGES unit-normal-scaled edges of the polyhedral friction cone about n (inscribed)."""
     a = np.array([1.0, 0, 0]) if abs(n[0]) < 0.9 else np.array([0, 1.0, 0])
@@ -234,7 +259,7 @@ def _holds(contacts, mu: float, tip_force, com: np.ndarray, loads: np.ndarray) -
 
 def friction_needed(contacts, tip_force, com: np.ndarray, loads: np.ndarray) -> float:
     """The least friction coefficient with which the contacts hold every load (module docstring);
-    ``tip_force``: the most normal force of each finger (one number: every finger's); ``loads``
+    ``tip_force``: the most normal force of each finger (N; one number: every finger's); ``loads``
     (K, 3): the forces on the object at its centre of mass ``com`` (tool frame) that the fingers
     must balance (its weight and inertia: m (g - a)). inf where even MU_MAX does not (too few
     contacts, or a moment the fingers' forces cannot balance)."""
@@ -253,4 +278,12 @@ def friction_needed(contacts, tip_force, com: np.ndarray, loads: np.ndarray) -> 
     return hi
 
 
-__all__ = ["Closure", "Contact", "close_hand", "finger_poses", "friction_needed", "grip_weights"]
+__all__ = [
+    "Closure",
+    "Contact",
+    "close_hand",
+    "finger_forces",
+    "finger_poses",
+    "friction_needed",
+    "grip_weights",
+]

@@ -648,7 +648,7 @@ def _hand(hn: Node, joints: dict, arm: set, urdf_path: Path, path: Path) -> Hand
     """An arm group's ``hand``: its name (the plan's group), each finger's joints from the palm
     out (movable joints of the URDF outside the arm), their open values within the limits, the
     fingertip force and the joints' motion limits."""
-    hn.unknown_keys({"name", "fingers", "open", "tip_force", "limits"})
+    hn.unknown_keys({"name", "fingers", "open", "limits"})
     raw = hn.raw("fingers")
     if not isinstance(raw, list) or not raw or not all(isinstance(f, list) and f for f in raw):
         raise hn.error(
@@ -677,7 +677,6 @@ def _hand(hn: Node, joints: dict, arm: set, urdf_path: Path, path: Path) -> Hand
         hn.string("name"),
         fingers,
         opened,
-        hn.number("tip_force", positive=True, bound=1e3, unit=" N"),
         parse_limits(hn, path, len(flat)),
     )
 

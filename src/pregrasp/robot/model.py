@@ -80,7 +80,6 @@ class HandSpec:
     name: str  # the plan's group of the finger joints
     fingers: tuple[tuple[str, ...], ...]
     open: np.ndarray  # (J,) the joints' values open, in :attr:`joints` order
-    tip_force: float  # N: the most normal force a finger presses onto an object with
     limits: MotionLimits | None = None
 
     @property

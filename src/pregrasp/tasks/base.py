@@ -33,7 +33,7 @@ from ..planners.segments import Segment, check_segment
 from ..planners.sphere_check import PlaneRule, SphereChecker
 from ..planners.timing import TimingOptions
 from ..planners.validate import AllowedContact, MotionChecker
-from ..robot.hand import close_hand, finger_poses, friction_needed, grip_weights
+from ..robot.hand import close_hand, finger_forces, finger_poses, friction_needed, grip_weights
 from ..robot.held import grasp_tool_pose, planar_object_pose
 from ..robot.ik import ik_branches, solve_ik
 from ..scene.arm_world import SupportWindow
@@ -510,14 +510,15 @@ class Task:
             return None
         hand = self.hand
         shares = grip_weights(self.closure.contacts, len(hand.fingers))
-        tip = hand.tip_force * shares  # each finger's most normal force, the squeeze balanced
+        strength = finger_forces(self.scene.robot, self.scene.arm, self.closure)
+        tip = strength * shares  # each finger's most normal force, the squeeze balanced
         moving = friction_needed(self.closure.contacts, tip, com, np.concatenate(loads))
         still = friction_needed(self.closure.contacts, tip, com, rest[None])
         finite = np.isfinite(moving)
         return {
             **self.closure.to_dict(),
             "hand": hand.name,
-            "tip_force_N": hand.tip_force,
+            "finger_force_N": np.round(tip, 3).tolist(),  # each finger's most, the squeeze balanced
             "grip_shares": np.round(shares, 4).tolist(),
             "friction_needed_at_rest": still if np.isfinite(still) else None,
             "friction_needed": moving if finite else None,

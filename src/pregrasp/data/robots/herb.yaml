@@ -17,7 +17,6 @@ groups:
         - [right_f2_knuckle, right_f2_joint]
         - [right_f3_knuckle, right_f3_joint]
       open: [0, 0, 0, 0, 0, 0]  # the preshape around the spine
-      tip_force: 15.0           # N: a stated approximation (make_robot_urdfs.py FINGERTIP_FORCE)
       limits: barrett_hand_limits.yaml
     drives: wam_drives.yaml
     limits: wam_limits.yaml
@@ -34,7 +33,6 @@ groups:
         - [left_f2_knuckle, left_f2_joint]
         - [left_f3_knuckle, left_f3_joint]
       open: [0, 0, 0, 0, 0, 0]  # the preshape around the spine
-      tip_force: 15.0           # N: a stated approximation (make_robot_urdfs.py FINGERTIP_FORCE)
       limits: barrett_hand_limits.yaml
     drives: wam_drives.yaml
     limits: wam_limits.yaml

@@ -56,37 +56,37 @@
     <visual><origin xyz="0 0 0.04" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.08"/></geometry></visual>
     <collision><origin xyz="0 0 0.04" rpy="0 0 0"/><geometry><cylinder radius="0.045" length="0.08"/></geometry></collision>
   </link>
-  <joint name="f1_knuckle" type="revolute"><parent link="hand"/><child link="f1_prox"/><origin xyz="0.025 0.05 0.08" rpy="-0.174532925 0 0"/><axis xyz="1 0 0"/><limit lower="-0.05" upper="2.44346095" velocity="1" effort="1.89"/></joint>
+  <joint name="f1_knuckle" type="revolute"><parent link="hand"/><child link="f1_prox"/><origin xyz="0.025 0.05 0.08" rpy="-0.174532925 0 0"/><axis xyz="1 0 0"/><limit lower="-0.05" upper="2.44346095" velocity="1" effort="2.52"/></joint>
   <link name="f1_prox">
     <inertial><origin xyz="0 0 0.035"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></visual>
     <collision><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></collision>
   </link>
-  <joint name="f1_joint" type="revolute"><parent link="f1_prox"/><child link="f1_dist"/><origin xyz="0 0 0.07" rpy="-0.174532925 0 0"/><axis xyz="1 0 0"/><limit lower="-0.05" upper="0.837758041" velocity="1" effort="0.84"/></joint>
+  <joint name="f1_joint" type="revolute"><parent link="f1_prox"/><child link="f1_dist"/><origin xyz="0 0 0.07" rpy="-0.174532925 0 0"/><axis xyz="1 0 0"/><limit lower="-0.05" upper="0.837758041" velocity="1" effort="1.12"/></joint>
   <link name="f1_dist">
     <inertial><origin xyz="0 0 0.028"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></visual>
     <collision><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></collision>
   </link>
-  <joint name="f2_knuckle" type="revolute"><parent link="hand"/><child link="f2_prox"/><origin xyz="-0.025 0.05 0.08" rpy="-0.174532925 0 0"/><axis xyz="1 0 0"/><limit lower="-0.05" upper="2.44346095" velocity="1" effort="1.89"/></joint>
+  <joint name="f2_knuckle" type="revolute"><parent link="hand"/><child link="f2_prox"/><origin xyz="-0.025 0.05 0.08" rpy="-0.174532925 0 0"/><axis xyz="1 0 0"/><limit lower="-0.05" upper="2.44346095" velocity="1" effort="2.52"/></joint>
   <link name="f2_prox">
     <inertial><origin xyz="0 0 0.035"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></visual>
     <collision><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></collision>
   </link>
-  <joint name="f2_joint" type="revolute"><parent link="f2_prox"/><child link="f2_dist"/><origin xyz="0 0 0.07" rpy="-0.174532925 0 0"/><axis xyz="1 0 0"/><limit lower="-0.05" upper="0.837758041" velocity="1" effort="0.84"/></joint>
+  <joint name="f2_joint" type="revolute"><parent link="f2_prox"/><child link="f2_dist"/><origin xyz="0 0 0.07" rpy="-0.174532925 0 0"/><axis xyz="1 0 0"/><limit lower="-0.05" upper="0.837758041" velocity="1" effort="1.12"/></joint>
   <link name="f2_dist">
     <inertial><origin xyz="0 0 0.028"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></visual>
     <collision><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></collision>
   </link>
-  <joint name="f3_knuckle" type="revolute"><parent link="hand"/><child link="f3_prox"/><origin xyz="0 -0.05 0.08" rpy="0.174532925 0 0"/><axis xyz="-1 0 0"/><limit lower="-0.05" upper="2.44346095" velocity="1" effort="1.89"/></joint>
+  <joint name="f3_knuckle" type="revolute"><parent link="hand"/><child link="f3_prox"/><origin xyz="0 -0.05 0.08" rpy="0.174532925 0 0"/><axis xyz="-1 0 0"/><limit lower="-0.05" upper="2.44346095" velocity="1" effort="2.52"/></joint>
   <link name="f3_prox">
     <inertial><origin xyz="0 0 0.035"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></visual>
     <collision><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.025 0.02 0.07"/></geometry></collision>
   </link>
-  <joint name="f3_joint" type="revolute"><parent link="f3_prox"/><child link="f3_dist"/><origin xyz="0 0 0.07" rpy="0.174532925 0 0"/><axis xyz="-1 0 0"/><limit lower="-0.05" upper="0.837758041" velocity="1" effort="0.84"/></joint>
+  <joint name="f3_joint" type="revolute"><parent link="f3_prox"/><child link="f3_dist"/><origin xyz="0 0 0.07" rpy="0.174532925 0 0"/><axis xyz="-1 0 0"/><limit lower="-0.05" upper="0.837758041" velocity="1" effort="1.12"/></joint>
   <link name="f3_dist">
     <inertial><origin xyz="0 0 0.028"/><mass value="0.05"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <visual><origin xyz="0 0 0.028" rpy="0 0 0"/><geometry><box size="0.022 0.018 0.056"/></geometry></visual>

@@ -27,7 +27,7 @@ weld_solref: [0.005, 1.0]  # the grasp's weld (--weld): stiff (5 ms time constan
 # lever), so the fingers press with the hand's force; before and after, the fingers are held open
 # as rigid parts of the hand (a large armature: a light finger dof would yield within a step under
 # the pushing contact, which changes the push; measured, tests/test_sim.py).
-finger_kp: 20.0        # N m/rad: 0.1 rad of squeeze reaches the BarrettHand's 1.9 N m (15 N at the tip)
+finger_kp: 20.0        # N m/rad: 0.13 rad of squeeze reaches the BarrettHand's 2.5 N m (20 N at the tip)
 finger_squeeze: 0.3    # rad past the contact: the servos saturate at their caps, which the grip shares balance
 finger_armature: [0.001, 10.0]  # kg m^2: grasping (a finger's own inertia scale, 1 ms steps stable
                        # at kp 20: omega dt 0.14), and rigid
