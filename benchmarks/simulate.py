@@ -1,12 +1,16 @@
 """Plans in physics: a successful plan of every shipped scene run in MuJoCo (`pregrasp simulate`).
 
 Per scene the first successful plan of Reconfiguration CHOMP over seeds 0-3 (the drill: fixed
-start too), simulated without video twice: open loop (the pushes exactly as planned) and closed
-loop (the default of `pregrasp simulate`: the rest of the push re-planned from the observed book
-after each push run, sim.replan). Per scene: where the object ends against its goal, the push's
-error at its end, the re-plans, unexpected contacts, and the time to simulate the whole plan.
-Target: every simulated plan reaches its goal (closed loop); simulation faster than real time
-(real_time_factor > 1).
+start too), simulated without video three times: with the object welded to the hand while held
+(`--weld`), open loop (the pushes exactly as planned) and closed loop (the rest of the push
+re-planned from the observed book after each push run, sim.replan); and closed loop as
+`pregrasp simulate` runs by default, the object held by the grasp as it is: a hand that closes
+by its fingers' friction (plan schema 8), a fixed gripper by its contacts alone. Per scene: where
+the object ends against its goal, the push's error at its end, the re-plans, unexpected contacts,
+the time to simulate the whole plan, and for the grasp as it is, whether it reached the goal, the
+slip in the hand and the friction the grasp's quality says it needs (the plan's).
+Targets: every simulated plan reaches its goal, welded and by its fingers alone; simulation faster
+than real time (real_time_factor > 1).
 """
 
 from __future__ import annotations
@@ -49,8 +53,10 @@ def main() -> None:
                 continue
             f = os.path.join(d, f"{name}.json")
             write_plan(r, f, scene=task.scene)
-            ol = simulate(f, closed_loop=False)
-            rep = simulate(f)
+            ol = simulate(f, closed_loop=False, weld=True)
+            rep = simulate(f, weld=True)
+            own = simulate(f)  # the grasp as it is: the fingers' friction, or a fixed gripper
+            quality = (r.grasp or {}).get("hand") or {}
             push = [s["object_error_cm"] for s in ol["segments"] if s["label"] in ("push", "slide")]
             rows[name] = {
                 "planned": True,
@@ -67,6 +73,13 @@ def main() -> None:
                 "simulated_s": rep["simulated_s"],
                 "wall_s": rep["wall_s"],
                 "real_time_factor": rep["real_time_factor"],
+                "grasp": own["grasp"],
+                "in_goal_own_grasp": own["final"]["in_goal"],
+                "final_error_cm_own_grasp": own["final"]["object_error_cm"],
+                "slip_mm_own_grasp": None if own["slip"] is None else own["slip"]["mm"],
+                "slip_deg_own_grasp": None if own["slip"] is None else own["slip"]["deg"],
+                "friction_needed": quality.get("friction_needed"),
+                "mu_finger": quality.get("mu_finger"),
             }
     sim = [v for v in rows.values() if v.get("planned")]
     out = {
@@ -74,12 +87,27 @@ def main() -> None:
         "simulated": len(sim),
         "in_goal": sum(v["in_goal"] for v in sim),
         "in_goal_open_loop": sum(v["in_goal_open_loop"] for v in sim),
+        # the grasp as it is, no weld: by the fingers' friction where the hand closes
+        "goal_reached_friction": sum(v["in_goal_own_grasp"] for v in sim if v["grasp"] == "friction"),
+        "simulated_friction": sum(v["grasp"] == "friction" for v in sim),
+        "goal_reached_fixed_gripper": sum(v["in_goal_own_grasp"] for v in sim if v["grasp"] == "fixed"),
+        "simulated_fixed_gripper": sum(v["grasp"] == "fixed" for v in sim),
+        "slip_mm_median": _median([v["slip_mm_own_grasp"] for v in sim if v["grasp"] == "friction"]),
         # closed loop, the wall time of its re-plans included
         "median_real_time_factor": float(np.median([v["real_time_factor"] for v in sim])) if sim else None,
         "bench_simulate_s": round(time.perf_counter() - t0, 1),
-        "targets": {"in_goal": "every simulated plan", "real_time_factor": "> 1"},
+        "targets": {
+            "in_goal": "every simulated plan",
+            "goal_reached_friction": "every plan whose hand closes",
+            "real_time_factor": "> 1",
+        },
     }
     print(dumps_json(out))
+
+
+def _median(values):
+    values = [v for v in values if v is not None]
+    return float(np.median(values)) if values else None
 
 
 if __name__ == "__main__":
