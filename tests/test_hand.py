@@ -25,7 +25,10 @@ class PinHand:
     def __init__(self, robot, tool: str):
         self.model = pin.buildModelFromUrdf(str(robot.urdf_path))
         self.data = self.model.createData()
-        self.geom = pin.buildGeomFromUrdf(self.model, str(robot.urdf_path), pin.GeometryType.COLLISION)
+        dirs = [str(d) for d in robot.package_dirs]
+        self.geom = pin.buildGeomFromUrdf(
+            self.model, str(robot.urdf_path), pin.GeometryType.COLLISION, package_dirs=dirs
+        )
         self.gdata = self.geom.createData()
         self.tool = self.model.getFrameId(tool)
 
@@ -52,10 +55,13 @@ def _dist(g1, T1, g2, T2) -> float:
     return coal.distance(g1, tf[0], g2, tf[1], coal.DistanceRequest(), coal.DistanceResult())
 
 
-def test_each_finger_closes_until_it_touches_the_book_by_pinocchio(task):
-    """At the closure every finger link is clear of the book (to 1e-6 m) and each finger touches it
-    (within 0.5 mm); the joint that stopped each finger turned 0.01 rad further presses that
+@pytest.mark.parametrize("scene", ["book_01", "panda_book_01", "ur5e_book_01"])
+def test_each_finger_closes_until_it_touches_the_book_by_pinocchio(scene):
+    """HERB's BarrettHand (turning fingers), the Panda's and the UR5e's grippers (sliding ones): at
+    the closure every finger link is clear of the book (to 1e-6 m) and each finger touches it
+    (within 0.5 mm); the joint that stopped each finger moved 0.01 (rad or m) further presses that
     finger into the book: pinocchio's FK of the URDF and coal, not the package's."""
+    task = TASKS.get(scene)
     robot, hand, closure = task.scene.robot, task.hand, task.closure
     tool = task.free_chain.frame_names[task.free_chain.tool_frame]
     ph = PinHand(robot, tool)
@@ -67,18 +73,16 @@ def test_each_finger_closes_until_it_touches_the_book_by_pinocchio(task):
         return [min(_dist(g, inv @ T, b, Tb) for b, Tb in book) for _, g, T in shapes]
 
     assert all(closure.touching)
-    prox = [hand.joints.index(f[0]) for f in hand.fingers]
-    assert np.all(closure.q[prox] > hand.open[prox] + 0.1)  # every finger closed
+    first = [hand.joints.index(f[0]) for f in hand.fingers]
+    assert np.all(hand.sign * (closure.q[first] - hand.open[first]) > 0.005)  # every finger closed
     for finger in hand.fingers:
         links = {robot.joints[j].child for j in finger}
         gaps = finger_gaps(closure.q, links)
         assert min(gaps) >= -1e-6 and min(gaps) <= 5e-4
-        moved = [
-            j for j in finger if closure.q[hand.joints.index(j)] > hand.open[hand.joints.index(j)] + 1e-9
-        ]
-        k = hand.joints.index(moved[-1])
+        ks = [hand.joints.index(j) for j in finger]
+        moved = [k for k in ks if hand.sign * (closure.q[k] - hand.open[k]) > 1e-9]
         deeper = closure.q.copy()
-        deeper[k] += 0.01
+        deeper[moved[-1]] += 0.01 * hand.sign
         assert min(finger_gaps(deeper, links)) < -1e-4
     # the contacts the grasp's quality uses are on the book's faces, pressing into it
     assert len(closure.contacts) >= 3

@@ -187,15 +187,29 @@ def test_a_published_arm_plans_its_book_scene_and_the_plan_replays_clean(scene, 
     r = plan(task, "reconfiguration", seed=0)
     assert r.success, r.reason
     labels = [s.label for s in r.segments]
-    assert "push" in labels and labels[-2:] == ["grasp", "transport"]
+    hand = task.hand is not None  # the Panda's gripper closes; the UR5's two plates are fixed
+    assert "push" in labels and labels[-3:] == (
+        ["grasp", "close", "transport"] if hand else labels[-3:-2] + ["grasp", "transport"]
+    )
     path = tmp_path / "p.json"
     write_plan(r, path, scene=task.scene)
     doc = json.loads(path.read_text())
     assert doc["package_dirs"] == [str(find_package("example-robot-data").parent)]
     assert replay(str(path)) == []
-    # in physics, with the Panda's fingers held open as its robot file holds them (frozen at 0,
-    # closed, they shoved the book 3.4 cm on the grasp approach)
+    # in physics, welded, with the Panda's fingers open on the grasp approach (frozen at 0, closed,
+    # they once shoved the book 3.4 cm there)
     from pregrasp import simulate
 
-    rep = simulate(path, weld=True)  # the Panda's hand does not close here: the weld carries the book
+    rep = simulate(path, weld=True)
     assert rep["success"] and rep["final"]["in_goal"], rep["final"]
+    if not hand:
+        assert simulate(path)["grasp"] == "fixed"  # as it is: nothing closes on the book
+        return
+    # and by its fingers alone: the gripper closes on the spine (plan schema 8), its grasp needs
+    # less friction than the book has (point contacts: the pads' corners), and in physics, no
+    # weld, its two fingers carry the book to its goal (measured: 13.7 mm, 4.2 deg of slip)
+    quality = doc["object"]["grasp"]["hand"]
+    assert quality["holds"] and quality["fingers_touching"] == [True, True]
+    rep = simulate(path)
+    assert rep["grasp"] == "friction" and rep["final"]["in_goal"], rep["final"]
+    assert rep["slip"]["mm"] < 25.0

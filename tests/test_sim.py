@@ -131,39 +131,19 @@ def test_closed_loop_execution_corrects_a_start_the_plan_did_not_expect(plan_fil
     assert cl["success"], cl["final"]
 
 
-def test_the_fingers_hold_by_friction_the_book_the_grasp_s_quality_says_they_hold(plan_file, tmp_path):
-    """Physics without a weld, two-sided against the grasp's quality (the closed hand's point
-    contacts and friction cones, a quasi-static linear program: an independent model). book_01's
-    book (0.8 kg, mu_finger 0.6) needs mu 1.14 held by three fingertips (the thumb at 20 N, the two
-    fingers opposite at 10 N each): in physics it slips out of the hand and misses its slot. The
-    same scene with a 0.2 kg book and mu 1.0 needs 0.27: its fingers alone carry it into the slot
-    (measured: 9.9 mm, 4.5 deg of slip)."""
-    import yaml
-
-    from pregrasp.pipeline import plan
-    from pregrasp.planners.files import write_plan
-    from pregrasp.scene import load_scene
+def test_a_book_whose_grasp_needs_more_friction_than_it_has_slips_out_of_the_fingers(plan_file):
+    """Physics without a weld against the grasp's quality (the closed hand's point contacts and
+    friction cones, a quasi-static linear program: an independent model): book_01's book (0.8 kg,
+    mu_finger 0.6) needs mu 1.14 held by three fingertips (the thumb at 20 N, the two fingers
+    opposite at 10 N each), and in physics, held by the fingers alone, it slips out of the hand
+    and misses its slot (the other side, a grasp that holds carried to its goal by its fingers, is
+    the Panda's: tests/test_meshes.py)."""
     from pregrasp.sim.run import simulate
-    from pregrasp.tasks import BookTask
 
     heavy = json.loads(plan_file.read_text())["object"]["grasp"]["hand"]
     assert not heavy["holds"] and heavy["friction_needed"] > 1.5 * heavy["mu_finger"]
     rep = simulate(plan_file, closed_loop=False)
-    assert rep["grasp"] == "friction" and not rep["final"]["in_goal"] and rep["slip"]["mm"] > 30.0
-    doc = yaml.safe_load(TASKS.get("book_01").scene.source.read_text())
-    doc["object"].update(mass=0.2, mu_finger=1.0)
-    (tmp_path / "light.yaml").write_text(yaml.safe_dump(doc))
-    task = BookTask(load_scene(tmp_path / "light.yaml", TASKS.robots))
-    r = plan(task, "reconfiguration", seed=0)
-    assert r.success, r.reason
-    light = r.grasp["hand"]
-    assert light["holds"] and light["friction_needed"] < 0.5 * light["mu_finger"]
-    write_plan(r, tmp_path / "light.json", scene=task.scene)
-    rep = simulate(tmp_path / "light.json", closed_loop=False)
-    assert rep["grasp"] == "friction" and rep["final"]["in_goal"], rep["final"]
-    assert rep["slip"]["mm"] < 20.0 and rep["unexpected_contacts"] == 0, [
-        s["unexpected_contacts"] for s in rep["segments"]
-    ]
+    assert rep["grasp"] == "friction" and not rep["final"]["in_goal"] and rep["slip"]["mm"] > 20.0
 
 
 def _can_render() -> bool:

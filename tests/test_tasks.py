@@ -139,7 +139,7 @@ def test_the_second_arm_plans_its_book_scene_end_to_end(tmp_path):
     r = plan(task, "reconfiguration", seed=1)
     assert r.success, r.reason
     labels = [s.label for s in r.segments]
-    assert labels[0] == "approach" and "push" in labels and labels[-2:] == ["grasp", "transport"]
+    assert labels[0] == "approach" and "push" in labels and labels[-3:] == ["grasp", "close", "transport"]
     problems, _ = _replayed(r, task, tmp_path / "ur.json")
     assert problems == []
 

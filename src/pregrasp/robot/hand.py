@@ -33,8 +33,9 @@ from scipy.optimize import linprog, lsq_linear
 from ..exact import coal_tf
 from .model import RobotModel
 
-ANGLE_TOLERANCE = 1e-4  # rad: a closed finger joint within this of its contact angle
+ANGLE_TOLERANCE = 1e-4  # rad (m for a sliding finger): a closed finger joint this close to its contact
 SCAN_STEP = 0.02  # rad: the closing scan's step before the bisection (a finger link moves < 3 mm)
+SLIDE_STEP = 0.002  # m: the same for a sliding finger (a parallel gripper's)
 CONTACT_GAP = 5e-4  # m: a closed finger link this close to the object is in contact with it
 CONE_EDGES = 8
 MU_MAX = 5.0  # a grasp that needs more than this holds by no real friction
@@ -94,6 +95,7 @@ class _HandGeometry:
         ]
         self.parts = [(p.shape.coal(), coal_tf(T_tool_object @ p.T_object_part)) for p in parts]
         self._req = coal.DistanceRequest()
+        self._point = coal.Sphere(1e-6)  # a corner, for its distance to the object
 
     def placed(self, q: np.ndarray) -> dict[str, np.ndarray]:
         """T_tool_link of every finger link with the hand's joints at q."""
@@ -113,9 +115,54 @@ class _HandGeometry:
                 out.append((float(d), link, res))
         return out
 
+    def contacts(self, q: np.ndarray, finger_of: dict) -> list[Contact]:
+        """The closed fingers' contacts with the object: of every finger shape within CONTACT_GAP
+        of it, its corners (a box's eight, a mesh's hull vertices) within CONTACT_GAP of it, so
+        that a pad flat on a face touches at its four corners and an edge at its two ends (a
+        patch, as a point contact per corner); where no corner is that close (a round shape), the
+        nearest point. Each: the object's surface point and the direction the finger presses."""
+        T = self.placed(q)
+        out = []
+        for (link, shape, T_lg), (d, _, res) in zip(
+            [s_ for s_ in self.shapes if s_[0] in finger_of], self.distances(q, set(finger_of)), strict=True
+        ):
+            if d > CONTACT_GAP:
+                continue
+            T_shape = T[link] @ T_lg
+            corners = _corners(shape)
+            found = []
+            for c in corners @ T_shape[:3, :3].T + T_shape[:3, 3]:
+                for part, ptf in self.parts:
+                    r = coal.DistanceResult()
+                    if coal.distance(self._point, coal_tf(_at(c)), part, ptf, self._req, r) <= CONTACT_GAP:
+                        found.append(r)
+            for r in found or [res]:
+                n = np.asarray(r.normal, float)  # coal: from the finger (or its corner) toward the object
+                out.append(
+                    Contact(link, finger_of[link], np.asarray(r.getNearestPoint2()), n / np.linalg.norm(n))
+                )
+        return out
+
     def nearest(self, q: np.ndarray, links) -> tuple[float, str]:
         d, link, _ = min(self.distances(q, links), key=lambda r: r[0])
         return d, link
+
+
+def _corners(shape) -> np.ndarray:
+    """A finger shape's corners in its own frame: a box's eight, a convex mesh's vertices; none for
+    a round shape (its contact is its nearest point)."""
+    if isinstance(shape, coal.Box):
+        h = np.asarray(shape.halfSide, float)
+        return np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * h
+    if isinstance(shape, coal.ConvexBase):
+        return np.asarray(shape.points(), float).reshape(-1, 3)
+    return np.zeros((0, 3))
+
+
+def _at(p: np.ndarray) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 3] = p
+    return T
 
 
 def close_hand(robot: RobotModel, group: str, parts, T_tool_object: np.ndarray) -> Closure:
@@ -138,45 +185,42 @@ def close_hand(robot: RobotModel, group: str, parts, T_tool_object: np.ndarray) 
                 qq[k] = v
                 return geo.nearest(qq, links)
 
-            lo, hi = q[k], float(chain.upper[k])
-            d, who = gap(lo)
+            sign = hand.sign
+            start = q[k]
+            end = float(chain.upper[k] if sign > 0 else chain.lower[k])  # the planning margin inside
+            step = SCAN_STEP if robot.joints[j].type in ("revolute", "continuous") else SLIDE_STEP
+            d, who = gap(start)
             if d <= 0.0:  # already touching where this joint starts
                 touched = True
                 if who != own:
                     break
                 continue
-            v, hit = lo, None
-            while v < hi:  # scan, then bisect the first step that reaches the object
-                nxt = min(v + SCAN_STEP, hi)
-                d, who = gap(nxt)
+            u, hit, span = 0.0, None, abs(end - start)  # u: how far it has closed
+            while u < span:  # scan, then bisect the first step that reaches the object
+                nxt = min(u + step, span)
+                d, who = gap(start + sign * nxt)
                 if d <= 0.0:
-                    hit = (v, nxt)
+                    hit = (u, nxt)
                     break
-                v = nxt
+                u = nxt
             if hit is None:
-                q[k] = hi
+                q[k] = end
                 continue
             a, b = hit
             while b - a > ANGLE_TOLERANCE:
                 m = 0.5 * (a + b)
-                if gap(m)[0] > 0.0:
+                if gap(start + sign * m)[0] > 0.0:
                     a = m
                 else:
                     b = m
-            q[k] = a
+            q[k] = start + sign * a
+            b = start + sign * b
             touched = True
             if gap(b)[1] != own:  # a link further out touched: the finger stops
                 break
         touching.append(touched)
-    contacts = []
     finger_of = {robot.joints[j].child: fi for fi, f in enumerate(hand.fingers) for j in f}
-    for d, link, res in geo.distances(q, set(finger_of)):
-        if d <= CONTACT_GAP:
-            n = np.asarray(res.normal, float)  # coal: from the first shape (the finger) toward the second
-            contacts.append(
-                Contact(link, finger_of[link], np.asarray(res.getNearestPoint2()), n / np.linalg.norm(n))
-            )
-    return Closure(q, tuple(contacts), tuple(touching))
+    return Closure(q, tuple(geo.contacts(q, finger_of)), tuple(touching))
 
 
 def grip_weights(contacts, fingers: int) -> np.ndarray:
@@ -197,9 +241,10 @@ def grip_weights(contacts, fingers: int) -> np.ndarray:
 
 
 def finger_forces(robot: RobotModel, group: str, closure: Closure) -> np.ndarray:
-    """The most normal force (N) each finger presses with at its contact: its joints' torques (the
-    URDF's efforts) over their levers to the contact point (the distance from the joint's axis),
-    the least over the finger's joints; 0 for a finger without a contact."""
+    """The most normal force (N) each finger presses with at its contact: its turning joints'
+    torques (the URDF's efforts) over their levers to the contact point (the distance from the
+    joint's axis), a sliding joint's effort itself, the least over the finger's joints; 0 for a
+    finger without a contact."""
     hand = robot.groups[group].hand
     T = finger_poses(robot, group, closure.q)  # T_tool_link, the joints' child links
     out = np.zeros(len(hand.fingers))
@@ -211,6 +256,9 @@ def finger_forces(robot: RobotModel, group: str, closure: Closure) -> np.ndarray
         force = np.inf
         for j in joints:
             J = robot.joints[j]
+            if J.type == "prismatic":  # a sliding finger presses with its effort itself
+                force = min(force, J.effort)
+                continue
             Tc = T[J.child]  # the joint's frame is its child link's (the motion at the origin)
             axis, origin = Tc[:3, :3] @ J.axis, Tc[:3, 3]
             lever = np.linalg.norm(np.cross(axis, p - origin))

@@ -648,7 +648,8 @@ def _hand(hn: Node, joints: dict, arm: set, urdf_path: Path, path: Path) -> Hand
     """An arm group's ``hand``: its name (the plan's group), each finger's joints from the palm
     out (movable joints of the URDF outside the arm), their open values within the limits, the
     fingertip force and the joints' motion limits."""
-    hn.unknown_keys({"name", "fingers", "open", "limits"})
+    hn.unknown_keys({"name", "fingers", "open", "closes_toward", "limits"})
+    toward = hn.string("closes_toward", "upper", choices=("upper", "lower"))
     raw = hn.raw("fingers")
     if not isinstance(raw, list) or not raw or not all(isinstance(f, list) and f for f in raw):
         raise hn.error(
@@ -667,17 +668,20 @@ def _hand(hn: Node, joints: dict, arm: set, urdf_path: Path, path: Path) -> Hand
         raise hn.error("fingers", "names a joint twice", "each finger joint once")
     opened = np.array(hn.vector("open", len(flat)))
     for i, j in enumerate(flat):
-        if not joints[j].lower - 1e-9 <= opened[i] <= joints[j].upper - 1e-9:
+        lo, hi = joints[j].lower, joints[j].upper
+        room = hi - opened[i] if toward == "upper" else opened[i] - lo
+        if not (lo - 1e-9 <= opened[i] <= hi + 1e-9 and room > 1e-9):
             raise hn.error(
                 f"open[{i}]",
-                f"is {opened[i]:g}, not in [{joints[j].lower:g}, {joints[j].upper:g}) ({j}'s limits)",
-                "a value the finger can close from (the fingers close toward their upper limits)",
+                f"is {opened[i]:g}, with no room to close toward {j}'s {toward} limit ([{lo:g}, {hi:g}])",
+                f"a value within the limits, away from the {toward} one (closes_toward)",
             )
     return HandSpec(
         hn.string("name"),
         fingers,
         opened,
         parse_limits(hn, path, len(flat)),
+        toward,
     )
 
 

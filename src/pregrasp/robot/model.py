@@ -75,12 +75,18 @@ class Sphere:
 @dataclass(frozen=True)
 class HandSpec:
     """An arm group's hand (robot file ``hand``): its fingers' joints, each finger's from the palm
-    out, closing toward their upper limits from ``open`` (:mod:`pregrasp.robot.hand`)."""
+    out, closing from ``open`` toward their upper (or lower) limits (:mod:`pregrasp.robot.hand`)."""
 
     name: str  # the plan's group of the finger joints
     fingers: tuple[tuple[str, ...], ...]
     open: np.ndarray  # (J,) the joints' values open, in :attr:`joints` order
     limits: MotionLimits | None = None
+    closes_toward: str = "upper"  # the joints' limit the fingers close toward ("upper" or "lower")
+
+    @property
+    def sign(self) -> int:
+        """+1 where the fingers close toward their upper limits, -1 toward their lower."""
+        return 1 if self.closes_toward == "upper" else -1
 
     @property
     def joints(self) -> tuple[str, ...]:

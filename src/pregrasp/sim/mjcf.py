@@ -33,6 +33,18 @@ WORLD, ROBOT, HULL, SUPPORT = 1, 2, 4, 8
 FINGER_DAMPING = 0.05  # N m s/rad: the finger servos' joints, damped (integrated implicitly)
 
 
+def finger_gain(robot, joint: str, pair) -> float:
+    """Of a (turning, sliding) pair of physics parameters, the one for this finger joint's kind."""
+    return float(pair[0] if robot.joints[joint].type in ("revolute", "continuous") else pair[1])
+
+
+def _servo(joint: str, kp: float, cap: float) -> str:
+    return (
+        f'\n    <position name="finger.{joint}" joint="{joint}" kp="{kp:.9g}" forcelimited="true"'
+        f' forcerange="{-cap:.9g} {cap:.9g}"/>'
+    )
+
+
 def body_name(name: str, scene: bool = False) -> str:
     """The MJCF body of a robot link or a scene box ("world" is MuJoCo's own; scene boxes other
     than the table are prefixed "scene.", so that no box shares a robot link's name)."""
@@ -259,8 +271,7 @@ def scene_mjcf(
     )
     shares = fingers if isinstance(fingers, dict) else dict.fromkeys(fingers, 1.0)
     servos = "".join(
-        f'\n    <position name="finger.{j}" joint="{j}" kp="{params.finger_kp * w:.9g}" forcelimited="true"'
-        f' forcerange="{-scene.robot.joints[j].effort * w:.9g} {scene.robot.joints[j].effort * w:.9g}"/>'
+        _servo(j, finger_gain(scene.robot, j, params.finger_kp) * w, scene.robot.joints[j].effort * w)
         for j, w in shares.items()
     )
     actuators = f"\n  <actuator>{servos}\n  </actuator>" if fingers else ""

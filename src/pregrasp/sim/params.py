@@ -26,8 +26,8 @@ class PhysicsParams:
     hand_friction: float | None
     table_friction: float | None
     weld_solref: tuple[float, float]
-    finger_kp: float  # N m/rad: the fingers' position servos while the hand grasps
-    finger_squeeze: float  # rad: how far past the planned contact the servos aim (they press)
+    finger_kp: tuple[float, float]  # the fingers' position servos while the hand grasps: N m/rad, N/m
+    finger_grip: float  # the servos' force at the planned contact, as a fraction of their caps
     finger_armature: tuple[float, float]  # kg m^2: grasping, and rigid (at rest open, or pushing)
     contact_margin: float
     unexpected_depth: float
@@ -65,8 +65,8 @@ def load_physics(path: str | Path | None = None) -> PhysicsParams:
         hand_friction=None if hf is None else doc.number("hand_friction", positive=True, bound=10),
         table_friction=None if tf is None else doc.number("table_friction", positive=True, bound=10),
         weld_solref=tuple(doc.vector("weld_solref", 2, positive=True, bound=10)),
-        finger_kp=doc.number("finger_kp", positive=True, bound=1e4, unit=" N m/rad"),
-        finger_squeeze=doc.number("finger_squeeze", positive=True, bound=1.0, unit=" rad"),
+        finger_kp=tuple(doc.vector("finger_kp", 2, positive=True, bound=1e6)),
+        finger_grip=doc.number("finger_grip", positive=True, bound=1.0),
         finger_armature=tuple(doc.vector("finger_armature", 2, positive=True, bound=1e3)),
         contact_margin=doc.number("contact_margin", nonnegative=True, bound=0.01, unit="m"),
         unexpected_depth=doc.number("unexpected_depth", nonnegative=True, bound=0.05, unit="m"),

@@ -32,7 +32,7 @@ from ..geometry import transform_to_planar
 from ..io import move_into_place
 from ..planners.files import read_plan
 from ..planners.segments import sample
-from .mjcf import body_name, body_pose, scene_mjcf
+from .mjcf import body_name, body_pose, finger_gain, scene_mjcf
 from .params import PhysicsParams, load_physics
 
 
@@ -296,8 +296,11 @@ def simulate(
         if mode == "friction" and seg["group"] == hand:
             if seg["label"] == "close":  # the servos take the fingers; they squeeze as they close
                 sim.grip(True)
-                moved = np.asarray(seg["q"][-1]) > np.asarray(seg["q"][0]) + 1e-9
-                ramp = params.finger_squeeze * moved
+                step = np.asarray(seg["q"][-1]) - np.asarray(seg["q"][0])  # the way each closed
+                effort = np.array([scene.robot.joints[j].effort for j in groups[hand]])
+                gain = np.array([finger_gain(scene.robot, j, params.finger_kp) for j in groups[hand]])
+                past = params.finger_grip * effort / gain  # pressing with finger_grip of the cap
+                ramp = np.sign(step) * (np.abs(step) > 1e-9) * past
             else:  # opening: the squeeze let go first
                 sim.squeeze[:] = 0.0
         elif sim.gripping and not held and seg["group"] != hand:  # opened: rigid again

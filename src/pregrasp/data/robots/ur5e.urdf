@@ -1,6 +1,7 @@
 <?xml version="1.0"?>
-<!-- A Universal Robots UR5e (6 DOF) on a 0.74 m pedestal with a two-finger parallel gripper in a fixed
-     open preshape. Joint frames from UR's published DH parameters (standard DH: d1 0.1625, a2 -0.425,
+<!-- A Universal Robots UR5e (6 DOF) on a 0.74 m pedestal with a two-finger parallel gripper whose
+     fingers slide closed from an open preshape (prismatic, 24 mm each, 0.1 m/s, 100 N: stated
+     approximations of a 2F-85-like gripper). Joint frames from UR's published DH parameters (standard DH: d1 0.1625, a2 -0.425,
      a3 -0.3922, d4 0.1333, d5 0.0997, d6 0.0996, alpha 90/0/0/90/-90/0 deg), joint limits and speeds
      from the UR5e technical specification; collision geometry primitive and conservative (see README). -->
 <robot name="ur5e">
@@ -53,11 +54,11 @@
     <inertial><origin xyz="0 0 0.04"/><mass value="0.9"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
     <collision><origin xyz="0 0 0.035" rpy="0 0 0"/><geometry><box size="0.07 0.11 0.07"/></geometry></collision>
   </link>
-  <joint name="left_finger_mount" type="fixed"><parent link="gripper"/><child link="left_finger"/><origin xyz="0 0.03 0.10" rpy="0 0 0"/></joint>
+  <joint name="left_finger_joint" type="prismatic"><parent link="gripper"/><child link="left_finger"/><origin xyz="0 0.03 0.10" rpy="0 0 0"/><axis xyz="0 -1 0"/><limit lower="-0.005" upper="0.024" velocity="0.1" effort="100"/></joint>
   <link name="left_finger">
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><box size="0.022 0.012 0.06"/></geometry></collision>
   </link>
-  <joint name="right_finger_mount" type="fixed"><parent link="gripper"/><child link="right_finger"/><origin xyz="0 -0.03 0.10" rpy="0 0 0"/></joint>
+  <joint name="right_finger_joint" type="prismatic"><parent link="gripper"/><child link="right_finger"/><origin xyz="0 -0.03 0.10" rpy="0 0 0"/><axis xyz="0 1 0"/><limit lower="-0.005" upper="0.024" velocity="0.1" effort="100"/></joint>
   <link name="right_finger">
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><box size="0.022 0.012 0.06"/></geometry></collision>
   </link>

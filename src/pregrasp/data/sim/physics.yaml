@@ -22,13 +22,17 @@ hand_friction: null    # null: the scene's mu_finger, between the hand and the b
 table_friction: null   # null: the scene's mu_table, between the book's support contacts and the table
 weld_solref: [0.005, 1.0]  # the grasp's weld (--weld): stiff (5 ms time constant), critically damped
 # A hand that closes (plan schema 8) holds the object by its fingers' contacts and friction: from
-# its close segment to its open one each finger joint is a position servo, aiming finger_squeeze
-# past the planned contact, its torque capped at the URDF's effort (the hand's fingertip force x
-# lever), so the fingers press with the hand's force; before and after, the fingers are held open
-# as rigid parts of the hand (a large armature: a light finger dof would yield within a step under
-# the pushing contact, which changes the push; measured, tests/test_sim.py).
-finger_kp: 20.0        # N m/rad: 0.13 rad of squeeze reaches the BarrettHand's 2.5 N m (20 N at the tip)
-finger_squeeze: 0.3    # rad past the contact: the servos saturate at their caps, which the grip shares balance
+# its close segment to its open one each finger joint is a position servo whose gain and torque cap
+# (the URDF's effort) are its finger's share of the grip (the plan's grip_shares: the squeeze
+# balanced, a thumb against two fingers at twice their force), aiming past the planned contact by
+# what presses there with finger_grip of the cap; before and after, the fingers are held open as
+# rigid parts of the hand (a large armature: a light finger dof would yield within a step under the
+# pushing contact, which changes the push; measured, tests/test_sim.py).
+finger_kp: [200.0, 5000.0]  # a turning finger's (N m/rad) and a sliding finger's (N/m) servo gain at a
+                       # share of 1: stiff enough that the pinch barely moves under the book's weight
+                       # (a saturated servo has none: a pinch of two saturated fingers drifts sideways,
+                       # measured with the Panda), light enough for 1 ms steps (omega dt < 0.6)
+finger_grip: 0.8       # below the caps: the servos stay springs, so the pinch keeps its stiffness
 finger_armature: [0.001, 10.0]  # kg m^2: grasping (a finger's own inertia scale, 1 ms steps stable
                        # at kp 20: omega dt 0.14), and rigid
 contact_margin: 0.0005 # m: contacts begin this far out (so the push's 1 mm press is felt)
