@@ -59,6 +59,7 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
     """Serve the plan's view; with ``block`` until interrupted, else return the server."""
     import viser
 
+    from ..robot.hand import finger_poses
     from ..scene.scene import load_scene
 
     plan_path = Path(plan_path)
@@ -66,8 +67,10 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
     scene = load_scene(doc["scene_file"])
     chain = scene.chain()
     timeline = PlanTimeline(doc)
-    # the arm groups that move (a hand's fingers are drawn where the robot file holds them open)
+    # the arm groups that move; a hand's fingers (plan schema 8) are placed on their arm's tool
     chains = {g: scene.for_arm(g).chain() for g in dict.fromkeys(timeline.group) if g in scene.robot.groups}
+    hand = next((g for g, v in (doc.get("groups") or {}).items() if "hand_of" in v), None)
+    hand_arm = None if hand is None else doc["groups"][hand]["hand_of"]
     field = _cost_field_points(scene)  # before the server listens: a page never sees a half-built scene
     server = viser.ViserServer(host=host, port=port, verbose=False)
     sc = server.scene
@@ -101,6 +104,7 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
         for k, g in enumerate(robot.geometry)
         if g.link in mover
     ]
+    node_links = [g.link for g in robot.geometry if g.link in mover]
     obj_nodes = [
         (_primitive(sc, f"/object/{p.name}", p.shape, (190, 50, 40)), p.T_object_part)
         for p in scene.obj.parts
@@ -122,8 +126,12 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
     def show(t: float) -> None:
         i, qs, T_obj = timeline.at(t)
         F = {g: c.link_poses(qs[g])[0] for g, c in chains.items()}
-        for h, g, f, T_lg in nodes:
-            T = F[g][f] @ T_lg
+        fingers = {}
+        if hand is not None and hand_arm in F:  # the fingers where the hand's joints have them
+            tool = F[hand_arm][chains[hand_arm].tool_frame]
+            fingers = {lk: tool @ T for lk, T in finger_poses(robot, hand_arm, qs[hand]).items()}
+        for (h, g, f, T_lg), link in zip(nodes, node_links, strict=True):
+            T = (fingers[link] if link in fingers else F[g][f]) @ T_lg
             h.position, h.wxyz = T[:3, 3], _wxyz(T[:3, :3])
         if T_obj is None:
             T_obj = F[doc.get("planning_group", scene.arm)][chain.tool_frame] @ timeline.T_g
