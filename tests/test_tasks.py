@@ -25,12 +25,12 @@ def test_drill_plan_slides_then_lifts_within_the_motor_limits_and_replays(tmp_pa
     r = plan(task, "reconfiguration")
     assert r.success, r.reason
     labels = [s.label for s in r.segments]
-    assert labels == ["approach", "grasp", "slide", "transport"]
+    assert labels == ["approach", "grasp", "close", "slide", "transport"]  # the hand closes, then slides
     problems, doc = _replayed(r, task, tmp_path / "drill.json")
     assert problems == []
     assert doc["schema_version"] == 8 and doc["object"]["parts"][0]["name"] == "battery"
     # the slide starts with the drill where it lies and ends where the lift begins (FK of the ends)
-    slide = r.segments[2]
+    slide = next(s for s in r.segments if s.label == "slide")
     np.testing.assert_allclose(task.object_pose_of(slide.q[0]), task.scene.obj.start, atol=2e-3)
     np.testing.assert_allclose(task.object_pose_of(slide.q[-1]), r.object_pose, atol=1e-9)
     assert r.costs["reconfiguration_m"] == pytest.approx(np.hypot(*(r.object_pose[:2] - task.rest_pose[:2])))
@@ -43,7 +43,7 @@ def test_drill_without_reconfiguration_has_no_slide():
     for alg in ("fixed_start", "posture"):
         r = plan(task, alg)
         assert r.success, (alg, r.reason)
-        assert [s.label for s in r.segments] == ["approach", "grasp", "transport"]
+        assert [s.label for s in r.segments] == ["approach", "grasp", "close", "transport"]
         np.testing.assert_allclose(r.object_pose, task.rest_pose, atol=1e-3)
 
 

@@ -123,24 +123,24 @@ class _HandGeometry:
         nearest point. Each: the object's surface point and the direction the finger presses."""
         T = self.placed(q)
         out = []
-        for (link, shape, T_lg), (d, _, res) in zip(
-            [s_ for s_ in self.shapes if s_[0] in finger_of], self.distances(q, set(finger_of)), strict=True
-        ):
-            if d > CONTACT_GAP:
+        for link, shape, T_lg in self.shapes:
+            if link not in finger_of:
                 continue
-            T_shape = T[link] @ T_lg
-            corners = _corners(shape)
-            found = []
-            for c in corners @ T_shape[:3, :3].T + T_shape[:3, 3]:
-                for part, ptf in self.parts:
+            tf = coal_tf(T[link] @ T_lg)
+            corners = _corners(shape) @ (T[link] @ T_lg)[:3, :3].T + (T[link] @ T_lg)[:3, 3]
+            for part, ptf in self.parts:
+                res = coal.DistanceResult()
+                if coal.distance(shape, tf, part, ptf, self._req, res) > CONTACT_GAP:
+                    continue
+                found = []
+                for c in corners:
                     r = coal.DistanceResult()
                     if coal.distance(self._point, coal_tf(_at(c)), part, ptf, self._req, r) <= CONTACT_GAP:
                         found.append(r)
-            for r in found or [res]:
-                n = np.asarray(r.normal, float)  # coal: from the finger (or its corner) toward the object
-                out.append(
-                    Contact(link, finger_of[link], np.asarray(r.getNearestPoint2()), n / np.linalg.norm(n))
-                )
+                for r in found or [res]:
+                    n = np.asarray(r.normal, float)  # coal: from the finger (its corner) toward the object
+                    point = np.asarray(r.getNearestPoint2())
+                    out.append(Contact(link, finger_of[link], point, n / np.linalg.norm(n)))
         return out
 
     def nearest(self, q: np.ndarray, links) -> tuple[float, str]:

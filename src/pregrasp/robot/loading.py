@@ -638,16 +638,28 @@ def _group(gn: Node, gname: str, srdf, joints: dict, link_set: set, urdf_path: P
         if f not in link_set:
             raise gn.error("fingers", f"{f!r} is not a link of {urdf_path.name}", "link names")
     drives = parse_drives(gn, path, len(jn))
-    hand = _hand(gn.mapping("hand"), joints, set(jn), urdf_path, path) if gn.has("hand") else None
+    hand = _hand_of(gn.mapping("hand"), joints, set(jn), urdf_path, path) if gn.has("hand") else None
     return GroupSpec(
         gname, tuple(jn), tool, home, fingers, stow, *drives, parse_limits(gn, path, len(jn)), hand
     )
 
 
-def _hand(hn: Node, joints: dict, arm: set, urdf_path: Path, path: Path) -> HandSpec:
+def _hand_of(hn: Node, joints: dict, arm: set, urdf_path: Path, path: Path) -> HandSpec:
+    """An arm group's ``hand``: inline (:func:`_hand`), or ``{file, prefix}``: a hand file beside
+    the robot file, shared by identical hands, its name and joint names prefixed (as sphere models
+    are)."""
+    if not hn.has("file"):
+        return _hand(hn, joints, arm, urdf_path, path)
+    hn.unknown_keys({"file", "prefix"})
+    prefix, hfile = hn.string("prefix", ""), path.parent / hn.string("file")
+    return _hand(load_yaml(hfile), joints, arm, urdf_path, hfile, prefix)
+
+
+def _hand(hn: Node, joints: dict, arm: set, urdf_path: Path, path: Path, prefix: str = "") -> HandSpec:
     """An arm group's ``hand``: its name (the plan's group), each finger's joints from the palm
     out (movable joints of the URDF outside the arm), their open values within the limits, the
-    fingertip force and the joints' motion limits."""
+    side they close toward and the joints' motion limits (``prefix`` before the name and each
+    joint's)."""
     hn.unknown_keys({"name", "fingers", "open", "closes_toward", "limits"})
     toward = hn.string("closes_toward", "upper", choices=("upper", "lower"))
     raw = hn.raw("fingers")
@@ -655,7 +667,7 @@ def _hand(hn: Node, joints: dict, arm: set, urdf_path: Path, path: Path) -> Hand
         raise hn.error(
             "fingers", f"is {raw!r}", "a list of fingers, each a list of its joints from the palm out"
         )
-    fingers = tuple(tuple(str(j) for j in f) for f in raw)
+    fingers = tuple(tuple(prefix + str(j) for j in f) for f in raw)
     flat = [j for f in fingers for j in f]
     for j in flat:
         if j not in joints or joints[j].type == "fixed" or j in arm:
@@ -677,7 +689,7 @@ def _hand(hn: Node, joints: dict, arm: set, urdf_path: Path, path: Path) -> Hand
                 f"a value within the limits, away from the {toward} one (closes_toward)",
             )
     return HandSpec(
-        hn.string("name"),
+        prefix + hn.string("name"),
         fingers,
         opened,
         parse_limits(hn, path, len(flat)),

@@ -10,14 +10,7 @@ groups:
     joints: [right_j1, right_j2, right_j3, right_j4, right_j5, right_j6, right_j7]
     tool_frame: right_tool
     fingers: [right_f1_prox, right_f1_dist, right_f2_prox, right_f2_dist, right_f3_prox, right_f3_dist]
-    hand:                       # the BarrettHand's fingers close on a grasped object (pregrasp.robot.hand)
-      name: right_hand
-      fingers:                  # each finger's joints from the palm out: proximal knuckle, distal
-        - [right_f1_knuckle, right_f1_joint]
-        - [right_f2_knuckle, right_f2_joint]
-        - [right_f3_knuckle, right_f3_joint]
-      open: [0, 0, 0, 0, 0, 0]  # the preshape around the spine
-      limits: barrett_hand_limits.yaml
+    hand: {file: barrett_hand.yaml, prefix: right_}   # the BarrettHand's fingers close
     drives: wam_drives.yaml
     limits: wam_limits.yaml
     home: [3.68, -1.90, 0.0, 2.20, 0.0, 0.0, 0.0]
@@ -26,14 +19,7 @@ groups:
     joints: [left_j1, left_j2, left_j3, left_j4, left_j5, left_j6, left_j7]
     tool_frame: left_tool
     fingers: [left_f1_prox, left_f1_dist, left_f2_prox, left_f2_dist, left_f3_prox, left_f3_dist]
-    hand:                       # the BarrettHand's fingers close on a grasped object (pregrasp.robot.hand)
-      name: left_hand
-      fingers:                  # each finger's joints from the palm out: proximal knuckle, distal
-        - [left_f1_knuckle, left_f1_joint]
-        - [left_f2_knuckle, left_f2_joint]
-        - [left_f3_knuckle, left_f3_joint]
-      open: [0, 0, 0, 0, 0, 0]  # the preshape around the spine
-      limits: barrett_hand_limits.yaml
+    hand: {file: barrett_hand.yaml, prefix: left_}   # the BarrettHand's fingers close
     drives: wam_drives.yaml
     limits: wam_limits.yaml
     home: [2.60, -1.90, 0.0, 2.20, 0.0, 0.0, 0.0]

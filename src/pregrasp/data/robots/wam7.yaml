@@ -9,6 +9,7 @@ groups:
     joints: [j1, j2, j3, j4, j5, j6, j7]
     tool_frame: tool
     fingers: [f1_prox, f1_dist, f2_prox, f2_dist, f3_prox, f3_dist]
+    hand: {file: barrett_hand.yaml, prefix: ""}   # the BarrettHand's fingers close
     drives: wam_drives.yaml
     limits: wam_limits.yaml
     home: [0.0, -1.90, 0.0, 2.20, 0.0, 0.0, 0.0]
