@@ -134,7 +134,7 @@ def test_closed_loop_execution_corrects_a_start_the_plan_did_not_expect(plan_fil
 def test_a_book_whose_grasp_needs_more_friction_than_it_has_slips_out_of_the_fingers(plan_file):
     """Physics without a weld against the grasp's quality (the closed hand's point contacts and
     friction cones, a quasi-static linear program: an independent model): book_01's book (0.8 kg,
-    mu_finger 0.6) needs mu 1.13 held by three fingertips (the thumb at 20 N, the two fingers
+    mu_finger 0.6) needs mu 2.45 held by three fingertips (the thumb at 20 N, the two fingers
     opposite at 10 N each), and in physics, held by the fingers alone, it slips out of the hand
     and misses its slot (the other side, a grasp that holds carried to its goal by its fingers, is
     the Panda's: tests/test_meshes.py)."""

@@ -29,6 +29,7 @@ import coal
 import numpy as np
 from scipy import sparse
 from scipy.optimize import linprog, lsq_linear
+from scipy.spatial import ConvexHull, QhullError
 
 from ..exact import coal_tf
 from .model import RobotModel
@@ -39,6 +40,7 @@ SLIDE_STEP = 0.002  # m: the same for a sliding finger (a parallel gripper's)
 CONTACT_GAP = 5e-4  # m: a closed finger link this close to the object is in contact with it
 CONE_EDGES = 8
 MU_MAX = 5.0  # a grasp that needs more than this holds by no real friction
+MU_TOLERANCE = 5e-3  # the friction coefficient's bisection: the figure is this close above the least
 BALANCE_WEIGHT = 1e3  # the grip shares' balance against their evenness (grip_weights)
 
 
@@ -282,13 +284,10 @@ def _holds(contacts, mu: float, tip_force, com: np.ndarray, loads: np.ndarray) -
     """Whether contact forces within the cones of ``mu``, finger f's normal force at most
     ``tip_force[f]``, balance every load (force, tool frame) applied at the centre of mass ``com``:
     one linear program over all loads (a block of the same contacts per load)."""
-    cols, fingers = [], []
-    for c in contacts:
-        for e in _cone_edges(c.normal, mu):
-            cols.append(np.concatenate([e, np.cross(c.point - com, e)]))
-            fingers.append(c.finger)
-    A = np.array(cols).T  # (6, K): wrench per unit of each edge's weight (unit normal force)
-    fingers = np.array(fingers)
+    E = np.concatenate([_cone_edges(c.normal, mu) for c in contacts])  # (K, 3)
+    P = np.repeat(np.array([c.point for c in contacts]) - com, CONE_EDGES, axis=0)
+    A = np.hstack([E, np.cross(P, E)]).T  # (6, K): wrench per unit of each edge's weight (unit normal force)
+    fingers = np.repeat([c.finger for c in contacts], CONE_EDGES)
     present = np.unique(fingers)
     rows = np.array([(fingers == f).astype(float) for f in present])  # normal force per finger
     cap = np.broadcast_to(np.asarray(tip_force, float), (int(fingers.max()) + 1,))[present]
@@ -305,19 +304,31 @@ def _holds(contacts, mu: float, tip_force, com: np.ndarray, loads: np.ndarray) -
     return r.status == 0
 
 
+def _extreme(loads: np.ndarray) -> np.ndarray:
+    """The loads whose balance implies every other's: the vertices of their convex hull (the
+    wrenches the contacts can give at a coefficient are a convex set, so it holds every load iff
+    it holds these); all of them where they span no volume."""
+    if len(loads) < 5:
+        return loads
+    try:
+        return loads[ConvexHull(loads).vertices]
+    except QhullError:  # flat or degenerate: every load
+        return loads
+
+
 def friction_needed(contacts, tip_force, com: np.ndarray, loads: np.ndarray) -> float:
     """The least friction coefficient with which the contacts hold every load (module docstring);
     ``tip_force``: the most normal force of each finger (N; one number: every finger's); ``loads``
     (K, 3): the forces on the object at its centre of mass ``com`` (tool frame) that the fingers
     must balance (its weight and inertia: m (g - a)). inf where even MU_MAX does not (too few
     contacts, or a moment the fingers' forces cannot balance)."""
-    loads = np.atleast_2d(np.asarray(loads, float))
+    loads = _extreme(np.atleast_2d(np.asarray(loads, float)))
     if not contacts or not _holds(contacts, MU_MAX, tip_force, com, loads):
         return float("inf")
     lo, hi = 0.0, MU_MAX
     if _holds(contacts, 0.0, tip_force, com, loads):
         return 0.0
-    while hi - lo > 1e-3:
+    while hi - lo > MU_TOLERANCE:
         m = 0.5 * (lo + hi)
         if _holds(contacts, m, tip_force, com, loads):
             hi = m

@@ -43,7 +43,6 @@ from .goals import make_goal
 from .grasps import Grasp, grasp_set
 
 HAND_STEP = 0.05  # rad: the hand's closing and opening, a waypoint at most this far apart per joint
-LOAD_EVERY = 10  # the grasp's loads: every this many samples of the held motion (0.1 s at 100 Hz)
 
 
 @dataclass
@@ -481,8 +480,9 @@ class Task:
         """The closed hand and what its grasp needs (:func:`~pregrasp.robot.hand.friction_needed`):
         the friction coefficient with which its contacts hold the object against its weight at the
         transport's first waypoint ("at rest"), and against its weight and inertia through every
-        held segment's timed motion (its centre of mass's accelerations by finite differences,
-        every LOAD_EVERY-th sample), beside the scene's ``mu_finger``. None without a hand."""
+        held segment's timed motion (its centre of mass's accelerations by finite differences at
+        every sample: the peaks matter; only the loads' convex hull is solved for), beside the
+        scene's ``mu_finger``. None without a hand."""
         if self.closure is None:
             return None
         obj = self.scene.obj
@@ -505,7 +505,7 @@ class Task:
             Ft = np.einsum("nji,nj->ni", T[:, :3, :3], F)  # in the tool frame
             if rest is None:
                 rest = Ft[0]
-            loads.append(Ft[::LOAD_EVERY])
+            loads.append(Ft)
         if rest is None:
             return None
         hand = self.hand
