@@ -1,12 +1,15 @@
 """A hand that closes on an object, and what its grasp needs of friction.
 
-Closing (:func:`close_hand`): each finger's joints, from the palm out, turn toward their upper
-limits until the finger touches the object, the BarrettHand's breakaway: a joint stops where a link
-it moves touches; where that link is the one next to the joint (the proximal link), the next joint
-of the finger goes on; where it is a link further out (the distal), the finger stops. A joint that
-meets its upper limit (less the planning margin) first stays there and the next goes on. Contact is
-where coal's distance between the finger's collision shapes and the object's parts reaches zero,
-found by bisection to :data:`ANGLE_TOLERANCE`: the closed fingers touch and do not press in.
+Closing (:func:`close_hand`): each finger's joints, from the palm out, move toward the limits the
+hand closes toward (its ``closes_toward``: the BarrettHand's upper, the Panda's lower) until the
+finger touches the object, the BarrettHand's breakaway: a joint stops where a link it moves
+touches; where that link is the one next to the joint (the proximal link), the next joint of the
+finger goes on; where it is a link further out (the distal), the finger stops. A joint that meets
+its limit (less the planning margin) first stays there and the next goes on. Contact is where
+coal's distance between the finger's collision shapes and the object's parts reaches zero, found
+by bisection to :data:`ANGLE_TOLERANCE`: the closed fingers touch and do not press in. The
+contacts are the touching shapes' corners within :data:`CONTACT_GAP` of the object (a pad flat on
+a face touches at its four corners, an edge at its two ends), or a round shape's nearest point.
 
 The grasp's quality (:func:`friction_needed`): the least friction coefficient at the closed
 fingers' contacts with which they hold the object against a load (its weight and its inertia in
@@ -17,8 +20,8 @@ torques give at its contact (:func:`finger_forces`: the URDF's efforts over thei
 contacts' friction cones (a polyhedral cone of :data:`CONE_EDGES` edges inscribed in the circular
 one, so the figure is an upper bound, exact within 1 / cos(pi / CONE_EDGES)) must balance the
 load's force and its moment about the object's centre of mass; a linear program per coefficient,
-bisected. Point contacts: a finger's face on the object's face counts as one point, so the figure
-is conservative where the real contact is a patch.
+bisected, over the convex hull of the loads. The contacts are points without torsional friction,
+so the figure is conservative where a real contact is a patch.
 """
 
 from __future__ import annotations
