@@ -50,9 +50,10 @@ def _limits_from_files(doc, names):
     idx = [model.joints[model.getJointId(j)].idx_q for j in names]
     herb = yaml.safe_load((robots_dir() / "herb.yaml").read_text())
     arm = herb["groups"]["right_arm"]
+    hand = yaml.safe_load((robots_dir() / arm["hand"]["file"]).read_text())  # the shared hand file
     acc = {}  # each joint's, by its group's file: the arm's, and its hand's fingers'
-    fingers = [j for f in arm["hand"]["fingers"] for j in f]
-    for spec, joints in ((arm, arm["joints"]), (arm["hand"], fingers)):
+    fingers = [arm["hand"]["prefix"] + j for f in hand["fingers"] for j in f]
+    for spec, joints in ((arm, arm["joints"]), (hand, fingers)):
         limits = yaml.safe_load((robots_dir() / spec["limits"]).read_text())["acceleration"]
         acc.update(zip(joints, limits, strict=True))
     return (
@@ -202,6 +203,9 @@ def test_a_robot_files_bad_limits_are_named_in_one_line(tmp_path):
     doc["urdf"] = str(robots_dir() / doc["urdf"])
     doc["groups"]["right_arm"]["drives"] = str(robots_dir() / "wam_drives.yaml")
     doc["groups"]["right_arm"]["limits"] = {"acceleration": [10.0] * 6, "source": "x"}
+    doc["groups"]["right_arm"]["hand"]["file"] = str(
+        robots_dir() / doc["groups"]["right_arm"]["hand"]["file"]
+    )
     for key in ("sphere_models",):
         for sm in doc.get(key, []):
             sm["file"] = str(robots_dir() / sm["file"])

@@ -55,8 +55,9 @@ def test_a_hand_written_sphere_file_must_cover_its_links(tmp_path):
     from pregrasp.errors import PregraspInputError
     from pregrasp.robot.loading import robots_dir
 
-    for f in ("wam7.urdf", "wam_collision.yaml", "wam_drives.yaml", "wam_limits.yaml"):
+    for f in ("wam7.urdf", "wam_collision.yaml", "wam_drives.yaml", "wam_limits.yaml", "barrett_hand.yaml"):
         shutil.copy(robots_dir() / f, tmp_path / f)
+    shutil.copy(robots_dir() / "barrett_hand_limits.yaml", tmp_path / "barrett_hand_limits.yaml")
     (tmp_path / "elbow.yaml").write_text(
         "spheres:\n  - {name: elbow, link: wam4, center: [0, 0, 0], radius: 0.06}\n"
     )
