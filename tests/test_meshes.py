@@ -202,8 +202,10 @@ def test_a_published_arm_plans_its_book_scene_and_the_plan_replays_clean(scene, 
 
     rep = simulate(path, weld=True)
     assert rep["success"] and rep["final"]["in_goal"], rep["final"]
-    if not hand:
-        assert simulate(path)["grasp"] == "fixed"  # as it is: nothing closes on the book
+    if not hand:  # as it is: nothing closes on the book (its first two segments tell, in physics)
+        short = dict(doc, segments=doc["segments"][:2])
+        (tmp_path / "short.json").write_text(json.dumps(short))
+        assert simulate(tmp_path / "short.json")["grasp"] == "fixed"
         return
     # and by its fingers alone: the gripper closes on the spine (plan schema 8), its grasp needs
     # less friction than the book has (point contacts: the pads' corners), and in physics, no

@@ -43,6 +43,7 @@ from .goals import make_goal
 from .grasps import Grasp, grasp_set
 
 HAND_STEP = 0.05  # rad: the hand's closing and opening, a waypoint at most this far apart per joint
+HAND_CHECKERS = 8  # the hand's checkers a task keeps (one per arm configuration the hand moves at)
 
 
 @dataclass
@@ -425,10 +426,12 @@ class Task:
 
     def hand_checker(self, arm_q) -> MotionChecker:
         """The exact checker of the hand's fingers moving, the arm at ``arm_q`` (the rest of the
-        robot where the scene holds it); one per arm configuration."""
+        robot where the scene holds it); kept for the last HAND_CHECKERS arm configurations."""
         arm_q = np.asarray(arm_q, float)
         key = arm_q.round(9).tobytes()
         if key not in self._hand_checkers:
+            if len(self._hand_checkers) >= HAND_CHECKERS:  # a plan's two (its close, its open): the oldest go
+                self._hand_checkers.pop(next(iter(self._hand_checkers)))
             chain = self.scene.robot.hand_chain(self.scene.arm, arm_q).placed(self.scene.T_world_robot)
             q = {**self.scene.q_other, **dict(zip(self.free_chain.joint_names, arm_q, strict=True))}
             self._hand_checkers[key] = MotionChecker(
