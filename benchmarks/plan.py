@@ -38,7 +38,6 @@ import numpy as np
 
 from pregrasp.io import dumps_json
 from pregrasp.pipeline import plan
-from pregrasp.planners.segments import check_segment
 from pregrasp.tasks import TaskCache
 
 
@@ -106,8 +105,8 @@ def _validate_ms(task, result) -> float:
     vs = []
     for _ in range(5):
         t = time.perf_counter()
-        for seg in result.segments:
-            check_segment(task.checker, seg, task.T_g, task.free_chain.fingers)
+        for seg in result.segments:  # each by the task's own check (a held one with the hand closed)
+            task.check(seg)
         vs.append(time.perf_counter() - t)
     return 1e3 * float(np.median(vs))
 
