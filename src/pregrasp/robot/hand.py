@@ -106,19 +106,23 @@ class _HandGeometry:
         """T_tool_link of every finger link with the hand's joints at q."""
         return finger_poses(self.robot, self.group, q)
 
-    def distances(self, q: np.ndarray, links) -> list[tuple[float, str, coal.DistanceResult]]:
-        """(distance, link, coal's result) of every shape of ``links`` to the nearest part."""
+    def _near(self, q: np.ndarray, links):
+        """(link, shape, T_tool_shape, part, part's transform, distance, coal's result) of every
+        shape of ``links`` against every part, the hand's joints at q."""
         T = self.placed(q)
-        out = []
         for link, shape, T_lg in self.shapes:
             if link not in links:
                 continue
-            tf = coal_tf(T[link] @ T_lg)
+            T_shape = T[link] @ T_lg
+            tf = coal_tf(T_shape)
             for part, ptf in self.parts:
                 res = coal.DistanceResult()
-                d = coal.distance(shape, tf, part, ptf, self._req, res)
-                out.append((float(d), link, res))
-        return out
+                d = float(coal.distance(shape, tf, part, ptf, self._req, res))
+                yield link, shape, T_shape, part, ptf, d, res
+
+    def distances(self, q: np.ndarray, links) -> list[tuple[float, str, coal.DistanceResult]]:
+        """(distance, link, coal's result) of every shape of ``links`` to every part."""
+        return [(d, link, res) for link, _, _, _, _, d, res in self._near(q, links)]
 
     def contacts(self, q: np.ndarray, finger_of: dict) -> list[Contact]:
         """The closed fingers' contacts with the object: of every finger shape within CONTACT_GAP
@@ -126,26 +130,20 @@ class _HandGeometry:
         that a pad flat on a face touches at its four corners and an edge at its two ends (a
         patch, as a point contact per corner); where no corner is that close (a round shape), the
         nearest point. Each: the object's surface point and the direction the finger presses."""
-        T = self.placed(q)
         out = []
-        for link, shape, T_lg in self.shapes:
-            if link not in finger_of:
+        for link, shape, T_shape, part, ptf, d, res in self._near(q, set(finger_of)):
+            if d > CONTACT_GAP:
                 continue
-            tf = coal_tf(T[link] @ T_lg)
-            corners = _corners(shape) @ (T[link] @ T_lg)[:3, :3].T + (T[link] @ T_lg)[:3, 3]
-            for part, ptf in self.parts:
-                res = coal.DistanceResult()
-                if coal.distance(shape, tf, part, ptf, self._req, res) > CONTACT_GAP:
-                    continue
-                found = []
-                for c in corners:
-                    r = coal.DistanceResult()
-                    if coal.distance(self._point, coal_tf(_at(c)), part, ptf, self._req, r) <= CONTACT_GAP:
-                        found.append(r)
-                for r in found or [res]:
-                    n = np.asarray(r.normal, float)  # coal: from the finger (its corner) toward the object
-                    point = np.asarray(r.getNearestPoint2())
-                    out.append(Contact(link, finger_of[link], point, n / np.linalg.norm(n)))
+            found = []
+            for c in _corners(shape) @ T_shape[:3, :3].T + T_shape[:3, 3]:
+                r = coal.DistanceResult()
+                if coal.distance(self._point, coal_tf(_at(c)), part, ptf, self._req, r) <= CONTACT_GAP:
+                    found.append(r)
+            for r in found or [res]:
+                n = np.asarray(r.normal, float)  # coal: from the finger (its corner) toward the object
+                out.append(
+                    Contact(link, finger_of[link], np.asarray(r.getNearestPoint2()), n / np.linalg.norm(n))
+                )
         return out
 
     def nearest(self, q: np.ndarray, links) -> tuple[float, str]:
