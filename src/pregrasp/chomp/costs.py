@@ -135,6 +135,7 @@ def obstacle_cost(centers, jac, clearance, sdf_grad, weight, eps, s0: float = 0.
     N, S = centers.shape[:2]
     g = np.zeros((N, jac.shape[3]))
     eps = np.broadcast_to(np.asarray(eps, np.float64), (S,)).copy()
+    clearance, weight = np.ascontiguousarray(clearance), np.ascontiguousarray(weight)  # one layout
     v = obstacle_kernel(centers, jac, clearance, sdf_grad, weight, eps, s0, 1.0 / (N - 1), g)
     return v, g
 

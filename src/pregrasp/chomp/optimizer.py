@@ -48,6 +48,7 @@ from numba import njit
 
 from ..constants import MOTION_RESOLUTION
 from ..robot import kinematics as K
+from ..robot.kinematics import cholesky_in_place, cholesky_solve
 from ..robot.model import ArmChain
 from ..robot.motion import checkpoints, point_motion_bounds
 from ..scene.collision import CollisionWorld
@@ -405,6 +406,7 @@ class Chomp:
             col, C, h = self._ainv_cols[k], np.vstack(Cs), np.concatenate(hs)
         else:
             k, col, C, h = 0, a0, np.zeros((0, D)), np.zeros(0)
+        u = np.ascontiguousarray(u)  # one layout: each one a kernel is called with compiles anew
         step, offset = np.empty_like(u), np.empty_like(u)
         metric_step_kernel(u, a0, col, k, C, h, P, w, lam, step, offset)
         return step, offset
@@ -646,10 +648,33 @@ class Chomp:
 
 @njit(cache=True)
 def start_metric_kernel(lam, a00, H0, u0):
-    """P = (lam I + a00 H0)^-1 and w = P H0 u0: the start waypoint's block of the Woodbury update."""
+    """P = (lam I + a00 H0)^-1 and w = P H0 u0: the start waypoint's block of the Woodbury update
+    (lam > 0, a00 > 0, H0 positive semi-definite: the matrix is positive definite, inverted by
+    Cholesky, C-ordered)."""
     D = H0.shape[0]
-    P = np.linalg.inv(lam * np.eye(D) + a00 * H0)
-    return P, P @ (H0 @ u0)
+    A = np.empty((D, D))
+    for i in range(D):
+        for j in range(D):
+            A[i, j] = a00 * H0[i, j] + (lam if i == j else 0.0)
+    cholesky_in_place(A)
+    P = np.empty((D, D))
+    e = np.zeros(D)
+    y = np.empty(D)
+    for j in range(D):
+        e[j] = 1.0
+        cholesky_solve(A, e, y)
+        e[j] = 0.0
+        for i in range(D):
+            P[i, j] = y[i]
+    hu = np.zeros(D)
+    for i in range(D):
+        for j in range(D):
+            hu[i] += H0[i, j] * u0[j]
+    w = np.zeros(D)
+    for i in range(D):
+        for j in range(D):
+            w[i] += P[i, j] * hu[j]
+    return P, w
 
 
 @njit(cache=True)
@@ -657,7 +682,8 @@ def metric_step_kernel(u, a0, col, k, C, h, P, w, lam, step, offset):
     """step = -M^-1 g + M^-1 C^T (C M^-1 C^T)^-1 C M^-1 g   ((11a) + (11b))
     offset = -M^-1 C^T (C M^-1 C^T)^-1 h                      ((11c))
     for constraints at free waypoint k (C (m, D), h (m,)), with M^-1 g = (u - a0 (x) w) / lam and
-    M^-1 E_k X = col (x) P X. Exactly (11a)-(11c) when P = I / lam and w = 0."""
+    M^-1 E_k X = col (x) P X. Exactly (11a)-(11c) when P = I / lam and w = 0. The m x m system
+    (C M^-1 C^T, positive definite for constraints of full rank) is solved by Cholesky."""
     n, D = u.shape
     m = C.shape[0]
     for j in range(n):
@@ -666,21 +692,39 @@ def metric_step_kernel(u, a0, col, k, C, h, P, w, lam, step, offset):
             offset[j, d] = 0.0
     if m == 0:
         return
-    PC = P @ C.T  # (D, m)
-    S = col[k] * (C @ PC)
-    rhs = np.empty((m, 2))
+    PC = np.zeros((D, m))  # P C^T
+    for d in range(D):
+        for i in range(m):
+            for e in range(D):
+                PC[d, i] += P[d, e] * C[i, e]
+    S = np.zeros((m, m))
+    for i in range(m):
+        for r in range(m):
+            for d in range(D):
+                S[i, r] += C[i, d] * PC[d, r]
+            S[i, r] *= col[k]
+    g = np.empty(m)
     for i in range(m):
         s = 0.0
         for d in range(D):
             s -= C[i, d] * step[k, d]  # C (M^-1 g)_k
-        rhs[i, 0] = s
-        rhs[i, 1] = h[i]
-    v = PC @ np.linalg.solve(S, rhs)  # (D, 2)
+        g[i] = s
+    cholesky_in_place(S)
+    y1 = np.empty(m)
+    y2 = np.empty(m)
+    cholesky_solve(S, g, y1)
+    cholesky_solve(S, h, y2)
+    v1 = np.zeros(D)
+    v2 = np.zeros(D)
+    for d in range(D):
+        for i in range(m):
+            v1[d] += PC[d, i] * y1[i]
+            v2[d] += PC[d, i] * y2[i]
     for j in range(n):
         a = col[j]
         for d in range(D):
-            step[j, d] += a * v[d, 0]
-            offset[j, d] = -a * v[d, 1]
+            step[j, d] += a * v1[d]
+            offset[j, d] = -a * v2[d]
 
 
 def _pin(prior, x0: np.ndarray, V: np.ndarray, target: np.ndarray):

@@ -46,6 +46,7 @@ def _points(chain: ArmChain, frames: np.ndarray, point_frame: np.ndarray, local:
     n, D = len(point_frame), chain.dof
     moved = chain.frame_moved_by[point_frame] if moved is None else moved
     P, J, H = np.empty((n, 3)), np.empty((n, 3, D)), np.empty((n, D, 3, D))
+    local = np.ascontiguousarray(local, float)  # one layout: each one compiles the kernel anew
     _points_kernel(frames, chain.joint_frame, chain.joint_axis, point_frame, local, moved, P, J, H)
     return P, J, H
 
@@ -231,7 +232,9 @@ def distance_cost(
     p, J, _ = pjh if pjh is not None else point_jacobian_hessian(chain, q, T_tool_point)
     rho, dth, gth = (0.0, 0.0, np.zeros(chain.dof)) if turn is None else turn
     g, h = _zeros(chain.dof)
-    v = _distance_terms(p, np.ascontiguousarray(J), np.asarray(p_start, float), rho, dth, gth, 1.0, g, h)
+    v = _distance_terms(
+        p, np.ascontiguousarray(J), np.ascontiguousarray(p_start, float), rho, dth, gth, 1.0, g, h
+    )
     return float(v), g, h
 
 
@@ -289,7 +292,7 @@ def drill_start_cost(
     R = np.ascontiguousarray(T_table_world[:3, :3]) if walls else np.eye(3)
     t = np.ascontiguousarray(T_table_world[:3, 3]) if walls else np.zeros(3)
     half = np.asarray(half_extent, float) if walls else np.zeros(2)
-    p_start = np.asarray(p_start, float)
+    p_start = np.ascontiguousarray(p_start, float)
     rho = 0.0 if turn is None else float(turn[0])
 
     def fn(q, frames=None):

@@ -293,7 +293,8 @@ class MotionChecker:
             lb.fill(-np.inf)
         else:
             pair_bounds_kernel(
-                T_dyn, self.static_T, pairs[:, 0], pairs[:, 1], self.body_kind, self.body_half,
+                T_dyn, self.static_T, np.ascontiguousarray(pairs[:, 0]), np.ascontiguousarray(pairs[:, 1]),
+                self.body_kind, self.body_half,
                 self.body_radius, delta, float(self.broad_margin), lb,
             )  # fmt: skip
         ms, ps = np.nonzero(lb < self.broad_margin)

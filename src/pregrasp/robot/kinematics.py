@@ -272,9 +272,9 @@ def rotvec_of(R, out):
 
 
 @njit(cache=True)
-def _spd_solve_in_place(A, b, y):
-    """y = A^-1 b for a small symmetric positive definite A (J J^T + damping^2 I), by Cholesky;
-    A is overwritten by its factor."""
+def cholesky_in_place(A):
+    """A = L L^T for a small symmetric positive definite A: L overwrites A's lower triangle (the
+    upper one is left as it was). Plain loops: numba's LAPACK bindings take seconds to compile."""
     n = A.shape[0]
     for j in range(n):
         s = A[j, j]
@@ -286,16 +286,30 @@ def _spd_solve_in_place(A, b, y):
             for k in range(j):
                 s -= A[i, k] * A[j, k]
             A[i, j] = s / A[j, j]
+
+
+@njit(cache=True)
+def cholesky_solve(L, b, y):
+    """y = (L L^T)^-1 b for the factor L of :func:`cholesky_in_place` (its lower triangle)."""
+    n = L.shape[0]
     for i in range(n):  # L z = b
         s = b[i]
         for k in range(i):
-            s -= A[i, k] * y[k]
-        y[i] = s / A[i, i]
+            s -= L[i, k] * y[k]
+        y[i] = s / L[i, i]
     for i in range(n - 1, -1, -1):  # L^T y = z
         s = y[i]
         for k in range(i + 1, n):
-            s -= A[k, i] * y[k]
-        y[i] = s / A[i, i]
+            s -= L[k, i] * y[k]
+        y[i] = s / L[i, i]
+
+
+@njit(cache=True)
+def spd_solve_in_place(A, b, y):
+    """y = A^-1 b for a small symmetric positive definite A (e.g. J J^T + damping^2 I), by
+    Cholesky; A is overwritten by its factor."""
+    cholesky_in_place(A)
+    cholesky_solve(A, b, y)
 
 
 @njit(cache=True)
@@ -364,7 +378,7 @@ def ik_step_kernel(
                 for d in range(D):
                     s += Jf[i, d] * Jf[j, d]
                 A[i, j] = s + (damping * damping if i == j else 0.0)
-        _spd_solve_in_place(A, err[m], y)
+        spd_solve_in_place(A, err[m], y)
         n2 = 0.0
         for d in range(D):
             s = 0.0
@@ -484,12 +498,13 @@ def ik_path_kernel(
     qm = np.empty((1, D))
     e = np.empty((1, 2))
     fa = np.zeros(3)
+    use_fa = fa[0] != 0.0  # False, typed bool: a literal False would compile ik_batch_kernel anew
     for d in range(D):
         qm[0, d] = min(max(q0[d], lo[d]), hi[d])
     prev = qm[0].copy()
     for s in range(S):
         ik_batch_kernel(
-            qm, lo, hi, T_base, parent, origin, joint, axis, jtype, f, T_fp, T_targets[s], fa, False,
+            qm, lo, hi, T_base, parent, origin, joint, axis, jtype, f, T_fp, T_targets[s], fa, use_fa,
             moved_by_f, joint_frame, joint_axis, joint_type, damping, max_iters, pos_tol, rot_tol, e,
         )  # fmt: skip
         err[s, 0] = e[0, 0]
