@@ -154,6 +154,8 @@ def test_mesh_book_01_plans_around_the_bottle_and_replays_clean(tmp_path):
     mid = poses[len(poses) // 2]
     moved = _scene_with(tmp_path, pose={"xyz": [float(mid[0]), float(mid[1]), 0.0]})
     doc = json.loads(path.read_text())
+    # only the push segments, where the moved obstacles are (the whole plan was replayed above)
+    doc["segments"] = [g for g in doc["segments"] if g["label"] == "push"]
     doc["scene_file"] = str(moved)
     other = tmp_path / "moved.json"
     other.write_text(json.dumps(doc))

@@ -196,20 +196,20 @@ def test_a_published_arm_plans_its_book_scene_and_the_plan_replays_clean(scene, 
     doc = json.loads(path.read_text())
     assert doc["package_dirs"] == [str(find_package("example-robot-data").parent)]
     assert replay(str(path)) == []
-    # in physics, welded, with the Panda's fingers open on the grasp approach (frozen at 0, closed,
-    # they once shoved the book 3.4 cm there)
     from pregrasp import simulate
 
-    rep = simulate(path, weld=True)
-    assert rep["success"] and rep["final"]["in_goal"], rep["final"]
-    if not hand:  # as it is: nothing closes on the book (its first two segments tell, in physics)
+    if not hand:  # in physics, welded (its plates do not close: by friction it slips out)
+        rep = simulate(path, weld=True)
+        assert rep["success"] and rep["final"]["in_goal"], rep["final"]
+        # as it is: nothing closes on the book (its first two segments tell, in physics)
         short = dict(doc, segments=doc["segments"][:2])
         (tmp_path / "short.json").write_text(json.dumps(short))
         assert simulate(tmp_path / "short.json")["grasp"] == "fixed"
         return
-    # and by its fingers alone: the gripper closes on the spine (plan schema 8), its grasp needs
-    # less friction than the book has (point contacts: the pads' corners), and in physics, no
-    # weld, its two fingers carry the book to its goal (measured: 13.7 mm, 4.2 deg of slip)
+    # by its fingers alone: the gripper closes on the spine (plan schema 8), its grasp needs less
+    # friction than the book has (point contacts: the pads' corners), and in physics, no weld, its
+    # two fingers carry the book to its goal (measured: 13.7 mm, 4.2 deg of slip), the fingers open
+    # on the grasp approach (frozen at 0, closed, they once shoved the book 3.4 cm there)
     quality = doc["object"]["grasp"]["hand"]
     assert quality["holds"] and quality["fingers_touching"] == [True, True]
     rep = simulate(path)

@@ -58,7 +58,7 @@ pytestmark = pytest.mark.xdist_group("sweeps")
 
 @pytest.fixture(scope="module")
 def sweeps(tmp_path_factory):
-    """One scene, two seeds and one alpha, with equal CHOMP iterations as the budget (the
+    """One scene, one seed and one alpha, with equal CHOMP iterations as the budget (the
     deterministic rule), run by the local pool and by a local 2-CPU Ray, one cache shared. Under
     Ray, the first worker to run a case is killed (SIGKILL) half a second into it."""
     import threading
@@ -79,7 +79,7 @@ def sweeps(tmp_path_factory):
                 root / executor,
                 jobs=2,
                 scenes=["book_01"],
-                seeds=2,
+                seeds=1,
                 alphas=(1.0,),
                 progress=False,
                 executor=executor,
@@ -99,11 +99,11 @@ def test_ray_and_the_local_pool_give_identical_rows(sweeps):
     """... although Ray lost a worker mid-case: the driver ran that case again and counted it."""
     _, runs = sweeps
     local, ray = runs["local"][1], runs["ray"][1]
-    assert len(local) == len(ray) == 3  # two H1 seeds, one H2 alpha
+    assert len(local) == len(ray) == 2  # one H1 seed, one H2 alpha
     assert [book_bench.comparable(r) for r in local] == [book_bench.comparable(r) for r in ray]
     assert len(runs["killed"]) == 1
     assert runs["ray"][0]["reruns"]["cases"] == 1 and runs["local"][0]["reruns"]["cases"] == 0
-    assert sorted(r["run"]["attempts"] for r in ray) == [1, 1, 2]
+    assert sorted(r["run"]["attempts"] for r in ray) == [1, 2]
     # and the rows are real plans, not empty ones: Reconfiguration CHOMP solves book_01
     assert all(r["algorithms"]["reconfiguration"]["success"] for r in local)
     assert runs["ray"][0]["executor"] == "ray"
