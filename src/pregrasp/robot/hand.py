@@ -101,10 +101,16 @@ class _HandGeometry:
         self.parts = [(p.shape.coal(), coal_tf(T_tool_object @ p.T_object_part)) for p in parts]
         self._req = coal.DistanceRequest()
         self._point = coal.Sphere(1e-6)  # a corner, for its distance to the object
+        # the fingers placed by the hand chain's FK kernel (the arm at home, as finger_poses places
+        # them: a closing evaluates hundreds of finger postures), relative to the tool at home
+        self._chain = robot.hand_chain(group)
+        self._frames = {lk: self._chain.frame_index(lk) for lk in links}
+        self._T_tool_world = np.linalg.inv(robot.link_poses()[g.tool_frame])
 
     def placed(self, q: np.ndarray) -> dict[str, np.ndarray]:
-        """T_tool_link of every finger link with the hand's joints at q."""
-        return finger_poses(self.robot, self.group, q)
+        """T_tool_link of every finger link with the hand's joints at q (:func:`finger_poses`)."""
+        P = self._chain.link_poses(np.asarray(q, float)[None])[0]
+        return {lk: self._T_tool_world @ P[f] for lk, f in self._frames.items()}
 
     def _near(self, q: np.ndarray, links):
         """(link, shape, T_tool_shape, part, part's transform, distance, coal's result) of every
