@@ -3,7 +3,8 @@
 Every accessor of :class:`Node` raises :class:`~pregrasp.errors.PregraspInputError` naming the
 file, the dotted field path, what is wrong and what would be right.
 
-YAML is read by :class:`StrictLoader` (PyYAML's safe loader, hardened): the file must be UTF-8
+YAML is read by :class:`StrictLoader` (PyYAML's safe loader, hardened, over libyaml's parser where
+PyYAML has it): the file must be UTF-8
 text of at most ``MAX_FILE_BYTES``; aliases are refused (no "billion laughs"), nesting is limited
 to ``MAX_DEPTH`` levels, a key given twice in one mapping is an error, and numbers are read as
 YAML 1.2 reads them (``8e-1`` and ``1e3`` are numbers, not strings).
@@ -39,11 +40,27 @@ class _Refusal(Exception):
         self.mark, self.problem, self.expected = mark, problem, expected
 
 
-class StrictLoader(yaml.SafeLoader):
+# libyaml's scanner and parser where PyYAML has them (about 3x faster on the shipped files), under
+# PyYAML's own composer, so that every node passes through compose_node's checks below
+if getattr(yaml, "__with_libyaml__", False):
+    from yaml.cyaml import CParser as _Parser
+else:  # pragma: no cover (PyYAML built without libyaml)
+
+    class _Parser(yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser):
+        def __init__(self, stream):
+            yaml.reader.Reader.__init__(self, stream)
+            yaml.scanner.Scanner.__init__(self)
+            yaml.parser.Parser.__init__(self)
+
+
+class StrictLoader(yaml.composer.Composer, _Parser, yaml.constructor.SafeConstructor, yaml.resolver.Resolver):
     """Safe YAML with no aliases, bounded nesting, unique keys and YAML 1.2 floats."""
 
     def __init__(self, stream):
-        super().__init__(stream)
+        _Parser.__init__(self, stream)
+        yaml.composer.Composer.__init__(self)
+        yaml.constructor.SafeConstructor.__init__(self)
+        yaml.resolver.Resolver.__init__(self)
         self._depth = 0
 
     def compose_node(self, parent, index):
@@ -113,6 +130,13 @@ def parse_yaml(text: bytes | str, path: str | Path) -> Any:
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        if "nesting depth" in str(getattr(e, "problem", "")):  # libyaml's own bound on flow nesting
+            raise PregraspInputError(
+                path,
+                "<file>",
+                f"nests deeper than {MAX_DEPTH} levels{where}",
+                "a scene, robot or settings file",
+            ) from None
         raise PregraspInputError(path, "<file>", f"is not valid YAML{where}", "a YAML mapping") from None
     except RecursionError:  # deep flow collections recurse in the scanner before composing
         raise PregraspInputError(
