@@ -107,6 +107,7 @@ def test_the_two_arm_plan_replays_clean_and_its_faults_are_found(paperback_plan,
         assert r.success and T[2, 3] < task.scene.table.height  # the tool frame below the top
         low.append(r.q)
     doc["segments"][k]["q"] = np.array(low).tolist()
+    doc["segments"] = doc["segments"][: k + 1]  # the plan up to the fault (the whole one replayed above)
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps(doc))
     problems = _replay(bad)
@@ -116,6 +117,7 @@ def test_the_two_arm_plan_replays_clean_and_its_faults_are_found(paperback_plan,
     doc = json.loads(out.read_text())
     k = next(i for i, s in enumerate(doc["segments"]) if s["group"] == "left_arm")
     doc["segments"][k]["group"] = "right_arm"
+    doc["segments"] = doc["segments"][: k + 1]
     bad.write_text(json.dumps(doc))
     assert any("from where right_arm's last motion left it" in p for p in _replay(bad))
 
