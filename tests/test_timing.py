@@ -270,3 +270,20 @@ def test_the_ros2_bag_read_back_matches_the_plan(book_plan, tmp_path):
             tr = tfs[i][1].transforms[0]
             pos = [tr.transform.translation.x, tr.transform.translation.y, tr.transform.translation.z]
             np.testing.assert_allclose(pos, np.asarray(seg["T_world_object"])[0][:3, 3], atol=1e-9)
+
+
+def test_a_timing_whose_speed_vanishes_inside_the_path_is_refused_not_allocated():
+    """TOPP-RA's speed at two neighbouring grid points near zero (a grid that misses what the path
+    does between them: seen with the knots alone as the grid) makes the segment last ~1e11 s; the
+    sampling refuses it with a TimingError (the plan then fails at its timing stage) instead of
+    allocating its samples."""
+    from pregrasp.planners import timing
+
+    s = np.linspace(0.0, 1.0, 5)
+    path = timing._pchip_path(s, np.column_stack([np.sin(s), s]))
+    sd = np.array([0.0, 0.0, 0.0, 1.0, 0.0])
+    with pytest.raises(timing.TimingError, match="lasts"):
+        timing._sample(path, s, sd, 0.01, 0.0)
+    # a real timing of the same path is sampled (every 10 ms, ending on the grid)
+    X, _, _, ts, k = timing._sample(path, s, np.array([0.0, 1.0, 1.0, 1.0, 0.0]), 0.01, 0.0)
+    assert k >= 1.0 and np.allclose(np.diff(ts), 0.01) and len(X) == len(ts)

@@ -20,7 +20,9 @@ checked again on the whole robot (the pipeline's timing stage; a pushed object t
 hand, :func:`timed_segment`). Each segment starts and ends at rest. Limits: the URDF's velocities
 and the robot file's accelerations (:mod:`pregrasp.robot.limits`), each times ``limit_scale``; every sample is
 verified against them (toppra meets its constraints at its grid points; between them a sample may
-exceed them slightly, and the timing is then slowed uniformly by just enough).
+exceed them slightly, and the timing is then slowed uniformly by just enough). A timing that
+would last more than MAX_DURATION, or need slowing more than MAX_STRETCH, is refused (TimingError:
+the plan fails at its timing stage, saying which segment).
 A push's path parameter is its planned time, so s' <= 1 keeps the push at most at its planned speed
 and s'' <= push_accel / PUSH_SPEED bounds the object's acceleration where the push starts and
 stops (an extra path coordinate equal to s carries those two bounds).
@@ -39,6 +41,8 @@ from ..constants import PUSH_SPEED
 from .segments import SEGMENT_PAUSE, Segment, push_times
 
 UNBOUNDED = 1e6  # a constraint that never binds (the path parameter of a segment that is not a push)
+MAX_STRETCH = 50.0  # a segment's timing slowed more than this to meet its limits is refused
+MAX_DURATION = 3600.0  # s: a segment timed longer than this is refused (a push of 1 m takes 33 s)
 
 
 @dataclass(frozen=True)
@@ -135,7 +139,10 @@ def time_segment(
         )
     stretch = 1.0
     for _ in range(max_tries):
-        X, Xd, Xdd, ts, k = _sample(path, grid, sd, dt, seg.min_duration, stretch)
+        try:
+            X, Xd, Xdd, ts, k = _sample(path, grid, sd, dt, seg.min_duration, stretch)
+        except TimingError as e:
+            raise TimingError(f"{seg.label}: {e}") from None
         X[-1] = np.append(qu[-1], su[-1])  # the end exactly (the path ends there)
         rv, ra = _worst_ratio(X, Xd, Xdd, dt, v, a)
         if max(rv, ra) <= 1.0 + 1e-9:
@@ -144,6 +151,11 @@ def time_segment(
         # between toppra's grid points a sample exceeds a limit: the same timing, slowed uniformly
         # (velocities scale by 1 / f, accelerations by 1 / f^2)
         stretch = k * max(rv, np.sqrt(ra)) * (1 + 1e-6)
+        if stretch > MAX_STRETCH:  # the grid misses what the path does between its points
+            raise TimingError(
+                f"{seg.label}: between TOPP-RA's grid points the timed path exceeds the limits "
+                f"x{max(rv, ra):.3g}; slowing it {stretch:.3g}x (more than {MAX_STRETCH:g}x) is refused"
+            )
     raise TimingError(
         f"{seg.label}: no timing within the limits after {max_tries} tries (x{max(rv, ra):.3f})"
     )
@@ -198,6 +210,10 @@ def _sample(path, grid: np.ndarray, sd: np.ndarray, dt: float, min_duration: flo
     u = (sd[1:] ** 2 - sd[:-1] ** 2) / (2 * ds)  # s'' on each interval
     t_grid = np.concatenate([[0.0], np.cumsum(2 * ds / np.maximum(sd[1:] + sd[:-1], 1e-12))])
     T = float(t_grid[-1])
+    if not T * stretch <= MAX_DURATION:  # (nan too) its speed vanishes inside the path
+        raise TimingError(
+            f"TOPP-RA's timing of the path lasts {T * stretch:.3g} s (more than {MAX_DURATION:g} s)"
+        )
     n = max(1, int(np.ceil(max(T * stretch, min_duration) / dt - 1e-9)))
     k = n * dt / T  # >= 1: the same timing, slowed by k
     ts = np.arange(n + 1) * dt
