@@ -215,3 +215,38 @@ def test_a_published_arm_plans_its_book_scene_and_the_plan_replays_clean(scene, 
     rep = simulate(path)
     assert rep["grasp"] == "friction" and rep["final"]["in_goal"], rep["final"]
     assert rep["slip"]["mm"] < 25.0
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_the_replay_s_hull_bound_never_exceeds_the_raw_mesh_s_distance(robots, name):
+    """tools/replay_check.py skips the raw mesh's query wherever its hull (qhull's, through coal) is
+    clear: sound only if the hull's distance is a lower bound of the mesh's, penetration included.
+    Checked against coal on the raw meshes pinocchio reads, at random placements against a slab."""
+    import pinocchio as pin
+
+    from replay_check import HULL_SLACK, _hull
+
+    robot = robots[name]
+    model = pin.buildModelFromUrdf(str(robot.urdf_path))
+    geom = pin.buildGeomFromUrdf(
+        model,
+        str(robot.urdf_path),
+        pin.GeometryType.COLLISION,
+        package_dirs=[str(find_package("example-robot-data").parent)],
+    )
+    meshes = [o.geometry for o in geom.geometryObjects if isinstance(o.geometry, coal.BVHModelBase)]
+    assert len(meshes) >= 6
+    slab = coal.Box(1.0, 1.0, 0.04)
+    rng = np.random.default_rng(3)
+    req = coal.DistanceRequest()
+    hit = 0
+    for m in meshes:
+        h = _hull(m)
+        assert isinstance(h, coal.ConvexBase)
+        for _ in range(150):
+            tf = coal_tf(make_transform(rng.uniform(-0.25, 0.25, 3), rng.uniform(-3, 3, 3)))
+            d_mesh = coal.distance(m, tf, slab, coal.Transform3s(), req, coal.DistanceResult())
+            d_hull = coal.distance(h, tf, slab, coal.Transform3s(), req, coal.DistanceResult())
+            assert d_hull <= d_mesh + HULL_SLACK, (d_hull, d_mesh)
+            hit += d_mesh < 0
+    assert hit > 50  # penetrations were among the placements

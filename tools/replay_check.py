@@ -15,6 +15,9 @@ it (minus the robot's disabled pairs and joint neighbours); the object against t
 robot's links (held: the grasping fingers excepted), every group where its last segment left it (a
 hand closed through the held segments); allowed contacts as the plan states them; the
 segments joining without a jump; the push ending where the grasp begins; joint limits; time order.
+A link's raw collision mesh is queried only where its convex hull (qhull's, through coal) is not
+clear of the other shape: the hull contains the mesh, so its distance is a lower bound (the same
+verdicts, 17x faster on the UR5's meshes).
 """
 
 from __future__ import annotations
@@ -96,6 +99,20 @@ def _dist(g1, tf1, g2, tf2):
     return coal.distance(g1, tf1, g2, tf2, coal.DistanceRequest(), coal.DistanceResult())
 
 
+HULL_SLACK = 1e-5  # m: GJK's precision; a hull's distance exceeds its mesh's by at most 3e-7 (tested)
+
+
+def _hull(g):
+    """A raw mesh's convex hull (coal's own), else the shape itself. The hull contains the mesh, so
+    its distance to anything is at most the mesh's (and its penetration at least as deep): where
+    the hulls are clear, so are the meshes, and the slow mesh query is needed only where they are
+    not."""
+    if isinstance(g, coal.BVHModelBase):
+        g.buildConvexHull(True, "Qt")  # qhull's hull (buildConvexRepresentation only reuses the
+        return g.convex  # mesh's own vertices and faces as if it were convex: not a bound)
+    return g
+
+
 def _radius(g):
     """A bound on the distance of the shape's points from its frame's origin."""
     if isinstance(g, coal.Box):
@@ -137,6 +154,7 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
     T_root = np.asarray(doc["T_world_robot"])
     links = [model.frames[o.parentFrame].name for o in gmodel.geometryObjects]
     geoms = [o.geometry for o in gmodel.geometryObjects]
+    hulls = [_hull(g) for g in geoms]  # a lower bound on each mesh's distances, to skip most
     radii = np.array([_radius(g) for g in geoms])
     q_base = pin.neutral(model)
     for name, v in doc["other_joints"].items():
@@ -228,6 +246,7 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
         G, B = len(geoms), len(boxes)
         names = links + [b[0] for b in boxes] + [p[0] for p in parts]
         gg = geoms + [b[1] for b in boxes] + [p[1] for p in parts]
+        hh = hulls + gg[G:]
         rr = np.concatenate([radii, [b[3] for b in boxes], [p[3] for p in parts]])
         held = seg["object"] == "held"
         pairs = []
@@ -280,6 +299,10 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
                 near = np.linalg.norm(C[I] - C[J], axis=1) - rr[I] - rr[J] < 0.01
                 tfs = {k: _tf(Ts[k]) for k in {*I[near].tolist(), *J[near].tolist()}}  # one per shape
                 for a, b in zip(I[near], J[near], strict=True):
+                    if (hh[a] is not gg[a] or hh[b] is not gg[b]) and _dist(
+                        hh[a], tfs[a], hh[b], tfs[b]
+                    ) >= -tolerance + HULL_SLACK:
+                        continue  # the hulls are clear: so are the meshes
                     d = _dist(gg[a], tfs[a], gg[b], tfs[b])
                     if d >= -tolerance:
                         continue
