@@ -78,12 +78,18 @@ class Closure:
 
 
 def finger_poses(robot: RobotModel, group: str, q: np.ndarray) -> dict[str, np.ndarray]:
-    """T_tool_link of every link the hand's joints move, its joints at q (HandSpec.joints order)."""
-    g = robot.groups[group]
-    values = {**robot.home_positions(), **dict(zip(g.hand.joints, q, strict=True))}
-    P = robot.link_poses(values)
-    inv = np.linalg.inv(P[g.tool_frame])
-    return {lk: inv @ P[lk] for lk in robot.moved_links(g.hand.joints)}
+    """T_tool_link of every link the hand's joints move, its joints at q (HandSpec.joints order):
+    the hand chain's FK kernel, the arm at home (the fingers' poses in the tool frame do not depend
+    on it). Its frames and the tool's pose at home are worked out once per robot and group."""
+    key = ("finger_placement", group)
+    if key not in robot.memo:
+        g = robot.groups[group]
+        chain = robot.hand_chain(group)
+        frames = {lk: chain.frame_index(lk) for lk in robot.moved_links(g.hand.joints)}
+        robot.memo[key] = (chain, frames, np.linalg.inv(robot.link_poses()[g.tool_frame]))
+    chain, frames, T_tool_world = robot.memo[key]
+    P = chain.link_poses(np.asarray(q, float)[None])[0]
+    return {lk: T_tool_world @ P[f] for lk, f in frames.items()}
 
 
 class _HandGeometry:
@@ -101,16 +107,10 @@ class _HandGeometry:
         self.parts = [(p.shape.coal(), coal_tf(T_tool_object @ p.T_object_part)) for p in parts]
         self._req = coal.DistanceRequest()
         self._point = coal.Sphere(1e-6)  # a corner, for its distance to the object
-        # the fingers placed by the hand chain's FK kernel (the arm at home, as finger_poses places
-        # them: a closing evaluates hundreds of finger postures), relative to the tool at home
-        self._chain = robot.hand_chain(group)
-        self._frames = {lk: self._chain.frame_index(lk) for lk in links}
-        self._T_tool_world = np.linalg.inv(robot.link_poses()[g.tool_frame])
 
     def placed(self, q: np.ndarray) -> dict[str, np.ndarray]:
-        """T_tool_link of every finger link with the hand's joints at q (:func:`finger_poses`)."""
-        P = self._chain.link_poses(np.asarray(q, float)[None])[0]
-        return {lk: self._T_tool_world @ P[f] for lk, f in self._frames.items()}
+        """T_tool_link of every finger link with the hand's joints at q."""
+        return finger_poses(self.robot, self.group, q)
 
     def _near(self, q: np.ndarray, links):
         """(link, shape, T_tool_shape, part, part's transform, distance, coal's result) of every
