@@ -197,7 +197,7 @@ def close_hand(robot: RobotModel, group: str, parts, T_tool_object: np.ndarray) 
             sign = hand.sign
             start = q[k]
             end = float(chain.upper[k] if sign > 0 else chain.lower[k])  # the planning margin inside
-            step = SCAN_STEP if robot.joints[j].type in ("revolute", "continuous") else SLIDE_STEP
+            step = SCAN_STEP if robot.joints[j].turns else SLIDE_STEP
             d, who = gap(start)
             if d <= 0.0:  # already touching where this joint starts
                 touched = True
@@ -265,7 +265,7 @@ def finger_forces(robot: RobotModel, group: str, closure: Closure) -> np.ndarray
         force = np.inf
         for j in joints:
             J = robot.joints[j]
-            if J.type == "prismatic":  # a sliding finger presses with its effort itself
+            if not J.turns:  # a sliding finger presses with its effort itself
                 force = min(force, J.effort)
                 continue
             Tc = T[J.child]  # the joint's frame is its child link's (the motion at the origin)

@@ -41,6 +41,11 @@ class Joint:
     velocity: float
     effort: float
 
+    @property
+    def turns(self) -> bool:
+        """A revolute or continuous joint (its value an angle); else it slides or is fixed."""
+        return JOINT_TYPES[self.type] == 1
+
 
 @dataclass(frozen=True)
 class Geometry:

@@ -35,7 +35,7 @@ FINGER_DAMPING = 0.05  # N m s/rad: the finger servos' joints, damped (integrate
 
 def finger_gain(robot, joint: str, pair) -> float:
     """Of a (turning, sliding) pair of physics parameters, the one for this finger joint's kind."""
-    return float(pair[0] if robot.joints[joint].type in ("revolute", "continuous") else pair[1])
+    return float(pair[0] if robot.joints[joint].turns else pair[1])
 
 
 def _servo(joint: str, kp: float, cap: float) -> str:
@@ -105,7 +105,7 @@ def robot_bodies(
     def body(link: str, T_parent_link: np.ndarray, joint=None, indent="    ") -> str:
         lines = [f'{indent}<body name="{body_name(link)}" {pose_attrs(T_parent_link)} gravcomp="1">']
         if joint is not None:
-            kind = "hinge" if joint.type in ("revolute", "continuous") else "slide"
+            kind = "hinge" if joint.turns else "slide"
             ax = joint.axis
             extra = (joint_attrs or {}).get(joint.name, "")
             lines.append(
