@@ -28,6 +28,7 @@ class PhysicsParams:
     weld_solref: tuple[float, float]
     finger_kp: tuple[float, float]  # the fingers' position servos while the hand grasps: N m/rad, N/m
     finger_grip: float  # the servos' force at the planned contact, as a fraction of their caps
+    finger_min_share: float  # the least share of the grip's gain and cap a finger's servos get
     finger_armature: tuple[float, float]  # kg m^2: grasping, and rigid (at rest open, or pushing)
     contact_margin: float
     unexpected_depth: float
@@ -67,6 +68,7 @@ def load_physics(path: str | Path | None = None) -> PhysicsParams:
         weld_solref=tuple(doc.vector("weld_solref", 2, positive=True, bound=10)),
         finger_kp=tuple(doc.vector("finger_kp", 2, positive=True, bound=1e6)),
         finger_grip=doc.number("finger_grip", positive=True, bound=1.0),
+        finger_min_share=doc.number("finger_min_share", positive=True, bound=1.0),
         finger_armature=tuple(doc.vector("finger_armature", 2, positive=True, bound=1e3)),
         contact_margin=doc.number("contact_margin", nonnegative=True, bound=0.01, unit="m"),
         unexpected_depth=doc.number("unexpected_depth", nonnegative=True, bound=0.05, unit="m"),

@@ -93,7 +93,7 @@ class Simulation:
         self.scene = scene
         self.params = params
         moving = [j for names in groups.values() for j in names]
-        fingers = {} if hand is None else finger_shares(scene.robot, hand, shares)
+        fingers = {} if hand is None else finger_shares(scene.robot, hand, shares, params.finger_min_share)
         self.model = mujoco.MjModel.from_xml_string(scene_mjcf(scene, params, object_pose, moving, fingers))
         self.data = mujoco.MjData(self.model)
         m = self.model
@@ -176,16 +176,13 @@ class Simulation:
         return self.data.warning[self.mj.mjtWarning.mjWARN_BADQACC].number > 0
 
 
-def finger_shares(robot, hand: str, shares) -> dict:
+def finger_shares(robot, hand: str, shares, least: float) -> dict:
     """Each finger joint of the hand named ``hand`` and its finger's share of the grip (the plan's
-    ``grip_shares``; every finger 1 where none is given), at least MIN_SHARE (a finger that touches
-    nothing still holds its place)."""
+    ``grip_shares``; every finger 1 where none is given), at least ``least`` (physics.yaml's
+    finger_min_share: a finger that touches nothing still holds its place)."""
     spec = robot.groups[robot.hand_owner(hand)].hand
-    w = np.ones(len(spec.fingers)) if shares is None else np.maximum(np.asarray(shares, float), MIN_SHARE)
+    w = np.ones(len(spec.fingers)) if shares is None else np.maximum(np.asarray(shares, float), least)
     return {j: float(w[f]) for f, joints in enumerate(spec.fingers) for j in joints}
-
-
-MIN_SHARE = 0.1
 
 
 def _allowed(seg: dict, fingers, frac: float, a: str, b: str) -> bool:

@@ -33,6 +33,7 @@ finger_kp: [200.0, 5000.0]  # a turning finger's (N m/rad) and a sliding finger'
                        # (a saturated servo has none: a pinch of two saturated fingers drifts sideways,
                        # measured with the Panda), light enough for 1 ms steps (omega dt < 0.6)
 finger_grip: 0.8       # below the caps: the servos stay springs, so the pinch keeps its stiffness
+finger_min_share: 0.1  # a finger whose grip share is 0 (it touches nothing) still servos to its place
 finger_armature: [0.001, 10.0]  # kg m^2: grasping (a finger's own inertia scale, 1 ms steps stable
                        # at kp 20: omega dt 0.14), and rigid
 contact_margin: 0.0005 # m: contacts begin this far out (so the push's 1 mm press is felt)
