@@ -100,6 +100,32 @@ def test_duplicate_keys_are_refused_and_yaml12_numbers_are_numbers(tmp_path):
     assert parse_yaml("a: 1e3\nb: -2.5E-2\nc: 3", "x") == {"a": 1000.0, "b": -0.025, "c": 3}
 
 
+def test_the_pure_python_parser_reads_and_refuses_as_libyaml_s_does():
+    """The strict loader runs over libyaml's parser where PyYAML has it, else over PyYAML's own
+    pure-Python one: both give the same data for every shipped data file and the same refusals
+    (an alias, a key twice, nesting too deep)."""
+    from importlib import resources
+
+    from pregrasp.errors import PregraspInputError
+    from pregrasp.io import PyParser, _loader
+
+    pure = _loader(PyParser)
+    files = sorted(Path(str(resources.files("pregrasp") / "data")).rglob("*.yaml"))
+    assert len(files) > 20
+    for f in files:
+        text = f.read_bytes()
+        assert parse_yaml(text, f, loader=pure) == parse_yaml(text, f), f.name
+    for text, words in (
+        ("a: &x [1]\nb: *x\n", "alias"),
+        ("a: 1\na: 2\n", "'a' twice"),
+        ("a: " + "[" * 40 + "]" * 40 + "\n", "nests deeper"),
+        ("a: " + "[" * 100000, "nests deeper"),
+    ):
+        for loader in (pure, None):
+            with pytest.raises(PregraspInputError, match=words):
+                parse_yaml(text, "x.yaml", loader=loader)
+
+
 @pytest.mark.parametrize(
     "old,new,field",
     [

@@ -40,28 +40,9 @@ class _Refusal(Exception):
         self.mark, self.problem, self.expected = mark, problem, expected
 
 
-# libyaml's scanner and parser where PyYAML has them (about 3x faster on the shipped files), under
-# PyYAML's own composer, so that every node passes through compose_node's checks below
-if getattr(yaml, "__with_libyaml__", False):
-    from yaml.cyaml import CParser as _Parser
-else:  # pragma: no cover (PyYAML built without libyaml)
-
-    class _Parser(yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser):
-        def __init__(self, stream):
-            yaml.reader.Reader.__init__(self, stream)
-            yaml.scanner.Scanner.__init__(self)
-            yaml.parser.Parser.__init__(self)
-
-
-class StrictLoader(yaml.composer.Composer, _Parser, yaml.constructor.SafeConstructor, yaml.resolver.Resolver):
-    """Safe YAML with no aliases, bounded nesting, unique keys and YAML 1.2 floats."""
-
-    def __init__(self, stream):
-        _Parser.__init__(self, stream)
-        yaml.composer.Composer.__init__(self)
-        yaml.constructor.SafeConstructor.__init__(self)
-        yaml.resolver.Resolver.__init__(self)
-        self._depth = 0
+class _Strict(yaml.composer.Composer, yaml.constructor.SafeConstructor, yaml.resolver.Resolver):
+    """Safe YAML with no aliases, bounded nesting, unique keys and YAML 1.2 floats: PyYAML's own
+    composer and constructor with those checks, over either parser (:func:`_loader`)."""
 
     def compose_node(self, parent, index):
         if self.check_event(yaml.AliasEvent):
@@ -96,15 +77,43 @@ class StrictLoader(yaml.composer.Composer, _Parser, yaml.constructor.SafeConstru
 
 
 # YAML 1.2 floats: an exponent without a decimal point (1e3, 8e-1) is a number too
-StrictLoader.add_implicit_resolver(
+_Strict.add_implicit_resolver(
     "tag:yaml.org,2002:float",
     re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
     list("-+0123456789"),
 )
 
 
-def parse_yaml(text: bytes | str, path: str | Path) -> Any:
-    """YAML text (bytes must be UTF-8) as Python data; PregraspInputError for anything refused."""
+class PyParser(yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser):
+    """PyYAML's pure-Python reader, scanner and parser (what its SafeLoader is made of)."""
+
+    def __init__(self, stream):
+        yaml.reader.Reader.__init__(self, stream)
+        yaml.scanner.Scanner.__init__(self)
+        yaml.parser.Parser.__init__(self)
+
+
+def _loader(parser) -> type:
+    """The strict loader (:class:`_Strict`) over ``parser``'s events."""
+
+    def __init__(self, stream):
+        parser.__init__(self, stream)
+        yaml.composer.Composer.__init__(self)
+        yaml.constructor.SafeConstructor.__init__(self)
+        yaml.resolver.Resolver.__init__(self)
+        self._depth = 0
+
+    return type("StrictLoader", (_Strict, parser), {"__init__": __init__})
+
+
+# libyaml's scanner and parser where PyYAML has them (2.4x faster on the shipped files), under
+# PyYAML's own composer, so that every node passes through _Strict's checks
+StrictLoader = _loader(yaml.cyaml.CParser if getattr(yaml, "__with_libyaml__", False) else PyParser)
+
+
+def parse_yaml(text: bytes | str, path: str | Path, loader: type | None = None) -> Any:
+    """YAML text (bytes must be UTF-8) as Python data; PregraspInputError for anything refused.
+    ``loader``: another strict loader (:func:`_loader` over PyYAML's pure-Python parser, say)."""
     path = Path(path)
     if isinstance(text, bytes):
         if len(text) > MAX_FILE_BYTES:
@@ -123,7 +132,7 @@ def parse_yaml(text: bytes | str, path: str | Path) -> Any:
     if "\x00" in text:
         raise PregraspInputError(path, "<file>", "contains NUL bytes", "a UTF-8 YAML text file")
     try:
-        return yaml.load(text, Loader=StrictLoader)  # noqa: S506 (StrictLoader is a SafeLoader)
+        return yaml.load(text, Loader=loader or StrictLoader)  # noqa: S506 (a strict SafeLoader)
     except _Refusal as e:
         where = f" at line {e.mark.line + 1}, column {e.mark.column + 1}" if e.mark else ""
         raise PregraspInputError(path, "<file>", f"{e.problem}{where}", e.expected) from None
