@@ -302,6 +302,36 @@ def test_arm_follows_a_reachable_push(book01):
     np.testing.assert_allclose(r.path.poses[-1], (-0.05, -0.315, 0.0), atol=1e-12)
 
 
+def test_the_pushing_arm_remembers_its_fresh_contacts_and_answers_as_it_would_without(book01):
+    """A re-planned push retraces most of its contacts: the arms' fresh contacts are remembered by
+    their inputs. Following a path again takes them from memory, gives what a search from scratch
+    gives, and a caller changing what it got does not change what the next one gets."""
+    from pregrasp.tasks.push_arm import follow_push
+
+    s, P = book01
+    path = PushPlanner(s, lattice=P.lattice).plan((-0.05, -0.315, 0.0)).path
+    ctxs = TASKS.get("book_01").pushers()
+    for c in ctxs:
+        c.fresh_memo.clear()
+    first, starts, entries = follow_push(ctxs, path)
+    assert first.status == "success", first.reason
+    kept = {i: en.q.copy() for i, en in entries.items()}
+    searched = sum(len(c.fresh_memo) for c in ctxs)
+    assert searched >= len(entries)
+    for en in entries.values():
+        en.q += 1.0  # what a caller does with its copy
+    again, starts2, entries2 = follow_push(ctxs, path)
+    assert sum(len(c.fresh_memo) for c in ctxs) == searched  # no new search
+    for c in ctxs:
+        c.fresh_memo.clear()
+    scratch, starts3, entries3 = follow_push(ctxs, path)
+    for r, st_, ens in ((again, starts2, entries2), (scratch, starts3, entries3)):
+        np.testing.assert_array_equal(r.q, first.q)
+        assert st_ == starts and ens.keys() == kept.keys()
+        for i, q in kept.items():
+            np.testing.assert_array_equal(ens[i].q, q)
+
+
 # -- failures are answers --------------------------------------------------------------------
 def test_target_off_table(book01):
     s, P = book01

@@ -95,6 +95,9 @@ class PushArmContext:
             )
         )
         self.contact_allowed = tuple(names[n] for n in self.contact.contact_links)
+        # _fresh_contact's outcomes by their inputs: a push re-planned around an edge the arm
+        # could not take, and the next plan of the task, mostly retrace the same contacts
+        self.fresh_memo: dict = {}
 
     def check(self, seg: Segment):
         """The exact whole-robot check of one of this arm's segments (the other groups where the
@@ -242,9 +245,36 @@ def follow_push(ctxs, path: PushPath, rng: int = 0, order=None) -> tuple[ArmFoll
     return done, starts, entries
 
 
+FRESH_MEMO = 4096  # a context's remembered fresh contacts (the oldest forgotten first)
+
+
 def _fresh_contact(ctx, k: int, T_e, T, d, T_obj_e, T_obj_i, e: int, i: int, q_prev, rng: int):
     """Arm ``ctx`` (index k) taking a new contact at path pose e (the hand at T_e, pushing along
-    d) and tracking the step to pose i (T): (Entry, the IK result at i, "") or (None, None, why)."""
+    d) and tracking the step to pose i (T): (Entry, the IK result at i, "") or (None, None, why).
+    A pure function of its arguments (the IK's restarts are seeded by ``rng + i``), so remembered
+    in ``ctx.fresh_memo`` by them; each call gets its own copies of the arrays."""
+    key = tuple(
+        np.asarray(a, float).tobytes() if a is not None else None
+        for a in (T_e, T, d, T_obj_e, T_obj_i, q_prev)
+    ) + (k, e, i, rng)
+    hit = ctx.fresh_memo.get(key)
+    if hit is None:
+        hit = _fresh_contact_search(ctx, k, T_e, T, d, T_obj_e, T_obj_i, e, i, q_prev, rng)
+        if len(ctx.fresh_memo) >= FRESH_MEMO:
+            del ctx.fresh_memo[next(iter(ctx.fresh_memo))]
+        ctx.fresh_memo[key] = hit
+    entry, r, why = hit
+    if entry is None:
+        return hit
+    line = entry.line if entry.line is None else dataclasses.replace(entry.line, q=entry.line.q.copy())
+    entry = dataclasses.replace(
+        entry, q=entry.q.copy(), T_tool=entry.T_tool.copy(), push_dir=entry.push_dir.copy(), line=line
+    )
+    return entry, dataclasses.replace(r, q=r.q.copy()), why
+
+
+def _fresh_contact_search(ctx, k: int, T_e, T, d, T_obj_e, T_obj_i, e: int, i: int, q_prev, rng: int):
+    """:func:`_fresh_contact`'s search, uncached."""
     lines: dict = {}  # each accepted posture's line in (kept for the engage)
 
     def accept_fresh(qq):
