@@ -332,6 +332,28 @@ def test_the_pushing_arm_remembers_its_fresh_contacts_and_answers_as_it_would_wi
             np.testing.assert_array_equal(ens[i].q, q)
 
 
+def test_the_pushing_arm_remembers_its_free_moves_and_answers_as_it_would_without():
+    """A re-planned push repeats its approaches and transfers: a pushing arm's free moves are
+    remembered by their inputs, equal to a move planned from scratch, each caller's its own."""
+    from pregrasp.planners.motion import free_motion
+
+    task = TASKS.get("book_01")
+    ctx = task.pushers()[0]
+    T_obj = task.scene.T_world_object(task.scene.obj.start)
+    q_b = task.start_set.q[0]
+    ctx.free_memo.clear()
+    first = ctx.free_motion(ctx.start_q, q_b, T_obj, seed=3)
+    assert first.success and len(ctx.free_memo) == 1
+    kept = first.q.copy()
+    first.q += 1.0  # what a caller does with its copy
+    again = ctx.free_motion(ctx.start_q, q_b, T_obj, seed=3)
+    assert len(ctx.free_memo) == 1
+    scratch = free_motion(ctx.chain, ctx.world_with_object(T_obj), ctx.start_q, q_b, seed=3)
+    for m in (again, scratch):
+        assert (m.status, m.planner) == (first.status, first.planner)
+        np.testing.assert_array_equal(m.q, kept)
+
+
 # -- failures are answers --------------------------------------------------------------------
 def test_target_off_table(book01):
     s, P = book01

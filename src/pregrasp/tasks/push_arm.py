@@ -98,6 +98,7 @@ class PushArmContext:
         # _fresh_contact's outcomes by their inputs: a push re-planned around an edge the arm
         # could not take, and the next plan of the task, mostly retrace the same contacts
         self.fresh_memo: dict = {}
+        self.free_memo: dict = {}  # free_motion's, likewise (re-plans repeat approaches and transfers)
 
     def check(self, seg: Segment):
         """The exact whole-robot check of one of this arm's segments (the other groups where the
@@ -109,6 +110,19 @@ class PushArmContext:
 
     def world_with_object(self, T_world_object: np.ndarray):
         return self.world.with_shapes(self.object_boxes(T_world_object), self.task.scene.robot, self.chain)
+
+    def free_motion(self, q_a: np.ndarray, q_b: np.ndarray, T_world_object: np.ndarray, seed: int):
+        """This arm's free move from q_a to q_b with the object at T_world_object
+        (:func:`~pregrasp.planners.motion.free_motion`). A pure function of these (its RRT's
+        budget is counted in work, not time; its seed given), so remembered in ``free_memo``;
+        each call gets its own copy of the motion."""
+        q_a, q_b = np.asarray(q_a, float), np.asarray(q_b, float)
+        move = _remembered(
+            self.free_memo,
+            _key(q_a, q_b, T_world_object, seed),
+            lambda: free_motion(self.chain, self.world_with_object(T_world_object), q_a, q_b, seed=seed),
+        )
+        return dataclasses.replace(move, q=None if move.q is None else move.q.copy())
 
     def push_clear(self, q: np.ndarray, T_world_object: np.ndarray) -> bool:
         """A push configuration is clear: in the sphere model (every sphere against the static
@@ -245,7 +259,23 @@ def follow_push(ctxs, path: PushPath, rng: int = 0, order=None) -> tuple[ArmFoll
     return done, starts, entries
 
 
-FRESH_MEMO = 4096  # a context's remembered fresh contacts (the oldest forgotten first)
+MEMO = 4096  # a context's remembered searches of each kind (the oldest forgotten first)
+
+
+def _key(*parts) -> tuple:
+    """A memo key: arrays by their bytes (as float), the rest as they are."""
+    return tuple(np.asarray(p, float).tobytes() if isinstance(p, np.ndarray) else p for p in parts)
+
+
+def _remembered(memo: dict, key: tuple, search):
+    """``search()``'s outcome, from ``memo`` when it holds ``key`` (bounded: MEMO entries)."""
+    hit = memo.get(key)
+    if hit is None:
+        hit = search()
+        if len(memo) >= MEMO:
+            del memo[next(iter(memo))]
+        memo[key] = hit
+    return hit
 
 
 def _fresh_contact(ctx, k: int, T_e, T, d, T_obj_e, T_obj_i, e: int, i: int, q_prev, rng: int):
@@ -253,16 +283,12 @@ def _fresh_contact(ctx, k: int, T_e, T, d, T_obj_e, T_obj_i, e: int, i: int, q_p
     d) and tracking the step to pose i (T): (Entry, the IK result at i, "") or (None, None, why).
     A pure function of its arguments (the IK's restarts are seeded by ``rng + i``), so remembered
     in ``ctx.fresh_memo`` by them; each call gets its own copies of the arrays."""
-    key = tuple(
-        np.asarray(a, float).tobytes() if a is not None else None
-        for a in (T_e, T, d, T_obj_e, T_obj_i, q_prev)
-    ) + (k, e, i, rng)
-    hit = ctx.fresh_memo.get(key)
-    if hit is None:
-        hit = _fresh_contact_search(ctx, k, T_e, T, d, T_obj_e, T_obj_i, e, i, q_prev, rng)
-        if len(ctx.fresh_memo) >= FRESH_MEMO:
-            del ctx.fresh_memo[next(iter(ctx.fresh_memo))]
-        ctx.fresh_memo[key] = hit
+    key = _key(T_e, T, d, T_obj_e, T_obj_i, q_prev, k, e, i, rng)
+    hit = _remembered(
+        ctx.fresh_memo,
+        key,
+        lambda: _fresh_contact_search(ctx, k, T_e, T, d, T_obj_e, T_obj_i, e, i, q_prev, rng),
+    )
     entry, r, why = hit
     if entry is None:
         return hit
@@ -369,7 +395,7 @@ class _ArmMotions:
         plan (``what`` the move, in its reason)."""
         ctx = self.ctxs[k]
         T = self.T_obj[pose]
-        move = free_motion(ctx.chain, ctx.world_with_object(T), self.at[k], q_to, seed=seed)
+        move = ctx.free_motion(self.at[k], q_to, T, seed)
         if not move.success:
             return self._failed(move.status, f"{what}: {move.reason}", failed_pose)
         self.segments.append(
