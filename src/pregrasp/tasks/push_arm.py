@@ -99,6 +99,7 @@ class PushArmContext:
         # could not take, and the next plan of the task, mostly retrace the same contacts
         self.fresh_memo: dict = {}
         self.free_memo: dict = {}  # free_motion's, likewise (re-plans repeat approaches and transfers)
+        self.track_memo: dict = {}  # track's
 
     def check(self, seg: Segment):
         """The exact whole-robot check of one of this arm's segments (the other groups where the
@@ -123,6 +124,22 @@ class PushArmContext:
             lambda: free_motion(self.chain, self.world_with_object(T_world_object), q_a, q_b, seed=seed),
         )
         return dataclasses.replace(move, q=None if move.q is None else move.q.copy())
+
+    def track(self, T_world_tool: np.ndarray, q_prev: np.ndarray, T_world_object: np.ndarray):
+        """One step of the hand keeping its contact: IK of the tool at T_world_tool from the
+        previous configuration (no restarts), kept where no joint moves more than MAX_JOINT_STEP
+        and the posture is clear (:meth:`push_clear`) with the object at T_world_object; the
+        IKResult, or None. Remembered in ``track_memo`` by its inputs (a re-planned push retraces
+        its path's first steps); each call gets its own copy."""
+        q_prev = np.asarray(q_prev, float)
+
+        def step():
+            r = solve_ik(self.chain, T_world_tool, seed_q=q_prev, restarts=0, max_iters=60)
+            ok = r.success and np.abs(r.q - q_prev).max() <= MAX_JOINT_STEP
+            return r if ok and self.push_clear(r.q, T_world_object) else None
+
+        r = _remembered(self.track_memo, _key(T_world_tool, q_prev, T_world_object), step)
+        return None if r is None else dataclasses.replace(r, q=r.q.copy())
 
     def push_clear(self, q: np.ndarray, T_world_object: np.ndarray) -> bool:
         """A push configuration is clear: in the sphere model (every sphere against the static
@@ -230,9 +247,8 @@ def follow_push(ctxs, path: PushPath, rng: int = 0, order=None) -> tuple[ArmFoll
         r = None
         if not fresh:
             ctx = ctxs[cur]
-            r = solve_ik(ctx.chain, T, seed_q=q, restarts=0, rng=rng, max_iters=60)
-            if not r.success or np.abs(r.q - q).max() > MAX_JOINT_STEP or not ctx.push_clear(r.q, T_obj[i]):
-                r, fresh = None, True
+            r = ctx.track(T, q, T_obj[i])
+            fresh = r is None
         if fresh:  # a new contact: its posture must also let the hand come in along a straight line
             e = max(i - 1, 0)  # where the contact starts: the object's pose before this step
             side = int(path.sides[i])
@@ -332,8 +348,8 @@ def _fresh_contact_search(ctx, k: int, T_e, T, d, T_obj_e, T_obj_i, e: int, i: i
     entry = Entry(e, k, r.q, T_e, d, lines.get(r.q.tobytes()))
     if i == 0:
         return entry, r, ""
-    r = solve_ik(ctx.chain, T, seed_q=r.q, restarts=0, rng=rng, max_iters=60)
-    if not r.success or np.abs(r.q - entry.q).max() > MAX_JOINT_STEP or not ctx.push_clear(r.q, T_obj_i):
+    r = ctx.track(T, r.q, T_obj_i)
+    if r is None:
         return None, None, f"the hand cannot push from path pose {e} to {i} from a fresh contact"
     return entry, r, ""
 
