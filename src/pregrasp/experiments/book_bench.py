@@ -265,13 +265,18 @@ def _job(job: Job):
     try:
         _use_cache(job.cache_dir, job.shipped, job.trust_cache)
         before = Counter(TASKS.artifacts.events) if TASKS.artifacts is not None else Counter()
+        t0 = time.perf_counter()
         if kind == "h1":
             row = run_case(scene, int(x), seed_planner=seed_planner, budget=budget)
         else:
             row = run_alpha_case(scene, float(x), seed_planner=seed_planner)
         # how the case ran (not what it found): the worker and what it took from the cache
         events = Counter(TASKS.artifacts.events) - before if TASKS.artifacts is not None else {}
-        row["run"] = {"worker": os.getpid(), "cache": dict(events)}
+        row["run"] = {
+            "worker": os.getpid(),
+            "cache": dict(events),
+            "wall_s": round(time.perf_counter() - t0, 3),
+        }
         return row
     except PregraspInputError as e:
         return e
