@@ -7,6 +7,8 @@ import json
 import coal
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pregrasp import load_robot
 from pregrasp.exact import coal_tf
@@ -491,3 +493,61 @@ def test_the_replay_holds_the_hand_where_it_closed(tmp_path, task, book01_plan):
     found = replay(str(tmp_path / "deep.json"))
     close = labels.index("close")
     assert any(f"segment {close} (close): object.book into right_f" in p for p in found), found
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.floats(0.0005, 0.03))
+def test_thinned_check_points_keep_every_sample_within_the_resolution_of_one(seed, step):
+    """A dense motion (a timed one's samples) thinned: the first and the last waypoint are check
+    points, the kept ones are waypoints at their own indices, consecutive check points are at most
+    the resolution apart (by the motion bound), and every waypoint left out is at most the
+    resolution, along the motion, from the check point before it (the bound's own arithmetic)."""
+    from pregrasp.robot.motion import checkpoints
+
+    rng = np.random.default_rng(seed)
+    L = rng.uniform(0.1, 1.2, 7)
+    xi = np.cumsum(rng.normal(0, step, (rng.integers(2, 300), 7)), axis=0)
+    res = 0.01
+    qs, wps = checkpoints(xi, L, res, thin=True)
+    assert wps[0] == 0 and wps[-1] == len(xi) - 1 and np.all(np.diff(wps) > 0)
+    whole = np.isclose(wps, np.round(wps))
+    np.testing.assert_array_equal(qs[whole], xi[np.round(wps[whole]).astype(int)])
+    assert np.all(np.abs(np.diff(qs, axis=0)) @ L <= res + 1e-12)
+    cum = np.concatenate([[0.0], np.cumsum(np.abs(np.diff(xi, axis=0)) @ L)])
+    kept = np.round(wps[whole]).astype(int)
+    before = kept[np.searchsorted(kept, np.arange(len(xi)), side="right") - 1]
+    assert np.all(cum - cum[before] <= res + 1e-12)
+    full, _ = checkpoints(xi, L, res)
+    assert len(qs) <= len(full)
+
+
+def test_the_timed_motion_checked_at_the_resolution_agrees_with_every_sample_checked(task, book01_plan):
+    """The timed motion is checked at the motion resolution, not at every 100 Hz sample: the same
+    verdicts as checking every sample, its closest distance within what the skipped samples can
+    move, fewer check points; and a sample knocked into the table is still caught (its jump keeps
+    it a check point)."""
+    import dataclasses
+
+    from pregrasp.planners.timing import timed_segment
+
+    r = book01_plan
+    chains = {g: c for g, (c, _) in task.groups().items()}
+    fewer = 0
+    for seg in r.segments:
+        dense = timed_segment(seg, chains[seg.group])
+        a, b = task.check_group(dense), task.check_group(dataclasses.replace(dense, dense=False))
+        assert a.ok == b.ok and a.within_limits == b.within_limits
+        assert b.min_distance <= a.min_distance <= b.min_distance + 0.01 + 1e-9
+        fewer += a.checkpoints < b.checkpoints
+    assert fewer >= len(r.segments) // 2
+    transport = next(s for s in r.segments if s.label == "transport")
+    dense = timed_segment(transport, chains[transport.group])
+    k = 3  # just after the lift-off: the book's inner half over the table
+    T = task.free_chain.tool_pose(dense.q[k])[0]
+    T[2, 3] -= 0.03  # the held book 3 cm into the table top
+    low = solve_ik(task.free_chain, T, seed_q=dense.q[k], restarts=0)
+    assert low.success
+    q = dense.q.copy()
+    q[k] = low.q
+    rep = task.check_group(dataclasses.replace(dense, q=q))
+    assert not rep.ok

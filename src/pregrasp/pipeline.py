@@ -427,11 +427,11 @@ def _whole_motion(task: Task, res: PlanResult, xi, pose, transport: Segment, alp
                 t0,
                 segment=seg.label,
             )
+    res.timings["timing_check_s"] = time.perf_counter() - t_check  # (the grasp's quality not in it)
     quality = task.grasp_quality(segments)
     if quality is not None:
         res.grasp["hand"] = quality
     res.timings["timing_s"] = report.seconds
-    res.timings["timing_check_s"] = time.perf_counter() - t_check
     res.timing = report
     res.segments = segments
     res.transport_times = transport.times.copy()

@@ -57,6 +57,9 @@ class Segment:
     min_duration: float = 0.3  # s: the segment takes at least this long (a motion into contact: slow)
     group: str = ""  # the robot group that moves (its joints are q's columns); "": the planning arm
     samples: object = None  # its timed motion on the plan's grid (planners.timing.Samples), once timed
+    # q is a timed motion's fixed-rate samples (planners.timing.timed_segment): denser than the
+    # motion resolution, checked at it (robot.motion.checkpoints' thinning), not at every sample
+    dense: bool = False
 
     def to_dict(self, planning: str = "") -> dict:
         """As plan-file data; ``planning``: the planning arm's name, written for the group ""."""
@@ -80,9 +83,11 @@ def check_segment(
 ) -> ValidationReport:
     """The exact check of one segment (its validation is stored on it too)."""
     if seg.object_mode == "held":
-        rep = checker.check(seg.q, attached=T_tool_object, excepted=tuple(fingers), allowed=seg.allowed)
+        rep = checker.check(
+            seg.q, attached=T_tool_object, excepted=tuple(fingers), allowed=seg.allowed, thin=seg.dense
+        )
     else:
-        rep = checker.check(seg.q, object_poses=seg.object_poses, allowed=seg.allowed)
+        rep = checker.check(seg.q, object_poses=seg.object_poses, allowed=seg.allowed, thin=seg.dense)
     seg.validation = rep
     return rep
 

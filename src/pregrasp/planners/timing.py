@@ -324,5 +324,5 @@ def timed_segment(seg: Segment, chain) -> Segment:
             np.asarray(seg.times), T_tool, np.asarray(poses), S.t[:m], chain.tool_pose(S.q[:m])
         )
     return dataclasses.replace(
-        seg, q=S.q[:m], object_poses=poses, times=S.t[:m], validation=None, samples=None
+        seg, q=S.q[:m], object_poses=poses, times=S.t[:m], validation=None, samples=None, dense=True
     )

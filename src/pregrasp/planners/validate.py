@@ -270,6 +270,7 @@ class MotionChecker:
         excepted: tuple[str, ...] = (),
         allowed: tuple[AllowedContact, ...] = (),
         exhaustive: bool = False,
+        thin: bool = False,
     ) -> ValidationReport:
         """Validate a motion of the planning arm, ``xi`` (N, D) waypoints linearly interpolated.
 
@@ -282,10 +283,12 @@ class MotionChecker:
         (:mod:`pregrasp.broad_phase`) cannot clear it: where its bound is below the pair's allowed depth
         (the verdict), and, closest bound first, until no bound left is below the closest distance
         found (the report's ``worst``, exact within ``broad_margin``). ``exhaustive``: every pair at
-        every check point (the reference the broad phase is tested against)."""
+        every check point (the reference the broad phase is tested against). ``thin``: ``xi`` is
+        denser than the motion resolution (a timed motion's samples), checked at the resolution
+        (:func:`~pregrasp.robot.motion.checkpoints`' thinning), not at every waypoint."""
         xi = np.atleast_2d(np.asarray(xi, float))
         within = bool(self.chain.within_limits(xi).all())
-        wps, frac, T_dyn, at_rest = self._placements(xi, attached, object_poses)
+        wps, frac, T_dyn, at_rest = self._placements(xi, attached, object_poses, thin)
         pairs, delta = self._pairs(attached, at_rest, excepted)
         M = len(wps)
         lb = np.empty((M, len(pairs)))
@@ -303,7 +306,7 @@ class MotionChecker:
         d = self._distances(T_dyn, ms, pa, pb, lb[ms, ps], limit)
         return self._verdict(d, wps[ms], pa, pb, limit, within, M)
 
-    def _placements(self, xi: np.ndarray, attached, object_poses):
+    def _placements(self, xi: np.ndarray, attached, object_poses, thin: bool = False):
         """The check points of a motion (:func:`checkpoints`: their fractional waypoints and time
         fractions) and every dynamic body's world pose there, (M, n_dyn, 4, 4): the moving links',
         then the object parts' (held, or at its poses interpolated; identity without an object);
@@ -319,7 +322,7 @@ class MotionChecker:
             dR = np.einsum("nji,njk->nik", T[:-1, :3, :3], T[1:, :3, :3])
             ang = np.arccos(np.clip((np.trace(dR, axis1=1, axis2=2) - 1) / 2, -1, 1))
             extra = np.linalg.norm(np.diff(T[:, :3, 3], axis=0), axis=1) + ang * reach
-        qs, wps = checkpoints(xi, L, self.resolution, extra)
+        qs, wps = checkpoints(xi, L, self.resolution, extra, thin)
         frames = self.chain.link_poses(qs)  # (M, F, 4, 4)
         M, nm = len(qs), len(self.moving)
         T_dyn = np.empty((M, self.n_dyn, 4, 4))

@@ -56,24 +56,53 @@ def _point_motion_bounds(chain: ArmChain) -> np.ndarray:
 
 
 def checkpoints(
-    xi: np.ndarray, L: np.ndarray, resolution: float = MOTION_RESOLUTION, extra: np.ndarray | None = None
+    xi: np.ndarray,
+    L: np.ndarray,
+    resolution: float = MOTION_RESOLUTION,
+    extra: np.ndarray | None = None,
+    thin: bool = False,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Configurations (M, D) along the piecewise-linear trajectory ``xi`` (N, D), every waypoint
     included, with no point moving more than ``resolution`` between consecutive ones; and their
     fractional waypoint indices (M,). ``extra`` (N-1,) bounds the motion of other moving things
-    per segment (an object pushed along)."""
+    per segment (an object pushed along).
+
+    ``thin``: for waypoints denser than the resolution (a timed motion's fixed-rate samples), only
+    those that keep consecutive check points ``resolution`` apart along the trajectory are
+    included (the first and the last always): a waypoint left out is no farther from a check
+    point, along the trajectory, than consecutive check points are from each other. Their indices
+    stay the waypoints' own."""
     xi = np.asarray(xi, float)
     if len(xi) == 1:
         return xi.copy(), np.zeros(1)
     motion = np.abs(np.diff(xi, axis=0)) @ L  # (N-1,) bound on any point's motion per segment
     if extra is not None:
         motion = np.maximum(motion, extra)
+    keep = _thinned(motion, resolution) if thin else np.arange(len(xi))
+    if len(keep) < len(xi):  # the steps between kept waypoints (the other things: along their way)
+        motion = np.abs(np.diff(xi[keep], axis=0)) @ L
+        if extra is not None:
+            motion = np.maximum(motion, np.diff(np.concatenate([[0.0], np.cumsum(extra)])[keep]))
     n = np.maximum(1, np.ceil(motion / resolution - 1e-12).astype(int))
     qs, ws = [], []
     for i, k in enumerate(n):
+        a, b = keep[i], keep[i + 1]
         s = np.arange(k) / k
-        qs.append((1 - s)[:, None] * xi[i] + s[:, None] * xi[i + 1])
-        ws.append(i + s)
+        qs.append((1 - s)[:, None] * xi[a] + s[:, None] * xi[b])
+        ws.append(a + s * (b - a))
     qs.append(xi[-1:])
     ws.append([len(xi) - 1.0])
     return np.concatenate(qs), np.concatenate(ws)
+
+
+def _thinned(motion: np.ndarray, resolution: float) -> np.ndarray:
+    """The waypoint indices :func:`checkpoints` keeps when thinning: from the first, each waypoint
+    after which the motion since the last kept one would exceed ``resolution``, and the last."""
+    cum = np.concatenate([[0.0], np.cumsum(motion)])
+    keep, last, N = [0], 0.0, len(cum)
+    for k in range(1, N - 1):
+        if cum[k + 1] - last > resolution:
+            keep.append(k)
+            last = cum[k]
+    keep.append(N - 1)
+    return np.array(keep)
