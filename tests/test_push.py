@@ -303,16 +303,22 @@ def test_arm_follows_a_reachable_push(book01):
 
 
 def test_the_pushing_arm_remembers_its_fresh_contacts_and_answers_as_it_would_without(book01):
-    """A re-planned push retraces most of its contacts: the arms' fresh contacts are remembered by
-    their inputs. Following a path again takes them from memory, gives what a search from scratch
-    gives, and a caller changing what it got does not change what the next one gets."""
+    """A re-planned push retraces most of its contacts: the arms' fresh contacts (and their tracking
+    steps and lines in) are remembered by their inputs. Following a path again takes them from
+    memory, gives what a search from scratch gives, and a caller changing what it got does not
+    change what the next one gets."""
     from pregrasp.tasks.push_arm import follow_push
 
     s, P = book01
     path = PushPlanner(s, lattice=P.lattice).plan((-0.05, -0.315, 0.0)).path
     ctxs = TASKS.get("book_01").pushers()
-    for c in ctxs:
-        c.fresh_memo.clear()
+
+    def forget():
+        for c in ctxs:
+            for memo in (c.fresh_memo, c.track_memo, c.retreat_memo, c.free_memo):
+                memo.clear()
+
+    forget()
     first, starts, entries = follow_push(ctxs, path)
     assert first.status == "success", first.reason
     kept = {i: en.q.copy() for i, en in entries.items()}
@@ -322,8 +328,7 @@ def test_the_pushing_arm_remembers_its_fresh_contacts_and_answers_as_it_would_wi
         en.q += 1.0  # what a caller does with its copy
     again, starts2, entries2 = follow_push(ctxs, path)
     assert sum(len(c.fresh_memo) for c in ctxs) == searched  # no new search
-    for c in ctxs:
-        c.fresh_memo.clear()
+    forget()
     scratch, starts3, entries3 = follow_push(ctxs, path)
     for r, st_, ens in ((again, starts2, entries2), (scratch, starts3, entries3)):
         np.testing.assert_array_equal(r.q, first.q)

@@ -100,6 +100,7 @@ class PushArmContext:
         self.fresh_memo: dict = {}
         self.free_memo: dict = {}  # free_motion's, likewise (re-plans repeat approaches and transfers)
         self.track_memo: dict = {}  # track's
+        self.retreat_memo: dict = {}  # the lines out of (and into) contacts (_retreat)
 
     def check(self, seg: Segment):
         """The exact whole-robot check of one of this arm's segments (the other groups where the
@@ -184,6 +185,19 @@ class Entry:
 
 
 def _retreat(ctx: PushArmContext, q_contact: np.ndarray, T_tool: np.ndarray, push_dir: np.ndarray, T_obj):
+    """:func:`_retreat_search`'s path, remembered in ``ctx.retreat_memo`` by its inputs (the fresh
+    contacts' seeded restarts reach the same postures again); each call gets its own copy."""
+    line, why = _remembered(
+        ctx.retreat_memo,
+        _key(np.asarray(q_contact, float), T_tool, np.asarray(push_dir, float), T_obj),
+        lambda: _retreat_search(ctx, q_contact, T_tool, push_dir, T_obj),
+    )
+    return (None if line is None else dataclasses.replace(line, q=line.q.copy())), why
+
+
+def _retreat_search(
+    ctx: PushArmContext, q_contact: np.ndarray, T_tool: np.ndarray, push_dir: np.ndarray, T_obj
+):
     """The tool's path from a contact configuration out to a clear pre/post-contact pose: first
     straight back from the face by STANDOFF at the contact's height (a hand that slid along the
     face on its way in or out would drag the object with it: in physics, a book overhanging the
