@@ -326,10 +326,9 @@ class CostField:
         for lb, n in zip(lbs[order].tolist(), nodes[order].tolist(), strict=True):
             if best is not None and lb >= best[0]:
                 break
-            for side in range(4):
-                c = make_connector(L, scene, L.node_pose(n), pose, side)
-                if c is not None and (best is None or dist[n] + c.length < best[0]):
-                    best = (dist[n] + c.length, n, c)
+            c = _shortest_connector(L, scene, n, pose)
+            if c is not None and (best is None or dist[n] + c.length < best[0]):
+                best = (dist[n] + c.length, n, c)
         return None if best is None else (best[1], best[2])
 
     def _path_from_nodes(self, nodes: list[int], scene, end=None) -> PushPath:
@@ -411,6 +410,22 @@ def _with_source_edges(G, n: int, targets: np.ndarray, costs: np.ndarray):
     return sparse.csr_matrix(
         (np.concatenate([G.data, costs]), np.concatenate([G.indices, targets]), indptr), shape=G.shape
     )
+
+
+def _shortest_connector(lattice: PushLattice, scene, n: int, pose: np.ndarray) -> Connector | None:
+    """The shortest of the four sides' connectors from lattice node ``n`` to ``pose`` (the first
+    side of the shortest length), or None: what an end connector needs of a node, remembered (as
+    the connectors are) with the object's checks, since every re-plan to one pose asks again."""
+    checks = object_checks(lattice, scene)
+    key = ("shortest", n, np.asarray(pose, float).tobytes())
+    if key not in checks.connectors:
+        best = None
+        for side in range(4):
+            c = make_connector(lattice, scene, lattice.node_pose(n), pose, side)
+            if c is not None and (best is None or c.length < best.length):
+                best = c
+        checks.connectors[key] = best
+    return checks.connectors[key]
 
 
 def make_connector(lattice: PushLattice, scene, a, b, side: int) -> Connector | None:
