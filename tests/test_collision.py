@@ -362,3 +362,28 @@ def test_a_link_that_never_reaches_a_shape_ignores_it_and_the_proof_holds_by_pin
     box = Box("in_the_sweep", np.block([[np.eye(3), centre[:, None]], [np.zeros(3), 1.0]]), np.full(3, 0.05))
     assert _link_gap_by_pinocchio(s, link, j1, [q[0]], box)[0] < 0
     assert (link, "in_the_sweep") not in apart_pairs([*s.static_shapes(), box], s.robot, chain, s.q_other)
+
+
+def test_attached_spheres_pair_with_every_sphere_that_moves_apart_from_them_but_the_hand_s():
+    """A held object's spheres are checked against each chain sphere that is not on the holding
+    hand's links and that a joint moves the tool frame does not (the rest move with them), each
+    attached sphere against every such one."""
+    from pregrasp import load_robot
+
+    c = load_robot("herb").chain("right_arm")
+    S0, f = len(c.sphere_names), c.tool_frame
+    hand = tuple(c.fingers)
+    rng = np.random.default_rng(3)
+    held = c.with_attached_spheres(
+        f, rng.normal(size=(4, 3)), np.full(4, 0.02), [f"o{i}" for i in range(4)], hand
+    )
+    got = {tuple(p) for p in held.self_pairs[len(c.self_pairs) :].tolist()}
+    apart = [
+        a
+        for a in range(S0)
+        if c.sphere_links[a] not in hand
+        and any(c.sphere_moved_by[a][j] != c.frame_moved_by[f][j] for j in range(c.dof))
+    ]
+    assert got == {(a, S0 + k) for k in range(4) for a in apart}
+    assert len(got) == len(held.self_pairs) - len(c.self_pairs)  # no pair twice
+    assert 0 < len(apart) < S0  # the hand's and the wrist-fixed spheres are left out

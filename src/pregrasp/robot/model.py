@@ -311,13 +311,15 @@ class ArmChain:
         radii = np.asarray(radii, float).reshape(-1)
         link = self.frame_names[frame]
         S0 = len(self.sphere_names)
-        new = [
-            (a, S0 + k)
-            for k in range(len(radii))
-            for a in range(S0)
-            if self.sphere_links[a] not in exclude_links
-            and (self.sphere_moved_by[a] != self.frame_moved_by[frame]).any()
-        ]
+        # the chain's spheres the attached ones are checked against: off the excluded links, and
+        # moved by other joints than the frame (those move with them); pairs k-major, as listed
+        partners = np.flatnonzero(
+            ~np.isin(np.array(self.sphere_links, dtype=object), list(exclude_links))
+            & (np.asarray(self.sphere_moved_by) != self.frame_moved_by[frame]).any(axis=1)
+        )
+        new = np.stack(
+            [np.tile(partners, len(radii)), np.repeat(S0 + np.arange(len(radii)), len(partners))], axis=1
+        )
         return dataclasses.replace(
             self,
             sphere_names=self.sphere_names + tuple(names),
