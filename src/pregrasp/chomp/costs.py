@@ -193,7 +193,7 @@ class SelfPairGroups:
         pairs = np.asarray(chain.self_pairs, np.int64).reshape(-1, 2)
         frame = np.asarray(chain.sphere_frame)
         bodies = np.unique(frame)
-        body_of = {int(f): i for i, f in enumerate(bodies)}
+        body_of = np.searchsorted(bodies, frame)  # each sphere's body index
         members = [np.flatnonzero(frame == f) for f in bodies]
         self.members = np.concatenate(members).astype(np.int64) if members else np.zeros(0, np.int64)
         self.mstart = np.concatenate([[0], np.cumsum([len(m) for m in members])]).astype(np.int64)
@@ -202,7 +202,7 @@ class SelfPairGroups:
         self.radius = np.array(
             [(np.linalg.norm(local[m] - local[m].mean(axis=0), axis=1) + rad[m]).max() for m in members]
         )
-        key = np.array([(body_of[int(frame[a])], body_of[int(frame[b])]) for a, b in pairs]).reshape(-1, 2)
+        key = body_of[pairs].reshape(-1, 2)
         order = np.lexsort((key[:, 1], key[:, 0])) if len(key) else np.zeros(0, np.int64)
         self.pairs = np.ascontiguousarray(pairs[order])
         key = key[order]
