@@ -417,15 +417,15 @@ def _shortest_connector(lattice: PushLattice, scene, n: int, pose: np.ndarray) -
     side of the shortest length), or None: what an end connector needs of a node, remembered (as
     the connectors are) with the object's checks, since every re-plan to one pose asks again."""
     checks = object_checks(lattice, scene)
-    key = ("shortest", n, np.asarray(pose, float).tobytes())
-    if key not in checks.connectors:
+    key = (n, np.asarray(pose, float).tobytes())
+    if key not in checks.end_connectors:
         best = None
         for side in range(4):
             c = make_connector(lattice, scene, lattice.node_pose(n), pose, side)
             if c is not None and (best is None or c.length < best.length):
                 best = c
-        checks.connectors[key] = best
-    return checks.connectors[key]
+        checks.end_connectors[key] = best
+    return checks.end_connectors[key]
 
 
 def make_connector(lattice: PushLattice, scene, a, b, side: int) -> Connector | None:
@@ -538,6 +538,7 @@ class _ObjectChecks:
         self._hand_shapes = shape_arrays(self._hand_geoms + self._box_geoms)
         self.connectors: dict = {}  # make_connector's results, by (a, b, side)
         self.start_connectors: dict = {}  # start_connectors' results, by (start, banned)
+        self.end_connectors: dict = {}  # _shortest_connector's results, by (node, pose)
 
     def stable(self, poses: np.ndarray) -> bool:
         obj, table = self.scene.obj, self.scene.table

@@ -13,6 +13,7 @@ pre-grasp pose are free moves too. Every motion is a :class:`Segment`; none is l
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from dataclasses import dataclass, field
 
@@ -119,12 +120,11 @@ class PushArmContext:
         budget is counted in work, not time; its seed given), so remembered in ``free_memo``;
         each call gets its own copy of the motion."""
         q_a, q_b = np.asarray(q_a, float), np.asarray(q_b, float)
-        move = _remembered(
+        return _remembered(
             self.free_memo,
             _key(q_a, q_b, T_world_object, seed),
             lambda: free_motion(self.chain, self.world_with_object(T_world_object), q_a, q_b, seed=seed),
         )
-        return dataclasses.replace(move, q=None if move.q is None else move.q.copy())
 
     def track(self, T_world_tool: np.ndarray, q_prev: np.ndarray, T_world_object: np.ndarray):
         """One step of the hand keeping its contact: IK of the tool at T_world_tool from the
@@ -139,8 +139,7 @@ class PushArmContext:
             ok = r.success and np.abs(r.q - q_prev).max() <= MAX_JOINT_STEP
             return r if ok and self.push_clear(r.q, T_world_object) else None
 
-        r = _remembered(self.track_memo, _key(T_world_tool, q_prev, T_world_object), step)
-        return None if r is None else dataclasses.replace(r, q=r.q.copy())
+        return _remembered(self.track_memo, _key(T_world_tool, q_prev, T_world_object), step)
 
     def push_clear(self, q: np.ndarray, T_world_object: np.ndarray) -> bool:
         """A push configuration is clear: in the sphere model (every sphere against the static
@@ -187,12 +186,11 @@ class Entry:
 def _retreat(ctx: PushArmContext, q_contact: np.ndarray, T_tool: np.ndarray, push_dir: np.ndarray, T_obj):
     """:func:`_retreat_search`'s path, remembered in ``ctx.retreat_memo`` by its inputs (the fresh
     contacts' seeded restarts reach the same postures again); each call gets its own copy."""
-    line, why = _remembered(
+    return _remembered(
         ctx.retreat_memo,
         _key(np.asarray(q_contact, float), T_tool, np.asarray(push_dir, float), T_obj),
         lambda: _retreat_search(ctx, q_contact, T_tool, push_dir, T_obj),
     )
-    return (None if line is None else dataclasses.replace(line, q=line.q.copy())), why
 
 
 def _retreat_search(
@@ -298,14 +296,13 @@ def _key(*parts) -> tuple:
 
 
 def _remembered(memo: dict, key: tuple, search):
-    """``search()``'s outcome, from ``memo`` when it holds ``key`` (bounded: MEMO entries)."""
-    hit = memo.get(key)
-    if hit is None:
-        hit = search()
+    """A copy of ``search()``'s outcome (the caller's own: what it changes stays its), from
+    ``memo`` when it holds ``key`` (bounded: MEMO entries)."""
+    if key not in memo:
         if len(memo) >= MEMO:
             del memo[next(iter(memo))]
-        memo[key] = hit
-    return hit
+        memo[key] = search()
+    return copy.deepcopy(memo[key])
 
 
 def _fresh_contact(ctx, k: int, T_e, T, d, T_obj_e, T_obj_i, e: int, i: int, q_prev, rng: int):
@@ -313,20 +310,11 @@ def _fresh_contact(ctx, k: int, T_e, T, d, T_obj_e, T_obj_i, e: int, i: int, q_p
     d) and tracking the step to pose i (T): (Entry, the IK result at i, "") or (None, None, why).
     A pure function of its arguments (the IK's restarts are seeded by ``rng + i``), so remembered
     in ``ctx.fresh_memo`` by them; each call gets its own copies of the arrays."""
-    key = _key(T_e, T, d, T_obj_e, T_obj_i, q_prev, k, e, i, rng)
-    hit = _remembered(
+    return _remembered(
         ctx.fresh_memo,
-        key,
+        _key(T_e, T, d, T_obj_e, T_obj_i, q_prev, k, e, i, rng),
         lambda: _fresh_contact_search(ctx, k, T_e, T, d, T_obj_e, T_obj_i, e, i, q_prev, rng),
     )
-    entry, r, why = hit
-    if entry is None:
-        return hit
-    line = entry.line if entry.line is None else dataclasses.replace(entry.line, q=entry.line.q.copy())
-    entry = dataclasses.replace(
-        entry, q=entry.q.copy(), T_tool=entry.T_tool.copy(), push_dir=entry.push_dir.copy(), line=line
-    )
-    return entry, dataclasses.replace(r, q=r.q.copy()), why
 
 
 def _fresh_contact_search(ctx, k: int, T_e, T, d, T_obj_e, T_obj_i, e: int, i: int, q_prev, rng: int):
