@@ -200,12 +200,13 @@ def test_the_book_benchmark_counts_infeasible_cases_apart_from_failed_ones(tmp_p
     assert "certified infeasible" in text and "cases infeasible for all three: 1" in text
 
 
-def test_a_benchmark_case_on_a_scene_without_a_task_is_a_row_of_failures_not_an_exception():
+def test_a_benchmark_case_on_a_scene_without_a_task_is_a_row_of_claims_not_an_exception():
     """A generated scene (seed 0, scene 27) whose shelf the arm cannot place the book in: the task
-    cannot be built (the straight insertion from every pre-place IK solution found breaks off: a
-    search failure, so no claim).
-    The case's row says so for every algorithm; the benchmark once stopped there with the
-    StageError (asking the task whether S is push-reachable)."""
+    cannot be built. The straight insertion from every pre-place IK solution found breaks off, and
+    that is no search failure: for every grasp of the set, the pose in the slot puts the right
+    WAM's wrist centre beyond its reach (and the shelf is beyond the left arm's everywhere). The
+    case's row says so for every algorithm, as a certified claim; the benchmark once stopped there
+    with the StageError (asking the task whether S is push-reachable)."""
     from pregrasp.algorithms import PAPER
     from pregrasp.experiments import book_bench
 
@@ -213,10 +214,10 @@ def test_a_benchmark_case_on_a_scene_without_a_task_is_a_row_of_failures_not_an_
     row = book_bench.run_case(path, 0, restart_budget=False)
     for a in PAPER:
         r = row["algorithms"][a]
-        assert not r["success"] and not r["infeasible"] and r["stage"] == "placement", r
-        assert "pre-place" in r["reason"] and "insertion" in r["reason"]
+        assert not r["success"] and r["infeasible"] and r["stage"] == "placement", r
+        assert "right_arm: the goal is out of reach" in r["reason"] and "left_arm" in r["reason"]
     assert row["s_reachable"] is False
-    assert book_bench.aggregate([row])["infeasible_cases"] == 0
+    assert book_bench.aggregate([row])["infeasible_cases"] == 1
 
 
 def test_s_over_the_overhang_band_is_the_union_of_its_levels_each_start_held_at_its_own():

@@ -183,3 +183,74 @@ def test_the_lattice_counts_a_hand_placement_either_arm_reaches():
     assert both.hand_free.sum() > 1.2 * right.hand_free.sum()
     assert task.infeasibility() is None
     assert (np.isfinite(task.field.dist) & task.graspable).any()
+
+
+MIRRORED = str(ROOT / "tests" / "data" / "book_01_mirrored.yaml")
+
+
+def test_the_arm_that_grasps_is_the_one_that_reaches_the_goal(tmp_path):
+    """book_01 mirrored (the shelf on the robot's left) still names the right arm, whose wrist
+    cannot come within reach of the slot by any grasp of the set: the left arm grasps, pushes and
+    places the book, and the independent replay (pinocchio + coal, from the URDF and the scene
+    file) finds the plan clean. With the grasping arm pinned to the scene's (facts grasp.arms:
+    planning) the task is infeasible, and the claim is the reach's: at the goal the wrist centre
+    lies beyond the farthest the right arm's joints put it (pinocchio's FK over random
+    configurations never puts it that far)."""
+    import dataclasses
+
+    import pinocchio as pin
+
+    from pregrasp.planners.result import StageError
+    from pregrasp.scene.scene import load_scene
+    from pregrasp.tasks import task_for
+    from pregrasp.tasks.facts import load_facts
+    from pregrasp.tasks.goals import GOAL_OUT_OF_REACH
+
+    task = TASKS.get(MIRRORED)
+    assert task.scene.arm == "left_arm" and task.infeasibility() is None
+    tried = {a["arm"]: a for a in task.arms_tried}
+    assert tried["left_arm"]["chosen"] and not tried["right_arm"]["chosen"]
+    assert tried["right_arm"]["certified"] and GOAL_OUT_OF_REACH in tried["right_arm"]["reason"]
+    r = plan(task, "reconfiguration", seed=0)
+    assert r.success, r.reason
+    assert r.info["grasping_arms"] == task.arms_tried
+    out = tmp_path / "mirrored.json"
+    write_plan(r, out, scene=TASKS.get(MIRRORED).scene)
+    doc = json.loads(out.read_text())
+    assert doc["planning_group"] == "left_arm" and doc["joint_names"][0].startswith("left_")
+    # the right arm starts (and stays, unless it pushes) where the scene puts it: home
+    right = task.scene.robot.groups["right_arm"]
+    start = doc["groups"]["right_arm"]["start"] if "right_arm" in doc["groups"] else None
+    held = start if start is not None else [doc["other_joints"][j] for j in right.joints]
+    np.testing.assert_allclose(held, task.scene.robot.chain("right_arm").home)
+    assert _replay(out) == []
+
+    facts = dataclasses.replace(load_facts("book"), grasping_arms="planning")
+    with pytest.raises(StageError) as e:
+        task_for(load_scene(MIRRORED), facts=facts)
+    ev = e.value.evidence
+    assert ev is not None and ev["claim"] == GOAL_OUT_OF_REACH and ev["arm"] == "right_arm"
+    r_hi = ev["reach_m"][1]
+    assert min(ev["beyond_reach_m"]) > 0.1  # every grasp's goal is more than 10 cm beyond it
+    # the bound against pinocchio: the wrist centre (on the last joint's axis, where the wrist
+    # axes meet) is never farther from the shoulder than r_hi
+    robot = task.scene.robot
+    model = pin.buildModelFromUrdf(str(robot.urdf_path))
+    data = model.createData()
+    names = robot.groups["right_arm"].joints
+    lo = np.array([robot.joints[j].lower for j in names])
+    hi = np.array([robot.joints[j].upper for j in names])
+    wrist_joint = model.getJointId(names[-1])
+    shoulder_joint = model.getJointId(names[0])
+    rng = np.random.default_rng(0)
+    far = 0.0
+    for qa in rng.uniform(lo, hi, size=(2000, len(names))):
+        q = pin.neutral(model)
+        for j, v in zip(names, qa, strict=True):
+            q[model.joints[model.getJointId(j)].idx_q] = v
+        pin.forwardKinematics(model, data, q)
+        far = max(
+            far,
+            float(np.linalg.norm(data.oMi[wrist_joint].translation - data.oMi[shoulder_joint].translation)),
+        )
+    assert far <= r_hi

@@ -30,7 +30,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .errors import PregraspInputError
-from .planners.files import read_plan
+from .planners.files import plan_scene, read_plan
 from .planners.timing import follow_tool
 
 TRAJECTORY_TOPIC = "/pregrasp/{group}/joint_trajectory"
@@ -174,8 +174,6 @@ def write_ros2_bag(plan_path: str | Path, out_dir: str | Path) -> Path:
     from rosbags.rosbag2 import StoragePlugin, Writer
     from rosbags.typesys import Stores, get_typestore
 
-    from .scene.scene import load_scene
-
     plan_path, out_dir = Path(plan_path), Path(out_dir)
     if out_dir.exists():
         raise PregraspInputError(out_dir, "--ros2-bag", "exists", "a directory that does not exist yet")
@@ -185,7 +183,7 @@ def write_ros2_bag(plan_path: str | Path, out_dir: str | Path) -> Path:
         )
     doc = read_plan(plan_path)
     names, t, q, qd, qdd = read_motion(plan_path, doc)
-    scene = load_scene(doc["scene_file"])
+    scene = plan_scene(doc)
     ts = get_typestore(Stores.ROS2_HUMBLE)
     g = ts.types
     JTP = g["trajectory_msgs/msg/JointTrajectoryPoint"]

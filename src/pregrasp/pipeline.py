@@ -31,6 +31,7 @@ from .planners.result import PlanResult, PlanStatus, Stage, StageError
 from .planners.segments import Segment, continuity_error, idle_error, stitch_times, time_parametrize
 from .planners.timing import TimingError, retime, timed_segment
 from .tasks import Task, TaskCache
+from .tasks.goals import GOAL_OUT_OF_REACH
 
 # how a transport is seeded: the paper's straight line; an OMPL RRTConnect path in the optimizer's
 # sphere model (simplified, resampled); or "auto": the straight line, and if CHOMP ends in
@@ -193,7 +194,8 @@ def plan(
         task = scene if isinstance(scene, Task) else (cache if cache is not None else TaskCache(1)).get(scene)
     except StageError as e:
         res.stage, res.reason = e.stage, e.reason
-        if e.evidence is not None and alg.uses_start_set:
+        # a goal beyond reach bars every algorithm; a claim about S only those that start on it
+        if e.evidence is not None and (alg.uses_start_set or e.evidence["claim"] == GOAL_OUT_OF_REACH):
             res.status, res.info["evidence"] = PlanStatus.INFEASIBLE, e.evidence
         return res
     except PregraspInputError as e:  # a scene that does not load, or a Scene that fails its checks
@@ -207,6 +209,7 @@ def plan(
         )
         return res
     res.scene = task.scene.name
+    res.arm = task.scene.arm
     res.joint_names = task.chain.joint_names
     res.timings.update({k: v for k, v in task.timings.items() if k != "task_s"})
     if alg.uses_start_set:  # no plan can exist: say so, with the evidence
@@ -234,6 +237,8 @@ def plan(
     r, info = transport(task, algorithm, alpha, xi0, seed, iterations, seed_planner)
     res.seed_digest = f"{zlib.crc32(np.round(info.pop('seed'), 9).tobytes()):08x}" if "seed" in info else ""
     res.info = info
+    if task.arms_tried:  # the grasping arm was chosen (tasks.task_for)
+        res.info["grasping_arms"] = task.arms_tried
     res.timings["optimize_s"] = time.perf_counter() - t2
     if r is None:
         res.stage, res.reason = Stage.TRANSPORT, info["reason"]

@@ -52,10 +52,29 @@ def _checks(r: PlanResult) -> dict | None:
     }
 
 
+def planned_scene(r: PlanResult, scene):
+    """The scene as the plan saw it: seen from the arm that grasped where that is not the scene's
+    own (:func:`pregrasp.tasks.task_for` chose another), else ``scene`` itself."""
+    if scene is not None and r.arm and r.arm != scene.arm:
+        return scene.for_arm(r.arm)
+    return scene
+
+
+def plan_scene(doc: dict):
+    """The scene file a plan document names, loaded and seen from the plan's planning group (the
+    arm that grasped: :func:`planned_scene`)."""
+    from ..scene.scene import load_scene
+
+    scene = load_scene(doc["scene_file"])
+    arm = doc.get("planning_group", scene.arm)
+    return scene.for_arm(arm) if arm != scene.arm and arm in scene.robot.groups else scene
+
+
 def plan_to_dict(r: PlanResult, scene=None) -> dict:
     """The plan as plain data (see docs/plan_schema.md). ``scene``: the planned Scene (for the
     robot, scene file and object facts a replay needs)."""
     push = None if r.push_path is None else r.push_path.to_dict()
+    scene = planned_scene(r, scene)
     out = {
         "schema_version": SCHEMA_VERSION,
         "scene": r.scene,
@@ -178,6 +197,7 @@ def motion_csv(r: PlanResult, scene) -> str:
     group's, :func:`plan_groups`' order), then their velocities (``<joint>.vel``) and accelerations
     (``<joint>.acc``). A group that does not move in a segment holds where its last segment left it
     (its start before its first), at rest; each segment's rows end with its pause at rest."""
+    scene = planned_scene(r, scene)
     groups = plan_groups(r, scene)
     names = [j for v in groups.values() for j in v["joint_names"]]
     now = {g: np.asarray(v["start"], float) for g, v in groups.items()}

@@ -60,6 +60,7 @@ class PlanResult:
     alpha: float
     seed: int
     joint_names: tuple[str, ...] = ()
+    arm: str = ""  # the arm that grasps (the scene's, or another: tasks.task_for); "" before a task
     transport: np.ndarray | None = None  # (N, D)
     transport_times: np.ndarray | None = None  # (N,) s, strictly increasing
     object_pose: np.ndarray | None = None  # o_tau as (x, y, theta)

@@ -611,18 +611,18 @@ class WristReach:
             local[0], shoulder, float(r.min()), float(r.max()), max(0.0, r_lo - cls.SLACK), r_hi + cls.SLACK
         )
 
-    def _radius(self, T_world_tool: np.ndarray) -> np.ndarray:
+    def radius(self, T_world_tool: np.ndarray) -> np.ndarray:
         w = T_world_tool[..., :3, :3] @ self.p_tool_wrist + T_world_tool[..., :3, 3]
         return np.linalg.norm(w - self.shoulder, axis=-1)
 
     def necessary(self, T_world_tool: np.ndarray) -> np.ndarray:
         """False only for hand poses no configuration reaches (r outside [r_lo, r_hi])."""
-        r = self._radius(T_world_tool)
+        r = self.radius(T_world_tool)
         return (r >= self.r_lo) & (r <= self.r_hi)
 
     def reachable(self, T_world_tool: np.ndarray, margin: float = 0.02) -> np.ndarray:
         """The lattice's preference: r at least ``margin`` inside the sampled range (see the class)."""
-        r = self._radius(T_world_tool)
+        r = self.radius(T_world_tool)
         return (r >= self.r_min + margin) & (r <= self.r_max - margin)
 
 

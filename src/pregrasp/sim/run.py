@@ -30,7 +30,7 @@ from scipy.spatial.transform import Rotation
 
 from ..geometry import transform_to_planar
 from ..io import move_into_place
-from ..planners.files import read_plan
+from ..planners.files import plan_scene, read_plan
 from ..planners.segments import sample
 from .mjcf import body_name, body_pose, finger_gain, scene_mjcf
 from .params import PhysicsParams, load_physics
@@ -220,13 +220,12 @@ def simulate(
     ``weld`` (the object welded to the tool from the first held segment: for comparison; a hand's
     fingers then stay open, its segments pauses), else ``fixed`` (a gripper whose fingers do not move, as it
     is: nothing holds the object but its contacts)."""
-    from ..scene.scene import load_scene
     from .replan import PushCorrector
 
     t_wall = time.perf_counter()
     doc = read_plan(plan_path)
     params = params or load_physics()
-    scene = load_scene(doc["scene_file"])
+    scene = plan_scene(doc)
     start = None if start_offset is None else scene.T_world_object(scene.obj.start + np.asarray(start_offset))
     planning = doc.get("planning_group", scene.arm)
     specs = doc.get("groups") or {planning: {"joint_names": doc["joint_names"]}}

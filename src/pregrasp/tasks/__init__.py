@@ -9,22 +9,86 @@ from __future__ import annotations
 import hashlib
 
 from ..errors import PregraspInputError
+from ..planners.result import StageError
+from ..push.contact import pushing_groups
 from ..scene.scene import Scene, check_scene, load_scene, resolve_scene_path
 from .base import Realisation, Task
 from .book import BookTask, StartSet
 from .drill import DrillTask
+from .facts import load_facts
+from .goals import out_of_reach
+from .grasps import grasp_set
 
 TASK_TYPES = {"book": BookTask, "drill": DrillTask}  # object type -> task type
 
 
 def task_for(scene: Scene, **kw) -> Task:
-    """The task of a scene's object type (PregraspInputError naming object.type if there is none)."""
+    """The task of a scene's object type (PregraspInputError naming object.type if there is none).
+
+    The arm that grasps: the scene's ``robot.arm``, or, where the task facts' ``grasp.arms`` is
+    "every" and that arm's task has no goal (StageError) or a start set no plan can use (its
+    certified :meth:`~Task.infeasibility`), the first other arm with the same hand
+    (:func:`~pregrasp.push.contact.pushing_groups`: HERB's left arm), in the robot's order, whose
+    task has both; the arm starts where the scene holds it (:meth:`Scene.for_arm`). An arm whose
+    goal is beyond its reach (:func:`~pregrasp.tasks.goals.out_of_reach`) is refused before its
+    task is built. ``Task.arms_tried`` lists every arm considered, and why each refused one was;
+    a task's infeasibility claim holds only where every other arm's refusal is certified too."""
     kind = scene.obj.kind
     if kind not in TASK_TYPES:
         raise PregraspInputError(
             scene.source, "object.type", f"is {kind!r}", "one of " + ", ".join(TASK_TYPES)
         )
-    return TASK_TYPES[kind](scene, **kw)
+    cls = TASK_TYPES[kind]
+    facts = kw.pop("facts", None) or load_facts(kind)
+    arms = pushing_groups(scene.robot, scene.arm) if facts.grasping_arms == "every" else (scene.arm,)
+    tried: list[dict] = []
+    fallback, first_error = None, None
+    for arm in arms:
+        s = scene.for_arm(arm)
+        if arm != scene.arm:
+            grasps = grasp_set(s, s.chain(), facts.spine_step, facts.turned_over)
+            claim = out_of_reach(s, s.chain(), grasps)
+            if claim is not None:
+                tried.append(_arm(arm, True, claim["reason"]))
+                continue
+        try:
+            task = cls(s, facts=facts, **kw)
+        except StageError as e:
+            tried.append(_arm(arm, e.evidence is not None, e.reason))
+            first_error = first_error or e
+            continue
+        claim = task.infeasibility()
+        if claim is None:
+            return _grasping_arm(task, [*tried, _arm(arm, False, "", chosen=True)])
+        tried.append(_arm(arm, True, claim["reason"]))
+        fallback = fallback or task
+    if fallback is not None:  # its own claim, holding where every other arm's refusal is certified
+        for t in tried:
+            t["chosen"] = t["arm"] == fallback.scene.arm
+        return _grasping_arm(fallback, tried)
+    if len(tried) == 1:
+        raise first_error
+    reason = "no arm has a goal: " + "; ".join(f"{t['arm']}: {t['reason']}" for t in tried)
+    certified = all(t["certified"] for t in tried)
+    raise StageError(
+        first_error.stage,
+        reason,
+        {**first_error.evidence, "reason": reason, "arms": tried} if certified else None,
+    )
+
+
+def _arm(arm: str, certified: bool, reason: str, chosen: bool = False) -> dict:
+    """One arm considered for the grasp: whether chosen, and for one refused, why and whether the
+    refusal is a claim about the model (certified) or a search's outcome."""
+    return {"arm": arm, "chosen": chosen, "certified": certified, "reason": reason}
+
+
+def _grasping_arm(task: Task, tried: list[dict]) -> Task:
+    """``task`` (and its views) with the arms considered (:func:`task_for`)."""
+    if len(tried) > 1:
+        for v in task.views:
+            v.arms_tried = tried
+    return task
 
 
 class TaskCache:

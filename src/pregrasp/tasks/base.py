@@ -39,7 +39,7 @@ from ..robot.ik import ik_branches, solve_ik
 from ..scene.arm_world import SupportWindow
 from ..scene.scene import Scene
 from .facts import TaskFacts, load_facts
-from .goals import make_goal
+from .goals import make_goal, out_of_reach
 from .grasps import Grasp, grasp_set
 
 HAND_STEP = 0.05  # rad: the hand's closing and opening, a waypoint at most this far apart per joint
@@ -71,6 +71,9 @@ class Task:
     ``posture_problem``, ``pregrasp_pose``, ``snap_candidates``, ``goal_preference``)."""
 
     kind = "object"
+    # the arms task_for considered for the grasp ({arm, chosen, certified, reason}; empty: only the
+    # scene's)
+    arms_tried: list = []
     start_rule = ""  # the facts' start_set.rule this task type implements
     model = ""  # and their reconfiguration.model
 
@@ -145,7 +148,8 @@ class Task:
     def _build_views(self, goal_seed: int) -> None:
         """The task of each grasp of the set that has a goal (its placement IK): this one holds the
         first, the others are shallow copies that share everything not derived from the grasp.
-        ``grasp_refused``: the grasps without a goal and why. StageError (placement) if none has."""
+        ``grasp_refused``: the grasps without a goal and why. StageError (placement) if none has,
+        with the evidence where none can (:func:`~pregrasp.tasks.goals.out_of_reach`)."""
         views, first_error = [], None
         self.grasp_refused: list[dict] = []
         for g in self.grasps:
@@ -159,7 +163,10 @@ class Task:
                 continue
             view.goal_q = view.goal.q
             views.append(view)
-        if not views:
+        if not views:  # certified where every grasp's goal is beyond the arm's reach
+            claim = out_of_reach(self.scene, self.free_chain, self.grasps)
+            if claim is not None:
+                raise StageError(Stage.PLACEMENT, claim["reason"], claim)
             raise first_error
         for v in views:  # this task holds the first grasp with a goal (it is re-held until one has)
             v.views = views

@@ -545,10 +545,20 @@ class BookTask(Task):
           search over the whole lattice is exhaustive at its resolution); the push-reachable
           region is given.
 
+        Where other arms were considered for the grasp (:attr:`Task.arms_tried`), the claim holds
+        only when each one's refusal is certified too (then ``arms`` lists them); else None.
+
         Computed once per task (every plan of it asks)."""
         if not self._claim:
             self._claim.append(self._infeasibility())
-        return self._claim[0]
+        claim = self._claim[0]
+        others = [a for a in self.arms_tried if a["arm"] != self.scene.arm]
+        if claim is None or not others:
+            return claim
+        if not all(a["certified"] for a in others):
+            return None
+        why = "; ".join(f"{a['arm']}: {a['reason']}" for a in others)
+        return {**claim, "reason": f"{claim['reason']}; {why}", "arms": self.arms_tried}
 
     def _infeasibility(self) -> dict | None:
         S, L = self.start_set, self.push.lattice

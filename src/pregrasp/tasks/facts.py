@@ -44,6 +44,7 @@ class TaskFacts:
     release: float
     spine_step: float  # m: the grasp set's points along the spine this far apart (0: the scene's only)
     turned_over: bool  # the set holds both palm orientations about the spine (where the goal accepts)
+    grasping_arms: str  # "every": the scene's arm, else another arm with its hand (task_for); "planning"
     start_rule: str
     overhang: float
     overhang_step: float  # m: S samples the overhang band this finely (0: the preferred overhang only)
@@ -110,7 +111,7 @@ def _parse(doc: Node, path: Path) -> TaskFacts:
     lo.unknown_keys({"fraction", "contact_depth", "lifted_clearance", "lifts"})
     fraction = lo.number("fraction", positive=True, bound=1.0)
     gr = doc.mapping("grasp")
-    gr.unknown_keys({"approach", "release", "spine_step", "turned_over"})
+    gr.unknown_keys({"approach", "release", "spine_step", "turned_over", "arms"})
     ss = doc.mapping("start_set")
     ss.unknown_keys({"rule", "overhang", "overhang_step", "step", "stability_margin"})
     rc = doc.mapping("reconfiguration")
@@ -144,6 +145,7 @@ def _parse(doc: Node, path: Path) -> TaskFacts:
         release=gr.number("release", positive=True, bound=0.5, unit="m"),
         spine_step=gr.number("spine_step", 0.0, nonnegative=True, bound=0.5, unit="m"),
         turned_over=gr.boolean("turned_over", False),
+        grasping_arms=gr.string("arms", "planning", choices=("every", "planning")),
         start_rule=ss.string("rule", choices=START_RULES),
         overhang=ss.number("overhang", nonnegative=True, bound=0.5, unit="m"),
         overhang_step=ss.number("overhang_step", 0.0, nonnegative=True, bound=0.5, unit="m"),

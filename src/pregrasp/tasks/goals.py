@@ -31,9 +31,14 @@ class PoseGoal:
 
     kind = "pose"
 
+    @staticmethod
+    def targets(scene, grasp) -> np.ndarray:
+        """The tool poses (1, 4, 4) the arm must reach holding the object by ``grasp``."""
+        return grasp_tool_pose(scene.goal.T_world_object @ grasp.T_object_goal, grasp.T_tool_object)[None]
+
     @classmethod
     def build(cls, task, seed: int = 0) -> PoseGoal:
-        T = grasp_tool_pose(task.scene.goal.T_world_object @ task.grasp.T_object_goal, task.T_g)
+        T = cls.targets(task.scene, task.grasp)[0]
         prefer = task.goal_preference()
         r = solve_ik(
             task.chain,
@@ -63,16 +68,26 @@ class SlotGoal:
 
     kind = "shelf_slot"
 
+    @staticmethod
+    def targets(scene, grasp) -> np.ndarray:
+        """The tool poses (2, 4, 4) the arm must reach holding the object by ``grasp``: at the
+        pre-place pose and in the slot (a turned grasp places the object turned over)."""
+        shelf, turn = scene.shelf, grasp.T_object_goal
+        return np.stack(
+            [
+                grasp_tool_pose(shelf.T_world_preplace() @ turn, grasp.T_tool_object),
+                grasp_tool_pose(shelf.T_world_slot @ turn, grasp.T_tool_object),
+            ]
+        )
+
     @classmethod
     def build(cls, task, seed: int = 0, attempts: int = 8) -> SlotGoal:
         """Tries up to ``attempts`` pre-place IK solutions; StageError(placement) when none works."""
         shelf = task.scene.shelf
         support = placement_support(task)
         depth = task.facts.contact_depth
-        turn = task.grasp.T_object_goal  # a turned grasp places the object turned over
-        T_slot = shelf.T_world_slot @ turn
-        T_place = grasp_tool_pose(T_slot, task.T_g)
-        T_pre = grasp_tool_pose(shelf.T_world_preplace() @ turn, task.T_g)
+        T_slot = shelf.T_world_slot @ task.grasp.T_object_goal  # a turned grasp: turned over
+        T_pre, T_place = cls.targets(task.scene, task.grasp)
         rng = np.random.default_rng(seed)
         last = "no collision-free IK for the pre-place pose"
         tried: list = []
@@ -116,6 +131,44 @@ class SlotGoal:
                 continue
             return cls(r.q, segs, support)
         raise StageError(Stage.PLACEMENT, f"no placement works: {last}")
+
+
+GOAL_OUT_OF_REACH = "the goal is out of reach"
+
+
+def out_of_reach(scene, chain, grasps) -> dict | None:
+    """The evidence that the arm ``chain`` (``scene``'s planning arm) reaches the goal by none of
+    ``grasps``: for each, a tool pose the goal needs (:meth:`SlotGoal.targets`,
+    :meth:`PoseGoal.targets`) puts the wrist centre farther from the shoulder, or nearer, than
+    any configuration does (:meth:`~pregrasp.push.lattice.WristReach.necessary`, a necessary
+    condition: a claim about the model, not a search's failure). None where some grasp's goal
+    passes the test (an IK may then exist) or the arm has no spherical wrist to test."""
+    from ..push.lattice import WristReach
+
+    reach = WristReach.of(chain)
+    if reach is None or not grasps:
+        return None
+    goal = GOALS[scene.goal.kind]
+    beyond, r_all = [], []
+    for g in grasps:
+        T = goal.targets(scene, g)
+        if reach.necessary(T).all():
+            return None
+        r = reach.radius(T)
+        beyond.append(float(np.max(np.maximum(r - reach.r_hi, reach.r_lo - r))))
+        r_all += r.tolist()
+    return {
+        "claim": GOAL_OUT_OF_REACH,
+        "stage": str(Stage.PLACEMENT),
+        "reason": (
+            f"{GOAL_OUT_OF_REACH} of {scene.arm}: by each of the {len(grasps)} grasps of the set, its "
+            f"wrist centre would be {min(r_all):.3f}-{max(r_all):.3f} m from the shoulder, where the "
+            f"arm reaches {reach.r_lo:.3f}-{reach.r_hi:.3f} m"
+        ),
+        "arm": scene.arm,
+        "reach_m": [round(reach.r_lo, 4), round(reach.r_hi, 4)],
+        "beyond_reach_m": np.round(beyond, 4).tolist(),  # per grasp: its worst target's excess
+    }
 
 
 def placement_support(task) -> str:

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..planners.files import read_plan
+from ..planners.files import plan_scene, read_plan
 from ..planners.segments import sample
 
 
@@ -60,11 +60,10 @@ def serve(plan_path: str | Path, host: str = "127.0.0.1", port: int = 8080, bloc
     import viser
 
     from ..robot.hand import finger_poses
-    from ..scene.scene import load_scene
 
     plan_path = Path(plan_path)
     doc = read_plan(plan_path)  # a successful plan: only it has a whole motion to show
-    scene = load_scene(doc["scene_file"])
+    scene = plan_scene(doc)
     chain = scene.chain()
     timeline = PlanTimeline(doc)
     # the arm groups that move; a hand's fingers (plan schema 8) are placed on their arm's tool

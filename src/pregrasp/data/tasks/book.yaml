@@ -16,6 +16,8 @@ grasp:
                              # mass between them (BookTask.grasp_set)
   turned_over: true          # and both palm orientations about the spine, where the goal accepts
                              # the book turned over (a slot's turned_over, default true)
+  arms: every                # the arm that grasps: the scene's, or where it reaches no goal or no
+                             # S, another with its hand (HERB's left arm; pregrasp.tasks.task_for)
 start_set:                   # S: the spine parallel to a table edge, overhanging it (the graspable rule)
   rule: table_edge
   overhang: 0.08             # m: preferred; moved into the book's band (BookTask.overhang_band)
