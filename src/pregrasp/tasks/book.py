@@ -42,7 +42,10 @@ class StartSet:
     book can be lifted straight up: the union over the task's grasp set (:mod:`.grasps`; every
     grasp with a goal) and the edges. ``poses`` (M, 3) table frame, ``edge`` (M,) index into
     ``edges``, ``overhang`` (M,) each pose's overhang, ``grasp`` (M,) its grasp's index in the set,
-    ``q`` (M, D) the grasp configurations; ``sampled`` counts the (edge pose, grasp) pairs tried;
+    ``q`` (M, D) the grasp configurations; ``approach`` (M,) whether the hand can come onto the
+    book there along its approach axis (:meth:`Task.approachable`, with that pose's grasp; all
+    True where the set holds one grasp: nothing ranks by it); ``sampled`` counts the (edge pose,
+    grasp) pairs tried;
     ``refused`` (K, 3) the pairs left out, ``refused_edge`` (K,) their edges, ``refused_grasp``
     (K,) their grasps and ``refused_by`` (K,) why, an index into :data:`REFUSALS`."""
 
@@ -52,6 +55,7 @@ class StartSet:
     overhang: np.ndarray
     grasp: np.ndarray
     q: np.ndarray
+    approach: np.ndarray
     sampled: int
     refused: np.ndarray
     refused_edge: np.ndarray
@@ -122,13 +126,22 @@ class StartSet:
                         q_prev = q
         D = task.chain.dof
         i64 = np.int64
+        q = np.array(out["q"]).reshape(-1, D)
+        grasp = np.array(out["grasp"], i64)
+        if len(task.views) > 1:
+            approach = np.array(
+                [task.view(int(g)).approachable(x) for x, g in zip(q, grasp, strict=True)], bool
+            )
+        else:
+            approach = np.ones(len(q), bool)
         return cls(
             edges,
             np.array(out["poses"]).reshape(-1, 3),
             np.array(out["edge"], i64),
             np.array(out["overhang"], float),
-            np.array(out["grasp"], i64),
-            np.array(out["q"]).reshape(-1, D),
+            grasp,
+            q,
+            approach,
             sampled,
             np.array(out["refused"]).reshape(-1, 3),
             np.array(out["refused_edge"], i64),
@@ -171,6 +184,7 @@ class StartSet:
             and np.shape(self.overhang) == (M,)
             and np.shape(self.grasp) == (M,)
             and np.shape(self.q) == (M, task.chain.dof)
+            and np.shape(self.approach) == (M,)
             and all(isinstance(e, TableEdge) for e in self.edges)
             and (M == 0 or 0 <= self.edge.min() and self.edge.max() < len(self.edges))
             and np.shape(self.refused) == (len(self.refused_by), 3)
@@ -370,13 +384,9 @@ class BookTask(Task):
 
     def approach_mask(self) -> np.ndarray:
         """(M,): whether the hand can come onto the book at each start configuration of S along its
-        approach axis (:meth:`Task.approachable`, with that pose's grasp). Remembered."""
-        if "approach" not in self._memo:
-            S = self.start_set
-            self._memo["approach"] = np.array(
-                [self.view(int(g)).approachable(q) for q, g in zip(S.q, S.grasp, strict=True)], bool
-            )
-        return self._memo["approach"]
+        approach axis (:meth:`Task.approachable`, with that pose's grasp): S's ``approach``, worked
+        out with S (and kept with it in the artefact cache)."""
+        return self.start_set.approach
 
     def seed_order(self) -> np.ndarray:
         """S's indices in the order the seeds take them: its distinct poses in one random order per
