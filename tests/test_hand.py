@@ -172,3 +172,37 @@ def test_the_friction_a_pinch_needs_is_the_closed_form():
     assert exact <= mu <= exact / np.cos(np.pi / 8) + 2e-3  # the inscribed cone: an upper bound
     off = friction_needed(contacts, F, np.array([0.05, 0.0, 0.0]), np.array([[0.0, 0.0, -W]]))
     assert off == float("inf")
+
+
+def test_the_friction_need_over_many_loads_is_the_least_at_which_every_one_holds(task):
+    """book_01's closed hand against loads of every direction and size (its weight tilted and
+    scaled, as a transport's accelerations give): the figure is within the bisection's tolerance
+    above the least coefficient at which the one LP over all the loads holds (checked at the figure
+    and just below it), and equals that LP's own bisection within the tolerance, whether or not the
+    largest load is the one that needs the most."""
+    from pregrasp.robot.hand import MU_TOLERANCE, _holds, _least, finger_forces, grip_weights
+
+    cl = task.closure
+    robot, arm = task.scene.robot, task.scene.arm
+    tip = finger_forces(robot, arm, cl) * grip_weights(cl.contacts, len(task.hand.fingers))
+    obj = task.scene.obj
+    vols = np.array([p.shape.volume for p in obj.parts])
+    centre = np.array([p.T_object_part[:3, 3] for p in obj.parts]).T @ vols / vols.sum()
+    com = task.T_g[:3, :3] @ centre + task.T_g[:3, 3]
+    rng = np.random.default_rng(0)
+    W = obj.mass * 9.81
+    largest_binding = 0
+    for _ in range(6):
+        loads = rng.normal(size=(12, 3))
+        loads *= (W * rng.uniform(0.3, 1.5, 12) / np.linalg.norm(loads, axis=1))[:, None]
+        mu = friction_needed(cl.contacts, tip, com, loads)
+        ref = _least(cl.contacts, tip, com, loads)
+        if not np.isfinite(ref):
+            assert mu == ref
+            continue
+        assert abs(mu - ref) <= MU_TOLERANCE
+        assert _holds(cl.contacts, mu, tip, com, loads)
+        assert mu == 0.0 or not _holds(cl.contacts, mu - MU_TOLERANCE - 1e-9, tip, com, loads)
+        k = int(np.argmax(np.linalg.norm(loads, axis=1)))
+        largest_binding += abs(_least(cl.contacts, tip, com, loads[k : k + 1]) - ref) <= MU_TOLERANCE
+    assert largest_binding < 6  # some draws need the fall-back search over all the loads

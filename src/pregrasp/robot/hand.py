@@ -323,18 +323,15 @@ def _extreme(loads: np.ndarray) -> np.ndarray:
         return loads
 
 
-def friction_needed(contacts, tip_force, com: np.ndarray, loads: np.ndarray) -> float:
-    """The least friction coefficient with which the contacts hold every load (module docstring);
-    ``tip_force``: the most normal force of each finger (N; one number: every finger's); ``loads``
-    (K, 3): the forces on the object at its centre of mass ``com`` (tool frame) that the fingers
-    must balance (its weight and inertia: m (g - a)). inf where even MU_MAX does not (too few
-    contacts, or a moment the fingers' forces cannot balance)."""
-    loads = _extreme(np.atleast_2d(np.asarray(loads, float)))
-    if not contacts or not _holds(contacts, MU_MAX, tip_force, com, loads):
+def _least(contacts, tip_force, com: np.ndarray, loads: np.ndarray, lo: float = 0.0) -> float:
+    """The bisection: the least coefficient (within MU_TOLERANCE above it) with which the contacts
+    hold every load, searched above ``lo`` (0, or one at which they are known not to); inf where
+    even MU_MAX does not."""
+    if not _holds(contacts, MU_MAX, tip_force, com, loads):
         return float("inf")
-    lo, hi = 0.0, MU_MAX
-    if _holds(contacts, 0.0, tip_force, com, loads):
+    if lo == 0.0 and _holds(contacts, 0.0, tip_force, com, loads):
         return 0.0
+    hi = MU_MAX
     while hi - lo > MU_TOLERANCE:
         m = 0.5 * (lo + hi)
         if _holds(contacts, m, tip_force, com, loads):
@@ -342,6 +339,27 @@ def friction_needed(contacts, tip_force, com: np.ndarray, loads: np.ndarray) -> 
         else:
             lo = m
     return hi
+
+
+def friction_needed(contacts, tip_force, com: np.ndarray, loads: np.ndarray) -> float:
+    """The least friction coefficient with which the contacts hold every load (module docstring),
+    within MU_TOLERANCE above it; ``tip_force``: the most normal force of each finger (N; one
+    number: every finger's); ``loads`` (K, 3): the forces on the object at its centre of mass
+    ``com`` (tool frame) that the fingers must balance (its weight and inertia: m (g - a)). inf
+    where even MU_MAX does not (too few contacts, or a moment the fingers' forces cannot balance).
+
+    The loads are independent (each its own block of the LP), so the figure is the largest of
+    theirs. It is searched for the largest load alone first (small LPs; on the shipped plans the
+    largest load is the one that needs the most), then every load is checked at it in one LP; only
+    where some other load needs more is the bisection run over all of them, above it."""
+    loads = _extreme(np.atleast_2d(np.asarray(loads, float)))
+    if not contacts:
+        return float("inf")
+    k = int(np.argmax(np.linalg.norm(loads, axis=1)))
+    first = _least(contacts, tip_force, com, loads[k : k + 1])
+    if len(loads) == 1 or not np.isfinite(first) or _holds(contacts, first, tip_force, com, loads):
+        return first  # inf for one load: inf for all
+    return _least(contacts, tip_force, com, loads, lo=first)
 
 
 __all__ = [
