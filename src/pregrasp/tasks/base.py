@@ -154,7 +154,8 @@ class Task:
         self.grasp_refused: list[dict] = []
         for g in self.grasps:
             view = self if not views else copy.copy(self)
-            view._hold(g)
+            if view.grasp is not g:  # (this task holds the first already)
+                view._hold(g)
             try:
                 view.goal = make_goal(view, goal_seed)
             except StageError as e:
