@@ -127,7 +127,11 @@ def test_plain_urdf_loads_as_serial_chain(tmp_path):
 
 def test_rotation_log_is_exact_near_pi(rng):
     """rotation_log against Rodrigues' closed form, for angles within 1e-3 of pi (where the trace
-    formula loses digits: the old one erred by up to 9.4e-6 rad)."""
+    formula loses digits: the old one erred by up to 9.4e-6 rad), and against it and scipy's
+    rotation vector at every angle from 1e-12 rad up (its antisymmetric-part branch below 2 pi / 3,
+    scipy's above)."""
+    from scipy.spatial.transform import Rotation
+
     from pregrasp.geometry import rotation_log
 
     def rodrigues(w):
@@ -144,6 +148,16 @@ def test_rotation_log_is_exact_near_pi(rng):
         w = rotation_log(R)
         assert abs(np.linalg.norm(w) - angle) < 1e-9
         assert np.abs(rodrigues(w) - R).max() < 1e-12
+    for _ in range(400):
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        angle = rng.choice(
+            [10 ** rng.uniform(-12, 0), rng.uniform(0, np.pi), 2 * np.pi / 3 + rng.normal() * 1e-6]
+        )
+        R = rodrigues(angle * axis)
+        w = rotation_log(R)
+        assert np.abs(w - angle * axis).max() < 1e-11
+        assert np.abs(w - Rotation.from_matrix(R).as_rotvec()).max() < 1e-12
 
 
 def test_a_plain_urdf_tree_must_name_its_chain_and_then_loads_that_chain(rng):

@@ -73,10 +73,18 @@ def transform_to_planar(T: np.ndarray) -> np.ndarray:
 
 
 def rotation_log(R: np.ndarray) -> np.ndarray:
-    """Axis-angle vector w with exp([w]x) = R (angle in [0, pi]): scipy's rotation vector, which
-    goes through the quaternion and so stays accurate near pi (where the trace formula loses
-    digits)."""
-    return Rotation.from_matrix(np.asarray(R, float)).as_rotvec()
+    """Axis-angle vector w with exp([w]x) = R (angle in [0, pi]). Below 2 pi / 3 from the
+    antisymmetric part, (R - R^T) / 2 = sin(angle) [axis]x, with the angle atan2(sin, cos) (well
+    conditioned there, and ~25x faster than scipy for one matrix: the straight tool lines take one
+    each); from there to pi, scipy's rotation vector, which goes through the quaternion and stays
+    accurate near pi (where the antisymmetric part vanishes)."""
+    R = np.asarray(R, float)
+    c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
+    if c > -0.5:
+        v = 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+        s = float(np.sqrt(v @ v))
+        return v * (np.arctan2(s, c) / s) if s > 1e-300 else v
+    return Rotation.from_matrix(R).as_rotvec()
 
 
 def wrap_angle(a):

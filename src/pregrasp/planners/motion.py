@@ -22,6 +22,7 @@ from scipy.spatial.transform import Rotation
 from ..chomp import Chomp, ChompOptions, TransportProblem, straight_line
 from ..chomp.costs import min_self_gap
 from ..constants import MOTION_RESOLUTION
+from ..geometry import rotation_log
 from ..robot.ik import ik_path
 from ..robot.model import ArmChain
 from ..robot.motion import checkpoints, point_motion_bounds
@@ -229,7 +230,7 @@ def cartesian_path(
     q = np.asarray(q_start, float)
     T0 = chain.tool_pose(q)[0] if T_start is None else T_start
     dist = float(np.linalg.norm(T_goal[:3, 3] - T0[:3, 3]))
-    rel = Rotation.from_matrix(T0[:3, :3].T @ T_goal[:3, :3]).as_rotvec()
+    rel = rotation_log(T0[:3, :3].T @ T_goal[:3, :3])
     n = max(2, int(np.ceil(max(dist / step, np.linalg.norm(rel) / 0.05))) + 1)
     ts = np.linspace(0.0, 1.0, n)[1:]
     # every step's orientation at once, slerp from T0's: R0 exp(t log(R0^T R1))
