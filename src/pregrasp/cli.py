@@ -78,15 +78,24 @@ def _show_reach(s, out) -> int:
     """``scenes show --reach``: S and the push-reachable region drawn, the claim printed; exit 1
     when the scene is infeasible (or its task cannot be built)."""
     from .planners.result import StageError
-    from .tasks import BookTask
+    from .tasks import task_for
     from .viz.push import reach_figure
 
+    if s.obj.kind != "book":
+        raise PregraspInputError(s.source, "object.type", f"is {s.obj.kind!r}", "a book (--reach draws S)")
     try:
-        task = BookTask(s)
+        task = task_for(s)  # the arm that grasps: the scene's, or one that reaches the goal and S
     except StageError as e:
         claim = "infeasible" if e.evidence is not None else "no task"
         print(f"{claim}: {e.reason} (nothing to draw: the push field has no pose but the start)")
         return 1
+    for a in task.arms_tried:
+        verdict = (
+            "grasps"
+            if a["chosen"]
+            else f"refused ({'certified' if a['certified'] else 'a search'}): {a['reason']}"
+        )
+        print(f"{a['arm']}: {verdict}")
     S = task.start_set
     ev = S.evidence(s.obj.start)
     why = ", ".join(f"{n} by {w}" for w, n in ev["refused"].items() if n) or "none"
