@@ -89,13 +89,7 @@ def _show_reach(s, out) -> int:
         claim = "infeasible" if e.evidence is not None else "no task"
         print(f"{claim}: {e.reason} (nothing to draw: the push field has no pose but the start)")
         return 1
-    for a in task.arms_tried:
-        verdict = (
-            "grasps"
-            if a["chosen"]
-            else f"refused ({'certified' if a['certified'] else 'a search'}): {a['reason']}"
-        )
-        print(f"{a['arm']}: {verdict}")
+    _print_arms(task.arms_tried)
     S = task.start_set
     ev = S.evidence(s.obj.start)
     why = ", ".join(f"{n} by {w}" for w, n in ev["refused"].items() if n) or "none"
@@ -324,6 +318,14 @@ def _print_plan(r) -> None:
         )
     else:
         print(f"{r.algorithm}: {r.status} at stage {r.stage}: {r.reason}")
+    _print_arms(r.info.get("grasping_arms", []))
+
+
+def _print_arms(tried) -> None:
+    """The arms considered for the grasp (tasks.task_for), where another than the scene's was."""
+    for a in tried:
+        how = "certified" if a["certified"] else "a search"
+        print(f"  {a['arm']} grasps" if a["chosen"] else f"  {a['arm']} refused ({how}): {a['reason']}")
 
 
 def _cmd_bench_book(args) -> int:
