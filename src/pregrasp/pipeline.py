@@ -31,7 +31,6 @@ from .planners.result import PlanResult, PlanStatus, Stage, StageError
 from .planners.segments import Segment, continuity_error, idle_error, stitch_times, time_parametrize
 from .planners.timing import TimingError, retime, timed_segment
 from .tasks import Task, TaskCache
-from .tasks.goals import GOAL_OUT_OF_REACH
 
 # how a transport is seeded: the paper's straight line; an OMPL RRTConnect path in the optimizer's
 # sphere model (simplified, resampled); or "auto": the straight line, and if CHOMP ends in
@@ -194,8 +193,7 @@ def plan(
         task = scene if isinstance(scene, Task) else (cache if cache is not None else TaskCache(1)).get(scene)
     except StageError as e:
         res.stage, res.reason = e.stage, e.reason
-        # a goal beyond reach bars every algorithm; a claim about S only those that start on it
-        if e.evidence is not None and (alg.uses_start_set or e.evidence["claim"] == GOAL_OUT_OF_REACH):
+        if e.evidence is not None:  # a task that cannot be built bars every algorithm
             res.status, res.info["evidence"] = PlanStatus.INFEASIBLE, e.evidence
         return res
     except PregraspInputError as e:  # a scene that does not load, or a Scene that fails its checks

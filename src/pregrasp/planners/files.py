@@ -55,9 +55,7 @@ def _checks(r: PlanResult) -> dict | None:
 def planned_scene(r: PlanResult, scene):
     """The scene as the plan saw it: seen from the arm that grasped where that is not the scene's
     own (:func:`pregrasp.tasks.task_for` chose another), else ``scene`` itself."""
-    if scene is not None and r.arm and r.arm != scene.arm:
-        return scene.for_arm(r.arm)
-    return scene
+    return scene if scene is None or not r.arm else scene.for_arm(r.arm)  # (itself for its own)
 
 
 def plan_scene(doc: dict):
@@ -67,7 +65,7 @@ def plan_scene(doc: dict):
 
     scene = load_scene(doc["scene_file"])
     arm = doc.get("planning_group", scene.arm)
-    return scene.for_arm(arm) if arm != scene.arm and arm in scene.robot.groups else scene
+    return scene.for_arm(arm) if arm in scene.robot.groups else scene
 
 
 def plan_to_dict(r: PlanResult, scene=None) -> dict:
@@ -237,6 +235,7 @@ def write_plan(r: PlanResult, out: str | Path, scene=None) -> list[Path]:
     are removed."""
     out = Path(out)
     csv_path = out.with_name(f"{out.stem}_motion.csv")
+    scene = planned_scene(r, scene)  # once: the dict and the CSV then take it as it is
     data = plan_to_dict(r, scene)
     files = []
     if r.segments:

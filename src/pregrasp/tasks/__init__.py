@@ -12,7 +12,7 @@ from ..errors import PregraspInputError
 from ..planners.result import StageError
 from ..push.contact import pushing_groups
 from ..scene.scene import Scene, check_scene, load_scene, resolve_scene_path
-from .base import Realisation, Task
+from .base import Realisation, Task, arms_reason
 from .book import BookTask, StartSet
 from .drill import DrillTask
 from .facts import load_facts
@@ -68,7 +68,7 @@ def task_for(scene: Scene, **kw) -> Task:
         return _grasping_arm(fallback, tried)
     if len(tried) == 1:
         raise first_error
-    reason = "no arm has a goal: " + "; ".join(f"{t['arm']}: {t['reason']}" for t in tried)
+    reason = "no arm has a goal: " + arms_reason(tried)
     certified = all(t["certified"] for t in tried)
     raise StageError(
         first_error.stage,

@@ -42,6 +42,13 @@ from .facts import TaskFacts, load_facts
 from .goals import make_goal, out_of_reach
 from .grasps import Grasp, grasp_set
 
+
+def arms_reason(tried) -> str:
+    """The arms considered for the grasp (:attr:`Task.arms_tried` entries), each with why it was
+    refused, in one clause: "left_arm: <why>; ..."."""
+    return "; ".join(f"{a['arm']}: {a['reason']}" for a in tried)
+
+
 HAND_STEP = 0.05  # rad: the hand's closing and opening, a waypoint at most this far apart per joint
 HAND_CHECKERS = 8  # the hand's checkers a task keeps (one per arm configuration the hand moves at)
 
@@ -73,7 +80,7 @@ class Task:
     kind = "object"
     # the arms task_for considered for the grasp ({arm, chosen, certified, reason}; empty: only the
     # scene's)
-    arms_tried: list = []
+    arms_tried: tuple | list = ()
     start_rule = ""  # the facts' start_set.rule this task type implements
     model = ""  # and their reconfiguration.model
 

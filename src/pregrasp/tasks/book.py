@@ -28,7 +28,7 @@ from ..push.field import START_REACH, PushPath, classify_target, object_checks
 from ..push.lattice import WristReach
 from ..push.planner import ArmFollow, PushPlanner, PushStatus
 from ..robot.ik import solve_ik
-from .base import Realisation, Task
+from .base import Realisation, Task, arms_reason
 
 
 @storable
@@ -567,8 +567,7 @@ class BookTask(Task):
             return claim
         if not all(a["certified"] for a in others):
             return None
-        why = "; ".join(f"{a['arm']}: {a['reason']}" for a in others)
-        return {**claim, "reason": f"{claim['reason']}; {why}", "arms": self.arms_tried}
+        return {**claim, "reason": f"{claim['reason']}; {arms_reason(others)}", "arms": self.arms_tried}
 
     def _infeasibility(self) -> dict | None:
         S, L = self.start_set, self.push.lattice
