@@ -2,6 +2,8 @@
 pinocchio's FK and coal (an independent URDF parser), a closing into the table refused by the
 exact check, and the grasp's friction against a closed form."""
 
+import dataclasses
+
 import coal
 import numpy as np
 import pinocchio as pin
@@ -206,3 +208,55 @@ def test_the_friction_need_over_many_loads_is_the_least_at_which_every_one_holds
         k = int(np.argmax(np.linalg.norm(loads, axis=1)))
         largest_binding += abs(_least(cl.contacts, tip, com, loads[k : k + 1]) - ref) <= MU_TOLERANCE
     assert largest_binding < 6  # some draws need the fall-back search over all the loads
+
+
+def _light_book(task, mass: float, mu: float):
+    """The task with a lighter book of another friction (its hand closed as before: the grasp's
+    contacts do not depend on either)."""
+    import copy
+
+    light = copy.copy(task)
+    obj = dataclasses.replace(task.scene.obj, mass=mass, mu_finger=mu)
+    light.scene = dataclasses.replace(task.scene, obj=obj)
+    return light
+
+
+def test_a_held_motion_is_slowed_just_enough_for_the_grip_to_hold(task):
+    """A fast held swing whose accelerations the grip cannot take, though it holds the book's weight
+    at rest all along (a 0.2 kg book; mu_finger between the two needs): timed with the task's grip
+    slow-down, its need (friction_needed's bisection over every sample's load, not the slow-down's
+    own linear program) is within grip_margin x mu, every joint within its limits x the scale;
+    slowed 10 % less, the same path needs more; unslowed it needs more than mu. A segment that
+    holds nothing, and a grasp whose weight alone needs more than it has, are not slowed."""
+    from pregrasp.planners.timing import retime, time_segment
+    from pregrasp.robot.hand import MU_TOLERANCE
+
+    ch = task.free_chain
+    q0 = task.start_set.q[0]
+    q1 = np.clip(q0 + np.array([0.6, -0.4, 0.5, -0.5, 0.6, 0.6, 0.6]), ch.lower, ch.upper)
+    swing = Segment("transport", np.linspace(q0, q1, 12), "held")
+    light = _light_book(task, 0.2, 1.0)
+    c = light.closure.contacts
+    tip, _, com = light._grip()
+
+    def need(S):
+        w, i = light._held_loads(S, com)
+        return friction_needed(c, tip, com, w + i), friction_needed(c, tip, com, w)
+
+    fast = time_segment(swing, ch.velocity, ch.acceleration, 0.01, light.timing)
+    moving, still = need(fast)
+    assert moving > still + 0.02  # the accelerations matter
+    target = 0.5 * (moving + still)
+    light = _light_book(task, 0.2, target / light.timing.grip_margin)
+    assert light.grip_slowdown(swing, fast) > 1.0
+    seg = dataclasses.replace(swing)
+    report = retime([seg], {"": ch}, light.timing, light.grip_slowdown)
+    k = seg.samples.slowdown
+    assert k > 1.0 and need(seg.samples)[0] <= target + MU_TOLERANCE
+    assert max(report.worst_velocity_ratio, report.worst_acceleration_ratio) <= 1.0 + 1e-9
+    less = time_segment(swing, ch.velocity, ch.acceleration, 0.01, light.timing, slowdown=k / 1.1)
+    assert need(less)[0] > target
+    # nothing held, or a grip the weight alone defeats: not slowed
+    assert light.grip_slowdown(dataclasses.replace(swing, object_mode="static"), fast) == 1.0
+    weak = _light_book(task, 0.2, 0.5 * still / light.timing.grip_margin)
+    assert weak.grip_slowdown(swing, fast) == 1.0

@@ -126,14 +126,15 @@ def _radius(g):
     return float(np.linalg.norm(np.maximum(np.abs(lo), np.abs(hi))))
 
 
-SCHEMA_VERSIONS = (2, 3, 4, 5, 6, 7, 8)  # docs/plan_schema.md: 3 differs from 2 only in how `checks` is
+SCHEMA_VERSIONS = (2, 3, 4, 5, 6, 7, 8, 9)  # docs/plan_schema.md: 3 differs from 2 only in how `checks` is
 # filled; 4 names each segment's moving `group` (one of `groups`; 2 and 3 move the planning group
 # only); 5 adds `package_dirs` (where pinocchio finds the URDF's package:// meshes); 6 adds `timing`
 # and a motion CSV on a fixed-rate grid with velocities and accelerations, which is replayed too;
 # 7 holds the object by one of a grasp set (`T_tool_object` the plan's) and states where it leaves the
 # object (`T_world_object_goal`), which is checked against the scene file's goal; 8 moves a hand's
 # finger joints as a group of their own (`close`, `open`): replayed as any group, each group where
-# its last segment left it (the fingers closed through the held segments)
+# its last segment left it (the fingers closed through the held segments); 9 may slow a held segment
+# for its grip (informational fields only: its timed motion is replayed, within the limits, as any)
 
 
 def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list[str]:

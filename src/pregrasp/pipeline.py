@@ -415,7 +415,7 @@ def _whole_motion(task: Task, res: PlanResult, xi, pose, transport: Segment, alp
     stitch_times(segments, task.velocities())  # the waypoints at the velocity limits: "before"
     chains = {g: chain for g, (chain, _) in task.groups().items()}
     try:
-        report = retime(segments, chains, task.timing)
+        report = retime(segments, chains, task.timing, task.grip_slowdown)
     except TimingError as e:
         return _fail(res, Stage.TIMING, str(e), t0)
     t_check = time.perf_counter()

@@ -23,6 +23,15 @@ verified against them (toppra meets its constraints at its grid points; between 
 exceed them slightly, and the timing is then slowed uniformly by just enough). A timing that
 would last more than MAX_DURATION, or need slowing more than MAX_STRETCH, is refused (TimingError:
 the plan fails at its timing stage, saying which segment).
+A segment that holds an object may be slowed further, uniformly, for the grip (``retime``'s
+``slowdown``: ``Task.grip_slowdown``): the time-optimal timing accelerates the held object as hard
+as the joints allow (8.5 m/s^2 at the book's centre of mass on book_01), which a hand holding by
+friction may not survive; slowed by k, its accelerations scale by 1 / k^2, so the least k with
+which the hand's friction cones hold the object's weight and inertia within ``grip_margin`` of
+the scene's friction coefficient is one linear program on the loads as first timed. A uniform
+slow-down keeps the path, keeps every velocity and acceleration within the limits, and scales
+the Cartesian accelerations exactly (velocity-dependent terms included), which lowering the
+acceleration limits alone does not.
 A push's path parameter is its planned time, so s' <= 1 keeps the push at most at its planned speed
 and s'' <= push_accel / PUSH_SPEED bounds the object's acceleration where the push starts and
 stops (an extra path coordinate equal to s carries those two bounds).
@@ -42,6 +51,8 @@ from .segments import SEGMENT_PAUSE, Segment, push_times
 
 UNBOUNDED = 1e6  # a constraint that never binds (the path parameter of a segment that is not a push)
 MAX_STRETCH = 50.0  # a segment's timing slowed more than this to meet its limits is refused
+SLOWDOWN_TRIES = 4  # a slow-down asked for is asked again of the samples slowed (finite differences
+# of a slowed motion's sharper peaks fall less than 1 / k^2)
 MAX_DURATION = 3600.0  # s: a segment timed longer than this is refused (a push of 1 m takes 33 s)
 
 
@@ -51,10 +62,13 @@ class TimingOptions:
     rate_hz: float = 100.0  # the motion's fixed sampling rate
     pause_s: float = SEGMENT_PAUSE  # at rest between segments
     push_accel: float = 0.1  # m/s^2: the pushed object's acceleration bound where a push starts and stops
+    grip_margin: float = 0.9  # a held segment is slowed until its grasp needs at most this x mu_finger
 
     def __post_init__(self):
         if not 0 < self.limit_scale <= 1:
             raise ValueError(f"limit_scale is {self.limit_scale}: a fraction in (0, 1]")
+        if not 0 < self.grip_margin <= 1:
+            raise ValueError(f"grip_margin is {self.grip_margin}: a fraction in (0, 1]")
         if not 1 <= self.rate_hz <= 10_000:
             raise ValueError(f"rate_hz is {self.rate_hz}: a rate in [1, 10000] Hz")
 
@@ -72,6 +86,7 @@ class Samples:
     knots: np.ndarray
     hold: int = 0  # trailing rows at rest after the motion (the pause before the next segment)
     worst: tuple = (0.0, 0.0)  # the joints' largest velocity and acceleration over limit x scale
+    slowdown: float = 1.0  # the uniform slow-down asked for beyond the limits' (a held object's grip)
 
 
 @dataclass(frozen=True)
@@ -104,9 +119,16 @@ def _knots(seg: Segment, velocity: np.ndarray) -> np.ndarray:
 
 
 def time_segment(
-    seg: Segment, velocity, acceleration, dt: float, opts: TimingOptions, max_tries: int = 6
+    seg: Segment,
+    velocity,
+    acceleration,
+    dt: float,
+    opts: TimingOptions,
+    max_tries: int = 6,
+    slowdown: float = 1.0,
 ) -> Samples:
-    """One segment timed by TOPP-RA and sampled every ``dt`` from 0 (see the module docstring)."""
+    """One segment timed by TOPP-RA and sampled every ``dt`` from 0 (see the module docstring),
+    slowed uniformly by at least ``slowdown`` (>= 1)."""
     import toppra.algorithm as algo
 
     q = np.atleast_2d(np.asarray(seg.q, float))
@@ -137,7 +159,7 @@ def time_segment(
         raise TimingError(
             f"{seg.label}: TOPP-RA found no timing of the path (grids of {parts} points per interval)"
         )
-    stretch = 1.0
+    stretch = float(slowdown)
     for _ in range(max_tries):
         try:
             X, Xd, Xdd, ts, k = _sample(path, grid, sd, dt, seg.min_duration, stretch)
@@ -147,7 +169,9 @@ def time_segment(
         rv, ra = _worst_ratio(X, Xd, Xdd, dt, v, a)
         if max(rv, ra) <= 1.0 + 1e-9:
             joints = _worst_ratio(X[:, :D], Xd[:, :D], Xdd[:, :D], dt, v[:D], a[:D])  # the report's
-            return Samples(ts, X[:, :D], Xd[:, :D], Xdd[:, :D], X[:, D], knots, worst=joints)
+            return Samples(
+                ts, X[:, :D], Xd[:, :D], Xdd[:, :D], X[:, D], knots, worst=joints, slowdown=float(slowdown)
+            )
         # between toppra's grid points a sample exceeds a limit: the same timing, slowed uniformly
         # (velocities scale by 1 / f, accelerations by 1 / f^2)
         stretch = k * max(rv, np.sqrt(ra)) * (1 + 1e-6)
@@ -238,10 +262,15 @@ def _worst_ratio(X, Xd, Xdd, dt, v, a) -> tuple[float, float]:
     return rv, ra
 
 
-def retime(segments: list[Segment], chains: dict, opts: TimingOptions = TimingOptions()) -> TimingReport:
+def retime(
+    segments: list[Segment], chains: dict, opts: TimingOptions = TimingOptions(), slowdown=None
+) -> TimingReport:
     """Time every segment (in place): its ``samples`` on one grid of ``opts.rate_hz`` over the
     whole plan, a pause at rest after each, and its waypoints' ``times`` where the timed path passes
-    them. ``chains``: each segment group's ArmChain (velocity, acceleration limits)."""
+    them. ``chains``: each segment group's ArmChain (velocity, acceleration limits). ``slowdown``:
+    where given, ``slowdown(seg, samples)`` says by how much more (>= 1) a segment timed within
+    the limits must be slowed uniformly (a held object's grip: ``Task.grip_slowdown``); the
+    segment is then timed again so, and asked again, at most SLOWDOWN_TRIES times."""
     import time
 
     t_start = time.perf_counter()
@@ -252,6 +281,13 @@ def retime(segments: list[Segment], chains: dict, opts: TimingOptions = TimingOp
     for seg in segments:
         chain = chains[seg.group]
         S = time_segment(seg, chain.velocity, chain.acceleration, dt, opts)
+        k = 1.0
+        for _ in range(SLOWDOWN_TRIES if slowdown is not None else 0):
+            more = float(slowdown(seg, S))  # asked of the samples as timed: 1 where they do
+            if more <= 1.0:
+                break
+            k *= more
+            S = time_segment(seg, chain.velocity, chain.acceleration, dt, opts, slowdown=k)
         vmax, amax = max(vmax, S.worst[0]), max(amax, S.worst[1])
         if len(S.q) > 3:
             jerk = max(jerk, float(np.max(np.abs(np.diff(S.q, 3, axis=0))) / dt**3))

@@ -44,6 +44,7 @@ CONTACT_GAP = 5e-4  # m: a closed finger link this close to the object is in con
 CONE_EDGES = 8
 MU_MAX = 5.0  # a grasp that needs more than this holds by no real friction
 MU_TOLERANCE = 5e-3  # the friction coefficient's bisection: the figure is this close above the least
+LOAD_THINNING = 8  # load_scale's first linear program takes every this-many-th load (and the hull's)
 BALANCE_WEIGHT = 1e3  # the grip shares' balance against their evenness (grip_weights)
 
 
@@ -287,10 +288,12 @@ def _cone_edges(n: np.ndarray, mu: float) -> np.ndarray:
     return n[None] + mu * (np.cos(ang)[:, None] * t1 + np.sin(ang)[:, None] * t2)
 
 
-def _holds(contacts, mu: float, tip_force, com: np.ndarray, loads: np.ndarray) -> bool:
-    """Whether contact forces within the cones of ``mu``, finger f's normal force at most
-    ``tip_force[f]``, balance every load (force, tool frame) applied at the centre of mass ``com``:
-    one linear program over all loads (a block of the same contacts per load)."""
+def _balance(contacts, mu: float, tip_force, com: np.ndarray, base: np.ndarray, extra=None) -> float:
+    """The linear program of the grasp's balance: contact forces within the cones of ``mu``,
+    finger f's normal force at most ``tip_force[f]``, balancing every load (force, tool frame)
+    applied at the centre of mass ``com``, a block of the same contacts per load. Without
+    ``extra``: whether they balance every load of ``base`` (0.0, else -1.0); with it: the largest
+    lam in [0, 1] with which they balance every base_j + lam extra_j (-1.0 where none does)."""
     E = np.concatenate([_cone_edges(c.normal, mu) for c in contacts])  # (K, 3)
     P = np.repeat(np.array([c.point for c in contacts]) - com, CONE_EDGES, axis=0)
     A = np.hstack([E, np.cross(P, E)]).T  # (6, K): wrench per unit of each edge's weight (unit normal force)
@@ -298,29 +301,48 @@ def _holds(contacts, mu: float, tip_force, com: np.ndarray, loads: np.ndarray) -
     present = np.unique(fingers)
     rows = np.array([(fingers == f).astype(float) for f in present])  # normal force per finger
     cap = np.broadcast_to(np.asarray(tip_force, float), (int(fingers.max()) + 1,))[present]
-    n = len(loads)
+    n, K = len(base), A.shape[1]
+    A_eq, A_ub = sparse.block_diag([A] * n), sparse.block_diag([rows] * n)
+    cost, bounds = np.zeros(n * K), [(0, None)] * (n * K)
+    if extra is not None:  # lam a last variable: A x_j + [extra_j, 0] lam = -[base_j, 0]
+        lam_col = np.concatenate([np.concatenate([F, np.zeros(3)]) for F in extra])[:, None]
+        A_eq = sparse.hstack([A_eq, sparse.csr_matrix(lam_col)])
+        A_ub = sparse.hstack([A_ub, sparse.csr_matrix((n * len(present), 1))])
+        cost, bounds = np.append(cost, -1.0), [*bounds, (0.0, 1.0)]
     r = linprog(
-        np.zeros(n * A.shape[1]),
-        A_ub=sparse.block_diag([rows] * n),
+        cost,
+        A_ub=A_ub,
         b_ub=np.tile(cap, n),
-        A_eq=sparse.block_diag([A] * n),
-        b_eq=np.concatenate([np.concatenate([-F, np.zeros(3)]) for F in loads]),
-        bounds=(0, None),
+        A_eq=A_eq,
+        b_eq=np.concatenate([np.concatenate([-F, np.zeros(3)]) for F in base]),
+        bounds=bounds,
         method="highs",
     )
-    return r.status == 0
+    if r.status != 0:
+        return -1.0
+    return 0.0 if extra is None else float(r.x[-1])
+
+
+def _holds(contacts, mu: float, tip_force, com: np.ndarray, loads: np.ndarray) -> bool:
+    """Whether the contacts balance every load at ``mu`` (:func:`_balance`): one linear program."""
+    return _balance(contacts, mu, tip_force, com, loads) == 0.0
+
+
+def _hull_indices(loads: np.ndarray) -> np.ndarray:
+    """The indices of the loads whose balance implies every other's: the vertices of their convex
+    hull (the wrenches the contacts can give at a coefficient are a convex set, so it holds every
+    load iff it holds these); all of them where they span no volume."""
+    if len(loads) < 5:
+        return np.arange(len(loads))
+    try:
+        return ConvexHull(loads).vertices
+    except QhullError:  # flat or degenerate: every load
+        return np.arange(len(loads))
 
 
 def _extreme(loads: np.ndarray) -> np.ndarray:
-    """The loads whose balance implies every other's: the vertices of their convex hull (the
-    wrenches the contacts can give at a coefficient are a convex set, so it holds every load iff
-    it holds these); all of them where they span no volume."""
-    if len(loads) < 5:
-        return loads
-    try:
-        return loads[ConvexHull(loads).vertices]
-    except QhullError:  # flat or degenerate: every load
-        return loads
+    """The loads at :func:`_hull_indices`."""
+    return loads[_hull_indices(loads)]
 
 
 def _least(contacts, tip_force, com: np.ndarray, loads: np.ndarray, lo: float = 0.0) -> float:
@@ -339,6 +361,44 @@ def _least(contacts, tip_force, com: np.ndarray, loads: np.ndarray, lo: float = 
         else:
             lo = m
     return hi
+
+
+def holds(contacts, mu: float, tip_force, com: np.ndarray, loads: np.ndarray) -> bool:
+    """Whether the contacts hold every load (K, 3) at the friction coefficient ``mu`` (the terms of
+    :func:`friction_needed`): one linear program over the loads' convex hull's vertices."""
+    if not contacts:
+        return False
+    return _holds(contacts, mu, tip_force, com, _extreme(np.atleast_2d(np.asarray(loads, float))))
+
+
+def load_scale(contacts, mu: float, tip_force, com: np.ndarray, base: np.ndarray, extra: np.ndarray) -> float:
+    """The largest lam in [0, 1] with which the contacts hold every load base_j + lam extra_j
+    (each (K, 3); the terms of :func:`friction_needed`) at the friction coefficient ``mu``; -1
+    where they do not hold even ``base``. The loads are linear in lam, so the lams at which all
+    are held form an interval from 0 (a slowed motion's loads, its weight plus its inertia over
+    k^2, are held for every k from sqrt(1 / lam) on), and lam is one linear program over them. It
+    is solved over a few of them first (the vertices of the loads' convex hull at lam 1, and
+    every LOAD_THINNING-th: a lam over fewer loads bounds it from above), and the loads at that
+    lam checked all together (:func:`holds`); where some fail, their hull's vertices are added
+    and it is solved again."""
+    base, extra = np.atleast_2d(np.asarray(base, float)), np.atleast_2d(np.asarray(extra, float))
+    if not contacts:
+        return -1.0
+
+    def vertices(L: np.ndarray) -> set[int]:
+        return set(_hull_indices(L).tolist())
+
+    # a weight turning with the object has one norm: every one is a vertex of its hull, so the
+    # weights alone are thinned (the loads checked all together below make lam exact)
+    some = vertices(base + extra) | set(range(0, len(base), LOAD_THINNING)) | {len(base) - 1}
+    while True:
+        idx = np.array(sorted(some))
+        lam = _balance(contacts, mu, tip_force, com, base[idx], extra[idx])
+        at = base + lam * extra
+        if lam < 0.0 or len(idx) == len(base) or holds(contacts, mu, tip_force, com, at):
+            return lam
+        more = vertices(at) - some
+        some |= more if more else set(range(len(base)))
 
 
 def friction_needed(contacts, tip_force, com: np.ndarray, loads: np.ndarray) -> float:
@@ -370,4 +430,6 @@ __all__ = [
     "finger_poses",
     "friction_needed",
     "grip_weights",
+    "holds",
+    "load_scale",
 ]

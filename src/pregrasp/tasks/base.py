@@ -31,9 +31,17 @@ from ..planners.motion import cartesian_path, free_motion
 from ..planners.result import Stage, StageError
 from ..planners.segments import Segment, check_segment
 from ..planners.sphere_check import PlaneRule, SphereChecker
-from ..planners.timing import TimingOptions
+from ..planners.timing import MAX_STRETCH, TimingOptions
 from ..planners.validate import AllowedContact, MotionChecker
-from ..robot.hand import close_hand, finger_forces, finger_poses, friction_needed, grip_weights
+from ..robot.hand import (
+    close_hand,
+    finger_forces,
+    finger_poses,
+    friction_needed,
+    grip_weights,
+    holds,
+    load_scale,
+)
 from ..robot.held import grasp_tool_pose, planar_object_pose
 from ..robot.ik import ik_branches, solve_ik
 from ..scene.arm_world import SupportWindow
@@ -51,6 +59,9 @@ def arms_reason(tried) -> str:
 
 HAND_STEP = 0.05  # rad: the hand's closing and opening, a waypoint at most this far apart per joint
 HAND_CHECKERS = 8  # the hand's checkers a task keeps (one per arm configuration the hand moves at)
+SLOWDOWN_TOLERANCE = (
+    0.01  # a held segment's slow-down for the grip (grip_slowdown): this much above the least
+)
 
 
 @dataclass
@@ -494,54 +505,91 @@ class Task:
         out.insert(first, self._hand_segment("close", out[first].q[0], prev.object_poses[-1], prev.allowed))
         return out
 
+    def _grip(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The closed hand's grip: each finger's most normal force (N; its strength times its share,
+        the squeeze balanced: :func:`~pregrasp.robot.hand.grip_weights`), the shares, and the
+        object's centre of mass in the tool frame."""
+        obj = self.scene.obj
+        vols = np.array([p.shape.volume for p in obj.parts])
+        centre = np.array([p.T_object_part[:3, 3] for p in obj.parts]).T @ vols / vols.sum()
+        com = self.T_g[:3, :3] @ centre + self.T_g[:3, 3]
+        shares = grip_weights(self.closure.contacts, len(self.hand.fingers))
+        strength = finger_forces(self.scene.robot, self.scene.arm, self.closure)
+        return strength * shares, shares, com
+
+    def _held_loads(self, S, com: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """What the fingers must balance at every sample of a held segment's timed motion ``S``, in
+        the tool frame: the object's weight m g, and its inertia -m a (its centre of mass's
+        acceleration a by finite differences: the peaks matter), each (N, 3)."""
+        T = self.free_chain.tool_pose(S.q)  # (N, 4, 4)
+        c = T[:, :3, :3] @ com + T[:, :3, 3]
+        dt = float(S.t[1] - S.t[0]) if len(S.t) > 1 else 1.0
+        a = np.zeros_like(c)
+        if len(c) > 2:
+            a[1:-1] = (c[2:] - 2 * c[1:-1] + c[:-2]) / dt**2
+        m, R = self.scene.obj.mass, T[:, :3, :3]
+        weight = np.einsum("nji,j->ni", R, m * np.array([0.0, 0.0, -GRAVITY]))
+        return weight, np.einsum("nji,nj->ni", R, -m * a)
+
+    def grip_slowdown(self, seg: Segment, S) -> float:
+        """The least uniform slow-down k >= 1 of a held segment's timed motion ``S`` with which the
+        closed hand holds the object by friction, within the timing's ``grip_margin`` of the scene's
+        ``mu_finger``: slowed by k, every acceleration of the motion scales by 1 / k^2 (velocities by
+        1 / k), so the loads are m (g - a / k^2) at the same path points, and the least k is one
+        linear program on them (:func:`~pregrasp.robot.hand.load_scale`; SLOWDOWN_TOLERANCE
+        above it), without timing the path again. 1 where it holds as timed, where the segment
+        holds no object, where no hand closes, and where slowing cannot help: where the weight
+        alone, at rest at every sample, needs more friction than that (the grasp, not the speed, is
+        what fails), or where it would take more than MAX_STRETCH."""
+        if self.closure is None or seg.object_mode != "held" or len(S.q) < 3:
+            return 1.0
+        tip, _, com = self._grip()
+        weight, inertia = self._held_loads(S, com)
+        mu = self.timing.grip_margin * self.scene.obj.mu_finger
+        if not holds(self.closure.contacts, mu, tip, com, weight[:1]):  # one small LP: not at rest
+            return 1.0
+        lam = load_scale(self.closure.contacts, mu, tip, com, weight, inertia)
+        if lam >= 1.0 or lam * MAX_STRETCH**2 <= 1.0:  # held as timed, or not by slowing
+            return 1.0
+        return float(np.sqrt(1.0 / lam)) * (1.0 + SLOWDOWN_TOLERANCE)
+
     def grasp_quality(self, segments: list[Segment]) -> dict | None:
         """The closed hand and what its grasp needs (:func:`~pregrasp.robot.hand.friction_needed`):
         the friction coefficient with which its contacts hold the object against its weight at the
         transport's first waypoint ("at rest"), and against its weight and inertia through every
         held segment's timed motion (its centre of mass's accelerations by finite differences at
         every sample: the peaks matter; only the loads' convex hull is solved for), beside the
-        scene's ``mu_finger``. None without a hand."""
+        scene's ``mu_finger``; and the held segments' slow-down for the grip
+        (:meth:`grip_slowdown`). None without a hand."""
         if self.closure is None:
             return None
         obj = self.scene.obj
-        vols = np.array([p.shape.volume for p in obj.parts])
-        centre = np.array([p.T_object_part[:3, 3] for p in obj.parts]).T @ vols / vols.sum()
-        com = self.T_g[:3, :3] @ centre + self.T_g[:3, 3]  # the object's centre of mass, tool frame
-        g = np.array([0.0, 0.0, -GRAVITY])
-        loads, rest = [], None
+        tip, shares, com = self._grip()
+        loads, rest, slowed = [], None, {}
         for seg in segments:
             if seg.object_mode != "held" or seg.samples is None:
                 continue
-            S = seg.samples
-            T = self.free_chain.tool_pose(S.q)  # (N, 4, 4)
-            c = T[:, :3, :3] @ com + T[:, :3, 3]
-            dt = float(S.t[1] - S.t[0]) if len(S.t) > 1 else 1.0
-            a = np.zeros_like(c)
-            if len(c) > 2:
-                a[1:-1] = (c[2:] - 2 * c[1:-1] + c[:-2]) / dt**2
-            F = obj.mass * (g - a)  # what the fingers must balance, world frame
-            Ft = np.einsum("nji,nj->ni", T[:, :3, :3], F)  # in the tool frame
+            weight, inertia = self._held_loads(seg.samples, com)
             if rest is None:
-                rest = Ft[0]
-            loads.append(Ft)
+                rest = weight[0]
+            loads.append(weight + inertia)
+            if seg.samples.slowdown > 1.0:
+                slowed[seg.label] = round(float(seg.samples.slowdown), 4)
         if rest is None:
             return None
-        hand = self.hand
-        shares = grip_weights(self.closure.contacts, len(hand.fingers))
-        strength = finger_forces(self.scene.robot, self.scene.arm, self.closure)
-        tip = strength * shares  # each finger's most normal force, the squeeze balanced
         moving = friction_needed(self.closure.contacts, tip, com, np.concatenate(loads))
         still = friction_needed(self.closure.contacts, tip, com, rest[None])
         finite = np.isfinite(moving)
         return {
             **self.closure.to_dict(),
-            "hand": hand.name,
+            "hand": self.hand.name,
             "finger_force_N": np.round(tip, 3).tolist(),  # each finger's most, the squeeze balanced
             "grip_shares": np.round(shares, 4).tolist(),
             "friction_needed_at_rest": still if np.isfinite(still) else None,
             "friction_needed": moving if finite else None,
             "mu_finger": obj.mu_finger,
             "holds": bool(finite and moving <= obj.mu_finger),
+            "slowed_for_grip": slowed,
         }
 
     def _hand_segment(self, label: str, arm_q, T_world_object, allowed) -> Segment:
