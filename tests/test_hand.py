@@ -218,6 +218,7 @@ def _light_book(task, mass: float, mu: float):
     light = copy.copy(task)
     obj = dataclasses.replace(task.scene.obj, mass=mass, mu_finger=mu)
     light.scene = dataclasses.replace(task.scene, obj=obj)
+    light._grip_memo = {}  # its own: the shared task's stays as it was
     return light
 
 

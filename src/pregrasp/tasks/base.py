@@ -15,6 +15,7 @@ Its numbers are data (:mod:`.facts`).
 from __future__ import annotations
 
 import copy
+import hashlib
 import time
 import zlib
 from dataclasses import dataclass, field
@@ -154,6 +155,7 @@ class Task:
         self.closure = (
             None if self.hand is None else close_hand(scene.robot, scene.arm, scene.obj.parts, self.T_g)
         )
+        self._grip_memo: dict = {}  # the closed hand's grip, and which loads it holds at rest
         self.held_checker = (
             self.checker
             if self.closure is None
@@ -508,14 +510,29 @@ class Task:
     def _grip(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The closed hand's grip: each finger's most normal force (N; its strength times its share,
         the squeeze balanced: :func:`~pregrasp.robot.hand.grip_weights`), the shares, and the
-        object's centre of mass in the tool frame."""
+        object's centre of mass in the tool frame. Remembered per grasp."""
+        if "grip" in self._grip_memo:
+            return self._grip_memo["grip"]
         obj = self.scene.obj
         vols = np.array([p.shape.volume for p in obj.parts])
         centre = np.array([p.T_object_part[:3, 3] for p in obj.parts]).T @ vols / vols.sum()
         com = self.T_g[:3, :3] @ centre + self.T_g[:3, 3]
         shares = grip_weights(self.closure.contacts, len(self.hand.fingers))
         strength = finger_forces(self.scene.robot, self.scene.arm, self.closure)
-        return strength * shares, shares, com
+        self._grip_memo["grip"] = (strength * shares, shares, com)
+        return self._grip_memo["grip"]
+
+    def _holds_at_rest(self, q: np.ndarray, mu: float) -> bool:
+        """Whether the closed hand holds the object's weight alone at the arm's configuration q
+        with friction ``mu`` (one small linear program, remembered by the load and mu to 1e-3:
+        every plan of a grasp starts its transport and its insertion with the tool as the others)."""
+        tip, _, com = self._grip()
+        R = self.free_chain.tool_pose(q[None])[0, :3, :3]
+        w = R.T @ (self.scene.obj.mass * np.array([0.0, 0.0, -GRAVITY]))
+        key = ("rest", *np.round(w, 3).tolist(), round(float(mu), 3))
+        if key not in self._grip_memo:
+            self._grip_memo[key] = holds(self.closure.contacts, mu, tip, com, w[None])
+        return self._grip_memo[key]
 
     def _held_loads(self, S, com: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """What the fingers must balance at every sample of a held segment's timed motion ``S``, in
@@ -543,12 +560,17 @@ class Task:
         what fails), or where it would take more than MAX_STRETCH."""
         if self.closure is None or seg.object_mode != "held" or len(S.q) < 3:
             return 1.0
-        tip, _, com = self._grip()
-        weight, inertia = self._held_loads(S, com)
         mu = self.timing.grip_margin * self.scene.obj.mu_finger
-        if not holds(self.closure.contacts, mu, tip, com, weight[:1]):  # one small LP: not at rest
+        if not self._holds_at_rest(S.q[0], mu):  # where it starts: the grasp, not the speed, fails
             return 1.0
-        lam = load_scale(self.closure.contacts, mu, tip, com, weight, inertia)
+        # a grasp's insertion is the same path, timed the same, in every plan: asked once
+        key = ("scale", hashlib.blake2b(np.ascontiguousarray(S.q).tobytes(), digest_size=16).digest(), mu)
+        key += (float(S.t[1] - S.t[0]), self.scene.obj.mass)
+        if key not in self._grip_memo:
+            tip, _, com = self._grip()
+            weight, inertia = self._held_loads(S, com)
+            self._grip_memo[key] = load_scale(self.closure.contacts, mu, tip, com, weight, inertia)
+        lam = self._grip_memo[key]
         if lam >= 1.0 or lam * MAX_STRETCH**2 <= 1.0:  # held as timed, or not by slowing
             return 1.0
         return float(np.sqrt(1.0 / lam)) * (1.0 + SLOWDOWN_TOLERANCE)
