@@ -320,18 +320,29 @@ def _use_cache(cache_dir, shipped=None, trust: bool = False) -> None:
         TASKS.artifacts.install(name, data)
 
 
+# numba compiles a kernel where it first runs (and caches it beside its source). Without a warm-up
+# in the driver, each worker's first case compiled CHOMP's kernels inside its timed run: in a fresh
+# clone at 287770d, 6.7 s of a single run that takes 0.25 s warm, and the equal-time protocol gave
+# the other algorithms that long too (22.5 s of wall for the case against 2-4 s). Forked workers
+# inherit the compiled kernels; the others load them from the cache.
+
+
 def prebuild(scenes, cache: ArtifactCache) -> dict:
     """Each scene's work done once (a book's lattice, cost field and start set) built into
     ``cache`` by the driver before any case runs, so that every worker reads it; {scene id:
-    [artefact file names]} (what Ray ships to remote workers)."""
+    [artefact file names]} (what Ray ships to remote workers). The first scene's task also plans
+    once, untimed, to compile the kernels of a timed run (the comment above)."""
     tasks = TaskCache(size=1, artifacts=cache)
-    out = {}
+    out, warmed = {}, False
     for s in scenes:
         try:
             task = tasks.get(s)
         except StageError:  # no task (e.g. no push leaves the start): the cases say so, one by one
             continue
         out[scene_id(s)] = [cache.path(k).name for k in task.artifact_keys if cache.path(k).exists()]
+        if not warmed:  # the kernels a timed run uses, compiled once here
+            plan(task, "reconfiguration", seed=0, follow_arm=False)
+            warmed = True
     return out
 
 
