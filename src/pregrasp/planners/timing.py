@@ -107,8 +107,7 @@ class TimingError(Exception):
     pass
 
 
-GRID_REFINEMENTS = (1, 2, 4, 8)  # toppra's grid points per waypoint interval, tried in this order
-KNOTS_ALONE = 8  # a path of fewer waypoints starts from their midpoints too (two alone: no motion)
+GRID_REFINEMENTS = (2, 4, 8)  # toppra's grid points per waypoint interval, tried in this order
 
 
 def _knots(seg: Segment, velocity: np.ndarray) -> np.ndarray:
@@ -145,13 +144,12 @@ def time_segment(
     v = np.append(velocity * opts.limit_scale, 1.0 if push else UNBOUNDED)
     a = np.append(acceleration * opts.limit_scale, opts.push_accel / PUSH_SPEED if push else UNBOUNDED)
     path = _pchip_path(su, np.column_stack([qu, su]))
-    # toppra's grid: the knots (its constraints hold there; between them the samples are verified
-    # and the timing slowed by just enough below); where its collocation finds the path
-    # uncontrollable (a PCHIP path is only C1: its second derivative jumps at the knots, where a
-    # joint leaves a limit it rested on), the grid refined to halves, quarters, then eighths. The
-    # knots alone: 0.72x the time of knots and midpoints, the motion 0.5 % longer (book_01, seeds
-    # 0-2); a path of fewer than KNOTS_ALONE knots starts at halves
-    for parts in GRID_REFINEMENTS if len(su) >= KNOTS_ALONE else GRID_REFINEMENTS[1:]:
+    # toppra's grid: the knots and the midpoints between them; where its collocation finds the
+    # path uncontrollable (a PCHIP path is only C1: its second derivative jumps at the knots,
+    # where a joint leaves a limit it rested on), the grid refined to quarters, then eighths. The
+    # knots alone took 0.69-0.82x the time on the shipped scenes' plans but made their motions up
+    # to 18 % longer (panda_book_01 79.4 -> 93.7 s, drill_01 13 %, book_02 9 %; at e5f0640)
+    for parts in GRID_REFINEMENTS:
         f = np.arange(1, parts) / parts
         grid = np.unique(np.concatenate([su, (su[:-1, None] + f[None] * np.diff(su)[:, None]).ravel()]))
         inst = algo.TOPPRA(list(_limit_constraints(tuple(v), tuple(a))), path, gridpoints=grid)
