@@ -522,12 +522,14 @@ class Task:
         self._grip_memo["grip"] = (strength * shares, shares, com)
         return self._grip_memo["grip"]
 
-    def _holds_at_rest(self, q: np.ndarray, mu: float) -> bool:
-        """Whether the closed hand holds the object's weight alone at the arm's configuration q
-        with friction ``mu`` (one small linear program, remembered by the load and mu to 1e-3:
-        every plan of a grasp starts its transport and its insertion with the tool as the others)."""
+    def _holds_at_rest(self, q: np.ndarray | None, mu: float) -> bool:
+        """Whether the closed hand holds the object's weight alone with friction ``mu``: with the
+        arm at configuration q, or (None) with the object resting on its support as it does where
+        every transport starts (its z axis up: flat on the table, (14)). One small linear program,
+        remembered by the load and mu to 1e-3 (every plan of a grasp starts its transport and its
+        insertion with the tool as the others)."""
         tip, _, com = self._grip()
-        R = self.free_chain.tool_pose(q[None])[0, :3, :3]
+        R = self.T_g[:3, :3].T if q is None else self.free_chain.tool_pose(q[None])[0, :3, :3]
         w = R.T @ (self.scene.obj.mass * np.array([0.0, 0.0, -GRAVITY]))
         key = ("rest", *np.round(w, 3).tolist(), round(float(mu), 3))
         if key not in self._grip_memo:
@@ -556,12 +558,14 @@ class Task:
         linear program on them (:func:`~pregrasp.robot.hand.load_scale`; SLOWDOWN_TOLERANCE
         above it), without timing the path again. 1 where it holds as timed, where the segment
         holds no object, where no hand closes, and where slowing cannot help: where the weight
-        alone, at rest at every sample, needs more friction than that (the grasp, not the speed, is
-        what fails), or where it would take more than MAX_STRETCH."""
+        alone needs more friction than that at rest at any sample, or as the object rests on its
+        support before the transport (the grasp, not the speed, is what fails: HERB's book, which
+        would slip before its insertion), or where it would take more than MAX_STRETCH."""
         if self.closure is None or seg.object_mode != "held" or len(S.q) < 3:
             return 1.0
         mu = self.timing.grip_margin * self.scene.obj.mu_finger
-        if not self._holds_at_rest(S.q[0], mu):  # where it starts: the grasp, not the speed, fails
+        # where the object rests, or where this segment starts, the grasp, not the speed, fails
+        if not (self._holds_at_rest(None, mu) and self._holds_at_rest(S.q[0], mu)):
             return 1.0
         # a grasp's insertion is the same path, timed the same, in every plan: asked once
         key = ("scale", hashlib.blake2b(np.ascontiguousarray(S.q).tobytes(), digest_size=16).digest(), mu)
@@ -569,7 +573,10 @@ class Task:
         if key not in self._grip_memo:
             tip, _, com = self._grip()
             weight, inertia = self._held_loads(S, com)
-            self._grip_memo[key] = load_scale(self.closure.contacts, mu, tip, com, weight, inertia)
+            if holds(self.closure.contacts, mu, tip, com, weight + inertia):  # one LP: held as timed
+                self._grip_memo[key] = 1.0
+            else:
+                self._grip_memo[key] = load_scale(self.closure.contacts, mu, tip, com, weight, inertia)
         lam = self._grip_memo[key]
         if lam >= 1.0 or lam * MAX_STRETCH**2 <= 1.0:  # held as timed, or not by slowing
             return 1.0
