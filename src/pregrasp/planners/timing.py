@@ -25,10 +25,11 @@ would last more than MAX_DURATION, or need slowing more than MAX_STRETCH, is ref
 the plan fails at its timing stage, saying which segment).
 A segment that holds an object may be slowed further, uniformly, for the grip (``retime``'s
 ``slowdown``: ``Task.grip_slowdown``): the time-optimal timing accelerates the held object as hard
-as the joints allow (8.5 m/s^2 at the book's centre of mass on book_01), which a hand holding by
-friction may not survive; slowed by k, its accelerations scale by 1 / k^2, so the least k with
-which the hand's friction cones hold the object's weight and inertia within ``grip_margin`` of
-the scene's friction coefficient is one linear program on the loads as first timed. A uniform
+as the joints allow (8.6-9.1 m/s^2 at the book's centre of mass in book_01's transports, seeds
+0-2), which a hand holding by friction may not survive; slowed by k, its accelerations scale by
+1 / k^2, so the least k with which the hand's friction cones hold the object's weight and inertia
+within ``grip_margin`` of the scene's friction coefficient is one linear program on the loads as
+first timed. A uniform
 slow-down keeps the path, keeps every velocity and acceleration within the limits, and scales
 the Cartesian accelerations exactly (velocity-dependent terms included), which lowering the
 acceleration limits alone does not.
