@@ -29,10 +29,9 @@ as the joints allow (8.6-9.1 m/s^2 at the book's centre of mass in book_01's tra
 0-2), which a hand holding by friction may not survive; slowed by k, its accelerations scale by
 1 / k^2, so the least k with which the hand's friction cones hold the object's weight and inertia
 within ``grip_margin`` of the scene's friction coefficient is one linear program on the loads as
-first timed. A uniform
-slow-down keeps the path, keeps every velocity and acceleration within the limits, and scales
-the Cartesian accelerations exactly (velocity-dependent terms included), which lowering the
-acceleration limits alone does not.
+first timed. A uniform slow-down keeps the path, keeps every velocity and acceleration within
+the limits, and scales the Cartesian accelerations exactly (velocity-dependent terms included),
+which lowering the acceleration limits alone does not.
 A push's path parameter is its planned time, so s' <= 1 keeps the push at most at its planned speed
 and s'' <= push_accel / PUSH_SPEED bounds the object's acceleration where the push starts and
 stops (an extra path coordinate equal to s carries those two bounds).
