@@ -218,7 +218,7 @@ def _light_book(task, mass: float, mu: float):
     light = copy.copy(task)
     obj = dataclasses.replace(task.scene.obj, mass=mass, mu_finger=mu)
     light.scene = dataclasses.replace(task.scene, obj=obj)
-    light._grip_memo = {}  # its own: the shared task's stays as it was
+    light._hold(task.grasp)  # everything the grasp derives, from its own scene
     return light
 
 

@@ -380,10 +380,13 @@ def load_scale(contacts, mu: float, tip_force, com: np.ndarray, base: np.ndarray
     is solved over a few of them first (the vertices of the loads' convex hull at lam 1, and
     every LOAD_THINNING-th: a lam over fewer loads bounds it from above), and the loads at that
     lam checked all together (:func:`holds`); where some fail, their hull's vertices are added
-    and it is solved again."""
+    and it is solved again. Where every load is held as it is (lam 1: a held motion the grip
+    survives as timed, the common case), one linear program over their hull says so first."""
     base, extra = np.atleast_2d(np.asarray(base, float)), np.atleast_2d(np.asarray(extra, float))
     if not contacts:
         return -1.0
+    if holds(contacts, mu, tip_force, com, base + extra):
+        return 1.0
 
     def vertices(L: np.ndarray) -> set[int]:
         return set(_hull_indices(L).tolist())

@@ -60,9 +60,8 @@ def arms_reason(tried) -> str:
 
 HAND_STEP = 0.05  # rad: the hand's closing and opening, a waypoint at most this far apart per joint
 HAND_CHECKERS = 8  # the hand's checkers a task keeps (one per arm configuration the hand moves at)
-SLOWDOWN_TOLERANCE = (
-    0.01  # a held segment's slow-down for the grip (grip_slowdown): this much above the least
-)
+SLOWDOWN_TOLERANCE = 0.01  # grip_slowdown's k: this fraction above the least
+GRIP_MEMO = 256  # grip_slowdown's answers a grasp keeps
 
 
 @dataclass
@@ -155,7 +154,8 @@ class Task:
         self.closure = (
             None if self.hand is None else close_hand(scene.robot, scene.arm, scene.obj.parts, self.T_g)
         )
-        self._grip_memo: dict = {}  # the closed hand's grip, and which loads it holds at rest
+        self._grip_cache = None  # the closed hand's grip (_grip)
+        self._grip_memo: dict = {}  # what grip_slowdown found: held resting by mu, lam by path
         self.held_checker = (
             self.checker
             if self.closure is None
@@ -511,28 +511,25 @@ class Task:
         """The closed hand's grip: each finger's most normal force (N; its strength times its share,
         the squeeze balanced: :func:`~pregrasp.robot.hand.grip_weights`), the shares, and the
         object's centre of mass in the tool frame. Remembered per grasp."""
-        if "grip" in self._grip_memo:
-            return self._grip_memo["grip"]
+        if self._grip_cache is not None:
+            return self._grip_cache
         obj = self.scene.obj
         vols = np.array([p.shape.volume for p in obj.parts])
         centre = np.array([p.T_object_part[:3, 3] for p in obj.parts]).T @ vols / vols.sum()
         com = self.T_g[:3, :3] @ centre + self.T_g[:3, 3]
         shares = grip_weights(self.closure.contacts, len(self.hand.fingers))
         strength = finger_forces(self.scene.robot, self.scene.arm, self.closure)
-        self._grip_memo["grip"] = (strength * shares, shares, com)
-        return self._grip_memo["grip"]
+        self._grip_cache = (strength * shares, shares, com)
+        return self._grip_cache
 
-    def _holds_at_rest(self, q: np.ndarray | None, mu: float) -> bool:
-        """Whether the closed hand holds the object's weight alone with friction ``mu``: with the
-        arm at configuration q, or (None) with the object resting on its support as it does where
-        every transport starts (its z axis up: flat on the table, (14)). One small linear program,
-        remembered by the load and mu to 1e-3 (every plan of a grasp starts its transport and its
-        insertion with the tool as the others)."""
-        tip, _, com = self._grip()
-        R = self.T_g[:3, :3].T if q is None else self.free_chain.tool_pose(q[None])[0, :3, :3]
-        w = R.T @ (self.scene.obj.mass * np.array([0.0, 0.0, -GRAVITY]))
-        key = ("rest", *np.round(w, 3).tolist(), round(float(mu), 3))
+    def _holds_resting(self, mu: float) -> bool:
+        """Whether the closed hand holds the object's weight alone with friction ``mu`` as the
+        object rests on its support, where every transport starts (its z axis up: flat on the
+        table, (14)). One small linear program, remembered by mu."""
+        key = ("resting", mu)
         if key not in self._grip_memo:
+            tip, _, com = self._grip()
+            w = self.T_g[:3, :3] @ (self.scene.obj.mass * np.array([0.0, 0.0, -GRAVITY]))
             self._grip_memo[key] = holds(self.closure.contacts, mu, tip, com, w[None])
         return self._grip_memo[key]
 
@@ -564,19 +561,17 @@ class Task:
         if self.closure is None or seg.object_mode != "held" or len(S.q) < 3:
             return 1.0
         mu = self.timing.grip_margin * self.scene.obj.mu_finger
-        # where the object rests, or where this segment starts, the grasp, not the speed, fails
-        if not (self._holds_at_rest(None, mu) and self._holds_at_rest(S.q[0], mu)):
+        if not self._holds_resting(mu):  # the grasp, not the speed, fails
             return 1.0
         # a grasp's insertion is the same path, timed the same, in every plan: asked once
-        key = ("scale", hashlib.blake2b(np.ascontiguousarray(S.q).tobytes(), digest_size=16).digest(), mu)
-        key += (float(S.t[1] - S.t[0]), self.scene.obj.mass)
+        digest = hashlib.blake2b(np.ascontiguousarray(S.q).tobytes(), digest_size=16).digest()
+        key = ("scale", digest, float(S.t[1] - S.t[0]), mu)
         if key not in self._grip_memo:
+            if len(self._grip_memo) >= GRIP_MEMO:  # a bound: each plan's transport is its own path
+                self._grip_memo.clear()
             tip, _, com = self._grip()
             weight, inertia = self._held_loads(S, com)
-            if holds(self.closure.contacts, mu, tip, com, weight + inertia):  # one LP: held as timed
-                self._grip_memo[key] = 1.0
-            else:
-                self._grip_memo[key] = load_scale(self.closure.contacts, mu, tip, com, weight, inertia)
+            self._grip_memo[key] = load_scale(self.closure.contacts, mu, tip, com, weight, inertia)
         lam = self._grip_memo[key]
         if lam >= 1.0 or lam * MAX_STRETCH**2 <= 1.0:  # held as timed, or not by slowing
             return 1.0
