@@ -501,11 +501,19 @@ def test_the_exact_footprint_test_is_conservative_against_coal(rng):
     """The lattice's exact test behind its cell correlation (_sat_blocked): random convex polygons
     at random poses against random obstacle polygons; wherever it says clear, coal's distance
     between the extruded polygons exceeds the grow distance, and it says blocked wherever they
-    overlap."""
+    overlap. Its gap from the edges' supports, turned and shifted with the polygon, is the gap
+    from the placed vertices (to rounding)."""
     import coal
     from scipy.spatial import ConvexHull
 
-    from pregrasp.push.lattice import _obstacles, _packed, _sat_blocked
+    from pregrasp.push.lattice import (
+        _edge_supports,
+        _obstacles,
+        _packed,
+        _sat_blocked,
+        _sat_gap,
+        _sat_gap_vertices,
+    )
 
     def poly(c, r, n):
         p = c + rng.uniform(-r, r, (n, 2))
@@ -522,13 +530,24 @@ def test_the_exact_footprint_test_is_conservative_against_coal(rng):
         obj, obst = poly(np.zeros(2), 0.1, 6), poly(rng.uniform(-0.3, 0.3, 2), 0.1, 5)
         sample = np.array([[rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-np.pi, np.pi)]])
         node, th0 = rng.uniform(-0.1, 0.1, (1, 2)), rng.uniform(-np.pi, np.pi)
-        hit = _sat_blocked(node, *_packed([obj]), sample, th0, *_obstacles([obst]), grow)[0]
+        packed = _packed([obj])
+        hit = _sat_blocked(node, *packed, *_edge_supports(*packed), sample, th0, *_obstacles([obst]), grow)[0]
         # the polygon where the kernel puts it, for coal
         th = th0 + sample[0, 2]
         R = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
         R0 = np.array([[np.cos(th0), -np.sin(th0)], [np.sin(th0), np.cos(th0)]])
         placed = obj @ R.T + node[0] + R0 @ sample[0, :2]
         d = coal.distance(convex(placed), tf, convex(obst), tf, coal.DistanceRequest(), coal.DistanceResult())
+        A, B = _packed([placed]), _packed([obst])
+        gap = _sat_gap(
+            A[0][0],
+            len(placed),
+            *(a[0] for a in _edge_supports(*A)),
+            B[0][0],
+            len(obst),
+            *(b[0] for b in _edge_supports(*B)),
+        )
+        assert abs(gap - _sat_gap_vertices(placed, len(placed), obst, len(obst))) < 1e-12
         if not hit:
             assert d > grow - 1e-9
             said_clear += 1

@@ -15,7 +15,8 @@ def coal_static(s) -> tuple[coal.CollisionGeometry, np.ndarray]:
 
 
 def coal_tf(T: np.ndarray) -> coal.Transform3s:
-    return coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
+    """A rigid transform (4, 4) as coal's (its binding reads the strided blocks as they are)."""
+    return coal.Transform3s(T[:3, :3], T[:3, 3])
 
 
 def distance(a, Ta: np.ndarray, b, Tb: np.ndarray) -> float:

@@ -184,10 +184,11 @@ def derive_push_contact(
     T_table = np.eye(4)
     T_table[2, 3] = -0.05
     req = coal.DistanceRequest()
+    tf_face, tf_table = coal_tf(T_face), coal_tf(T_table)
 
-    def dist(g, T, other, T_other, res=None):
+    def dist(g, T, other, tf_other, res=None):
         return coal.distance(
-            g, coal_tf(T), other, coal_tf(T_other), req, res if res is not None else coal.DistanceResult()
+            g, coal_tf(T), other, tf_other, req, res if res is not None else coal.DistanceResult()
         )
 
     def place(R):
@@ -199,7 +200,7 @@ def derive_push_contact(
 
         def deepest(x):
             T[0, 3] = x
-            return min(dist(g, T @ Tb, face, T_face) for _, g, Tb in contacts)
+            return min(dist(g, T @ Tb, face, tf_face) for _, g, Tb in contacts)
 
         lo, hi = -0.4, 0.1
         if not (deepest(lo) > -depth > deepest(hi)):
@@ -215,7 +216,7 @@ def derive_push_contact(
         out = {}
         for _, g, Tb in contacts:
             res = coal.DistanceResult()
-            d = dist(g, T @ Tb, face, T_face, res)
+            d = dist(g, T @ Tb, face, tf_face, res)
             w = np.asarray(res.getNearestPoint2())
             side = 1 if (T @ Tb)[1, 3] > 0 else 0
             if side not in out or d < out[side][0]:
@@ -253,9 +254,9 @@ def derive_push_contact(
                     ok &= abs(w[0]) < 2e-3 and 0.1 * height <= w[2] <= height + 1e-3
                 touching = []
                 for link, gg, Tb in bodies:
-                    if dist(gg, T @ Tb, table, T_table) < table_clearance - 1e-4:
+                    if dist(gg, T @ Tb, table, tf_table) < table_clearance - 1e-4:
                         ok = False
-                    d = dist(gg, T @ Tb, face, T_face)
+                    d = dist(gg, T @ Tb, face, tf_face)
                     if d < 0.5 * clearance:
                         if link not in {c[0] for c in contacts}:
                             ok = False

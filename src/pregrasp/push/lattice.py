@@ -313,19 +313,59 @@ def _packed(polys) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _obstacles(polys) -> tuple:
-    """Obstacle polygons for :func:`_sat_blocked`: packed (:func:`_packed`), with the centres
-    (O, 2) and radii (O,) of circles about their vertices' mean that contain them."""
+    """Obstacle polygons for :func:`_sat_blocked`: packed (:func:`_packed`) with their edges'
+    outward normals and supports (:func:`_edge_supports`), and the centres (O, 2) and radii (O,) of
+    circles about their vertices' mean that contain them."""
     arr, nv = _packed(polys)
     centres = np.array([p.mean(axis=0) for p in polys]).reshape(-1, 2)
     radii = np.array([np.linalg.norm(p - c, axis=1).max() for p, c in zip(polys, centres, strict=True)])
-    return arr, nv, centres, radii.reshape(-1)
+    return (arr, nv, *_edge_supports(arr, nv), centres, radii.reshape(-1))
+
+
+def _edge_supports(arr: np.ndarray, nv: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Of packed CCW convex polygons (Q, V, 2): each edge's unit outward normal (Q, V, 2) and the
+    polygon's support along it (its largest vertex projection), (Q, V). A degenerate edge (shorter
+    than 1e-12) gets a zero normal and an infinite support, so that it never separates anything."""
+    normals = np.zeros_like(arr)
+    tops = np.full(arr.shape[:2], np.inf)
+    for q, n in enumerate(nv):
+        P = arr[q, :n]
+        e = np.roll(P, -1, axis=0) - P
+        ln = np.linalg.norm(e, axis=1)
+        ok = ln >= 1e-12
+        nrm = np.zeros_like(e)
+        nrm[ok] = np.column_stack([e[ok, 1], -e[ok, 0]]) / ln[ok, None]
+        normals[q, :n] = nrm
+        tops[q, :n] = np.where(ok, (nrm @ P.T).max(axis=1), np.inf)
+    return normals, tops
+
+
+TIE = 1e-9  # m: a gap from supports this close to the clearance is measured again vertex by vertex
 
 
 @njit(cache=True)
-def _sat_gap(A, na, B, nb) -> float:
+def _sat_gap(A, na, An, At, B, nb, Bn, Bt) -> float:
     """The largest separation of CCW convex polygons A and B along their edge normals (negative
-    where they overlap along every one). It never exceeds their Euclidean distance: a projection
-    shortens every segment between them."""
+    where they overlap along every one), given each one's edge normals and supports along them
+    (An, At; Bn, Bt: :func:`_edge_supports`, in the same frame as the vertices). It never exceeds
+    their Euclidean distance: a projection shortens every segment between them."""
+    best = -1e18
+    for flip in range(2):
+        N, T, Q, nq, npn = (An, At, B, nb, na) if flip == 0 else (Bn, Bt, A, na, nb)
+        for i in range(npn):
+            nx, ny = N[i, 0], N[i, 1]
+            low = 1e18
+            for v in range(nq):
+                low = min(low, Q[v, 0] * nx + Q[v, 1] * ny)
+            best = max(best, low - T[i])
+    return best
+
+
+@njit(cache=True)
+def _sat_gap_vertices(A, na, B, nb) -> float:
+    """:func:`_sat_gap` from the placed vertices alone, each support their largest projection (a
+    pair of polygons whose gap is within TIE of the clearance: a distance exactly at it, on the
+    lattice's grid, decided by this arithmetic's rounding as ever)."""
     best = -1e18
     for flip in range(2):
         P, npn, Q, nq = (A, na, B, nb) if flip == 0 else (B, nb, A, na)
@@ -347,15 +387,19 @@ def _sat_gap(A, na, B, nb) -> float:
 
 
 @njit(cache=True)
-def _sat_blocked(nodes, polys, nv, samples, th0, obst, ov, oc, orad, grow):
-    """For each start node (N, 2): whether the polygons ``polys`` (Q, V, 2; object frame, CCW),
-    at any of the poses ``samples`` (relative to the node with heading th0), have a separating-axis
-    gap of at most ``grow`` to any obstacle polygon ``obst`` (O, W, 2; table frame, CCW): the exact
-    test behind the lattice's cell correlation (a gap above ``grow`` proves the distance is). The
-    obstacles' bounding circles (centres ``oc``, radii ``orad``) reject most pairs before it."""
+def _sat_blocked(nodes, polys, nv, pn, pt, samples, th0, obst, ov, on, ot, oc, orad, grow):
+    """For each start node (N, 2): whether the polygons ``polys`` (Q, V, 2; object frame, CCW;
+    their edge normals ``pn`` and supports ``pt``), at any of the poses ``samples`` (relative to the
+    node with heading th0), have a separating-axis gap of at most ``grow`` to any obstacle polygon
+    ``obst`` (O, W, 2; table frame, CCW; normals ``on``, supports ``ot``): the exact test behind the
+    lattice's cell correlation (a gap above ``grow`` proves the distance is). The obstacles'
+    bounding circles (centres ``oc``, radii ``orad``) reject most pairs before it. A polygon's
+    normals turn with it and its supports shift by the normal's projection of its translation."""
     out = np.zeros(nodes.shape[0], np.bool_)
     c0, s0 = np.cos(th0), np.sin(th0)
     W = np.empty((polys.shape[1], 2))
+    Wn = np.empty((polys.shape[1], 2))
+    Wt = np.empty(polys.shape[1])
     for n in range(nodes.shape[0]):
         hit = False
         for m in range(samples.shape[0]):
@@ -375,10 +419,21 @@ def _sat_blocked(nodes, polys, nv, samples, th0, obst, ov, oc, orad, grow):
                 rad = 0.0
                 for v in range(k):
                     rad = max(rad, np.hypot(W[v, 0] - cx, W[v, 1] - cy))
+                computed = False
                 for o in range(obst.shape[0]):
                     if np.hypot(cx - oc[o, 0], cy - oc[o, 1]) > rad + orad[o] + grow:
                         continue
-                    if _sat_gap(W, k, obst[o], ov[o]) <= grow:
+                    if not computed:  # this pose's normals and supports, once
+                        for v in range(k):
+                            ux, uy = pn[q, v, 0], pn[q, v, 1]
+                            Wn[v, 0] = c * ux - s * uy
+                            Wn[v, 1] = s * ux + c * uy
+                            Wt[v] = pt[q, v] + Wn[v, 0] * tx + Wn[v, 1] * ty
+                        computed = True
+                    gap = _sat_gap(W, k, Wn, Wt, obst[o], ov[o], on[o], ot[o])
+                    if abs(gap - grow) <= TIE:  # a tie up to rounding: decided as the vertices give it
+                        gap = _sat_gap_vertices(W, k, obst[o], ov[o])
+                    if gap <= grow:
                         hit = True
                         break
                 if hit:
@@ -753,8 +808,9 @@ class _Grid:
     occ_disk: np.ndarray
     hits: object  # kernel -> (nx, ny) bool: the swept object's cells meet an obstacle's (broad phase)
     hits_hand: object
-    # the obstacles the object can meet: polygons (O, W, 2), vertex counts (O,), and their
-    # bounding circles' centres (O, 2) and radii (O,) (:func:`_obstacles`)
+    # the obstacles the object can meet: polygons (O, W, 2), vertex counts (O,), their edges'
+    # normals (O, W, 2) and supports (O, W), and their bounding circles' centres (O, 2) and radii
+    # (O,) (:func:`_obstacles`)
     obst_obj: tuple
     obst_hand: tuple  # ... and the hand
     polys_obj: list
@@ -833,7 +889,13 @@ class _Grid:
         if len(ix):
             nodes = np.column_stack([self.NX[ix, iy], self.NY[ix, iy]])
             hit[ix, iy] = _sat_blocked(
-                nodes, *packed, samples, th0, *(self.obst_hand if hand else self.obst_obj), grow
+                nodes,
+                *packed,
+                *_edge_supports(*packed),
+                samples,
+                th0,
+                *(self.obst_hand if hand else self.obst_obj),
+                grow,
             )
         return hit
 

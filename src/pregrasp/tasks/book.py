@@ -21,7 +21,7 @@ from ..chomp import PlanarFieldStartCost
 from ..chomp.constraints import TableEdge, TableEdgeConstraint, table_edges
 from ..chomp.start_costs import EdgeSlideWall
 from ..errors import PregraspInputError
-from ..geometry import rotation_log
+from ..geometry import inverse, rotation_log
 from ..planners.result import Stage, StageError
 from ..planners.segments import Segment
 from ..push.field import START_REACH, PushPath, classify_target, object_checks
@@ -509,18 +509,33 @@ class BookTask(Task):
             # the hand at the grasp and on its way up the smallest lift (a finger that reaches
             # under the top's slab at a small overhang meets it from below as the book rises)
             rise = np.arange(0.0, self.facts.lifts[-1] + 1e-9, 0.001)
+            # each body's bounding sphere (centre in the tool frame, radius): where its centre is
+            # farther from the top's slab than the radius and the tolerance (and a millimetre for
+            # coal's own), the body clears it and coal is not asked
+            centres, radii = [], []
+            for _, g, T_tool_g in hand:
+                g.computeLocalAABB()
+                centres.append(T_tool_g[:3, :3] @ np.asarray(g.aabb_center) + T_tool_g[:3, 3])
+                radii.append(g.aabb_radius)
+            centres, radii = np.array(centres), np.array(radii)
+            T_box_world, half = inverse(table.T_world_box), 0.5 * np.asarray(table.size)
+            lift = np.zeros((len(rise), 1, 3))
+            lift[:, 0, 2] = rise
 
             def clear(o: float) -> bool:
                 T = grasp_tool_pose(scene.T_world_object(edge.pose_at(0.0, o, half_w)), self.T_g)
-                for h in rise:
+                c = centres @ T[:3, :3].T + T[:3, 3] + lift  # (rises, bodies, 3), world
+                q = c @ T_box_world[:3, :3].T + T_box_world[:3, 3]
+                near = np.linalg.norm(np.maximum(np.abs(q) - half, 0.0), axis=-1) - radii
+                for i, b in zip(*np.nonzero(near < SPHERE_TOLERANCE + 1e-3), strict=True):
                     Th = T.copy()
-                    Th[2, 3] += h
-                    for _, g, T_tool_g in hand:
-                        d = coal.distance(
-                            g, coal_tf(Th @ T_tool_g), g_table, tf_table, req, coal.DistanceResult()
-                        )
-                        if d < SPHERE_TOLERANCE:
-                            return False
+                    Th[2, 3] += rise[i]
+                    g, T_tool_g = hand[b][1], hand[b][2]
+                    d = coal.distance(
+                        g, coal_tf(Th @ T_tool_g), g_table, tf_table, req, coal.DistanceResult()
+                    )
+                    if d < SPHERE_TOLERANCE:
+                        return False
                 return True
 
             # the hand clears from just past the largest overhang at which it does not
