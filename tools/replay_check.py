@@ -91,7 +91,7 @@ def scene_shapes(scene_file: str) -> list[tuple[str, object, np.ndarray]]:
 
 
 def _tf(T):
-    return coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
+    return coal.Transform3s(T[:3, :3], T[:3, 3])
 
 
 def _dist(g1, tf1, g2, tf2):
@@ -124,6 +124,16 @@ def _radius(g):
     g.computeLocalAABB()  # a mesh (pinocchio's BVH model, a scene mesh's hull): its box's farthest corner
     lo, hi = np.asarray(g.aabb_local.min_), np.asarray(g.aabb_local.max_)
     return float(np.linalg.norm(np.maximum(np.abs(lo), np.abs(hi))))
+
+
+def _box(g):
+    """The shape's bounding box in its own frame: (centre (3,), half sides (3,)) (coal's)."""
+    g.computeLocalAABB()
+    lo, hi = np.asarray(g.aabb_local.min_), np.asarray(g.aabb_local.max_)
+    return 0.5 * (lo + hi), 0.5 * (hi - lo)
+
+
+NEAR = 0.01  # m: pairs whose bounds are farther apart than this are not asked of coal
 
 
 SCHEMA_VERSIONS = (2, 3, 4, 5, 6, 7, 8, 9)  # docs/plan_schema.md: 3 differs from 2 only in how `checks` is
@@ -249,6 +259,7 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
         gg = geoms + [b[1] for b in boxes] + [p[1] for p in parts]
         hh = hulls + gg[G:]
         rr = np.concatenate([radii, [b[3] for b in boxes], [p[3] for p in parts]])
+        box_c, box_h = (np.array(a) for a in zip(*(_box(g) for g in gg), strict=True))
         held = seg["object"] == "held"
         pairs = []
         for i in range(G):
@@ -264,12 +275,13 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
             pairs += [(G + B + k, G + j) for j in range(B)]
             pairs += [(G + B + k, j) for j in range(G) if not (held and links[j] in fingers)]
         I, J = np.array(pairs).T
+        moving = [k for k in range(G) if links[k] in moved]
 
         def collisions(configs):
             """The deepest penetration per pair beyond what is allowed, over (q, waypoint w) pairs
             (w: the fractional waypoint index the configuration is at, which places the object)."""
             worst = {}
-            tool_obj = None
+            tool_obj, Tg_rest = None, None
             if seg["object"] == "pushed" and len(obj_T) > 1 and timed_rows:
                 # a pushed object follows the hand between waypoints (its pose relative to the tool
                 # interpolated, in the table's plane: x, y and yaw; docs/plan_schema.md)
@@ -280,7 +292,11 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
                 qf[gcols] = q
                 pin.framesForwardKinematics(model, data, qf)
                 pin.updateGeometryPlacements(model, data, gmodel, gdata, qf)
-                Tg = [T_root @ gdata.oMg[k].homogeneous for k in range(G)]
+                if Tg_rest is None:  # the links the group does not move stay where they are
+                    Tg_rest = [T_root @ gdata.oMg[k].homogeneous for k in range(G)]
+                Tg = list(Tg_rest)
+                for k in moving:
+                    Tg[k] = T_root @ gdata.oMg[k].homogeneous
                 if held:
                     T_obj = T_root @ data.oMf[tool].homogeneous @ T_tool_object
                 elif len(obj_T) == 1:
@@ -296,8 +312,14 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
                 else:
                     T_obj = _interp(obj_T, w)
                 Ts = Tg + [b[2] for b in boxes] + [T_obj @ p[2] for p in parts]
-                C = np.array([T[:3, 3] for T in Ts])
-                near = np.linalg.norm(C[I] - C[J], axis=1) - rr[I] - rr[J] < 0.01
+                A = np.array(Ts)
+                C = A[:, :3, 3]
+                near = np.linalg.norm(C[I] - C[J], axis=1) - rr[I] - rr[J] < NEAR
+                # and their world-aligned bounding boxes (each shape's own box turned with it): a
+                # gap between them along any axis is at most the shapes' distance
+                Cb = np.einsum("sij,sj->si", A[:, :3, :3], box_c) + C
+                Hb = np.einsum("sij,sj->si", np.abs(A[:, :3, :3]), box_h)
+                near &= (np.abs(Cb[I] - Cb[J]) - Hb[I] - Hb[J]).max(axis=1) < NEAR
                 tfs = {k: _tf(Ts[k]) for k in {*I[near].tolist(), *J[near].tolist()}}  # one per shape
                 for a, b in zip(I[near], J[near], strict=True):
                     if (hh[a] is not gg[a] or hh[b] is not gg[b]) and _dist(
