@@ -112,17 +112,25 @@ def push_times(q: np.ndarray, velocity: np.ndarray, poses: np.ndarray) -> np.nda
     return np.concatenate([[0.0], np.cumsum(dt)])
 
 
-def sample(times: np.ndarray, values: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+def sample(times: np.ndarray, values: np.ndarray, t) -> tuple[np.ndarray, np.ndarray]:
     """Waypoints ``values`` (M, D) at ``times`` (M,), linearly interpolated at time t, and the
-    velocity there; before the first and after the last time: the end's value, zero velocity."""
-    if len(times) < 2 or t <= times[0]:
-        return values[0], np.zeros_like(values[0])
-    if t >= times[-1]:
-        return values[-1], np.zeros_like(values[-1])
-    j = int(np.searchsorted(times, t, side="right")) - 1
-    h = times[j + 1] - times[j]
-    s = (t - times[j]) / h
-    return (1 - s) * values[j] + s * values[j + 1], (values[j + 1] - values[j]) / h
+    velocity there; before the first and after the last time: the end's value, zero velocity.
+    ``t`` a time: (D,) each; an array of times (K,): (K, D) each."""
+    times, values = np.asarray(times, float), np.asarray(values, float)
+    ts = np.atleast_1d(np.asarray(t, float))
+    q = np.repeat(values[:1], len(ts), axis=0)
+    v = np.zeros_like(q)
+    if len(times) >= 2:
+        after = ts > times[0]
+        late = after & (ts >= times[-1])
+        q[late] = values[-1]
+        mid = after & ~late
+        j = np.searchsorted(times, ts[mid], side="right") - 1
+        h = (times[j + 1] - times[j])[:, None]
+        s = ((ts[mid] - times[j]) / h[:, 0])[:, None]
+        q[mid] = (1 - s) * values[j] + s * values[j + 1]
+        v[mid] = (values[j + 1] - values[j]) / h
+    return (q[0], v[0]) if np.ndim(t) == 0 else (q, v)
 
 
 SEGMENT_PAUSE = 0.2  # s at rest between consecutive segments

@@ -96,6 +96,7 @@ class Simulation:
         fingers = {} if hand is None else finger_shares(scene.robot, hand, shares, params.finger_min_share)
         self.model = mujoco.MjModel.from_xml_string(scene_mjcf(scene, params, object_pose, moving, fingers))
         self.data = mujoco.MjData(self.model)
+        self._bad_qacc = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC]  # a view into data
         m = self.model
         self.hand = hand
         self.finger_dofs = np.array([m.joint(n).dofadr[0] for n in fingers], int)
@@ -173,7 +174,7 @@ class Simulation:
 
     def diverged(self) -> bool:
         """MuJoCo flagged a non-finite or huge acceleration (it then resets the state)."""
-        return self.data.warning[self.mj.mjtWarning.mjWARN_BADQACC].number > 0
+        return self._bad_qacc.number > 0
 
 
 def finger_shares(robot, hand: str, shares, least: float) -> dict:
@@ -254,11 +255,12 @@ def simulate(
     recorder = _Recorder(sim, video) if video else None
     # every group where the plan starts it; a group holds where its last segment left it
     hold = {g: _first_q(segs, g, doc) for g in groups}
+    rest = {g: np.zeros(len(q)) for g, q in hold.items()}
 
     def hold_others(moving: str | None) -> None:
         for g, q in hold.items():
             if g != moving:
-                sim.set_arm(g, q, np.zeros(len(q)))
+                sim.set_arm(g, q, rest[g])
 
     hold_others(None)
     sim.mj.mj_forward(sim.model, sim.data)
@@ -346,12 +348,17 @@ def _step_segment(sim, seg: dict, clock, t_next: float, params, fingers, hold_ot
     Ti, Qi = np.asarray(seg["times"], float), np.asarray(seg["q"], float)
     t_a, t_b = float(Ti[0]), float(Ti[-1])
     seen: dict = {}
-    while t0 + k * dt < t_next:
-        t = t0 + k * dt
+    # the steps' times t0 + k dt before t_next, and the group's set points at them
+    ts = t0 + np.arange(k, max(k, int(np.ceil((t_next - t0) / dt)) + 2)) * dt
+    ts = ts[ts < t_next]
+    follow = seg["group"] in sim.qadr  # (a hand's segment under a weld: a pause)
+    if follow:
+        Qs, Vs = sample(Ti, Qi, ts)  # held at its end in the pause after it
+    for i, t in enumerate(ts.tolist()):
         if ramp is not None:
             sim.squeeze[:] = ramp * (min(1.0, max(0.0, (t - t_a) / (t_b - t_a))) if t_b > t_a else 1.0)
-        if seg["group"] in sim.qadr:  # (a hand's segment under a weld: a pause)
-            sim.set_arm(seg["group"], *sample(Ti, Qi, t))  # held at its end in the pause after it
+        if follow:
+            sim.set_arm(seg["group"], Qs[i], Vs[i])
         hold_others(seg["group"])
         sim.step()
         if sim.diverged():
