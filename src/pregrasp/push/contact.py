@@ -121,10 +121,14 @@ def _orientation(pitch: float, roll: float, yaw: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ R
 
 
+_CONTACTS: dict = {}  # push_contact's, by content (at most CONTACTS_KEPT)
+CONTACTS_KEPT = 64
+
+
 def push_contact(robot, chain, obj) -> PushContact:
-    """:func:`derive_push_contact` for a scene's arm and object, remembered in the robot model's
-    memo by content: the hand's collision geometry in the tool frame, the fingers and the object's
-    parts (an edited object is derived anew; an edited robot is a new model)."""
+    """:func:`derive_push_contact` for a scene's arm and object, remembered for the process by
+    content: the hand's collision geometry in the tool frame, the fingers and the object's parts
+    (an edited object or hand is derived anew; every scene of one robot and book shares one)."""
     links = {link for link, _, _ in hand_bodies(robot, chain)}
     F = chain.link_poses(chain.home)[0]
     T_tool_world = inverse(F[chain.tool_frame])
@@ -144,10 +148,11 @@ def push_contact(robot, chain, obj) -> PushContact:
             (p.kind, tuple(np.round(p.dims, 9)), np.round(p.T_object_part, 9).tobytes()) for p in obj.parts
         ),
     )
-    contacts = robot.memo.setdefault("push_contact", {})
-    if key not in contacts:
-        contacts[key] = derive_push_contact(robot, chain, obj, chain.fingers)
-    return contacts[key]
+    if key not in _CONTACTS:
+        if len(_CONTACTS) >= CONTACTS_KEPT:
+            _CONTACTS.pop(next(iter(_CONTACTS)))
+        _CONTACTS[key] = derive_push_contact(robot, chain, obj, chain.fingers)
+    return _CONTACTS[key]
 
 
 def derive_push_contact(

@@ -397,9 +397,20 @@ def _sat_blocked(nodes, polys, nv, pn, pt, samples, th0, obst, ov, on, ot, oc, o
     normals turn with it and its supports shift by the normal's projection of its translation."""
     out = np.zeros(nodes.shape[0], np.bool_)
     c0, s0 = np.cos(th0), np.sin(th0)
+    Q = polys.shape[0]
     W = np.empty((polys.shape[1], 2))
     Wn = np.empty((polys.shape[1], 2))
     Wt = np.empty(polys.shape[1])
+    # each polygon's bounding circle about its vertices' mean (turning and shifting with it)
+    mid = np.zeros((Q, 2))
+    rad = np.zeros(Q)
+    for q in range(Q):
+        k = nv[q]
+        for v in range(k):
+            mid[q, 0] += polys[q, v, 0] / k
+            mid[q, 1] += polys[q, v, 1] / k
+        for v in range(k):
+            rad[q] = max(rad[q], np.hypot(polys[q, v, 0] - mid[q, 0], polys[q, v, 1] - mid[q, 1]))
     for n in range(nodes.shape[0]):
         hit = False
         for m in range(samples.shape[0]):
@@ -407,29 +418,24 @@ def _sat_blocked(nodes, polys, nv, pn, pt, samples, th0, obst, ov, on, ot, oc, o
             c, s = np.cos(th0 + th), np.sin(th0 + th)
             tx = nodes[n, 0] + c0 * x - s0 * y
             ty = nodes[n, 1] + s0 * x + c0 * y
-            for q in range(polys.shape[0]):
+            for q in range(Q):
                 k = nv[q]
-                cx, cy = 0.0, 0.0
-                for v in range(k):
-                    px, py = polys[q, v, 0], polys[q, v, 1]
-                    W[v, 0] = c * px - s * py + tx
-                    W[v, 1] = s * px + c * py + ty
-                    cx += W[v, 0] / k
-                    cy += W[v, 1] / k
-                rad = 0.0
-                for v in range(k):
-                    rad = max(rad, np.hypot(W[v, 0] - cx, W[v, 1] - cy))
-                computed = False
+                cx = c * mid[q, 0] - s * mid[q, 1] + tx
+                cy = s * mid[q, 0] + c * mid[q, 1] + ty
+                placed = False
                 for o in range(obst.shape[0]):
-                    if np.hypot(cx - oc[o, 0], cy - oc[o, 1]) > rad + orad[o] + grow:
+                    if np.hypot(cx - oc[o, 0], cy - oc[o, 1]) > rad[q] + orad[o] + grow + TIE:
                         continue
-                    if not computed:  # this pose's normals and supports, once
+                    if not placed:  # this pose's vertices, normals and supports, once
                         for v in range(k):
+                            px, py = polys[q, v, 0], polys[q, v, 1]
+                            W[v, 0] = c * px - s * py + tx
+                            W[v, 1] = s * px + c * py + ty
                             ux, uy = pn[q, v, 0], pn[q, v, 1]
                             Wn[v, 0] = c * ux - s * uy
                             Wn[v, 1] = s * ux + c * uy
                             Wt[v] = pt[q, v] + Wn[v, 0] * tx + Wn[v, 1] * ty
-                        computed = True
+                        placed = True
                     gap = _sat_gap(W, k, Wn, Wt, obst[o], ov[o], on[o], ot[o])
                     if abs(gap - grow) <= TIE:  # a tie up to rounding: decided as the vertices give it
                         gap = _sat_gap_vertices(W, k, obst[o], ov[o])
