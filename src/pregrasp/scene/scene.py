@@ -244,10 +244,17 @@ class Scene:
         cached per chain."""
         from .arm_world import ArmWorld
 
-        chain = self.chain() if chain is None else chain
+        base = self.chain()
+        chain = base if chain is None else chain
         key = ("arm_world", id(chain))
         if key not in self._cache:
-            self._cache[key] = (chain, ArmWorld.build(self.static_shapes(), self.robot, chain, self.q_other))
+            if chain is not base and chain.joint_names == base.joint_names and np.array_equal(
+                chain.T_world_root, base.T_world_root
+            ):  # the arm's chain with more spheres (a held object's): the same obstacles
+                world = self.arm_world(base).for_chain(self.robot, chain)
+            else:
+                world = ArmWorld.build(self.static_shapes(), self.robot, chain, self.q_other)
+            self._cache[key] = (chain, world)
         return self._cache[key][1]
 
     def support_top(self, name: str) -> float:
