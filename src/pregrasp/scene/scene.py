@@ -248,8 +248,10 @@ class Scene:
         chain = base if chain is None else chain
         key = ("arm_world", id(chain))
         if key not in self._cache:
-            if chain is not base and chain.joint_names == base.joint_names and np.array_equal(
-                chain.T_world_root, base.T_world_root
+            if (
+                chain is not base
+                and chain.joint_names == base.joint_names
+                and np.array_equal(chain.T_world_root, base.T_world_root)
             ):  # the arm's chain with more spheres (a held object's): the same obstacles
                 world = self.arm_world(base).for_chain(self.robot, chain)
             else:
