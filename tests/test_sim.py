@@ -174,6 +174,8 @@ def test_simulate_refuses_a_failed_plan_and_writes_a_video_of_the_right_size(pla
         pytest.skip("MuJoCo's EGL renderer does not start on this machine (no libEGL): no video to check")
     short = dict(doc, segments=doc["segments"][:2])
     (tmp_path / "short.json").write_text(json.dumps(short))
+    csv_name = doc["motion_csv"]["file"]  # its motion, beside it (each segment takes its own rows)
+    (tmp_path / csv_name).write_bytes((plan_file.parent / csv_name).read_bytes())
     code, so, se = cli(
         "simulate",
         str(tmp_path / "short.json"),
@@ -192,6 +194,51 @@ def test_simulate_refuses_a_failed_plan_and_writes_a_video_of_the_right_size(pla
     assert tuple(meta["size"]) == (512, 384) and meta["fps"] == 30
     expected = (rep["simulated_s"] + 0.5) * 30 / 2.0  # 2x speed, the last segment's pause included
     assert abs(n - expected) <= 3, (n, expected)
+
+
+def test_physics_follows_the_timed_motion_a_controller_is_sent(plan_file, tmp_path):
+    """The servos' set points are the plan's motion CSV (the fixed-rate grid): at its rows, each
+    segment's set points are the rows themselves, positions and velocities; between them their
+    finite-difference accelerations stay within 2 % of the robot file's limits (the timing keeps
+    the rows within 0.9 of them; the interpolant overshoots that where the timing's acceleration
+    switches between two rows: 1.005 of the limits at most on book_01; a set point linear
+    between waypoints jumps in velocity at every one). A CSV that is not the plan's is refused
+    (exit 2, naming motion_csv.sha256)."""
+    from test_bad_input import assert_refused, cli
+
+    from pregrasp.export import read_motion
+    from pregrasp.sim.run import _attach_motion, _follow_motion
+
+    doc = json.loads(plan_file.read_text())
+    groups = {g: v["joint_names"] for g, v in doc["groups"].items()}
+    segs = [dict(s) for s in doc["segments"]]
+    _attach_motion(plan_file, doc, segs, groups)
+    names, t, Q, Qd, _ = read_motion(plan_file, doc)
+    assert all("motion" in s for s in segs)
+    dt = 0.001
+    for s in segs:
+        tm = s["motion"][0]
+        cols = [names.index(j) for j in groups[s["group"]]]
+        rows = np.flatnonzero(np.isin(np.round(t, 6), np.round(tm + s["times"][0], 6)))
+        assert len(rows) == len(tm)
+        q, v = _follow_motion(s["motion"], tm)
+        np.testing.assert_allclose(q, Q[rows][:, cols], atol=1e-12)
+        np.testing.assert_allclose(v[1:-1], Qd[rows][1:-1][:, cols], atol=1e-12)
+        q, _ = _follow_motion(s["motion"], np.arange(0.0, tm[-1], dt))
+        ratio = (
+            np.abs(np.diff(q, 2, axis=0))
+            / dt**2
+            / np.asarray(doc["timing"]["limits"][s["group"]]["acceleration"])
+        )
+        assert ratio.max() <= 1.02, (s["label"], ratio.max())
+    # a motion CSV edited after the plan was written is not the plan's
+    csv_name = doc["motion_csv"]["file"]
+    (tmp_path / "p.json").write_text(plan_file.read_text())
+    text = (plan_file.parent / csv_name).read_text().splitlines()
+    text[5] = text[5].replace("0", "1", 1)
+    (tmp_path / csv_name).write_text("\n".join(text) + "\n")
+    code, so, se = cli("simulate", str(tmp_path / "p.json"))
+    assert_refused(code, so, se, "p.json", "motion_csv.sha256")
 
 
 def test_the_cost_to_go_field_is_the_forward_field_read_backward():

@@ -43,10 +43,12 @@ JT, MA, TF = (
 )
 
 
-def read_motion(
-    plan_path: Path, doc: dict
-) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The plan's motion CSV: joint names, times (K,), positions, velocities, accelerations (K, n)."""
+def read_motion(plan_path: Path, doc: dict, labels: bool = False) -> tuple:
+    """The plan's motion CSV: joint names, times (K,), positions, velocities, accelerations (K, n);
+    with ``labels`` also each row's segment label and group (K,). PregraspInputError where the
+    plan has none, or the file is not the one the plan names (its SHA-256)."""
+    import hashlib
+
     mc = doc.get("motion_csv")
     if doc.get("schema_version", 0) < 6 or not mc:
         raise PregraspInputError(
@@ -55,12 +57,29 @@ def read_motion(
             f"is {doc.get('schema_version')}",
             "a plan of schema 6 (a timed motion)",
         )
-    rows = list(csv.reader((plan_path.parent / mc["file"]).read_text().splitlines()))
+    path = plan_path.parent / mc["file"]
+    try:
+        raw = path.read_bytes()
+    except OSError as e:
+        raise PregraspInputError(
+            plan_path,
+            "motion_csv.file",
+            f"names {path}, which cannot be read ({e.strerror})",
+            "the plan's CSV beside it",
+        ) from None
+    if hashlib.sha256(raw).hexdigest() != mc.get("sha256"):
+        raise PregraspInputError(
+            plan_path, "motion_csv.sha256", f"does not match {path}", "the CSV written with this plan"
+        )
+    rows = list(csv.reader(raw.decode("utf-8").splitlines()))
     head = rows[0]
     n = (len(head) - 3) // 3
     X = np.array([[float(v) for v in r[3:]] for r in rows[1:]])
     t = np.array([float(r[0]) for r in rows[1:]])
-    return head[3 : 3 + n], t, X[:, :n], X[:, n : 2 * n], X[:, 2 * n :]
+    out = (head[3 : 3 + n], t, X[:, :n], X[:, n : 2 * n], X[:, 2 * n :])
+    if labels:
+        out += (np.array([r[1] for r in rows[1:]]), np.array([r[2] for r in rows[1:]]))
+    return out
 
 
 def _stamp(typestore, kind: str, seconds: float):

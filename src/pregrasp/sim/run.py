@@ -1,7 +1,10 @@
 """`pregrasp simulate`: a plan file replayed in MuJoCo physics.
 
-The robot's joints follow the plan's timed segments (linear between waypoints, held during the
-pauses between segments), written every step as an ideal stiff servo; the object moves only
+The robot's joints follow the plan's timed motion, the fixed-rate grid of its motion CSV that a
+controller is sent (schema 6; between its rows the quintic through their positions, velocities and
+accelerations, as a ros2_control joint trajectory controller interpolates them; a plan before
+schema 6, and a push re-planned in the loop, linear between its waypoints), held during the
+pauses between segments, written every step as an ideal stiff servo; the object moves only
 through physics: pushed through real contact with the hand, resting on its support of many
 contacts, and held from the first ``held`` segment until the next that is not (the release): by a
 hand that closes (plan schema 8), whose fingers are then position servos pressing onto it with the
@@ -240,6 +243,7 @@ def simulate(
     segs = [dict(s) for s in doc["segments"]]  # the re-plans replace some: the file is not touched
     for s in segs:
         s.setdefault("group", planning)  # before schema 4: the planning arm's
+    _attach_motion(Path(plan_path), doc, segs, groups)
     fingers = set(doc["object"].get("grasping_fingers", []))
     T_g = np.asarray(doc["object"]["T_tool_object"], float)
     corrector = (
@@ -352,7 +356,9 @@ def _step_segment(sim, seg: dict, clock, t_next: float, params, fingers, hold_ot
     ts = t0 + np.arange(k, max(k, int(np.ceil((t_next - t0) / dt)) + 2)) * dt
     ts = ts[ts < t_next]
     follow = seg["group"] in sim.qadr  # (a hand's segment under a weld: a pause)
-    if follow:
+    if follow and "motion" in seg:  # the timed motion, as a controller is sent it
+        Qs, Vs = _follow_motion(seg["motion"], ts - t_a)
+    elif follow:  # a plan before schema 6, or a re-planned push: linear between its waypoints
         Qs, Vs = sample(Ti, Qi, ts)  # held at its end in the pause after it
     for i, t in enumerate(ts.tolist()):
         if ramp is not None:
@@ -375,6 +381,50 @@ def _step_segment(sim, seg: dict, clock, t_next: float, params, fingers, hold_ot
             recorder.maybe_frame(t)
         k += 1
     return k, seen, None
+
+
+def _attach_motion(plan_path: Path, doc: dict, segs: list[dict], groups: dict) -> None:
+    """Give each segment its rows of the plan's timed motion (schema 6: the fixed-rate grid a
+    controller is sent, :func:`~pregrasp.export.read_motion`) as ``motion``: (times from the
+    segment's first, positions, velocities, accelerations) of its group's joints, its pause after
+    it included.
+    Times are relative so that a re-plan's shift of the later segments keeps them; a plan before
+    schema 6 gets none (its segments run linear between their waypoints)."""
+    if doc.get("schema_version", 0) < 6 or not doc.get("motion_csv"):
+        return
+    from ..export import read_motion
+
+    names, t, Q, Qd, Qdd, label, group = read_motion(plan_path, doc, labels=True)
+    col = {n: i for i, n in enumerate(names)}
+    for i, s in enumerate(segs):
+        if s["group"] not in groups:
+            continue
+        cols = [col[j] for j in groups[s["group"]]]
+        t_a = float(s["times"][0])
+        t_next = float(segs[i + 1]["times"][0]) if i + 1 < len(segs) else np.inf
+        # its rows: from its first time on, while they are its own (its label and group) and
+        # before the next segment's first time
+        a = int(np.searchsorted(t, t_a - 1e-6))
+        mine = (label[a:] == s["label"]) & (group[a:] == s["group"]) & (t[a:] < t_next - 1e-6)
+        b = a + (int(np.argmin(mine)) if not mine.all() else len(mine))
+        if b - a >= 2:
+            s["motion"] = (t[a:b] - t_a, Q[a:b][:, cols], Qd[a:b][:, cols], Qdd[a:b][:, cols])
+
+
+def _follow_motion(motion, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Positions and velocities (K, n) at times ``ts`` (from the segment's first) of a segment's
+    timed motion: the piecewise quintic through its rows' positions, velocities and accelerations
+    (scipy's BPoly.from_derivatives; what a ros2_control joint trajectory controller does with
+    them): C2, so the servo's set points accelerate as the timed motion does (where the timing's
+    acceleration switches between two rows, up to 12 % past the margin-scaled limit: book_01's
+    transport); before its first row and after its last, that row at rest."""
+    from scipy.interpolate import BPoly
+
+    t, q, qd, qdd = motion
+    f = BPoly.from_derivatives(t, np.stack([q, qd, qdd], axis=1))
+    inside = (ts >= t[0]) & (ts <= t[-1])
+    tc = np.clip(ts, t[0], t[-1])
+    return f(tc), np.where(inside[:, None], f(tc, 1), 0.0)
 
 
 def _report(
