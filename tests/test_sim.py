@@ -204,10 +204,9 @@ def test_physics_follows_the_timed_motion_a_controller_is_sent(plan_file, tmp_pa
     switches between two rows: 1.005 of the limits at most on book_01; a set point linear
     between waypoints jumps in velocity at every one). A CSV that is not the plan's is refused
     (exit 2, naming motion_csv.sha256)."""
-    from test_bad_input import assert_refused, cli
-
     from pregrasp.export import read_motion
     from pregrasp.sim.run import _attach_motion, _follow_motion
+    from test_bad_input import assert_refused, cli
 
     doc = json.loads(plan_file.read_text())
     groups = {g: v["joint_names"] for g, v in doc["groups"].items()}
