@@ -194,3 +194,53 @@ def test_facts_that_describe_another_task_type_are_refused_by_the_task(tmp_path,
         BookTask(TASKS.get("book_01").scene, facts=facts)
     assert str(p) in str(e.value) and field in str(e.value)
     assert load_facts("book").stability_margin == 0.02  # the default: pregrasp.constants' one margin
+
+
+def test_the_grasp_approach_takes_the_longest_length_the_exact_check_passes():
+    """Where the longest approach the arm can do fails the exact check (a link touching another at
+    its backed-off end), the next shorter one is taken, and where every one fails, the shortest's
+    reason is given, naming its length."""
+    task = TASKS.get("book_01")
+    S = task.start_set
+    lengths = task.facts.grasp_approach
+    assert len(lengths) >= 2
+
+    def tool_travel(seg):
+        T = task.free_chain.tool_pose(seg.q[[0, -1]])
+        return float(np.linalg.norm(T[0, :3, 3] - T[1, :3, 3]))
+
+    # a pose of S from which two approach lengths have their IK line (book_01: 8 and 6.5 cm)
+    for q, planar in zip(S.q, S.poses, strict=True):
+        able = [L for L in lengths if task._approach_line(q, L).success]
+        if len(able) >= 2:
+            break
+    else:
+        pytest.fail("no pose of S has two approach lengths")
+    whole, _, _ = task.grasp_segment(q, planar)
+    assert whole is not None and abs(tool_travel(whole) - able[0]) < 1e-3
+    check = task.check
+
+    def refusing(longer_than):
+        """The exact check, but a grasp approach longer than this is refused."""
+        import dataclasses
+
+        from pregrasp.planners.validate import Contact
+
+        def fake(seg):
+            rep = check(seg)
+            if seg.label == "grasp" and tool_travel(seg) > longer_than:
+                touch = Contact(0.0, "link_a", "link_b", -1e-4)
+                return dataclasses.replace(rep, ok=False, reason="link_a penetrates link_b", violation=touch)
+            return rep
+
+        return fake
+
+    try:
+        task.check = refusing(able[0] - 1e-3)
+        seg, _, _ = task.grasp_segment(q, planar)
+        assert seg is not None and abs(tool_travel(seg) - able[1]) < 1e-3
+        task.check = refusing(0.0)
+        seg, why, failure = task.grasp_segment(q, planar)
+        assert seg is None and f"({lengths[-1] * 100:g} cm)" in why and failure["segment"] == "grasp"
+    finally:
+        del task.check

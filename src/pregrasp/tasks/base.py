@@ -640,21 +640,26 @@ class Task:
 
     def grasp_segment(self, q_grasp: np.ndarray, planar) -> tuple[Segment | None, str, dict]:
         """The grasp approach onto the object lying at ``planar``: along the tool's approach axis,
-        ending exactly at q_grasp, from the longest of the facts' approach lengths the arm can do;
-        checked exactly. (segment, "", {}) or (None, reason, failure)."""
-        lengths = self.facts.grasp_approach
-        for length in lengths:
-            back = self._approach_line(q_grasp, length)
-            if back.success:
-                break
-        if not back.success:
-            return None, f"grasp approach ({lengths[-1] * 100:g} cm): {back.reason}", {"segment": "grasp"}
+        ending exactly at q_grasp, from the longest of the facts' approach lengths the arm can do
+        and whose motion the exact check passes (a longer one may start where a link touches
+        another: ur5e_book_01's forearm against its gripper). (segment, "", {}) or (None, reason,
+        failure): the shortest length's."""
         T_obj = self.scene.T_world_object(planar)
-        grasp = Segment("grasp", back.q[::-1], "static", T_obj[None], (self.on_table,))
-        rep = self.check(grasp)
-        if not rep.ok:
-            return None, f"grasp approach: {rep.reason}", {"segment": "grasp", **rep.violation.to_dict()}
-        return grasp, "", {}
+        why = None
+        for length in self.facts.grasp_approach:
+            back = self._approach_line(q_grasp, length)
+            if not back.success:
+                why = (f"grasp approach ({length * 100:g} cm): {back.reason}", {"segment": "grasp"})
+                continue
+            grasp = Segment("grasp", back.q[::-1], "static", T_obj[None], (self.on_table,))
+            rep = self.check(grasp)
+            if rep.ok:
+                return grasp, "", {}
+            why = (
+                f"grasp approach ({length * 100:g} cm): {rep.reason}",
+                {"segment": "grasp", **rep.violation.to_dict()},
+            )
+        return None, *why
 
     def approach_segment(self, q_to: np.ndarray, planar, seed: int = 0) -> tuple[Segment | None, str]:
         """The free move from the robot's start to ``q_to``, the object lying at ``planar``: in the
