@@ -210,13 +210,12 @@ def test_the_grasp_approach_takes_the_longest_length_the_exact_check_passes():
         return float(np.linalg.norm(T[0, :3, 3] - T[1, :3, 3]))
 
     # a pose of S from which two approach lengths have their IK line (book_01: 8 and 6.5 cm)
-    for i, q in enumerate(S.q):
-        able = [L for L in lengths if task._approach_line(q, L).success]
-        if len(able) >= 2:
-            break
-    else:
-        pytest.fail("no pose of S has two approach lengths")
-    planar = S.poses[i]
+    def able_at(q):
+        return [L for L in lengths if task._approach_line(q, L).success]
+
+    i = next((i for i, q in enumerate(S.q) if len(able_at(q)) >= 2), None)
+    assert i is not None, "no pose of S has two approach lengths"
+    q, planar, able = S.q[i], S.poses[i], able_at(S.q[i])
     whole, _, _ = task.grasp_segment(q, planar)
     assert whole is not None and abs(tool_travel(whole) - able[0]) < 1e-3
     check = task.check
