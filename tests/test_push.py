@@ -413,16 +413,19 @@ def test_enclosed_object(tmp_path):
     assert r.status == "enclosed"
 
 
-def test_every_shipped_book_scene_gets_a_field():
+def _shipped_book_scenes() -> list[str]:
     from pregrasp.scene.scene import shipped_scenes
 
-    for p in shipped_scenes():
-        s = shared_scene(p)
-        if s.obj.kind != "book":
-            continue
-        f, status, reason = PushPlanner(s).cost_field()
-        assert status == "success", (s.name, reason)
-        assert isinstance(f, CostField)
+    return [p.stem for p in shipped_scenes() if "book" in p.stem]
+
+
+@pytest.mark.parametrize("name", _shipped_book_scenes())
+def test_every_shipped_book_scene_gets_a_field(name):
+    s = shared_scene(name)
+    assert s.obj.kind == "book"
+    f, status, reason = PushPlanner(s).cost_field()
+    assert status == "success", (s.name, reason)
+    assert isinstance(f, CostField)
 
 
 def test_lattice_options_validate():
