@@ -174,6 +174,50 @@ def test_a_path_that_leaves_a_joint_limit_is_timed_on_a_refined_grid():
     assert np.all(np.abs(qdd) <= chain.acceleration * opts.limit_scale * (1 + 1e-2) + 1e-6)
 
 
+def test_a_path_toppra_cannot_time_at_its_knots_is_timed_at_centripetal_knots():
+    """A real transport (book_09, an H2 case at 941d9f8) in which joint 2 rests and then starts
+    steeply: toppra's LP solver returns NaN on every grid (2, 4, 8 points per interval and the
+    knots alone) of the PCHIP path at time-at-the-limits knots; the same waypoints at centripetal
+    knots are timed, through both ends, within the limits times the margin by finite
+    differences, and the waypoints' times increase."""
+    from pathlib import Path
+
+    import toppra.algorithm as algo
+
+    from pregrasp.planners import timing
+
+    q = np.loadtxt(Path(__file__).parent / "data" / "kinked_transport_book_09.csv", delimiter=",")
+    chain = TaskCache().robots.get(robots_dir() / "herb.yaml").chain("right_arm")
+    opts = TimingOptions()
+    seg = Segment("transport", q, "held", None, min_duration=0.0)
+    knots = timing._knots(seg, chain.velocity)
+    v = np.append(chain.velocity * opts.limit_scale, timing.UNBOUNDED)
+    a = np.append(chain.acceleration * opts.limit_scale, timing.UNBOUNDED)
+    path = timing._pchip_path(knots, np.column_stack([q, knots]))
+    for parts in timing.GRID_REFINEMENTS:  # every grid at these knots fails
+        f = np.arange(1, parts) / parts
+        grid = np.unique(
+            np.concatenate([knots, (knots[:-1, None] + f[None] * np.diff(knots)[:, None]).ravel()])
+        )
+        inst = algo.TOPPRA(list(timing._limit_constraints(tuple(v), tuple(a))), path, gridpoints=grid)
+        sd = inst.compute_parameterization(0.0, 0.0)[1]
+        assert sd is None or np.isnan(sd).any(), parts
+    dt = 1.0 / opts.rate_hz
+    S = time_segment(seg, chain.velocity, chain.acceleration, dt, opts)
+    np.testing.assert_allclose(S.knots, timing._centripetal_knots(q, chain.velocity))
+    np.testing.assert_allclose(S.q[0], q[0], atol=1e-9)
+    np.testing.assert_allclose(S.q[-1], q[-1], atol=1e-9)
+    qd = np.diff(S.q, axis=0) / dt
+    qdd = np.diff(S.q, 2, axis=0) / dt**2
+    assert np.all(np.abs(qd) <= chain.velocity * opts.limit_scale * (1 + 1e-3) + 1e-9)
+    assert np.all(np.abs(qdd) <= chain.acceleration * opts.limit_scale * (1 + 1e-2) + 1e-6)
+    # every waypoint on the timed path: the samples' path parameter passes each knot
+    at = np.interp(S.knots, S.s, np.arange(len(S.s)))
+    near = np.rint(at).astype(int)
+    assert np.all(np.diff(at) > 0)
+    assert np.abs(S.q[near] - q).max() < chain.velocity.max() * dt
+
+
 def test_the_replay_finds_an_edited_motion(book_plan, tmp_path):
     """The independent replay reads the CSV: a row moved (an acceleration spike) is found; so is a
     CSV whose digest is not the plan's."""

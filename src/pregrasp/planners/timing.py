@@ -107,7 +107,7 @@ class TimingError(Exception):
     pass
 
 
-GRID_REFINEMENTS = (2, 4, 8)  # toppra's grid points per waypoint interval, tried in this order
+GRID_REFINEMENTS = (2, 4, 8, 1)  # toppra's grid points per waypoint interval, tried in this order
 
 
 def _knots(seg: Segment, velocity: np.ndarray) -> np.ndarray:
@@ -134,8 +134,7 @@ def time_segment(
     q = np.atleast_2d(np.asarray(seg.q, float))
     knots = _knots(seg, velocity)
     keep = np.concatenate([[True], np.diff(knots) > 1e-12])
-    su, qu = knots[keep], q[keep]
-    if len(su) < 2:  # nothing moves: at rest for its minimum duration
+    if keep.sum() < 2:  # nothing moves: at rest for its minimum duration
         n = max(1, int(np.ceil(seg.min_duration / dt - 1e-9)))
         Q = np.repeat(q[:1], n + 1, axis=0)
         return Samples(np.arange(n + 1) * dt, Q, np.zeros_like(Q), np.zeros_like(Q), np.zeros(n + 1), knots)
@@ -143,31 +142,63 @@ def time_segment(
     push = seg.label == "push"
     v = np.append(velocity * opts.limit_scale, 1.0 if push else UNBOUNDED)
     a = np.append(acceleration * opts.limit_scale, opts.push_accel / PUSH_SPEED if push else UNBOUNDED)
-    path = _pchip_path(su, np.column_stack([qu, su]))
     # toppra's grid: the knots and the midpoints between them; where its collocation finds the
     # path uncontrollable (a PCHIP path is only C1: its second derivative jumps at the knots,
-    # where a joint leaves a limit it rested on), the grid refined to quarters, then eighths. The
-    # knots alone took 0.69-0.82x the time on the shipped scenes' plans but made their motions up
-    # to 18 % longer (panda_book_01 79.4 -> 93.7 s, drill_01 13 %, book_02 9 %; at e5f0640)
-    for parts in GRID_REFINEMENTS:
-        f = np.arange(1, parts) / parts
-        grid = np.unique(np.concatenate([su, (su[:-1, None] + f[None] * np.diff(su)[:, None]).ravel()]))
-        inst = algo.TOPPRA(list(_limit_constraints(tuple(v), tuple(a))), path, gridpoints=grid)
-        _, sd, _ = inst.compute_parameterization(0.0, 0.0)
-        if sd is not None and not np.isnan(sd).any():
-            break
-    else:
-        parts = ", ".join(map(str, GRID_REFINEMENTS))
-        raise TimingError(
-            f"{seg.label}: TOPP-RA found no timing of the path (grids of {parts} points per interval)"
-        )
+    # where a joint leaves a limit it rested on), or its timing cannot be sampled within the limits,
+    # the grid refined to quarters, then eighths, and last the knots alone. The knots alone for
+    # every segment took 0.69-0.82x the time on the shipped scenes' plans but made their motions
+    # up to 18 % longer (panda_book_01 79.4 -> 93.7 s, drill_01 13 %, book_02 9 %; at e5f0640).
+    # Where toppra fails on every grid (its LP solver returns NaN where a joint that rested starts
+    # steeply: the H2 transports of book_02, book_09 and mesh_book_01 at 941d9f8), a segment other
+    # than a push is tried once more as the PCHIP path through the same waypoints at centripetal
+    # knots (the square roots of their steps: Lee 1989), which bends less sharply there; a push's
+    # parameter is its planned time and stays.
+    params = [knots] if push else [knots, _centripetal_knots(q, velocity)]
+    error = None
+    for ks in params:
+        keep = np.concatenate([[True], np.diff(ks) > 1e-12])
+        su, qu = ks[keep], q[keep]
+        path = _pchip_path(su, np.column_stack([qu, su]))
+        for parts in GRID_REFINEMENTS:
+            f = np.arange(1, parts) / parts
+            grid = np.unique(np.concatenate([su, (su[:-1, None] + f[None] * np.diff(su)[:, None]).ravel()]))
+            inst = algo.TOPPRA(list(_limit_constraints(tuple(v), tuple(a))), path, gridpoints=grid)
+            _, sd, _ = inst.compute_parameterization(0.0, 0.0)
+            if sd is None or np.isnan(sd).any():
+                error = error or TimingError(
+                    f"{seg.label}: TOPP-RA found no timing of the path (grids of "
+                    f"{', '.join(map(str, GRID_REFINEMENTS))} points per interval"
+                    + ("" if push else ", at both knot spacings")
+                    + ")"
+                )
+                continue
+            try:
+                return _within_limits(seg, path, grid, sd, ks, keep, D, v, a, dt, max_tries, slowdown)
+            except TimingError as e:
+                error = e
+    raise error
+
+
+def _centripetal_knots(q: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+    """Knots at the square roots of the waypoints' steps (each at the velocity limits, as
+    :func:`_knots`): the centripetal parametrization of a spline through them."""
+    step = np.linalg.norm(np.diff(q, axis=0) / velocity, axis=1)
+    return np.concatenate([[0.0], np.cumsum(np.sqrt(step))])
+
+
+def _within_limits(seg, path, grid, sd, knots, keep, D, v, a, dt, max_tries, slowdown) -> Samples:
+    """TOPP-RA's timing ``sd`` on ``grid`` sampled every ``dt``, slowed uniformly by at least
+    ``slowdown`` and then by just enough for every sample to be within the limits (TimingError
+    where that takes more than MAX_STRETCH or ``max_tries``). ``knots``: the waypoints' path
+    parameters, ``keep`` those the path passes through (distinct)."""
+    q_end, s_end = np.atleast_2d(np.asarray(seg.q, float))[keep][-1], knots[keep][-1]
     stretch = float(slowdown)
     for _ in range(max_tries):
         try:
             X, Xd, Xdd, ts, k = _sample(path, grid, sd, dt, seg.min_duration, stretch)
         except TimingError as e:
             raise TimingError(f"{seg.label}: {e}") from None
-        X[-1] = np.append(qu[-1], su[-1])  # the end exactly (the path ends there)
+        X[-1] = np.append(q_end, s_end)  # the end exactly (the path ends there)
         rv, ra = _worst_ratio(X, Xd, Xdd, dt, v, a)
         if max(rv, ra) <= 1.0 + 1e-9:
             joints = _worst_ratio(X[:, :D], Xd[:, :D], Xdd[:, :D], dt, v[:D], a[:D])  # the report's
