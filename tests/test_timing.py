@@ -142,18 +142,17 @@ def test_a_straight_path_takes_the_closed_form_time_optimal_trapezoid():
         assert np.abs(S.qd[:, 1]).max() <= V * (1 + 1e-6)
 
 
-def test_a_path_that_leaves_a_joint_limit_is_timed_on_a_refined_grid():
-    """A real transport (book_01, an H2 case) in which joint 2 rests on its lower limit and then
-    leaves it: on toppra's grid of knots and midpoints its collocation finds no timing (the PCHIP
-    path's second derivative jumps there); on the refined grid it does, and the samples' finite-
-    difference velocities and accelerations stay within the limits times the margin."""
+def _kinked(name: str):
+    """A transport from tests/data, HERB's right arm, the default timing options, and the toppra
+    problem of its PCHIP path at time-at-the-limits knots: (q, chain, opts, seg, knots, solvable)
+    where ``solvable(grid)`` says whether toppra times that path on that grid."""
     from pathlib import Path
 
     import toppra.algorithm as algo
 
     from pregrasp.planners import timing
 
-    q = np.loadtxt(Path(__file__).parent / "data" / "kinked_transport.csv", delimiter=",")
+    q = np.loadtxt(Path(__file__).parent / "data" / name, delimiter=",")
     chain = TaskCache().robots.get(robots_dir() / "herb.yaml").chain("right_arm")
     opts = TimingOptions()
     seg = Segment("transport", q, "held", None, min_duration=0.0)
@@ -161,9 +160,18 @@ def test_a_path_that_leaves_a_joint_limit_is_timed_on_a_refined_grid():
     v = np.append(chain.velocity * opts.limit_scale, timing.UNBOUNDED)
     a = np.append(chain.acceleration * opts.limit_scale, timing.UNBOUNDED)
     path = timing._pchip_path(knots, np.column_stack([q, knots]))
-    coarse = np.unique(np.concatenate([knots, 0.5 * (knots[1:] + knots[:-1])]))
-    inst = algo.TOPPRA(list(timing._limit_constraints(tuple(v), tuple(a))), path, gridpoints=coarse)
-    assert inst.compute_parameterization(0.0, 0.0)[1] is None  # the first grid alone fails
+
+    def solvable(grid) -> bool:
+        inst = algo.TOPPRA(list(timing._limit_constraints(tuple(v), tuple(a))), path, gridpoints=grid)
+        sd = inst.compute_parameterization(0.0, 0.0)[1]
+        return sd is not None and not np.isnan(sd).any()
+
+    return q, chain, opts, seg, knots, solvable
+
+
+def _timed_within_limits(seg, q, chain, opts):
+    """The segment timed: through both ends, the samples' finite-difference velocities and
+    accelerations within the limits times the margin."""
     dt = 1.0 / opts.rate_hz
     S = time_segment(seg, chain.velocity, chain.acceleration, dt, opts)
     np.testing.assert_allclose(S.q[0], q[0], atol=1e-9)
@@ -172,6 +180,19 @@ def test_a_path_that_leaves_a_joint_limit_is_timed_on_a_refined_grid():
     qdd = np.diff(S.q, 2, axis=0) / dt**2
     assert np.all(np.abs(qd) <= chain.velocity * opts.limit_scale * (1 + 1e-3) + 1e-9)
     assert np.all(np.abs(qdd) <= chain.acceleration * opts.limit_scale * (1 + 1e-2) + 1e-6)
+    return S
+
+
+def test_a_path_that_leaves_a_joint_limit_is_timed_on_a_refined_grid():
+    """A real transport (book_01, an H2 case) in which joint 2 rests on its lower limit and then
+    leaves it: on toppra's grid of knots and midpoints its collocation finds no timing (the PCHIP
+    path's second derivative jumps there); on the refined grid it does, and the samples' finite-
+    difference velocities and accelerations stay within the limits times the margin."""
+    from pregrasp.planners import timing
+
+    q, chain, opts, seg, knots, solvable = _kinked("kinked_transport.csv")
+    assert not solvable(timing._grid(knots, 2))  # the first grid alone fails
+    _timed_within_limits(seg, q, chain, opts)
 
 
 def test_a_path_toppra_cannot_time_at_its_knots_is_timed_at_centripetal_knots():
@@ -179,43 +200,18 @@ def test_a_path_toppra_cannot_time_at_its_knots_is_timed_at_centripetal_knots():
     steeply: toppra's LP solver returns NaN on every grid (2, 4, 8 points per interval and the
     knots alone) of the PCHIP path at time-at-the-limits knots; the same waypoints at centripetal
     knots are timed, through both ends, within the limits times the margin by finite
-    differences, and the waypoints' times increase."""
-    from pathlib import Path
-
-    import toppra.algorithm as algo
-
+    differences, and pass every waypoint in order."""
     from pregrasp.planners import timing
 
-    q = np.loadtxt(Path(__file__).parent / "data" / "kinked_transport_book_09.csv", delimiter=",")
-    chain = TaskCache().robots.get(robots_dir() / "herb.yaml").chain("right_arm")
-    opts = TimingOptions()
-    seg = Segment("transport", q, "held", None, min_duration=0.0)
-    knots = timing._knots(seg, chain.velocity)
-    v = np.append(chain.velocity * opts.limit_scale, timing.UNBOUNDED)
-    a = np.append(chain.acceleration * opts.limit_scale, timing.UNBOUNDED)
-    path = timing._pchip_path(knots, np.column_stack([q, knots]))
+    q, chain, opts, seg, knots, solvable = _kinked("kinked_transport_book_09.csv")
     for parts in timing.GRID_REFINEMENTS:  # every grid at these knots fails
-        f = np.arange(1, parts) / parts
-        grid = np.unique(
-            np.concatenate([knots, (knots[:-1, None] + f[None] * np.diff(knots)[:, None]).ravel()])
-        )
-        inst = algo.TOPPRA(list(timing._limit_constraints(tuple(v), tuple(a))), path, gridpoints=grid)
-        sd = inst.compute_parameterization(0.0, 0.0)[1]
-        assert sd is None or np.isnan(sd).any(), parts
-    dt = 1.0 / opts.rate_hz
-    S = time_segment(seg, chain.velocity, chain.acceleration, dt, opts)
+        assert not solvable(timing._grid(knots, parts)), parts
+    S = _timed_within_limits(seg, q, chain, opts)
     np.testing.assert_allclose(S.knots, timing._centripetal_knots(q, chain.velocity))
-    np.testing.assert_allclose(S.q[0], q[0], atol=1e-9)
-    np.testing.assert_allclose(S.q[-1], q[-1], atol=1e-9)
-    qd = np.diff(S.q, axis=0) / dt
-    qdd = np.diff(S.q, 2, axis=0) / dt**2
-    assert np.all(np.abs(qd) <= chain.velocity * opts.limit_scale * (1 + 1e-3) + 1e-9)
-    assert np.all(np.abs(qdd) <= chain.acceleration * opts.limit_scale * (1 + 1e-2) + 1e-6)
-    # every waypoint on the timed path: the samples' path parameter passes each knot
+    # every waypoint on the timed path: the samples' path parameter passes each knot, in order
     at = np.interp(S.knots, S.s, np.arange(len(S.s)))
-    near = np.rint(at).astype(int)
     assert np.all(np.diff(at) > 0)
-    assert np.abs(S.q[near] - q).max() < chain.velocity.max() * dt
+    assert np.abs(S.q[np.rint(at).astype(int)] - q).max() < chain.velocity.max() / opts.rate_hz
 
 
 def test_the_replay_finds_an_edited_motion(book_plan, tmp_path):

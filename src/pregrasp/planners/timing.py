@@ -160,8 +160,7 @@ def time_segment(
         su, qu = ks[keep], q[keep]
         path = _pchip_path(su, np.column_stack([qu, su]))
         for parts in GRID_REFINEMENTS:
-            f = np.arange(1, parts) / parts
-            grid = np.unique(np.concatenate([su, (su[:-1, None] + f[None] * np.diff(su)[:, None]).ravel()]))
+            grid = _grid(su, parts)
             inst = algo.TOPPRA(list(_limit_constraints(tuple(v), tuple(a))), path, gridpoints=grid)
             _, sd, _ = inst.compute_parameterization(0.0, 0.0)
             if sd is None or np.isnan(sd).any():
@@ -177,6 +176,12 @@ def time_segment(
             except TimingError as e:
                 error = e
     raise error
+
+
+def _grid(knots: np.ndarray, parts: int) -> np.ndarray:
+    """toppra's grid: the knots and ``parts - 1`` points evenly between each two."""
+    f = np.arange(1, parts) / parts
+    return np.unique(np.concatenate([knots, (knots[:-1, None] + f[None] * np.diff(knots)[:, None]).ravel()]))
 
 
 def _centripetal_knots(q: np.ndarray, velocity: np.ndarray) -> np.ndarray:
