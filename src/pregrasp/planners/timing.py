@@ -164,11 +164,10 @@ def time_segment(
             inst = algo.TOPPRA(list(_limit_constraints(tuple(v), tuple(a))), path, gridpoints=grid)
             _, sd, _ = inst.compute_parameterization(0.0, 0.0)
             if sd is None or np.isnan(sd).any():
+                grids = ", ".join(str(p) for p in GRID_REFINEMENTS if p > 1)
                 error = error or TimingError(
-                    f"{seg.label}: TOPP-RA found no timing of the path (grids of "
-                    f"{', '.join(map(str, GRID_REFINEMENTS))} points per interval"
-                    + ("" if push else ", at both knot spacings")
-                    + ")"
+                    f"{seg.label}: TOPP-RA found no timing of the path (grids of {grids} points per "
+                    "interval and the knots alone" + ("" if push else ", at both knot spacings") + ")"
                 )
                 continue
             try:
