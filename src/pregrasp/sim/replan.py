@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..planners.segments import stitch_times
+from ..planners.timing import TimingError, retime
 from .pushing import pose_error
 
 TRIGGER = (0.005, float(np.radians(2.5)))  # m, rad: a re-plan when the book is farther than this off
@@ -117,15 +118,26 @@ class PushCorrector:
         return None
 
     def _splice(self, segs: list[dict], i: int, j: int, new: list, t: float) -> list[dict]:
-        """The new segments timed from t, as plan-file dicts; every segment from j on runs later by
-        the difference between their end and the end of the ones they replace."""
+        """The new segments timed from t, as plan-file dicts, each with its timed motion (TOPP-RA,
+        as a plan's: ``motion``, which the simulation follows; at the velocity limits, linear
+        between waypoints, where the timing fails); every segment from j on runs later by the
+        difference between their end and the end of the ones they replace."""
         if new[0].label == "approach":  # from where the arm is, not from the robot's start
             new[0].label = "transfer"
         stitch_times(new, self.task.velocities())
+        try:
+            retime(new, {g: chain for g, (chain, _) in self.task.groups().items()}, self.task.timing)
+        except TimingError:
+            for s in new:
+                s.samples = None
         out = []
         for s in new:
+            S = s.samples
+            motion = None if S is None else (S.t - s.times[0], S.q, S.qd, S.qdd)
             s.times = s.times + t + 0.2
             out.append(s.to_dict(self.scene.arm))
+            if motion is not None:
+                out[-1]["motion"] = motion
         shift = out[-1]["times"][-1] - segs[j - 1]["times"][-1]
         for k in range(j, len(segs)):
             segs[k]["times"] = (np.asarray(segs[k]["times"], float) + shift).tolist()

@@ -2,8 +2,9 @@
 
 The robot's joints follow the plan's timed motion, the fixed-rate grid of its motion CSV that a
 controller is sent (schema 6; between its rows the quintic through their positions, velocities and
-accelerations, as a ros2_control joint trajectory controller interpolates them; a plan before
-schema 6, and a push re-planned in the loop, linear between its waypoints), held during the
+accelerations, as a ros2_control joint trajectory controller interpolates them; a push re-planned
+in the loop its own timed motion, :mod:`pregrasp.sim.replan`; a plan before schema 6, linear
+between its waypoints), held during the
 pauses between segments, written every step as an ideal stiff servo; the object moves only
 through physics: pushed through real contact with the hand, resting on its support of many
 contacts, and held from the first ``held`` segment until the next that is not (the release): by a
@@ -358,7 +359,7 @@ def _step_segment(sim, seg: dict, clock, t_next: float, params, fingers, hold_ot
     follow = seg["group"] in sim.qadr  # (a hand's segment under a weld: a pause)
     if follow and "motion" in seg:  # the timed motion, as a controller is sent it
         Qs, Vs = _follow_motion(seg["motion"], ts - t_a)
-    elif follow:  # a plan before schema 6, or a re-planned push: linear between its waypoints
+    elif follow:  # a plan before schema 6 (or a re-plan whose timing failed): linear between waypoints
         Qs, Vs = sample(Ti, Qi, ts)  # held at its end in the pause after it
     for i, t in enumerate(ts.tolist()):
         if ramp is not None:
