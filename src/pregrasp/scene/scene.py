@@ -244,19 +244,10 @@ class Scene:
         cached per chain."""
         from .arm_world import ArmWorld
 
-        base = self.chain()
-        chain = base if chain is None else chain
+        chain = self.chain() if chain is None else chain
         key = ("arm_world", id(chain))
         if key not in self._cache:
-            if (
-                chain is not base
-                and chain.joint_names == base.joint_names
-                and np.array_equal(chain.T_world_root, base.T_world_root)
-            ):  # the arm's chain with more spheres (a held object's): the same obstacles
-                world = self.arm_world(base).for_chain(self.robot, chain)
-            else:
-                world = ArmWorld.build(self.static_shapes(), self.robot, chain, self.q_other)
-            self._cache[key] = (chain, world)
+            self._cache[key] = (chain, ArmWorld.build(self.static_shapes(), self.robot, chain, self.q_other))
         return self._cache[key][1]
 
     def support_top(self, name: str) -> float:

@@ -144,7 +144,8 @@ class Task:
         )
         self.held = np.arange(len(base.sphere_names), len(self.chain.sphere_names))
         self.windows = (SupportWindow(self.held, 0.0, f.liftoff_fraction, ("table",), f.contact_depth),)
-        self.world = scene.arm_world(self.chain).with_windows(self.windows)
+        # the arm's obstacles, the held object's spheres ignoring what its link ignores
+        self.world = scene.arm_world(base).for_chain(scene.robot, self.chain).with_windows(self.windows)
         pts_tool = scene.obj.extreme_points() @ self.T_g[:3, :3].T + self.T_g[:3, 3]
         self.supports = [
             SupportContact(pts_tool, scene.table.height, 0.0, f.liftoff_fraction, f.contact_depth)
