@@ -124,12 +124,13 @@ class PushCorrector:
         difference between their end and the end of the ones they replace."""
         if new[0].label == "approach":  # from where the arm is, not from the robot's start
             new[0].label = "transfer"
-        stitch_times(new, self.task.velocities())
+        stitch_times(new, self.task.velocities())  # at the velocity limits: retime's "before"
         try:
             retime(new, {g: chain for g, (chain, _) in self.task.groups().items()}, self.task.timing)
-        except TimingError:
+        except TimingError:  # retime timed some in place: every one at the velocity limits again
             for s in new:
                 s.samples = None
+            stitch_times(new, self.task.velocities())
         out = []
         for s in new:
             S = s.samples
