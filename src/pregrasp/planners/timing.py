@@ -107,10 +107,6 @@ class TimingError(Exception):
     pass
 
 
-class _Unsampled(TimingError):
-    """A timing toppra found that could not be sampled within the limits."""
-
-
 GRID_REFINEMENTS = (2, 4, 8, 1)  # toppra's grid points per waypoint interval, tried in this order
 
 
@@ -158,7 +154,7 @@ def time_segment(
     # knots (the square roots of their steps: Lee 1989), which bends less sharply there; a push's
     # parameter is its planned time and stays.
     params = [knots] if push else [knots, _centripetal_knots(q, velocity)]
-    error = None  # the last timing that could not be sampled within the limits, else toppra's none
+    unsampled = None  # the last timing found that could not be sampled within the limits
     for ks in params:
         keep = np.concatenate([[True], np.diff(ks) > 1e-12])
         su, qu = ks[keep], q[keep]
@@ -168,21 +164,18 @@ def time_segment(
             inst = algo.TOPPRA(list(_limit_constraints(tuple(v), tuple(a))), path, gridpoints=grid)
             _, sd, _ = inst.compute_parameterization(0.0, 0.0)
             if sd is None or np.isnan(sd).any():
-                grids = ", ".join(str(p) for p in GRID_REFINEMENTS if p > 1)
-                error = (
-                    error
-                    if isinstance(error, _Unsampled)
-                    else TimingError(
-                        f"{seg.label}: TOPP-RA found no timing of the path (grids of {grids} points per "
-                        "interval and the knots alone" + ("" if push else ", at both knot spacings") + ")"
-                    )
-                )
                 continue
             try:
                 return _within_limits(seg, path, grid, sd, ks, keep, D, v, a, dt, max_tries, slowdown)
             except TimingError as e:
-                error = _Unsampled(str(e))
-    raise error
+                unsampled = e
+    if unsampled is not None:
+        raise unsampled
+    grids = ", ".join(str(p) for p in GRID_REFINEMENTS if p > 1)
+    raise TimingError(
+        f"{seg.label}: TOPP-RA found no timing of the path (grids of {grids} points per interval and "
+        "the knots alone" + ("" if push else ", at both knot spacings") + ")"
+    )
 
 
 def _grid(knots: np.ndarray, parts: int) -> np.ndarray:
