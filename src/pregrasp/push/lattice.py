@@ -819,7 +819,9 @@ class _Grid:
     # (O,) (:func:`_obstacles`)
     obst_obj: tuple
     obst_hand: tuple  # ... and the hand
-    polys_obj: list
+    # the top views that move: "object" its polygons, each side's index the hand's there; packed
+    # (:func:`_packed`) with their edges' normals and supports (:func:`_edge_supports`), once
+    moving: dict
     reach: float  # the object's farthest point from its origin
     hands: list  # hand_footprints: per side (polygon, z low, z high)
     half_top: np.ndarray
@@ -873,21 +875,28 @@ class _Grid:
             _correlator(occ_hand, P, nx, ny),
             _obstacles(near_obj),
             _obstacles(near_hand),
-            polys_obj,
+            {
+                key: (*packed, *_edge_supports(*packed))
+                for key, packed in [("object", _packed(polys_obj))]
+                + [(side, _packed([h[0]])) for side, h in enumerate(hands)]
+            },
             reach,
             hands,
             np.asarray(scene.table.size) / 2 - opts.stability_margin,
             np.asarray(scene.obj.com, float),
         )
 
-    def blocked(self, polys, samples: np.ndarray, th0: float, grow: float, hand: bool = False, where=None):
-        """The start nodes (nx, ny) from which the top views ``polys`` (object frame), at poses
-        ``samples`` relative to (0, 0, th0), come within ``grow`` of an obstacle the object (or
-        with ``hand`` the hand) can meet: the cell correlation's hits, each then tested exactly
-        (:func:`_sat_blocked`). ``where``: only these nodes matter (others are returned False)."""
-        packed, samples = _packed(polys), np.ascontiguousarray(samples, float)
+    def blocked(self, shape, samples: np.ndarray, th0: float, grow: float, where=None):
+        """The start nodes (nx, ny) from which the top view ``shape`` (:attr:`moving`'s key:
+        "object", or a side's index for the hand pushing there), at poses ``samples`` relative to
+        (0, 0, th0), comes within ``grow`` of an obstacle it can meet: the cell correlation's hits,
+        each then tested exactly (:func:`_sat_blocked`). ``where``: only these nodes matter
+        (others are returned False)."""
+        hand = shape != "object"
+        polys, nv, normals, supports = self.moving[shape]
+        samples = np.ascontiguousarray(samples, float)
         hit = (self.hits_hand if hand else self.hits)(
-            _swept_packed(packed, samples, th0, self.res, self.pad, grow)
+            _swept_packed((polys, nv), samples, th0, self.res, self.pad, grow)
         )
         if where is not None:
             hit &= where
@@ -896,8 +905,10 @@ class _Grid:
             nodes = np.column_stack([self.NX[ix, iy], self.NY[ix, iy]])
             hit[ix, iy] = _sat_blocked(
                 nodes,
-                *packed,
-                *_edge_supports(*packed),
+                polys,
+                nv,
+                normals,
+                supports,
                 samples,
                 th0,
                 *(self.obst_hand if hand else self.obst_obj),
@@ -940,9 +951,9 @@ def _free_poses(scene: Scene, opts: PushOptions, g: _Grid, contact, chains) -> t
     rest = np.zeros((1, 3))
     for k in range(K):
         th = 2 * np.pi * k / K
-        free_object[k] = ~g.blocked(g.polys_obj, rest, th, opts.clearance) & g.stable(g.com_offsets(rest, th))
+        free_object[k] = ~g.blocked("object", rest, th, opts.clearance) & g.stable(g.com_offsets(rest, th))
         for side in range(4):
-            hand_free[k, side] = ~g.blocked([g.hands[side][0]], rest, th, opts.clearance, hand=True)
+            hand_free[k, side] = ~g.blocked(side, rest, th, opts.clearance)
             if reach_tests:
                 cells = np.stack([g.NX.ravel(), g.NY.ravel(), np.full(g.NX.size, th)], 1)
                 T = scene.table.T_world_table @ push_hand_frames(
@@ -972,10 +983,10 @@ def _edges(prims, opts: PushOptions, g: _Grid, free_object, hand_free, hand_own)
         valid = free_object[pr.k] & hand_free[pr.k, pr.side] & g.stable(g.com_offsets(samples, th0))
         if not valid.any():
             continue
-        valid &= ~g.blocked(g.polys_obj, samples, th0, grow, where=valid)
+        valid &= ~g.blocked("object", samples, th0, grow, where=valid)
         if not valid.any():
             continue
-        valid &= ~g.blocked([g.hands[pr.side][0]], samples, th0, grow, hand=True, where=valid)
+        valid &= ~g.blocked(pr.side, samples, th0, grow, where=valid)
         own = hand_own[pr.k, pr.side]
         for dx, dy, kk in pr.samples:
             valid = valid & _shifted(hand_free[kk, pr.side], dx, dy)
