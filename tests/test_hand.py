@@ -182,7 +182,7 @@ def test_the_friction_need_over_many_loads_is_the_least_at_which_every_one_holds
     above the least coefficient at which the one LP over all the loads holds (checked at the figure
     and just below it), and equals that LP's own bisection within the tolerance, whether or not the
     largest load is the one that needs the most."""
-    from pregrasp.robot.hand import MU_TOLERANCE, _holds, _least, finger_forces, grip_weights
+    from pregrasp.robot.hand import MU_MAX, MU_TOLERANCE, _holds, _least, finger_forces, grip_weights
 
     cl = task.closure
     robot, arm = task.scene.robot, task.scene.arm
@@ -205,6 +205,12 @@ def test_the_friction_need_over_many_loads_is_the_least_at_which_every_one_holds
         assert abs(mu - ref) <= MU_TOLERANCE
         assert _holds(cl.contacts, mu, tip, com, loads)
         assert mu == 0.0 or not _holds(cl.contacts, mu - MU_TOLERANCE - 1e-9, tip, com, loads)
+        # a hint (the at-rest need that grasp_quality passes) moves the bracket, not the figure:
+        # from below, above, at it and far off, within the tolerance above the least
+        for hint in (ref - 0.3, ref - 0.01, ref, ref + 0.02, ref + 1.1, 0.001, MU_MAX - 0.01):
+            hinted = friction_needed(cl.contacts, tip, com, loads, hint=hint)
+            assert _holds(cl.contacts, hinted, tip, com, loads)
+            assert hinted == 0.0 or not _holds(cl.contacts, hinted - MU_TOLERANCE - 1e-9, tip, com, loads)
         k = int(np.argmax(np.linalg.norm(loads, axis=1)))
         largest_binding += abs(_least(cl.contacts, tip, com, loads[k : k + 1]) - ref) <= MU_TOLERANCE
     assert largest_binding < 6  # some draws need the fall-back search over all the loads

@@ -44,6 +44,7 @@ CONTACT_GAP = 5e-4  # m: a closed finger link this close to the object is in con
 CONE_EDGES = 8
 MU_MAX = 5.0  # a grasp that needs more than this holds by no real friction
 MU_TOLERANCE = 5e-3  # the friction coefficient's bisection: the figure is this close above the least
+SHORTEST_ADDED = 16  # friction_needed: loads not held at a candidate, added to its few per round
 LOAD_THINNING = 8  # load_scale's first linear program takes every this-many-th load (and the hull's)
 BALANCE_WEIGHT = 1e3  # the grip shares' balance against their evenness (grip_weights)
 
@@ -288,12 +289,14 @@ def _cone_edges(n: np.ndarray, mu: float) -> np.ndarray:
     return n[None] + mu * (np.cos(ang)[:, None] * t1 + np.sin(ang)[:, None] * t2)
 
 
-def _balance(contacts, mu: float, tip_force, com: np.ndarray, base: np.ndarray, extra=None) -> float:
+def _balance(contacts, mu: float, tip_force, com: np.ndarray, base: np.ndarray, extra=None, each=False):
     """The linear program of the grasp's balance: contact forces within the cones of ``mu``,
     finger f's normal force at most ``tip_force[f]``, balancing every load (force, tool frame)
     applied at the centre of mass ``com``, a block of the same contacts per load. Without
     ``extra``: whether they balance every load of ``base`` (0.0, else -1.0); with it: the largest
-    lam in [0, 1] with which they balance every base_j + lam extra_j (-1.0 where none does)."""
+    lam in [0, 1] with which they balance every base_j + lam extra_j (-1.0 where none does); with
+    ``each`` as well, each load's own largest lam_j (an array; the blocks are independent, so
+    maximizing their sum maximizes each; None where some base_j is not balanced)."""
     E = np.concatenate([_cone_edges(c.normal, mu) for c in contacts])  # (K, 3)
     P = np.repeat(np.array([c.point for c in contacts]) - com, CONE_EDGES, axis=0)
     A = np.hstack([E, np.cross(P, E)]).T  # (6, K): wrench per unit of each edge's weight (unit normal force)
@@ -304,11 +307,13 @@ def _balance(contacts, mu: float, tip_force, com: np.ndarray, base: np.ndarray, 
     n, K = len(base), A.shape[1]
     A_eq, A_ub = sparse.block_diag([A] * n), sparse.block_diag([rows] * n)
     cost, bounds = np.zeros(n * K), [(0, None)] * (n * K)
-    if extra is not None:  # lam a last variable: A x_j + [extra_j, 0] lam = -[base_j, 0]
-        lam_col = np.concatenate([np.concatenate([F, np.zeros(3)]) for F in extra])[:, None]
-        A_eq = sparse.hstack([A_eq, sparse.csr_matrix(lam_col)])
-        A_ub = sparse.hstack([A_ub, sparse.csr_matrix((n * len(present), 1))])
-        cost, bounds = np.append(cost, -1.0), [*bounds, (0.0, 1.0)]
+    if extra is not None:  # lam last: A x_j + [extra_j, 0] lam(_j) = -[base_j, 0]
+        cols = [np.concatenate([F, np.zeros(3)])[:, None] for F in extra]
+        lam = sparse.block_diag(cols) if each else sparse.csr_matrix(np.concatenate(cols))
+        m = lam.shape[1]
+        A_eq = sparse.hstack([A_eq, lam])
+        A_ub = sparse.hstack([A_ub, sparse.csr_matrix((n * len(present), m))])
+        cost, bounds = np.append(cost, -np.ones(m)), [*bounds, *[(0.0, 1.0)] * m]
     r = linprog(
         cost,
         A_ub=A_ub,
@@ -318,6 +323,8 @@ def _balance(contacts, mu: float, tip_force, com: np.ndarray, base: np.ndarray, 
         bounds=bounds,
         method="highs",
     )
+    if each:
+        return r.x[-n:] if r.status == 0 else None
     if r.status != 0:
         return -1.0
     return 0.0 if extra is None else float(r.x[-1])
@@ -345,15 +352,41 @@ def _extreme(loads: np.ndarray) -> np.ndarray:
     return loads[_hull_indices(loads)]
 
 
-def _least(contacts, tip_force, com: np.ndarray, loads: np.ndarray, lo: float = 0.0) -> float:
+def _least(contacts, tip_force, com: np.ndarray, loads: np.ndarray, lo: float = 0.0, hint=None) -> float:
     """The bisection: the least coefficient (within MU_TOLERANCE above it) with which the contacts
     hold every load, searched above ``lo`` (0, or one at which they are known not to); inf where
-    even MU_MAX does not."""
-    if not _holds(contacts, MU_MAX, tip_force, com, loads):
-        return float("inf")
-    if lo == 0.0 and _holds(contacts, 0.0, tip_force, com, loads):
-        return 0.0
-    hi = MU_MAX
+    even MU_MAX does not. With ``hint`` (a coefficient near the answer: the same grasp's need for
+    a like load), the bracket is found from it outward first, in steps doubling from
+    4 x MU_TOLERANCE, so that a need near the hint takes a few programs, not the dozen of a
+    bisection from [lo, MU_MAX]."""
+    hi = None
+    if hint is not None and lo < hint < MU_MAX:
+        step = 4 * MU_TOLERANCE
+        if _holds(contacts, hint, tip_force, com, loads):
+            hi = hint
+            while True:  # down until it fails, or to lo (known to fail, or 0: asked)
+                m = hi - step
+                if m <= lo:
+                    if lo == 0.0 and _holds(contacts, 0.0, tip_force, com, loads):
+                        return 0.0
+                    break
+                if not _holds(contacts, m, tip_force, com, loads):
+                    lo = m
+                    break
+                hi, step = m, 2 * step
+        else:
+            lo = hint
+            while lo + step < MU_MAX:  # up until it holds
+                if _holds(contacts, lo + step, tip_force, com, loads):
+                    hi = lo + step
+                    break
+                lo, step = lo + step, 2 * step
+    if hi is None:
+        if not _holds(contacts, MU_MAX, tip_force, com, loads):
+            return float("inf")
+        if lo == 0.0 and _holds(contacts, 0.0, tip_force, com, loads):
+            return 0.0
+        hi = MU_MAX
     while hi - lo > MU_TOLERANCE:
         m = 0.5 * (lo + hi)
         if _holds(contacts, m, tip_force, com, loads):
@@ -404,25 +437,63 @@ def load_scale(contacts, mu: float, tip_force, com: np.ndarray, base: np.ndarray
         some |= more if more else set(range(len(base)))
 
 
-def friction_needed(contacts, tip_force, com: np.ndarray, loads: np.ndarray) -> float:
+_NEEDS: dict = {}  # friction_needed's of one load, by content (at most NEEDS_KEPT)
+NEEDS_KEPT = 256
+
+
+def friction_needed(contacts, tip_force, com: np.ndarray, loads: np.ndarray, hint=None) -> float:
     """The least friction coefficient with which the contacts hold every load (module docstring),
     within MU_TOLERANCE above it; ``tip_force``: the most normal force of each finger (N; one
     number: every finger's); ``loads`` (K, 3): the forces on the object at its centre of mass
     ``com`` (tool frame) that the fingers must balance (its weight and inertia: m (g - a)). inf
     where even MU_MAX does not (too few contacts, or a moment the fingers' forces cannot balance).
+    ``hint``: a coefficient near the answer (:func:`_least`).
 
     The loads are independent (each its own block of the LP), so the figure is the largest of
-    theirs. It is searched for the largest load alone first (small LPs; on the shipped plans the
-    largest load is the one that needs the most), then every load is checked at it in one LP; only
-    where some other load needs more is the bisection run over all of them, above it."""
+    theirs. It is searched for the largest load alone first (small LPs; on HERB's plans the
+    largest load is the one that needs the most), then every load is checked at it in one LP;
+    where some other load needs more, the SHORTEST_ADDED loads that fall shortest of being held
+    join it and their need is searched above, until every load holds (ur5e_book_01's transport,
+    415 loads on the hull: 3 large programs, 0.77 s, where the bisection over all of them took 12,
+    2.3 s). A single
+    load's figure is remembered for the process by content (rounded to 1e-9: a grasp's weight at
+    rest is the same load in every plan of it)."""
     loads = _extreme(np.atleast_2d(np.asarray(loads, float)))
     if not contacts:
         return float("inf")
+    key = None
+    if len(loads) == 1:
+        key = (
+            np.round([np.concatenate([c.point, c.normal, [c.finger]]) for c in contacts], 9).tobytes(),
+            np.round(np.atleast_1d(np.asarray(tip_force, float)), 9).tobytes(),
+            np.round(com, 9).tobytes(),
+            np.round(loads, 9).tobytes(),
+        )
+        if key in _NEEDS:
+            return _NEEDS[key]
     k = int(np.argmax(np.linalg.norm(loads, axis=1)))
-    first = _least(contacts, tip_force, com, loads[k : k + 1])
-    if len(loads) == 1 or not np.isfinite(first) or _holds(contacts, first, tip_force, com, loads):
-        return first  # inf for one load: inf for all
-    return _least(contacts, tip_force, com, loads, lo=first)
+    mu = _least(contacts, tip_force, com, loads[k : k + 1], hint=hint)
+    if len(loads) == 1 or not np.isfinite(mu):
+        if key is not None:
+            if len(_NEEDS) >= NEEDS_KEPT:
+                _NEEDS.pop(next(iter(_NEEDS)))
+            _NEEDS[key] = mu
+        return mu  # inf for one load: inf for all
+    # the need of a few loads bounds the need of all from below; where some other load is not held
+    # at it, the loads that fall shortest of it (one program: how much of each is held) join the few
+    # and their need is searched above it, until every load holds (a few large programs, not a
+    # bisection's dozen of them)
+    few = [k]
+    while not _holds(contacts, mu, tip_force, com, loads):
+        held = _balance(contacts, mu, tip_force, com, np.zeros_like(loads), loads, each=True)
+        worst = [] if held is None else [j for j in np.argsort(held) if held[j] < 1.0 and j not in few]
+        if not worst:  # the two programs disagree at their tolerances: the plain search decides
+            return _least(contacts, tip_force, com, loads, lo=mu)
+        few += worst[:SHORTEST_ADDED]
+        mu = _least(contacts, tip_force, com, loads[few], lo=mu, hint=mu + MU_TOLERANCE)
+        if not np.isfinite(mu):
+            return mu
+    return mu
 
 
 __all__ = [

@@ -602,8 +602,9 @@ class Task:
                 slowed[seg.label] = round(float(seg.samples.slowdown), 4)
         if rest is None:
             return None
-        moving = friction_needed(self.closure.contacts, tip, com, np.concatenate(loads))
         still = friction_needed(self.closure.contacts, tip, com, rest[None])
+        hint = still if np.isfinite(still) else None  # the moving need is near it: a few programs
+        moving = friction_needed(self.closure.contacts, tip, com, np.concatenate(loads), hint=hint)
         finite = np.isfinite(moving)
         return {
             **self.closure.to_dict(),
