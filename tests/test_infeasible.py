@@ -251,3 +251,40 @@ def test_s_over_the_overhang_band_is_the_union_of_its_levels_each_start_held_at_
         x, y, th = S.poses[i]
         spine = np.array([x + half_w * np.sin(th), y - half_w * np.cos(th)])
         assert con.edge.offset - np.dot(con.edge.normal, spine) == pytest.approx(S.overhang[i])
+
+
+def test_s_holds_only_poses_a_push_can_end_at(tmp_path):
+    """A push ends at its pose of S with the lattice's clearance from every obstacle (its path is
+    checked so to its end), so S holds only such poses: with a box 3 mm from the book at one of
+    book_01's poses of S, that pose is refused (by "obstacle", a certified refusal) and every pose
+    left is at least the clearance from the box (coal on the book's and the box's shapes: the
+    oracle)."""
+    import coal
+
+    task = TASKS.get("book_01")
+    S = task.start_set
+    p0 = S.poses[np.argmax(S.poses[:, 0])]  # the pose nearest the shelf, on the right edge
+    y_in = p0[1] + 0.5 * task.scene.obj.footprint[1]  # the book's inner long side there
+    box = {"name": "near_miss", "size": [0.04, 0.04, 0.10]}
+    box["pose"] = {"xyz": [float(p0[0]) + 0.10, float(y_in) + 0.003 + 0.02, 0.05], "rpy": [0, 0, 0]}
+    scene = load_scene(_variant(tmp_path, "near_miss", lambda doc: doc["obstacles"].append(box)))
+    S2 = TaskCache(1).get(scene).start_set
+    clearance = task.push.lattice.options.clearance
+    b = next(o for o in scene.obstacles if o.name == "near_miss")
+
+    def gap(p):
+        T = scene.T_world_object(p) @ scene.obj.parts[0].T_object_part
+        return coal.distance(
+            coal.Box(*scene.obj.parts[0].dims),
+            coal.Transform3s(T[:3, :3].copy(), T[:3, 3].copy()),
+            coal.Box(*b.size),
+            coal.Transform3s(b.T_world_box[:3, :3].copy(), b.T_world_box[:3, 3].copy()),
+            coal.DistanceRequest(),
+            coal.DistanceResult(),
+        )
+
+    assert 0.0 < gap(p0) < clearance  # clear of the box, but nearer than a push may end
+    assert not np.any(np.all(np.abs(S2.poses - p0) < 1e-9, axis=1))
+    refused = S2.refused[S2.refused_by == StartSet.REFUSALS.index("obstacle")]
+    assert np.any(np.all(np.abs(refused - p0) < 1e-9, axis=1))
+    assert len(S2.poses) and min(gap(p) for p in S2.poses) >= clearance

@@ -238,6 +238,45 @@ def test_path_starts_at_the_exact_start_and_ends_at_the_exact_target(book01):
     np.testing.assert_allclose(rel, np.repeat(P.lattice.contact.T_face_tool[None], len(rel), 0), atol=1e-9)
 
 
+def test_a_path_whose_heading_crosses_zero_turns_the_short_way(book01):
+    """A push path's headings are stored in [0, 2 pi) per lattice pose, so a path turning through
+    heading 0 jumps by 2 pi between two poses a fraction of a degree apart (gen_0_28's end connector:
+    6.2767 -> -0.0002 rad). The continuous check and the push's times take the short way: the
+    book at book_01's S pose nearest the shelf, turning 0.4 deg across 0, is clear (coal: 2.0 cm),
+    and its step lasts a push step; the same pose turned the long way, a whole turn, comes
+    within the push's clearance (5 mm) of the shelf's side (coal: 3.9 mm), and the check refuses
+    that path."""
+    from pregrasp.planners.segments import push_times
+    from pregrasp.push.field import PushPath, validate_path
+
+    s, P = book01
+    x, y = -0.06, -0.325  # S's pose nearest the shelf (every shipped scene: 22 poses, x -0.27..-0.06)
+
+    def path(thetas):
+        poses = np.array([[x, y, t] for t in thetas])
+        n = len(poses)
+        return PushPath(
+            poses,
+            np.zeros(n, int),
+            np.array([-1]),
+            np.zeros(n, int),
+            np.zeros(0, int),
+            np.zeros((n, 4, 4)),
+            0.0,
+        )
+
+    across = path([2 * np.pi - 0.004, 2 * np.pi - 0.002, 0.003])
+    assert _coal_clearance(s, across.poses) > 0.01
+    assert validate_path(across, s, P.lattice)[0]
+    t = push_times(np.zeros((3, 7)), np.ones(7), across.poses)
+    assert np.diff(t).max() < 0.02  # 2 s per rad of 0.005 rad: not 2 s x 2 pi
+    spin = np.linspace(0.0, 2 * np.pi, 73)  # the long way, as a 2 pi jump read literally
+    spun = np.column_stack([np.full(73, x), np.full(73, y), spin])
+    assert _coal_clearance(s, spun) < P.lattice.options.clearance
+    ok, why, _ = validate_path(path([0.0, np.pi, 2 * np.pi - 0.001]), s, P.lattice)
+    assert not ok and "shelf_side" in why
+
+
 def test_push_contact_touches_only_the_face_and_clears_the_table(book01):
     """At the derived contact, coal finds the contact fingers 1 mm into the face (allowed: 2 mm),
     every other hand link clear of the book and every hand link clear of the table."""

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..constants import PUSH_SPEED
+from ..geometry import wrap_angle
 from .validate import AllowedContact, MotionChecker, ValidationReport
 
 LABELS = (
@@ -107,7 +108,7 @@ def push_times(q: np.ndarray, velocity: np.ndarray, poses: np.ndarray) -> np.nda
     faster than PUSH_SPEED for the object (and 2 s per rad of its rotation)."""
     dq = np.abs(np.diff(np.atleast_2d(q), axis=0)) / velocity
     dp = np.linalg.norm(np.diff(poses[:, :2], axis=0), axis=1) / PUSH_SPEED
-    dth = np.abs(np.diff(poses[:, 2])) * 2.0
+    dth = np.abs(wrap_angle(np.diff(poses[:, 2]))) * 2.0  # a heading across 0 turns the short way
     dt = np.maximum(np.maximum(dq.max(axis=1), dp), np.maximum(dth, 1e-3))
     return np.concatenate([[0.0], np.cumsum(dt)])
 

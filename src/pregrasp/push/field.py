@@ -30,6 +30,7 @@ from scipy.sparse import csgraph
 
 from ..broad_phase import closest_to_static, shape_arrays
 from ..cache import storable
+from ..geometry import wrap_angle
 from ..interp import trilerp
 from .contact import push_hand_frames
 from .lattice import PushLattice, se2_exp, se2_log, swept_samples
@@ -588,11 +589,12 @@ def validate_path(path: PushPath, scene, lattice: PushLattice) -> tuple[bool, st
         return False, "the object leaves the table's stable region", int(np.argmax(~_stable_each(checks, P)))
     dense, owner = [], []
     for i in range(len(P) - 1):
-        a, b = P[i], P[i + 1]
-        step = np.hypot(*(b[:2] - a[:2])) + abs(b[2] - a[2]) * checks.reach
+        a = P[i]
+        d = np.append(P[i + 1, :2] - a[:2], wrap_angle(P[i + 1, 2] - a[2]))  # headings turn the short way
+        step = np.hypot(*d[:2]) + abs(d[2]) * checks.reach
         n = max(1, int(np.ceil(step / lattice.options.sweep_step)))
         t = np.arange(n) / n
-        dense.append((1 - t)[:, None] * a + t[:, None] * b)
+        dense.append(a + t[:, None] * d)
         owner.extend([i + 1] * n)
     dense.append(P[-1:])
     owner.append(len(P) - 1)

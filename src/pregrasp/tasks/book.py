@@ -34,20 +34,19 @@ from .base import Realisation, Task, arms_reason
 @storable
 @dataclass
 class StartSet:
-    """S of (5) as the paper's book experiment defines it (Sec. VI-A): the book flat on the table,
-    its spine parallel to a table edge and overhanging it by one of the task's overhangs
-    (:meth:`BookTask.overhang_levels`: the band's, every ``overhang_step``), at the poses along the
-    edges (every start-set step, the centre of mass at least the stability margin inside the top)
-    where the book is clear of every obstacle and the arm has a collision-free grasp from which the
-    book can be lifted straight up: the union over the task's grasp set (:mod:`.grasps`; every
-    grasp with a goal) and the edges. ``poses`` (M, 3) table frame, ``edge`` (M,) index into
-    ``edges``, ``overhang`` (M,) each pose's overhang, ``grasp`` (M,) its grasp's index in the set,
-    ``q`` (M, D) the grasp configurations; ``approach`` (M,) whether the hand can come onto the
-    book there along its approach axis (:meth:`Task.approachable`, with that pose's grasp; all
-    True where the set holds one grasp: nothing ranks by it); ``sampled`` counts the (edge pose,
-    grasp) pairs tried;
-    ``refused`` (K, 3) the pairs left out, ``refused_edge`` (K,) their edges, ``refused_grasp``
-    (K,) their grasps and ``refused_by`` (K,) why, an index into :data:`REFUSALS`."""
+    """S of (5) as the paper's book experiment defines it (Sec. VI-A): the book flat on the table, its spine
+    parallel to a table edge and overhanging it by one of the task's overhangs
+    (:meth:`BookTask.overhang_levels`: the band's, every ``overhang_step``), at the poses along the edges
+    (every start-set step, the centre of mass at least the stability margin inside the top) where the book
+    is the push's clearance from every obstacle (a push ends there) and the arm has a collision-free grasp
+    from which the book can be lifted straight up: the union over the task's grasp set (:mod:`.grasps`;
+    every grasp with a goal) and the edges. ``poses`` (M, 3) table frame, ``edge`` (M,) index into
+    ``edges``, ``overhang`` (M,) each pose's overhang, ``grasp`` (M,) its grasp's index in the set, ``q``
+    (M, D) the grasp configurations; ``approach`` (M,) whether the hand can come onto the book there along
+    its approach axis (:meth:`Task.approachable`, with that pose's grasp; all True where the set holds one
+    grasp: nothing ranks by it); ``sampled`` counts the (edge pose, grasp) pairs tried; ``refused`` (K, 3)
+    the pairs left out, ``refused_edge`` (K,) their edges, ``refused_grasp`` (K,) their grasps and
+    ``refused_by`` (K,) why, an index into :data:`REFUSALS`."""
 
     edges: list
     poses: np.ndarray
@@ -75,6 +74,9 @@ class StartSet:
         edges = table_edges(scene.table.size)
         half_w = 0.5 * scene.obj.footprint[1]
         checks = object_checks(task.push.lattice, scene)
+        # a pose of S is where a push ends: at least the push's clearance from every obstacle (its
+        # path is validated so, to its end: a pose nearer one is reached by no push)
+        clear = task.push.lattice.options.clearance
         reach = WristReach.of(task.chain)
         out = {
             k: []
@@ -104,7 +106,7 @@ class StartSet:
                         if lo_band > hi_band:  # no overhang lets the hand close and the book stay
                             refuse(p, e_i, gi, "overhang_band")
                             continue
-                        if not checks.stable(p[None]) or checks.clearance(p[None], below=0.0)[0] < 0:
+                        if not checks.stable(p[None]) or checks.clearance(p[None], below=clear)[0] < clear:
                             refuse(p, e_i, gi, "stability" if not checks.stable(p[None]) else "obstacle")
                             q_prev = None
                             continue
