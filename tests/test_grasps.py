@@ -160,9 +160,11 @@ def test_a_pinned_grasp_that_is_not_true_or_false_is_refused(tmp_path):
 def test_the_seeds_take_each_pose_first_with_the_grasp_nearest_its_goal(task):
     """The seeds' order over S: every distinct pose once before any pose repeats, each with the
     grasp whose start configuration lies nearest that grasp's goal configuration (joint space),
-    among those the hand can approach and, of those, the ones that do not turn the book over;
-    every (pose, grasp) of S once in all."""
+    among those that do not turn the book over where the pose has such a grasp; every (pose,
+    grasp) of S once in all. Every start of S is one the hand can approach (its approach line:
+    IK along the tool's approach axis from the shortest of the facts' lengths)."""
     S = task.start_set
+    assert all(task.view(int(g)).approachable(q) for q, g in zip(S.q, S.grasp, strict=True))
     order = task.seed_order()
     assert sorted(order.tolist()) == list(range(len(S.poses)))
     keys = [tuple(np.round(p, 6)) for p in S.poses]
@@ -170,14 +172,10 @@ def test_the_seeds_take_each_pose_first_with_the_grasp_nearest_its_goal(task):
     first = order[:distinct]
     assert len({keys[i] for i in first}) == distinct
     goal = {v.grasp.index: v.goal_q for v in task.views}
-    ok = task.approach_mask()
     turned = np.array([task.view(int(g)).grasp.turned for g in S.grasp])
     assert turned.any() and not turned.all()
     for i in first:
-        pose = [j for j in range(len(keys)) if keys[j] == keys[i]]
-        # approachable if any of the pose's grasps is; then plain if any approachable one is
-        assert ok[i] or not ok[pose].any()
-        rank = [j for j in pose if ok[j] == ok[i]]
+        rank = [j for j in range(len(keys)) if keys[j] == keys[i]]
         assert not turned[i] or turned[rank].all()
         rank = [j for j in rank if turned[j] == turned[i]]
         d = [np.linalg.norm(S.q[j] - goal[int(S.grasp[j])]) for j in rank]

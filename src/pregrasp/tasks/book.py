@@ -42,9 +42,8 @@ class StartSet:
     from which the book can be lifted straight up: the union over the task's grasp set (:mod:`.grasps`;
     every grasp with a goal) and the edges. ``poses`` (M, 3) table frame, ``edge`` (M,) index into
     ``edges``, ``overhang`` (M,) each pose's overhang, ``grasp`` (M,) its grasp's index in the set, ``q``
-    (M, D) the grasp configurations; ``approach`` (M,) whether the hand can come onto the book there along
-    its approach axis (:meth:`Task.approachable`, with that pose's grasp; all True where the set holds one
-    grasp: nothing ranks by it); ``sampled`` counts the (edge pose, grasp) pairs tried; ``refused`` (K, 3)
+    (M, D) the grasp configurations (each one the hand can come onto along its approach axis:
+    :meth:`Task.approachable`); ``sampled`` counts the (edge pose, grasp) pairs tried; ``refused`` (K, 3)
     the pairs left out, ``refused_edge`` (K,) their edges, ``refused_grasp`` (K,) their grasps and
     ``refused_by`` (K,) why, an index into :data:`REFUSALS`."""
 
@@ -54,7 +53,6 @@ class StartSet:
     overhang: np.ndarray
     grasp: np.ndarray
     q: np.ndarray
-    approach: np.ndarray
     sampled: int
     refused: np.ndarray
     refused_edge: np.ndarray
@@ -63,7 +61,7 @@ class StartSet:
 
     # why an edge pose is not in S; the first CERTIFIED are properties of the model (the pose
     # cannot be in S at all), the rest the outcome of a search (a grasp may exist that it missed)
-    REFUSALS = ("stability", "obstacle", "reach", "overhang_band", "grasp_ik", "lift")
+    REFUSALS = ("stability", "obstacle", "reach", "overhang_band", "grasp_ik", "lift", "approach")
     CERTIFIED = 4  # REFUSALS[:CERTIFIED] prove a pose is not in S
 
     @classmethod
@@ -128,22 +126,13 @@ class StartSet:
                         q_prev = q
         D = task.chain.dof
         i64 = np.int64
-        q = np.array(out["q"]).reshape(-1, D)
-        grasp = np.array(out["grasp"], i64)
-        if len(task.views) > 1:
-            approach = np.array(
-                [task.view(int(g)).approachable(x) for x, g in zip(q, grasp, strict=True)], bool
-            )
-        else:
-            approach = np.ones(len(q), bool)
         return cls(
             edges,
             np.array(out["poses"]).reshape(-1, 3),
             np.array(out["edge"], i64),
             np.array(out["overhang"], float),
-            grasp,
-            q,
-            approach,
+            np.array(out["grasp"], i64),
+            np.array(out["q"]).reshape(-1, D),
             sampled,
             np.array(out["refused"]).reshape(-1, 3),
             np.array(out["refused_edge"], i64),
@@ -158,7 +147,10 @@ class StartSet:
         :meth:`Task.ik_toward_goal`), or, where neither converges, from 12 random restarts (seeded
         by the grasp's own pose count ``count``: a grasp's poses are the same whatever other grasps
         the set holds), the nearest the goal of up to 4; of these the nearest the goal that lifts
-        clear. (None, "grasp_ik" or "lift") if none converges or none lifts."""
+        clear and onto which the hand can come along its approach axis (:meth:`Task.approachable`:
+        a start the grasp's approach line cannot reach is no grasp; on generated scenes such starts
+        were up to 97 % of S, and CHOMP's transports from them failed at the grasp). (None,
+        "grasp_ik", "lift" or "approach") if none converges, lifts or can be approached."""
         found = view.ik_toward_goal(T, () if q_prev is None else (q_prev,))
         if not found:
             r = solve_ik(
@@ -173,8 +165,11 @@ class StartSet:
             found = [r.q] if r.success else []
         if not found:
             return None, "grasp_ik"
-        q = next((q for q in found if view.liftable(q)), None)
-        return (q, "") if q is not None else (None, "lift")
+        lifts = [q for q in found if view.liftable(q)]
+        if not lifts:
+            return None, "lift"
+        q = next((q for q in lifts if view.approachable(q)), None)
+        return (q, "") if q is not None else (None, "approach")
 
     def fits(self, task) -> bool:
         """Whether a stored start set has the shapes ``task`` needs (:mod:`pregrasp.cache`)."""
@@ -186,7 +181,6 @@ class StartSet:
             and np.shape(self.overhang) == (M,)
             and np.shape(self.grasp) == (M,)
             and np.shape(self.q) == (M, task.chain.dof)
-            and np.shape(self.approach) == (M,)
             and all(isinstance(e, TableEdge) for e in self.edges)
             and (M == 0 or 0 <= self.edge.min() and self.edge.max() < len(self.edges))
             and np.shape(self.refused) == (len(self.refused_by), 3)
@@ -370,33 +364,22 @@ class BookTask(Task):
         return self._memo["goal_distance"]
 
     def grasp_key(self) -> np.ndarray:
-        """(M, 2): how the grasps of one pose of S rank before their goal distance (lower first):
-        whether the hand cannot come onto the book along its approach axis
-        (:meth:`approach_mask`), then whether the grasp holds the book turned over. A turned
-        grasp's transport must turn the book a half turn about its spine on the way to the slot;
-        measured, its transports cost more (book_01: 8.2 against 5.8) and CHOMP's fail more often
-        (the book benchmark at 0cd95fd, where the grasp nearest its goal came first and was turned
-        on every shelf scene: Pre-Grasp 47 % against 56 %), so it is taken after the plain ones.
-        Zeros where the set holds one grasp (no approach line is computed)."""
+        """(M, 1): how the grasps of one pose of S rank before their goal distance (lower first):
+        whether the grasp holds the book turned over. A turned grasp's transport must turn the
+        book a half turn about its spine on the way to the slot; measured, its transports cost
+        more (book_01: 8.2 against 5.8) and CHOMP's fail more often (the book benchmark at
+        0cd95fd, where the grasp nearest its goal came first and was turned on every shelf scene:
+        Pre-Grasp 47 % against 56 %), so it is taken after the plain ones. (Every start of S can
+        be approached: :meth:`StartSet.build`.)"""
         S = self.start_set
-        if len(self.views) == 1:
-            return np.zeros((len(S.q), 2), np.int64)
-        turned = np.array([self.view(int(g)).grasp.turned for g in S.grasp], bool)
-        return np.column_stack([~self.approach_mask(), turned]).astype(np.int64)
-
-    def approach_mask(self) -> np.ndarray:
-        """(M,): whether the hand can come onto the book at each start configuration of S along its
-        approach axis (:meth:`Task.approachable`, with that pose's grasp): S's ``approach``, worked
-        out with S (and kept with it in the artefact cache)."""
-        return self.start_set.approach
+        return np.array([[self.view(int(g)).grasp.turned] for g in S.grasp], np.int64).reshape(-1, 1)
 
     def seed_order(self) -> np.ndarray:
         """S's indices in the order the seeds take them: its distinct poses in one random order per
         scene, first each with the grasp whose start lies nearest its goal (:meth:`goal_distance`:
         the goal's IK branch first), then each with the next nearest, and so on; every (pose,
-        grasp) of S once before any repeats. Where a pose has several grasps, those onto which the
-        hand can come along its approach axis (:meth:`approach_mask`) come first, then those that
-        hold the book as the goal does, not turned over (:meth:`grasp_key`). Remembered."""
+        grasp) of S once before any repeats. Where a pose has several grasps, those that hold the
+        book as the goal does, not turned over, come first (:meth:`grasp_key`). Remembered."""
         if "seed_order" not in self._memo:
             S = self.start_set
             if not len(S.q):
@@ -410,7 +393,6 @@ class BookTask(Task):
             rank[np.argsort(first, kind="stable")] = np.arange(len(first))
             pose_of = rank[pose_of.reshape(-1)]
             d = self.goal_distance()
-            # one grasp: S's order as before the grasp set (no approach line is computed)
             key = self.grasp_key()
             per_pose = [
                 sorted(np.flatnonzero(pose_of == k), key=lambda i: (*key[i], d[i]))
@@ -450,7 +432,7 @@ class BookTask(Task):
             # by u_R*, then (a pose several grasps hold) as seed_order ranks its grasps
             if len(self.views) > 1:
                 key = self.grasp_key()
-                ranked = np.lexsort((self.goal_distance(), key[:, 1], key[:, 0], u))
+                ranked = np.lexsort((self.goal_distance(), key[:, 0], u))
             else:
                 ranked = np.argsort(u, kind="stable")
             for i in ranked:

@@ -71,6 +71,7 @@ REFUSAL_COLORS = {
     "overhang_band": "#17becf",
     "grasp_ik": "#9467bd",
     "lift": "#8c564b",
+    "approach": "#e377c2",
 }
 
 
