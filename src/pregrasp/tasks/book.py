@@ -12,6 +12,7 @@ from __future__ import annotations
 import time
 import zlib
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -143,43 +144,32 @@ class StartSet:
     def _grasp_ik(view, T: np.ndarray, q_prev, count: int) -> tuple[np.ndarray | None, str]:
         """The grasp configuration of S at tool pose ``T`` on the goal's IK branch: IK from the
         placement's configuration and from the neighbour's along the edge (``q_prev``;
-        :meth:`Task.ik_toward_goal`), the nearest the goal that lifts clear and onto which the hand
-        can come along its approach axis (:meth:`Task.approachable`: a start the grasp's approach
-        line cannot reach is no grasp; on generated scenes such starts were up to 97 % of S, and
-        CHOMP's transports from them failed at the grasp); where neither gives one, 12 random
-        restarts (seeded by the grasp's own pose count ``count``: a grasp's poses are the same
-        whatever other grasps the set holds) for a solution that is clear, lifts and can be
-        approached, the nearest the goal of up to 4. (None, "grasp_ik", "lift" or "approach")
-        where none is found: none converges, or the last test every converged one failed."""
-
-        def fit(q) -> str:
-            return "lift" if not view.liftable(q) else "" if view.approachable(q) else "approach"
-
+        :meth:`Task.ik_toward_goal`), or, where neither converges, from 12 random restarts (seeded
+        by the grasp's own pose count ``count``: a grasp's poses are the same whatever other grasps
+        the set holds), the nearest the goal of up to 4; of these the nearest the goal that lifts
+        clear and onto which the hand can come along its approach axis (:meth:`Task.approachable`:
+        a start the grasp's approach line cannot reach is no grasp; on generated scenes such starts
+        were up to 97 % of S, and CHOMP's transports from them failed at the grasp). (None,
+        "grasp_ik", "lift" or "approach") if none converges, lifts or can be approached."""
         found = view.ik_toward_goal(T, () if q_prev is None else (q_prev,))
-        why = [fit(q) for q in found]
-        if "" in why:
-            return found[why.index("")], ""
-        tested: list[str] = []
-
-        def accept(q) -> bool:
-            if not view.clear(q, fraction=0.0):
-                return False
-            tested.append(fit(q))
-            return tested[-1] == ""
-
-        r = solve_ik(
-            view.chain,
-            T,
-            restarts=12,
-            rng=count,
-            accept=accept,
-            candidates=4,
-            prefer=lambda q: -float(np.linalg.norm(q - view.goal_q)),
-        )
-        if r.success:
-            return r.q, ""
-        why += tested
-        return None, "approach" if "approach" in why else "lift" if why else "grasp_ik"
+        if not found:
+            r = solve_ik(
+                view.chain,
+                T,
+                restarts=12,
+                rng=count,
+                accept=partial(view.clear, fraction=0.0),
+                candidates=4,
+                prefer=lambda q: -float(np.linalg.norm(q - view.goal_q)),
+            )
+            found = [r.q] if r.success else []
+        if not found:
+            return None, "grasp_ik"
+        lifts = [q for q in found if view.liftable(q)]
+        if not lifts:
+            return None, "lift"
+        q = next((q for q in lifts if view.approachable(q)), None)
+        return (q, "") if q is not None else (None, "approach")
 
     def fits(self, task) -> bool:
         """Whether a stored start set has the shapes ``task`` needs (:mod:`pregrasp.cache`)."""
