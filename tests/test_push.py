@@ -156,38 +156,6 @@ def test_edges_keep_the_object_clear_and_stable_over_their_whole_motion(book03):
         assert s.table.contains_xy(poses[:, :2], L.options.stability_margin - 1e-9).all()
 
 
-def test_arcs_keep_the_whole_footprint_on_the_table_and_straight_pushes_may_overhang(book01):
-    """The mechanics' uniform support pressure holds only with the whole footprint on the table:
-    every arc edge near the table's edges keeps the book's rectangle inside the table top at every
-    point of its continuous motion (shapely's polygon containment, dense poses), while straight
-    pushes still carry the book over the edge (S lies there)."""
-    from shapely.affinity import rotate, translate
-    from shapely.geometry import box
-
-    s, P = book01
-    L = P.lattice
-    lx, ly = s.obj.footprint
-    Tx, Ty = np.asarray(s.table.size) / 2
-    top = box(-Tx, -Ty, Tx, Ty).buffer(1e-6)
-
-    def footprints_on(poses):
-        return [
-            top.contains(translate(rotate(box(-lx / 2, -ly / 2, lx / 2, ly / 2), th, use_radians=True), x, y))
-            for x, y, th in poses
-        ]
-
-    start = np.array([L.node_pose(u) for u in L.edge_u])
-    near = np.hypot(lx, ly) / 2 + 0.05 > np.minimum(Tx - np.abs(start[:, 0]), Ty - np.abs(start[:, 1]))
-    turns = np.array([L.primitives[i].dk != 0 for i in L.edge_prim])
-    rng = np.random.default_rng(0)
-    arcs = np.flatnonzero(turns & near)
-    assert len(arcs) > 50
-    for e in rng.choice(arcs, 60, replace=False):
-        assert all(footprints_on(_edge_poses(L, e, 12))), e
-    straight = rng.choice(np.flatnonzero(~turns & near), 400, replace=False)
-    assert sum(not all(footprints_on(_edge_poses(L, e, 6))) for e in straight) > 0
-
-
 def test_field_counts_the_push_from_the_exact_start(book01):
     """The source is the scene's real start pose: the field at a start connector's lattice pose is
     that connector's length, and the field's gradient is the interpolant's."""

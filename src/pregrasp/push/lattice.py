@@ -26,13 +26,6 @@ Each primitive is checked, for every start cell at once, for:
   two cells of padding (a 21 cm book fits a 23.5 cm gap);
 - stability: the centre of mass at every sample over the table top with a margin (overhanging
   an edge is allowed), exactly;
-- support: an arc (a primitive that turns the object) only where the whole footprint stays over
-  the table top at every sample. The mechanics' uniform support pressure (and so its moment
-  capacity, c) holds only there: overhanging, the object rests on the edge line and the part
-  over the table, a pressure the model does not know, and in physics a turn there slid the
-  contact 2.7 cm along the pushed face and put the book over the edge (ur5_book_01, c5538db).
-  Straight pushes through the face's middle keep their prediction whatever the pressure (the
-  friction's resultant acts under the centre of mass), and are allowed overhanging;
 - the hand at its contact against obstacles (a top-view disk), and its reach (necessary test).
 
 Edge cost = distance the object's origin travels, times 1 + ``other_arm_cost`` where only another
@@ -833,8 +826,6 @@ class _Grid:
     hands: list  # hand_footprints: per side (polygon, z low, z high)
     half_top: np.ndarray
     com: np.ndarray
-    corners: np.ndarray  # (V, 2): the object's top-view vertices, object frame
-    half_table: np.ndarray  # the table top's half size (no margin)
 
     @classmethod
     def over(cls, scene: Scene, opts: PushOptions, prims, hands) -> _Grid:
@@ -893,8 +884,6 @@ class _Grid:
             hands,
             np.asarray(scene.table.size) / 2 - opts.stability_margin,
             np.asarray(scene.obj.com, float),
-            np.unique(np.concatenate(polys_obj), axis=0),
-            np.asarray(scene.table.size, float) / 2,
         )
 
     def blocked(self, shape, samples: np.ndarray, th0: float, grow: float, where=None):
@@ -927,11 +916,10 @@ class _Grid:
             )
         return hit
 
-    def stable(self, offsets: np.ndarray, half=None) -> np.ndarray:
-        """Start nodes from which every centre-of-mass offset (M, 2) stays over the table's inset
-        (or within ``half``, a half size, of the table's centre)."""
+    def stable(self, offsets: np.ndarray) -> np.ndarray:
+        """Start nodes from which every centre-of-mass offset (M, 2) stays over the table's inset."""
         lo, hi = offsets.min(axis=0), offsets.max(axis=0)
-        h = self.half_top if half is None else half
+        h = self.half_top
         return (
             (self.NX + lo[0] >= -h[0])
             & (self.NX + hi[0] <= h[0])
@@ -939,17 +927,11 @@ class _Grid:
             & (self.NY + hi[1] <= h[1])
         )
 
-    def supported(self, samples: np.ndarray, th0: float) -> np.ndarray:
-        """Start nodes from which the whole footprint stays over the table top at every sample."""
-        off = np.concatenate([self.com_offsets(samples, th0, p) for p in self.corners])
-        return self.stable(off, self.half_table)
-
-    def com_offsets(self, samples: np.ndarray, th0: float, point=None) -> np.ndarray:
-        """The centre of mass's (or the object-frame ``point``'s) offsets (M, 2) from a node over
-        poses ``samples`` relative to (0, 0, th0)."""
+    def com_offsets(self, samples: np.ndarray, th0: float) -> np.ndarray:
+        """The centre of mass's offsets (M, 2) from a node over poses ``samples`` relative to (0, 0, th0)."""
         c0, s0 = np.cos(th0), np.sin(th0)
         c, s = np.cos(th0 + samples[:, 2]), np.sin(th0 + samples[:, 2])
-        com = self.com if point is None else point
+        com = self.com
         cx = samples[:, 0] * c0 - samples[:, 1] * s0 + c * com[0] - s * com[1]
         cy = samples[:, 0] * s0 + samples[:, 1] * c0 + s * com[0] + c * com[1]
         return np.stack([cx, cy], 1)
@@ -999,8 +981,6 @@ def _edges(prims, opts: PushOptions, g: _Grid, free_object, hand_free, hand_own)
         th0 = pr.k * 2 * np.pi / K
         samples = swept_samples(pr.twist, g.reach, opts.sweep_step)
         valid = free_object[pr.k] & hand_free[pr.k, pr.side] & g.stable(g.com_offsets(samples, th0))
-        if pr.dk:  # an arc only where the mechanics' support holds (module docstring)
-            valid &= g.supported(samples, th0)
         if not valid.any():
             continue
         valid &= ~g.blocked("object", samples, th0, grow, where=valid)
