@@ -183,3 +183,41 @@ def test_an_interrupted_command_exits_130_even_where_python_would_exit_by_sigint
         assert "interrupted" in p.stderr
     assert codes == {"run": 130, "main": -signal.SIGINT}
     assert not out.exists()
+
+
+def test_a_ctrl_c_while_the_parser_imports_is_one_line_and_exit_130(monkeypatch, capsys):
+    """The parser imports the algorithms (numpy and more): a Ctrl-C arriving there (at 0.3-0.55 s
+    after start on a loaded 2-core machine) once escaped with a traceback and status -2, and one
+    that an import swallowed let the whole plan run. Raised inside the parser's build, and
+    recorded as swallowed by one: both are the command's interrupt, one line, 130, nothing run."""
+    from pregrasp import cli
+    from pregrasp.errors import note_sigint
+
+    real = cli.build_parser
+
+    def main(argv):
+        try:
+            return cli.main(argv)
+        except KeyboardInterrupt:  # not pytest's own: a regression fails this test, not the session
+            pytest.fail("the Ctrl-C escaped main")
+
+    def interrupted():
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "build_parser", interrupted)
+    assert main(["plan", "book_01", "--out", "x.json"]) == 130
+    assert capsys.readouterr().err.strip().splitlines() == [
+        "pregrasp: interrupted; nothing half-written was kept"
+    ]
+
+    def swallowed():  # an import caught the KeyboardInterrupt; only the record is left
+        parser = real()
+        note_sigint()
+        return parser
+
+    monkeypatch.setattr(cli, "build_parser", swallowed)
+    assert main(["scenes", "list"]) == 130
+    out, err = capsys.readouterr()
+    assert out == "" and err.strip().splitlines() == ["pregrasp: interrupted; nothing half-written was kept"]
+    monkeypatch.setattr(cli, "build_parser", real)
+    assert main(["scenes", "list"]) == 0 and "book_01" in capsys.readouterr().out

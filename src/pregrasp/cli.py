@@ -828,7 +828,6 @@ def main(argv: list[str] | None = None) -> int:
     import signal
     import threading
 
-    args = build_parser().parse_args(argv)
     clear_sigint()
     previous = None
     if threading.current_thread() is threading.main_thread():
@@ -841,7 +840,10 @@ def main(argv: list[str] | None = None) -> int:
 
     sys.unraisablehook = unraisable
     try:
+        # the parser imports the algorithms (numpy and more): a Ctrl-C there is the command's too
+        args = build_parser().parse_args(argv)
         _import_guarded()
+        check_interrupt()  # one an import swallowed: before any work starts
         code = args.func(args)
         check_interrupt()  # one swallowed on the way: the command was interrupted all the same
         return code
