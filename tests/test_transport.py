@@ -111,8 +111,10 @@ def test_an_ompl_seeded_transport_succeeds_where_the_straight_seed_fails():
     whose straight-line CHOMP transport ends in the table (a transport sub-problem of
     benchmarks/transport.py, 5.6 rad from the goal; at b6be5dd the 4th branch in that order):
     CHOMP from the straight line ends with the wrist (wam5) 8 cm into the table in its own model;
-    seeded by RRTConnect (OMPL seed 2, 3 s) CHOMP converges and the exact whole-robot check
-    accepts the transport."""
+    seeded by RRTConnect (OMPL seed 2: within 3 s of counted work, the same path on any machine;
+    the limit is 30 s because the wall-clock safety net is 5x it, and under load 15 s of wall time
+    once cut the search short) CHOMP converges and the exact whole-robot check accepts the
+    transport."""
     t = TASKS.get("book_05")
     pose, _ = t.pregrasp_pose()
     t = t.view(0)  # the scene's grasp (the sub-problem predates the grasp set)
@@ -128,7 +130,7 @@ def test_an_ompl_seeded_transport_succeeds_where_the_straight_seed_fails():
             break
     assert r.status == "in_collision" and "into table" in r.reason
     assert not exact_check(t, r.xi).ok
-    r, info = transport(t, "pregrasp", 0.0, xi0, 2, 300, "rrtconnect", time_limit=3.0)
+    r, info = transport(t, "pregrasp", 0.0, xi0, 2, 300, "rrtconnect", time_limit=30.0)
     assert r is not None and r.success, info
     assert info["seed_planner"] == "rrtconnect"
     np.testing.assert_allclose(r.xi[0], q, atol=1e-9)
