@@ -84,6 +84,11 @@ def test_a_book_too_narrow_for_any_overhang_is_infeasible_with_its_evidence(tmp_
         assert len(ev["nearest_refused"]) == 5
     lo, hi = ev["overhang_band_m"]
     assert hi == pytest.approx(0.12 / 2 - load_facts("book").stability_margin) and lo > hi
+    # the reason says why in numbers: every grasp's band empty, its ends (cm)
+    assert all(g["overhang_band_m"][0] > g["overhang_band_m"][1] for g in ev["grasps"])
+    los = [g["overhang_band_m"][0] for g in ev["grasps"]]
+    assert f"clears the table from {min(los) * 100:.1f} cm" in r.reason
+    assert f"allows at most {(0.12 / 2 - load_facts('book').stability_margin) * 100:.1f} cm" in r.reason
     # the band's lower end, again by coal here: the hand at the grasp and lifted by up to the
     # smallest lift (every 1 mm) clears the table top by the sphere tolerance at lo, and not 1 mm
     # before it

@@ -581,6 +581,15 @@ class BookTask(Task):
             ]
             ev["grasps_without_goal"] = list(self.grasp_refused)
             why = ", ".join(f"{n} by {w}" for w, n in ev["refused"].items() if n)
+            bands = [g["overhang_band_m"] for g in ev["grasps"]]
+            if all(lo > hi for lo, hi in bands):  # the reason says why: the hand against the book
+                lo, hi = min(b[0] for b in bands), max(b[1] for b in bands)
+                why += (
+                    f"; no grasp's overhang band holds a pose: the hand clears the table from "
+                    f"{lo * 100:.1f} cm of overhang on, and the centre of mass "
+                    f"{self.facts.stability_margin * 100:g} cm inside the edge allows at most "
+                    f"{hi * 100:.1f} cm"
+                )
             return {
                 "claim": "S is empty",
                 "stage": str(Stage.GRASP),
