@@ -52,6 +52,16 @@ SUFFIX = ".entry"
 SET_ASIDE = "set-aside"
 
 
+def remember(memo: dict, key, compute, limit: int):
+    """``memo[key]``, from ``compute()`` where it is not there yet; ``memo`` keeps at most ``limit``
+    entries, the oldest forgotten first. The in-process memo the modules share (nothing on disk)."""
+    if key not in memo:
+        if len(memo) >= limit:
+            memo.pop(next(iter(memo)))
+        memo[key] = compute()
+    return memo[key]
+
+
 def default_root() -> Path:
     env = os.environ.get("PREGRASP_CACHE")
     if env:

@@ -129,7 +129,8 @@ def time_segment(
 ) -> Samples:
     """One segment timed by TOPP-RA and sampled every ``dt`` from 0 (see the module docstring),
     slowed uniformly by at least ``slowdown`` (>= 1)."""
-    algo = _toppra_algorithm()
+    import toppra.algorithm as algo
+
     q = np.atleast_2d(np.asarray(seg.q, float))
     knots = _knots(seg, velocity)
     keep = np.concatenate([[True], np.diff(knots) > 1e-12])
@@ -160,6 +161,7 @@ def time_segment(
         path = _pchip_path(su, np.column_stack([qu, su]))
         for parts in GRID_REFINEMENTS:
             grid = _grid(su, parts)
+            # seidel: toppra's own LP solver for its two-variable stage problems (named, not probed)
             inst = algo.TOPPRA(
                 list(_limit_constraints(tuple(v), tuple(a))), path, gridpoints=grid, solver_wrapper="seidel"
             )
@@ -222,21 +224,6 @@ def _within_limits(seg, path, grid, sd, knots, keep, D, v, a, dt, max_tries, slo
     raise TimingError(
         f"{seg.label}: no timing within the limits after {max_tries} tries (x{max(rv, ra):.3f})"
     )
-
-
-@functools.cache
-def _toppra_algorithm():
-    """toppra's algorithm module, with its solver probe answered once per process. Every TOPPRA
-    construction asks ``toppra.solverwrapper.available_solvers``, which asks importlib whether
-    qpOASES and cvxpy are installed (two path scans, ~0.3 ms: book_01's plan's timing 42-46 ms
-    before, 41-42 ms after, back to back), even where the solver is given. The solver is given: seidel,
-    toppra's own LP solver for its two-variable stage problems, the one its automatic choice
-    takes first."""
-    import toppra.algorithm as algo
-    import toppra.solverwrapper as wrappers
-
-    wrappers.available_solvers = functools.cache(wrappers.available_solvers)
-    return algo
 
 
 @functools.lru_cache(maxsize=64)

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import coal
 import numpy as np
 
-from ..cache import storable
+from ..cache import remember, storable
 from ..errors import PregraspInputError
 from ..exact import coal_tf
 from ..geometry import inverse
@@ -148,11 +148,9 @@ def push_contact(robot, chain, obj) -> PushContact:
             (p.kind, tuple(np.round(p.dims, 9)), np.round(p.T_object_part, 9).tobytes()) for p in obj.parts
         ),
     )
-    if key not in _CONTACTS:
-        if len(_CONTACTS) >= CONTACTS_KEPT:
-            _CONTACTS.pop(next(iter(_CONTACTS)))
-        _CONTACTS[key] = derive_push_contact(robot, chain, obj, chain.fingers)
-    return _CONTACTS[key]
+    return remember(
+        _CONTACTS, key, lambda: derive_push_contact(robot, chain, obj, chain.fingers), CONTACTS_KEPT
+    )
 
 
 def derive_push_contact(

@@ -34,6 +34,7 @@ from scipy import sparse
 from scipy.optimize import linprog, lsq_linear
 from scipy.spatial import ConvexHull, QhullError
 
+from ..cache import remember
 from ..exact import coal_tf
 from .model import RobotModel
 
@@ -461,7 +462,6 @@ def friction_needed(contacts, tip_force, com: np.ndarray, loads: np.ndarray, hin
     loads = _extreme(np.atleast_2d(np.asarray(loads, float)))
     if not contacts:
         return float("inf")
-    key = None
     if len(loads) == 1:
         key = (
             np.round([np.concatenate([c.point, c.normal, [c.finger]]) for c in contacts], 9).tobytes(),
@@ -469,15 +469,10 @@ def friction_needed(contacts, tip_force, com: np.ndarray, loads: np.ndarray, hin
             np.round(com, 9).tobytes(),
             np.round(loads, 9).tobytes(),
         )
-        if key in _NEEDS:
-            return _NEEDS[key]
+        return remember(_NEEDS, key, lambda: _least(contacts, tip_force, com, loads, hint=hint), NEEDS_KEPT)
     k = int(np.argmax(np.linalg.norm(loads, axis=1)))
-    mu = _least(contacts, tip_force, com, loads[k : k + 1], hint=hint)
-    if len(loads) == 1 or not np.isfinite(mu):
-        if key is not None:
-            if len(_NEEDS) >= NEEDS_KEPT:
-                _NEEDS.pop(next(iter(_NEEDS)))
-            _NEEDS[key] = mu
+    mu = friction_needed(contacts, tip_force, com, loads[k : k + 1], hint=hint)
+    if not np.isfinite(mu):
         return mu  # inf for one load: inf for all
     # the need of a few loads bounds the need of all from below; where some other load is not held
     # at it, the loads that fall shortest of it (one program: how much of each is held) join the few

@@ -23,6 +23,7 @@ from functools import partial
 
 import numpy as np
 
+from ..cache import remember
 from ..chomp import TablePlaneConstraint, TransportProblem
 from ..chomp.costs import min_self_gap
 from ..chomp.optimizer import SupportContact, sphere_clearance
@@ -457,16 +458,14 @@ class Task:
         """The exact checker of the hand's fingers moving, the arm at ``arm_q`` (the rest of the
         robot where the scene holds it); kept for the last HAND_CHECKERS arm configurations."""
         arm_q = np.asarray(arm_q, float)
-        key = arm_q.round(9).tobytes()
-        if key not in self._hand_checkers:
-            if len(self._hand_checkers) >= HAND_CHECKERS:  # a plan's two (its close, its open): the oldest go
-                self._hand_checkers.pop(next(iter(self._hand_checkers)))
+
+        def build():
             chain = self.scene.robot.hand_chain(self.scene.arm, arm_q).placed(self.scene.T_world_robot)
             q = {**self.scene.q_other, **dict(zip(self.free_chain.joint_names, arm_q, strict=True))}
-            self._hand_checkers[key] = MotionChecker(
-                self.scene.robot, chain, self.scene.static_shapes(), self.scene.obj.parts, q
-            )
-        return self._hand_checkers[key]
+            return MotionChecker(self.scene.robot, chain, self.scene.static_shapes(), self.scene.obj.parts, q)
+
+        # a plan's two (its close, its open): the oldest go
+        return remember(self._hand_checkers, arm_q.round(9).tobytes(), build, HAND_CHECKERS)
 
     def hand_group(self) -> dict:
         """The hand's group, {name: (chain, open configuration)}, where its fingers move."""

@@ -104,8 +104,9 @@ class StartSet:
                         if lo_band > hi_band:  # no overhang lets the hand close and the book stay
                             refuse(p, e_i, gi, "overhang_band")
                             continue
-                        if not checks.stable(p[None]) or checks.clearance(p[None], below=clear)[0] < clear:
-                            refuse(p, e_i, gi, "stability" if not checks.stable(p[None]) else "obstacle")
+                        stable = checks.stable(p[None])
+                        if not stable or checks.clearance(p[None], below=clear)[0] < clear:
+                            refuse(p, e_i, gi, "obstacle" if stable else "stability")
                             q_prev = None
                             continue
                         T = view.grasp_pose(p)
@@ -363,23 +364,22 @@ class BookTask(Task):
             )
         return self._memo["goal_distance"]
 
-    def grasp_key(self) -> np.ndarray:
-        """(M, 1): how the grasps of one pose of S rank before their goal distance (lower first):
-        whether the grasp holds the book turned over. A turned grasp's transport must turn the
+    def turned(self) -> np.ndarray:
+        """(M,) bool: whether each start of S holds the book turned over, which ranks the grasps of
+        one pose of S before their goal distance (plain first). A turned grasp's transport must turn the
         book a half turn about its spine on the way to the slot; measured, its transports cost
         more (book_01: 8.2 against 5.8) and CHOMP's fail more often (the book benchmark at
         0cd95fd, where the grasp nearest its goal came first and was turned on every shelf scene:
         Pre-Grasp 47 % against 56 %), so it is taken after the plain ones. (Every start of S can
         be approached: :meth:`StartSet.build`.)"""
-        S = self.start_set
-        return np.array([[self.view(int(g)).grasp.turned] for g in S.grasp], np.int64).reshape(-1, 1)
+        return np.array([self.view(int(g)).grasp.turned for g in self.start_set.grasp], bool)
 
     def seed_order(self) -> np.ndarray:
         """S's indices in the order the seeds take them: its distinct poses in one random order per
         scene, first each with the grasp whose start lies nearest its goal (:meth:`goal_distance`:
         the goal's IK branch first), then each with the next nearest, and so on; every (pose,
         grasp) of S once before any repeats. Where a pose has several grasps, those that hold the
-        book as the goal does, not turned over, come first (:meth:`grasp_key`). Remembered."""
+        book as the goal does, not turned over, come first (:meth:`turned`). Remembered."""
         if "seed_order" not in self._memo:
             S = self.start_set
             if not len(S.q):
@@ -393,9 +393,9 @@ class BookTask(Task):
             rank[np.argsort(first, kind="stable")] = np.arange(len(first))
             pose_of = rank[pose_of.reshape(-1)]
             d = self.goal_distance()
-            key = self.grasp_key()
+            turned = self.turned()
             per_pose = [
-                sorted(np.flatnonzero(pose_of == k), key=lambda i: (*key[i], d[i]))
+                sorted(np.flatnonzero(pose_of == k), key=lambda i: (turned[i], d[i]))
                 for k in range(pose_of.max() + 1)
             ]
             perm = np.random.default_rng(zlib.crc32(self.scene.name.encode())).permutation(len(per_pose))
@@ -431,8 +431,7 @@ class BookTask(Task):
             u = np.array([self.field(*p)[0] if self.field.is_reachable(p) else np.inf for p in S.poses])
             # by u_R*, then (a pose several grasps hold) as seed_order ranks its grasps
             if len(self.views) > 1:
-                key = self.grasp_key()
-                ranked = np.lexsort((self.goal_distance(), key[:, 0], u))
+                ranked = np.lexsort((self.goal_distance(), self.turned(), u))
             else:
                 ranked = np.argsort(u, kind="stable")
             for i in ranked:

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..cache import remember
 from ..chomp.costs import min_self_gap
 from ..constants import MAX_JOINT_STEP, PUSH_SPEED
 from ..planners.motion import cartesian_path, free_motion, sphere_model_clear
@@ -298,11 +299,7 @@ def _key(*parts) -> tuple:
 def _remembered(memo: dict, key: tuple, search):
     """A copy of ``search()``'s outcome (the caller's own: what it changes stays its), from
     ``memo`` when it holds ``key`` (bounded: MEMO entries)."""
-    if key not in memo:
-        if len(memo) >= MEMO:
-            del memo[next(iter(memo))]
-        memo[key] = search()
-    return copy.deepcopy(memo[key])
+    return copy.deepcopy(remember(memo, key, search, MEMO))
 
 
 def _fresh_contact(ctx, k: int, T_e, T, d, T_obj_e, T_obj_i, e: int, i: int, q_prev, rng: int):
