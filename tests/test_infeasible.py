@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
+from book_variants import book_of_width, hand_table, out_from_spine, variant
 from pregrasp.pipeline import plan
 from pregrasp.scene import load_scene
 from pregrasp.tasks import StartSet, TaskCache
@@ -19,29 +19,6 @@ from pregrasp.tasks.facts import load_facts
 from shared_tasks import TASKS
 
 ROOT = Path(__file__).resolve().parents[1]
-
-BOOK_01 = load_scene("book_01").source
-
-
-def _variant(tmp_path, name: str, edit) -> str:
-    doc = yaml.safe_load(open(BOOK_01))
-    doc["name"] = name
-    edit(doc)
-    p = tmp_path / f"{name}.yaml"
-    p.write_text(yaml.safe_dump(doc, sort_keys=False))
-    return str(p)
-
-
-def _book_of_width(w: float):
-    """book_01 with a book ``w`` wide: the scene's grasp holds its spine 2 cm deep, and its slot
-    puts the spine 1 cm inside the shelf's opening (both as book_01's do for its 21 cm book)."""
-
-    def edit(doc):
-        doc["object"]["size"] = [0.28, w, 0.03]
-        doc["object"]["grasp"]["xyz"] = [0.0, -0.015, round(w / 2 - 0.02, 4)]
-        doc["bookshelf"]["slot"]["pose"]["xyz"] = [0.015, round(-0.14 + w / 2, 4), 1.10]
-
-    return edit
 
 
 def _boxed(doc):
@@ -61,18 +38,14 @@ def _boxed(doc):
 
 
 def test_a_book_too_narrow_for_any_overhang_is_infeasible_with_its_evidence(tmp_path):
-    """A 12 cm wide book: its centre of mass stays 2 cm inside the edge only with at most 4 cm of
+    """A 7 cm wide book: its centre of mass stays 2 cm inside the edge only with at most 1.5 cm of
     overhang, and the hand holding its spine clears the table, at the grasp and up the smallest
-    lift, only from a larger overhang on: no overhang does both, so S is certainly empty."""
-    import coal
-
-    from pregrasp.chomp.constraints import table_edges
-    from pregrasp.exact import coal_tf
-    from pregrasp.push.contact import hand_bodies
-    from pregrasp.robot.held import grasp_tool_pose
+    lift, only from a larger overhang on, also with the hand moved out from the spine as far as
+    the facts allow: no overhang does both, so S is certainly empty."""
     from pregrasp.robot.spheres import SPHERE_TOLERANCE
 
-    scene = _variant(tmp_path, "narrow", _book_of_width(0.12))
+    f = load_facts("book")
+    scene = variant(tmp_path, "narrow", book_of_width(0.07))
     tasks = TaskCache()
     for alg in ("reconfiguration", "pregrasp", "startset"):
         r = plan(scene, alg, cache=tasks)
@@ -80,35 +53,31 @@ def test_a_book_too_narrow_for_any_overhang_is_infeasible_with_its_evidence(tmp_
         ev = r.info["evidence"]
         assert ev["claim"] == "S is empty" and ev["in_S"] == 0
         assert ev["refused"]["overhang_band"] == ev["sampled"] > 0
-        assert ev["resolution"]["start_step_m"] == load_facts("book").start_step
+        assert ev["resolution"]["start_step_m"] == f.start_step
+        assert ev["resolution"]["grasp_depth_step_m"] == f.depth_step
         assert len(ev["nearest_refused"]) == 5
     lo, hi = ev["overhang_band_m"]
-    assert hi == pytest.approx(0.12 / 2 - load_facts("book").stability_margin) and lo > hi
-    # the reason says why in numbers: every grasp's band empty, its ends (cm)
+    assert hi == pytest.approx(0.07 / 2 - f.stability_margin) and lo > hi
+    # the reason says why in numbers: every grasp's band empty, its ends (cm), the depths tried
     assert all(g["overhang_band_m"][0] > g["overhang_band_m"][1] for g in ev["grasps"])
+    assert all(g["depth_m"] == 0 for g in ev["grasps"])  # no grasp moved out fits
     los = [g["overhang_band_m"][0] for g in ev["grasps"]]
-    assert f"clears the table from {min(los) * 100:.1f} cm" in r.reason
-    assert f"allows at most {(0.12 / 2 - load_facts('book').stability_margin) * 100:.1f} cm" in r.reason
+    assert (
+        f"clears the table from {min(los) * 100:.1f} cm" if np.isfinite(min(los))
+        else "clears the table at no overhang up to the book's whole width"
+    ) in r.reason  # fmt: skip
+    assert f"allows at most {(0.07 / 2 - f.stability_margin) * 100:.1f} cm" in r.reason
+    assert f"up to {f.depth_max * 100:g} cm" in r.reason
     # the band's lower end, again by coal here: the hand at the grasp and lifted by up to the
     # smallest lift (every 1 mm) clears the table top by the sphere tolerance at lo, and not 1 mm
-    # before it
+    # before it; and moved out from the spine as far as the facts allow, it still does not clear
+    # it at the largest overhang the centre of mass allows
     task = tasks.get(scene)
-    s = task.scene
-    table = s.table.box()
-    edge = table_edges(s.table.size)[0]
-
-    def hand_table(o):
-        T = grasp_tool_pose(s.T_world_object(edge.pose_at(0.0, o, 0.06)), task.T_g)
-        lifted = [
-            T + np.pad([[h]], ((2, 1), (3, 0))) for h in np.arange(0.0, task.facts.lifts[-1] + 1e-9, 0.001)
-        ]
-        return min(
-            coal.distance(g, coal_tf(Tl @ Tg), coal.Box(*table.size), coal_tf(table.T_world_box),
-                          coal.DistanceRequest(), coal.DistanceResult())
-            for Tl in lifted for _, g, Tg in hand_bodies(s.robot, task.free_chain)
-        )  # fmt: skip
-
-    assert hand_table(lo) >= SPHERE_TOLERANCE > hand_table(lo - 0.001)
+    if np.isfinite(lo):
+        assert hand_table(task, task.T_g, lo) >= SPHERE_TOLERANCE > hand_table(task, task.T_g, lo - 0.001)
+    else:  # the hand meets the table even with the whole book over the edge
+        assert hand_table(task, task.T_g, 0.07) < SPHERE_TOLERANCE
+    assert hand_table(task, out_from_spine(f.depth_max) @ task.T_g, hi) < SPHERE_TOLERANCE
     # an algorithm that does not grasp on S makes no such claim
     assert plan(scene, "fixed_start", cache=tasks).status == "failed"
 
@@ -119,7 +88,7 @@ def test_an_overhang_band_that_fits_moves_the_overhang_into_it_and_a_search_fail
     3 cm thick is lifted from less) moves it to 7.75 cm, where the stability rule passes. Where
     its S is empty, that is refused by the grasp's IK search and the straight lift: no proof, so
     the plan fails without an infeasibility claim."""
-    scene = _variant(tmp_path, "paperback", _book_of_width(0.195))
+    scene = variant(tmp_path, "paperback", book_of_width(0.195))
     task = TaskCache().get(scene)
     lo, hi = task.overhang_band()
     assert hi == pytest.approx(0.195 / 2 - load_facts("book").stability_margin) and lo < hi
@@ -133,7 +102,7 @@ def test_an_overhang_band_that_fits_moves_the_overhang_into_it_and_a_search_fail
 
 
 def test_a_book_boxed_in_by_four_walls_is_infeasible_with_its_evidence(tmp_path):
-    scene = _variant(tmp_path, "boxed", _boxed)
+    scene = variant(tmp_path, "boxed", _boxed)
     r = plan(scene, "reconfiguration")
     assert r.status == "infeasible" and r.stage == "push_lattice", r.reason
     ev = r.info["evidence"]
@@ -179,7 +148,7 @@ def test_a_feasible_task_makes_no_claim(scene):
 def test_scenes_show_reach_draws_s_over_the_push_reachable_region_and_says_infeasible(tmp_path, capsys):
     from pregrasp import cli
 
-    scene = _variant(tmp_path, "narrow", _book_of_width(0.12))
+    scene = variant(tmp_path, "narrow", book_of_width(0.07))
     png = tmp_path / "reach.png"
     assert cli.main(["scenes", "show", scene, "--reach", str(png)]) == 1  # infeasible
     out = capsys.readouterr().out
@@ -272,7 +241,7 @@ def test_s_holds_only_poses_a_push_can_end_at(tmp_path):
     y_in = p0[1] + 0.5 * task.scene.obj.footprint[1]  # the book's inner long side there
     box = {"name": "near_miss", "size": [0.04, 0.04, 0.10]}
     box["pose"] = {"xyz": [float(p0[0]) + 0.10, float(y_in) + 0.003 + 0.02, 0.05], "rpy": [0, 0, 0]}
-    scene = load_scene(_variant(tmp_path, "near_miss", lambda doc: doc["obstacles"].append(box)))
+    scene = load_scene(variant(tmp_path, "near_miss", lambda doc: doc["obstacles"].append(box)))
     S2 = TaskCache(1).get(scene).start_set
     clearance = task.push.lattice.options.clearance
     b = next(o for o in scene.obstacles if o.name == "near_miss")

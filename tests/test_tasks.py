@@ -28,7 +28,7 @@ def test_drill_plan_slides_then_lifts_within_the_motor_limits_and_replays(tmp_pa
     assert labels == ["approach", "grasp", "close", "slide", "transport"]  # the hand closes, then slides
     problems, doc = _replayed(r, task, tmp_path / "drill.json")
     assert problems == []
-    assert doc["schema_version"] == 9 and doc["object"]["parts"][0]["name"] == "battery"
+    assert doc["schema_version"] == 10 and doc["object"]["parts"][0]["name"] == "battery"
     # the slide starts with the drill where it lies and ends where the lift begins (FK of the ends)
     slide = next(s for s in r.segments if s.label == "slide")
     np.testing.assert_allclose(task.object_pose_of(slide.q[0]), task.scene.obj.start, atol=2e-3)

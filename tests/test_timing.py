@@ -87,7 +87,7 @@ def test_the_motion_is_one_fixed_rate_grid_within_the_limits_times_the_margin(bo
     # the limits reach the plan file with their source
     lim = doc["timing"]["limits"]["right_arm"]
     assert lim["acceleration"] == list(acc[:7]) and "Barrett" in lim["source"]
-    assert doc["schema_version"] == 9 and doc["timing"]["limit_scale"] == 0.9
+    assert doc["schema_version"] == 10 and doc["timing"]["limit_scale"] == 0.9
     assert doc["timing"]["duration_after_s"] > 0
 
 

@@ -82,7 +82,7 @@ def test_a_paperback_push_shared_by_both_arms_plans_into_its_slot(paperback_plan
     assert all(s.validation is not None and s.validation.ok for s in r.segments)
     # the plan file: every segment's group named, the CSV has both arms' joints and the hand's
     doc = json.loads(out.read_text())
-    assert doc["schema_version"] == 9
+    assert doc["schema_version"] == 10
     assert list(doc["groups"]) == ["right_arm", "left_arm", "right_hand"]  # the hand closes (schema 8)
     assert {s["group"] for s in doc["segments"]} == {"right_arm", "left_arm", "right_hand"}
     header = (out.parent / doc["motion_csv"]["file"]).read_text().splitlines()[0].split(",")

@@ -136,15 +136,19 @@ def _box(g):
 NEAR = 0.01  # m: pairs whose bounds are farther apart than this are not asked of coal
 
 
-SCHEMA_VERSIONS = (2, 3, 4, 5, 6, 7, 8, 9)  # docs/plan_schema.md: 3 differs from 2 only in how `checks` is
-# filled; 4 names each segment's moving `group` (one of `groups`; 2 and 3 move the planning group
-# only); 5 adds `package_dirs` (where pinocchio finds the URDF's package:// meshes); 6 adds `timing`
-# and a motion CSV on a fixed-rate grid with velocities and accelerations, which is replayed too;
-# 7 holds the object by one of a grasp set (`T_tool_object` the plan's) and states where it leaves the
-# object (`T_world_object_goal`), which is checked against the scene file's goal; 8 moves a hand's
-# finger joints as a group of their own (`close`, `open`): replayed as any group, each group where
-# its last segment left it (the fingers closed through the held segments); 9 may slow a held segment
-# for its grip (informational fields only: its timed motion is replayed, within the limits, as any)
+SCHEMA_VERSIONS = (2, 3, 4, 5, 6, 7, 8, 9, 10)
+# docs/plan_schema.md: 3 differs from 2 only in how `checks` is filled; 4 names each segment's
+# moving `group` (one of `groups`; 2 and 3 move the planning group only); 5 adds `package_dirs`
+# (where pinocchio finds the URDF's package:// meshes); 6 adds `timing` and a motion CSV on a
+# fixed-rate grid with velocities and accelerations, which is replayed too; 7 holds the object by
+# one of a grasp set (`T_tool_object` the plan's) and states where it leaves the object
+# (`T_world_object_goal`), which is checked against the scene file's goal; 8 moves a hand's finger
+# joints as a group of their own (`close`, `open`): replayed as any group, each group where its
+# last segment left it (the fingers closed through the held segments); 9 may slow a held segment
+# for its grip (informational fields only: its timed motion is replayed, within the limits, as
+# any); 10 may hold the object farther out from the spine (`object.grasp.depth_m`): the stated
+# grasp (offset, turned over, depth) is checked to be the plan's `T_tool_object`, from the scene's
+# grasp
 
 
 def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list[str]:
@@ -370,6 +374,8 @@ def replay(plan_file: str, step: float = 0.005, tolerance: float = 1e-4) -> list
     problems += _object_continuity(doc, segs, _tool_pose(model, data, q_base, cols, tool, T_root))
     if doc["schema_version"] >= 7 and doc["status"] == "success" and segs:
         problems += _goal_problems(doc, segs, _tool_pose(model, data, q_base, cols, tool, T_root))
+    if doc["schema_version"] >= 10 and doc["status"] == "success":
+        problems += _grasp_problems(doc)
     # the push ends where the grasp begins
     push = doc.get("push_path")
     grasp = [s for s in segs if s["label"] == "transport"]
@@ -567,6 +573,28 @@ def _goal_problems(doc, segs, tool_pose, gap=GRASP_GAP):
                 "where its last segment leaves the object"
             )
     return out
+
+
+def _grasp_problems(doc, tol=1e-6):
+    """Schema 10: the plan's `T_tool_object` is the member of the grasp set its `object.grasp`
+    states, from the scene file's `object.grasp` T_0: T_z(depth_m) T_0 H T_x(-offset_m), H the half
+    turn about the y axis through the object's centre where `turned_over` (the identity else)."""
+    g = doc["object"].get("grasp")
+    if not g:
+        return []
+    sc = yaml.safe_load(Path(doc["scene_file"]).read_text())
+    T0 = _T(sc["object"]["grasp"])
+    Tx, Tz = np.eye(4), np.eye(4)
+    Tx[0, 3], Tz[2, 3] = -float(g["offset_m"]), float(g["depth_m"])
+    H = _half_turn(doc["object"]["parts"]) if g["turned_over"] else np.eye(4)
+    T = Tz @ T0 @ H @ Tx
+    err = np.abs(T - np.asarray(doc["object"]["T_tool_object"], float)).max()
+    if err > tol:
+        return [
+            f"the plan's T_tool_object is not the grasp its object.grasp states (offset "
+            f"{g['offset_m']} m, turned over {g['turned_over']}, depth {g['depth_m']} m): off by {err:.2e}"
+        ]
+    return []
 
 
 def _match(a, b, c):

@@ -4,7 +4,8 @@ The settings are a data file (``data/generator/book_scenes.yaml``: the template 
 ranges of what a user varies: the book's size, the table's place, height and yaw, the shelf's
 place beside it, the boxes on the table and the book's start). Scene k of seed S draws from
 ``numpy.random.default_rng([S, k])``: the book (length, width, thickness; its mass from a density;
-the grasp holding its spine as deep as the template's, the slot sized to it: its spine as far
+the grasp holding its spine as deep as the template's and the book centred between the fingers
+as the template's is, the slot sized to it: its spine as far
 inside the opening, its end on the same board), the table, the shelf, the number of boxes, each
 box's footprint, height, place and yaw, and the book's start pose; a draw is kept when
 
@@ -153,12 +154,16 @@ def _apply_setting(doc: dict, template: dict, setting: dict, st: dict) -> None:
     """The drawn book, table and shelf into a scene document made from ``template``."""
     if "book_size" in setting:
         b, obj = setting["book_size"], doc["object"]
-        L0, W0 = template["object"]["size"][:2]
+        L0, W0, T0 = template["object"]["size"][:3]
         L, W, T = (round(b[k], 4) for k in ("length", "width", "thickness"))  # as the file holds them
         obj["size"] = [L, W, T]
         obj["mass"] = round(st["book_size"]["density"] * L * W * T, 4)
-        g = obj["grasp"]["xyz"]  # the spine as deep in the hand: the origin moves with the half width
-        obj["grasp"]["xyz"] = [g[0], g[1], round(g[2] - W0 / 2 + W / 2, 4)]
+        # the spine as deep in the hand (the origin moves with the half width) and the book as
+        # centred between the fingers (its mid-plane where the template's is)
+        g = obj["grasp"]
+        R = make_transform(rpy=g.get("rpy", (0.0, 0.0, 0.0)))[:3, :3]  # the book's axes in the tool's
+        xyz = np.asarray(g["xyz"], float) + R @ np.array([0.0, (W - W0) / 2, (T0 - T) / 2])
+        g["xyz"] = [round(float(v), 4) for v in xyz]
         if "bookshelf" in doc and "slot" in doc["bookshelf"]:
             s = doc["bookshelf"]["slot"]["pose"]["xyz"]  # spine as far in, the end on the same board
             doc["bookshelf"]["slot"]["pose"]["xyz"] = [

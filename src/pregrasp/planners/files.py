@@ -20,7 +20,9 @@ from ..errors import PregraspInputError
 from ..io import dumps_json, write_texts_atomic
 from .result import PlanResult
 
-SCHEMA_VERSION = 9  # 9: a held segment slowed for its grip: `timing.grip_margin`,
+SCHEMA_VERSION = 10  # 10: `object.grasp.depth_m`: the grasp this far out from the spine along the
+# approach axis (a narrow book's: pregrasp.tasks.grasps)
+# 9: a held segment slowed for its grip: `timing.grip_margin`,
 # `object.grasp.hand.slowed_for_grip` (each slowed segment's uniform slow-down)
 # 8: a hand that closes: its finger joints a group of their own (`groups[<hand>]`,
 # `hand_of` its arm), `close` and `open` segments, the held segments checked with it closed, and

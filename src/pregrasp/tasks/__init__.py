@@ -17,7 +17,7 @@ from .book import BookTask, StartSet
 from .drill import DrillTask
 from .facts import load_facts
 from .goals import out_of_reach
-from .grasps import grasp_set
+from .grasps import task_grasps
 
 TASK_TYPES = {"book": BookTask, "drill": DrillTask}  # object type -> task type
 
@@ -46,7 +46,7 @@ def task_for(scene: Scene, **kw) -> Task:
     for arm in arms:
         s = scene.for_arm(arm)
         if arm != scene.arm:
-            grasps = grasp_set(s, s.chain(), facts.spine_step, facts.turned_over)
+            grasps = task_grasps(s, s.chain(), facts)
             claim = out_of_reach(s, s.chain(), grasps)
             if claim is not None:
                 tried.append(_arm(arm, True, claim["reason"]))

@@ -50,7 +50,7 @@ from ..scene.arm_world import SupportWindow
 from ..scene.scene import Scene
 from .facts import TaskFacts, load_facts
 from .goals import make_goal, out_of_reach
-from .grasps import Grasp, grasp_set
+from .grasps import Grasp, task_grasps
 
 
 def arms_reason(tried) -> str:
@@ -113,7 +113,7 @@ class Task:
             [i for i, lk in enumerate(base.sphere_links) if lk in base.fingers], np.int64
         )
         # the grasps it may hold the object by (.grasps); this task holds the first with a goal
-        self.grasps = grasp_set(scene, base, f.spine_step, f.turned_over)
+        self.grasps = task_grasps(scene, base, f)
         self.checker = MotionChecker(scene.robot, base, scene.static_shapes(), scene.obj.parts, scene.q_other)
         self.hand = scene.robot.groups[scene.arm].hand  # the fingers that close, if they move
         self._hold(self.grasps[0])

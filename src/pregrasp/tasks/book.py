@@ -21,7 +21,7 @@ from ..chomp import PlanarFieldStartCost
 from ..chomp.constraints import TableEdge, TableEdgeConstraint, table_edges
 from ..chomp.start_costs import EdgeSlideWall
 from ..errors import PregraspInputError
-from ..geometry import inverse, rotation_log
+from ..geometry import rotation_log
 from ..planners.result import Stage, StageError
 from ..planners.segments import Segment
 from ..push.field import START_REACH, PushPath, classify_target, object_checks
@@ -29,6 +29,7 @@ from ..push.lattice import WristReach
 from ..push.planner import ArmFollow, PushPlanner, PushStatus
 from ..robot.ik import solve_ik
 from .base import Realisation, Task, arms_reason
+from .grasps import overhang_band
 
 
 @storable
@@ -466,70 +467,16 @@ class BookTask(Task):
         return levels
 
     def overhang_band(self) -> tuple[float, float]:
-        """(lo, hi): the overhangs at which the book can be in S. ``lo`` from the hand: the least
-        overhang from which on the hand holding the spine by the scene's grasp clears the table top
-        by the optimizer's sphere tolerance (its spheres then clear it too), at the grasp and all
-        the way up the smallest lift, by coal on the URDF's hand geometry every millimetre of both;
-        ``hi`` from the book: its centre of mass the stability margin inside the edge. Empty
-        (lo > hi) where no overhang does both. Remembered."""
+        """(lo, hi): the overhangs at which the book can be in S, held by this task's grasp
+        (:func:`~pregrasp.tasks.grasps.overhang_band`: ``lo`` from the hand clearing the table at
+        the grasp and up the smallest lift, ``hi`` from the book's centre of mass the stability
+        margin inside the edge); the grasp set's where it computed it. Remembered."""
         if self._band is None:
-            import coal
-
-            from ..exact import coal_tf
-            from ..push.contact import hand_bodies
-            from ..robot.held import grasp_tool_pose
-            from ..robot.spheres import SPHERE_TOLERANCE
-
-            scene = self.scene
-            half_w = 0.5 * scene.obj.footprint[1]
-            hi = half_w - self.facts.stability_margin
-            edge = table_edges(scene.table.size)[0]
-            table = scene.table.box()
-            g_table, tf_table = coal.Box(*table.size), coal_tf(table.T_world_box)
-            hand = hand_bodies(scene.robot, self.free_chain)
-            req = coal.DistanceRequest()
-            grid = np.arange(0.0, 2 * half_w + 1e-9, 0.001)
-            # the hand at the grasp and on its way up the smallest lift (a finger that reaches
-            # under the top's slab at a small overhang meets it from below as the book rises)
-            rise = np.arange(0.0, self.facts.lifts[-1] + 1e-9, 0.001)
-            # each body's bounding sphere (centre in the tool frame, radius): where its centre is
-            # farther from the top's slab than the radius and the tolerance (and a millimetre for
-            # coal's own), the body clears it and coal is not asked
-            centres, radii = [], []
-            for _, g, T_tool_g in hand:
-                g.computeLocalAABB()
-                centres.append(T_tool_g[:3, :3] @ np.asarray(g.aabb_center) + T_tool_g[:3, 3])
-                radii.append(g.aabb_radius)
-            centres, radii = np.array(centres), np.array(radii)
-            T_box_world, half = inverse(table.T_world_box), 0.5 * np.asarray(table.size)
-            lift = np.zeros((len(rise), 1, 3))
-            lift[:, 0, 2] = rise
-
-            def clear(o: float) -> bool:
-                T = grasp_tool_pose(scene.T_world_object(edge.pose_at(0.0, o, half_w)), self.T_g)
-                c = centres @ T[:3, :3].T + T[:3, 3] + lift  # (rises, bodies, 3), world
-                q = c @ T_box_world[:3, :3].T + T_box_world[:3, 3]
-                near = np.linalg.norm(np.maximum(np.abs(q) - half, 0.0), axis=-1) - radii
-                for i, b in zip(*np.nonzero(near < SPHERE_TOLERANCE + 1e-3), strict=True):
-                    Th = T.copy()
-                    Th[2, 3] += rise[i]
-                    g, T_tool_g = hand[b][1], hand[b][2]
-                    d = coal.distance(
-                        g, coal_tf(Th @ T_tool_g), g_table, tf_table, req, coal.DistanceResult()
-                    )
-                    if d < SPHERE_TOLERANCE:
-                        return False
-                return True
-
-            # the hand clears from just past the largest overhang at which it does not
-            blocked = next((i for i in range(len(grid) - 1, -1, -1) if not clear(grid[i])), None)
-            if blocked is None:
-                lo = 0.0
-            elif blocked + 1 < len(grid):
-                lo = float(grid[blocked + 1])
-            else:
-                lo = np.inf
-            self._band = (round(lo, 4), round(float(hi), 4))
+            band = self.grasp.band
+            if band is None:
+                f = self.facts
+                band = overhang_band(self.scene, self.free_chain, self.T_g, f.stability_margin, f.lifts[-1])
+            self._band = (float(band[0]), float(band[1]))
         return self._band
 
     def _lattice_resolution(self) -> dict:
@@ -569,7 +516,11 @@ class BookTask(Task):
 
     def _infeasibility(self) -> dict | None:
         S, L = self.start_set, self.push.lattice
-        resolution = {"start_step_m": self.facts.start_step, **self._lattice_resolution()}
+        resolution = {
+            "start_step_m": self.facts.start_step,
+            "grasp_depth_step_m": self.facts.depth_step,  # the grasps moved out from the spine
+            **self._lattice_resolution(),
+        }
         if not len(S.poses):
             if not S.certainly_empty:
                 return None
@@ -583,12 +534,24 @@ class BookTask(Task):
             bands = [g["overhang_band_m"] for g in ev["grasps"]]
             if all(lo > hi for lo, hi in bands):  # the reason says why: the hand against the book
                 lo, hi = min(b[0] for b in bands), max(b[1] for b in bands)
+                f = self.facts
+                clears = (
+                    f"from {lo * 100:.1f} cm of overhang on"
+                    if np.isfinite(lo)
+                    else "at no overhang up to the book's whole width"
+                )
                 why += (
-                    f"; no grasp's overhang band holds a pose: the hand clears the table from "
-                    f"{lo * 100:.1f} cm of overhang on, and the centre of mass "
-                    f"{self.facts.stability_margin * 100:g} cm inside the edge allows at most "
+                    f"; no grasp's overhang band holds a pose: the hand clears the table {clears}, "
+                    f"and the centre of mass "
+                    f"{f.stability_margin * 100:g} cm inside the edge allows at most "
                     f"{hi * 100:.1f} cm"
                 )
+                if f.depth_step > 0 and f.depth_max > 0:
+                    why += (
+                        f", and no grasp moved out from the spine (every {f.depth_step * 100:g} cm "
+                        f"up to {f.depth_max * 100:g} cm) has a band that holds one with every "
+                        f"finger at least {f.bite * 100:g} cm onto the book"
+                    )
             return {
                 "claim": "S is empty",
                 "stage": str(Stage.GRASP),

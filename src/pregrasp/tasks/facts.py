@@ -44,6 +44,9 @@ class TaskFacts:
     release: float
     spine_step: float  # m: the grasp set's points along the spine this far apart (0: the scene's only)
     turned_over: bool  # the set holds both palm orientations about the spine (where the goal accepts)
+    depth_step: float  # m: a grasp whose overhang band is empty moves out from the spine this finely
+    depth_max: float  # m: and at most this far (0: never)
+    bite: float  # m: each closed finger's contact at least this far in from the spine there
     grasping_arms: str  # "every": the scene's arm, else another arm with its hand (task_for); "planning"
     start_rule: str
     overhang: float
@@ -111,7 +114,9 @@ def _parse(doc: Node, path: Path) -> TaskFacts:
     lo.unknown_keys({"fraction", "contact_depth", "lifted_clearance", "lifts"})
     fraction = lo.number("fraction", positive=True, bound=1.0)
     gr = doc.mapping("grasp")
-    gr.unknown_keys({"approach", "release", "spine_step", "turned_over", "arms"})
+    gr.unknown_keys(
+        {"approach", "release", "spine_step", "turned_over", "depth_step", "depth_max", "bite", "arms"}
+    )
     ss = doc.mapping("start_set")
     ss.unknown_keys({"rule", "overhang", "overhang_step", "step", "stability_margin"})
     rc = doc.mapping("reconfiguration")
@@ -145,6 +150,9 @@ def _parse(doc: Node, path: Path) -> TaskFacts:
         release=gr.number("release", positive=True, bound=0.5, unit="m"),
         spine_step=gr.number("spine_step", 0.0, nonnegative=True, bound=0.5, unit="m"),
         turned_over=gr.boolean("turned_over", False),
+        depth_step=gr.number("depth_step", 0.0, nonnegative=True, bound=0.1, unit="m"),
+        depth_max=gr.number("depth_max", 0.0, nonnegative=True, bound=0.2, unit="m"),
+        bite=gr.number("bite", 0.0, nonnegative=True, bound=0.2, unit="m"),
         grasping_arms=gr.string("arms", "planning", choices=("every", "planning")),
         start_rule=ss.string("rule", choices=START_RULES),
         overhang=ss.number("overhang", nonnegative=True, bound=0.5, unit="m"),

@@ -15,7 +15,15 @@ scene's grasp (``object.grasp``, always a member), the hand's geometry and the t
   face).
   In the goal the object is then turned over too, so that the hand places it as the scene's grasp
   would (:attr:`Grasp.T_object_goal`); only where the goal accepts that (a slot's
-  ``turned_over``, default true; never a goal pose).
+  ``turned_over``, default true; never a goal pose);
+- **deeper out**: where a grasp's overhang band (:func:`overhang_band`) is empty (the hand needs
+  more of the book over the edge than its centre of mass allows: a narrow book), the hand farther
+  out from the spine along its approach axis (the tool's z), T_z(d) T_g, at the least depth d, every
+  ``grasp.depth_step`` up to ``grasp.depth_max``, whose band holds an overhang and at which the
+  closed hand (:func:`~pregrasp.robot.hand.close_hand`) still touches the book with every finger,
+  each contact at least ``grasp.bite`` in from the spine. The palm is as near the spine as the
+  band allows: a grasp whose band is not empty is not moved. The scene's grasp stays a member at
+  its own depth.
 
 A scene pins its single grasp by ``object.grasp.pinned: true``.
 """
@@ -50,9 +58,28 @@ class Grasp:
     offset: float = 0.0
     turned: bool = False
     T_object_goal: np.ndarray = field(default_factory=lambda: np.eye(4))
+    depth: float = 0.0  # m: the hand this much farther out from the spine than T_g's base grasp
+    band: tuple[float, float] | None = None  # its overhang band (lo, hi), where the set computed it
 
     def to_dict(self) -> dict:
-        return {"index": self.index, "offset_m": round(float(self.offset), 6), "turned_over": self.turned}
+        return {
+            "index": self.index,
+            "offset_m": round(float(self.offset), 6),
+            "turned_over": self.turned,
+            "depth_m": round(float(self.depth), 6),
+        }
+
+
+@dataclass(frozen=True)
+class DepthRule:
+    """How far out from the spine a grasp may move (the module docstring's "deeper out"): every
+    ``step`` up to ``most`` (m), each closed finger's contact at least ``bite`` (m) in from the
+    spine; ``band(T_tool_object) -> (lo, hi)``: the grasp's overhang band."""
+
+    step: float
+    most: float
+    bite: float
+    band: object
 
 
 def finger_span(robot, chain, T_tool_object: np.ndarray) -> tuple[float, float]:
@@ -78,10 +105,44 @@ def finger_span(robot, chain, T_tool_object: np.ndarray) -> tuple[float, float]:
     return float(x.min()), float(x.max())
 
 
-def grasp_set(scene, chain, spine_step: float, turned_over: bool) -> list[Grasp]:
+def bites(scene, T_tool_object: np.ndarray, bite: float) -> bool:
+    """Whether the scene's hand, closed onto its object held at T_tool_object, touches it with
+    every finger, each contact at least ``bite`` (m) in from the spine (the object's y = -width/2)
+    across the face. False for a hand without finger joints (nothing closes)."""
+    from ..robot.hand import close_hand
+
+    if scene.robot.groups[scene.arm].hand is None:
+        return False
+    closure = close_hand(scene.robot, scene.arm, scene.obj.parts, T_tool_object)
+    if not all(closure.touching) or not closure.contacts:
+        return False
+    T = inverse(T_tool_object)
+    spine = -0.5 * float(scene.obj.footprint[1])
+    return all((T[:3, :3] @ c.point + T[:3, 3])[1] - spine >= bite - 1e-9 for c in closure.contacts)
+
+
+def _deeper(scene, T: np.ndarray, rule: DepthRule):
+    """(T's band, (depth, T_z(depth) T, its band) or None): the least depth > 0 (module docstring)
+    at which the band holds an overhang and the hand still bites, where T's own band is empty."""
+    band = rule.band(T)
+    if band[0] <= band[1] or rule.step <= 0:
+        return band, None
+    for k in range(1, int(np.floor(rule.most / rule.step + 1e-9)) + 1):
+        d = round(k * rule.step, 6)
+        Td = make_transform((0.0, 0.0, d)) @ T
+        b = rule.band(Td)
+        if b[0] <= b[1] and bites(scene, Td, rule.bite):
+            return band, (d, Td, b)
+    return band, None
+
+
+def grasp_set(
+    scene, chain, spine_step: float, turned_over: bool, depth: DepthRule | None = None
+) -> list[Grasp]:
     """The object's grasps (module docstring), the scene's first. ``spine_step`` 0 keeps the
     scene's grasp point only; ``turned_over`` adds the turned grasps where the goal accepts a turned
-    object."""
+    object; ``depth`` (None: every grasp at its base depth, no bands computed) moves a grasp whose
+    band is empty farther out, where one holds."""
     obj = scene.obj
     T0 = obj.T_tool_object
     if obj.grasp_pinned or obj.kind != "book":
@@ -100,13 +161,111 @@ def grasp_set(scene, chain, spine_step: float, turned_over: bool) -> list[Grasp]
     for turned in turns:
         for s in sorted(offsets, key=abs):
             T = T0 @ (H if turned else np.eye(4)) @ make_transform((-s, 0.0, 0.0))
-            if s or turned:  # the scene's own grasp is a member whatever its span
+            own = not (s or turned)  # the scene's own grasp is a member whatever its span
+            if not own:
                 lo, hi = finger_span(scene.robot, chain, T)
                 on_book = lo >= -length / 2 - 1e-9 and hi <= length / 2 + 1e-9
                 if not (on_book and lo <= com_x <= hi):
                     continue
-            out.append(Grasp(len(out), T, round(float(s), 6), turned, H if turned else np.eye(4)))
+            H_goal = H if turned else np.eye(4)
+            offset = round(float(s), 6)
+            if depth is None:
+                out.append(Grasp(len(out), T, offset, turned, H_goal))
+                continue
+            band, deeper = _deeper(scene, T, depth)
+            if deeper is None or own:  # the scene's own grasp stays a member at its own depth
+                out.append(Grasp(len(out), T, offset, turned, H_goal, 0.0, band))
+            if deeper is not None:
+                d, Td, b = deeper
+                out.append(Grasp(len(out), Td, offset, turned, H_goal, d, b))
     return out
 
 
-__all__ = ["Grasp", "finger_span", "grasp_set", "half_turn"]
+def overhang_band(scene, chain, T_g: np.ndarray, margin: float, rise: float) -> tuple[float, float]:
+    """(lo, hi): the overhangs of the spine beyond a table edge at which the book can be in S,
+    held by T_g. ``lo`` from the hand: the least overhang from which on the hand holding the spine
+    clears the table top by the optimizer's sphere tolerance (its spheres then clear it too), at
+    the grasp and all the way up the lift ``rise``, by coal on the URDF's hand geometry every
+    millimetre of both; ``hi`` from the book: its centre of mass ``margin`` inside the edge. Empty
+    (lo > hi) where no overhang does both."""
+    import coal
+
+    from ..chomp.constraints import table_edges
+    from ..exact import coal_tf
+    from ..push.contact import hand_bodies
+    from ..robot.held import grasp_tool_pose
+    from ..robot.spheres import SPHERE_TOLERANCE
+
+    half_w = 0.5 * scene.obj.footprint[1]
+    hi = half_w - margin
+    edge = table_edges(scene.table.size)[0]
+    table = scene.table.box()
+    g_table, tf_table = coal.Box(*table.size), coal_tf(table.T_world_box)
+    hand = hand_bodies(scene.robot, chain)
+    req = coal.DistanceRequest()
+    grid = np.arange(0.0, 2 * half_w + 1e-9, 0.001)
+    # the hand at the grasp and on its way up the lift (a finger that reaches under the top's slab
+    # at a small overhang meets it from below as the book rises)
+    rises = np.arange(0.0, rise + 1e-9, 0.001)
+    # each body's bounding sphere (centre in the tool frame, radius): where its centre is farther
+    # from the top's slab than the radius and the tolerance (and a millimetre for coal's own), the
+    # body clears it and coal is not asked
+    centres, radii = [], []
+    for _, g, T_tool_g in hand:
+        g.computeLocalAABB()
+        centres.append(T_tool_g[:3, :3] @ np.asarray(g.aabb_center) + T_tool_g[:3, 3])
+        radii.append(g.aabb_radius)
+    centres, radii = np.array(centres), np.array(radii)
+    T_box_world, half = inverse(table.T_world_box), 0.5 * np.asarray(table.size)
+    lift = np.zeros((len(rises), 1, 3))
+    lift[:, 0, 2] = rises
+
+    def clear(o: float) -> bool:
+        T = grasp_tool_pose(scene.T_world_object(edge.pose_at(0.0, o, half_w)), T_g)
+        c = centres @ T[:3, :3].T + T[:3, 3] + lift  # (rises, bodies, 3), world
+        q = c @ T_box_world[:3, :3].T + T_box_world[:3, 3]
+        near = np.linalg.norm(np.maximum(np.abs(q) - half, 0.0), axis=-1) - radii
+        for i, b in zip(*np.nonzero(near < SPHERE_TOLERANCE + 1e-3), strict=True):
+            Th = T.copy()
+            Th[2, 3] += rises[i]
+            g, T_tool_g = hand[b][1], hand[b][2]
+            d = coal.distance(g, coal_tf(Th @ T_tool_g), g_table, tf_table, req, coal.DistanceResult())
+            if d < SPHERE_TOLERANCE:
+                return False
+        return True
+
+    # the hand clears from just past the largest overhang at which it does not
+    blocked = next((i for i in range(len(grid) - 1, -1, -1) if not clear(grid[i])), None)
+    if blocked is None:
+        lo = 0.0
+    elif blocked + 1 < len(grid):
+        lo = float(grid[blocked + 1])
+    else:
+        lo = np.inf
+    return round(lo, 4), round(float(hi), 4)
+
+
+def task_grasps(scene, chain, facts) -> list[Grasp]:
+    """The grasp set of ``scene``'s arm (``chain``) under a task's ``facts``: :func:`grasp_set`
+    with the facts' spine step, turned grasps and depth rule (a book's overhang band)."""
+    rule = None
+    if scene.obj.kind == "book" and hasattr(facts, "stability_margin"):
+        rule = DepthRule(
+            facts.depth_step,
+            facts.depth_max,
+            facts.bite,
+            lambda T: overhang_band(scene, chain, T, facts.stability_margin, facts.lifts[-1]),
+        )
+    return grasp_set(scene, chain, facts.spine_step, facts.turned_over, rule)
+
+
+__all__ = [
+    "DepthRule",
+    "Grasp",
+    "bites",
+    "finger_span",
+    "grasp_set",
+    "half_turn",
+    "overhang_band",
+    "task_grasps",
+]

@@ -18,8 +18,9 @@ book_size:                   # optional (absent: the template's book, grasp and 
   width: [0.12, 0.28]        # across it
   thickness: [0.01, 0.06]
   density: 450.0             # kg/m^3: the mass follows the size (the template's book: 0.8 kg)
-# (the grasp holds the spine as deep as the template's does, and the slot, sized to the book, puts
-#  its spine as far inside the opening and its end on the same board)
+# (the grasp holds the spine as deep as the template's does, the book's mid-plane where the
+#  template's is, and the slot, sized to the book, puts its spine as far inside the opening and
+#  its end on the same board)
 table:                       # optional (absent: the template's table)
   distance: [0.6, 1.0]       # world x of the top's centre: how far in front of the robot
   height: [0.65, 0.85]       # world z of the top

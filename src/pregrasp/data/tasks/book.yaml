@@ -16,6 +16,12 @@ grasp:
                              # mass between them (BookTask.grasp_set)
   turned_over: true          # and both palm orientations about the spine, where the goal accepts
                              # the book turned over (a slot's turned_over, default true)
+  depth_step: 0.01           # m: where a grasp's overhang band is empty (a narrow book: the hand
+  depth_max: 0.05            # needs more overhang than the book's centre of mass allows), the hand
+                             # farther out from the spine, this finely up to this far, at the least
+                             # depth whose band holds one (pregrasp.tasks.grasps)
+  bite: 0.01                 # m: there every closed finger touches the book at least this far in
+                             # from the spine
   arms: every                # the arm that grasps: the scene's, or where it reaches no goal or no
                              # S, another with its hand (HERB's left arm; pregrasp.tasks.task_for)
 start_set:                   # S: the spine parallel to a table edge, overhanging it (the graspable rule)
