@@ -8,8 +8,6 @@ whose stated grasp is not its T_tool_object."""
 from __future__ import annotations
 
 import json
-import sys
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -21,8 +19,8 @@ from pregrasp.pipeline import plan
 from pregrasp.planners.files import write_plan
 from pregrasp.robot.spheres import SPHERE_TOLERANCE
 from pregrasp.tasks import TaskCache
+from replay_check import replay  # tools/ (conftest.py puts it on the path)
 
-ROOT = Path(__file__).resolve().parents[1]
 WIDTH = 0.12
 
 pytestmark = pytest.mark.xdist_group("narrow_books")
@@ -75,15 +73,6 @@ def test_pinocchio_puts_the_hand_out_from_the_spine_by_the_grasp_s_depth(narrow)
     np.testing.assert_allclose(T_tool, want, atol=2e-3)  # the IK's tolerance
 
 
-def _replay(path) -> list[str]:
-    sys.path.insert(0, str(ROOT / "tools"))
-    try:
-        from replay_check import replay
-    finally:
-        sys.path.pop(0)
-    return replay(str(path))
-
-
 def test_a_12_cm_book_plans_into_its_slot_by_a_grasp_out_from_the_spine(narrow, tmp_path):
     r = plan(narrow, "reconfiguration", seed=0)
     assert r.status == "success", r.reason
@@ -97,11 +86,11 @@ def test_a_12_cm_book_plans_into_its_slot_by_a_grasp_out_from_the_spine(narrow, 
         assert y + WIDTH / 2 >= narrow.facts.bite - 1e-9
     out = tmp_path / "narrow.json"
     write_plan(r, out, scene=narrow.scene)
-    assert _replay(out) == []
+    assert replay(out) == []
     # a plan whose stated grasp is not its T_tool_object is found
     doc = json.loads(out.read_text())
     doc["object"]["grasp"]["depth_m"] = 0.0
     bad = tmp_path / "misstated.json"
     bad.write_text(json.dumps(doc))
-    problems = _replay(bad)
+    problems = replay(bad)
     assert any("not the grasp its object.grasp states" in p for p in problems), problems
