@@ -254,3 +254,15 @@ def test_the_arm_that_grasps_is_the_one_that_reaches_the_goal(tmp_path):
             float(np.linalg.norm(data.oMi[wrist_joint].translation - data.oMi[shoulder_joint].translation)),
         )
     assert far <= r_hi
+
+
+def test_a_retreat_out_of_contact_is_checked_whole_not_only_at_its_end():
+    """A generated scene (gen_0_12) whose straight retreat out of a push contact ends clear but
+    passes 0.9 mm into the stowed left arm on its way: the retreat search checks the whole line on
+    the whole robot and takes the next retreat that is clear, so the plan succeeds (before, every
+    seed 1-3 failed at the pushing arm on that line), and its retreats pass the exact check."""
+    task = TASKS.get(str(ROOT / "tests" / "data" / "retreat_past_the_left_arm.yaml"))
+    r = plan(task, "reconfiguration", seed=2, seed_planner="straight")
+    assert r.status == "success", r.reason
+    retreats = [s for s in r.segments if s.label == "retreat"]
+    assert retreats and all(s.validation.ok for s in retreats)

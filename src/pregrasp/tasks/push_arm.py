@@ -223,9 +223,23 @@ def _retreat_search(
                 why = line.reason
                 continue
             ok, why = sphere_model_clear(ctx.chain, world, line.q[-1:])
-            if ok:
-                line.q = np.vstack([q0, line.q[1:]])
+            if not ok:
+                continue
+            path = np.vstack([q0, line.q[1:]])
+            # the whole line on the whole robot, as its retreat (and its engage, the line
+            # reversed) segment will be: a line whose end is clear may pass the other arm
+            rep = ctx.checker.check(
+                path,
+                object_poses=np.asarray(T_obj, float)[None],
+                allowed=(
+                    AllowedContact(("object",), "table", 0.002),
+                    AllowedContact(ctx.contact_allowed, "object", 0.002, 0.0, 0.5),
+                ),
+            )
+            if rep.ok:
+                line.q = path
                 return line, ""
+            why = f"the line out of contact: {rep.reason}"
     return None, why
 
 
