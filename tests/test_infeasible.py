@@ -57,7 +57,7 @@ def test_a_book_too_narrow_for_any_overhang_is_infeasible_with_its_evidence(tmp_
         assert ev["resolution"]["grasp_depth_step_m"] == f.depth_step
         assert len(ev["nearest_refused"]) == 5
     lo, hi = ev["overhang_band_m"]
-    assert hi == pytest.approx(0.07 / 2 - f.stability_margin) and lo > hi
+    assert hi == pytest.approx(0.07 / 2 - f.stability_margin, abs=2e-6) and lo > hi  # (a micron inside)
     # the reason says why in numbers: every grasp's band empty, its ends (cm), the depths tried
     assert all(g["overhang_band_m"][0] > g["overhang_band_m"][1] for g in ev["grasps"])
     assert all(g["depth_m"] == 0 for g in ev["grasps"])  # no grasp moved out fits
@@ -91,7 +91,7 @@ def test_an_overhang_band_that_fits_moves_the_overhang_into_it_and_a_search_fail
     scene = variant(tmp_path, "paperback", book_of_width(0.195))
     task = TaskCache().get(scene)
     lo, hi = task.overhang_band()
-    assert hi == pytest.approx(0.195 / 2 - load_facts("book").stability_margin) and lo < hi
+    assert hi == pytest.approx(0.195 / 2 - load_facts("book").stability_margin, abs=2e-6) and lo < hi
     assert task.overhang == pytest.approx(hi)  # the facts' 8 cm, moved into the band
     S = task.start_set
     refused = {w: int((S.refused_by == i).sum()) for i, w in enumerate(S.REFUSALS)}

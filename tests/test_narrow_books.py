@@ -40,7 +40,7 @@ def test_the_grasps_move_out_from_the_spine_to_the_least_depth_whose_band_fits(n
     assert task.grasps[0].band[0] > task.grasps[0].band[1]  # whose band is empty
     for g in deeper:
         lo_g, hi_g = g.band
-        assert hi_g == pytest.approx(hi) and lo_g <= hi_g
+        assert hi_g == pytest.approx(hi, abs=2e-6) and lo_g <= hi_g
         # by coal here: at its depth the hand clears the table at the band's lower end; one depth
         # step nearer the spine it does not clear it even at the largest overhang the centre of
         # mass allows (so the band was empty there: the least depth)
@@ -94,3 +94,29 @@ def test_a_12_cm_book_plans_into_its_slot_by_a_grasp_out_from_the_spine(narrow, 
     bad.write_text(json.dumps(doc))
     problems = replay(bad)
     assert any("not the grasp its object.grasp states" in p for p in problems), problems
+
+
+@pytest.mark.parametrize("width", [0.12, 0.1414, 0.1529, 0.1566, 0.21])
+def test_the_band_s_upper_end_passes_the_stability_test(tmp_path, width):
+    """A pose at the band's upper end keeps the centre of mass the margin inside the edge, and the
+    stability rule (the table's containment test) agrees along every edge: at
+    exactly the margin its float sums rounded either way (generated books 15.66 and 15.29 cm wide
+    had every pose of S refused by stability)."""
+    from pregrasp.chomp.constraints import table_edges
+    from pregrasp.scene import load_scene
+    from pregrasp.tasks.facts import load_facts
+    from pregrasp.tasks.grasps import overhang_band
+
+    f = load_facts("book")
+    s = load_scene(variant(tmp_path, "band", book_of_width(width)))
+    hw = width / 2
+    _, hi = overhang_band(s, s.chain(), s.obj.T_tool_object, f.stability_margin, f.lifts[-1])
+    assert hw - hi >= f.stability_margin and hi == pytest.approx(hw - f.stability_margin, abs=2e-6)
+    for e in table_edges(s.table.size):
+        for t in np.linspace(e.lo + f.stability_margin + 0.005, e.hi - f.stability_margin - 0.005, 7):
+            p = e.pose_at(t, hi, hw)
+            c, si = np.cos(p[2]), np.sin(p[2])
+            com = p[:2] + np.array(
+                [c * s.obj.com[0] - si * s.obj.com[1], si * s.obj.com[0] + c * s.obj.com[1]]
+            )
+            assert s.table.contains_xy(com, f.stability_margin), (e, t)

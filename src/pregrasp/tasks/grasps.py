@@ -181,12 +181,16 @@ def grasp_set(
     return out
 
 
+STABLE_SLACK = 1e-6  # m: the band's upper end this far inside the stability margin's limit
+
+
 def overhang_band(scene, chain, T_g: np.ndarray, margin: float, rise: float) -> tuple[float, float]:
     """(lo, hi): the overhangs of the spine beyond a table edge at which the book can be in S,
     held by T_g. ``lo`` from the hand: the least overhang from which on the hand holding the spine
     clears the table top by the optimizer's sphere tolerance (its spheres then clear it too), at
     the grasp and all the way up the lift ``rise``, by coal on the URDF's hand geometry every
-    millimetre of both; ``hi`` from the book: its centre of mass ``margin`` inside the edge. Empty
+    millimetre of both; ``hi`` from the book: its centre of mass ``margin`` (and
+    :data:`STABLE_SLACK`) inside the edge. Empty
     (lo > hi) where no overhang does both."""
     import coal
 
@@ -197,7 +201,9 @@ def overhang_band(scene, chain, T_g: np.ndarray, margin: float, rise: float) -> 
     from ..robot.spheres import SPHERE_TOLERANCE
 
     half_w = 0.5 * scene.obj.footprint[1]
-    hi = half_w - margin
+    # a micron short of the margin: the pose at hi then passes the stability test, whose sums of
+    # the edge's offset and the overhang round either way at exactly the margin
+    hi = half_w - margin - STABLE_SLACK
     edge = table_edges(scene.table.size)[0]
     table = scene.table.box()
     g_table, tf_table = coal.Box(*table.size), coal_tf(table.T_world_box)
@@ -242,7 +248,7 @@ def overhang_band(scene, chain, T_g: np.ndarray, margin: float, rise: float) -> 
         lo = float(grid[blocked + 1])
     else:
         lo = np.inf
-    return round(lo, 4), round(float(hi), 4)
+    return round(lo, 4), round(float(hi), 6)
 
 
 def task_grasps(scene, chain, facts) -> list[Grasp]:
