@@ -37,8 +37,6 @@ OBJECT_BOUND = 1.0  # m: a dimension of the manipulated object (something a hand
 MASS_BOUND = 1e4  # kg: masses in (0, 1e4]
 FRICTION_BOUND = 10.0  # friction coefficients in (0, 10]
 
-CONTAINS_TOLERANCE = 1e-9  # m: Table.contains_xy's rounding allowance
-
 
 def scenes_dir() -> Path:
     return Path(str(resources.files("pregrasp") / "data" / "scenes"))
@@ -85,11 +83,9 @@ class Table:
         return Box("table", T, np.array([self.size[0], self.size[1], self.thickness]))
 
     def contains_xy(self, xy: np.ndarray, margin: float = 0.0) -> np.ndarray:
-        """Whether table-frame points (..., 2) lie on the top, at least ``margin`` inside (within
-        :data:`CONTAINS_TOLERANCE`: a point at exactly the margin is inside whichever way its
-        float sums rounded; the start set's poses at a table's corner are)."""
+        """Whether table-frame points (..., 2) lie on the top, at least ``margin`` inside."""
         xy = np.asarray(xy)
-        return np.all(np.abs(xy) <= self.size / 2 - margin + CONTAINS_TOLERANCE, axis=-1)
+        return np.all(np.abs(xy) <= self.size / 2 - margin, axis=-1)
 
 
 @dataclass(frozen=True)
