@@ -114,7 +114,7 @@ def bites(scene, T_tool_object: np.ndarray, bite: float) -> bool:
     if scene.robot.groups[scene.arm].hand is None:
         return False
     closure = close_hand(scene.robot, scene.arm, scene.obj.parts, T_tool_object)
-    if not all(closure.touching) or not closure.contacts:
+    if not all(closure.touching):
         return False
     T = inverse(T_tool_object)
     spine = -0.5 * float(scene.obj.footprint[1])
@@ -255,7 +255,7 @@ def task_grasps(scene, chain, facts) -> list[Grasp]:
     """The grasp set of ``scene``'s arm (``chain``) under a task's ``facts``: :func:`grasp_set`
     with the facts' spine step, turned grasps and depth rule (a book's overhang band)."""
     rule = None
-    if scene.obj.kind == "book" and hasattr(facts, "stability_margin"):
+    if scene.obj.kind == "book":
         rule = DepthRule(
             facts.depth_step,
             facts.depth_max,
